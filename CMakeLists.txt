@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.16)
+# C is needed by MPI, which PCL's VTK dependency pulls in.
+project(dsavoid VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(DSAVOID_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(DSAVOID_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(DSAVOID_BUILD_TESTS "Build the tests" ON)
+
+if(DSAVOID_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# --- core: the avoidance core, Eigen only --------------------------------
+file(GLOB DSAVOID_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cc)
+add_library(dsavoid_core ${DSAVOID_CORE_SOURCES})
+target_include_directories(dsavoid_core PUBLIC include)
+target_link_libraries(dsavoid_core PUBLIC Eigen3::Eigen)
+target_compile_options(dsavoid_core PRIVATE -Wall -Wextra)
+
+# Later stages add themselves here (io, perception, library, sim, cli).
+include(cmake/stages.cmake OPTIONAL)
+
+if(DSAVOID_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  # One test executable per test source: tests/<stage>/<name>_test.cc.
+  function(dsavoid_add_tests stage)
+    file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${stage}/*_test.cc)
+    foreach(source ${sources})
+      get_filename_component(name ${source} NAME_WE)
+      add_executable(${name} ${source})
+      target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
+      target_compile_definitions(${name} PRIVATE
+        DSAVOID_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+        DSAVOID_BINARY_DIR="${CMAKE_BINARY_DIR}")
+      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+        PROPERTIES ENVIRONMENT "DSAVOID_BIN=${CMAKE_BINARY_DIR}/bin/dsavoid")
+    endforeach()
+  endfunction()
+  dsavoid_add_tests(core dsavoid_core)
+  if(COMMAND dsavoid_stage_tests)
+    dsavoid_stage_tests()
+  endif()
+endif()
+
+if(DSAVOID_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB bench_sources CONFIGURE_DEPENDS bench/*_bench.cc)
+  foreach(source ${bench_sources})
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE dsavoid_core benchmark::benchmark)
+  endforeach()
+endif()

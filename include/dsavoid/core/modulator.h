@@ -1,0 +1,158 @@
+#pragma once
+/// @file
+/// The dynamic modulation of a nominal velocity around K obstacles: the
+/// complete formulation of paper Table 1 (Eqs. 21-27).
+
+#include <string>
+#include <vector>
+
+#include "dsavoid/core/obstacle.h"
+#include "dsavoid/core/types.h"
+
+namespace dsavoid {
+
+/// What to do at a point inside an (inflated) obstacle, Gamma < 1, where
+/// Theorem 2 no longer applies (integration error, a moving obstacle, a
+/// start inside the safety margin).
+enum class InteriorPolicy {
+  /// Leave along the outward unit normal of the deepest obstacle (smallest
+  /// Gamma) at the speed of the nominal velocity relative to it. Default.
+  kEscapeNormal,
+  /// The authors' reference code: clamp Gamma to 1 and modulate as on the
+  /// boundary (lambda_1 = 0, lambda_i = 2 for a single obstacle), so the
+  /// state slides but neither enters deeper nor leaves.
+  kClamp,
+};
+
+/// Where the evaluated point lies.
+enum class PointStatus {
+  kFree,      ///< Gamma_k >= 1 for all k, at most one Gamma_k == 1.
+  kInside,    ///< Gamma_k < 1 for some k; InteriorPolicy applied.
+  kContact,   ///< On two or more boundaries at once (touching obstacles).
+};
+
+/// Options of the Modulator, with their defaults.
+struct ModulationOptions {
+  /// Relevance threshold sigma of footnote 7: an obstacle whose eigenvalues
+  /// all satisfy |lambda_i - 1| <= sigma is skipped. 0 keeps every obstacle
+  /// (exact). Must be finite and >= 0.
+  double relevance_threshold = 0.0;
+  InteriorPolicy interior_policy = InteriorPolicy::kEscapeNormal;
+
+  /// True if the options are usable; otherwise `why` says what is wrong.
+  bool IsValid(std::string* why) const;
+};
+
+/// The result of one modulation.
+template <int D>
+struct Modulated {
+  Vec<D> velocity;           ///< Modulated velocity xdot in W.
+  double gamma_min = 0.0;    ///< Smallest Gamma_k(x~_k) (unclamped below 1).
+  int closest = -1;          ///< Index of that obstacle, -1 if K = 0.
+  PointStatus status = PointStatus::kFree;
+};
+
+/// Modulates a nominal velocity f(t, x) around a fixed list of obstacles:
+///
+///   xdot = M(x) (f - v_o) + v_o,   M = M_K ... M_2 M_1   (Eq. 27),
+///
+/// each obstacle multiplying on the left in list order, with v_o =
+/// sum_k omega_k v_k (= v_k on obstacle k's boundary; zero for static
+/// obstacles, the paper's quasi-static case).
+///
+/// Per obstacle (Table 1): Gamma_k = Gamma(x~_k), unit normal n_k, weight
+/// omega_k (Eq. 25), s_k = omega_k / Gamma_k^(1/rho_k), and
+/// lambda_1 = 1 - s_k, lambda_i = 1 + s_k for i >= 2 (Eq. 22), with
+/// lambda_1 = 1 where the tail effect is off and n_k . (f - v_o) >= 0
+/// (Eq. 23). M_k = E D E^-1 (Eq. 26) does not depend on the choice of
+/// tangent basis (Sec. 3.2): every tangent vector is an eigenvector of
+/// eigenvalue lambda_i, so in closed form
+///
+///   M_k = lambda_i I + (lambda_1 - lambda_i) n_k n_k^T / (n_k^T n_k),
+///
+/// which needs no inverse, has no footnote-2 singularity, and costs O(d) to
+/// apply. The whole evaluation is O(K^2 + K d) (the weights are O(K^2)).
+///
+/// Culling (footnote 7): with sigma > 0, an obstacle with
+/// Gamma_k^(-1/rho_k) <= sigma cannot be relevant (omega_k <= 1), so its
+/// weight is never computed: the cost falls to O(K_near K + K d).
+///
+/// Edge cases, each with a status and never a NaN: inside an obstacle (see
+/// InteriorPolicy); on two boundaries at once, where Eq. (25) is 0/0, the
+/// velocity relative to the touching obstacles is zero (the paper, Sec. 6,
+/// stops there); at the reference point, where the gradient vanishes, the
+/// normal is taken as the obstacle's first axis.
+///
+/// Evaluation allocates nothing. A Modulator keeps per-obstacle scratch, so
+/// one object must not be evaluated from two threads at once: copy it.
+template <int D>
+class Modulator {
+ public:
+  using Vector = Vec<D>;
+  using Matrix = Mat<D>;
+
+  /// @throws std::invalid_argument if the obstacles have different
+  ///   dimensions, a dimension unsupported by D, or the options are invalid.
+  explicit Modulator(std::vector<Obstacle<D>> obstacles,
+                     ModulationOptions options = {});
+
+  /// The state dimension d (0 if there are no obstacles and D is dynamic:
+  /// then any dimension is accepted).
+  int dimension() const { return dimension_; }
+  int num_obstacles() const { return static_cast<int>(obstacles_.size()); }
+  const Obstacle<D>& obstacle(int k) const;
+  /// For pose, velocity and parameter updates between evaluations.
+  Obstacle<D>& mutable_obstacle(int k);
+  const ModulationOptions& options() const { return options_; }
+
+  /// xdot at `x_W` for the nominal velocity `f_W` (Table 1).
+  /// @throws std::invalid_argument if x or f has a wrong size or a
+  ///   non-finite entry.
+  Modulated<D> Modulate(const Vector& x_W, const Vector& f_W) const;
+
+  /// The same velocity computed literally as the paper writes it: E from
+  /// Eq. (14), D from Eq. (22)/(23), M_k = E D E^-1 with an LU inverse. The
+  /// pivot index of Eq. (14) is the largest |n_j| (footnote 2). For
+  /// validation and benchmarks only; same contract as Modulate.
+  Modulated<D> ModulateLiteral(const Vector& x_W, const Vector& f_W) const;
+
+  /// The combined modulation matrix M(x) of Eq. (27) for nominal velocity
+  /// f_W (f matters only through the tail-effect test). Free points only:
+  /// at other points M is not defined by the paper.
+  /// @throws std::invalid_argument as Modulate, or if x is not free.
+  Matrix ModulationMatrix(const Vector& x_W, const Vector& f_W) const;
+
+  /// min_k Gamma_k(x~_k), and its index in `closest` if non-null
+  /// (+infinity and -1 with no obstacles). Cheaper than Modulate: no
+  /// gradients. For step-size control.
+  double MinGamma(const Vector& x_W, int* closest = nullptr) const;
+
+ private:
+  // Fills gamma_, normal_ and gm1_ for every obstacle; returns gamma_min.
+  double Prepare(const Vector& x_W, int* closest) const;
+  void CheckInput(const Vector& x_W, const Vector& f_W) const;
+  // Handles the inside and contact cases; returns true if `out` is final.
+  bool HandleSpecial(const Vector& f_W, Modulated<D>* out) const;
+  // Eigenvalue term s_k and lambdas; false if obstacle k is culled.
+  bool Eigenvalues(int k, const Vector& f_rel, double* lambda_1,
+                   double* lambda_t) const;
+  // v_o = sum omega_k v_k over the kept obstacles.
+  template <typename Apply>
+  Modulated<D> Run(const Vector& x_W, const Vector& f_W,
+                   const Apply& apply) const;
+
+  std::vector<Obstacle<D>> obstacles_;
+  ModulationOptions options_;
+  int dimension_ = 0;
+  // Per-obstacle scratch, sized once in the constructor.
+  mutable std::vector<double> gamma_;
+  mutable std::vector<double> gm1_;
+  mutable std::vector<double> omega_;
+  mutable std::vector<Vector> normal_;  // unit normals in W
+};
+
+extern template class Modulator<2>;
+extern template class Modulator<3>;
+extern template class Modulator<Eigen::Dynamic>;
+
+}  // namespace dsavoid

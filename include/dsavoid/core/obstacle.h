@@ -1,0 +1,108 @@
+#pragma once
+/// @file
+/// An obstacle: a Shape placed in the world with the user preferences of
+/// paper Sec. 5 (safety factor eta, reactivity rho, tail effect kappa) and an
+/// optional velocity.
+
+#include <memory>
+#include <string>
+
+#include "dsavoid/core/shape.h"
+#include "dsavoid/core/types.h"
+
+namespace dsavoid {
+
+/// Obstacle k of Table 1 in the world frame W. The shape is expressed in the
+/// obstacle frame O, centred on the reference point xi_o = `center()` and
+/// rotated by R_WO = `rotation()`. With x~ = R^T (x - c) ./ eta (Table 1,
+/// a.1; Eq. 21) the obstacle's boundary function is Gamma(x~), and its
+/// normal is the world-frame gradient
+///
+///   n(x) = d/dx Gamma(R^T (x - c) ./ eta) = R (grad Gamma(x~) ./ eta),
+///
+/// so the inflated surface Gamma(x~) = 1 is itself impenetrable, also for an
+/// anisotropic eta.
+///
+/// Evaluation allocates nothing; copies are deep.
+template <int D>
+class Obstacle {
+ public:
+  using Vector = Vec<D>;
+  using Matrix = Mat<D>;
+
+  /// The obstacle at the origin, R = I, eta = 1, rho = 1, tail effect on,
+  /// at rest.
+  /// @throws std::invalid_argument if shape is null or its dimension does
+  ///   not fit D.
+  explicit Obstacle(std::unique_ptr<Shape> shape);
+
+  Obstacle(const Obstacle& other);
+  Obstacle& operator=(const Obstacle& other);
+  Obstacle(Obstacle&&) noexcept = default;
+  Obstacle& operator=(Obstacle&&) noexcept = default;
+  ~Obstacle() = default;
+
+  int dimension() const { return shape_->dimension(); }
+  const Shape& shape() const { return *shape_; }
+
+  const std::string& name() const { return name_; }
+  void set_name(std::string name) { name_ = std::move(name); }
+
+  /// Reference point xi_o in W.
+  const Vector& center() const { return center_; }
+  /// R_WO, the orientation of the obstacle frame in W.
+  const Matrix& rotation() const { return rotation_; }
+  /// Moves the obstacle (e.g. from tracking). Allocates nothing.
+  /// @throws std::invalid_argument on a wrong size, a non-finite center or a
+  ///   matrix that is not a rotation.
+  void SetPose(const Vector& center_W, const Matrix& R_WO);
+
+  /// Safety factor eta per obstacle axis (Eq. 21), each >= 1.
+  const Vector& safety_factor() const { return eta_; }
+  /// @throws std::invalid_argument unless every eta_i is finite and >= 1.
+  void set_safety_factor(const Vector& eta);
+  /// Same eta on every axis.
+  /// @throws std::invalid_argument unless eta is finite and >= 1.
+  void set_safety_factor(double eta);
+
+  /// Reactivity rho > 0 (Eq. 22).
+  double reactivity() const { return rho_; }
+  /// @throws std::invalid_argument unless rho is finite and > 0.
+  void set_reactivity(double rho);
+
+  /// Tail effect kept (kappa = 1, the default) or removed (kappa = 0, Eq. 23).
+  bool tail_effect() const { return tail_effect_; }
+  void set_tail_effect(bool keep) { tail_effect_ = keep; }
+
+  /// Obstacle velocity v_o in W (scene units per second); zero = quasi-static.
+  const Vector& velocity() const { return velocity_; }
+  /// @throws std::invalid_argument on a wrong size or non-finite entry.
+  void set_velocity(const Vector& v_W);
+
+  /// x~ = R^T (x - c) ./ eta, the scaled position in O (Table 1, a.1).
+  Vector ScaledLocal(const Vector& x_W) const;
+
+  /// Gamma(x~) of the inflated obstacle, clamped to kGammaMax.
+  double Gamma(const Vector& x_W) const;
+
+  /// Gamma(x~) and the unnormalised world-frame normal n(x) (see above).
+  /// Where the gradient overflows, a positive multiple of n is returned.
+  double GammaAndNormal(const Vector& x_W, Vector* n_W) const;
+
+ private:
+  std::unique_ptr<Shape> shape_;
+  std::string name_;
+  Vector center_;
+  Matrix rotation_;
+  Vector eta_;
+  Vector inv_eta_;
+  double rho_ = 1.0;
+  bool tail_effect_ = true;
+  Vector velocity_;
+};
+
+extern template class Obstacle<2>;
+extern template class Obstacle<3>;
+extern template class Obstacle<Eigen::Dynamic>;
+
+}  // namespace dsavoid

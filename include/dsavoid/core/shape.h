@@ -1,0 +1,69 @@
+#pragma once
+/// @file
+/// The one interface behind which every obstacle shape lives: an analytic
+/// boundary function Gamma (paper Sec. 3.2, Eqs. 8-11).
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace dsavoid {
+
+/// Values of Gamma are clamped to this bound, so that no overflow reaches
+/// the modulation (Gamma^(-1/rho) is then 0 to machine precision, and sums
+/// of two clamped values stay finite).
+inline constexpr double kGammaMax = 1e300;
+
+/// A convex, C1 boundary function Gamma: R^d -> [0, kGammaMax] in the shape
+/// frame S, whose origin is the obstacle's reference point xi_o.
+///
+/// Contract of every implementation (paper Sec. 3.2):
+/// - Gamma(0) < 1; Gamma = 1 on the surface (Eq. 10), > 1 outside (Eq. 11);
+/// - Gamma increases monotonically along every ray from the origin, and each
+///   sublevel set {Gamma <= c} is convex;
+/// - Gamma is C1.
+///
+/// Points are given in S, in the units of the scene (metres in Cartesian
+/// space, radians in joint space). Implementations are immutable and
+/// thread-safe; evaluation allocates nothing.
+class Shape {
+ public:
+  virtual ~Shape() = default;
+
+  /// The dimension d of the space the shape lives in.
+  int dimension() const { return dimension_; }
+
+  /// Type name as written in scene files, e.g. "sphere".
+  virtual std::string type_name() const = 0;
+
+  /// Gamma at `x_S` (size d, finite), clamped to kGammaMax.
+  virtual double Gamma(const Eigen::Ref<const Eigen::VectorXd>& x_S) const = 0;
+
+  /// Gamma at `x_S`, and its gradient dGamma/dx_S (Eqs. 12-13) written to
+  /// `grad_S` (size d). Where the gradient overflows a double, a positive
+  /// multiple of it is returned instead: the modulation only uses its
+  /// direction. The gradient is zero only at the reference point.
+  virtual double GammaAndGradient(
+      const Eigen::Ref<const Eigen::VectorXd>& x_S,
+      Eigen::Ref<Eigen::VectorXd> grad_S) const = 0;
+
+  /// A deep copy.
+  virtual std::unique_ptr<Shape> Clone() const = 0;
+
+  /// The point t u on the surface Gamma = 1 along the ray through the unit
+  /// direction `u_S`, found by bisection on t (exact to ~1e-12 relative).
+  /// Used to draw and mesh envelopes; not a hot path.
+  /// @throws std::invalid_argument if u_S has the wrong size or is zero.
+  Eigen::VectorXd SurfacePoint(
+      const Eigen::Ref<const Eigen::VectorXd>& u_S) const;
+
+ protected:
+  /// @throws std::invalid_argument unless 2 <= dimension <= 16.
+  explicit Shape(int dimension);
+
+ private:
+  int dimension_;
+};
+
+}  // namespace dsavoid

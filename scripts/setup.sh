@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs the Debian packages dsavoid needs (only those missing), then
+# configures and builds it in build/ (Release). Sourced by run.sh and test.sh.
+set -euo pipefail
+
+DSAVOID_PACKAGES=(
+  build-essential cmake pkg-config git
+  libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libmuparser-dev libtbb-dev
+  libpcl-dev libcgal-dev libceres-dev libopencv-dev
+)
+
+dsavoid_install_packages() {
+  local missing=()
+  local p
+  for p in "${DSAVOID_PACKAGES[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed"; then
+      missing+=("$p")
+    fi
+  done
+  if ((${#missing[@]} == 0)); then
+    return 0
+  fi
+  echo "setup: installing ${missing[*]}" >&2
+  local sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  $sudo apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q \
+    --no-install-recommends "${missing[@]}"
+}
+
+dsavoid_build() {
+  local root
+  root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$root/build" -j"$(nproc)"
+}
+
+dsavoid_install_packages
+dsavoid_build

@@ -1,0 +1,251 @@
+#include "dsavoid/core/modulator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "dsavoid/core/check.h"
+#include "dsavoid/core/literal_modulation.h"
+#include "dsavoid/core/weights.h"
+
+namespace dsavoid {
+
+bool ModulationOptions::IsValid(std::string* why) const {
+  if (!(std::isfinite(relevance_threshold) && relevance_threshold >= 0)) {
+    if (why != nullptr) {
+      *why = "relevance_threshold must be finite and >= 0, got " +
+             std::to_string(relevance_threshold);
+    }
+    return false;
+  }
+  return true;
+}
+
+template <int D>
+Modulator<D>::Modulator(std::vector<Obstacle<D>> obstacles,
+                        ModulationOptions options)
+    : obstacles_(std::move(obstacles)), options_(options) {
+  std::string why;
+  if (!options_.IsValid(&why)) {
+    throw std::invalid_argument("ModulationOptions: " + why);
+  }
+  if (!obstacles_.empty()) dimension_ = obstacles_.front().dimension();
+  if (D != Eigen::Dynamic) dimension_ = D;
+  for (size_t k = 0; k < obstacles_.size(); ++k) {
+    const int d = obstacles_[k].dimension();
+    DSAVOID_THROW_UNLESS(d == dimension_, k, d, dimension_);
+  }
+  const size_t K = obstacles_.size();
+  gamma_.assign(K, 0.0);
+  gm1_.assign(K, 0.0);
+  omega_.assign(K, 0.0);
+  normal_.assign(K, Vector::Zero(dimension_));
+}
+
+template <int D>
+const Obstacle<D>& Modulator<D>::obstacle(int k) const {
+  DSAVOID_THROW_UNLESS(k >= 0 && k < num_obstacles(), k, num_obstacles());
+  return obstacles_[k];
+}
+
+template <int D>
+Obstacle<D>& Modulator<D>::mutable_obstacle(int k) {
+  DSAVOID_THROW_UNLESS(k >= 0 && k < num_obstacles(), k, num_obstacles());
+  return obstacles_[k];
+}
+
+template <int D>
+void Modulator<D>::CheckInput(const Vector& x_W, const Vector& f_W) const {
+  if (dimension_ > 0) {
+    DSAVOID_THROW_UNLESS(x_W.size() == dimension_, x_W.size(), dimension_);
+  }
+  DSAVOID_THROW_UNLESS(f_W.size() == x_W.size(), f_W.size(), x_W.size());
+  if (!x_W.allFinite() || !f_W.allFinite()) {
+    const Eigen::IOFormat row(Eigen::FullPrecision, Eigen::DontAlignCols,
+                              ", ", ", ", "", "", "[", "]");
+    std::ostringstream message;
+    message << "Modulator: non-finite input x = " << x_W.transpose().format(row)
+            << ", f = " << f_W.transpose().format(row);
+    throw std::invalid_argument(message.str());
+  }
+}
+
+template <int D>
+double Modulator<D>::MinGamma(const Vector& x_W, int* closest) const {
+  double gamma_min = std::numeric_limits<double>::infinity();
+  int arg = -1;
+  for (int k = 0; k < num_obstacles(); ++k) {
+    const double gamma = obstacles_[k].Gamma(x_W);
+    if (gamma < gamma_min) {
+      gamma_min = gamma;
+      arg = k;
+    }
+  }
+  if (closest != nullptr) *closest = arg;
+  return gamma_min;
+}
+
+template <int D>
+double Modulator<D>::Prepare(const Vector& x_W, int* closest) const {
+  double gamma_min = std::numeric_limits<double>::infinity();
+  *closest = -1;
+  for (int k = 0; k < num_obstacles(); ++k) {
+    const Obstacle<D>& obstacle = obstacles_[k];
+    Vector& n = normal_[k];
+    const double gamma = obstacle.GammaAndNormal(x_W, &n);
+    const double norm = n.norm();
+    if (norm > 0.0 && std::isfinite(norm)) {
+      n /= norm;
+    } else {
+      // Only at the reference point (inside): any direction is as good.
+      n = obstacle.rotation().col(0);
+    }
+    gamma_[k] = gamma;
+    gm1_[k] = std::max(gamma, 1.0) - 1.0;
+    if (gamma < gamma_min) {
+      gamma_min = gamma;
+      *closest = k;
+    }
+  }
+  return gamma_min;
+}
+
+template <int D>
+bool Modulator<D>::HandleSpecial(const Vector& f_W,
+                                 Modulated<D>* out) const {
+  if (out->gamma_min < 1.0) {
+    out->status = PointStatus::kInside;
+    if (options_.interior_policy == InteriorPolicy::kEscapeNormal) {
+      const Obstacle<D>& deepest = obstacles_[out->closest];
+      const Vector relative = f_W - deepest.velocity();
+      out->velocity = deepest.velocity() + relative.norm() *
+                                               normal_[out->closest];
+      return true;
+    }
+  }
+  int touching = 0;
+  for (int k = 0; k < num_obstacles(); ++k) touching += gm1_[k] == 0.0;
+  if (touching < 2) return false;
+  if (out->status == PointStatus::kFree) out->status = PointStatus::kContact;
+  out->velocity.setZero();
+  for (int k = 0; k < num_obstacles(); ++k) {
+    if (gm1_[k] == 0.0) out->velocity += obstacles_[k].velocity();
+  }
+  out->velocity /= touching;
+  return true;
+}
+
+template <int D>
+bool Modulator<D>::Eigenvalues(int k, const Vector& f_rel, double* lambda_1,
+                               double* lambda_t) const {
+  const Obstacle<D>& obstacle = obstacles_[k];
+  // Gamma^(-1/rho) in log form: no overflow for any rho, Gamma in [1, max].
+  const double gamma = std::min(gm1_[k] + 1.0, kGammaMax);
+  const double s = omega_[k] * std::exp(-std::log(gamma) / obstacle.reactivity());
+  if (options_.relevance_threshold > 0.0 && s <= options_.relevance_threshold) {
+    return false;  // every |lambda - 1| <= s <= sigma (footnote 7)
+  }
+  *lambda_t = 1.0 + s;
+  *lambda_1 = 1.0 - s;
+  if (!obstacle.tail_effect() && normal_[k].dot(f_rel) >= 0.0) {
+    *lambda_1 = 1.0;  // moving away: Eq. (23)
+  }
+  return true;
+}
+
+template <int D>
+template <typename Apply>
+Modulated<D> Modulator<D>::Run(const Vector& x_W, const Vector& f_W,
+                               const Apply& apply) const {
+  CheckInput(x_W, f_W);
+  Modulated<D> out;
+  out.velocity = f_W;
+  const int K = num_obstacles();
+  if (K == 0) {
+    out.gamma_min = std::numeric_limits<double>::infinity();
+    return out;
+  }
+  out.gamma_min = Prepare(x_W, &out.closest);
+  if (HandleSpecial(f_W, &out)) return out;
+
+  const double sigma = options_.relevance_threshold;
+  Vector v_o = Vector::Zero(x_W.size());
+  for (int k = 0; k < K; ++k) {
+    const Obstacle<D>& obstacle = obstacles_[k];
+    // Culling: omega_k <= 1, so Gamma^(-1/rho) <= sigma means irrelevant.
+    const bool candidate =
+        sigma == 0.0 ||
+        std::exp(-std::log(gm1_[k] + 1.0) / obstacle.reactivity()) > sigma;
+    omega_[k] = candidate ? Weight(gm1_.data(), K, k) : 0.0;
+    v_o += omega_[k] * obstacle.velocity();
+  }
+  Vector v = f_W - v_o;
+  const Vector f_rel = v;
+  for (int k = 0; k < K; ++k) {
+    if (omega_[k] == 0.0) continue;  // M_k = I exactly
+    double lambda_1 = 1.0;
+    double lambda_t = 1.0;
+    if (!Eigenvalues(k, f_rel, &lambda_1, &lambda_t)) continue;
+    apply(k, lambda_1, lambda_t, &v);
+  }
+  out.velocity = v + v_o;
+  return out;
+}
+
+template <int D>
+Modulated<D> Modulator<D>::Modulate(const Vector& x_W,
+                                    const Vector& f_W) const {
+  return Run(x_W, f_W,
+             [this](int k, double lambda_1, double lambda_t, Vector* v) {
+               const Vector& n = normal_[k];
+               const double normal_part = (lambda_1 - lambda_t) * n.dot(*v);
+               *v *= lambda_t;
+               *v += normal_part * n;
+             });
+}
+
+template <int D>
+Modulated<D> Modulator<D>::ModulateLiteral(const Vector& x_W,
+                                           const Vector& f_W) const {
+  return Run(x_W, f_W,
+             [this](int k, double lambda_1, double lambda_t, Vector* v) {
+               const Vector& n = normal_[k];
+               int pivot = 0;
+               n.cwiseAbs().maxCoeff(&pivot);  // footnote 2
+               Matrix M;
+               // A unit n has |n_pivot| >= 1/sqrt(d): E is always regular.
+               DSAVOID_DEMAND(LiteralModulationMatrix<D>(n, lambda_1, lambda_t,
+                                                         pivot, &M));
+               *v = M * (*v);
+             });
+}
+
+template <int D>
+typename Modulator<D>::Matrix Modulator<D>::ModulationMatrix(
+    const Vector& x_W, const Vector& f_W) const {
+  const int d = static_cast<int>(x_W.size());
+  Matrix M = Matrix::Identity(d, d);
+  const Modulated<D> result =
+      Run(x_W, f_W,
+          [this, &M, d](int k, double lambda_1, double lambda_t, Vector* v) {
+            const Vector& n = normal_[k];
+            const Matrix M_k = lambda_t * Matrix::Identity(d, d) +
+                               (lambda_1 - lambda_t) * n * n.transpose();
+            M = M_k * M;
+            *v = M_k * (*v);
+          });
+  if (result.status != PointStatus::kFree) {
+    throw std::invalid_argument(
+        "Modulator::ModulationMatrix: x is not a free point (gamma_min = " +
+        std::to_string(result.gamma_min) + ")");
+  }
+  return M;
+}
+
+template class Modulator<2>;
+template class Modulator<3>;
+template class Modulator<Eigen::Dynamic>;
+
+}  // namespace dsavoid
