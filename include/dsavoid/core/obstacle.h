@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "dsavoid/core/shape.h"
 #include "dsavoid/core/types.h"
@@ -104,5 +105,38 @@ class Obstacle {
 extern template class Obstacle<2>;
 extern template class Obstacle<3>;
 extern template class Obstacle<Eigen::Dynamic>;
+
+/// The same obstacle with compile-time dimension `To` (e.g. an
+/// Obstacle<Eigen::Dynamic> read from a scene file into an Obstacle<2> for
+/// the fixed-size hot path, or back). Deep copy; not a hot path.
+/// @throws std::invalid_argument if the obstacle's dimension does not fit To.
+template <int To, int From>
+Obstacle<To> ConvertObstacle(const Obstacle<From>& from) {
+  Obstacle<To> to(from.shape().Clone());
+  to.set_name(from.name());
+  const typename Obstacle<To>::Vector center = from.center();
+  const typename Obstacle<To>::Matrix rotation = from.rotation();
+  to.SetPose(center, rotation);
+  const typename Obstacle<To>::Vector eta = from.safety_factor();
+  to.set_safety_factor(eta);
+  to.set_reactivity(from.reactivity());
+  to.set_tail_effect(from.tail_effect());
+  const typename Obstacle<To>::Vector velocity = from.velocity();
+  to.set_velocity(velocity);
+  return to;
+}
+
+/// ConvertObstacle applied to each obstacle of a list, in order.
+/// @throws std::invalid_argument as ConvertObstacle.
+template <int To, int From>
+std::vector<Obstacle<To>> ConvertObstacles(
+    const std::vector<Obstacle<From>>& from) {
+  std::vector<Obstacle<To>> to;
+  to.reserve(from.size());
+  for (const Obstacle<From>& obstacle : from) {
+    to.push_back(ConvertObstacle<To>(obstacle));
+  }
+  return to;
+}
 
 }  // namespace dsavoid
