@@ -115,7 +115,7 @@ double Modulator<D>::Prepare(const Vector& x_W, int* closest) const {
 template <int D>
 bool Modulator<D>::HandleSpecial(const Vector& f_W,
                                  Modulated<D>* out) const {
-  if (out->gamma_min < 1.0) {
+  if (out->gamma_min < 1.0 - kBoundaryTolerance) {
     out->status = PointStatus::kInside;
     if (options_.interior_policy == InteriorPolicy::kEscapeNormal) {
       const Obstacle<D>& deepest = obstacles_[out->closest];

@@ -11,6 +11,11 @@
 
 namespace dsavoid {
 
+/// Points with 1 - kBoundaryTolerance <= Gamma < 1 count as on the boundary
+/// (Gamma taken as 1), so that rounding in the pose transform of a point on
+/// the surface never switches to the interior policy.
+inline constexpr double kBoundaryTolerance = 1e-9;
+
 /// What to do at a point inside an (inflated) obstacle, Gamma < 1, where
 /// Theorem 2 no longer applies (integration error, a moving obstacle, a
 /// start inside the safety margin).
@@ -27,7 +32,8 @@ enum class InteriorPolicy {
 /// Where the evaluated point lies.
 enum class PointStatus {
   kFree,      ///< Gamma_k >= 1 for all k, at most one Gamma_k == 1.
-  kInside,    ///< Gamma_k < 1 for some k; InteriorPolicy applied.
+  kInside,    ///< Gamma_k < 1 - kBoundaryTolerance for some k;
+              ///< InteriorPolicy applied.
   kContact,   ///< On two or more boundaries at once (touching obstacles).
 };
 

@@ -1,0 +1,73 @@
+// The hot path allocates nothing: this executable replaces the global
+// operator new and fails any modulation that calls it.
+
+#include <cstdlib>
+#include <new>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "dsavoid/core/modulator.h"
+#include "test_utils.h"
+
+namespace {
+thread_local bool g_counting = false;
+thread_local long g_allocations = 0;
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_counting) ++g_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace dsavoid {
+namespace {
+
+template <int D>
+void CheckNoAllocation(int d, int K, ModulationOptions options) {
+  std::mt19937 rng(99);
+  std::vector<Obstacle<D>> obstacles;
+  for (int k = 0; k < K; ++k) obstacles.push_back(testing::RandomObstacle<D>(d, &rng));
+  obstacles[0].set_tail_effect(false);
+  const Modulator<D> modulator(obstacles, options);
+  Vec<D> x = Vec<D>::Constant(d, 4.0);
+  const Vec<D> f = Vec<D>::Constant(d, -1.0);
+  double sink = 0.0;
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < 100; ++i) {
+    x[0] = -6.0 + 0.12 * i;  // passes through free, inside and far points
+    const Modulated<D> result = modulator.Modulate(x, f);
+    sink += result.velocity[0] + modulator.MinGamma(x);
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations, 0) << "d = " << d << " K = " << K;
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(ModulatorAllocationTest, ModulateAllocatesNothing) {
+  CheckNoAllocation<2>(2, 3, {});
+  CheckNoAllocation<3>(3, 10, {});
+  CheckNoAllocation<Eigen::Dynamic>(7, 2, {});
+  ModulationOptions culling;
+  culling.relevance_threshold = 1e-3;
+  CheckNoAllocation<3>(3, 10, culling);
+  ModulationOptions clamp;
+  clamp.interior_policy = InteriorPolicy::kClamp;
+  CheckNoAllocation<Eigen::Dynamic>(7, 3, clamp);
+}
+
+TEST(ModulatorAllocationTest, CounterWorks) {
+  g_allocations = 0;
+  g_counting = true;
+  auto* p = new std::vector<int>(10);
+  g_counting = false;
+  delete p;
+  EXPECT_GE(g_allocations, 1);
+}
+
+}  // namespace
+}  // namespace dsavoid

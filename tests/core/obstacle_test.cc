@@ -1,0 +1,96 @@
+#include "dsavoid/core/obstacle.h"
+
+#include <cmath>
+#include <random>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "dsavoid/core/sphere.h"
+#include "test_utils.h"
+
+namespace dsavoid {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+// The normal is the world-frame gradient of x -> Gamma(R^T (x - c) ./ eta),
+// also for anisotropic eta (chain rule through eta and R).
+template <int D>
+void CheckNormalAgainstFiniteDifferences(int d, int seed) {
+  std::mt19937 rng(seed);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Obstacle<D> obstacle = testing::RandomObstacle<D>(d, &rng);
+    Vec<D> x = obstacle.center();
+    x += 3.0 * Vec<D>(testing::RandomDirection(d, &rng));
+    Vec<D> n(d);
+    const double gamma = obstacle.GammaAndNormal(x, &n);
+    EXPECT_DOUBLE_EQ(gamma, obstacle.Gamma(x));
+    Vec<D> numeric(d);
+    const double h = 1e-6;
+    for (int i = 0; i < d; ++i) {
+      Vec<D> xp = x, xm = x;
+      xp[i] += h;
+      xm[i] -= h;
+      numeric[i] = (obstacle.Gamma(xp) - obstacle.Gamma(xm)) / (2 * h);
+    }
+    EXPECT_LE((n - numeric).norm(), 1e-5 * (1 + numeric.norm()))
+        << "d = " << d << " trial " << trial;
+  }
+}
+
+TEST(ObstacleTest, NormalIsChainRuleGradient) {
+  CheckNormalAgainstFiniteDifferences<2>(2, 1);
+  CheckNormalAgainstFiniteDifferences<3>(3, 2);
+  CheckNormalAgainstFiniteDifferences<Eigen::Dynamic>(7, 3);
+}
+
+TEST(ObstacleTest, SafetyFactorInflatesPerAxis) {
+  Obstacle<2> obstacle(std::make_unique<Sphere>(2, 1.0));
+  obstacle.set_safety_factor(Vec<2>(1.3, 2.0));
+  EXPECT_NEAR(obstacle.Gamma(Vec<2>(1.3, 0.0)), 1.0, 1e-15);
+  EXPECT_NEAR(obstacle.Gamma(Vec<2>(0.0, -2.0)), 1.0, 1e-15);
+  obstacle.SetPose(Vec<2>(1.0, 1.0), Mat<2>(Eigen::Matrix2d(
+                                         (Eigen::Matrix2d() << 0, -1, 1, 0)
+                                             .finished())));
+  // The obstacle's first axis now points along world y.
+  EXPECT_NEAR(obstacle.Gamma(Vec<2>(1.0, 2.3)), 1.0, 1e-15);
+}
+
+TEST(ObstacleTest, CopiesAreDeep) {
+  Obstacle<3> a(std::make_unique<Sphere>(3, 2.0));
+  a.set_name("ball");
+  Obstacle<3> b = a;
+  b.set_reactivity(2.0);
+  EXPECT_EQ(b.name(), "ball");
+  EXPECT_NE(&a.shape(), &b.shape());
+  EXPECT_EQ(a.reactivity(), 1.0);
+}
+
+TEST(ObstacleTest, RejectsBadParameters) {
+  Obstacle<3> o(std::make_unique<Sphere>(3, 1.0));
+  EXPECT_THAT([&] { o.set_safety_factor(0.5); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("eta = 0.5")));
+  EXPECT_THAT([&] { o.set_safety_factor(Vec<3>(1.0, 1.2, 0.9)); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("i, eta_i = 2, 0.9")));
+  EXPECT_THAT([&] { o.set_reactivity(0.0); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("rho = 0")));
+  EXPECT_THAT([&] { o.set_reactivity(NAN); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("rho = nan")));
+  EXPECT_THAT([&] { o.set_velocity(Vec<3>(0, INFINITY, 0)); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("allFinite")));
+  EXPECT_THAT([&] { o.SetPose(Vec<3>::Zero(), 2 * Mat<3>::Identity()); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("orthogonality")));
+  EXPECT_THAT([] { Obstacle<2>(std::make_unique<Sphere>(3, 1.0)); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("d, D = 3, 2")));
+  EXPECT_THAT([] { Obstacle<2>(nullptr); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("nullptr")));
+  Obstacle<Eigen::Dynamic> dynamic(std::make_unique<Sphere>(7, 1.0));
+  EXPECT_THAT([&] { dynamic.set_velocity(Vec<Eigen::Dynamic>::Zero(6)); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("6, 7")));
+}
+
+}  // namespace
+}  // namespace dsavoid
