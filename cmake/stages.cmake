@@ -41,6 +41,15 @@ if(_sim_sources)
   dsavoid_stage(sim DEPS dsavoid_io dsavoid_core PkgConfig::MUPARSER)
 endif()
 
+# Plot: figures rendered with OpenCV (kept out of the public headers).
+file(GLOB _plot_sources ${CMAKE_SOURCE_DIR}/src/plot/*.cc)
+if(_plot_sources)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  dsavoid_stage(plot DEPS dsavoid_io dsavoid_core)
+  target_link_libraries(dsavoid_plot PRIVATE ${OpenCV_LIBS})
+  target_include_directories(dsavoid_plot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()
+
 # Command-line tool build/bin/dsavoid: src/cli/*.cc.
 file(GLOB _cli_sources ${CMAKE_SOURCE_DIR}/src/cli/*.cc)
 if(_cli_sources)
@@ -59,7 +68,7 @@ endif()
 
 # Tests of each stage: tests/<stage>/*_test.cc, linked to that stage.
 function(dsavoid_stage_tests)
-  foreach(stage io perception sim)
+  foreach(stage io perception sim plot)
     if(TARGET dsavoid_${stage})
       dsavoid_add_tests(${stage} dsavoid_${stage})
     endif()

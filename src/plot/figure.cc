@@ -1,0 +1,602 @@
+#include "dsavoid/plot/figure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "dsavoid/core/check.h"
+#include "plot/glyphs.h"
+
+namespace dsavoid {
+namespace plot {
+
+bool FigureOptions::IsValid(std::string* why) const {
+  const auto fail = [why](const std::string& message) {
+    if (why != nullptr) *why = message;
+    return false;
+  };
+  if (width < 200 || width > 4000 || height < 200 || height > 4000) {
+    return fail("figure size must be within 200..4000 pixels, got " +
+                std::to_string(width) + "x" + std::to_string(height));
+  }
+  std::string reason;
+  if (range && !range->IsValid(&reason)) return fail(reason);
+  if (!view.IsValid(&reason)) return fail(reason);
+  if (streamlines && !streamline_options.IsValid(&reason)) return fail(reason);
+  for (const std::string* text : {&axis_symbol, &axis_unit, &title}) {
+    for (const char c : *text) {
+      if (c < 32 || c > 126) {
+        return fail("figure text must be printable ASCII: '" + *text + "'");
+      }
+    }
+  }
+  return true;
+}
+
+namespace {
+
+// Everything is drawn at kSuper times the output size, then averaged down
+// (INTER_AREA): smooth edges, fills and text on top of LINE_AA.
+constexpr int kSuper = 2;
+// Sub-pixel precision of OpenCV drawing calls (coordinates x 16).
+constexpr int kShift = 4;
+
+cv::Scalar Bgr(const Rgb& c) { return cv::Scalar(c.b, c.g, c.r); }
+
+cv::Point Fixed(const Eigen::Vector2d& p) {
+  // Outlines far outside the image stay far outside; clamp keeps int range.
+  const double limit = 1e6;
+  return cv::Point(
+      static_cast<int>(std::lround(std::clamp(p.x(), -limit, limit) * 16.0)),
+      static_cast<int>(std::lround(std::clamp(p.y(), -limit, limit) * 16.0)));
+}
+
+struct Box {
+  double x0, y0, x1, y1;
+};
+
+// Liang-Barsky: clips segment a-b to the box; false if nothing is left.
+bool ClipSegment(const Box& box, Eigen::Vector2d* a, Eigen::Vector2d* b) {
+  const Eigen::Vector2d d = *b - *a;
+  double t0 = 0.0;
+  double t1 = 1.0;
+  const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
+  const double q[4] = {a->x() - box.x0, box.x1 - a->x(), a->y() - box.y0,
+                       box.y1 - a->y()};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return false;
+      continue;
+    }
+    const double t = q[i] / p[i];
+    if (p[i] < 0.0) {
+      t0 = std::max(t0, t);
+    } else {
+      t1 = std::min(t1, t);
+    }
+    if (t0 > t1) return false;
+  }
+  const Eigen::Vector2d start = *a + t0 * d;
+  *b = *a + t1 * d;
+  *a = start;
+  return true;
+}
+
+class Canvas {
+ public:
+  Canvas(int width, int height)
+      : mat_(height * kSuper, width * kSuper, CV_8UC3, Bgr(kBackground)) {
+    const double w = mat_.cols;
+    const double h = mat_.rows;
+    clip_ = {-w, -h, 2.0 * w, 2.0 * h};
+  }
+
+  cv::Mat& mat() { return mat_; }
+
+  // Draws a polyline (pixel coordinates of the supersampled canvas), solid
+  // or dashed (dash lengths in output pixels).
+  void Polyline(const std::vector<Eigen::Vector2d>& points, bool closed,
+                const Rgb& colour, double width_px, double dash_on = 0.0,
+                double dash_off = 0.0) {
+    if (points.size() < 2) return;
+    std::vector<Eigen::Vector2d> path = points;
+    if (closed) path.push_back(points.front());
+    const int thickness =
+        std::max(1, static_cast<int>(std::lround(width_px * kSuper)));
+    std::vector<std::vector<cv::Point>> pieces;
+    std::vector<cv::Point> piece;
+    const auto flush = [&]() {
+      if (piece.size() >= 2) pieces.push_back(piece);
+      piece.clear();
+    };
+    const bool dashed = dash_on > 0.0 && dash_off > 0.0;
+    const double on = dash_on * kSuper;
+    const double period = (dash_on + dash_off) * kSuper;
+    double phase = 0.0;  // arc length into the current dash period
+    for (size_t i = 0; i + 1 < path.size(); ++i) {
+      Eigen::Vector2d a = path[i];
+      Eigen::Vector2d b = path[i + 1];
+      const double full = (b - a).norm();
+      if (!ClipSegment(clip_, &a, &b)) {
+        flush();
+        if (dashed) phase = std::fmod(phase + full, period);
+        continue;
+      }
+      if (a != path[i]) flush();
+      if (!dashed) {
+        if (piece.empty()) piece.push_back(Fixed(a));
+        piece.push_back(Fixed(b));
+        if (b != path[i + 1]) flush();
+        continue;
+      }
+      // Walk the segment through the dash pattern.
+      const double length = (b - a).norm();
+      if (length == 0.0) continue;
+      double s = 0.0;
+      while (s < length) {
+        if (phase < on) {
+          const double advance = std::min(on - phase, length - s);
+          if (piece.empty()) piece.push_back(Fixed(a + (b - a) * (s / length)));
+          s += advance;
+          phase += advance;
+          piece.push_back(Fixed(a + (b - a) * (s / length)));
+          if (phase >= on) flush();
+        } else {
+          const double advance = std::min(period - phase, length - s);
+          s += advance;
+          phase += advance;
+          if (phase >= period) phase = 0.0;
+        }
+      }
+      if (b != path[i + 1]) flush();
+    }
+    flush();
+    if (!pieces.empty()) {
+      cv::polylines(mat_, pieces, false, Bgr(colour), thickness, cv::LINE_AA,
+                    kShift);
+    }
+  }
+
+  void FillPolygon(const std::vector<Eigen::Vector2d>& points,
+                   const Rgb& colour) {
+    if (points.size() < 3) return;
+    std::vector<cv::Point> poly;
+    poly.reserve(points.size());
+    for (const Eigen::Vector2d& p : points) poly.push_back(Fixed(p));
+    cv::fillPoly(mat_, std::vector<std::vector<cv::Point>>{poly}, Bgr(colour),
+                 cv::LINE_AA, kShift);
+  }
+
+  void Disc(const Eigen::Vector2d& c, double radius_px, const Rgb& colour) {
+    cv::circle(mat_, Fixed(c), static_cast<int>(radius_px * kSuper * 16),
+               Bgr(colour), cv::FILLED, cv::LINE_AA, kShift);
+  }
+
+ private:
+  cv::Mat mat_;
+  Box clip_;
+};
+
+// A filled star of five points centred at c (canvas pixels).
+std::vector<Eigen::Vector2d> Star(const Eigen::Vector2d& c, double outer) {
+  std::vector<Eigen::Vector2d> points;
+  const double inner = outer * 0.42;
+  for (int k = 0; k < 10; ++k) {
+    const double angle = -M_PI / 2 + k * M_PI / 5;
+    const double r = k % 2 == 0 ? outer : inner;
+    points.emplace_back(c.x() + r * std::cos(angle), c.y() + r * std::sin(angle));
+  }
+  return points;
+}
+
+std::vector<Eigen::Vector2d> Diamond(const Eigen::Vector2d& c, double r) {
+  return {{c.x(), c.y() - r}, {c.x() + r, c.y()}, {c.x(), c.y() + r},
+          {c.x() - r, c.y()}};
+}
+
+// Arrowhead at the middle (by length) of a pixel polyline.
+void Arrow(Canvas* canvas, const std::vector<Eigen::Vector2d>& line,
+           const Rgb& colour) {
+  if (line.size() < 3) return;
+  double total = 0.0;
+  for (size_t i = 0; i + 1 < line.size(); ++i) {
+    total += (line[i + 1] - line[i]).norm();
+  }
+  double run = 0.0;
+  for (size_t i = 0; i + 1 < line.size(); ++i) {
+    const double piece = (line[i + 1] - line[i]).norm();
+    if (run + piece >= 0.5 * total && piece > 0.0) {
+      const Eigen::Vector2d tip =
+          line[i] + (line[i + 1] - line[i]) * ((0.5 * total - run) / piece);
+      // Direction over a few pixels, robust to tiny steps.
+      const size_t j0 = i > 2 ? i - 2 : 0;
+      const size_t j1 = std::min(line.size() - 1, i + 3);
+      Eigen::Vector2d u = line[j1] - line[j0];
+      if (u.norm() == 0.0) return;
+      u.normalize();
+      const Eigen::Vector2d side(-u.y(), u.x());
+      const double length = 8.0 * kSuper;
+      const double half = 3.2 * kSuper;
+      const Eigen::Vector2d head = tip + 0.5 * length * u;
+      const Eigen::Vector2d back = tip - 0.5 * length * u;
+      canvas->FillPolygon({head, back + half * side, back - half * side},
+                          colour);
+      return;
+    }
+    run += piece;
+  }
+}
+
+struct Layout {
+  int left;
+  int right;
+  int top;
+  int bottom;
+};
+
+double TextScale() { return 0.5 * kSuper; }
+
+void PutText(cv::Mat* mat, const std::string& text, const cv::Point& origin,
+             double scale, const Rgb& colour) {
+  cv::putText(*mat, text, origin, cv::FONT_HERSHEY_SIMPLEX, scale,
+              Bgr(colour), kSuper, cv::LINE_AA);
+}
+
+cv::Size TextSize(const std::string& text, double scale, int* baseline) {
+  return cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, kSuper,
+                         baseline);
+}
+
+// The axis name: a Greek glyph or text, a subscript index, an optional
+// unit. Centred horizontally at `centre_x` (canvas pixels) with its
+// baseline at `baseline_y`; or, with `right_x` >= 0, right-aligned there.
+void AxisName(cv::Mat* mat, const FigureOptions& options, int axis,
+              double anchor_x, double baseline_y, bool right_aligned) {
+  const double cap = 15.0 * kSuper;  // height of the main symbol
+  const double scale = TextScale() * 1.3;
+  const double sub_scale = TextScale() * 0.95;
+  const std::string index = std::to_string(axis + 1);
+  const std::string unit =
+      options.axis_unit.empty() ? "" : " (" + options.axis_unit + ")";
+  int baseline = 0;
+  double symbol_width = 0.0;
+  const Glyph glyph = GreekGlyph(options.axis_symbol);
+  const bool greek = !glyph.strokes.empty();
+  if (greek) {
+    symbol_width = glyph.advance * cap;
+  } else {
+    symbol_width = TextSize(options.axis_symbol, scale, &baseline).width;
+  }
+  const double index_width = TextSize(index, sub_scale, &baseline).width;
+  const double unit_width =
+      unit.empty() ? 0.0 : TextSize(unit, scale, &baseline).width;
+  const double total = symbol_width + index_width + 2 * kSuper + unit_width;
+  double x = right_aligned ? anchor_x - total : anchor_x - 0.5 * total;
+  const Rgb black{0, 0, 0};
+  if (greek) {
+    for (const std::vector<Eigen::Vector2d>& stroke : glyph.strokes) {
+      std::vector<cv::Point> points;
+      for (const Eigen::Vector2d& q : stroke) {
+        points.push_back(
+            Fixed(Eigen::Vector2d(x + q.x() * cap, baseline_y - q.y() * cap)));
+      }
+      cv::polylines(*mat, points, false, Bgr(black),
+                    static_cast<int>(std::lround(1.6 * kSuper)), cv::LINE_AA,
+                    kShift);
+    }
+  } else {
+    PutText(mat, options.axis_symbol,
+            cv::Point(static_cast<int>(x), static_cast<int>(baseline_y)),
+            scale, black);
+  }
+  x += symbol_width + kSuper;
+  PutText(mat, index,
+          cv::Point(static_cast<int>(x),
+                    static_cast<int>(baseline_y + 0.3 * cap)),
+          sub_scale, black);
+  x += index_width + kSuper;
+  if (!unit.empty()) {
+    PutText(mat, unit,
+            cv::Point(static_cast<int>(x), static_cast<int>(baseline_y)), scale,
+            black);
+  }
+}
+
+void DrawAxes(Canvas* canvas, const PlotFrame& frame,
+              const FigureOptions& options) {
+  cv::Mat& mat = canvas->mat();
+  const PixelRect& r = frame.rect();
+  const PlotRange& range = frame.range();
+  const Rgb black{0, 0, 0};
+  const int line = kSuper;
+  const double x0 = r.left;
+  const double y0 = r.top;
+  const double x1 = r.left + r.width;
+  const double y1 = r.top + r.height;
+  cv::rectangle(mat, Fixed({x0, y0}), Fixed({x1, y1}), Bgr(black), line,
+                cv::LINE_AA, kShift);
+  const double tick = 6.0 * kSuper;
+  const double scale = TextScale();
+  int baseline = 0;
+  const int text_height = TextSize("0", scale, &baseline).height;
+
+  const int x_target = std::max(3, static_cast<int>(r.width / (95.0 * kSuper)));
+  const std::vector<double> xt = NiceTicks(range.x_min, range.x_max, x_target);
+  const double x_step = xt.size() > 1 ? xt[1] - xt[0] : range.width();
+  for (const double v : xt) {
+    const double px = frame.ToPixel({v, range.y_min}).x();
+    cv::line(mat, Fixed({px, y1}), Fixed({px, y1 - tick}), Bgr(black), line,
+             cv::LINE_AA, kShift);
+    cv::line(mat, Fixed({px, y0}), Fixed({px, y0 + tick}), Bgr(black), line,
+             cv::LINE_AA, kShift);
+    const std::string label = TickLabel(v, x_step);
+    const cv::Size size = TextSize(label, scale, &baseline);
+    PutText(&mat, label,
+            cv::Point(static_cast<int>(px - 0.5 * size.width),
+                      static_cast<int>(y1 + 8 * kSuper + text_height)),
+            scale, black);
+  }
+  const int y_target = std::max(3, static_cast<int>(r.height / (80.0 * kSuper)));
+  const std::vector<double> yt = NiceTicks(range.y_min, range.y_max, y_target);
+  const double y_step = yt.size() > 1 ? yt[1] - yt[0] : range.height();
+  int widest = 0;
+  for (const double v : yt) {
+    const double py = frame.ToPixel({range.x_min, v}).y();
+    cv::line(mat, Fixed({x0, py}), Fixed({x0 + tick, py}), Bgr(black), line,
+             cv::LINE_AA, kShift);
+    cv::line(mat, Fixed({x1, py}), Fixed({x1 - tick, py}), Bgr(black), line,
+             cv::LINE_AA, kShift);
+    const std::string label = TickLabel(v, y_step);
+    const cv::Size size = TextSize(label, scale, &baseline);
+    widest = std::max(widest, size.width);
+    PutText(&mat, label,
+            cv::Point(static_cast<int>(x0 - 6 * kSuper - size.width),
+                      static_cast<int>(py + 0.5 * text_height)),
+            scale, black);
+  }
+  // Axis names: below the x tick labels, left of the y tick labels.
+  AxisName(&mat, options, options.view.axis_x, 0.5 * (x0 + x1),
+           y1 + 8 * kSuper + 2 * text_height + 18 * kSuper, false);
+  AxisName(&mat, options, options.view.axis_y,
+           x0 - 6 * kSuper - widest - 8 * kSuper, 0.5 * (y0 + y1) + 7 * kSuper,
+           true);
+  if (!options.title.empty()) {
+    const double title_scale = scale * 1.2;
+    const cv::Size size = TextSize(options.title, title_scale, &baseline);
+    PutText(&mat, options.title,
+            cv::Point(static_cast<int>(0.5 * (x0 + x1) - 0.5 * size.width),
+                      static_cast<int>(y0 - 10 * kSuper)),
+            title_scale, black);
+  }
+}
+
+void CheckDimension(const Eigen::Ref<const Eigen::VectorXd>& x, int d,
+                    const char* what) {
+  if (x.size() != d) {
+    throw std::invalid_argument(std::string("RenderFigure: ") + what +
+                                " has dimension " + std::to_string(x.size()) +
+                                ", the view has " + std::to_string(d));
+  }
+  if (!x.allFinite()) {
+    throw std::invalid_argument(std::string("RenderFigure: ") + what +
+                                " is not finite");
+  }
+}
+
+}  // namespace
+
+RenderedFigure RenderFigure(const Figure& figure,
+                            const FigureOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("RenderFigure: " + why);
+  const SliceView& view = options.view;
+  const int d = view.dimension();
+  for (const Obstacle<Eigen::Dynamic>& obstacle : figure.obstacles) {
+    if (obstacle.dimension() != d) {
+      throw std::invalid_argument(
+          "RenderFigure: obstacle '" + obstacle.name() + "' has dimension " +
+          std::to_string(obstacle.dimension()) + ", the view has " +
+          std::to_string(d));
+    }
+  }
+  for (const FigureTrajectory& trajectory : figure.trajectories) {
+    if (trajectory.states.cols() == 0) {
+      throw std::invalid_argument("RenderFigure: empty trajectory");
+    }
+    for (int i = 0; i < trajectory.states.cols(); ++i) {
+      CheckDimension(trajectory.states.col(i), d, "trajectory state");
+    }
+    if (!trajectory.escaping.empty() &&
+        trajectory.escaping.size() !=
+            static_cast<size_t>(trajectory.states.cols())) {
+      throw std::invalid_argument(
+          "RenderFigure: trajectory escaping flags must have one entry per "
+          "state");
+    }
+  }
+  if (figure.target) CheckDimension(*figure.target, d, "target");
+
+  const Layout layout{82, 22, options.title.empty() ? 18 : 42, 64};
+  const int plot_w = options.width - layout.left - layout.right;
+  const int plot_h = options.height - layout.top - layout.bottom;
+  const double aspect = static_cast<double>(plot_w) / plot_h;
+
+  // The window: given, or fitted to what moves plus nearby obstacles.
+  std::vector<Eigen::Vector2d> anchors;
+  for (const FigureTrajectory& trajectory : figure.trajectories) {
+    for (int i = 0; i < trajectory.states.cols(); ++i) {
+      anchors.push_back(view.Project(trajectory.states.col(i)));
+    }
+  }
+  if (figure.target) anchors.push_back(view.Project(*figure.target));
+  PlotRange search;
+  if (options.range) {
+    search = *options.range;
+  } else if (!anchors.empty()) {
+    search = FitRange(anchors, 1.0, aspect);
+  } else {
+    std::vector<Eigen::Vector2d> centres;
+    for (const auto& obstacle : figure.obstacles) {
+      centres.push_back(view.Project(obstacle.center()));
+    }
+    search = FitRange(centres, 0.5, aspect);
+  }
+  std::vector<ObstacleOutline> outlines;
+  outlines.reserve(figure.obstacles.size());
+  for (const Obstacle<Eigen::Dynamic>& obstacle : figure.obstacles) {
+    outlines.push_back(OutlineObstacle(obstacle, view, search));
+  }
+  PlotRange range;
+  if (options.range) {
+    range = *options.range;
+  } else {
+    std::vector<Eigen::Vector2d> points = anchors;
+    for (const ObstacleOutline& outline : outlines) {
+      const auto& boundary = outline.margin.empty() ? outline.body : outline.margin;
+      for (const Eigen::Vector2d& p : boundary) {
+        Eigen::Vector2d q(std::clamp(p.x(), search.x_min, search.x_max),
+                          std::clamp(p.y(), search.y_min, search.y_max));
+        points.push_back(q);
+      }
+    }
+    range = FitRange(points, 0.06, aspect);
+  }
+
+  Canvas canvas(options.width, options.height);
+  const PlotFrame frame(range, {static_cast<double>(layout.left * kSuper),
+                                static_cast<double>(layout.top * kSuper),
+                                static_cast<double>(plot_w * kSuper),
+                                static_cast<double>(plot_h * kSuper)});
+  const auto to_pixels = [&frame](const std::vector<Eigen::Vector2d>& plane) {
+    std::vector<Eigen::Vector2d> pixels;
+    pixels.reserve(plane.size());
+    for (const Eigen::Vector2d& p : plane) pixels.push_back(frame.ToPixel(p));
+    return pixels;
+  };
+
+  for (const ObstacleOutline& outline : outlines) {
+    canvas.FillPolygon(to_pixels(outline.body), kObstacleFill);
+  }
+
+  RenderedFigure result{Image{}, frame, 0};
+  if (options.streamlines && figure.field) {
+    const PlaneField plane = [&](const Eigen::Vector2d& p, Eigen::Vector2d* v) {
+      const Eigen::VectorXd x = view.Lift(p);
+      for (const Obstacle<Eigen::Dynamic>& obstacle : figure.obstacles) {
+        if (obstacle.Gamma(x) < 1.0) return false;
+      }
+      Eigen::VectorXd xdot;
+      if (!figure.field(x, &xdot) || xdot.size() != d) return false;
+      *v = view.Project(xdot);
+      return true;
+    };
+    const std::vector<Streamline> lines =
+        TraceStreamlines(plane, range, options.streamline_options);
+    result.num_streamlines = static_cast<int>(lines.size());
+    for (const Streamline& line : lines) {
+      const std::vector<Eigen::Vector2d> pixels = to_pixels(line);
+      canvas.Polyline(pixels, false, kStreamlineColour, 0.9);
+      Arrow(&canvas, pixels, kStreamlineColour);
+    }
+  }
+
+  for (const ObstacleOutline& outline : outlines) {
+    if (!outline.margin.empty()) {
+      canvas.Polyline(to_pixels(outline.margin), true, kMarginColour, 1.2, 6.0,
+                      4.0);
+    }
+    canvas.Polyline(to_pixels(outline.body), true, kObstacleEdge, 1.2);
+  }
+
+  // Nominal runs underneath, then the modulated ones.
+  for (const int pass : {0, 1}) {
+    for (const FigureTrajectory& trajectory : figure.trajectories) {
+      const bool nominal = trajectory.kind == TrajectoryKind::kNominal;
+      if (nominal != (pass == 0)) continue;
+      std::vector<Eigen::Vector2d> plane;
+      for (int i = 0; i < trajectory.states.cols(); ++i) {
+        plane.push_back(view.Project(trajectory.states.col(i)));
+      }
+      const std::vector<Eigen::Vector2d> pixels = to_pixels(plane);
+      switch (trajectory.kind) {
+        case TrajectoryKind::kModulated:
+          canvas.Polyline(pixels, false, kModulatedColour, 2.0);
+          break;
+        case TrajectoryKind::kStalled:
+          canvas.Polyline(pixels, false, kModulatedColour, 2.0, 7.0, 4.0);
+          break;
+        case TrajectoryKind::kNominal:
+          canvas.Polyline(pixels, false, kNominalColour, 1.8, 7.0, 4.0);
+          break;
+      }
+      if (!trajectory.escaping.empty()) {
+        std::vector<Eigen::Vector2d> run;
+        for (size_t i = 0; i < pixels.size(); ++i) {
+          if (trajectory.escaping[i]) {
+            if (run.empty() && i > 0) run.push_back(pixels[i - 1]);
+            run.push_back(pixels[i]);
+          } else if (!run.empty()) {
+            run.push_back(pixels[i]);
+            canvas.Polyline(run, false, kEscapeColour, 4.0);
+            run.clear();
+          }
+        }
+        canvas.Polyline(run, false, kEscapeColour, 4.0);
+      }
+      if (!pixels.empty()) {
+        const Rgb black{0, 0, 0};
+        canvas.Disc(pixels.front(), nominal ? 3.0 : 4.0, black);
+        if (trajectory.kind == TrajectoryKind::kStalled) {
+          canvas.Polyline(Diamond(pixels.back(), 6.0 * kSuper), true, black,
+                          1.5);
+        }
+      }
+    }
+  }
+  if (figure.target) {
+    const Eigen::Vector2d star = frame.ToPixel(view.Project(*figure.target));
+    canvas.FillPolygon(Star(star, 9.0 * kSuper), Rgb{0, 0, 0});
+  }
+
+  // Blank the margins (drawing above may overflow the plot area), then axes.
+  cv::Mat& mat = canvas.mat();
+  const int l = layout.left * kSuper;
+  const int t = layout.top * kSuper;
+  const int pw = plot_w * kSuper;
+  const int ph = plot_h * kSuper;
+  const cv::Scalar white = Bgr(kBackground);
+  cv::rectangle(mat, cv::Rect(0, 0, mat.cols, t), white, cv::FILLED);
+  cv::rectangle(mat, cv::Rect(0, t + ph, mat.cols, mat.rows - t - ph), white,
+                cv::FILLED);
+  cv::rectangle(mat, cv::Rect(0, 0, l, mat.rows), white, cv::FILLED);
+  cv::rectangle(mat, cv::Rect(l + pw, 0, mat.cols - l - pw, mat.rows), white,
+                cv::FILLED);
+  DrawAxes(&canvas, frame, options);
+
+  cv::Mat small;
+  cv::resize(mat, small, cv::Size(options.width, options.height), 0, 0,
+             cv::INTER_AREA);
+  cv::Mat rgb;
+  cv::cvtColor(small, rgb, cv::COLOR_BGR2RGB);
+  Image& image = result.image;
+  image.width = rgb.cols;
+  image.height = rgb.rows;
+  image.rgb.resize(static_cast<size_t>(rgb.cols) * rgb.rows * 3);
+  for (int r = 0; r < rgb.rows; ++r) {
+    std::memcpy(image.rgb.data() + static_cast<size_t>(r) * rgb.cols * 3,
+                rgb.ptr(r), static_cast<size_t>(rgb.cols) * 3);
+  }
+  result.frame =
+      PlotFrame(range, {static_cast<double>(layout.left),
+                        static_cast<double>(layout.top),
+                        static_cast<double>(plot_w),
+                        static_cast<double>(plot_h)});
+  return result;
+}
+
+}  // namespace plot
+}  // namespace dsavoid
