@@ -23,6 +23,17 @@ bool ModulationOptions::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// 1 / Gamma^(1/rho) for Gamma = 1 + gap in [1, kGammaMax]; in log form for
+// rho != 1, so that no rho overflows.
+double GammaPowerTerm(double gap, double rho) {
+  const double gamma = std::min(gap + 1.0, kGammaMax);
+  return rho == 1.0 ? 1.0 / gamma : std::exp(-std::log(gamma) / rho);
+}
+
+}  // namespace
+
 template <int D>
 Modulator<D>::Modulator(std::vector<Obstacle<D>> obstacles,
                         ModulationOptions options)
@@ -41,6 +52,7 @@ Modulator<D>::Modulator(std::vector<Obstacle<D>> obstacles,
   gamma_.assign(K, 0.0);
   gm1_.assign(K, 0.0);
   omega_.assign(K, 0.0);
+  inverse_gap_.assign(K, 0.0);
   normal_.assign(K, Vector::Zero(dimension_));
 }
 
@@ -141,9 +153,7 @@ template <int D>
 bool Modulator<D>::Eigenvalues(int k, const Vector& f_rel, double* lambda_1,
                                double* lambda_t) const {
   const Obstacle<D>& obstacle = obstacles_[k];
-  // Gamma^(-1/rho) in log form: no overflow for any rho, Gamma in [1, max].
-  const double gamma = std::min(gm1_[k] + 1.0, kGammaMax);
-  const double s = omega_[k] * std::exp(-std::log(gamma) / obstacle.reactivity());
+  const double s = omega_[k] * GammaPowerTerm(gm1_[k], obstacle.reactivity());
   if (options_.relevance_threshold > 0.0 && s <= options_.relevance_threshold) {
     return false;  // every |lambda - 1| <= s <= sigma (footnote 7)
   }
@@ -171,14 +181,16 @@ Modulated<D> Modulator<D>::Run(const Vector& x_W, const Vector& f_W,
   if (HandleSpecial(f_W, &out)) return out;
 
   const double sigma = options_.relevance_threshold;
+  InverseGaps(gm1_.data(), K, inverse_gap_.data());
   Vector v_o = Vector::Zero(x_W.size());
   for (int k = 0; k < K; ++k) {
     const Obstacle<D>& obstacle = obstacles_[k];
     // Culling: omega_k <= 1, so Gamma^(-1/rho) <= sigma means irrelevant.
     const bool candidate =
         sigma == 0.0 ||
-        std::exp(-std::log(gm1_[k] + 1.0) / obstacle.reactivity()) > sigma;
-    omega_[k] = candidate ? Weight(gm1_.data(), K, k) : 0.0;
+        GammaPowerTerm(gm1_[k], obstacle.reactivity()) > sigma;
+    omega_[k] = candidate ? Weight(gm1_.data(), inverse_gap_.data(), K, k)
+                          : 0.0;
     v_o += omega_[k] * obstacle.velocity();
   }
   Vector v = f_W - v_o;

@@ -1,5 +1,6 @@
 #include "dsavoid/core/obstacle.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -18,6 +19,16 @@ Obstacle<D>::Obstacle(std::unique_ptr<Shape> shape) : shape_(std::move(shape)) {
   eta_ = Vector::Ones(d);
   inv_eta_ = Vector::Ones(d);
   velocity_ = Vector::Zero(d);
+  quadratic_weights_ = Vector::Zero(d);
+  quadratic_ = shape_->QuadraticWeights(quadratic_weights_);
+  UpdateQuadraticForm();
+}
+
+template <int D>
+void Obstacle<D>::UpdateQuadraticForm() {
+  if (!quadratic_) return;
+  const Vector w = quadratic_weights_.cwiseProduct(inv_eta_.cwiseAbs2());
+  Q_ = rotation_ * w.asDiagonal() * rotation_.transpose();
 }
 
 template <int D>
@@ -30,7 +41,10 @@ Obstacle<D>::Obstacle(const Obstacle& other)
       inv_eta_(other.inv_eta_),
       rho_(other.rho_),
       tail_effect_(other.tail_effect_),
-      velocity_(other.velocity_) {}
+      velocity_(other.velocity_),
+      quadratic_(other.quadratic_),
+      quadratic_weights_(other.quadratic_weights_),
+      Q_(other.Q_) {}
 
 template <int D>
 Obstacle<D>& Obstacle<D>::operator=(const Obstacle& other) {
@@ -48,6 +62,7 @@ void Obstacle<D>::SetPose(const Vector& center_W, const Matrix& R_WO) {
   ValidateRotation(R_WO);
   center_ = center_W;
   rotation_ = R_WO;
+  UpdateQuadraticForm();
 }
 
 template <int D>
@@ -60,6 +75,7 @@ void Obstacle<D>::set_safety_factor(const Vector& eta) {
   }
   eta_ = eta;
   inv_eta_ = eta.cwiseInverse();
+  UpdateQuadraticForm();
 }
 
 template <int D>
@@ -92,12 +108,27 @@ typename Obstacle<D>::Vector Obstacle<D>::ScaledLocal(
 
 template <int D>
 double Obstacle<D>::Gamma(const Vector& x_W) const {
+  if (quadratic_) {
+    const Vector offset_W = x_W - center_;
+    const double gamma = offset_W.dot(Q_ * offset_W);
+    if (std::isfinite(gamma)) return std::min(gamma, kGammaMax);
+  }
   const Vector x_O = ScaledLocal(x_W);
   return shape_->Gamma(x_O);
 }
 
 template <int D>
 double Obstacle<D>::GammaAndNormal(const Vector& x_W, Vector* n_W) const {
+  if (quadratic_) {
+    const Vector offset_W = x_W - center_;
+    const Vector Q_offset = Q_ * offset_W;
+    const double gamma = offset_W.dot(Q_offset);
+    if (std::isfinite(gamma) && Q_offset.allFinite()) {
+      *n_W = 2.0 * Q_offset;
+      return std::min(gamma, kGammaMax);
+    }
+    // Overflow: the general path below scales the gradient safely.
+  }
   const Vector x_O = ScaledLocal(x_W);
   Vector grad_O(x_O.size());
   const double gamma = shape_->GammaAndGradient(x_O, grad_O);

@@ -12,6 +12,10 @@ Shape::Shape(int dimension) : dimension_(dimension) {
                        dimension);
 }
 
+bool Shape::QuadraticWeights(Eigen::Ref<Eigen::VectorXd>) const {
+  return false;
+}
+
 Eigen::VectorXd Shape::SurfacePoint(
     const Eigen::Ref<const Eigen::VectorXd>& u_S) const {
   DSAVOID_THROW_UNLESS(u_S.size() == dimension(), u_S.size(), dimension());

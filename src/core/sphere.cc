@@ -27,6 +27,11 @@ double Sphere::GammaAndGradient(const Eigen::Ref<const Eigen::VectorXd>& x_S,
   return Gamma(x_S);
 }
 
+bool Sphere::QuadraticWeights(Eigen::Ref<Eigen::VectorXd> weights) const {
+  weights.setConstant(inv_r2_);
+  return true;
+}
+
 std::unique_ptr<Shape> Sphere::Clone() const {
   return std::make_unique<Sphere>(*this);
 }

@@ -119,6 +119,17 @@ double Superellipsoid::GammaAndGradient(
   return std::min(sum, kGammaMax);
 }
 
+bool Superellipsoid::QuadraticWeights(
+    Eigen::Ref<Eigen::VectorXd> weights) const {
+  if (is_asymmetric()) return false;
+  for (int i = 0; i < dimension(); ++i) {
+    const Term& t = terms_[0][i];
+    if (!t.quadratic) return false;
+    weights[i] = t.inv_axis * t.inv_axis;
+  }
+  return true;
+}
+
 std::unique_ptr<Shape> Superellipsoid::Clone() const {
   return std::make_unique<Superellipsoid>(*this);
 }

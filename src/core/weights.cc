@@ -1,23 +1,32 @@
 #include "dsavoid/core/weights.h"
 
+#include <limits>
+
 namespace dsavoid {
 
-double Weight(const double* gamma_minus_one, int count, int k) {
-  const double g_k = gamma_minus_one[k];
-  double omega = 1.0;
-  for (int i = 0; i < count && omega > 0.0; ++i) {
-    if (i == k) continue;
-    const double g_i = gamma_minus_one[i];
-    const double denominator = g_k + g_i;
-    omega *= denominator > 0.0 ? g_i / denominator : 0.5;
+void InverseGaps(const double* gap, int count, double* inverse_gap) {
+  for (int i = 0; i < count; ++i) {
+    inverse_gap[i] = gap[i] > 0.0 ? 1.0 / gap[i]
+                                  : std::numeric_limits<double>::infinity();
   }
-  return omega;
 }
 
-void ComputeWeights(const double* gamma_minus_one, int count, double* omega) {
-  for (int k = 0; k < count; ++k) {
-    omega[k] = Weight(gamma_minus_one, count, k);
+double Weight(const double* gap, const double* inverse_gap, int count,
+              int k) {
+  const double g_k = gap[k];
+  if (g_k == 0.0) {
+    // On boundary k: every factor is g_i / g_i = 1, except the 0/0 ones.
+    double omega = 1.0;
+    for (int i = 0; i < count; ++i) {
+      if (i != k && gap[i] == 0.0) omega *= 0.5;
+    }
+    return omega;
   }
+  double denominator = 1.0;
+  for (int i = 0; i < count; ++i) {
+    if (i != k) denominator *= 1.0 + g_k * inverse_gap[i];
+  }
+  return 1.0 / denominator;  // +inf -> 0
 }
 
 }  // namespace dsavoid

@@ -46,6 +46,33 @@ TEST(ObstacleTest, NormalIsChainRuleGradient) {
   CheckNormalAgainstFiniteDifferences<Eigen::Dynamic>(7, 3);
 }
 
+TEST(ObstacleTest, QuadraticFastPathMatchesShape) {
+  std::mt19937 rng(4);
+  for (int trial = 0; trial < 20; ++trial) {
+    Obstacle<3> ellipsoid(std::make_unique<Superellipsoid>(
+        std::vector<double>{0.5, 1.0, 2.0}, std::vector<double>{1, 1, 1}));
+    ellipsoid.SetPose(Vec<3>(1, -2, 3), Mat<3>(testing::RandomRotation(3, &rng)));
+    ellipsoid.set_safety_factor(Vec<3>(1.1, 1.5, 1.2));
+    const Vec<3> x = Vec<3>(testing::RandomDirection(3, &rng)) * 4.0;
+    const Vec<3> x_O = ellipsoid.ScaledLocal(x);
+    Eigen::VectorXd grad(3);
+    const double gamma = ellipsoid.shape().GammaAndGradient(x_O, grad);
+    const Vec<3> n_expected =
+        ellipsoid.rotation() *
+        grad.cwiseProduct(Eigen::VectorXd(ellipsoid.safety_factor().cwiseInverse()));
+    Vec<3> n;
+    EXPECT_NEAR(ellipsoid.GammaAndNormal(x, &n), gamma, 1e-12 * gamma);
+    EXPECT_NEAR(ellipsoid.Gamma(x), gamma, 1e-12 * gamma);
+    EXPECT_TRUE(n.isApprox(n_expected, 1e-12));
+  }
+  // Overflow falls back to the general path: finite direction.
+  Obstacle<2> sphere(std::make_unique<Sphere>(2, 1e-100));
+  Vec<2> n;
+  EXPECT_EQ(sphere.GammaAndNormal(Vec<2>(1e200, 0), &n), kGammaMax);
+  EXPECT_TRUE(n.allFinite());
+  EXPECT_GT(n[0], 0.0);
+}
+
 TEST(ObstacleTest, SafetyFactorInflatesPerAxis) {
   Obstacle<2> obstacle(std::make_unique<Sphere>(2, 1.0));
   obstacle.set_safety_factor(Vec<2>(1.3, 2.0));

@@ -154,6 +154,7 @@ class Modulator {
   mutable std::vector<double> gamma_;
   mutable std::vector<double> gm1_;
   mutable std::vector<double> omega_;
+  mutable std::vector<double> inverse_gap_;
   mutable std::vector<Vector> normal_;  // unit normals in W
 };
 

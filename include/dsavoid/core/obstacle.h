@@ -24,6 +24,10 @@ namespace dsavoid {
 /// so the inflated surface Gamma(x~) = 1 is itself impenetrable, also for an
 /// anisotropic eta.
 ///
+/// Spheres and ellipsoids (Shape::QuadraticWeights) are evaluated as one
+/// quadratic form Gamma = (x - c)^T Q (x - c), Q = R diag(w ./ eta.^2) R^T,
+/// kept up to date with the pose: the same function, in fewer operations.
+///
 /// Evaluation allocates nothing; copies are deep.
 template <int D>
 class Obstacle {
@@ -100,6 +104,11 @@ class Obstacle {
   double rho_ = 1.0;
   bool tail_effect_ = true;
   Vector velocity_;
+  // Quadratic-form fast path (see the class comment).
+  bool quadratic_ = false;
+  Vector quadratic_weights_;
+  Matrix Q_;
+  void UpdateQuadraticForm();
 };
 
 extern template class Obstacle<2>;

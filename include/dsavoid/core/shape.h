@@ -51,6 +51,11 @@ class Shape {
   /// A deep copy.
   virtual std::unique_ptr<Shape> Clone() const = 0;
 
+  /// True if Gamma(x) = sum_i w_i x_i^2 exactly (a sphere or ellipsoid);
+  /// then `weights` (size d) receives w. Lets Obstacle evaluate Gamma as one
+  /// quadratic form in world coordinates. Default: false.
+  virtual bool QuadraticWeights(Eigen::Ref<Eigen::VectorXd> weights) const;
+
   /// The point t u on the surface Gamma = 1 along the ray through the unit
   /// direction `u_S`, found by bisection on t (exact to ~1e-12 relative).
   /// Used to draw and mesh envelopes; not a hot path.
