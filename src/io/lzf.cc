@@ -121,10 +121,14 @@ LzfResult LzfDecompress(const std::uint8_t* input, std::size_t input_size,
     if (length > output_size - out) {
       return fail(LzfStatus::kOutputOverflow, start, length);
     }
-    // Byte by byte: with distance < length the copy reads what it writes.
     const std::uint8_t* from = output + (out - distance);
     std::uint8_t* to = output + out;
-    for (std::size_t i = 0; i < length; ++i) to[i] = from[i];
+    if (distance >= length) {
+      std::memcpy(to, from, length);
+    } else {
+      // Overlapping: the copy reads bytes it has just written.
+      for (std::size_t i = 0; i < length; ++i) to[i] = from[i];
+    }
     out += length;
   }
   if (out < output_size) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,7 +28,46 @@ constexpr std::uint64_t kMaxCount = std::uint64_t{1} << 24;
 constexpr std::uint64_t kMaxPointSize = std::uint64_t{1} << 24;
 constexpr double kQuaternionNormTolerance = 1e-3;
 
+// PCD binary data is little-endian; the loaders below read it in place.
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
+              "the PCD reader assumes a little-endian host");
+
 enum class DataKind { kAscii, kBinary, kBinaryCompressed };
+
+using Loader = double (*)(const std::uint8_t*);
+
+template <typename T>
+double Load(const std::uint8_t* p) {
+  T value;
+  std::memcpy(&value, p, sizeof value);
+  return static_cast<double>(value);
+}
+
+Loader LoaderFor(ScalarType type) {
+  switch (type) {
+    case ScalarType::kInt8:
+      return &Load<std::int8_t>;
+    case ScalarType::kUint8:
+      return &Load<std::uint8_t>;
+    case ScalarType::kInt16:
+      return &Load<std::int16_t>;
+    case ScalarType::kUint16:
+      return &Load<std::uint16_t>;
+    case ScalarType::kInt32:
+      return &Load<std::int32_t>;
+    case ScalarType::kUint32:
+      return &Load<std::uint32_t>;
+    case ScalarType::kInt64:
+      return &Load<std::int64_t>;
+    case ScalarType::kUint64:
+      return &Load<std::uint64_t>;
+    case ScalarType::kFloat32:
+      return &Load<float>;
+    case ScalarType::kFloat64:
+      return &Load<double>;
+  }
+  return &Load<float>;
+}
 
 struct Field {
   std::string name;
@@ -395,8 +435,8 @@ class PcdParser {
 
   // Sizes the outputs for the declared point count (already checked against
   // the data present).
-  void Allocate() {
-    const auto n = static_cast<Eigen::Index>(points_);
+  void Allocate(std::uint64_t count) {
+    const auto n = static_cast<Eigen::Index>(count);
     cloud_.points.resize(3, n);
     if (cloud_.organized) cloud_.pixels.resize(2, n);
     if (rgb_ >= 0) cloud_.rgb.resize(3, n);
@@ -424,9 +464,11 @@ class PcdParser {
   }
 
   void Finish() {
-    cloud_.points.conservativeResize(3, kept_);
-    if (cloud_.organized) cloud_.pixels.conservativeResize(2, kept_);
-    if (rgb_ >= 0) cloud_.rgb.conservativeResize(3, kept_);
+    if (kept_ != cloud_.points.cols()) {
+      cloud_.points.conservativeResize(3, kept_);
+      if (cloud_.organized) cloud_.pixels.conservativeResize(2, kept_);
+      if (rgb_ >= 0) cloud_.rgb.conservativeResize(3, kept_);
+    }
     cloud_.stats.points_valid = kept_;
   }
 
@@ -448,7 +490,7 @@ class PcdParser {
                std::to_string(values_per_point) + " values",
            std::to_string(Available()) + " bytes of data");
     }
-    Allocate();
+    Allocate(points_);
     LineCursor cursor(bytes_, data_offset_, data_line_ + 1);
     std::string_view line;
     std::vector<std::string_view> tokens;
@@ -484,6 +526,11 @@ class PcdParser {
                  std::string("a number of TYPE ") + field.type_letter +
                      " SIZE " + std::to_string(field.size),
                  Quote(tokens[t]));
+          }
+          // A TYPE F SIZE 4 value is a float, whatever digits the text has:
+          // the same cloud then reads the same in every encoding.
+          if (field.type == ScalarType::kFloat32) {
+            value = static_cast<float>(value);
           }
           for (int axis = 0; axis < 3; ++axis) {
             if (static_cast<int>(f) == xyz_[axis]) xyz[axis] = value;
@@ -546,34 +593,40 @@ class PcdParser {
   // Decodes points from `data`: row-major (point after point) or field-major
   // (one block per field).
   void DecodePoints(const std::uint8_t* data, bool field_major) {
-    Allocate();
-    std::uint64_t stride[3], start[3];
-    ScalarType type[3];
+    Loader load[3];
+    const std::uint8_t* first[3];
+    std::uint64_t stride[3];
     for (int axis = 0; axis < 3; ++axis) {
       const Field& f = fields_[xyz_[axis]];
-      type[axis] = f.type;
+      load[axis] = LoaderFor(f.type);
       stride[axis] =
           field_major ? static_cast<std::uint64_t>(f.size) : point_size_;
-      start[axis] = field_major ? points_ * f.offset : f.offset;
+      first[axis] = data + (field_major ? points_ * f.offset : f.offset);
     }
-    std::uint64_t rgb_stride = 0, rgb_start = 0;
+    const auto point = [&](std::uint64_t i, int axis) {
+      return load[axis](first[axis] + i * stride[axis]);
+    };
+    // Pass 1 counts the finite points so that pass 2 fills buffers of the
+    // exact size (no shrinking copy of a large cloud).
+    std::uint64_t finite = 0;
+    for (std::uint64_t i = 0; i < points_; ++i) {
+      finite += std::isfinite(point(i, 0)) && std::isfinite(point(i, 1)) &&
+                std::isfinite(point(i, 2));
+    }
+    Allocate(finite);
+    const std::uint8_t* rgb_first = nullptr;
+    std::uint64_t rgb_stride = 0;
     if (rgb_ >= 0) {
       rgb_stride = field_major ? 4 : point_size_;
-      rgb_start =
-          field_major ? points_ * fields_[rgb_].offset : fields_[rgb_].offset;
+      rgb_first = data + (field_major ? points_ * fields_[rgb_].offset
+                                      : fields_[rgb_].offset);
     }
     for (std::uint64_t i = 0; i < points_; ++i) {
-      double xyz[3];
-      for (int axis = 0; axis < 3; ++axis) {
-        xyz[axis] = internal::DecodeReal(
-            type[axis], data + start[axis] + i * stride[axis], false);
-      }
       std::uint32_t rgb = 0;
-      if (rgb_ >= 0) {
-        rgb = static_cast<std::uint32_t>(
-            internal::LoadBits(data + rgb_start + i * rgb_stride, 4, false));
+      if (rgb_first != nullptr) {
+        std::memcpy(&rgb, rgb_first + i * rgb_stride, sizeof rgb);
       }
-      Add(i, xyz[0], xyz[1], xyz[2], rgb);
+      Add(i, point(i, 0), point(i, 1), point(i, 2), rgb);
     }
     Finish();
   }
@@ -624,17 +677,18 @@ class PcdParser {
                std::to_string(compressed) + " bytes of LZF data)",
            std::to_string(uncompressed));
     }
-    std::vector<std::uint8_t> buffer(static_cast<std::size_t>(uncompressed));
-    const LzfResult result =
-        LzfDecompress(base + 8, static_cast<std::size_t>(compressed),
-                      buffer.data(), buffer.size());
+    // Not zero-filled: a successful LzfDecompress writes every byte.
+    const auto size = static_cast<std::size_t>(uncompressed);
+    const std::unique_ptr<std::uint8_t[]> buffer(new std::uint8_t[size]);
+    const LzfResult result = LzfDecompress(
+        base + 8, static_cast<std::size_t>(compressed), buffer.get(), size);
     if (!result.ok()) {
       std::string expected, found;
-      result.Describe(buffer.size(), &expected, &found);
+      result.Describe(size, &expected, &found);
       Fail(Byte(data_offset_ + 8 + result.input_offset, "LZF data"), expected,
            found);
     }
-    DecodePoints(buffer.data(), true);
+    DecodePoints(buffer.get(), true);
   }
 
   std::string_view bytes_;

@@ -616,13 +616,25 @@ TEST_F(PcdReaderTest, AsciiDropsAndCountsNonFinitePoints) {
   EXPECT_EQ(cloud.stats.points_dropped_nonfinite, 2);
   ASSERT_EQ(cloud.points.cols(), 2);
   EXPECT_EQ(cloud.points.col(0), Eigen::Vector3d(1, 2, 3));
-  EXPECT_NEAR(cloud.points(0, 1), -0.15, 1e-15);
+  EXPECT_EQ(cloud.points(0, 1), static_cast<double>(-0.15f));
   EXPECT_EQ(cloud.points(1, 1), 200.0);
   EXPECT_FALSE(cloud.organized);
   EXPECT_EQ(cloud.pixels.cols(), 0);
   EXPECT_FALSE(cloud.has_rgb());
   EXPECT_EQ(cloud.width, 4);
   EXPECT_EQ(cloud.height, 1);
+}
+
+TEST_F(PcdReaderTest, AsciiFloatFieldsAreRoundedToFloat) {
+  // As in binary, an F 4 coordinate is a float; F 8 keeps every digit.
+  Header h;
+  h.size = "SIZE 4 8 4";
+  const PointCloud cloud = Read(h.Text() + "0.1 0.1 1e39\n0.2 0.3 0.4\n");
+  ASSERT_EQ(cloud.size(), 1);  // 1e39 overflows a float: dropped as Inf.
+  EXPECT_EQ(cloud.points(0, 0), static_cast<double>(0.2f));
+  EXPECT_EQ(cloud.points(1, 0), 0.3);
+  EXPECT_EQ(cloud.points(2, 0), static_cast<double>(0.4f));
+  EXPECT_EQ(cloud.stats.points_dropped_nonfinite, 1);
 }
 
 TEST_F(PcdReaderTest, OrganizedCloudKeepsGridAndPixelMap) {

@@ -21,7 +21,8 @@
 ///     read as packed colour 0x??RRGGBB.
 ///   - POINTS == WIDTH x HEIGHT (64-bit arithmetic), at most
 ///     CloudReadOptions::max_points.
-///   - ascii: one point per line, exactly sum(COUNT) values; blank lines
+///   - ascii: one point per line, exactly sum(COUNT) values (F 4 values
+///     are rounded to float, as in binary); blank lines
 ///     skipped; nothing but blanks after the last point. PCL's ascii `rgb`
 ///     written as an unsigned integer or as the float with the same bits
 ///     are both read.
