@@ -99,9 +99,10 @@ struct DsSpec {
   std::vector<std::string> expressions;
 
   /// limit_cycle: cycle radius (> 0, scene units) and angular speed
-  /// (rad/s, non-zero; its sign gives the direction).
-  double radius = 0.0;
-  double speed = 0.0;
+  /// (rad/s, non-zero; its sign sets the direction of rotation). Default
+  /// 1 and 1: the unit cycle of Fig. 3c.
+  double radius = 1.0;
+  double speed = 1.0;
 
   /// gmr, K components over [x; xdot] (2d): priors (K, each > 0), means
   /// (K x 2d, one row per component), covariances (K matrices 2d x 2d,
@@ -122,11 +123,11 @@ struct EscapeSpec {
 
 /// The `simulation` key (issue 3), with its defaults.
 struct SimulationSpec {
-  double dt = 0.01;           ///< Step in s, > 0.
-  double duration = 20.0;     ///< Simulated time in s, > 0.
+  double dt = 0.01;        ///< Step in s, > 0.
+  double duration = 20.0;  ///< Simulated time in s, > 0.
   Integrator integrator = Integrator::kRk4;
   std::vector<Eigen::VectorXd> starts;  ///< Start states, each size d.
-  double tolerance = 0.01;    ///< Reached when |x - target| < tolerance, > 0.
+  double tolerance = 0.01;  ///< Reached when |x - target| < tolerance, > 0.
   EscapeSpec escape;
 };
 

@@ -1,0 +1,132 @@
+#include "dsavoid/io/atomic_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <string>
+#include <utility>
+
+#include "dsavoid/io/input_error.h"
+
+namespace dsavoid {
+namespace {
+
+std::string ErrnoText() { return std::strerror(errno); }
+
+// The folder and file name parts of `path` ("" folder for a bare name).
+void SplitPath(const std::string& path, std::string* folder,
+               std::string* name) {
+  const size_t slash = path.find_last_of('/');
+  if (slash == std::string::npos) {
+    folder->clear();
+    *name = path;
+  } else {
+    *folder = path.substr(0, slash + 1);
+    *name = path.substr(slash + 1);
+  }
+}
+
+}  // namespace
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  std::string folder, name;
+  SplitPath(path_, &folder, &name);
+  if (name.empty() || name == "." || name == "..") {
+    throw InputError(path_, kWholeFile, "cannot create: not a file name");
+  }
+  struct stat info;
+  if (::stat(path_.c_str(), &info) == 0) {
+    if (S_ISDIR(info.st_mode)) {
+      throw InputError(path_, kWholeFile, "cannot create: is a directory");
+    }
+    // Renaming over a device or pipe would replace it, not write to it.
+    if (!S_ISREG(info.st_mode)) {
+      throw InputError(path_, kWholeFile,
+                       "cannot create: exists and is not a regular file");
+    }
+  }
+  // A fresh name, created exclusively with open()'s normal permissions
+  // (mkstemp would make it 0600, and changing the umask is process-wide).
+  static std::atomic<unsigned> counter{0};
+  for (int attempt = 0; attempt < 100 && fd_ < 0; ++attempt) {
+    const auto stamp = static_cast<unsigned long long>(
+        std::chrono::steady_clock::now().time_since_epoch().count());
+    temp_path_ = folder + "." + name + ".tmp." + std::to_string(::getpid()) +
+                 "." + std::to_string(counter++) + "." +
+                 std::to_string(stamp % 1000000);
+    fd_ = ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC,
+                 0666);
+    if (fd_ < 0 && errno != EEXIST) break;
+  }
+  if (fd_ < 0) {
+    const std::string reason = ErrnoText();
+    temp_path_.clear();
+    throw InputError(path_, kWholeFile, "cannot create: " + reason);
+  }
+}
+
+AtomicFile::~AtomicFile() { Discard(); }
+
+void AtomicFile::Discard() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    fd_ = -1;
+  }
+  if (!temp_path_.empty()) {
+    ::unlink(temp_path_.c_str());
+    temp_path_.clear();
+  }
+}
+
+void AtomicFile::Write(const std::string& data) {
+  if (fd_ < 0) {
+    throw InputError(path_, kWholeFile, "cannot write: file already closed");
+  }
+  const char* cursor = data.data();
+  size_t left = data.size();
+  while (left > 0) {
+    const ssize_t written = ::write(fd_, cursor, left);
+    if (written < 0) {
+      if (errno == EINTR) continue;
+      const std::string reason = ErrnoText();
+      Discard();
+      throw InputError(path_, kWholeFile, "cannot write: " + reason);
+    }
+    cursor += written;
+    left -= static_cast<size_t>(written);
+  }
+}
+
+void AtomicFile::Commit() {
+  if (fd_ < 0) {
+    throw InputError(path_, kWholeFile, "cannot write: file already closed");
+  }
+  const bool synced = ::fsync(fd_) == 0;
+  std::string reason = synced ? "" : ErrnoText();
+  const bool closed = ::close(fd_) == 0;
+  if (synced && !closed) reason = ErrnoText();
+  fd_ = -1;
+  if (!synced || !closed) {
+    Discard();
+    throw InputError(path_, kWholeFile, "cannot write: " + reason);
+  }
+  if (::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+    const std::string reason = ErrnoText();
+    Discard();
+    throw InputError(path_, kWholeFile, "cannot write: " + reason);
+  }
+  temp_path_.clear();
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& contents) {
+  AtomicFile file(path);
+  file.Write(contents);
+  file.Commit();
+}
+
+}  // namespace dsavoid

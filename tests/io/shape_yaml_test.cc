@@ -1,0 +1,123 @@
+#include "dsavoid/io/shape_yaml.h"
+
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "dsavoid/core/sphere.h"
+#include "dsavoid/core/superellipsoid.h"
+#include "dsavoid/io/scene.h"
+
+namespace dsavoid {
+namespace {
+
+std::unique_ptr<Shape> Read(const std::string& yaml, int d) {
+  return ShapeFromYaml(
+      YamlField(ParseYamlDocument(yaml, "s.yaml"), "s.yaml", "shape"), d);
+}
+
+std::string ErrorOf(const std::string& yaml, int d) {
+  try {
+    Read(yaml, d);
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string Write(const Shape& shape) {
+  YAML::Emitter out;
+  ShapeToYaml(shape, &out);
+  return out.c_str();
+}
+
+TEST(ShapeYamlTest, Sphere) {
+  const std::unique_ptr<Shape> shape = Read("{type: sphere, radius: 2}", 3);
+  const auto& sphere = dynamic_cast<const Sphere&>(*shape);
+  EXPECT_EQ(sphere.dimension(), 3);
+  EXPECT_EQ(sphere.radius(), 2.0);
+  EXPECT_EQ(Write(sphere), "{type: sphere, radius: 2}");
+}
+
+TEST(ShapeYamlTest, SuperellipsoidDefaultsAndAsymmetry) {
+  const std::unique_ptr<Shape> ellipse =
+      Read("{type: superellipsoid, axes: [1, 2]}", 2);
+  const auto& e = dynamic_cast<const Superellipsoid&>(*ellipse);
+  EXPECT_EQ(e.powers(), (std::vector<double>{1, 1}));
+  EXPECT_FALSE(e.is_asymmetric());
+  EXPECT_EQ(Write(e), "{type: superellipsoid, axes: [1, 2], powers: [1, 1]}");
+
+  const std::unique_ptr<Shape> blob = Read(
+      "{type: superellipsoid, axes: [1, 2], powers: [1, 1], "
+      "axes_negative: [3, 2], powers_negative: [2, 1]}",
+      2);
+  const auto& b = dynamic_cast<const Superellipsoid&>(*blob);
+  EXPECT_TRUE(b.is_asymmetric());
+  // The paper's Fig. 4 obstacle: (x/3)^4 on the negative side.
+  EXPECT_NEAR(b.Gamma(Eigen::Vector2d(-3, 0)), 1.0, 1e-15);
+  EXPECT_NEAR(b.Gamma(Eigen::Vector2d(1, 0)), 1.0, 1e-15);
+  EXPECT_EQ(Write(b),
+            "{type: superellipsoid, axes: [1, 2], powers: [1, 1], "
+            "axes_negative: [3, 2], powers_negative: [2, 1]}");
+  // Only one side given: the other defaults to the positive side.
+  const std::unique_ptr<Shape> half =
+      Read("{type: superellipsoid, axes: [1, 2], axes_negative: [3, 2]}", 2);
+  const auto& h = dynamic_cast<const Superellipsoid&>(*half);
+  EXPECT_EQ(h.powers_negative(), (std::vector<double>{1, 1}));
+}
+
+TEST(ShapeYamlTest, RoundTripExactNumbers) {
+  const Superellipsoid s({0.1, 1.0 / 3.0, 2e-7}, {1.0, 2.5, 0.75});
+  const std::unique_ptr<Shape> back = Read(Write(s), 3);
+  const auto& b = dynamic_cast<const Superellipsoid&>(*back);
+  EXPECT_EQ(b.axes(), s.axes());
+  EXPECT_EQ(b.powers(), s.powers());
+}
+
+TEST(ShapeYamlTest, Errors) {
+  EXPECT_EQ(ErrorOf("[sphere]", 2),
+            "s.yaml: shape: must be a mapping with a type, e.g. {type: "
+            "sphere, radius: 1}");
+  EXPECT_EQ(ErrorOf("{type: [sphere], radius: 1}", 2),
+            "s.yaml: shape.type: must be a string, got a list");
+  EXPECT_THAT(ErrorOf("{type: blob}", 2),
+              ::testing::StartsWith("s.yaml: shape.type: unknown shape type "
+                                    "'blob' (expected one of: sphere, "
+                                    "superellipsoid"));
+  EXPECT_EQ(ErrorOf("{type: sphere, radius: -1}", 2),
+            "s.yaml: shape.radius: must be > 0, got -1");
+  EXPECT_EQ(ErrorOf("{type: superellipsoid, axes: [1, 2], powers: [1]}", 2),
+            "s.yaml: shape.powers: must have 2 numbers, got 1");
+  EXPECT_EQ(ErrorOf("{type: superellipsoid, axes: [1, 2], "
+                    "powers_negative: [1, 0.25]}",
+                    2),
+            "s.yaml: shape.powers_negative[1]: must be > 0.5, got 0.25");
+  EXPECT_EQ(ErrorOf("{type: superellipsoid, axes: [1, 2], "
+                    "axes_negative: [0, 1]}",
+                    2),
+            "s.yaml: shape.axes_negative[0]: must be > 0, got 0");
+  EXPECT_EQ(ErrorOf("{type: superellipsoid, axis: [1, 2]}", 2),
+            "s.yaml: shape.axis: unknown key (expected one of: type, axes, "
+            "powers, axes_negative, powers_negative)");
+  // 1/a overflows for a denormal axis: the core's check, on the field.
+  EXPECT_THAT(ErrorOf("{type: superellipsoid, axes: [1e-320, 1]}", 2),
+              ::testing::StartsWith("s.yaml: shape: invalid shape: "));
+}
+
+TEST(ShapeYamlTest, TypeNames) {
+  const std::vector<std::string> names = ShapeTypeNames();
+  ASSERT_GE(names.size(), 2u);
+  EXPECT_EQ(names[0], "sphere");
+  EXPECT_EQ(names[1], "superellipsoid");
+}
+
+TEST(ShapeYamlTest, EmitNumbers) {
+  YAML::Emitter out;
+  const double values[3] = {0.5, -1, 1e20};
+  EmitNumbers(values, 3, &out);
+  EXPECT_STREQ(out.c_str(), "[0.5, -1, 1e+20]");
+}
+
+}  // namespace
+}  // namespace dsavoid
