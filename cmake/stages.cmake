@@ -73,6 +73,16 @@ function(dsavoid_stage_tests)
       dsavoid_add_tests(${stage} dsavoid_${stage})
     endif()
   endforeach()
+  if(TARGET dsavoid_perception)
+    # Perception tests check private Ceres cost functors
+    # (src/perception/*_cost.h) with ceres::GradientChecker.
+    file(GLOB _perception_tests ${CMAKE_SOURCE_DIR}/tests/perception/*_test.cc)
+    foreach(source ${_perception_tests})
+      get_filename_component(name ${source} NAME_WE)
+      target_link_libraries(${name} PRIVATE Ceres::ceres)
+      target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+    endforeach()
+  endif()
   if(TARGET dsavoid)
     # CLI tests run the built binary (path in $DSAVOID_BIN).
     dsavoid_add_tests(cli dsavoid_io dsavoid_core)
