@@ -1,0 +1,414 @@
+#include "dsavoid/sim/simulator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "dsavoid/core/check.h"
+#include "dsavoid/core/literal_modulation.h"
+
+namespace dsavoid {
+namespace {
+
+// Relative resolution of the step-length bisection.
+constexpr double kBisectionResolution = 1e-12;
+constexpr int kMaxBisections = 60;
+// Algorithm 1, line 7, with a margin for round-off at Gamma = 1 exactly.
+constexpr double kExitTolerance = 1e-9;
+
+bool Fail(std::string* why, const std::string& message) {
+  if (why != nullptr) *why = message;
+  return false;
+}
+
+}  // namespace
+
+bool EscapeOptions::IsValid(std::string* why) const {
+  if (!(std::isfinite(alpha) && alpha > 0.0)) {
+    return Fail(why, "escape.alpha must be finite and > 0, got " +
+                         std::to_string(alpha));
+  }
+  if (!(stall_speed_ratio > 0.0 && stall_speed_ratio < 1.0)) {
+    return Fail(why, "escape.stall_speed_ratio must be in (0, 1), got " +
+                         std::to_string(stall_speed_ratio));
+  }
+  if (!(resume_speed_ratio >= stall_speed_ratio && resume_speed_ratio <= 1.0)) {
+    return Fail(why,
+                "escape.resume_speed_ratio must be in [stall_speed_ratio, 1], "
+                "got " +
+                    std::to_string(resume_speed_ratio));
+  }
+  if (!(std::isfinite(stall_gamma) && stall_gamma > 0.0)) {
+    return Fail(why, "escape.stall_gamma must be finite and > 0, got " +
+                         std::to_string(stall_gamma));
+  }
+  return true;
+}
+
+bool SimulationOptions::IsValid(std::string* why) const {
+  if (!(std::isfinite(dt) && dt > 0.0)) {
+    return Fail(why, "dt must be finite and > 0, got " + std::to_string(dt));
+  }
+  if (!(std::isfinite(duration) && duration > 0.0)) {
+    return Fail(why, "duration must be finite and > 0, got " +
+                         std::to_string(duration));
+  }
+  if (duration / dt > 1e9) {
+    return Fail(why, "duration / dt must be at most 1e9 steps");
+  }
+  if (!(std::isfinite(tolerance) && tolerance > 0.0)) {
+    return Fail(why, "tolerance must be finite and > 0, got " +
+                         std::to_string(tolerance));
+  }
+  return escape.IsValid(why);
+}
+
+SimulationOptions ToSimulationOptions(const SimulationSpec& spec) {
+  SimulationOptions options;
+  options.dt = spec.dt;
+  options.duration = spec.duration;
+  options.integrator = spec.integrator;
+  options.tolerance = spec.tolerance;
+  options.escape.enabled = spec.escape.enabled;
+  options.escape.alpha = spec.escape.alpha;
+  return options;
+}
+
+const char* TrajectoryStatusName(TrajectoryStatus status) {
+  switch (status) {
+    case TrajectoryStatus::kReached:
+      return "reached";
+    case TrajectoryStatus::kStalled:
+      return "stalled";
+    case TrajectoryStatus::kRunning:
+      return "running";
+    case TrajectoryStatus::kNonFinite:
+      return "non_finite";
+  }
+  return "unknown";
+}
+
+template <int D>
+Simulator<D>::Simulator(std::unique_ptr<Dynamics> dynamics,
+                        Modulator<D> modulator, SimulationOptions options)
+    : dynamics_(std::move(dynamics)),
+      modulator_(std::move(modulator)),
+      options_(options) {
+  DSAVOID_THROW_UNLESS(dynamics_ != nullptr);
+  std::string why;
+  if (!options_.IsValid(&why)) {
+    throw std::invalid_argument("SimulationOptions: " + why);
+  }
+  dimension_ = dynamics_->dimension();
+  DSAVOID_THROW_UNLESS(IsSupportedDimension<D>(dimension_), dimension_, D);
+  const int modulator_dimension = modulator_.dimension();
+  DSAVOID_THROW_UNLESS(
+      modulator_dimension == 0 || modulator_dimension == dimension_,
+      modulator_dimension, dimension_);
+  const int d = dimension_;
+  x_ = f_ = k1_ = k2_ = k3_ = k4_ = y_ = delta_ = Vector::Zero(d);
+  escape_direction_ = Vector::Zero(d);
+  outside_.assign(modulator_.num_obstacles(), 1);
+}
+
+template <int D>
+void Simulator<D>::Reset(const Vector& start, double t0) {
+  DSAVOID_THROW_UNLESS(start.size() == dimension_, start.size(), dimension_);
+  DSAVOID_THROW_UNLESS(start.allFinite());
+  DSAVOID_THROW_UNLESS(std::isfinite(t0), t0);
+  x_ = start;
+  t0_ = t0;
+  t_ = t0;
+  steps_ = 0;
+  escapes_ = 0;
+  clips_ = 0;
+  escaping_ = false;
+  has_escape_direction_ = false;
+}
+
+template <int D>
+bool Simulator<D>::Reached() const {
+  return (x_ - dynamics_->target()).norm() < options_.tolerance;
+}
+
+template <int D>
+bool Simulator<D>::Field(double t, const Vector& x, Vector* f,
+                         Modulated<D>* m) const {
+  dynamics_->Evaluate(t, x, *f);
+  if (!f->allFinite()) return false;
+  *m = modulator_.Modulate(x, *f);
+  return true;
+}
+
+template <int D>
+bool Simulator<D>::IsStall(const Vector& x, const Vector& f,
+                           const Modulated<D>& m) const {
+  if (m.closest < 0 || m.status == PointStatus::kInside) return false;
+  if (m.gamma_min > 1.0 + options_.escape.stall_gamma) return false;
+  const double f_norm = f.norm();
+  if (!(f_norm > 0.0)) return false;
+  if (m.velocity.norm() > options_.escape.stall_speed_ratio * f_norm) {
+    return false;
+  }
+  return (x - dynamics_->target()).norm() >= options_.tolerance;
+}
+
+template <int D>
+typename Simulator<D>::Vector Simulator<D>::UnitNormal(int k,
+                                                       const Vector& x) const {
+  Vector n(dimension_);
+  const Obstacle<D>& obstacle = modulator_.obstacle(k);
+  obstacle.GammaAndNormal(x, &n);
+  const double norm = n.norm();
+  if (norm > 0.0 && std::isfinite(norm)) {
+    n /= norm;
+  } else {
+    n = obstacle.rotation().col(0);  // the reference point: any direction
+  }
+  return n;
+}
+
+template <int D>
+bool Simulator<D>::TangentDirection(const Vector& n, const Vector& v,
+                                    Vector* e) {
+  const double scale = v.norm();
+  if (!(scale > 0.0)) return false;
+  *e = v - n.dot(v) * n;
+  const double norm = e->norm();
+  if (!(norm > 1e-6 * scale)) return false;
+  *e /= norm;
+  return true;
+}
+
+template <int D>
+void Simulator<D>::StartEscape(const Vector& x, int closest) {
+  const Vector n = UnitNormal(closest, x);
+  Vector e(dimension_);
+  bool found = has_escape_direction_ &&
+               TangentDirection(n, escape_direction_, &e) &&
+               e.dot(escape_direction_) > 0.5;
+  if (!found) {
+    const Vector to_target = dynamics_->target() - x;
+    found = TangentDirection(n, to_target, &e);
+  }
+  if (!found) {
+    int pivot = 0;
+    n.cwiseAbs().maxCoeff(&pivot);
+    const Mat<D> E = Eq14Basis<D>(n, pivot);
+    e = E.col(1);
+    e /= e.norm();  // |e_1| >= |n_pivot| > 0 for a unit n
+  }
+  escape_direction_ = e;
+  has_escape_direction_ = true;
+  escaping_ = true;
+  ++escapes_;
+}
+
+template <int D>
+bool Simulator<D>::StaysOutside(const Vector& y) const {
+  for (int k = 0; k < modulator_.num_obstacles(); ++k) {
+    if (outside_[k] && modulator_.obstacle(k).Gamma(y) < 1.0) return false;
+  }
+  return true;
+}
+
+template <int D>
+double Simulator<D>::SafeFraction(const Vector& x, const Vector& delta) const {
+  const int K = modulator_.num_obstacles();
+  if (K == 0) return 1.0;
+  for (int k = 0; k < K; ++k) {
+    outside_[k] = modulator_.obstacle(k).Gamma(x) >= 1.0;
+  }
+  const auto ok = [&](double s) {
+    y_ = x + s * delta;
+    if (!StaysOutside(y_)) return false;
+    y_ = x + (0.5 * s) * delta;
+    return StaysOutside(y_);
+  };
+  if (ok(1.0)) return 1.0;
+  const double length = delta.norm();
+  const double resolution =
+      kBisectionResolution * std::max(1.0, x.cwiseAbs().maxCoeff());
+  double lo = 0.0;
+  double hi = 1.0;
+  for (int i = 0; i < kMaxBisections && (hi - lo) * length > resolution; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (ok(mid)) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo;
+}
+
+template <int D>
+StepInfo<D> Simulator<D>::Probe() const {
+  StepInfo<D> info;
+  info.t = t_;
+  info.x = x_;
+  Modulated<D> m;
+  info.finite = Field(t_, x_, &f_, &m);
+  if (!info.finite) {
+    info.velocity = Vector::Zero(dimension_);
+    info.gamma_min = modulator_.MinGamma(x_);
+    return info;
+  }
+  info.velocity = m.velocity;
+  info.gamma_min = m.gamma_min;
+  info.escaping = escaping_;
+  return info;
+}
+
+template <int D>
+StepInfo<D> Simulator<D>::Step() {
+  StepInfo<D> info;
+  info.t = t_;
+  info.x = x_;
+  const double dt = options_.dt;
+  Modulated<D> m;
+  if (!Field(t_, x_, &f_, &m)) {
+    info.finite = false;
+    info.velocity = Vector::Zero(dimension_);
+    info.gamma_min = modulator_.MinGamma(x_);
+    return info;
+  }
+  info.gamma_min = m.gamma_min;
+  k1_ = m.velocity;
+
+  const EscapeOptions& escape = options_.escape;
+  if (escaping_) {
+    // Algorithm 1, line 7, at the state the last escape step reached.
+    const Vector n = UnitNormal(m.closest, x_);
+    const double threshold = kExitTolerance * f_.norm();
+    const bool left_layer = m.gamma_min > 1.0 + escape.stall_gamma;
+    const bool flow_carries_on =
+        (escape_direction_.dot(k1_) > threshold || n.dot(k1_) > threshold) &&
+        k1_.norm() >= escape.resume_speed_ratio * f_.norm();
+    if (left_layer || flow_carries_on) {
+      escaping_ = false;
+    }
+  }
+  if (!escaping_ && escape.enabled && IsStall(x_, f_, m)) {
+    StartEscape(x_, m.closest);
+    info.escape_started = true;
+  }
+
+  if (escaping_) {
+    // Keep e tangent as n turns, never flipping it.
+    const Vector n = UnitNormal(m.closest, x_);
+    Vector e(dimension_);
+    if (TangentDirection(n, escape_direction_, &e)) escape_direction_ = e;
+    info.velocity = escape.alpha * escape_direction_;
+    delta_ = dt * info.velocity;
+    info.escaping = true;
+  } else {
+    info.velocity = k1_;
+    if (options_.integrator == Integrator::kEuler) {
+      delta_ = dt * k1_;  // Eq. (3)
+    } else {
+      bool finite = true;
+      y_ = x_ + (0.5 * dt) * k1_;
+      finite = finite && Field(t_ + 0.5 * dt, y_, &f_, &m);
+      if (finite) {
+        k2_ = m.velocity;
+        y_ = x_ + (0.5 * dt) * k2_;
+        finite = Field(t_ + 0.5 * dt, y_, &f_, &m);
+      }
+      if (finite) {
+        k3_ = m.velocity;
+        y_ = x_ + dt * k3_;
+        finite = Field(t_ + dt, y_, &f_, &m);
+      }
+      if (!finite) {
+        info.finite = false;
+        return info;
+      }
+      k4_ = m.velocity;
+      delta_ = (dt / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+    }
+  }
+  if (!delta_.allFinite() || !(x_ + delta_).allFinite()) {
+    info.finite = false;
+    return info;
+  }
+  double s = SafeFraction(x_, delta_);
+  if (s < 1.0) {
+    info.clipped = true;
+    ++clips_;
+    if (!info.escaping && options_.integrator == Integrator::kRk4) {
+      // RK4's error may point inwards where the exact flow slides along
+      // the boundary, and then no fraction of the step is safe; the Euler
+      // step follows the tangent there (Theorem 2) and stays outside.
+      delta_ = dt * k1_;
+      s = SafeFraction(x_, delta_);
+    }
+    x_ += s * delta_;
+  } else {
+    x_ += delta_;
+  }
+  ++steps_;
+  t_ = t0_ + steps_ * dt;  // no round-off drift over long runs
+  return info;
+}
+
+template <int D>
+TrajectorySummary Simulator<D>::Run(const Vector& start,
+                                    std::vector<TrajectorySample>* samples) {
+  Reset(start);
+  TrajectorySummary summary;
+  summary.start = start;
+  summary.min_gamma = std::numeric_limits<double>::infinity();
+  const auto record = [&](const StepInfo<D>& info) {
+    summary.min_gamma = std::min(summary.min_gamma, info.gamma_min);
+    if (samples != nullptr) {
+      TrajectorySample sample;
+      sample.t = info.t;
+      sample.x = info.x;
+      sample.v = info.velocity;
+      sample.gamma_min = info.gamma_min;
+      samples->push_back(std::move(sample));
+    }
+  };
+  if (samples != nullptr) samples->clear();
+  const long max_steps =
+      static_cast<long>(std::ceil(options_.duration / options_.dt - 1e-9));
+  bool finite = true;
+  while (!Reached() && steps_ < max_steps) {
+    const StepInfo<D> info = Step();
+    if (!info.finite) {
+      finite = false;
+      break;
+    }
+    record(info);
+  }
+  // The final state (or the last finite one).
+  StepInfo<D> last = Probe();
+  if (!last.finite) finite = false;
+  record(last);
+  summary.final_state = x_;
+  summary.time = t_;
+  summary.steps = steps_;
+  summary.escapes = escapes_;
+  summary.clips = clips_;
+  if (!finite) {
+    summary.status = TrajectoryStatus::kNonFinite;
+  } else if (Reached()) {
+    summary.status = TrajectoryStatus::kReached;
+  } else {
+    Modulated<D> m;
+    Field(t_, x_, &f_, &m);
+    summary.status = IsStall(x_, f_, m) ? TrajectoryStatus::kStalled
+                                        : TrajectoryStatus::kRunning;
+  }
+  summary.reached = summary.status == TrajectoryStatus::kReached;
+  summary.stalled = summary.status == TrajectoryStatus::kStalled;
+  return summary;
+}
+
+template class Simulator<2>;
+template class Simulator<3>;
+template class Simulator<Eigen::Dynamic>;
+
+}  // namespace dsavoid

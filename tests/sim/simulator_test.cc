@@ -1,0 +1,486 @@
+#include "dsavoid/sim/simulator.h"
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <Eigen/Dense>
+
+#include "dsavoid/core/sphere.h"
+#include "dsavoid/core/superellipsoid.h"
+#include "dsavoid/sim/expression_dynamics.h"
+#include "dsavoid/sim/limit_cycle_dynamics.h"
+#include "dsavoid/sim/linear_dynamics.h"
+#include "sim_test_utils.h"
+
+namespace dsavoid {
+namespace {
+
+using ::dsavoid::testing::ErrorOf;
+using ::dsavoid::testing::V;
+
+// The asymmetric obstacle of Fig. 4: (x1/1)^2 + (x2/2)^2 for x1 > 0,
+// (x1/3)^4 + (x2/2)^2 elsewhere.
+Obstacle<2> Fig4Obstacle() {
+  return Obstacle<2>(std::make_unique<Superellipsoid>(
+      std::vector<double>{1, 2}, std::vector<double>{1, 1},
+      std::vector<double>{3, 2}, std::vector<double>{2, 1}));
+}
+
+// Fig. 4a: xdot2 = -x2 (gain2 = 1); Fig. 4b: xdot2 = -3 x2 (gain2 = 3).
+Simulator<2> Fig4Simulator(double gain2, SimulationOptions options) {
+  std::vector<Obstacle<2>> obstacles;
+  obstacles.push_back(Fig4Obstacle());
+  return Simulator<2>(LinearDynamics::FromGain(V({1, gain2}), V({3, 0})),
+                      Modulator<2>(std::move(obstacles)), options);
+}
+
+struct Fig4Case {
+  double gain2;
+  Integrator integrator;
+  double dt;
+};
+
+class Fig4Test : public ::testing::TestWithParam<Fig4Case> {};
+
+TEST_P(Fig4Test, StallsWithoutAlgorithm1AndReachesTargetWithIt) {
+  const Fig4Case c = GetParam();
+  SimulationOptions options;
+  options.dt = c.dt;
+  options.integrator = c.integrator;
+  options.duration = 30.0;
+  options.escape.enabled = false;
+  Simulator<2> off = Fig4Simulator(c.gain2, options);
+  std::vector<TrajectorySample> samples;
+  const TrajectorySummary stuck = off.Run(Vec<2>(-6, 0), &samples);
+  EXPECT_TRUE(stuck.stalled);
+  EXPECT_FALSE(stuck.reached);
+  EXPECT_EQ(stuck.status, TrajectoryStatus::kStalled);
+  // Stopped at the spurious equilibrium (-3, 0) on the boundary.
+  EXPECT_LT((stuck.final_state - V({-3, 0})).norm(), 0.02);
+  EXPECT_GE(stuck.min_gamma, 1.0);
+  EXPECT_EQ(stuck.escapes, 0);
+  EXPECT_NEAR(stuck.time, 30.0, 1e-9);
+  EXPECT_EQ(static_cast<long>(samples.size()), stuck.steps + 1);
+
+  options.escape.enabled = true;
+  Simulator<2> on = Fig4Simulator(c.gain2, options);
+  const TrajectorySummary escaped = on.Run(Vec<2>(-6, 0), &samples);
+  EXPECT_TRUE(escaped.reached);
+  EXPECT_FALSE(escaped.stalled);
+  EXPECT_LT((escaped.final_state - V({3, 0})).norm(), options.tolerance);
+  EXPECT_GE(escaped.escapes, 1);
+  EXPECT_GE(escaped.min_gamma, 1.0);
+  for (const TrajectorySample& s : samples) {
+    ASSERT_GE(s.gamma_min, 1.0) << "t = " << s.t;
+  }
+  std::cout << "gain2 " << c.gain2 << " dt " << c.dt << ": stalled at ("
+            << stuck.final_state.transpose() << "), escaped with "
+            << escaped.escapes << " escape(s), " << escaped.clips
+            << " clip(s), reached at t = " << escaped.time << " s\n";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Fig4, Fig4Test,
+    ::testing::Values(Fig4Case{1.0, Integrator::kRk4, 0.01},
+                      Fig4Case{3.0, Integrator::kRk4, 0.01},
+                      Fig4Case{1.0, Integrator::kEuler, 0.05},
+                      Fig4Case{3.0, Integrator::kEuler, 0.05},
+                      Fig4Case{1.0, Integrator::kRk4, 0.05},
+                      Fig4Case{3.0, Integrator::kRk4, 0.05}));
+
+TEST(SimulatorTest, Fig4bContoursTheLocalMinimumPastTheSaddle) {
+  SimulationOptions options;
+  Simulator<2> sim = Fig4Simulator(3.0, options);
+  sim.Reset(Vec<2>(-6, 0));
+  // Run into the local minimum, then follow the escape.
+  int escape_steps = 0;
+  double max_abs_x2 = 0.0;
+  bool exited = false;
+  for (int i = 0; i < 5000 && !exited; ++i) {
+    const StepInfo<2> info = sim.Step();
+    if (info.escaping) {
+      ++escape_steps;
+      max_abs_x2 = std::max(max_abs_x2, std::abs(info.x[1]));
+      // Contouring stays on the boundary layer, outside.
+      EXPECT_GE(info.gamma_min, 1.0);
+      EXPECT_LE(info.gamma_min, 1.0 + options.escape.stall_gamma);
+      EXPECT_NEAR(info.velocity.norm(), options.escape.alpha, 1e-12);
+    } else if (escape_steps > 0) {
+      exited = true;
+    }
+  }
+  ASSERT_TRUE(exited);
+  EXPECT_EQ(sim.escapes(), 1);
+  // The escape ran along the boundary beyond the saddle (x2 = +-1.2120).
+  EXPECT_GT(max_abs_x2, 1.0);
+  EXPECT_GT(escape_steps, 100);
+}
+
+TEST(SimulatorTest, Fig4aSaddleNeedsOneShortEscape) {
+  SimulationOptions options;
+  Simulator<2> sim = Fig4Simulator(1.0, options);
+  sim.Reset(Vec<2>(-6, 0));
+  int escape_steps = 0;
+  while (!sim.Reached() && sim.time() < 30.0) {
+    escape_steps += sim.Step().escaping;
+  }
+  EXPECT_TRUE(sim.Reached());
+  EXPECT_EQ(sim.escapes(), 1);
+  EXPECT_LT(escape_steps, 100);  // ~0.5 s at alpha = 0.5
+}
+
+// A random convex obstacle: superellipsoid with powers in {1, 1.5, 2}, random
+// pose and safety factor; `radius` bounds its inflated extent.
+template <int D>
+Obstacle<D> RandomObstacle(int d, std::mt19937* rng, double* radius) {
+  std::uniform_real_distribution<double> axis(0.4, 1.2);
+  std::uniform_int_distribution<int> power(2, 4);
+  std::uniform_real_distribution<double> eta(1.0, 1.3);
+  std::normal_distribution<double> normal;
+  std::vector<double> a(d), p(d), an(d), pn(d);
+  for (int i = 0; i < d; ++i) {
+    a[i] = axis(*rng);
+    an[i] = axis(*rng);
+    p[i] = 0.5 * power(*rng);
+    pn[i] = 0.5 * power(*rng);
+  }
+  Obstacle<D> obstacle(std::make_unique<Superellipsoid>(a, p, an, pn));
+  Eigen::MatrixXd A(d, d);
+  for (int i = 0; i < d; ++i)
+    for (int j = 0; j < d; ++j) A(i, j) = normal(*rng);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  Eigen::MatrixXd Q = qr.householderQ();
+  if (Q.determinant() < 0) Q.col(0) *= -1.0;
+  Vec<D> eta_vec(d);
+  for (int i = 0; i < d; ++i) eta_vec[i] = eta(*rng);
+  obstacle.set_safety_factor(eta_vec);
+  const Mat<D> R = Q;
+  obstacle.SetPose(Vec<D>::Zero(d), R);
+  double extent = 0.0;
+  for (int i = 0; i < d; ++i) {
+    const double side = std::max(a[i], an[i]) * eta_vec[i];
+    extent += side * side;
+  }
+  *radius = std::sqrt(extent);
+  return obstacle;
+}
+
+// Random scenes: a target, starts around it, and up to 5 disjoint random
+// obstacles (gap >= 0.3 between bounding spheres) placed on the straight
+// paths from the starts to the target, none containing a start or the
+// target. A globally stable linear DS must then bring every start to the
+// target, and no state may ever lie inside an obstacle.
+template <int D>
+void RandomScenes(int d, Integrator integrator, int scenes, int starts,
+                  unsigned seed, double dt = 0.05, bool must_reach = true) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> box(-6.0, 6.0);
+  std::uniform_real_distribution<double> fraction(0.25, 0.75);
+  std::normal_distribution<double> jitter(0.0, 0.3);
+  std::uniform_int_distribution<int> count(1, 5);
+  std::uniform_int_distribution<int> pick(0, starts - 1);
+  long trajectories = 0, reached = 0, clips = 0, escapes = 0, steps = 0;
+  double min_gamma = INFINITY;
+  for (int scene = 0; scene < scenes; ++scene) {
+    Vec<D> target(d);
+    for (int i = 0; i < d; ++i) target[i] = box(rng);
+    std::vector<Vec<D>> start_points(starts, Vec<D>(d));
+    for (Vec<D>& start : start_points) {
+      for (int i = 0; i < d; ++i) start[i] = 1.5 * box(rng);
+    }
+    std::vector<Obstacle<D>> obstacles;
+    std::vector<double> radii;
+    const int K = count(rng);
+    for (int attempt = 0; attempt < 500 && (int)obstacles.size() < K;
+         ++attempt) {
+      double radius = 0.0;
+      Obstacle<D> obstacle = RandomObstacle<D>(d, &rng, &radius);
+      const Vec<D>& from = start_points[pick(rng)];
+      Vec<D> center = from + fraction(rng) * (target - from);
+      for (int i = 0; i < d; ++i) center[i] += jitter(rng);
+      bool ok = (center - target).norm() > radius + 0.3;
+      for (size_t j = 0; j < obstacles.size() && ok; ++j) {
+        ok = (center - obstacles[j].center()).norm() > radius + radii[j] + 0.3;
+      }
+      for (size_t j = 0; j < start_points.size() && ok; ++j) {
+        ok = (center - start_points[j]).norm() > radius + 0.05;
+      }
+      if (!ok) continue;
+      obstacle.SetPose(center, obstacle.rotation());
+      obstacles.push_back(std::move(obstacle));
+      radii.push_back(radius);
+    }
+    SimulationOptions options;
+    options.dt = dt;
+    options.duration = 40.0;
+    options.integrator = integrator;
+    Simulator<D> sim(LinearDynamics::FromGain(Eigen::VectorXd::Ones(d),
+                                              Eigen::VectorXd(target)),
+                     Modulator<D>(obstacles), options);
+    std::vector<TrajectorySample> samples;
+    for (const Vec<D>& start : start_points) {
+      const TrajectorySummary result = sim.Run(start, &samples);
+      ++trajectories;
+      reached += result.reached;
+      clips += result.clips;
+      escapes += result.escapes;
+      steps += result.steps;
+      min_gamma = std::min(min_gamma, result.min_gamma);
+      for (const TrajectorySample& sample : samples) {
+        ASSERT_GE(sample.gamma_min, 1.0)
+            << "scene " << scene << " start " << start.transpose()
+            << " t = " << sample.t;
+      }
+      EXPECT_TRUE(result.reached || !must_reach)
+          << "scene " << scene << " (K = " << obstacles.size() << ") start "
+          << start.transpose() << " ended at " << result.final_state.transpose()
+          << " status " << TrajectoryStatusName(result.status) << " escapes "
+          << result.escapes;
+    }
+  }
+  std::cout << "d = " << d << ", "
+            << (integrator == Integrator::kEuler ? "euler" : "rk4")
+            << ", dt = " << dt << ": " << reached << "/" << trajectories
+            << " reached, min Gamma " << min_gamma << ", " << steps
+            << " steps, " << clips << " clips, " << escapes << " escapes\n";
+}
+
+TEST(SimulatorTest, RandomScenesStayOutsideAndReachTheTarget2D) {
+  RandomScenes<2>(2, Integrator::kEuler, 40, 10, 2024);
+  RandomScenes<2>(2, Integrator::kRk4, 40, 10, 2025);
+}
+
+TEST(SimulatorTest, RandomScenesStayOutsideAndReachTheTarget3D) {
+  RandomScenes<3>(3, Integrator::kEuler, 25, 8, 31);
+  RandomScenes<3>(3, Integrator::kRk4, 25, 8, 32);
+}
+
+TEST(SimulatorTest, RandomScenesStayOutsideAndReachTheTarget7D) {
+  RandomScenes<Eigen::Dynamic>(7, Integrator::kRk4, 8, 5, 77);
+}
+
+TEST(SimulatorTest, RandomScenesStayOutsideAtHugeSteps) {
+  // dt = 0.3 s: Euler overshoots the boundary layer on most approaches.
+  RandomScenes<2>(2, Integrator::kEuler, 20, 10, 99, 0.3, false);
+  RandomScenes<3>(3, Integrator::kRk4, 10, 10, 98, 0.3, false);
+}
+
+Simulator<2> SphereSimulator(double radius, SimulationOptions options,
+                             std::unique_ptr<Dynamics> ds) {
+  std::vector<Obstacle<2>> obstacles;
+  obstacles.emplace_back(std::make_unique<Sphere>(2, radius));
+  return Simulator<2>(std::move(ds), Modulator<2>(std::move(obstacles)),
+                      options);
+}
+
+TEST(SimulatorTest, EulerIsEquation3) {
+  SimulationOptions options;
+  options.integrator = Integrator::kEuler;
+  options.dt = 0.1;
+  Simulator<2> sim = SphereSimulator(
+      1.0, options, LinearDynamics::FromGain(V({1, 1}), V({5, 0})));
+  sim.Reset(Vec<2>(-3, 0.5));
+  const Modulated<2> m =
+      sim.modulator().Modulate(Vec<2>(-3, 0.5), Vec<2>(8, -0.5));
+  const StepInfo<2> info = sim.Step();
+  EXPECT_LE((sim.state() - (Vec<2>(-3, 0.5) + 0.1 * m.velocity)).norm(), 1e-15);
+  EXPECT_LE((info.velocity - m.velocity).norm(), 1e-15);
+  EXPECT_NEAR(sim.time(), 0.1, 1e-15);
+  EXPECT_FALSE(info.clipped);
+}
+
+TEST(SimulatorTest, Rk4IsFourthOrderWithoutObstacles) {
+  // xdot = -x: one RK4 step multiplies by 1 - h + h^2/2 - h^3/6 + h^4/24.
+  SimulationOptions options;
+  options.dt = 0.2;
+  Simulator<2> sim(LinearDynamics::FromGain(V({1, 1}), V({0, 0})),
+                   Modulator<2>({}), options);
+  sim.Reset(Vec<2>(1, -2));
+  const StepInfo<2> info = sim.Step();
+  const double h = 0.2;
+  const double g = 1 - h + h * h / 2 - h * h * h / 6 + h * h * h * h / 24;
+  EXPECT_LE((sim.state() - g * Vec<2>(1, -2)).norm(), 1e-15);
+  EXPECT_TRUE(std::isinf(info.gamma_min));
+}
+
+TEST(SimulatorTest, LargeEulerStepsAreClippedAtTheBoundary) {
+  SimulationOptions options;
+  options.integrator = Integrator::kEuler;
+  options.dt = 0.4;
+  options.escape.enabled = false;
+  Simulator<2> sim = SphereSimulator(
+      1.0, options, LinearDynamics::FromGain(V({1, 1}), V({5, 0})));
+  std::vector<TrajectorySample> samples;
+  const TrajectorySummary result = sim.Run(Vec<2>(-3, 0), &samples);
+  EXPECT_GE(result.clips, 1);
+  EXPECT_GE(result.min_gamma, 1.0);
+  EXPECT_LT(result.min_gamma, 1.0 + 1e-9);  // clipped onto the boundary
+  EXPECT_TRUE(result.stalled);              // the saddle (-1, 0)
+}
+
+TEST(SimulatorTest, NoObstaclesReachesTheTarget) {
+  Simulator<3> sim(LinearDynamics::FromGain(V({1, 2, 3}), V({1, 1, 1})),
+                   Modulator<3>({}), {});
+  const TrajectorySummary result = sim.Run(Vec<3>(4, -2, 0));
+  EXPECT_TRUE(result.reached);
+  EXPECT_TRUE(std::isinf(result.min_gamma));
+  EXPECT_EQ(result.clips, 0);
+  EXPECT_LT((result.final_state - V({1, 1, 1})).norm(), 0.01);
+}
+
+TEST(SimulatorTest, TargetMovedAtRunTime) {
+  Simulator<2> sim =
+      SphereSimulator(1.0, {}, LinearDynamics::FromGain(V({1, 1}), V({5, 0})));
+  sim.Reset(Vec<2>(-4, 0.3));
+  for (int i = 0; i < 300; ++i) sim.Step();
+  sim.mutable_dynamics().SetTarget(V({-5, 3}));
+  for (int i = 0; i < 2000 && !sim.Reached(); ++i) {
+    EXPECT_GE(sim.Step().gamma_min, 1.0);
+  }
+  EXPECT_TRUE(sim.Reached());
+  EXPECT_LT((sim.state() - Vec<2>(-5, 3)).norm(), 0.01);
+}
+
+TEST(SimulatorTest, LimitCycleKeepsRunning) {
+  SimulationOptions options;
+  options.duration = 10.0;
+  Simulator<2> sim = SphereSimulator(
+      0.3, options, std::make_unique<LimitCycleDynamics>(2.0, 1.0, V({0, 0})));
+  std::vector<TrajectorySample> samples;
+  const TrajectorySummary result = sim.Run(Vec<2>(3, 0), &samples);
+  EXPECT_EQ(result.status, TrajectoryStatus::kRunning);
+  EXPECT_FALSE(result.reached);
+  EXPECT_FALSE(result.stalled);
+  EXPECT_NEAR(result.final_state.norm(), 2.0, 1e-3);
+  EXPECT_GE(result.min_gamma, 1.0);
+}
+
+TEST(SimulatorTest, NonFiniteDsStopsTheTrajectory) {
+  Simulator<2> sim = SphereSimulator(
+      1.0, {},
+      std::make_unique<ExpressionDynamics>(
+          std::vector<std::string>{"-1", "sqrt(1 - t)"}, V({-100, 0})));
+  std::vector<TrajectorySample> samples;
+  const TrajectorySummary result = sim.Run(Vec<2>(5, 5), &samples);
+  EXPECT_EQ(result.status, TrajectoryStatus::kNonFinite);
+  EXPECT_FALSE(result.reached);
+  EXPECT_NEAR(result.time, 1.0, 0.011);  // the RK4 stages at t > 1 fail
+  EXPECT_TRUE(result.final_state.allFinite());
+  for (const TrajectorySample& sample : samples) {
+    EXPECT_TRUE(sample.x.allFinite() && sample.v.allFinite());
+  }
+}
+
+TEST(SimulatorTest, StartInsideLeavesAndStaysOut) {
+  SimulationOptions options;
+  options.escape.enabled = false;
+  Simulator<2> sim = SphereSimulator(
+      1.0, options, LinearDynamics::FromGain(V({1, 1}), V({0, 5})));
+  std::vector<TrajectorySample> samples;
+  const TrajectorySummary result = sim.Run(Vec<2>(0.2, 0.5), &samples);
+  EXPECT_LT(result.min_gamma, 1.0);
+  bool out = false;
+  for (const TrajectorySample& sample : samples) {
+    if (sample.gamma_min >= 1.0) out = true;
+    if (out) ASSERT_GE(sample.gamma_min, 1.0) << sample.t;
+  }
+  EXPECT_TRUE(out);
+  EXPECT_TRUE(result.reached);
+}
+
+TEST(SimulatorTest, BadArgumentsThrowClearly) {
+  SimulationOptions options;
+  options.dt = 0.0;
+  EXPECT_EQ(ErrorOf<std::invalid_argument>([&] {
+              SphereSimulator(1.0, options,
+                              LinearDynamics::FromGain(V({1, 1}), V({0, 0})));
+            }),
+            "SimulationOptions: dt must be finite and > 0, got 0.000000");
+  std::string why;
+  options = {};
+  options.duration = -1.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "duration must be finite and > 0, got -1.000000");
+  options = {};
+  options.tolerance = NAN;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "tolerance must be finite and > 0, got nan");
+  options = {};
+  options.dt = 1e-12;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "duration / dt must be at most 1e9 steps");
+  options = {};
+  options.escape.alpha = 0.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "escape.alpha must be finite and > 0, got 0.000000");
+  options = {};
+  options.escape.stall_speed_ratio = 1.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "escape.stall_speed_ratio must be in (0, 1), got 1.000000");
+  options = {};
+  options.escape.resume_speed_ratio = 0.001;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why,
+            "escape.resume_speed_ratio must be in [stall_speed_ratio, 1], got "
+            "0.001000");
+  options = {};
+  options.escape.stall_gamma = -1.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "escape.stall_gamma must be finite and > 0, got -1.000000");
+  EXPECT_TRUE(SimulationOptions{}.IsValid(&why));
+
+  EXPECT_THAT(ErrorOf<std::invalid_argument>(
+                  [] { Simulator<2>(nullptr, Modulator<2>({})); }),
+              ::testing::HasSubstr("dynamics_ != nullptr failed"));
+  EXPECT_THAT(ErrorOf<std::invalid_argument>([] {
+                Simulator<2>(
+                    LinearDynamics::FromGain(V({1, 1, 1}), V({0, 0, 0})),
+                    Modulator<2>({}));
+              }),
+              ::testing::HasSubstr("IsSupportedDimension<D>(dimension_)"));
+  std::vector<Obstacle<Eigen::Dynamic>> obstacles;
+  obstacles.emplace_back(std::make_unique<Sphere>(3, 1.0));
+  EXPECT_THAT(
+      ErrorOf<std::invalid_argument>([&] {
+        Simulator<Eigen::Dynamic>(
+            LinearDynamics::FromGain(V({1, 1}), V({0, 0})),
+            Modulator<Eigen::Dynamic>(obstacles));
+      }),
+      ::testing::HasSubstr("modulator_dimension == 0 || modulator_dimension "
+                           "== dimension_ failed (modulator_dimension, "
+                           "dimension_ = 3, 2)"));
+  Simulator<2> sim =
+      SphereSimulator(1.0, {}, LinearDynamics::FromGain(V({1, 1}), V({0, 0})));
+  EXPECT_THAT(
+      ErrorOf<std::invalid_argument>([&] { sim.Reset(Vec<2>(NAN, 0)); }),
+      ::testing::HasSubstr("start.allFinite() failed"));
+}
+
+TEST(SimulatorTest, SpecConversionAndStatusNames) {
+  SimulationSpec spec;
+  spec.dt = 0.05;
+  spec.duration = 3.0;
+  spec.integrator = Integrator::kEuler;
+  spec.tolerance = 0.2;
+  spec.escape.enabled = false;
+  spec.escape.alpha = 0.25;
+  const SimulationOptions options = ToSimulationOptions(spec);
+  EXPECT_EQ(options.dt, 0.05);
+  EXPECT_EQ(options.duration, 3.0);
+  EXPECT_EQ(options.integrator, Integrator::kEuler);
+  EXPECT_EQ(options.tolerance, 0.2);
+  EXPECT_FALSE(options.escape.enabled);
+  EXPECT_EQ(options.escape.alpha, 0.25);
+  EXPECT_STREQ(TrajectoryStatusName(TrajectoryStatus::kReached), "reached");
+  EXPECT_STREQ(TrajectoryStatusName(TrajectoryStatus::kStalled), "stalled");
+  EXPECT_STREQ(TrajectoryStatusName(TrajectoryStatus::kRunning), "running");
+  EXPECT_STREQ(TrajectoryStatusName(TrajectoryStatus::kNonFinite),
+               "non_finite");
+}
+
+}  // namespace
+}  // namespace dsavoid
