@@ -1,0 +1,21 @@
+#include "dsavoid/io/point_cloud.h"
+
+#include <string>
+
+#include "dsavoid/io/pcd_reader.h"
+#include "dsavoid/io/ply_reader.h"
+#include "io/cloud_parse_util.h"
+
+namespace dsavoid {
+
+PointCloud ReadPointCloud(const std::string& path,
+                          const CloudReadOptions& options) {
+  const std::string ext = internal::LowerExtension(path);
+  if (ext == ".pcd") return ReadPcd(path, options);
+  if (ext == ".ply") return ReadPly(path, options);
+  throw CloudError(
+      path, kWholeFile, "a .pcd or .ply point cloud file",
+      ext.empty() ? std::string("no extension") : internal::Quote(ext));
+}
+
+}  // namespace dsavoid
