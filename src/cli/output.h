@@ -1,0 +1,14 @@
+#pragma once
+// Writing a command's text output: to a file (atomically: complete or not
+// at all) or to stdout.
+
+#include <string>
+
+namespace dsavoid {
+
+/// Writes `text` to `path` through an AtomicFile, or to stdout if `path` is
+/// empty.
+/// @throws InputError if the file cannot be written or stdout fails.
+void WriteOutput(const std::string& path, const std::string& text);
+
+}  // namespace dsavoid

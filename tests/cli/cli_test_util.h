@@ -1,0 +1,46 @@
+#pragma once
+// Running the real dsavoid binary from the CLI tests.
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "temp_dir.h"
+
+namespace dsavoid {
+namespace testing {
+
+// The binary under test: $DSAVOID_BIN (set by CMake for ctest), else the
+// build folder's bin/dsavoid.
+inline std::string DsavoidBinary() {
+  const char* env = std::getenv("DSAVOID_BIN");
+  if (env != nullptr && *env != '\0') return env;
+  return std::string(DSAVOID_BINARY_DIR) + "/bin/dsavoid";
+}
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+// Runs `dsavoid <args>` (args as shell words) in `dir`, capturing stdout and
+// stderr in files outside `dir` so `dir` holds only what the tool writes.
+inline RunResult RunDsavoid(const TempDir& dir, const std::string& args) {
+  static TempDir capture;
+  const std::string out = capture.File("stdout");
+  const std::string err = capture.File("stderr");
+  const std::string command = "cd '" + dir.path() + "' && '" + DsavoidBinary() +
+                              "' " + args + " > '" + out + "' 2> '" + err +
+                              "' < /dev/null";
+  const int status = std::system(command.c_str());
+  RunResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + status;
+  result.out = ReadAll(out);
+  result.err = ReadAll(err);
+  return result;
+}
+
+}  // namespace testing
+}  // namespace dsavoid
