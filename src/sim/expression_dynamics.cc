@@ -93,6 +93,11 @@ ExpressionDynamics::ExpressionDynamics(std::vector<std::string> expressions,
     } catch (const mu::Parser::exception_type& error) {
       std::string message = error.GetMsg();
       if (!message.empty() && message.back() == '.') message.pop_back();
+      if (error.GetCode() == mu::ecINTERNAL_ERROR) {
+        // muParser 2.3 reports e.g. "x2 ++" (a trailing unary sign) as an
+        // internal value-stack error.
+        message = "an operator lacks its operand";
+      }
       std::string problem = "muParser: " + message;
       if (error.GetCode() == mu::ecUNASSIGNABLE_TOKEN) {
         problem += " (variables: x1..x" + std::to_string(d) +

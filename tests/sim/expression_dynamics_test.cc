@@ -120,6 +120,11 @@ TEST(ExpressionDynamicsTest, BadFormulasGiveClearErrors) {
             }),
             "expressions[1]: muParser: Missing parenthesis in \"sin(x1\"");
   EXPECT_EQ(ErrorOf<DynamicsError>([&] {
+              ExpressionDynamics({"x1", "x2 +-"}, o);
+            }),
+            "expressions[1]: muParser: an operator lacks its operand in "
+            "\"x2 +-\"");
+  EXPECT_EQ(ErrorOf<DynamicsError>([&] {
               ExpressionDynamics({"x1", " "}, o);
             }),
             "expressions[1]: empty formula");

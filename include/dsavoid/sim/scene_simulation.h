@@ -1,0 +1,42 @@
+#pragma once
+/// @file
+/// Runs the `simulation` of a scene: one trajectory per start, with the
+/// scene's DS, obstacles and modulation options (what `dsavoid simulate`
+/// and the plots of trajectories use).
+
+#include <functional>
+#include <vector>
+
+#include "dsavoid/io/scene.h"
+#include "dsavoid/sim/simulator.h"
+
+namespace dsavoid {
+
+/// The trajectories of a scene, in the order of `simulation.starts`.
+struct SceneSimulation {
+  int dimension = 0;
+  std::vector<TrajectorySummary> summaries;
+  /// Every state of each trajectory (start and final state included).
+  std::vector<std::vector<TrajectorySample>> trajectories;
+};
+
+/// Called after each trajectory with (trajectories done, total).
+using SimulationProgress = std::function<void(int done, int total)>;
+
+/// Simulates every start of `spec` in `scene` (Simulator<D> with D = 2, 3
+/// or Eigen::Dynamic by scene.dimension; EscapeOptions beyond `enabled` and
+/// `alpha` at their defaults).
+/// @throws SceneError naming scene.source_path and the field: a bad DS
+///   definition (`ds.expressions[0]: muParser: ...`), no start
+///   (`simulation.starts`), a start of the wrong size
+///   (`simulation.starts[i]`), or invalid settings (`simulation`).
+SceneSimulation SimulateScene(const Scene& scene, const SimulationSpec& spec,
+                              const SimulationProgress& progress = {});
+
+/// The same with the scene's own `simulation` key.
+/// @throws SceneError as above, and with field `simulation` if the scene
+///   has none.
+SceneSimulation SimulateScene(const Scene& scene,
+                              const SimulationProgress& progress = {});
+
+}  // namespace dsavoid

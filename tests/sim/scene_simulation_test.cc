@@ -1,0 +1,114 @@
+#include "dsavoid/sim/scene_simulation.h"
+
+#include <gtest/gtest.h>
+
+#include "sim_test_utils.h"
+
+namespace dsavoid {
+namespace {
+
+using ::dsavoid::testing::ErrorOf;
+
+// Fig. 4a as a scene file.
+constexpr const char* kFig4a = R"(
+dimension: 2
+ds: {type: linear, target: [3, 0], gain: [1, 1]}
+obstacles:
+  - name: blob
+    center: [0, 0]
+    shape: {type: superellipsoid, axes: [1, 2], powers: [1, 1],
+            axes_negative: [3, 2], powers_negative: [2, 1]}
+simulation:
+  dt: 0.05
+  duration: 20
+  integrator: euler
+  starts: [[-6, 0], [-6, 1.5], [4, 3]]
+  tolerance: 0.01
+  escape: {enabled: ESCAPE, alpha: 0.5}
+)";
+
+std::string Fig4a(bool escape) {
+  std::string text = kFig4a;
+  text.replace(text.find("ESCAPE"), 6, escape ? "true" : "false");
+  return text;
+}
+
+TEST(SceneSimulationTest, Fig4aSceneWithAndWithoutAlgorithm1) {
+  int calls = 0;
+  const SceneSimulation on = SimulateScene(
+      ParseScene(Fig4a(true), "fig4a.yaml"), [&](int done, int total) {
+        EXPECT_EQ(done, ++calls);
+        EXPECT_EQ(total, 3);
+      });
+  EXPECT_EQ(calls, 3);
+  ASSERT_EQ(on.summaries.size(), 3u);
+  ASSERT_EQ(on.trajectories.size(), 3u);
+  EXPECT_EQ(on.dimension, 2);
+  for (const TrajectorySummary& s : on.summaries) {
+    EXPECT_TRUE(s.reached);
+    EXPECT_GE(s.min_gamma, 1.0);
+  }
+  EXPECT_EQ(on.summaries[0].escapes, 1);
+  EXPECT_EQ(on.trajectories[0].front().x, on.summaries[0].start);
+  EXPECT_EQ(on.trajectories[0].back().x, on.summaries[0].final_state);
+
+  const SceneSimulation off =
+      SimulateScene(ParseScene(Fig4a(false), "fig4a.yaml"));
+  EXPECT_TRUE(off.summaries[0].stalled);
+  EXPECT_TRUE(off.summaries[1].reached);  // off the axis: no saddle
+}
+
+TEST(SceneSimulationTest, SevenDimensionalSceneUsesDynamicSize) {
+  const Scene scene = ParseScene(R"(
+dimension: 7
+ds: {type: linear, target: [0, -1.5, 0, 0, 0, 0, 0], gain: 1}
+obstacles:
+  - center: [0, -1.1, 0, 0, 0, 0, 0]
+    shape: {type: superellipsoid, axes: [10, 0.1, 10, 10, 10, 10, 10],
+            powers: [2, 2, 2, 2, 2, 2, 2]}
+    safety_factor: 1.2
+simulation: {dt: 0.05, duration: 30, starts: [[0.5, -1.3, 0, 0, 0, 0, 0]]}
+)",
+                                 "fig19.yaml");
+  const SceneSimulation result = SimulateScene(scene);
+  EXPECT_EQ(result.dimension, 7);
+  EXPECT_TRUE(result.summaries[0].reached);
+  EXPECT_GE(result.summaries[0].min_gamma, 1.0);
+}
+
+TEST(SceneSimulationTest, SceneErrorsNameFileAndField) {
+  std::string bad = Fig4a(true);
+  const std::string linear = "{type: linear, target: [3, 0], gain: [1, 1]}";
+  bad.replace(bad.find(linear), linear.size(),
+              "{type: expression, expressions: [\"-x1 + 3\", \"x2 ++\"]}");
+  EXPECT_EQ(
+      ErrorOf<SceneError>([&] { SimulateScene(ParseScene(bad, "bad.yaml")); }),
+      "bad.yaml: ds.expressions[1]: muParser: an operator lacks its "
+      "operand in \"x2 ++\"");
+  const std::string no_simulation = R"(
+dimension: 2
+ds: {type: linear, target: [3, 0], gain: 1}
+)";
+  EXPECT_EQ(ErrorOf<SceneError>(
+                [&] { SimulateScene(ParseScene(no_simulation, "s.yaml")); }),
+            "s.yaml: simulation: missing; add e.g. simulation: {dt: 0.01, "
+            "duration: 20, starts: [[-6, 0]]}");
+  EXPECT_EQ(ErrorOf<SceneError>([&] {
+              SimulateScene(ParseScene(no_simulation + "simulation: {dt: 0.1}",
+                                       "s.yaml"));
+            }),
+            "s.yaml: simulation.starts: must list at least one start state, "
+            "e.g. [[-6, 0], [-6, 1.5]]");
+  const Scene scene = ParseScene(Fig4a(true), "f.yaml");
+  SimulationSpec spec = *scene.simulation;
+  spec.starts[1] = Eigen::VectorXd::Zero(3);
+  EXPECT_EQ(ErrorOf<SceneError>([&] { SimulateScene(scene, spec); }),
+            "f.yaml: simulation.starts[1]: needs 2 numbers, got 3");
+  spec = *scene.simulation;
+  spec.dt = -1;
+  EXPECT_EQ(ErrorOf<SceneError>([&] { SimulateScene(scene, spec); }),
+            "f.yaml: simulation: dt must be finite and > 0, got -1.000000");
+}
+
+}  // namespace
+}  // namespace dsavoid

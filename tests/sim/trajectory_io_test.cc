@@ -1,0 +1,88 @@
+#include "dsavoid/sim/trajectory_io.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "sim_test_utils.h"
+
+namespace dsavoid {
+namespace {
+
+using ::dsavoid::testing::V;
+
+SceneSimulation TwoTrajectories() {
+  SceneSimulation s;
+  s.dimension = 2;
+  s.trajectories.resize(2);
+  s.trajectories[0].push_back({0.0, V({-6, 0}), V({9, 0}), 5.5});
+  s.trajectories[0].push_back({0.05, V({-5.55, 0}), V({0.1, -0.25}), 1.0});
+  s.trajectories[1].push_back(
+      {0.0, V({1, 2}), V({0, 0}), std::numeric_limits<double>::infinity()});
+  TrajectorySummary a;
+  a.start = V({-6, 0});
+  a.final_state = V({3, 1e-17});
+  a.status = TrajectoryStatus::kReached;
+  a.reached = true;
+  a.time = 9.75;
+  a.steps = 195;
+  a.min_gamma = 1.0000000001;
+  a.escapes = 1;
+  a.clips = 2;
+  TrajectorySummary b;
+  b.start = V({1, 2});
+  b.final_state = V({1, 2});
+  b.min_gamma = std::numeric_limits<double>::infinity();
+  s.summaries = {a, b};
+  return s;
+}
+
+TEST(TrajectoryIoTest, CsvHeaderAndRows) {
+  const std::string csv = FormatTrajectoriesCsv(TwoTrajectories());
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "traj,t,x1,x2,v1,v2,gamma_min");
+  std::getline(in, line);
+  EXPECT_EQ(line, "0,0,-6,0,9,0,5.5");
+  std::getline(in, line);
+  EXPECT_EQ(line,
+            "0,0.050000000000000003,-5.5499999999999998,0,"
+            "0.10000000000000001,-0.25,1");
+  std::getline(in, line);
+  EXPECT_EQ(line, "1,0,1,2,0,0,inf");
+  EXPECT_FALSE(std::getline(in, line));
+}
+
+TEST(TrajectoryIoTest, SummaryJsonHasTheIssueKeysInOrder) {
+  const std::string text = FormatSummaryJson(TwoTrajectories().summaries);
+  const nlohmann::ordered_json json = nlohmann::ordered_json::parse(text);
+  ASSERT_EQ(json.size(), 1u);
+  const auto& list = json.at("trajectories");
+  ASSERT_EQ(list.size(), 2u);
+  std::vector<std::string> keys;
+  for (auto it = list[0].begin(); it != list[0].end(); ++it) {
+    keys.push_back(it.key());
+  }
+  EXPECT_EQ(keys, (std::vector<std::string>{"start", "final", "reached",
+                                            "stalled", "time", "steps",
+                                            "min_gamma", "escapes", "clips"}));
+  EXPECT_EQ(list[0]["start"], nlohmann::ordered_json::parse("[-6.0, 0.0]"));
+  EXPECT_EQ(list[0]["final"][1].get<double>(), 1e-17);
+  EXPECT_EQ(list[0]["reached"], true);
+  EXPECT_EQ(list[0]["stalled"], false);
+  EXPECT_EQ(list[0]["time"].get<double>(), 9.75);
+  EXPECT_EQ(list[0]["steps"].get<long>(), 195);
+  EXPECT_EQ(list[0]["min_gamma"].get<double>(), 1.0000000001);  // exact
+  EXPECT_EQ(list[0]["escapes"].get<int>(), 1);
+  EXPECT_EQ(list[0]["clips"].get<long>(), 2);
+  EXPECT_TRUE(list[1]["min_gamma"].is_null());
+  EXPECT_EQ(list[1]["reached"], false);
+  EXPECT_EQ(text.back(), '\n');
+}
+
+}  // namespace
+}  // namespace dsavoid
