@@ -2,8 +2,10 @@
 
 #include <stdexcept>
 
+#include "dsavoid/core/polytope.h"
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
+#include "dsavoid/core/superquadric.h"
 #include "dsavoid/io/scene.h"
 
 namespace dsavoid {
@@ -101,10 +103,90 @@ bool WriteSuperellipsoid(const Shape& shape, YAML::Emitter* out) {
   return true;
 }
 
+// --- superquadric {axes, eps} (3-D only) -----------------------------------
+
+std::unique_ptr<Shape> ReadSuperquadric(const YamlField& field,
+                                        int dimension) {
+  field.ExpectMap({"type", "axes", "eps"});
+  if (dimension != 3) {
+    field.Child("type").Fail("superquadric needs dimension 3, got " +
+                             std::to_string(dimension));
+  }
+  const std::vector<double> axes = Positive(field.Required("axes"), 3);
+  const YamlField eps_field = field.Required("eps");
+  const Eigen::VectorXd eps = eps_field.Vector(2);
+  for (int i = 0; i < 2; ++i) {
+    if (!(eps[i] >= kSuperquadricEpsMin && eps[i] <= kSuperquadricEpsMax)) {
+      eps_field.Element(i).Fail("must be in [" +
+                                FormatNumber(kSuperquadricEpsMin) + ", " +
+                                FormatNumber(kSuperquadricEpsMax) + "], got " +
+                                FormatNumber(eps[i]));
+    }
+  }
+  return Construct(field, [&] {
+    return std::make_unique<Superquadric>(
+        Eigen::Vector3d(axes[0], axes[1], axes[2]), eps[0], eps[1]);
+  });
+}
+
+bool WriteSuperquadric(const Shape& shape, YAML::Emitter* out) {
+  const auto* s = dynamic_cast<const Superquadric*>(&shape);
+  if (s == nullptr) return false;
+  *out << YAML::Key << "axes" << YAML::Value;
+  EmitNumbers(s->axes().data(), 3, out);
+  const double eps[2] = {s->eps1(), s->eps2()};
+  *out << YAML::Key << "eps" << YAML::Value;
+  EmitNumbers(eps, 2, out);
+  return true;
+}
+
+// --- polytope {normals, offsets, smoothing} --------------------------------
+
+std::unique_ptr<Shape> ReadPolytope(const YamlField& field, int dimension) {
+  field.ExpectMap({"type", "normals", "offsets", "smoothing"});
+  // One row n_j per plane n_j . x <= b_j.
+  const Eigen::MatrixXd rows = field.Required("normals").Matrix(-1, dimension);
+  const int m = static_cast<int>(rows.rows());
+  const Eigen::VectorXd offsets = field.Required("offsets").Vector(m);
+  for (int j = 0; j < m; ++j) field.Child("offsets").Element(j).NumberAbove(0);
+  const YamlField smoothing_field = field.Child("smoothing");
+  double smoothing = kDefaultPolytopeSmoothing;
+  if (smoothing_field.IsDefined()) {
+    smoothing = smoothing_field.Number();
+    if (!(smoothing >= kMinPolytopeSmoothing && smoothing <= 1.0)) {
+      smoothing_field.Fail("must be in [" + FormatNumber(kMinPolytopeSmoothing) +
+                           ", 1], got " + FormatNumber(smoothing));
+    }
+  }
+  return Construct(field, [&] {
+    return std::make_unique<Polytope>(rows.transpose(), offsets, smoothing);
+  });
+}
+
+bool WritePolytope(const Shape& shape, YAML::Emitter* out) {
+  const auto* p = dynamic_cast<const Polytope*>(&shape);
+  if (p == nullptr) return false;
+  const int d = p->dimension();
+  *out << YAML::Key << "normals" << YAML::Value << YAML::Flow
+       << YAML::BeginSeq;
+  for (int j = 0; j < p->num_planes(); ++j) {
+    const Eigen::VectorXd normal = p->normals().col(j);
+    EmitNumbers(normal.data(), d, out);
+  }
+  *out << YAML::EndSeq;
+  *out << YAML::Key << "offsets" << YAML::Value;
+  EmitNumbers(p->offsets().data(), p->num_planes(), out);
+  *out << YAML::Key << "smoothing" << YAML::Value
+       << FormatNumber(p->smoothing());
+  return true;
+}
+
 // The shape types of the scene file. Add a type here.
 constexpr ShapeCodec kCodecs[] = {
     {"sphere", &ReadSphere, &WriteSphere},
     {"superellipsoid", &ReadSuperellipsoid, &WriteSuperellipsoid},
+    {"superquadric", &ReadSuperquadric, &WriteSuperquadric},
+    {"polytope", &ReadPolytope, &WritePolytope},
 };
 
 }  // namespace

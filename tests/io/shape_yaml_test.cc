@@ -5,8 +5,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "dsavoid/core/polytope.h"
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
+#include "dsavoid/core/superquadric.h"
 #include "dsavoid/io/scene.h"
 
 namespace dsavoid {
@@ -102,6 +104,94 @@ TEST(ShapeYamlTest, Errors) {
             "powers, axes_negative, powers_negative)");
   // 1/a overflows for a denormal axis: the core's check, on the field.
   EXPECT_THAT(ErrorOf("{type: superellipsoid, axes: [1e-320, 1]}", 2),
+              ::testing::StartsWith("s.yaml: shape: invalid shape: "));
+}
+
+TEST(ShapeYamlTest, SuperquadricRoundTrip) {
+  const std::unique_ptr<Shape> shape =
+      Read("{type: superquadric, axes: [0.1, 0.2, 0.3], eps: [0.5, 1.25]}", 3);
+  const auto& q = dynamic_cast<const Superquadric&>(*shape);
+  EXPECT_EQ(q.axes(), Eigen::Vector3d(0.1, 0.2, 0.3));
+  EXPECT_EQ(q.eps1(), 0.5);
+  EXPECT_EQ(q.eps2(), 1.25);
+  EXPECT_EQ(Write(q),
+            "{type: superquadric, axes: [0.1, 0.2, 0.3], eps: [0.5, 1.25]}");
+  const Superquadric exact(Eigen::Vector3d(1.0 / 3.0, 2e-7, 5.0), 0.1,
+                           1.9);
+  const std::unique_ptr<Shape> back = Read(Write(exact), 3);
+  const auto& b = dynamic_cast<const Superquadric&>(*back);
+  EXPECT_EQ(b.axes(), exact.axes());
+  EXPECT_EQ(b.eps1(), exact.eps1());
+  EXPECT_EQ(b.eps2(), exact.eps2());
+}
+
+TEST(ShapeYamlTest, SuperquadricErrors) {
+  EXPECT_EQ(ErrorOf("{type: superquadric, axes: [1, 2], eps: [1, 1]}", 2),
+            "s.yaml: shape.type: superquadric needs dimension 3, got 2");
+  EXPECT_EQ(ErrorOf("{type: superquadric, axes: [1, 2, 3]}", 3),
+            "s.yaml: shape.eps: required key is missing");
+  EXPECT_EQ(ErrorOf("{type: superquadric, axes: [1, 2, 3], eps: [1]}", 3),
+            "s.yaml: shape.eps: must have 2 numbers, got 1");
+  EXPECT_EQ(ErrorOf("{type: superquadric, axes: [1, 2, 3], eps: [1, 2]}", 3),
+            "s.yaml: shape.eps[1]: must be in [0.1, 1.9], got 2");
+  EXPECT_EQ(ErrorOf("{type: superquadric, axes: [1, 0, 3], eps: [1, 1]}", 3),
+            "s.yaml: shape.axes[1]: must be > 0, got 0");
+  EXPECT_EQ(ErrorOf("{type: superquadric, axes: [1, 1, 3], eps: [1, 1], "
+                    "powers: [1, 1, 1]}",
+                    3),
+            "s.yaml: shape.powers: unknown key (expected one of: type, axes, "
+            "eps)");
+}
+
+TEST(ShapeYamlTest, PolytopeRoundTrip) {
+  // The triangle x <= 1, y <= 1, -x - y <= 1 around the origin.
+  const std::unique_ptr<Shape> shape = Read(
+      "{type: polytope, normals: [[1, 0], [0, 1], [-1, -1]], "
+      "offsets: [1, 1, 1], smoothing: 0.1}",
+      2);
+  const auto& p = dynamic_cast<const Polytope&>(*shape);
+  EXPECT_EQ(p.num_planes(), 3);
+  EXPECT_EQ(p.normals().col(2), Eigen::Vector2d(-1, -1));
+  EXPECT_EQ(p.smoothing(), 0.1);
+  EXPECT_EQ(Write(p),
+            "{type: polytope, normals: [[1, 0], [0, 1], [-1, -1]], offsets: "
+            "[1, 1, 1], smoothing: 0.1}");
+  // Default smoothing; exact numbers back.
+  const std::unique_ptr<Shape> cube = Read(
+      "{type: polytope, normals: [[1, 0, 0], [-1, 0, 0], [0, 1, 0], "
+      "[0, -1, 0], [0, 0, 1], [0, 0, -1]], offsets: [0.1, 0.2, 0.3, 0.4, "
+      "0.5, 0.6]}",
+      3);
+  const auto& c = dynamic_cast<const Polytope&>(*cube);
+  EXPECT_EQ(c.smoothing(), kDefaultPolytopeSmoothing);
+  const std::unique_ptr<Shape> back = Read(Write(c), 3);
+  const auto& b = dynamic_cast<const Polytope&>(*back);
+  EXPECT_EQ(b.normals(), c.normals());
+  EXPECT_EQ(b.offsets(), c.offsets());
+  EXPECT_EQ(b.smoothing(), c.smoothing());
+}
+
+TEST(ShapeYamlTest, PolytopeErrors) {
+  EXPECT_EQ(ErrorOf("{type: polytope, normals: [[1, 0], [0, 1], [-1, -1]], "
+                    "offsets: [1, 1]}",
+                    2),
+            "s.yaml: shape.offsets: must have 3 numbers, got 2");
+  EXPECT_EQ(ErrorOf("{type: polytope, normals: [[1, 0], [0, 1], [-1, -1]], "
+                    "offsets: [1, 0, 1]}",
+                    2),
+            "s.yaml: shape.offsets[1]: must be > 0, got 0");
+  EXPECT_EQ(ErrorOf("{type: polytope, normals: [[1, 0], [0, 1], [-1, -1]], "
+                    "offsets: [1, 1, 1], smoothing: 2}",
+                    2),
+            "s.yaml: shape.smoothing: must be in [1e-04, 1], got 2");
+  EXPECT_THAT(ErrorOf("{type: polytope, normals: [[1, 0, 0], [0, 1, 0], "
+                      "[-1, -1, 0]], offsets: [1, 1, 1]}",
+                      2),
+              ::testing::StartsWith("s.yaml: shape.normals"));
+  // Unbounded (no plane bounds -y): the core's check, on the field.
+  EXPECT_THAT(ErrorOf("{type: polytope, normals: [[1, 0], [-1, 0], [0, 1]], "
+                      "offsets: [1, 1, 1]}",
+                      2),
               ::testing::StartsWith("s.yaml: shape: invalid shape: "));
 }
 
