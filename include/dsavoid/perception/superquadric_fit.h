@@ -1,0 +1,155 @@
+#pragma once
+/// @file
+/// Superquadric fit of one point-cloud cluster (issue 4, pipeline steps 4
+/// and 5): a robust least-squares surface fit with Ceres, then the
+/// enclosing scale that makes the envelope contain every point.
+
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "dsavoid/core/superquadric.h"
+
+namespace dsavoid {
+
+/// Principal axes of a point set (PCA of its sample covariance) and its
+/// oriented bounding box in those axes. Frame C is the frame of the points
+/// (camera or world), in their units (metres).
+struct PrincipalAxes {
+  Eigen::Vector3d centroid_C = Eigen::Vector3d::Zero();
+  /// Columns: unit principal directions in C, by decreasing variance, a
+  /// right-handed frame (det = +1).
+  Eigen::Matrix3d axes_C = Eigen::Matrix3d::Identity();
+  /// Standard deviations along those directions, sigma(0) >= sigma(1) >=
+  /// sigma(2) >= 0.
+  Eigen::Vector3d sigma = Eigen::Vector3d::Zero();
+  /// Centre of the oriented bounding box, in C.
+  Eigen::Vector3d box_center_C = Eigen::Vector3d::Zero();
+  /// Half extents of the box along axes_C.
+  Eigen::Vector3d box_half_extents = Eigen::Vector3d::Zero();
+};
+
+/// PCA of `points_C` (3 x n, n >= 1, finite).
+/// @throws std::invalid_argument if there are no points or one is not
+///   finite.
+PrincipalAxes ComputePrincipalAxes(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C);
+
+/// Options of FitSuperquadric, with their defaults.
+struct SuperquadricFitOptions {
+  /// Levenberg-Marquardt iterations of the main solve (>= 1).
+  int max_iterations = 100;
+  /// Ceres' convergence tolerances: relative cost decrease and relative
+  /// step size, each in (0, 1). The envelope does not depend on them for
+  /// its containment (the enclosing step makes it exact).
+  double function_tolerance = 1e-5;
+  double parameter_tolerance = 1e-5;
+  /// Clusters with more points are subsampled to this many (a fixed-seed
+  /// random subset) for the surface fit; the enclosing step always uses
+  /// every point. >= 20.
+  int max_fit_points = 256;
+  /// Choice of the superquadric's z axis (the axis of exponent e1): each
+  /// principal axis as z is solved for this many iterations on
+  /// `axis_probe_points` points, and the lowest-cost probe is continued.
+  /// 0: no probes, z is the principal axis whose half extent stands apart
+  /// (in log scale) from the other two, right for cylinders long or flat
+  /// but not for every superquadric with e1 != e2. >= 0.
+  int axis_probe_iterations = 3;
+  /// Points of the probe subset (>= 20).
+  int axis_probe_points = 64;
+  /// Instead of probes, run the full solve with each principal axis as z
+  /// and keep the lowest final cost (about 3 times slower; the most
+  /// thorough).
+  bool try_all_axes = false;
+  /// Scale of the Cauchy robust loss, as a fraction of the cluster size
+  /// (the largest half extent of its oriented bounding box): residuals much
+  /// larger than it count as outliers. > 0.
+  double loss_scale = 0.02;
+  /// Bounds of both exponents, within [kSuperquadricEpsMin,
+  /// kSuperquadricEpsMax] (the envelope is then convex and C1), min < max.
+  double eps_min = kSuperquadricEpsMin;
+  double eps_max = kSuperquadricEpsMax;
+  /// Radial noise margin of the envelope, in point units (metres): after the
+  /// fit, each point lies at least this far inside the envelope along the
+  /// ray from its centre. >= 0.
+  double noise_margin = 0.0;
+  /// True if the options are usable; otherwise `why` (if non-null) says
+  /// which field is wrong and why.
+  bool IsValid(std::string* why) const;
+};
+
+/// Outcome of FitSuperquadric.
+enum class SuperquadricFitStatus {
+  kConverged,      ///< Ceres converged; surface and envelope are set.
+  kNoConvergence,  ///< Iteration limit reached; surface and envelope set.
+  kFailed,         ///< No usable solution (too few points, solver error).
+};
+
+/// "converged", "no_convergence" or "failed".
+const char* ToString(SuperquadricFitStatus status);
+
+/// The result of FitSuperquadric. The superquadric frame S is placed in the
+/// point frame C by x_C = center_C + R_CS x_S.
+struct SuperquadricFitResult {
+  SuperquadricFitStatus status = SuperquadricFitStatus::kFailed;
+  /// Why the fit failed, or Ceres' termination message.
+  std::string message;
+  /// True if the fit converged (surface and envelope are set).
+  bool IsUsable() const {
+    return status == SuperquadricFitStatus::kConverged && envelope.has_value();
+  }
+
+  Eigen::Vector3d center_C = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_CS = Eigen::Matrix3d::Identity();
+  /// The least-squares surface (points lie on both sides of it).
+  std::optional<Superquadric> surface;
+  /// The surface scaled by `enclosing_scale`: every point has Gamma <= 1,
+  /// with the noise margin.
+  std::optional<Superquadric> envelope;
+  double enclosing_scale = 0.0;
+  /// Fraction of the points with envelope Gamma <= 1 (1.0 when set).
+  double coverage = 0.0;
+  /// RMS radial distance (point units) of the points the robust loss
+  /// treats as inliers (|residual| <= 3 loss scales) to the surface.
+  double rms_inlier_residual = 0.0;
+  /// Fraction of the fit points that are such inliers.
+  double inlier_fraction = 0.0;
+
+  int iterations = 0;         ///< Solver iterations (all solves).
+  double initial_cost = 0.0;  ///< Ceres cost at the start of the last solve.
+  double final_cost = 0.0;    ///< Ceres cost at the solution.
+  double time_ms = 0.0;       ///< Wall time of the whole call.
+  int num_points = 0;         ///< Points given.
+  int num_fit_points = 0;     ///< Points used by the surface fit.
+};
+
+/// Fits a superquadric to the cluster `points_C` (3 x n, frame C):
+///
+/// 1. Normalise: centre on the oriented bounding box, divide by its largest
+///    half extent (the solver sees unit-size clusters whatever the units).
+/// 2. Initialise from PCA: orientation = principal axes (z chosen as in
+///    SuperquadricFitOptions::axis_probe_iterations), axes = box half
+///    extents, centre = box centre, e1 = e2 = 1 (ellipsoid).
+/// 3. Minimise sum_i rho(d_i^2) (Levenberg-Marquardt, Ceres) over a1..a3,
+///    e1, e2 and the 6-dof pose, with d_i the radial distance of point i
+///    to the surface (see src/perception/superquadric_cost.h; analytic
+///    Jacobian) and rho the Cauchy loss. The rotation lives on SO(3) and
+///    the shape on a manifold that keeps a_i > 0 and e in
+///    (eps_min, eps_max) without bound constraints.
+/// 4. Enclose: F(x; s a) = s^(-2/e1) F(x; a), so with Phi = F^(e1/2) (the
+///    radial gauge, homogeneous of degree 1 in x) the smallest scale that
+///    puts point x_i inside, with the radial margin delta, is
+///      s = max_i Phi_i (1 + delta / |x_i|) = max_i (Phi_i + delta / rho_i),
+///    rho_i = |x_i| / Phi_i being the surface radius along x_i's ray. The
+///    envelope's coverage is then checked with Superquadric::Gamma and is
+///    1.0 (s is nudged up by a few ulps where rounding requires).
+///
+/// Never prints.
+/// @throws std::invalid_argument if the options are invalid, or a point is
+///   not finite.
+SuperquadricFitResult FitSuperquadric(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const SuperquadricFitOptions& options = {});
+
+}  // namespace dsavoid

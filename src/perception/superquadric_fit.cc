@@ -1,0 +1,634 @@
+#include "dsavoid/perception/superquadric_fit.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <vector>
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+#include "dsavoid/core/check.h"
+#include "perception/superquadric_cost.h"
+
+namespace dsavoid {
+namespace internal {
+namespace {
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d S;
+  S << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  return S;
+}
+
+Eigen::Matrix3d Exp(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  if (angle < 1e-12) return Eigen::Matrix3d::Identity() + Skew(w);
+  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
+
+Eigen::Vector3d Log(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+// x log x -> 0 as x -> 0: the products T ln u and G ln A vanish with T, G.
+double TimesLog(double t, double log_u) { return t > 0.0 ? t * log_u : 0.0; }
+
+}  // namespace
+
+bool SuperquadricRadialCost::Evaluate(double const* const* parameters,
+                                      double* residuals,
+                                      double** jacobians) const {
+  const double* shape = parameters[0];
+  const Eigen::Map<const Eigen::Vector3d> t(parameters[1]);
+  const Eigen::Map<const Eigen::Matrix3d> R(parameters[2]);
+  const double a[3] = {shape[0], shape[1], shape[2]};
+  const double e1 = shape[3];
+  const double e2 = shape[4];
+  if (!(a[0] > 0 && a[1] > 0 && a[2] > 0 && e1 > 0 && e2 > 0)) return false;
+
+  const Eigen::Vector3d v = point_ - t;
+  const Eigen::Vector3d q = R.transpose() * v;
+  const double norm_q = q.norm();
+  const double p1 = 2.0 / e1;  // exponent of z and of the x-y term
+  const double p2 = 2.0 / e2;  // in-plane exponent
+
+  double u[3], log_u[3];
+  for (int i = 0; i < 3; ++i) {
+    u[i] = std::abs(q[i]) / a[i];
+    log_u[i] = u[i] > 0.0 ? std::log(u[i]) : 0.0;
+  }
+  const double tx = u[0] > 0.0 ? std::exp(p2 * log_u[0]) : 0.0;
+  const double ty = u[1] > 0.0 ? std::exp(p2 * log_u[1]) : 0.0;
+  const double sum_xy = tx + ty;
+  const double log_sum = sum_xy > 0.0 ? std::log(sum_xy) : 0.0;
+  const double g = sum_xy > 0.0 ? std::exp((e2 / e1) * log_sum) : 0.0;
+  const double tz = u[2] > 0.0 ? std::exp(p1 * log_u[2]) : 0.0;
+  const double f = g + tz;
+
+  if (f == 0.0) {
+    // The point is the centre: no ray. Residual minus the mean axis (the
+    // distance to the surface is of that order whatever the direction).
+    const double mean_axis = std::cbrt(a[0] * a[1] * a[2]);
+    residuals[0] = -mean_axis;
+    if (jacobians != nullptr) {
+      if (jacobians[0] != nullptr) {
+        for (int i = 0; i < 3; ++i) {
+          jacobians[0][i] = -mean_axis / (3.0 * a[i]);
+        }
+        jacobians[0][3] = jacobians[0][4] = 0.0;
+      }
+      if (jacobians[1] != nullptr)
+        std::fill(jacobians[1], jacobians[1] + 3, 0.0);
+      if (jacobians[2] != nullptr)
+        std::fill(jacobians[2], jacobians[2] + 9, 0.0);
+    }
+    return true;
+  }
+  if (!std::isfinite(f)) return false;
+
+  const double log_f = std::log(f);
+  const double phi = std::exp(0.5 * e1 * log_f);  // F^(e1/2)
+  residuals[0] = norm_q * (1.0 - 1.0 / phi);
+  if (jacobians == nullptr) return true;
+
+  const double c = norm_q / phi;
+  const double half_e1_over_f = 0.5 * e1 / f;
+  const double gx = sum_xy > 0.0 ? g * tx / sum_xy : 0.0;  // G T_x / A
+  const double gy = sum_xy > 0.0 ? g * ty / sum_xy : 0.0;
+  if (jacobians[0] != nullptr) {
+    double* J = jacobians[0];
+    const double f_a0 = -p1 * gx / a[0];
+    const double f_a1 = -p1 * gy / a[1];
+    const double f_a2 = -p1 * tz / a[2];
+    const double f_e1 = -(e2 / (e1 * e1)) * TimesLog(g, log_sum) -
+                        (2.0 / (e1 * e1)) * TimesLog(tz, log_u[2]);
+    const double f_e2 = sum_xy > 0.0
+                            ? g * log_sum / e1 - (2.0 / (e1 * e2)) *
+                                                     (TimesLog(tx, log_u[0]) +
+                                                      TimesLog(ty, log_u[1])) *
+                                                     g / sum_xy
+                            : 0.0;
+    J[0] = c * half_e1_over_f * f_a0;
+    J[1] = c * half_e1_over_f * f_a1;
+    J[2] = c * half_e1_over_f * f_a2;
+    J[3] = c * (0.5 * log_f + half_e1_over_f * f_e1);
+    J[4] = c * half_e1_over_f * f_e2;
+  }
+  if (jacobians[1] == nullptr && jacobians[2] == nullptr) return true;
+
+  // d residual / dq.
+  Eigen::Vector3d grad_f;
+  grad_f[0] = q[0] != 0.0 ? p1 * gx / q[0] : 0.0;
+  grad_f[1] = q[1] != 0.0 ? p1 * gy / q[1] : 0.0;
+  grad_f[2] = q[2] != 0.0 ? p1 * tz / q[2] : 0.0;
+  Eigen::Vector3d d_q = c * half_e1_over_f * grad_f;
+  if (norm_q > 0.0) d_q += (q / norm_q) * (1.0 - 1.0 / phi);
+  if (jacobians[1] != nullptr) {
+    Eigen::Map<Eigen::Vector3d> d_t(jacobians[1]);
+    d_t = -(R * d_q);
+  }
+  if (jacobians[2] != nullptr) {
+    // q_i = sum_j R(j, i) v_j; R(j, i) is entry i * 3 + j (column-major).
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) jacobians[2][i * 3 + j] = d_q[i] * v[j];
+    }
+  }
+  return true;
+}
+
+bool RotationMatrixManifold::Plus(const double* x, const double* delta,
+                                  double* x_plus_delta) const {
+  const Eigen::Map<const Eigen::Matrix3d> R(x);
+  Eigen::Map<Eigen::Matrix3d> out(x_plus_delta);
+  out = R * Exp(Eigen::Map<const Eigen::Vector3d>(delta));
+  return true;
+}
+
+bool RotationMatrixManifold::PlusJacobian(const double* x,
+                                          double* jacobian) const {
+  // d(R Exp(delta)) / d delta_k at 0 = R [e_k]x; row = ambient entry.
+  const Eigen::Map<const Eigen::Matrix3d> R(x);
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Matrix3d D = R * Skew(Eigen::Vector3d::Unit(k));
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) jacobian[(i * 3 + j) * 3 + k] = D(j, i);
+    }
+  }
+  return true;
+}
+
+bool RotationMatrixManifold::Minus(const double* y, const double* x,
+                                   double* y_minus_x) const {
+  const Eigen::Map<const Eigen::Matrix3d> R_x(x);
+  const Eigen::Map<const Eigen::Matrix3d> R_y(y);
+  Eigen::Map<Eigen::Vector3d> out(y_minus_x);
+  out = Log(R_x.transpose() * R_y);
+  return true;
+}
+
+bool RotationMatrixManifold::MinusJacobian(const double* x,
+                                           double* jacobian) const {
+  // delta = vee(skew(R_x^T Y)) to first order at Y = R_x; row k, column
+  // = ambient entry i * 3 + j of Y(j, i).
+  const Eigen::Map<const Eigen::Matrix3d> R(x);
+  std::fill(jacobian, jacobian + 27, 0.0);
+  // delta_k = 0.5 (M(b, a) - M(a, b)) with (k, a, b) cyclic, M = R^T Y,
+  // dM(a, b) / dY(j, i) = R(j, a) [b == i].
+  const int cyclic[3][2] = {{1, 2}, {2, 0}, {0, 1}};
+  for (int k = 0; k < 3; ++k) {
+    const int a = cyclic[k][0];
+    const int b = cyclic[k][1];
+    for (int j = 0; j < 3; ++j) {
+      jacobian[k * 9 + a * 3 + j] += 0.5 * R(j, b);  // M(b, a) term, i = a
+      jacobian[k * 9 + b * 3 + j] -= 0.5 * R(j, a);  // M(a, b) term, i = b
+    }
+  }
+  return true;
+}
+
+namespace {
+
+// S^-1: the logit of e in (lo, hi).
+double Logit(double e, double lo, double hi) {
+  return std::log((e - lo) / (hi - e));
+}
+
+double Sigmoid(double t, double lo, double hi) {
+  return lo + (hi - lo) / (1.0 + std::exp(-t));
+}
+
+}  // namespace
+
+bool ShapeManifold::Plus(const double* x, const double* delta,
+                         double* x_plus_delta) const {
+  for (int i = 0; i < 3; ++i) x_plus_delta[i] = x[i] * std::exp(delta[i]);
+  for (int i = 3; i < 5; ++i) {
+    x_plus_delta[i] = Sigmoid(Logit(x[i], lo_, hi_) + delta[i], lo_, hi_);
+  }
+  return true;
+}
+
+bool ShapeManifold::PlusJacobian(const double* x, double* jacobian) const {
+  std::fill(jacobian, jacobian + 25, 0.0);
+  for (int i = 0; i < 3; ++i) jacobian[i * 6] = x[i];
+  for (int i = 3; i < 5; ++i) {
+    jacobian[i * 6] = (x[i] - lo_) * (hi_ - x[i]) / (hi_ - lo_);
+  }
+  return true;
+}
+
+bool ShapeManifold::Minus(const double* y, const double* x,
+                          double* y_minus_x) const {
+  for (int i = 0; i < 3; ++i) y_minus_x[i] = std::log(y[i] / x[i]);
+  for (int i = 3; i < 5; ++i) {
+    y_minus_x[i] = Logit(y[i], lo_, hi_) - Logit(x[i], lo_, hi_);
+  }
+  return true;
+}
+
+bool ShapeManifold::MinusJacobian(const double* x, double* jacobian) const {
+  std::fill(jacobian, jacobian + 25, 0.0);
+  for (int i = 0; i < 3; ++i) jacobian[i * 6] = 1.0 / x[i];
+  for (int i = 3; i < 5; ++i) {
+    jacobian[i * 6] = (hi_ - lo_) / ((x[i] - lo_) * (hi_ - x[i]));
+  }
+  return true;
+}
+
+}  // namespace internal
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Throws naming the first non-finite point.
+void CheckFinite(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
+                 const char* function) {
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    if (!points.col(i).allFinite()) {
+      std::ostringstream out;
+      out << function << ": point " << i << " is not finite (" << points(0, i)
+          << ", " << points(1, i) << ", " << points(2, i) << ")";
+      throw std::invalid_argument(out.str());
+    }
+  }
+}
+
+// Smallest initial axis, in cluster sizes (a flat cluster has a zero
+// extent; the axes then stay positive through ShapeManifold).
+constexpr double kMinAxis = 1e-3;
+
+double Millis(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start)
+      .count();
+}
+
+// The radial gauge Phi = F^(e1/2) of `s` at x (degree 1 in x), without
+// overflow: with u_i = |x_i| / a_i = L w_i, max w = 1,
+//   Phi = L ((w1^r + w2^r)^(q/r) + w3^q)^(1/q),  q = 2/e1, r = 2/e2.
+class RadialGauge {
+ public:
+  explicit RadialGauge(const Superquadric& s)
+      : inv_axes_(s.axes().cwiseInverse()),
+        q_(2.0 / s.eps1()),
+        r_(2.0 / s.eps2()) {}
+
+  double operator()(const Eigen::Vector3d& x) const {
+    const Eigen::Vector3d u = x.cwiseAbs().cwiseProduct(inv_axes_);
+    const double L = u.maxCoeff();
+    if (L == 0.0) return 0.0;
+    const Eigen::Vector3d w = u / L;
+    const double m = std::max(w[0], w[1]);
+    double f = 0.0;
+    if (m > 0.0) {
+      const double sum = std::pow(w[0] / m, r_) + std::pow(w[1] / m, r_);
+      f = std::pow(m * std::pow(sum, 1.0 / r_), q_);
+    }
+    if (w[2] > 0.0) f += std::pow(w[2], q_);
+    return L * std::pow(f, 1.0 / q_);
+  }
+
+ private:
+  Eigen::Vector3d inv_axes_;
+  double q_;
+  double r_;
+};
+
+// Closest proper rotation (SVD projection).
+Eigen::Matrix3d Orthonormalize(const Eigen::Matrix3d& M) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(
+      M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+  if (R.determinant() < 0) {
+    Eigen::Matrix3d U = svd.matrixU();
+    U.col(2) *= -1.0;
+    R = U * svd.matrixV().transpose();
+  }
+  return R;
+}
+
+// One Levenberg-Marquardt solve in normalised coordinates.
+struct Solve {
+  double shape[5];
+  double t[3];
+  double R[9];
+  ceres::Solver::Summary summary;
+};
+
+// The initial guess: principal axes R0 (z chosen), half extents, centre t0.
+Solve InitialGuess(const Eigen::Matrix3d& R0, const Eigen::Vector3d& half0,
+                   const SuperquadricFitOptions& options) {
+  Solve solve;
+  // The exponents start at 1 (ellipsoid), or mid-range if 1 is excluded;
+  // they must be strictly inside (eps_min, eps_max) for ShapeManifold.
+  double e0 = 1.0;
+  if (!(e0 > options.eps_min && e0 < options.eps_max)) {
+    e0 = 0.5 * (options.eps_min + options.eps_max);
+  }
+  for (int i = 0; i < 3; ++i) {
+    solve.shape[i] = std::max(half0[i], kMinAxis);
+    solve.t[i] = 0.0;
+  }
+  solve.shape[3] = solve.shape[4] = e0;
+  Eigen::Map<Eigen::Matrix3d>(solve.R) = R0;
+  return solve;
+}
+
+// Runs Levenberg-Marquardt from `solve`'s parameters on the first
+// `num_points` columns of `points`, for at most `max_iterations`.
+void RunSolve(const Eigen::Matrix3Xd& points, int num_points,
+              int max_iterations, const SuperquadricFitOptions& options,
+              Solve* solve_ptr) {
+  Solve& solve = *solve_ptr;
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ceres::CauchyLoss loss(options.loss_scale);
+  internal::RotationMatrixManifold rotation_manifold;
+  internal::ShapeManifold shape_manifold(options.eps_min, options.eps_max);
+  for (int i = 0; i < num_points; ++i) {
+    problem.AddResidualBlock(
+        new internal::SuperquadricRadialCost(points.col(i)), &loss, solve.shape,
+        solve.t, solve.R);
+  }
+  problem.SetManifold(solve.R, &rotation_manifold);
+  problem.SetManifold(solve.shape, &shape_manifold);
+  ceres::Solver::Options solver_options;
+  solver_options.minimizer_type = ceres::TRUST_REGION;
+  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = max_iterations;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.num_threads = 1;
+  solver_options.logging_type = ceres::SILENT;
+  solver_options.minimizer_progress_to_stdout = false;
+  ceres::Solve(solver_options, &problem, &solve.summary);
+}
+
+// The principal axis to use as the superquadric's z: the one whose half
+// extent stands apart (in log scale) from the other two.
+int DistinctAxis(const Eigen::Vector3d& half) {
+  const Eigen::Vector3d l = half.cwiseMax(1e-12).array().log();
+  return (l[0] - l[1]) > (l[1] - l[2]) ? 0 : 2;
+}
+
+// Rotation whose z column is principal axis `z` (x, y: the other two in
+// order), right-handed; and the half extents in that order.
+void AxesWithZ(const Eigen::Matrix3d& axes, const Eigen::Vector3d& half, int z,
+               Eigen::Matrix3d* R, Eigen::Vector3d* h) {
+  const int x = (z + 1) % 3;
+  const int y = (z + 2) % 3;
+  R->col(0) = axes.col(x);
+  R->col(1) = axes.col(y);
+  R->col(2) = axes.col(z);
+  if (R->determinant() < 0) R->col(1) *= -1.0;
+  *h = Eigen::Vector3d(half[x], half[y], half[z]);
+}
+
+}  // namespace
+
+PrincipalAxes ComputePrincipalAxes(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C) {
+  const Eigen::Index n = points_C.cols();
+  DSAVOID_THROW_UNLESS(n >= 1, n);
+  CheckFinite(points_C, "ComputePrincipalAxes");
+  PrincipalAxes pa;
+  pa.centroid_C = points_C.rowwise().mean();
+  const Eigen::Matrix3Xd centered = points_C.colwise() - pa.centroid_C;
+  const Eigen::Matrix3d cov = centered * centered.transpose() / double(n);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  // Eigen sorts increasingly: reverse.
+  for (int k = 0; k < 3; ++k) {
+    pa.axes_C.col(k) = eig.eigenvectors().col(2 - k);
+    pa.sigma[k] = std::sqrt(std::max(eig.eigenvalues()[2 - k], 0.0));
+  }
+  if (pa.axes_C.determinant() < 0) pa.axes_C.col(2) *= -1.0;
+  const Eigen::Matrix3Xd local = pa.axes_C.transpose() * centered;
+  const Eigen::Vector3d lo = local.rowwise().minCoeff();
+  const Eigen::Vector3d hi = local.rowwise().maxCoeff();
+  pa.box_half_extents = 0.5 * (hi - lo);
+  pa.box_center_C = pa.centroid_C + pa.axes_C * (0.5 * (hi + lo));
+  return pa;
+}
+
+bool SuperquadricFitOptions::IsValid(std::string* why) const {
+  std::ostringstream out;
+  if (max_iterations < 1) {
+    out << "max_iterations must be >= 1, got " << max_iterations;
+  } else if (!(function_tolerance > 0 && function_tolerance < 1)) {
+    out << "function_tolerance must be in (0, 1), got " << function_tolerance;
+  } else if (!(parameter_tolerance > 0 && parameter_tolerance < 1)) {
+    out << "parameter_tolerance must be in (0, 1), got " << parameter_tolerance;
+  } else if (max_fit_points < 20) {
+    out << "max_fit_points must be >= 20, got " << max_fit_points;
+  } else if (axis_probe_iterations < 0) {
+    out << "axis_probe_iterations must be >= 0, got " << axis_probe_iterations;
+  } else if (axis_probe_points < 20) {
+    out << "axis_probe_points must be >= 20, got " << axis_probe_points;
+  } else if (!(std::isfinite(loss_scale) && loss_scale > 0)) {
+    out << "loss_scale must be finite and > 0, got " << loss_scale;
+  } else if (!(eps_min >= kSuperquadricEpsMin &&
+               eps_max <= kSuperquadricEpsMax && eps_min < eps_max)) {
+    out << "eps_min, eps_max must satisfy " << kSuperquadricEpsMin
+        << " <= eps_min < eps_max <= " << kSuperquadricEpsMax << ", got "
+        << eps_min << ", " << eps_max;
+  } else if (!(std::isfinite(noise_margin) && noise_margin >= 0)) {
+    out << "noise_margin must be finite and >= 0, got " << noise_margin;
+  } else {
+    return true;
+  }
+  if (why != nullptr) *why = out.str();
+  return false;
+}
+
+const char* ToString(SuperquadricFitStatus status) {
+  switch (status) {
+    case SuperquadricFitStatus::kConverged:
+      return "converged";
+    case SuperquadricFitStatus::kNoConvergence:
+      return "no_convergence";
+    case SuperquadricFitStatus::kFailed:
+      return "failed";
+  }
+  return "failed";
+}
+
+SuperquadricFitResult FitSuperquadric(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const SuperquadricFitOptions& options) {
+  const Clock::time_point start = Clock::now();
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("FitSuperquadric: options: " + why);
+  }
+  CheckFinite(points_C, "FitSuperquadric");
+  SuperquadricFitResult result;
+  const int n = static_cast<int>(points_C.cols());
+  result.num_points = n;
+  constexpr int kMinPoints = 20;
+  if (n < kMinPoints) {
+    result.message = "too few points: " + std::to_string(n) + " < " +
+                     std::to_string(kMinPoints);
+    result.time_ms = Millis(start);
+    return result;
+  }
+
+  // 1. Normalise on the oriented bounding box.
+  const PrincipalAxes pa = ComputePrincipalAxes(points_C);
+  const double size = pa.box_half_extents.maxCoeff();
+  if (!(size > 0)) {
+    result.message = "all points coincide";
+    result.time_ms = Millis(start);
+    return result;
+  }
+  // A fixed-seed random order: its first m points are the fit subset, its
+  // first axis_probe_points the probe subset.
+  std::vector<int> index(n);
+  std::iota(index.begin(), index.end(), 0);
+  std::shuffle(index.begin(), index.end(), std::mt19937(20240607));
+  const int m = std::min(n, options.max_fit_points);
+  Eigen::Matrix3Xd fit_points(3, m);
+  for (int i = 0; i < m; ++i) {
+    fit_points.col(i) = (points_C.col(index[i]) - pa.box_center_C) / size;
+  }
+  result.num_fit_points = m;
+
+  // 2-3. Initialise from PCA and solve. The heuristic z axis first; with
+  // probes, every principal axis as z gets a short solve on a subset and
+  // the best one is continued on all fit points.
+  const Eigen::Vector3d half = pa.box_half_extents / size;
+  const int z_first = DistinctAxis(half);
+  std::vector<int> z_axes = {z_first};
+  const bool probe = !options.try_all_axes && options.axis_probe_iterations > 0;
+  if (options.try_all_axes || probe) {
+    for (int z = 0; z < 3; ++z) {
+      if (z != z_first) z_axes.push_back(z);
+    }
+  }
+  Solve best;
+  bool have_best = false;
+  const int probe_points = std::min(m, options.axis_probe_points);
+  for (int z : z_axes) {
+    Eigen::Matrix3d R0;
+    Eigen::Vector3d h0;
+    AxesWithZ(pa.axes_C, half, z, &R0, &h0);
+    Solve solve = InitialGuess(R0, h0, options);
+    if (probe) {
+      RunSolve(fit_points, probe_points, options.axis_probe_iterations, options,
+               &solve);
+    } else {
+      RunSolve(fit_points, m, options.max_iterations, options, &solve);
+    }
+    result.iterations += static_cast<int>(solve.summary.iterations.size());
+    if (!solve.summary.IsSolutionUsable()) continue;
+    if (!have_best || solve.summary.final_cost < best.summary.final_cost) {
+      best = solve;
+      have_best = true;
+    }
+  }
+  if (have_best && probe) {
+    RunSolve(fit_points, m, options.max_iterations, options, &best);
+    result.iterations += static_cast<int>(best.summary.iterations.size());
+    have_best = best.summary.IsSolutionUsable();
+  }
+  if (!have_best) {
+    result.message = "solver failed: " + best.summary.message;
+    result.time_ms = Millis(start);
+    return result;
+  }
+  const ceres::Solver::Summary& summary = best.summary;
+  result.message = summary.message;
+  result.initial_cost = summary.initial_cost;
+  result.final_cost = summary.final_cost;
+  result.status = summary.termination_type == ceres::CONVERGENCE
+                      ? SuperquadricFitStatus::kConverged
+                      : SuperquadricFitStatus::kNoConvergence;
+
+  // Back to the point frame.
+  const Eigen::Vector3d axes =
+      size * Eigen::Vector3d(best.shape[0], best.shape[1], best.shape[2]);
+  const double e1 = std::clamp(best.shape[3], options.eps_min, options.eps_max);
+  const double e2 = std::clamp(best.shape[4], options.eps_min, options.eps_max);
+  result.R_CS = Orthonormalize(Eigen::Map<const Eigen::Matrix3d>(best.R));
+  result.center_C =
+      pa.box_center_C + size * Eigen::Map<const Eigen::Vector3d>(best.t);
+  result.surface.emplace(axes, e1, e2);
+  const Superquadric& surface = *result.surface;
+
+  const RadialGauge gauge(surface);
+
+  // Inlier statistics of the surface fit (point units).
+  {
+    const double inlier_bound = 3.0 * options.loss_scale * size;
+    double sum2 = 0.0;
+    int inliers = 0;
+    for (int i = 0; i < m; ++i) {
+      const Eigen::Vector3d q =
+          result.R_CS.transpose() * (points_C.col(index[i]) - result.center_C);
+      const double phi = gauge(q);
+      const double d =
+          phi > 0.0 ? q.norm() * (1.0 - 1.0 / phi) : -axes.minCoeff();
+      if (std::abs(d) <= inlier_bound) {
+        sum2 += d * d;
+        ++inliers;
+      }
+    }
+    result.inlier_fraction = double(inliers) / m;
+    result.rms_inlier_residual = inliers > 0 ? std::sqrt(sum2 / inliers) : 0.0;
+  }
+
+  // 4. Enclosing scale: s = max_i (Phi_i + delta Phi_i / |x_i|).
+  const double delta = options.noise_margin;
+  // A convex superquadric (e <= 2) contains the octahedron with the same
+  // axes, whose inradius about the centre is at least min a / sqrt(3).
+  const double rho_min = axes.minCoeff() / std::sqrt(3.0);
+  double scale = 0.0;
+  std::vector<Eigen::Vector3d> local(n);
+  std::vector<double> need(n);
+  for (int i = 0; i < n; ++i) {
+    local[i] = result.R_CS.transpose() * (points_C.col(i) - result.center_C);
+    const double r = local[i].norm();
+    const double phi = gauge(local[i]);
+    need[i] = r > 0.0 ? phi + delta * phi / r : delta / rho_min;
+    scale = std::max(scale, need[i]);
+  }
+  if (!(scale > 0) || !std::isfinite(scale)) {
+    result.status = SuperquadricFitStatus::kFailed;
+    result.message = "degenerate enclosing scale";
+    result.time_ms = Millis(start);
+    return result;
+  }
+  // Check the coverage with the envelope's own Gamma. Points whose gauge is
+  // below s (1 - 1e-9) are inside by far more than the rounding of Gamma
+  // (~1e-15 relative), so only the points near the envelope are evaluated;
+  // rounding can leave one of them a few ulps outside: nudge s up.
+  std::vector<int> near;
+  for (int i = 0; i < n; ++i) {
+    if (need[i] >= scale * (1.0 - 1e-9)) near.push_back(i);
+  }
+  for (int attempt = 0;; ++attempt) {
+    const Superquadric envelope = surface.Scaled(scale);
+    int outside = 0;
+    for (int i : near) outside += !(envelope.Gamma(local[i]) <= 1.0);
+    if (outside == 0 || attempt == 60) {
+      result.coverage = double(n - outside) / n;
+      result.enclosing_scale = scale;
+      result.envelope.emplace(envelope);
+      break;
+    }
+    scale *= 1.0 + 1e-15 * std::ldexp(1.0, attempt);
+  }
+  result.time_ms = Millis(start);
+  return result;
+}
+
+}  // namespace dsavoid
