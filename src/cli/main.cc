@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/field_command.h"
+#include "cli/simulate_command.h"
 
 namespace {
 
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
 
   dsavoid::RegisterFieldCommand(app);
+  dsavoid::RegisterSimulateCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -45,7 +45,9 @@ std::string FormatTrajectoriesCsv(const SceneSimulation& simulation) {
 }
 
 std::string FormatSummaryJson(const std::vector<TrajectorySummary>& summaries) {
-  nlohmann::ordered_json trajectories = nlohmann::ordered_json::array();
+  // One trajectory per line: compact, yet readable and diffable.
+  std::string text = "{\"trajectories\": [";
+  const char* separator = "\n  ";
   for (const TrajectorySummary& s : summaries) {
     nlohmann::ordered_json entry;
     entry["start"] = Array(s.start);
@@ -59,11 +61,10 @@ std::string FormatSummaryJson(const std::vector<TrajectorySummary>& summaries) {
                              : nlohmann::ordered_json(nullptr);
     entry["escapes"] = s.escapes;
     entry["clips"] = s.clips;
-    trajectories.push_back(std::move(entry));
+    text += separator + entry.dump();
+    separator = ",\n  ";
   }
-  nlohmann::ordered_json root;
-  root["trajectories"] = std::move(trajectories);
-  return root.dump(2) + "\n";
+  return text + (summaries.empty() ? "]}\n" : "\n]}\n");
 }
 
 }  // namespace dsavoid

@@ -1,5 +1,6 @@
 #include "dsavoid/sim/trajectory_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -82,6 +83,13 @@ TEST(TrajectoryIoTest, SummaryJsonHasTheIssueKeysInOrder) {
   EXPECT_TRUE(list[1]["min_gamma"].is_null());
   EXPECT_EQ(list[1]["reached"], false);
   EXPECT_EQ(text.back(), '\n');
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 4);  // one per entry
+}
+
+TEST(TrajectoryIoTest, EmptySummaryIsValidJson) {
+  const nlohmann::json json = nlohmann::json::parse(FormatSummaryJson({}));
+  EXPECT_TRUE(json.at("trajectories").is_array());
+  EXPECT_TRUE(json.at("trajectories").empty());
 }
 
 }  // namespace

@@ -18,7 +18,7 @@ namespace dsavoid {
 /// with 17 significant digits.
 std::string FormatTrajectoriesCsv(const SceneSimulation& simulation);
 
-/// JSON (2-space indent, numbers round-trip exact):
+/// JSON, one trajectory object per line, numbers round-trip exact:
 /// `{"trajectories":[{"start":[..],"final":[..],"reached":true,
 /// "stalled":false,"time":s,"steps":n,"min_gamma":g,"escapes":n,
 /// "clips":n}, ...]}`, keys in this order, one object per start. `time` is

@@ -1,0 +1,89 @@
+#include "cli/simulate_command.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cli/output.h"
+#include "dsavoid/io/atomic_file.h"
+#include "dsavoid/io/input_error.h"
+#include "dsavoid/io/scene.h"
+#include "dsavoid/sim/scene_simulation.h"
+#include "dsavoid/sim/simulator.h"
+#include "dsavoid/sim/trajectory_io.h"
+
+namespace dsavoid {
+namespace {
+
+struct SimulateOptions {
+  std::string scene_path;
+  std::string out_path;
+  std::string summary_path;
+};
+
+void CheckDistinct(const SimulateOptions& options) {
+  if (!options.out_path.empty() && options.out_path == options.summary_path) {
+    throw InputError(
+        "command line", "--summary",
+        "must differ from --out, both are '" + options.out_path + "'");
+  }
+}
+
+// "simulate: 3/10 trajectories" on one terminal line, rewritten in place.
+void ShowProgress(int done, int total) {
+  std::fprintf(stderr, "\rsimulate: %d/%d trajectories", done, total);
+  if (done == total) std::fputc('\n', stderr);
+  std::fflush(stderr);
+}
+
+void RunSimulate(const SimulateOptions& options) {
+  CheckDistinct(options);
+  const Scene scene = LoadScene(options.scene_path);
+  // Both outputs are opened before the run, so a bad path fails before the
+  // work and neither file appears unless both can be written.
+  std::optional<AtomicFile> out;
+  std::optional<AtomicFile> summary;
+  if (!options.out_path.empty()) out.emplace(options.out_path);
+  if (!options.summary_path.empty()) summary.emplace(options.summary_path);
+
+  SimulationProgress progress;
+  if (::isatty(STDERR_FILENO) == 1) progress = ShowProgress;
+  const SceneSimulation result = SimulateScene(scene, progress);
+
+  const std::string json = FormatSummaryJson(result.summaries);
+  if (out.has_value()) out->Write(FormatTrajectoriesCsv(result));
+  if (summary.has_value()) summary->Write(json);
+  if (out.has_value()) out->Commit();
+  if (summary.has_value()) {
+    summary->Commit();
+  } else {
+    WriteOutput("", json);
+  }
+}
+
+}  // namespace
+
+void RegisterSimulateCommand(CLI::App& app) {
+  auto options = std::make_shared<SimulateOptions>();
+  CLI::App* simulate = app.add_subcommand(
+      "simulate",
+      "Integrate the modulated DS of a scene from each simulation start "
+      "(boundary-safe steps, Algorithm 1 escapes)");
+  simulate->add_option("--scene", options->scene_path, "Scene file (YAML)")
+      ->required()
+      ->type_name("S.yaml");
+  simulate
+      ->add_option("--out", options->out_path,
+                   "Trajectories CSV traj,t,x1..xd,v1..vd,gamma_min")
+      ->type_name("traj.csv");
+  simulate
+      ->add_option("--summary", options->summary_path,
+                   "Summary JSON, one entry per start (default: stdout)")
+      ->type_name("sum.json");
+  simulate->callback([options] { RunSimulate(*options); });
+}
+
+}  // namespace dsavoid
