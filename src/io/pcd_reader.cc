@@ -6,6 +6,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -221,8 +222,7 @@ class PcdParser {
     data_line_ = cursor.line();
   }
 
-  // The values of `key`, which must be present; `what` names it for the
-  // message if it is missing.
+  // The values of `key`, whose line must be present.
   const std::vector<std::string_view>& Require(Key key) const {
     if (!lines_[key].present()) {
       Fail(At(kData), std::string("a ") + kKeywords[key] + " line before DATA",
@@ -326,14 +326,14 @@ class PcdParser {
 
     fields_.resize(names.size());
     std::uint64_t offset = 0;
+    // A set, not a pairwise check: FIELDS may list 65536 names.
+    std::unordered_set<std::string_view> seen;
     for (std::size_t f = 0; f < names.size(); ++f) {
       Field& field = fields_[f];
       field.name = std::string(names[f]);
-      for (std::size_t g = 0; g < f; ++g) {
-        if (field.name != "_" && fields_[g].name == field.name) {
-          Fail(AtField(kFields, f), "distinct field names",
-               Quote(field.name) + " twice");
-        }
+      if (names[f] != "_" && !seen.insert(names[f]).second) {
+        Fail(AtField(kFields, f), "distinct field names",
+             Quote(field.name) + " twice");
       }
       std::uint64_t size;
       if (!ParseUnsigned(sizes[f], &size)) {

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -62,12 +63,18 @@ struct Element {
   std::vector<Property> properties;
   std::int64_t line = 0;
 
+  // Index of the property named `property`, or -1. A map, not a scan: a
+  // header may declare any number of properties.
   int Find(const std::string& property) const {
-    for (std::size_t p = 0; p < properties.size(); ++p) {
-      if (properties[p].name == property) return static_cast<int>(p);
-    }
-    return -1;
+    const auto it = index.find(property);
+    return it == index.end() ? -1 : it->second;
   }
+  void Add(Property property) {
+    index.emplace(property.name, static_cast<int>(properties.size()));
+    properties.push_back(std::move(property));
+  }
+
+  std::unordered_map<std::string, int> index;
 };
 
 // Where a value sits, formatted only when a message needs it.
@@ -176,12 +183,11 @@ class PlyParser {
         Element element;
         element.name = std::string(tokens[1]);
         element.line = cursor.line();
-        for (const Element& other : elements_) {
-          if (other.name == element.name) {
-            Fail(where, "distinct element names",
-                 Quote(element.name) + " again (first on line " +
-                     std::to_string(other.line) + ")");
-          }
+        const auto first = element_lines_.emplace(element.name, element.line);
+        if (!first.second) {
+          Fail(where, "distinct element names",
+               Quote(element.name) + " again (first on line " +
+                   std::to_string(first.first->second) + ")");
         }
         if (!ParseUnsigned(tokens[2], &element.count)) {
           Fail(where + " (element " + Quote(element.name) + ")",
@@ -227,7 +233,7 @@ class PlyParser {
                "distinct property names in element " + Quote(element.name),
                Quote(property.name) + " twice");
         }
-        element.properties.push_back(std::move(property));
+        element.Add(std::move(property));
         continue;
       }
       Fail(where,
@@ -471,6 +477,7 @@ class PlyParser {
 
   Format format_ = Format::kAscii;
   std::vector<Element> elements_;
+  std::unordered_map<std::string, std::int64_t> element_lines_;
   std::size_t data_offset_ = 0;
   std::int64_t data_line_ = 0;
   int vertex_ = -1;

@@ -329,6 +329,28 @@ TEST_F(PcdReaderTest, BadTypeSizeAndCountValues) {
             "expected a point size of at most 16777216 bytes, found more");
 }
 
+TEST_F(PcdReaderTest, ManyFieldsInLinearTime) {
+  // 65536 distinct names parse quickly; one more is refused.
+  Header h;
+  h.fields = "FIELDS x y z";
+  h.size = "SIZE 4 4 4";
+  h.type = "TYPE F F F";
+  h.count = "COUNT 1 1 1";
+  for (int f = 3; f < 65536; ++f) {
+    h.fields += " f" + std::to_string(f);
+    h.size += " 1";
+    h.type += " U";
+    h.count += " 1";
+  }
+  h.width = "WIDTH 0";
+  h.points = "POINTS 0";
+  EXPECT_EQ(Read(h.Text()).size(), 0);
+  h.fields += " extra";
+  const Failure f = ErrorOf(h.Text());
+  EXPECT_EQ(f.where, "line 3 (FIELDS)");
+  EXPECT_EQ(f.problem, "expected at most 65536 fields, found 65537");
+}
+
 TEST_F(PcdReaderTest, MissingCoordinateField) {
   Header h;
   h.fields = "FIELDS x y intensity";

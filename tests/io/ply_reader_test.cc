@@ -323,6 +323,24 @@ TEST_F(PlyReaderTest, AsciiValueProblems) {
   EXPECT_EQ(f.problem, "expected an integer, found the end of the file");
 }
 
+TEST_F(PlyReaderTest, ManyPropertiesAndElementsInLinearTime) {
+  std::string header = "ply\nformat ascii 1.0\nelement vertex 0\n";
+  for (const char* axis : {"x", "y", "z"}) {
+    header += std::string("property float ") + axis + "\n";
+  }
+  for (int p = 0; p < 100000; ++p) {
+    header += "property uchar p" + std::to_string(p) + "\n";
+  }
+  for (int e = 0; e < 20000; ++e) {
+    header += "element e" + std::to_string(e) + " 0\nproperty char c\n";
+  }
+  EXPECT_EQ(ParsePly(header + "end_header\n", "many.ply").size(), 0);
+  const Failure f = ErrorOf(header + "element e7 0\nend_header\n");
+  EXPECT_EQ(f.problem,
+            "expected distinct element names, found 'e7' again (first on line "
+            "100021)");
+}
+
 TEST_F(PlyReaderTest, NegativeListLength) {
   std::string bytes =
       "ply\nformat binary_little_endian 1.0\nelement vertex 1\n"
