@@ -16,6 +16,10 @@ constexpr double kBisectionResolution = 1e-12;
 constexpr int kMaxBisections = 60;
 // Algorithm 1, line 7, with a margin for round-off at Gamma = 1 exactly.
 constexpr double kExitTolerance = 1e-9;
+// Longest chatter window, in steps.
+constexpr double kMaxWindow = 1e4;
+// An escape step shortened below this fraction is blocked.
+constexpr double kBlockedFraction = 0.01;
 
 bool Fail(std::string* why, const std::string& message) {
   if (why != nullptr) *why = message;
@@ -38,6 +42,14 @@ bool EscapeOptions::IsValid(std::string* why) const {
                 "escape.resume_speed_ratio must be in [stall_speed_ratio, 1], "
                 "got " +
                     std::to_string(resume_speed_ratio));
+  }
+  if (!(std::isfinite(stall_window) && stall_window > 0.0)) {
+    return Fail(why, "escape.stall_window must be finite and > 0, got " +
+                         std::to_string(stall_window));
+  }
+  if (!(chatter_ratio > 0.0 && chatter_ratio < 1.0)) {
+    return Fail(why, "escape.chatter_ratio must be in (0, 1), got " +
+                         std::to_string(chatter_ratio));
   }
   if (!(std::isfinite(stall_gamma) && stall_gamma > 0.0)) {
     return Fail(why, "escape.stall_gamma must be finite and > 0, got " +
@@ -110,6 +122,11 @@ Simulator<D>::Simulator(std::unique_ptr<Dynamics> dynamics,
   x_ = f_ = k1_ = k2_ = k3_ = k4_ = y_ = delta_ = Vector::Zero(d);
   escape_direction_ = Vector::Zero(d);
   outside_.assign(modulator_.num_obstacles(), 1);
+  const double window_steps =
+      std::ceil(options_.escape.stall_window / options_.dt - 1e-9);
+  window_ = static_cast<int>(std::clamp(window_steps, 2.0, kMaxWindow));
+  past_x_.assign(window_, Vector::Zero(d));
+  past_step_.assign(window_, 0.0);
 }
 
 template <int D>
@@ -125,6 +142,11 @@ void Simulator<D>::Reset(const Vector& start, double t0) {
   clips_ = 0;
   escaping_ = false;
   has_escape_direction_ = false;
+  escape_flipped_ = false;
+  no_escape_before_ = 0;
+  head_ = 0;
+  filled_ = 0;
+  filled_all_ = 0;
 }
 
 template <int D>
@@ -148,10 +170,19 @@ bool Simulator<D>::IsStall(const Vector& x, const Vector& f,
   if (m.gamma_min > 1.0 + options_.escape.stall_gamma) return false;
   const double f_norm = f.norm();
   if (!(f_norm > 0.0)) return false;
-  if (m.velocity.norm() > options_.escape.stall_speed_ratio * f_norm) {
-    return false;
-  }
-  return (x - dynamics_->target()).norm() >= options_.tolerance;
+  if ((x - dynamics_->target()).norm() < options_.tolerance) return false;
+  return m.velocity.norm() <= options_.escape.stall_speed_ratio * f_norm ||
+         IsChattering(x, false);
+}
+
+template <int D>
+bool Simulator<D>::IsChattering(const Vector& x, bool with_escapes) const {
+  if ((with_escapes ? filled_all_ : filled_) < window_) return false;
+  double path = 0.0;
+  for (int i = 0; i < window_; ++i) path += past_step_[i];
+  // When full, head_ is the oldest entry: the state window_ steps ago.
+  const double net = (x - past_x_[head_]).norm();
+  return path > 0.0 && net <= options_.escape.chatter_ratio * path;
 }
 
 template <int D>
@@ -201,8 +232,15 @@ void Simulator<D>::StartEscape(const Vector& x, int closest) {
   }
   escape_direction_ = e;
   has_escape_direction_ = true;
+  escape_flipped_ = false;
   escaping_ = true;
   ++escapes_;
+}
+
+template <int D>
+void Simulator<D>::EndEscape() {
+  escaping_ = false;
+  filled_ = 0;  // the chatter test looks at DS-driven motion only
 }
 
 template <int D>
@@ -286,11 +324,10 @@ StepInfo<D> Simulator<D>::Step() {
     const bool flow_carries_on =
         (escape_direction_.dot(k1_) > threshold || n.dot(k1_) > threshold) &&
         k1_.norm() >= escape.resume_speed_ratio * f_.norm();
-    if (left_layer || flow_carries_on) {
-      escaping_ = false;
-    }
+    if (left_layer || flow_carries_on) EndEscape();
   }
-  if (!escaping_ && escape.enabled && IsStall(x_, f_, m)) {
+  if (!escaping_ && escape.enabled && steps_ >= no_escape_before_ &&
+      IsStall(x_, f_, m)) {
     StartEscape(x_, m.closest);
     info.escape_started = true;
   }
@@ -345,9 +382,26 @@ StepInfo<D> Simulator<D>::Step() {
       s = SafeFraction(x_, delta_);
     }
     x_ += s * delta_;
+    if (info.escaping && s < kBlockedFraction) {
+      // Blocked (e.g. by a second obstacle): contour the other way, or,
+      // blocked both ways, give up for one window.
+      if (!escape_flipped_) {
+        escape_direction_ = -escape_direction_;
+        escape_flipped_ = true;
+      } else {
+        EndEscape();
+        has_escape_direction_ = false;
+        no_escape_before_ = steps_ + 1 + window_;
+      }
+    }
   } else {
     x_ += delta_;
   }
+  past_x_[head_] = info.x;
+  past_step_[head_] = (x_ - info.x).norm();
+  head_ = (head_ + 1) % window_;
+  filled_ = std::min(filled_ + 1, window_);
+  filled_all_ = std::min(filled_all_ + 1, window_);
   ++steps_;
   t_ = t0_ + steps_ * dt;  // no round-off drift over long runs
   return info;
@@ -399,8 +453,13 @@ TrajectorySummary Simulator<D>::Run(const Vector& start,
   } else {
     Modulated<D> m;
     Field(t_, x_, &f_, &m);
-    summary.status = IsStall(x_, f_, m) ? TrajectoryStatus::kStalled
-                                        : TrajectoryStatus::kRunning;
+    // At the end, escapes count in the chatter test: a trajectory that
+    // keeps trying to escape from the same spot is stalled there.
+    const bool chattering = m.gamma_min <= 1.0 + options_.escape.stall_gamma &&
+                            IsChattering(x_, true);
+    summary.status = escaping_ || chattering || IsStall(x_, f_, m)
+                         ? TrajectoryStatus::kStalled
+                         : TrajectoryStatus::kRunning;
   }
   summary.reached = summary.status == TrajectoryStatus::kReached;
   summary.stalled = summary.status == TrajectoryStatus::kStalled;

@@ -93,6 +93,22 @@ TEST(SimulatorAllocationTest, LinearWithEscapeAndClips2D) {
   EXPECT_GT(counts.clips, 0);  // the bisection ran
 }
 
+TEST(SimulatorAllocationTest, ChatterAndBlockedEscapes2D) {
+  std::vector<Obstacle<2>> obstacles;
+  for (double y : {0.0, 1.6, -1.6}) {
+    obstacles.emplace_back(std::make_unique<Sphere>(2, 1.4));
+    obstacles.back().SetPose(Vec<2>(y == 0.0 ? 0.0 : -1.8, y),
+                             Mat<2>::Identity());
+  }
+  Simulator<2> sim(std::make_unique<ExpressionDynamics>(
+                       std::vector<std::string>{"1", "0"}, V({0, 0})),
+                   Modulator<2>(std::move(obstacles)));
+  const Counts counts = CountSteps<2>(&sim, Vec<2>(-7, 0.7), 1600);
+  EXPECT_EQ(counts.allocations, 0);
+  EXPECT_GT(counts.escape_steps, 0);
+  EXPECT_GT(sim.escapes(), 1);
+}
+
 TEST(SimulatorAllocationTest, FullMatrixAndExpression2D) {
   Eigen::MatrixXd A(2, 2);
   A << 1, 0.5, -0.5, 1;

@@ -392,6 +392,44 @@ TEST(SimulatorTest, StartInsideLeavesAndStaysOut) {
   EXPECT_TRUE(result.reached);
 }
 
+// Fig. 8d: overlapping discs make a concave union; the uniform flow runs
+// into the crease, where the modulated field is discontinuous and a
+// discrete trajectory chatters in place at full speed.
+Simulator<2> CreaseSimulator(SimulationOptions options) {
+  std::vector<Obstacle<2>> obstacles;
+  obstacles.emplace_back(std::make_unique<Sphere>(2, 1.4));
+  obstacles.emplace_back(std::make_unique<Sphere>(2, 1.4));
+  obstacles.back().SetPose(Vec<2>(-1.8, 1.6), Mat<2>::Identity());
+  obstacles.emplace_back(std::make_unique<Sphere>(2, 1.4));
+  obstacles.back().SetPose(Vec<2>(-1.8, -1.6), Mat<2>::Identity());
+  return Simulator<2>(std::make_unique<ExpressionDynamics>(
+                          std::vector<std::string>{"1", "0"}, V({0, 0})),
+                      Modulator<2>(std::move(obstacles)), options);
+}
+
+TEST(SimulatorTest, ChatterInACreaseIsAStall) {
+  SimulationOptions options;
+  options.duration = 16.0;
+  options.escape.enabled = false;
+  Simulator<2> off = CreaseSimulator(options);
+  std::vector<TrajectorySample> samples;
+  const TrajectorySummary stuck = off.Run(Vec<2>(-7, 0.7), &samples);
+  EXPECT_TRUE(stuck.stalled);
+  EXPECT_GE(stuck.min_gamma, 1.0);
+  // In the crease of the first two discs, yet moving at full speed.
+  EXPECT_LT(std::abs(stuck.final_state.norm() - 1.4), 0.01);
+  EXPECT_GT(samples.back().v.norm(), 0.3);
+
+  options.escape.enabled = true;
+  Simulator<2> on = CreaseSimulator(options);
+  const TrajectorySummary tried = on.Run(Vec<2>(-7, 0.7), &samples);
+  EXPECT_TRUE(tried.stalled);  // beyond Algorithm 1 (paper Sec. 9)
+  EXPECT_GE(tried.escapes, 1);
+  // Bounded retries: each escape is followed by a fresh 0.5 s window.
+  EXPECT_LE(tried.escapes, 32);
+  for (const TrajectorySample& s : samples) ASSERT_GE(s.gamma_min, 1.0);
+}
+
 TEST(SimulatorTest, BadArgumentsThrowClearly) {
   SimulationOptions options;
   options.dt = 0.0;
@@ -427,6 +465,14 @@ TEST(SimulatorTest, BadArgumentsThrowClearly) {
   EXPECT_EQ(why,
             "escape.resume_speed_ratio must be in [stall_speed_ratio, 1], got "
             "0.001000");
+  options = {};
+  options.escape.stall_window = 0.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "escape.stall_window must be finite and > 0, got 0.000000");
+  options = {};
+  options.escape.chatter_ratio = 0.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "escape.chatter_ratio must be in (0, 1), got 0.000000");
   options = {};
   options.escape.stall_gamma = -1.0;
   EXPECT_FALSE(options.IsValid(&why));

@@ -21,11 +21,17 @@ namespace dsavoid {
 ///
 /// A *stall* is a state where the modulation has stopped the motion on a
 /// boundary: x is not the target (|x - xi*| >= tolerance), the closest
-/// obstacle is near (Gamma_min <= 1 + stall_gamma), and the modulated speed
-/// is a small part of the nominal one (|xdot| <= stall_speed_ratio |f|,
-/// f != 0). By Eq. (20) such states surround the spurious equilibria of the
-/// modulated DS (n parallel to f on Gamma = 1), where the modulated flow
-/// approaches them ever more slowly without ever reaching them.
+/// obstacle is near (Gamma_min <= 1 + stall_gamma), f != 0, and either
+/// - the modulated speed is a small part of the nominal one,
+///   |xdot| <= stall_speed_ratio |f|: by Eq. (20) such states surround the
+///   spurious equilibria of the modulated DS (n parallel to f on
+///   Gamma = 1), which the flow approaches ever more slowly (Fig. 4); or
+/// - over the last stall_window seconds of DS-driven motion (escape steps
+///   do not count) the state has moved a net distance of at most
+///   chatter_ratio times the length of its path: it oscillates in place. This
+///   happens in the crease of two overlapping obstacles (Fig. 8d), where the
+///   modulated field is discontinuous, so a discrete trajectory chatters there
+///   at full speed instead of slowing down.
 ///
 /// On a stall, with `enabled`, the simulator leaves the DS and moves along a
 /// unit tangent e of the closest obstacle at speed alpha,
@@ -48,8 +54,13 @@ namespace dsavoid {
 /// part (so repeated stalls in one basin keep going the same way), else the
 /// tangent part of (xi* - x), else the first basis vector e_1 of the
 /// paper's Eq. (14) (pivot at the largest |n_j|). While an escape runs, e is
-/// re-projected onto the tangent plane at each step, never flipped, so the
-/// direction stays consistent as n turns along the boundary.
+/// re-projected onto the tangent plane at each step, so the direction stays
+/// consistent as n turns along the boundary. It is flipped only when the
+/// boundary-safe stepping blocks it (less than 1% of the escape step is
+/// possible, e.g. against a second obstacle); blocked both ways, the escape
+/// gives up and no new one starts for stall_window seconds (a concave
+/// union such as Fig. 8d is beyond Algorithm 1, as the paper's Sec. 9
+/// says).
 ///
 /// alpha trades contouring speed against drift (the paper's Sec. 4): a
 /// tangent step on a convex boundary drifts outwards by ~(alpha dt)^2
@@ -65,6 +76,11 @@ struct EscapeOptions {
   /// An escape ends (given line 7) once |xdot| >= resume_speed_ratio |f|;
   /// in [stall_speed_ratio, 1].
   double resume_speed_ratio = 0.1;
+  /// Window of the chatter test in s, finite and > 0 (at most 10^4 steps).
+  double stall_window = 0.5;
+  /// Chatter when net displacement <= chatter_ratio * path length over the
+  /// window; in (0, 1).
+  double chatter_ratio = 0.1;
 
   /// True if usable; otherwise `why` says which field is wrong.
   bool IsValid(std::string* why) const;
@@ -93,7 +109,9 @@ SimulationOptions ToSimulationOptions(const SimulationSpec& spec);
 /// How a trajectory ended.
 enum class TrajectoryStatus {
   kReached,    ///< |x - xi*| < tolerance.
-  kStalled,    ///< At the end of `duration`, stalled on a boundary.
+  kStalled,    ///< At the end of `duration`, stalled on a boundary (see
+               ///< EscapeOptions; the chatter test then also counts escape
+               ///< steps), or still in an Algorithm 1 escape.
   kRunning,    ///< At the end of `duration`, neither (moving, a limit
                ///< cycle, another attractor of the DS, ...).
   kNonFinite,  ///< f(t, x) was not finite (e.g. log of a negative number);
@@ -216,11 +234,15 @@ class Simulator {
   // f(t, x) and the modulated velocity; false if f is not finite.
   bool Field(double t, const Vector& x, Vector* f, Modulated<D>* m) const;
   bool IsStall(const Vector& x, const Vector& f, const Modulated<D>& m) const;
+  // True if the state has oscillated in place over the last window (of
+  // DS-driven motion only, unless with_escapes).
+  bool IsChattering(const Vector& x, bool with_escapes) const;
   // Unit outward normal of obstacle k at x.
   Vector UnitNormal(int k, const Vector& x) const;
   // Tangent part of v at the unit normal n, normalised; false if tiny.
   static bool TangentDirection(const Vector& n, const Vector& v, Vector* e);
   void StartEscape(const Vector& x, int closest);
+  void EndEscape();
   // Largest fraction s in [0, 1] of delta that keeps x outside (see class).
   double SafeFraction(const Vector& x, const Vector& delta) const;
   bool StaysOutside(const Vector& y) const;
@@ -238,7 +260,17 @@ class Simulator {
   long clips_ = 0;
   bool escaping_ = false;
   bool has_escape_direction_ = false;
-  Vector escape_direction_;  // unit tangent e of the current/last escape
+  bool escape_flipped_ = false;  // the running escape was blocked once
+  long no_escape_before_ = 0;    // steps_ before which no escape starts
+  Vector escape_direction_;      // unit tangent e of the current/last escape
+
+  // The last `window_` pre-step states and step lengths (ring buffers).
+  int window_ = 1;
+  int head_ = 0;
+  int filled_ = 0;      // steps recorded since the last escape ended
+  int filled_all_ = 0;  // steps recorded since Reset
+  std::vector<Vector> past_x_;
+  std::vector<double> past_step_;
 
   // Scratch, sized once.
   mutable std::vector<char> outside_;  // Gamma_k(x) >= 1 at the step start
