@@ -21,7 +21,7 @@
 #include "dsavoid/io/point_cloud.h"
 
 namespace dsavoid {
-namespace internal {
+namespace cloud_io {
 
 /// Reads the whole regular file at `path`. Refuses anything that is not a
 /// regular file (a directory, a FIFO or a device could block or never end).
@@ -350,5 +350,5 @@ inline std::string LowerExtension(const std::string& path) {
   return ext;
 }
 
-}  // namespace internal
+}  // namespace cloud_io
 }  // namespace dsavoid

@@ -13,11 +13,11 @@
 namespace dsavoid {
 namespace {
 
-using internal::LineCursor;
-using internal::ParseReal;
-using internal::ParseSigned;
-using internal::ParseUnsigned;
-using internal::Quote;
+using cloud_io::LineCursor;
+using cloud_io::ParseReal;
+using cloud_io::ParseSigned;
+using cloud_io::ParseUnsigned;
+using cloud_io::Quote;
 
 constexpr std::uint64_t kMaxVertices = std::numeric_limits<int>::max();
 constexpr std::size_t kMaxFaceColourValues = 4;
@@ -185,7 +185,7 @@ class OffParser {
   bool NextContent() {
     std::string_view line;
     while (cursor_.Next(&line)) {
-      internal::Tokenize(StripComment(line), &tokens_);
+      cloud_io::Tokenize(StripComment(line), &tokens_);
       if (!tokens_.empty()) return true;
     }
     return false;
@@ -218,7 +218,7 @@ Mesh ParseObj(std::string_view bytes, const std::string& name) {
   {
     LineCursor cursor(bytes, 0, 1);
     while (cursor.Next(&line)) {
-      internal::Tokenize(StripComment(line), &tokens);
+      cloud_io::Tokenize(StripComment(line), &tokens);
       if (!tokens.empty() && tokens[0] == "v") ++total;
     }
   }
@@ -238,7 +238,7 @@ Mesh ParseObj(std::string_view bytes, const std::string& name) {
   Eigen::Index seen = 0;
   LineCursor cursor(bytes, 0, 1);
   while (cursor.Next(&line)) {
-    internal::Tokenize(StripComment(line), &tokens);
+    cloud_io::Tokenize(StripComment(line), &tokens);
     if (tokens.empty()) continue;
     if (tokens[0] == "v") {
       double xyz[3];
@@ -297,12 +297,12 @@ Mesh ParsePlyMesh(std::string_view bytes, const std::string& name) {
 }
 
 Mesh ReadMesh(const std::string& path) {
-  const std::string ext = internal::LowerExtension(path);
+  const std::string ext = cloud_io::LowerExtension(path);
   if (ext != ".off" && ext != ".obj" && ext != ".ply") {
     throw CloudError(path, kWholeFile, "a .off, .obj or .ply mesh file",
                      ext.empty() ? std::string("no extension") : Quote(ext));
   }
-  const std::string bytes = internal::ReadFileBytes(path);
+  const std::string bytes = cloud_io::ReadFileBytes(path);
   if (ext == ".off") return ParseOff(bytes, path);
   if (ext == ".obj") return ParseObj(bytes, path);
   return ParsePlyMesh(bytes, path);

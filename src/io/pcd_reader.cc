@@ -16,13 +16,13 @@
 namespace dsavoid {
 namespace {
 
-using internal::CheckedAdd;
-using internal::CheckedMul;
-using internal::LineCursor;
-using internal::ParseReal;
-using internal::ParseUnsigned;
-using internal::Quote;
-using internal::ScalarType;
+using cloud_io::CheckedAdd;
+using cloud_io::CheckedMul;
+using cloud_io::LineCursor;
+using cloud_io::ParseReal;
+using cloud_io::ParseUnsigned;
+using cloud_io::Quote;
+using cloud_io::ScalarType;
 
 constexpr std::size_t kMaxFields = 65536;
 constexpr std::uint64_t kMaxCount = std::uint64_t{1} << 24;
@@ -194,7 +194,7 @@ class PcdParser {
         Fail("line " + std::to_string(cursor.line() + 1),
              "a PCD header ending with a DATA line", "the end of the file");
       }
-      internal::Tokenize(line, &tokens);
+      cloud_io::Tokenize(line, &tokens);
       if (tokens.empty() || tokens[0][0] == '#') continue;
       int key = -1;
       for (std::size_t k = 0; k < kKeywords.size(); ++k) {
@@ -502,7 +502,7 @@ class PcdParser {
                std::to_string(points_) + " points",
                std::to_string(i) + " (end of file)");
         }
-        internal::Tokenize(line, &tokens);
+        cloud_io::Tokenize(line, &tokens);
       } while (tokens.empty());
       if (tokens.size() != values_per_point) {
         Fail("line " + std::to_string(cursor.line()),
@@ -521,7 +521,7 @@ class PcdParser {
             rgb = AsciiColour(field, tokens[t], cursor.line());
             continue;
           }
-          if (!internal::ParseScalarToken(field.type, tokens[t], &value)) {
+          if (!cloud_io::ParseScalarToken(field.type, tokens[t], &value)) {
             Fail(AsciiWhere(cursor.line(), field, c),
                  std::string("a number of TYPE ") + field.type_letter +
                      " SIZE " + std::to_string(field.size),
@@ -540,7 +540,7 @@ class PcdParser {
       Add(i, xyz[0], xyz[1], xyz[2], rgb);
     }
     while (cursor.Next(&line)) {
-      internal::Tokenize(line, &tokens);
+      cloud_io::Tokenize(line, &tokens);
       if (!tokens.empty()) {
         Fail("line " + std::to_string(cursor.line()),
              "the end of the data after " + std::to_string(points_) +
@@ -579,7 +579,7 @@ class PcdParser {
     }
     if (field.type_letter == 'I') {
       std::int64_t v;
-      if (internal::ParseSigned(token, &v) && v >= INT32_MIN &&
+      if (cloud_io::ParseSigned(token, &v) && v >= INT32_MIN &&
           v <= INT32_MAX) {
         return static_cast<std::uint32_t>(static_cast<std::int32_t>(v));
       }
@@ -652,8 +652,8 @@ class PcdParser {
            "8 bytes of sizes (compressed, uncompressed)",
            std::to_string(Available()) + " bytes");
     }
-    const std::uint64_t compressed = internal::LoadBits(base, 4, false);
-    const std::uint64_t uncompressed = internal::LoadBits(base + 4, 4, false);
+    const std::uint64_t compressed = cloud_io::LoadBits(base, 4, false);
+    const std::uint64_t uncompressed = cloud_io::LoadBits(base + 4, 4, false);
     const std::uint64_t need = points_ * point_size_;
     if (uncompressed != need) {
       Fail(Byte(data_offset_ + 4, "uncompressed size"),
@@ -717,7 +717,7 @@ PointCloud ParsePcd(std::string_view bytes, const std::string& name,
 }
 
 PointCloud ReadPcd(const std::string& path, const CloudReadOptions& options) {
-  const std::string bytes = internal::ReadFileBytes(path);
+  const std::string bytes = cloud_io::ReadFileBytes(path);
   return ParsePcd(bytes, path, options);
 }
 

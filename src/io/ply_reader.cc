@@ -14,12 +14,12 @@
 namespace dsavoid {
 namespace {
 
-using internal::CheckedAdd;
-using internal::CheckedMul;
-using internal::LineCursor;
-using internal::ParseUnsigned;
-using internal::Quote;
-using internal::ScalarType;
+using cloud_io::CheckedAdd;
+using cloud_io::CheckedMul;
+using cloud_io::LineCursor;
+using cloud_io::ParseUnsigned;
+using cloud_io::Quote;
+using cloud_io::ScalarType;
 
 constexpr std::int64_t kMaxIndexCount = std::numeric_limits<int>::max();
 
@@ -145,7 +145,7 @@ class PlyParser {
              "the end of the file");
       }
       const std::string where = Line(cursor.line());
-      internal::Tokenize(line, &tokens);
+      cloud_io::Tokenize(line, &tokens);
       if (tokens.empty()) continue;
       const std::string_view key = tokens[0];
       if (key == "comment" || key == "obj_info") continue;
@@ -207,7 +207,7 @@ class PlyParser {
         if (tokens.size() == 5 && tokens[1] == "list") {
           property.is_list = true;
           if (!ParseType(tokens[2], &property.count_type) ||
-              internal::IsFloatType(property.count_type)) {
+              cloud_io::IsFloatType(property.count_type)) {
             Fail(where, "an integer list count type (uchar, int, ...)",
                  Quote(tokens[2]));
           }
@@ -288,7 +288,7 @@ class PlyParser {
         int p = element.Find("vertex_indices");
         if (p < 0) p = element.Find("vertex_index");
         if (p < 0 || !element.properties[p].is_list ||
-            internal::IsFloatType(element.properties[p].type)) {
+            cloud_io::IsFloatType(element.properties[p].type)) {
           Fail(where, "an integer list property vertex_indices",
                p < 0 ? "none" : "another kind");
         }
@@ -313,7 +313,7 @@ class PlyParser {
       for (const Property& p : element.properties) {
         per_instance += format_ == Format::kAscii
                             ? 2
-                            : static_cast<std::uint64_t>(internal::ScalarSize(
+                            : static_cast<std::uint64_t>(cloud_io::ScalarSize(
                                   p.is_list ? p.count_type : p.type));
       }
       std::uint64_t bytes;
@@ -338,7 +338,7 @@ class PlyParser {
     while (token_index_ >= tokens_.size()) {
       std::string_view line;
       if (!ascii_.Next(&line)) return false;
-      internal::Tokenize(line, &tokens_);
+      cloud_io::Tokenize(line, &tokens_);
       token_index_ = 0;
     }
     *token = tokens_[token_index_++];
@@ -359,17 +359,17 @@ class PlyParser {
         Fail(Describe(at), "a value", "the end of the file");
       }
       double value;
-      if (!internal::ParseScalarToken(type, token, &value)) {
+      if (!cloud_io::ParseScalarToken(type, token, &value)) {
         Fail(Describe(at), "a number of type " + TypeText(type), Quote(token));
       }
       return value;
     }
-    const int size = internal::ScalarSize(type);
+    const int size = cloud_io::ScalarSize(type);
     if (static_cast<std::size_t>(size) > bytes_.size() - pos_) {
       Fail(Describe(at), std::to_string(size) + " bytes",
            "the end of the file");
     }
-    const double value = internal::DecodeReal(
+    const double value = cloud_io::DecodeReal(
         type, reinterpret_cast<const unsigned char*>(bytes_.data()) + pos_,
         format_ == Format::kBigEndian);
     pos_ += static_cast<std::size_t>(size);
@@ -383,20 +383,20 @@ class PlyParser {
         Fail(Describe(at), "an integer", "the end of the file");
       }
       std::int64_t value, lo, hi;
-      internal::IntegerRange(type, &lo, &hi);
-      if (!internal::ParseSigned(token, &value) || value < lo || value > hi) {
+      cloud_io::IntegerRange(type, &lo, &hi);
+      if (!cloud_io::ParseSigned(token, &value) || value < lo || value > hi) {
         Fail(Describe(at), "an integer of type " + TypeText(type),
              Quote(token));
       }
       return value;
     }
-    const int size = internal::ScalarSize(type);
+    const int size = cloud_io::ScalarSize(type);
     if (static_cast<std::size_t>(size) > bytes_.size() - pos_) {
       Fail(Describe(at), std::to_string(size) + " bytes",
            "the end of the file");
     }
     std::int64_t value = 0;
-    internal::DecodeInteger(
+    cloud_io::DecodeInteger(
         type, reinterpret_cast<const unsigned char*>(bytes_.data()) + pos_,
         format_ == Format::kBigEndian, &value);
     pos_ += static_cast<std::size_t>(size);
@@ -428,7 +428,7 @@ class PlyParser {
                std::to_string(n));
         }
         if (format_ != Format::kAscii) {
-          const std::uint64_t item = internal::ScalarSize(property.type);
+          const std::uint64_t item = cloud_io::ScalarSize(property.type);
           if (static_cast<std::uint64_t>(n) > (bytes_.size() - pos_) / item) {
             Fail(Describe(at),
                  std::to_string(n) + " list items (" +
@@ -464,7 +464,7 @@ class PlyParser {
     }
     for (int c = 0; c < 3; ++c) {
       if (p != rgb_[c]) continue;
-      double v = internal::IsFloatType(type) ? value * 255.0 : value;
+      double v = cloud_io::IsFloatType(type) ? value * 255.0 : value;
       if (!(v >= 0.0)) v = 0.0;  // NaN and negatives.
       if (v > 255.0) v = 255.0;
       data_.rgb(c, col) = static_cast<std::uint8_t>(std::lround(v));
@@ -527,7 +527,7 @@ PointCloud ParsePly(std::string_view bytes, const std::string& name,
 }
 
 PointCloud ReadPly(const std::string& path, const CloudReadOptions& options) {
-  const std::string bytes = internal::ReadFileBytes(path);
+  const std::string bytes = cloud_io::ReadFileBytes(path);
   return ParsePly(bytes, path, options);
 }
 

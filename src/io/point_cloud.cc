@@ -10,12 +10,12 @@ namespace dsavoid {
 
 PointCloud ReadPointCloud(const std::string& path,
                           const CloudReadOptions& options) {
-  const std::string ext = internal::LowerExtension(path);
+  const std::string ext = cloud_io::LowerExtension(path);
   if (ext == ".pcd") return ReadPcd(path, options);
   if (ext == ".ply") return ReadPly(path, options);
   throw CloudError(
       path, kWholeFile, "a .pcd or .ply point cloud file",
-      ext.empty() ? std::string("no extension") : internal::Quote(ext));
+      ext.empty() ? std::string("no extension") : cloud_io::Quote(ext));
 }
 
 }  // namespace dsavoid
