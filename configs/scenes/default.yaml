@@ -25,3 +25,10 @@ obstacles:
     shape: {type: superellipsoid, axes: [1.5, 0.75], powers: [1, 1]}
     safety_factor: [1.1, 1.3]
     tail_effect: false
+simulation:
+  dt: 0.01
+  duration: 20
+  integrator: rk4
+  starts: [[-7, 0], [-7, 1.5], [-7, -1.5], [-6, 3.5], [-6, -4]]
+  tolerance: 0.01
+  escape: {enabled: true, alpha: 0.5}
