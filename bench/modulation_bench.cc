@@ -82,7 +82,9 @@ void Run(benchmark::State& state, int d, Method method, double sigma) {
   state.counters["K"] = K;
 }
 
-void BM_ClosedForm3D(benchmark::State& s) { Run<3>(s, 3, Method::kClosedForm, 0.0); }
+void BM_ClosedForm3D(benchmark::State& s) {
+  Run<3>(s, 3, Method::kClosedForm, 0.0);
+}
 void BM_Literal3D(benchmark::State& s) { Run<3>(s, 3, Method::kLiteral, 0.0); }
 void BM_ClosedFormCulled3D(benchmark::State& s) {
   Run<3>(s, 3, Method::kClosedForm, 1e-3);
@@ -100,10 +102,14 @@ BENCHMARK(BM_ClosedFormCulled3D)->Arg(1)->Arg(10)->Arg(100)->Arg(1000);
 BENCHMARK(BM_ClosedForm7D)->Arg(2);
 BENCHMARK(BM_Literal7D)->Arg(2);
 // Cost growth with K (the omega weights are O(K^2)): docs/figures.
-BENCHMARK(BM_ClosedForm3D)->Name("Scaling/ClosedForm3D")
-    ->RangeMultiplier(2)->Range(1, 512);
-BENCHMARK(BM_ClosedFormCulled3D)->Name("Scaling/ClosedFormCulled3D")
-    ->RangeMultiplier(2)->Range(1, 512);
+BENCHMARK(BM_ClosedForm3D)
+    ->Name("Scaling/ClosedForm3D")
+    ->RangeMultiplier(2)
+    ->Range(1, 512);
+BENCHMARK(BM_ClosedFormCulled3D)
+    ->Name("Scaling/ClosedFormCulled3D")
+    ->RangeMultiplier(2)
+    ->Range(1, 512);
 
 }  // namespace
 }  // namespace dsavoid

@@ -23,8 +23,8 @@ Mat<D> Eq14Basis(const Vec<D>& n, int pivot) {
 }
 
 template <int D>
-bool LiteralModulationMatrix(const Vec<D>& n, double lambda_1,
-                             double lambda_t, int pivot, Mat<D>* M) {
+bool LiteralModulationMatrix(const Vec<D>& n, double lambda_1, double lambda_t,
+                             int pivot, Mat<D>* M) {
   const int d = static_cast<int>(n.size());
   const Mat<D> E = Eq14Basis<D>(n, pivot);
   const Eigen::PartialPivLU<Mat<D>> lu(E);
@@ -35,10 +35,10 @@ bool LiteralModulationMatrix(const Vec<D>& n, double lambda_1,
   return true;
 }
 
-#define DSAVOID_INSTANTIATE(D)                                         \
-  template Mat<D> Eq14Basis<D>(const Vec<D>&, int);                    \
-  template bool LiteralModulationMatrix<D>(const Vec<D>&, double, double, \
-                                           int, Mat<D>*);
+#define DSAVOID_INSTANTIATE(D)                                                 \
+  template Mat<D> Eq14Basis<D>(const Vec<D>&, int);                            \
+  template bool LiteralModulationMatrix<D>(const Vec<D>&, double, double, int, \
+                                           Mat<D>*);
 DSAVOID_INSTANTIATE(2)
 DSAVOID_INSTANTIATE(3)
 DSAVOID_INSTANTIATE(Eigen::Dynamic)

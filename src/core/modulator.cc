@@ -75,8 +75,8 @@ void Modulator<D>::CheckInput(const Vector& x_W, const Vector& f_W) const {
   }
   DSAVOID_THROW_UNLESS(f_W.size() == x_W.size(), f_W.size(), x_W.size());
   if (!x_W.allFinite() || !f_W.allFinite()) {
-    const Eigen::IOFormat row(Eigen::FullPrecision, Eigen::DontAlignCols,
-                              ", ", ", ", "", "", "[", "]");
+    const Eigen::IOFormat row(Eigen::FullPrecision, Eigen::DontAlignCols, ", ",
+                              ", ", "", "", "[", "]");
     std::ostringstream message;
     message << "Modulator: non-finite input x = " << x_W.transpose().format(row)
             << ", f = " << f_W.transpose().format(row);
@@ -125,15 +125,14 @@ double Modulator<D>::Prepare(const Vector& x_W, int* closest) const {
 }
 
 template <int D>
-bool Modulator<D>::HandleSpecial(const Vector& f_W,
-                                 Modulated<D>* out) const {
+bool Modulator<D>::HandleSpecial(const Vector& f_W, Modulated<D>* out) const {
   if (out->gamma_min < 1.0 - kBoundaryTolerance) {
     out->status = PointStatus::kInside;
     if (options_.interior_policy == InteriorPolicy::kEscapeNormal) {
       const Obstacle<D>& deepest = obstacles_[out->closest];
       const Vector relative = f_W - deepest.velocity();
-      out->velocity = deepest.velocity() + relative.norm() *
-                                               normal_[out->closest];
+      out->velocity =
+          deepest.velocity() + relative.norm() * normal_[out->closest];
       return true;
     }
   }
@@ -187,10 +186,9 @@ Modulated<D> Modulator<D>::Run(const Vector& x_W, const Vector& f_W,
     const Obstacle<D>& obstacle = obstacles_[k];
     // Culling: omega_k <= 1, so Gamma^(-1/rho) <= sigma means irrelevant.
     const bool candidate =
-        sigma == 0.0 ||
-        GammaPowerTerm(gm1_[k], obstacle.reactivity()) > sigma;
-    omega_[k] = candidate ? Weight(gm1_.data(), inverse_gap_.data(), K, k)
-                          : 0.0;
+        sigma == 0.0 || GammaPowerTerm(gm1_[k], obstacle.reactivity()) > sigma;
+    omega_[k] =
+        candidate ? Weight(gm1_.data(), inverse_gap_.data(), K, k) : 0.0;
     v_o += omega_[k] * obstacle.velocity();
   }
   Vector v = f_W - v_o;
@@ -221,17 +219,17 @@ Modulated<D> Modulator<D>::Modulate(const Vector& x_W,
 template <int D>
 Modulated<D> Modulator<D>::ModulateLiteral(const Vector& x_W,
                                            const Vector& f_W) const {
-  return Run(x_W, f_W,
-             [this](int k, double lambda_1, double lambda_t, Vector* v) {
-               const Vector& n = normal_[k];
-               int pivot = 0;
-               n.cwiseAbs().maxCoeff(&pivot);  // footnote 2
-               Matrix M;
-               // A unit n has |n_pivot| >= 1/sqrt(d): E is always regular.
-               DSAVOID_DEMAND(LiteralModulationMatrix<D>(n, lambda_1, lambda_t,
-                                                         pivot, &M));
-               *v = M * (*v);
-             });
+  return Run(
+      x_W, f_W, [this](int k, double lambda_1, double lambda_t, Vector* v) {
+        const Vector& n = normal_[k];
+        int pivot = 0;
+        n.cwiseAbs().maxCoeff(&pivot);  // footnote 2
+        Matrix M;
+        // A unit n has |n_pivot| >= 1/sqrt(d): E is always regular.
+        DSAVOID_DEMAND(
+            LiteralModulationMatrix<D>(n, lambda_1, lambda_t, pivot, &M));
+        *v = M * (*v);
+      });
 }
 
 template <int D>

@@ -98,8 +98,7 @@ void Obstacle<D>::set_velocity(const Vector& v_W) {
 }
 
 template <int D>
-typename Obstacle<D>::Vector Obstacle<D>::ScaledLocal(
-    const Vector& x_W) const {
+typename Obstacle<D>::Vector Obstacle<D>::ScaledLocal(const Vector& x_W) const {
   const Vector offset_W = x_W - center_;
   Vector x_O = rotation_.transpose() * offset_W;
   x_O.array() *= inv_eta_.array();

@@ -18,8 +18,7 @@ Eigen::Matrix2d Rotation2D(double angle) {
   return R;
 }
 
-Eigen::Matrix3d RotationFromQuaternion(double w, double x, double y,
-                                       double z) {
+Eigen::Matrix3d RotationFromQuaternion(double w, double x, double y, double z) {
   DSAVOID_THROW_UNLESS(std::isfinite(w) && std::isfinite(x) &&
                            std::isfinite(y) && std::isfinite(z),
                        w, x, y, z);
@@ -33,8 +32,7 @@ void ValidateRotation(const Eigen::Ref<const Eigen::MatrixXd>& R) {
   DSAVOID_THROW_UNLESS(R.rows() == R.cols(), R.rows(), R.cols());
   DSAVOID_THROW_UNLESS(R.allFinite());
   const double orthogonality_error =
-      (R.transpose() * R -
-       Eigen::MatrixXd::Identity(R.rows(), R.cols()))
+      (R.transpose() * R - Eigen::MatrixXd::Identity(R.rows(), R.cols()))
           .cwiseAbs()
           .maxCoeff();
   DSAVOID_THROW_UNLESS(orthogonality_error <= kRotationTolerance,

@@ -14,11 +14,10 @@ void CheckSide(const std::vector<double>& axes,
                const std::vector<double>& powers, const char* axes_name,
                const char* powers_name, size_t d) {
   if (axes.size() != d || powers.size() != d) {
-    throw std::invalid_argument(std::string("Superellipsoid: ") + axes_name +
-                                " and " + powers_name + " must both have " +
-                                std::to_string(d) + " entries, got " +
-                                std::to_string(axes.size()) + " and " +
-                                std::to_string(powers.size()));
+    throw std::invalid_argument(
+        std::string("Superellipsoid: ") + axes_name + " and " + powers_name +
+        " must both have " + std::to_string(d) + " entries, got " +
+        std::to_string(axes.size()) + " and " + std::to_string(powers.size()));
   }
   for (size_t i = 0; i < d; ++i) {
     const double a = axes[i];
@@ -43,8 +42,8 @@ Superellipsoid::Superellipsoid(std::vector<double> axes,
     : Shape(static_cast<int>(axes.size())) {
   const size_t d = axes.size();
   CheckSide(axes, powers, "axes", "powers", d);
-  CheckSide(axes_negative, powers_negative, "axes_negative",
-            "powers_negative", d);
+  CheckSide(axes_negative, powers_negative, "axes_negative", "powers_negative",
+            d);
   axes_[0] = std::move(axes);
   powers_[0] = std::move(powers);
   axes_[1] = std::move(axes_negative);

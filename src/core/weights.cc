@@ -6,13 +6,12 @@ namespace dsavoid {
 
 void InverseGaps(const double* gap, int count, double* inverse_gap) {
   for (int i = 0; i < count; ++i) {
-    inverse_gap[i] = gap[i] > 0.0 ? 1.0 / gap[i]
-                                  : std::numeric_limits<double>::infinity();
+    inverse_gap[i] =
+        gap[i] > 0.0 ? 1.0 / gap[i] : std::numeric_limits<double>::infinity();
   }
 }
 
-double Weight(const double* gap, const double* inverse_gap, int count,
-              int k) {
+double Weight(const double* gap, const double* inverse_gap, int count, int k) {
   const double g_k = gap[k];
   if (g_k == 0.0) {
     // On boundary k: every factor is g_i / g_i = 1, except the 0/0 ones.

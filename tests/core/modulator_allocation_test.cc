@@ -30,7 +30,8 @@ template <int D>
 void CheckNoAllocation(int d, int K, ModulationOptions options) {
   std::mt19937 rng(99);
   std::vector<Obstacle<D>> obstacles;
-  for (int k = 0; k < K; ++k) obstacles.push_back(testing::RandomObstacle<D>(d, &rng));
+  for (int k = 0; k < K; ++k)
+    obstacles.push_back(testing::RandomObstacle<D>(d, &rng));
   obstacles[0].set_tail_effect(false);
   const Modulator<D> modulator(obstacles, options);
   Vec<D> x = Vec<D>::Constant(d, 4.0);

@@ -38,8 +38,8 @@ TEST(ModulatorTest, SphereReproducesEquation6) {
     if (x.norm() < r) x *= 1.5 * r / x.norm();
     const double xx = x.squaredNorm();
     const Mat<3> expected =
-        Mat<3>::Identity() +
-        (r * r / (xx * xx)) * (xx * Mat<3>::Identity() - 2.0 * x * x.transpose());
+        Mat<3>::Identity() + (r * r / (xx * xx)) * (xx * Mat<3>::Identity() -
+                                                    2.0 * x * x.transpose());
     const Vec<3> f = RandomVector<3>(3, &rng);
     EXPECT_TRUE(modulator.ModulationMatrix(x, f).isApprox(expected, 1e-12));
   }
@@ -136,8 +136,7 @@ void CheckClosedFormAgainstLiteral(int d, int seed) {
     std::vector<Obstacle<D>> obstacles = {testing::RandomObstacle<D>(d, &rng)};
     obstacles[0].set_tail_effect(trial % 2 == 0);
     const Modulator<D> modulator(obstacles);
-    const Vec<D> x = obstacles[0].center() +
-                     RandomVector<D>(d, &rng, 4.0);
+    const Vec<D> x = obstacles[0].center() + RandomVector<D>(d, &rng, 4.0);
     const Vec<D> f = RandomVector<D>(d, &rng);
     if (modulator.MinGamma(x) <= 1.0) continue;
     Vec<D> n(d);
@@ -171,7 +170,8 @@ TEST(ModulatorTest, ClosedFormEqualsLiteralEq15) {
 TEST(ModulatorTest, MultiObstacleLiteralAgrees) {
   std::mt19937 rng(41);
   std::vector<Obstacle<3>> obstacles;
-  for (int k = 0; k < 6; ++k) obstacles.push_back(testing::RandomObstacle<3>(3, &rng));
+  for (int k = 0; k < 6; ++k)
+    obstacles.push_back(testing::RandomObstacle<3>(3, &rng));
   const Modulator<3> modulator(obstacles);
   int compared = 0;
   for (int trial = 0; trial < 200; ++trial) {
@@ -244,18 +244,19 @@ TEST(ModulatorTest, TouchingObstaclesStopRelativeMotion) {
   obstacles.emplace_back(std::make_unique<Sphere>(2, 1.0));
   obstacles[1].SetPose(Vec<2>(2.0, 0.0), Mat<2>::Identity());
   const Modulator<2> modulator(obstacles);
-  const Modulated<2> result = modulator.Modulate(Vec<2>(1.0, 0.0), Vec<2>(1, 1));
+  const Modulated<2> result =
+      modulator.Modulate(Vec<2>(1.0, 0.0), Vec<2>(1, 1));
   EXPECT_EQ(result.status, PointStatus::kContact);
   EXPECT_EQ(result.velocity, Vec<2>::Zero());
-  EXPECT_THAT([&] { modulator.ModulationMatrix(Vec<2>(1.0, 0.0), Vec<2>(1, 1)); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("not a free point")));
+  EXPECT_THAT(
+      [&] { modulator.ModulationMatrix(Vec<2>(1.0, 0.0), Vec<2>(1, 1)); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("not a free point")));
 }
 
 TEST(ModulatorTest, LargePowersNeverGiveNaN) {
   std::vector<Obstacle<3>> obstacles;
-  obstacles.emplace_back(
-      std::make_unique<Superellipsoid>(std::vector<double>{1, 1, 1},
-                                       std::vector<double>{300, 300, 300}));
+  obstacles.emplace_back(std::make_unique<Superellipsoid>(
+      std::vector<double>{1, 1, 1}, std::vector<double>{300, 300, 300}));
   obstacles.emplace_back(std::make_unique<Sphere>(3, 1e-3));
   obstacles[1].SetPose(Vec<3>(1e200, 0, 0), Mat<3>::Identity());
   const Modulator<3> modulator(obstacles);

@@ -51,15 +51,16 @@ TEST(ObstacleTest, QuadraticFastPathMatchesShape) {
   for (int trial = 0; trial < 20; ++trial) {
     Obstacle<3> ellipsoid(std::make_unique<Superellipsoid>(
         std::vector<double>{0.5, 1.0, 2.0}, std::vector<double>{1, 1, 1}));
-    ellipsoid.SetPose(Vec<3>(1, -2, 3), Mat<3>(testing::RandomRotation(3, &rng)));
+    ellipsoid.SetPose(Vec<3>(1, -2, 3),
+                      Mat<3>(testing::RandomRotation(3, &rng)));
     ellipsoid.set_safety_factor(Vec<3>(1.1, 1.5, 1.2));
     const Vec<3> x = Vec<3>(testing::RandomDirection(3, &rng)) * 4.0;
     const Vec<3> x_O = ellipsoid.ScaledLocal(x);
     Eigen::VectorXd grad(3);
     const double gamma = ellipsoid.shape().GammaAndGradient(x_O, grad);
     const Vec<3> n_expected =
-        ellipsoid.rotation() *
-        grad.cwiseProduct(Eigen::VectorXd(ellipsoid.safety_factor().cwiseInverse()));
+        ellipsoid.rotation() * grad.cwiseProduct(Eigen::VectorXd(
+                                   ellipsoid.safety_factor().cwiseInverse()));
     Vec<3> n;
     EXPECT_NEAR(ellipsoid.GammaAndNormal(x, &n), gamma, 1e-12 * gamma);
     EXPECT_NEAR(ellipsoid.Gamma(x), gamma, 1e-12 * gamma);
@@ -78,9 +79,9 @@ TEST(ObstacleTest, SafetyFactorInflatesPerAxis) {
   obstacle.set_safety_factor(Vec<2>(1.3, 2.0));
   EXPECT_NEAR(obstacle.Gamma(Vec<2>(1.3, 0.0)), 1.0, 1e-15);
   EXPECT_NEAR(obstacle.Gamma(Vec<2>(0.0, -2.0)), 1.0, 1e-15);
-  obstacle.SetPose(Vec<2>(1.0, 1.0), Mat<2>(Eigen::Matrix2d(
-                                         (Eigen::Matrix2d() << 0, -1, 1, 0)
-                                             .finished())));
+  obstacle.SetPose(
+      Vec<2>(1.0, 1.0),
+      Mat<2>(Eigen::Matrix2d((Eigen::Matrix2d() << 0, -1, 1, 0).finished())));
   // The obstacle's first axis now points along world y.
   EXPECT_NEAR(obstacle.Gamma(Vec<2>(1.0, 2.3)), 1.0, 1e-15);
 }
@@ -99,9 +100,9 @@ TEST(ObstacleTest, RejectsBadParameters) {
   Obstacle<3> o(std::make_unique<Sphere>(3, 1.0));
   EXPECT_THAT([&] { o.set_safety_factor(0.5); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("eta = 0.5")));
-  EXPECT_THAT([&] { o.set_safety_factor(Vec<3>(1.0, 1.2, 0.9)); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("i, eta_i = 2, 0.9")));
+  EXPECT_THAT(
+      [&] { o.set_safety_factor(Vec<3>(1.0, 1.2, 0.9)); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("i, eta_i = 2, 0.9")));
   EXPECT_THAT([&] { o.set_reactivity(0.0); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("rho = 0")));
   EXPECT_THAT([&] { o.set_reactivity(NAN); },

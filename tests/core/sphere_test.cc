@@ -35,8 +35,8 @@ TEST(SphereTest, RejectsBadArguments) {
               ThrowsMessage<std::invalid_argument>(HasSubstr("radius = inf")));
   EXPECT_THAT([] { Sphere(1, 1.0); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("dimension = 1")));
-  EXPECT_THAT([] { Sphere(17, 1.0); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("dimension = 17")));
+  EXPECT_THAT([] { Sphere(17, 1.0); }, ThrowsMessage<std::invalid_argument>(
+                                           HasSubstr("dimension = 17")));
 }
 
 }  // namespace

@@ -101,24 +101,37 @@ TEST(SuperellipsoidTest, SurfacePointLiesOnBoundary) {
 }
 
 TEST(SuperellipsoidTest, RejectsBadArguments) {
-  EXPECT_THAT([] { Superellipsoid({1.0}, {1.0}); },
-              ::testing::ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("dimension")));
-  EXPECT_THAT([] { Superellipsoid({1.0, -2.0}, {1.0, 1.0}); },
-              ::testing::ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("(axes_name, i, a = axes, 1, -2)")));
-  EXPECT_THAT([] { Superellipsoid({1.0, 2.0}, {1.0, 0.5}); },
-              ::testing::ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("p > 0.5")));
-  EXPECT_THAT([] { Superellipsoid({1.0, 2.0}, {1.0, NAN}); },
-              ::testing::ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("powers")));
-  EXPECT_THAT([] { Superellipsoid({1.0, 2.0}, {1.0}); },
-              ::testing::ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("must both have 2 entries")));
-  EXPECT_THAT([] { Superellipsoid({1, 2}, {1, 1}, {1, 0}, {1, 1}); },
-              ::testing::ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("axes_negative")));
+  EXPECT_THAT(
+      [] { Superellipsoid({1.0}, {1.0}); },
+      ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("dimension")));
+  EXPECT_THAT(
+      [] {
+        Superellipsoid({1.0, -2.0}, {1.0, 1.0});
+      },
+      ::testing::ThrowsMessage<std::invalid_argument>(
+          HasSubstr("(axes_name, i, a = axes, 1, -2)")));
+  EXPECT_THAT(
+      [] {
+        Superellipsoid({1.0, 2.0}, {1.0, 0.5});
+      },
+      ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("p > 0.5")));
+  EXPECT_THAT(
+      [] {
+        Superellipsoid({1.0, 2.0}, {1.0, NAN});
+      },
+      ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("powers")));
+  EXPECT_THAT(
+      [] {
+        Superellipsoid({1.0, 2.0}, {1.0});
+      },
+      ::testing::ThrowsMessage<std::invalid_argument>(
+          HasSubstr("must both have 2 entries")));
+  EXPECT_THAT(
+      [] {
+        Superellipsoid({1, 2}, {1, 1}, {1, 0}, {1, 1});
+      },
+      ::testing::ThrowsMessage<std::invalid_argument>(
+          HasSubstr("axes_negative")));
 }
 
 }  // namespace

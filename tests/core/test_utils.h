@@ -57,7 +57,8 @@ Obstacle<D> RandomObstacle(int d, std::mt19937* rng) {
 template <int D>
 Vec<D> BoundaryPoint(const Obstacle<D>& obstacle, const Eigen::VectorXd& u) {
   const Eigen::VectorXd s = obstacle.shape().SurfacePoint(u);
-  const Vec<D> scaled = s.cwiseProduct(Eigen::VectorXd(obstacle.safety_factor()));
+  const Vec<D> scaled =
+      s.cwiseProduct(Eigen::VectorXd(obstacle.safety_factor()));
   return obstacle.center() + obstacle.rotation() * scaled;
 }
 

@@ -43,20 +43,21 @@ class CheckFailure {
 /// Throws std::invalid_argument unless `condition` holds. The optional
 /// trailing arguments are printed with their source text:
 /// `DSAVOID_THROW_UNLESS(rho > 0, rho)` -> "rho > 0 failed (rho = -1)".
-#define DSAVOID_THROW_UNLESS(condition, ...)                              \
-  do {                                                                    \
-    if (!(condition)) {                                                   \
-      ::dsavoid::internal::CheckFailure(#condition, #__VA_ARGS__)(__VA_ARGS__); \
-    }                                                                     \
+#define DSAVOID_THROW_UNLESS(condition, ...)                        \
+  do {                                                              \
+    if (!(condition)) {                                             \
+      ::dsavoid::internal::CheckFailure(#condition,                 \
+                                        #__VA_ARGS__)(__VA_ARGS__); \
+    }                                                               \
   } while (false)
 
 /// Internal invariant (a bug if it fails, never user input): aborts with a
 /// message in every build type.
-#define DSAVOID_DEMAND(condition)                                          \
-  do {                                                                     \
-    if (!(condition)) {                                                    \
-      ::dsavoid::internal::AbortDemand(#condition, __FILE__, __LINE__);    \
-    }                                                                      \
+#define DSAVOID_DEMAND(condition)                                       \
+  do {                                                                  \
+    if (!(condition)) {                                                 \
+      ::dsavoid::internal::AbortDemand(#condition, __FILE__, __LINE__); \
+    }                                                                   \
   } while (false)
 
 namespace dsavoid {

@@ -19,7 +19,7 @@ Mat<D> Eq14Basis(const Vec<D>& n, int pivot);
 /// (and leaves M untouched) where E is singular to working precision,
 /// i.e. where |n_pivot| is tiny (footnote 2).
 template <int D>
-bool LiteralModulationMatrix(const Vec<D>& n, double lambda_1,
-                             double lambda_t, int pivot, Mat<D>* M);
+bool LiteralModulationMatrix(const Vec<D>& n, double lambda_1, double lambda_t,
+                             int pivot, Mat<D>* M);
 
 }  // namespace dsavoid

@@ -31,10 +31,10 @@ enum class InteriorPolicy {
 
 /// Where the evaluated point lies.
 enum class PointStatus {
-  kFree,      ///< Gamma_k >= 1 for all k, at most one Gamma_k == 1.
-  kInside,    ///< Gamma_k < 1 - kBoundaryTolerance for some k;
-              ///< InteriorPolicy applied.
-  kContact,   ///< On two or more boundaries at once (touching obstacles).
+  kFree,     ///< Gamma_k >= 1 for all k, at most one Gamma_k == 1.
+  kInside,   ///< Gamma_k < 1 - kBoundaryTolerance for some k;
+             ///< InteriorPolicy applied.
+  kContact,  ///< On two or more boundaries at once (touching obstacles).
 };
 
 /// Options of the Modulator, with their defaults.
@@ -52,9 +52,9 @@ struct ModulationOptions {
 /// The result of one modulation.
 template <int D>
 struct Modulated {
-  Vec<D> velocity;           ///< Modulated velocity xdot in W.
-  double gamma_min = 0.0;    ///< Smallest Gamma_k(x~_k) (unclamped below 1).
-  int closest = -1;          ///< Index of that obstacle, -1 if K = 0.
+  Vec<D> velocity;         ///< Modulated velocity xdot in W.
+  double gamma_min = 0.0;  ///< Smallest Gamma_k(x~_k) (unclamped below 1).
+  int closest = -1;        ///< Index of that obstacle, -1 if K = 0.
   PointStatus status = PointStatus::kFree;
 };
 

@@ -18,8 +18,7 @@ Eigen::Matrix2d Rotation2D(double angle);
 /// A quaternion whose norm is within 1e-3 of 1 is normalised first (values
 /// typed with few digits); any other norm is rejected.
 /// @throws std::invalid_argument if a value is not finite or |q| is not ~1.
-Eigen::Matrix3d RotationFromQuaternion(double w, double x, double y,
-                                       double z);
+Eigen::Matrix3d RotationFromQuaternion(double w, double x, double y, double z);
 
 /// Checks that `R` is a proper rotation: square, finite, R^T R = I within
 /// kRotationTolerance, det R = +1.

@@ -44,9 +44,8 @@ class Shape {
   /// `grad_S` (size d). Where the gradient overflows a double, a positive
   /// multiple of it is returned instead: the modulation only uses its
   /// direction. The gradient is zero only at the reference point.
-  virtual double GammaAndGradient(
-      const Eigen::Ref<const Eigen::VectorXd>& x_S,
-      Eigen::Ref<Eigen::VectorXd> grad_S) const = 0;
+  virtual double GammaAndGradient(const Eigen::Ref<const Eigen::VectorXd>& x_S,
+                                  Eigen::Ref<Eigen::VectorXd> grad_S) const = 0;
 
   /// A deep copy.
   virtual std::unique_ptr<Shape> Clone() const = 0;

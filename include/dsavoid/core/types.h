@@ -22,8 +22,8 @@ constexpr int MaxDim(int d) {
 
 /// A d-vector (point, velocity, gradient) with inline storage.
 template <int D>
-using Vec = Eigen::Matrix<double, D, 1, Eigen::ColMajor, internal::MaxDim(D),
-                          1>;
+using Vec =
+    Eigen::Matrix<double, D, 1, Eigen::ColMajor, internal::MaxDim(D), 1>;
 
 /// A d x d matrix (rotation, modulation matrix) with inline storage.
 template <int D>
