@@ -70,15 +70,18 @@ class RotationMatrixManifold final : public ceres::Manifold {
   bool MinusJacobian(const double* x, double* jacobian) const override;
 };
 
-// The shape block (a1, a2, a3, e1, e2) as a manifold that keeps every
-// axis > 0 and each exponent inside (lo, hi) without solver bounds (bound
+// The shape block (a1, a2, a3, e1, e2) as a manifold that keeps each entry
+// x_i inside its open interval (lo_i, hi_i) without solver bounds (bound
 // constraints make Levenberg-Marquardt crawl once an exponent sits on its
 // bound, as the box and cylinder exponents do):
-//   Plus(a, delta) = a exp(delta),
-//   Plus(e, delta) = S(S^-1(e) + delta),  S(t) = lo + (hi - lo) / (1 + e^-t).
+//   Plus(x, delta)_i = S_i(S_i^-1(x_i) + delta_i),
+//   S_i(t) = lo_i + (hi_i - lo_i) / (1 + e^-t).
 class ShapeManifold final : public ceres::Manifold {
  public:
-  ShapeManifold(double eps_lo, double eps_hi) : lo_(eps_lo), hi_(eps_hi) {}
+  // Axes in (axis_lo, axis_hi), exponents in (eps_lo, eps_hi).
+  ShapeManifold(double axis_lo, double axis_hi, double eps_lo, double eps_hi)
+      : lo_{axis_lo, axis_lo, axis_lo, eps_lo, eps_lo},
+        hi_{axis_hi, axis_hi, axis_hi, eps_hi, eps_hi} {}
   int AmbientSize() const override { return 5; }
   int TangentSize() const override { return 5; }
   bool Plus(const double* x, const double* delta,
@@ -89,8 +92,8 @@ class ShapeManifold final : public ceres::Manifold {
   bool MinusJacobian(const double* x, double* jacobian) const override;
 
  private:
-  double lo_;
-  double hi_;
+  double lo_[5];
+  double hi_[5];
 };
 
 }  // namespace internal

@@ -208,36 +208,33 @@ double Sigmoid(double t, double lo, double hi) {
 
 bool ShapeManifold::Plus(const double* x, const double* delta,
                          double* x_plus_delta) const {
-  for (int i = 0; i < 3; ++i) x_plus_delta[i] = x[i] * std::exp(delta[i]);
-  for (int i = 3; i < 5; ++i) {
-    x_plus_delta[i] = Sigmoid(Logit(x[i], lo_, hi_) + delta[i], lo_, hi_);
+  for (int i = 0; i < 5; ++i) {
+    x_plus_delta[i] =
+        Sigmoid(Logit(x[i], lo_[i], hi_[i]) + delta[i], lo_[i], hi_[i]);
   }
   return true;
 }
 
 bool ShapeManifold::PlusJacobian(const double* x, double* jacobian) const {
   std::fill(jacobian, jacobian + 25, 0.0);
-  for (int i = 0; i < 3; ++i) jacobian[i * 6] = x[i];
-  for (int i = 3; i < 5; ++i) {
-    jacobian[i * 6] = (x[i] - lo_) * (hi_ - x[i]) / (hi_ - lo_);
+  for (int i = 0; i < 5; ++i) {
+    jacobian[i * 6] = (x[i] - lo_[i]) * (hi_[i] - x[i]) / (hi_[i] - lo_[i]);
   }
   return true;
 }
 
 bool ShapeManifold::Minus(const double* y, const double* x,
                           double* y_minus_x) const {
-  for (int i = 0; i < 3; ++i) y_minus_x[i] = std::log(y[i] / x[i]);
-  for (int i = 3; i < 5; ++i) {
-    y_minus_x[i] = Logit(y[i], lo_, hi_) - Logit(x[i], lo_, hi_);
+  for (int i = 0; i < 5; ++i) {
+    y_minus_x[i] = Logit(y[i], lo_[i], hi_[i]) - Logit(x[i], lo_[i], hi_[i]);
   }
   return true;
 }
 
 bool ShapeManifold::MinusJacobian(const double* x, double* jacobian) const {
   std::fill(jacobian, jacobian + 25, 0.0);
-  for (int i = 0; i < 3; ++i) jacobian[i * 6] = 1.0 / x[i];
-  for (int i = 3; i < 5; ++i) {
-    jacobian[i * 6] = (hi_ - lo_) / ((x[i] - lo_) * (hi_ - x[i]));
+  for (int i = 0; i < 5; ++i) {
+    jacobian[i * 6] = (hi_[i] - lo_[i]) / ((x[i] - lo_[i]) * (hi_[i] - x[i]));
   }
   return true;
 }
@@ -261,8 +258,10 @@ void CheckFinite(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
   }
 }
 
-// Smallest initial axis, in cluster sizes (a flat cluster has a zero
-// extent; the axes then stay positive through ShapeManifold).
+constexpr double kPi = 3.14159265358979323846;
+
+// Axis bounds of the fit, in cluster sizes (the largest half extent of the
+// oriented bounding box): a_i in (kMinAxis, max_axis_ratio).
 constexpr double kMinAxis = 1e-3;
 
 double Millis(Clock::time_point start) {
@@ -333,7 +332,8 @@ Solve InitialGuess(const Eigen::Matrix3d& R0, const Eigen::Vector3d& half0,
     e0 = 0.5 * (options.eps_min + options.eps_max);
   }
   for (int i = 0; i < 3; ++i) {
-    solve.shape[i] = std::max(half0[i], kMinAxis);
+    solve.shape[i] =
+        std::clamp(half0[i], 2.0 * kMinAxis, 0.9 * options.max_axis_ratio);
     solve.t[i] = 0.0;
   }
   solve.shape[3] = solve.shape[4] = e0;
@@ -353,7 +353,8 @@ void RunSolve(const Eigen::Matrix3Xd& points, int num_points,
   ceres::Problem problem(problem_options);
   ceres::CauchyLoss loss(options.loss_scale);
   internal::RotationMatrixManifold rotation_manifold;
-  internal::ShapeManifold shape_manifold(options.eps_min, options.eps_max);
+  internal::ShapeManifold shape_manifold(kMinAxis, options.max_axis_ratio,
+                                         options.eps_min, options.eps_max);
   for (int i = 0; i < num_points; ++i) {
     problem.AddResidualBlock(
         new internal::SuperquadricRadialCost(points.col(i)), &loss, solve.shape,
@@ -441,6 +442,8 @@ bool SuperquadricFitOptions::IsValid(std::string* why) const {
     out << "eps_min, eps_max must satisfy " << kSuperquadricEpsMin
         << " <= eps_min < eps_max <= " << kSuperquadricEpsMax << ", got "
         << eps_min << ", " << eps_max;
+  } else if (!(std::isfinite(max_axis_ratio) && max_axis_ratio > 1)) {
+    out << "max_axis_ratio must be finite and > 1, got " << max_axis_ratio;
   } else if (!(std::isfinite(noise_margin) && noise_margin >= 0)) {
     out << "noise_margin must be finite and >= 0, got " << noise_margin;
   } else {
@@ -517,10 +520,28 @@ SuperquadricFitResult FitSuperquadric(
   Solve best;
   bool have_best = false;
   const int probe_points = std::min(m, options.axis_probe_points);
+  // With probes, each z axis is also tried with x, y turned by 45 degrees
+  // about it: a box seen across an edge (two faces, a V-shaped cloud) has
+  // principal axes on its diagonals.
+  struct Start {
+    int z;
+    bool turned;
+  };
+  std::vector<Start> starts;
   for (int z : z_axes) {
+    starts.push_back({z, false});
+    if (probe) starts.push_back({z, true});
+  }
+  for (const Start& start : starts) {
     Eigen::Matrix3d R0;
     Eigen::Vector3d h0;
-    AxesWithZ(pa.axes_C, half, z, &R0, &h0);
+    AxesWithZ(pa.axes_C, half, start.z, &R0, &h0);
+    if (start.turned) {
+      R0 = R0 * Eigen::AngleAxisd(0.25 * kPi, Eigen::Vector3d::UnitZ())
+                    .toRotationMatrix();
+      const double side = std::max(h0[0], h0[1]) / std::sqrt(2.0);
+      h0[0] = h0[1] = side;
+    }
     Solve solve = InitialGuess(R0, h0, options);
     if (probe) {
       RunSolve(fit_points, probe_points, options.axis_probe_iterations, options,
@@ -586,28 +607,46 @@ SuperquadricFitResult FitSuperquadric(
     result.rms_inlier_residual = inliers > 0 ? std::sqrt(sum2 / inliers) : 0.0;
   }
 
-  // 4. Enclosing scale: s = max_i (Phi_i + delta Phi_i / |x_i|).
-  const double delta = options.noise_margin;
-  // A convex superquadric (e <= 2) contains the octahedron with the same
-  // axes, whose inradius about the centre is at least min a / sqrt(3).
-  const double rho_min = axes.minCoeff() / std::sqrt(3.0);
+  // 4. Enclosing scale.
+  if (!EncloseSuperquadric(points_C, options.noise_margin, &result)) {
+    result.status = SuperquadricFitStatus::kFailed;
+    result.message = "degenerate enclosing scale";
+  }
+  result.time_ms = Millis(start);
+  return result;
+}
+
+bool EncloseSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                         double noise_margin, SuperquadricFitResult* fit) {
+  DSAVOID_THROW_UNLESS(fit != nullptr && fit->surface.has_value(),
+                       "the fit has no surface");
+  DSAVOID_THROW_UNLESS(std::isfinite(noise_margin) && noise_margin >= 0,
+                       noise_margin);
+  CheckFinite(points_C, "EncloseSuperquadric");
+  const int n = static_cast<int>(points_C.cols());
+  const Superquadric& surface = *fit->surface;
+  const RadialGauge gauge(surface);
+  // s = max_i (Phi_i + delta Phi_i / |x_i|). A convex superquadric
+  // (e <= 2) contains the octahedron with the same axes, whose inradius
+  // about the centre is at least min a / sqrt(3): the need of a point at
+  // the centre.
+  const double delta = noise_margin;
+  const double rho_min = surface.axes().minCoeff() / std::sqrt(3.0);
   double scale = 0.0;
   std::vector<Eigen::Vector3d> local(n);
   std::vector<double> need(n);
   for (int i = 0; i < n; ++i) {
-    local[i] = result.R_CS.transpose() * (points_C.col(i) - result.center_C);
+    local[i] = fit->R_CS.transpose() * (points_C.col(i) - fit->center_C);
     const double r = local[i].norm();
     const double phi = gauge(local[i]);
     need[i] = r > 0.0 ? phi + delta * phi / r : delta / rho_min;
     scale = std::max(scale, need[i]);
   }
-  if (!(scale > 0) || !std::isfinite(scale)) {
-    result.status = SuperquadricFitStatus::kFailed;
-    result.message = "degenerate enclosing scale";
-    result.time_ms = Millis(start);
-    return result;
-  }
-  // Check the coverage with the envelope's own Gamma. Points whose gauge is
+  fit->envelope.reset();
+  fit->enclosing_scale = 0.0;
+  fit->coverage = 0.0;
+  if (!(scale > 0) || !std::isfinite(scale)) return false;
+  // Check the coverage with the envelope's own Gamma. Points whose need is
   // below s (1 - 1e-9) are inside by far more than the rounding of Gamma
   // (~1e-15 relative), so only the points near the envelope are evaluated;
   // rounding can leave one of them a few ulps outside: nudge s up.
@@ -620,15 +659,13 @@ SuperquadricFitResult FitSuperquadric(
     int outside = 0;
     for (int i : near) outside += !(envelope.Gamma(local[i]) <= 1.0);
     if (outside == 0 || attempt == 60) {
-      result.coverage = double(n - outside) / n;
-      result.enclosing_scale = scale;
-      result.envelope.emplace(envelope);
-      break;
+      fit->coverage = double(n - outside) / n;
+      fit->enclosing_scale = scale;
+      fit->envelope.emplace(envelope);
+      return outside == 0;
     }
     scale *= 1.0 + 1e-15 * std::ldexp(1.0, attempt);
   }
-  result.time_ms = Millis(start);
-  return result;
 }
 
 }  // namespace dsavoid

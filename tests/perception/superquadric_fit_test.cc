@@ -153,7 +153,7 @@ TEST(ShapeManifoldTest, InvariantsHoldAndBoundsAreKept) {
   std::mt19937 rng(105);
   std::uniform_real_distribution<double> axis(0.1, 2.0);
   std::uniform_real_distribution<double> eps(0.15, 1.85);
-  internal::ShapeManifold manifold(0.1, 1.9);
+  internal::ShapeManifold manifold(1e-3, 3.0, 0.1, 1.9);
   for (int trial = 0; trial < 20; ++trial) {
     Vector x(5), y(5), delta(5);
     x << axis(rng), axis(rng), axis(rng), eps(rng), eps(rng);
@@ -164,7 +164,8 @@ TEST(ShapeManifoldTest, InvariantsHoldAndBoundsAreKept) {
     Vector far(5), out(5);
     far << -50, 50, -700, -1e6, 1e6;
     manifold.Plus(x.data(), far.data(), out.data());
-    EXPECT_GT(out.head(3).minCoeff(), 0.0);
+    EXPECT_GE(out.head(3).minCoeff(), 1e-3);
+    EXPECT_LE(out.head(3).maxCoeff(), 3.0);
     EXPECT_GE(out[3], 0.1);
     EXPECT_LE(out[4], 1.9);
   }
@@ -434,6 +435,9 @@ TEST(SuperquadricFitTest, RejectsBadOptionsAndPoints) {
   expect_option_error(o,
                       "eps_min, eps_max must satisfy 0.1 <= eps_min < eps_max "
                       "<= 1.9, got 1, 1");
+  o = {};
+  o.max_axis_ratio = 1.0;
+  expect_option_error(o, "max_axis_ratio must be finite and > 1, got 1");
   o = {};
   o.noise_margin = NAN;
   expect_option_error(o, "noise_margin must be finite and >= 0, got nan");

@@ -49,9 +49,11 @@ struct SuperquadricFitOptions {
   /// random subset) for the surface fit; the enclosing step always uses
   /// every point. >= 20.
   int max_fit_points = 256;
-  /// Choice of the superquadric's z axis (the axis of exponent e1): each
-  /// principal axis as z is solved for this many iterations on
-  /// `axis_probe_points` points, and the lowest-cost probe is continued.
+  /// Choice of the superquadric's z axis (the axis of exponent e1) and of
+  /// the start: each principal axis as z, with x and y on the other two
+  /// principal axes or turned 45 degrees about z (6 starts), is solved for
+  /// this many iterations on `axis_probe_points` points, and the
+  /// lowest-cost probe is continued.
   /// 0: no probes, z is the principal axis whose half extent stands apart
   /// (in log scale) from the other two, right for cylinders long or flat
   /// but not for every superquadric with e1 != e2. >= 0.
@@ -70,6 +72,11 @@ struct SuperquadricFitOptions {
   /// kSuperquadricEpsMax] (the envelope is then convex and C1), min < max.
   double eps_min = kSuperquadricEpsMin;
   double eps_max = kSuperquadricEpsMax;
+  /// Upper bound of every axis, in cluster sizes (the largest half extent
+  /// of the cluster's oriented bounding box), > 1. Without it, clusters
+  /// with unobserved sides (partial views) admit degenerate fits: huge thin
+  /// slabs that pass through the points.
+  double max_axis_ratio = 1.5;
   /// Radial noise margin of the envelope, in point units (metres): after the
   /// fit, each point lies at least this far inside the envelope along the
   /// ray from its centre. >= 0.
@@ -135,8 +142,8 @@ struct SuperquadricFitResult {
 ///    e1, e2 and the 6-dof pose, with d_i the radial distance of point i
 ///    to the surface (see src/perception/superquadric_cost.h; analytic
 ///    Jacobian) and rho the Cauchy loss. The rotation lives on SO(3) and
-///    the shape on a manifold that keeps a_i > 0 and e in
-///    (eps_min, eps_max) without bound constraints.
+///    the shape on a manifold that keeps a_i in (1e-3, max_axis_ratio)
+///    cluster sizes and e in (eps_min, eps_max) without bound constraints.
 /// 4. Enclose: F(x; s a) = s^(-2/e1) F(x; a), so with Phi = F^(e1/2) (the
 ///    radial gauge, homogeneous of degree 1 in x) the smallest scale that
 ///    puts point x_i inside, with the radial margin delta, is
@@ -151,5 +158,16 @@ struct SuperquadricFitResult {
 SuperquadricFitResult FitSuperquadric(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     const SuperquadricFitOptions& options = {});
+
+/// Step 4 of FitSuperquadric on its own: sets fit->envelope to
+/// fit->surface scaled by the smallest factor that puts every point of
+/// `points_C` inside with the radial `noise_margin` (formula above), and
+/// fit->enclosing_scale and fit->coverage. Used to enclose more points than
+/// were fitted (the virtual points of a partial view). Returns false (and
+/// clears the envelope) if no finite positive scale exists, e.g. no points.
+/// @throws std::invalid_argument if fit is null or has no surface, the
+///   margin is negative or not finite, or a point is not finite.
+bool EncloseSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                         double noise_margin, SuperquadricFitResult* fit);
 
 }  // namespace dsavoid

@@ -1,0 +1,184 @@
+#pragma once
+/// @file
+/// The envelope of one cluster (issue 4, pipeline steps 4-7): partial-view
+/// completion, the superquadric fit with its enclosing scale, and the
+/// convex-hull Polytope fallback, with the reason it was taken.
+
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "dsavoid/core/obstacle.h"
+#include "dsavoid/core/polytope.h"
+#include "dsavoid/core/superquadric.h"
+#include "dsavoid/perception/convex_hull.h"
+#include "dsavoid/perception/superquadric_fit.h"
+
+namespace dsavoid {
+
+/// Single-view completion. A cloud from one viewpoint shows only the front
+/// of an object. CompletePartialView adds, for every visible point p in
+/// front of a centre c (along the depth direction d), its point reflection
+///
+///   p' = 2 c - p,
+///
+/// where d is the least-variance axis of the visible points, pointing away
+/// from the viewpoint o (the normal of a face seen face-on, the axis of a
+/// spherical cap, the depth of a box seen across an edge), depths z are
+/// measured along d from the centroid, and c is:
+/// - given (FitEnvelope passes the centre of the superquadric fitted to the
+///   visible points when the fit converged with at least 90 % inliers: for
+///   curved or multi-face views it is well determined),
+///   or else the point on the axis through the centroid at the rim depth
+///   z_rim + rho^2 / D (z_rim: deepest visible point; rho: half the largest
+///   width of the cloud across d; D: distance of the centroid from o; for
+///   a sphere of radius R the rim lies R^2 / D in front of the centre);
+/// - then moved back along d, if needed, to the depth
+///   z_front + min_depth_ratio w / 2 (z_front: mean depth of the 5 % of
+///   the points nearest that axis, w: smallest width of the cloud across
+///   d, over 90 directions).
+///
+/// Assumptions (what makes the completed cloud contain the object):
+/// 1. The object is convex and centrally symmetric about c (boxes,
+///    cylinders, spheres, superquadrics; roughly, most household objects).
+/// 2. It is at least min_depth_ratio times its smaller visible width deep.
+///    This decides when the view shows no depth (a box face-on, a can seen
+///    from the top): the default 1 treats such a view as a cube-like
+///    object; raise it for objects known to be deeper than wide, lower it
+///    for plates and books.
+/// 3. Optionally, the object stands on a support plane (the table): every
+///    real and virtual point is also projected onto it, so the envelope
+///    reaches down to the plane.
+/// Violations (a mug seen from the top, a concave object) leave part of the
+/// object outside; the validation issue measures how often.
+struct PartialViewOptions {
+  bool enabled = false;
+  /// Sensor origin o in the frame of the points (the PCD VIEWPOINT).
+  Eigen::Vector3d viewpoint_C = Eigen::Vector3d::Zero();
+  /// Minimum depth over smaller visible width (assumption 2), >= 0.
+  double min_depth_ratio = 1.0;
+  /// Assumption 3: project every point onto the plane
+  /// support_plane_C . (x, 1) = 0 (unit normal pointing to the object's
+  /// side; points on the other side are not projected).
+  bool extend_to_support_plane = false;
+  Eigen::Vector4d support_plane_C = Eigen::Vector4d(0, 0, 1, 0);
+
+  /// True if usable; otherwise `why` (if non-null) says which field.
+  bool IsValid(std::string* why) const;
+};
+
+/// The cloud of CompletePartialView: the input points first, then the
+/// virtual ones.
+struct CompletedCloud {
+  Eigen::Matrix3Xd points_C;
+  int num_virtual = 0;
+  /// The reflection centre c (zero when disabled).
+  Eigen::Vector3d center_C = Eigen::Vector3d::Zero();
+  /// The depth direction d (zero when disabled).
+  Eigen::Vector3d depth_direction_C = Eigen::Vector3d::Zero();
+};
+
+/// Adds the virtual points described at PartialViewOptions (a copy of the
+/// input when disabled), reflected about `center_hint_C` if non-null.
+/// @throws std::invalid_argument on invalid options, no points, a point
+///   or hint that is not finite, or a centroid at the viewpoint.
+CompletedCloud CompletePartialView(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const PartialViewOptions& options,
+    const Eigen::Vector3d* center_hint_C = nullptr);
+
+/// Options of FitEnvelope, with their defaults.
+struct EnvelopeOptions {
+  /// The surface fit; its noise_margin is replaced by `noise_margin`.
+  SuperquadricFitOptions superquadric;
+  ConvexHullOptions hull;
+  PartialViewOptions partial_view;
+  /// Radial clearance of every point inside a superquadric envelope, and
+  /// the outward shift of every hull plane for a polytope, in point units
+  /// (metres). >= 0.
+  double noise_margin = 0.002;
+  /// A fit whose envelope is larger than this times the cluster's convex
+  /// hull is "loose" and replaced by the hull envelope. > 1.
+  double max_volume_ratio = 1.6;
+  /// Degenerate clusters go straight to the hull (PCA standard deviations
+  /// sigma1 >= sigma2 >= sigma3): flat if sigma3 < flat_ratio sigma1,
+  /// collinear if sigma2 < collinear_ratio sigma1. Each in [0, 1).
+  double flat_ratio = 0.05;
+  double collinear_ratio = 0.05;
+  /// Degenerate clusters are thickened by max(noise_margin, min_thickness)
+  /// along each degenerate axis (both ways) so that their hull is 3-D.
+  /// > 0, point units.
+  double min_thickness = 0.001;
+  /// Clusters with fewer points skip the fit (>= 1).
+  int min_points = 20;
+  /// Smoothing r of the Polytope envelope (its inflation bound is 1 + r).
+  double polytope_smoothing = kDefaultPolytopeSmoothing;
+
+  /// True if usable; otherwise `why` (if non-null) says which field.
+  bool IsValid(std::string* why) const;
+};
+
+/// Which shape an envelope is.
+enum class EnvelopeType { kSuperquadric, kPolytope };
+
+/// "superquadric" or "polytope" (the scene-file type names).
+const char* ToString(EnvelopeType type);
+
+/// The envelope of one cluster. Its frame E sits in the frame of the points
+/// by x_C = center_C + R_CE x_E (for a polytope, R_CE = I).
+struct EnvelopeResult {
+  EnvelopeType type = EnvelopeType::kPolytope;
+  /// Why the hull fallback was taken (empty for superquadric envelopes),
+  /// e.g. "loose: volume ratio 2.1 > 1.6", "degenerate: flat (sigma3/sigma1
+  /// = 0.01 < 0.05)", "fit did not converge: ...", "fit failed: ...",
+  /// "too few points: 7 < 20".
+  std::string fallback_reason;
+
+  Eigen::Vector3d center_C = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_CE = Eigen::Matrix3d::Identity();
+  /// The envelope shape in E: exactly one is set.
+  std::optional<Superquadric> superquadric;
+  std::optional<Polytope> polytope;
+
+  /// Fraction of the points (input and virtual) with Gamma <= 1: 1.0.
+  double coverage = 0.0;
+  /// Envelope volume: closed form for a superquadric; for a polytope a
+  /// quasi-Monte-Carlo estimate (8192 Halton points, about 1 %).
+  double volume = 0.0;
+  /// Volume of the convex hull of the points (input and virtual; of the
+  /// thickened points for a degenerate cluster).
+  double hull_volume = 0.0;
+  /// volume / hull_volume.
+  double volume_ratio = 0.0;
+
+  /// The superquadric fit as attempted (status kFailed and a message when
+  /// it was skipped). Its timing and iterations go into reports.
+  SuperquadricFitResult fit;
+  /// The hull used for the ratio or the fallback (thickened when the
+  /// cluster is degenerate).
+  ConvexHull hull;
+
+  int num_points = 0;          ///< Input points.
+  int num_virtual_points = 0;  ///< Points added by CompletePartialView.
+  double time_ms = 0.0;        ///< Wall time of the whole call.
+
+  /// The envelope shape (whichever is set).
+  const Shape& shape() const;
+  /// An Obstacle<3> with this shape and pose (defaults otherwise).
+  Obstacle<3> MakeObstacle() const;
+};
+
+/// The envelope of the cluster `points_C` (3 x n, frame C, metres):
+/// completion (if enabled), degeneracy test (PCA of all points), convex
+/// hull of all points, superquadric fitted to the real points and enclosing
+/// all of them (real and virtual). The superquadric is kept unless the fit
+/// failed, did not converge, or is loose; otherwise the hull's Polytope
+/// (planes moved out by noise_margin). Either way every point, real or
+/// virtual, has Gamma <= 1 (coverage 1.0). Never prints.
+/// @throws std::invalid_argument on invalid options, no points or a point
+///   that is not finite.
+EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                           const EnvelopeOptions& options = {});
+
+}  // namespace dsavoid

@@ -1,0 +1,213 @@
+#include "dsavoid/perception/convex_hull.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/convex_hull_3.h>
+
+#include <Eigen/Dense>
+
+#include "dsavoid/core/check.h"
+
+namespace dsavoid {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+
+constexpr double kPi = 3.14159265358979323846;
+
+ConvexHull Degenerate(std::string message) {
+  ConvexHull hull;
+  hull.status = ConvexHullStatus::kDegenerate;
+  hull.message = std::move(message);
+  return hull;
+}
+
+}  // namespace
+
+bool ConvexHullOptions::IsValid(std::string* why) const {
+  if (std::isfinite(merge_angle_deg) && merge_angle_deg >= 0 &&
+      merge_angle_deg <= 30) {
+    return true;
+  }
+  if (why != nullptr) {
+    std::ostringstream out;
+    out << "merge_angle_deg must be in [0, 30], got " << merge_angle_deg;
+    *why = out.str();
+  }
+  return false;
+}
+
+ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                             const ConvexHullOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("ComputeConvexHull: options: " + why);
+  }
+  const Eigen::Index n = points_C.cols();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!points_C.col(i).allFinite()) {
+      std::ostringstream out;
+      out << "ComputeConvexHull: point " << i << " is not finite ("
+          << points_C(0, i) << ", " << points_C(1, i) << ", " << points_C(2, i)
+          << ")";
+      throw std::invalid_argument(out.str());
+    }
+  }
+  if (n < 4) {
+    return Degenerate("fewer than 4 points (" + std::to_string(n) + ")");
+  }
+  // Work relative to the first point for accuracy far from the origin.
+  const Eigen::Vector3d origin = points_C.col(0);
+  std::vector<Point> points;
+  points.reserve(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = points_C.col(i) - origin;
+    points.emplace_back(p.x(), p.y(), p.z());
+  }
+  Mesh mesh;
+  CGAL::convex_hull_3(points.begin(), points.end(), mesh);
+  if (mesh.number_of_faces() < 4) {
+    return Degenerate("the points are collinear or coplanar");
+  }
+
+  // Vertices and triangles.
+  ConvexHull hull;
+  std::vector<int> index(mesh.num_vertices(), -1);
+  std::vector<Eigen::Vector3d> vertices;
+  for (Mesh::Vertex_index v : mesh.vertices()) {
+    const Point& p = mesh.point(v);
+    index[v.idx()] = static_cast<int>(vertices.size());
+    vertices.emplace_back(p.x(), p.y(), p.z());
+  }
+  std::vector<Eigen::Vector3i> triangles;
+  for (Mesh::Face_index f : mesh.faces()) {
+    Eigen::Vector3i t;
+    int k = 0;
+    for (Mesh::Vertex_index v :
+         CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      if (k < 3) t[k] = index[v.idx()];
+      ++k;
+    }
+    if (k != 3) return Degenerate("the hull has a non-triangular face");
+    triangles.push_back(t);
+  }
+  const int nv = static_cast<int>(vertices.size());
+  const int nt = static_cast<int>(triangles.size());
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& v : vertices) centroid += v / nv;
+
+  // Volume (divergence theorem about the centroid) and facet normals.
+  std::vector<Eigen::Vector3d> normals(nt);
+  std::vector<double> areas(nt);
+  double volume = 0.0;
+  double area = 0.0;
+  for (int t = 0; t < nt; ++t) {
+    const Eigen::Vector3d a = vertices[triangles[t][0]] - centroid;
+    const Eigen::Vector3d b = vertices[triangles[t][1]] - centroid;
+    const Eigen::Vector3d c = vertices[triangles[t][2]] - centroid;
+    const Eigen::Vector3d cross = (b - a).cross(c - a);
+    volume += a.dot(b.cross(c)) / 6.0;
+    areas[t] = 0.5 * cross.norm();
+    area += areas[t];
+    normals[t] = areas[t] > 0 ? Eigen::Vector3d(cross.normalized())
+                              : Eigen::Vector3d::Zero();
+  }
+  if (volume < 0) {  // CGAL orients outwards; be safe anyway
+    volume = -volume;
+    for (int t = 0; t < nt; ++t) {
+      std::swap(triangles[t][1], triangles[t][2]);
+      normals[t] = -normals[t];
+    }
+  }
+  Eigen::Vector3d lo = vertices[0], hi = vertices[0];
+  for (const Eigen::Vector3d& v : vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double diagonal = (hi - lo).norm();
+  if (!(volume > 1e-12 * diagonal * diagonal * diagonal)) {
+    std::ostringstream out;
+    out << "the points are nearly coplanar (hull volume " << volume
+        << " for a bounding-box diagonal of " << diagonal << ")";
+    return Degenerate(out.str());
+  }
+
+  // Merge facets with close normals, largest first.
+  const double cos_merge =
+      std::cos(std::max(options.merge_angle_deg * kPi / 180.0, 1e-6));
+  std::vector<int> order(nt);
+  for (int t = 0; t < nt; ++t) order[t] = t;
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return areas[a] > areas[b]; });
+  std::vector<Eigen::Vector3d> group_sum;   // area-weighted normal sums
+  std::vector<Eigen::Vector3d> group_unit;  // their directions
+  for (int t : order) {
+    if (areas[t] <= 0) continue;
+    int found = -1;
+    for (size_t g = 0; g < group_unit.size() && found < 0; ++g) {
+      if (group_unit[g].dot(normals[t]) >= cos_merge)
+        found = static_cast<int>(g);
+    }
+    if (found < 0) {
+      group_sum.push_back(areas[t] * normals[t]);
+      group_unit.push_back(normals[t]);
+    } else {
+      group_sum[found] += areas[t] * normals[t];
+      group_unit[found] = group_sum[found].normalized();
+    }
+  }
+  const int m = static_cast<int>(group_unit.size());
+  hull.normals_C.resize(3, m);
+  hull.offsets_C.resize(m);
+  for (int g = 0; g < m; ++g) {
+    const Eigen::Vector3d& u = group_unit[g];
+    double support = -std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& v : vertices)
+      support = std::max(support, u.dot(v));
+    hull.normals_C.col(g) = u;
+    hull.offsets_C[g] = support + u.dot(origin);
+  }
+  hull.vertices_C.resize(3, nv);
+  for (int i = 0; i < nv; ++i) hull.vertices_C.col(i) = vertices[i] + origin;
+  hull.triangles.resize(3, nt);
+  for (int t = 0; t < nt; ++t) hull.triangles.col(t) = triangles[t];
+  hull.interior_point_C = centroid + origin;
+  hull.volume = volume;
+  hull.area = area;
+  hull.status = ConvexHullStatus::kOk;
+  return hull;
+}
+
+Polytope HullPolytope(const ConvexHull& hull, double margin, double smoothing) {
+  DSAVOID_THROW_UNLESS(hull.ok(), hull.message);
+  DSAVOID_THROW_UNLESS(std::isfinite(margin) && margin >= 0, margin);
+  const Eigen::Vector3d& c = hull.interior_point_C;
+  double size = 0.0;
+  for (Eigen::Index i = 0; i < hull.vertices_C.cols(); ++i) {
+    size = std::max(size, (hull.vertices_C.col(i) - c).norm());
+  }
+  const int m = static_cast<int>(hull.offsets_C.size());
+  Eigen::VectorXd offsets(m);
+  for (int j = 0; j < m; ++j) {
+    // Support of the vertices in E, recomputed there (no cancellation with
+    // n . c far from the origin).
+    const Eigen::Vector3d n = hull.normals_C.col(j);
+    double support = -std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < hull.vertices_C.cols(); ++i) {
+      support = std::max(support, n.dot(hull.vertices_C.col(i) - c));
+    }
+    offsets[j] = support + margin + 1e-12 * size;
+  }
+  return Polytope(hull.normals_C, offsets, smoothing);
+}
+
+}  // namespace dsavoid

@@ -1,0 +1,474 @@
+#include "dsavoid/perception/envelope_fit.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "dsavoid/core/check.h"
+
+namespace dsavoid {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A fit gives the reflection centre of a partial view only if at least
+// this fraction of the points are inliers of its surface.
+constexpr double kHintInlierFraction = 0.9;
+
+// Samples of the quasi-Monte-Carlo polytope volume.
+constexpr int kVolumeSamples = 8192;
+
+void CheckPoints(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
+                 const char* function) {
+  if (points.cols() == 0) {
+    throw std::invalid_argument(std::string(function) + ": no points");
+  }
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    if (!points.col(i).allFinite()) {
+      std::ostringstream out;
+      out << function << ": point " << i << " is not finite (" << points(0, i)
+          << ", " << points(1, i) << ", " << points(2, i) << ")";
+      throw std::invalid_argument(out.str());
+    }
+  }
+}
+
+double RadicalInverse(int i, int base) {
+  double inv = 1.0 / base, f = inv, r = 0.0;
+  while (i > 0) {
+    r += f * (i % base);
+    i /= base;
+    f *= inv;
+  }
+  return r;
+}
+
+// Volume of {Gamma <= 1} inside the box [lo, hi] (which must contain it).
+double HaltonVolume(const Shape& shape, const Eigen::Vector3d& lo,
+                    const Eigen::Vector3d& hi) {
+  const Eigen::Vector3d size = hi - lo;
+  int inside = 0;
+  for (int i = 1; i <= kVolumeSamples; ++i) {
+    const Eigen::Vector3d u(RadicalInverse(i, 2), RadicalInverse(i, 3),
+                            RadicalInverse(i, 5));
+    inside += shape.Gamma(lo + size.cwiseProduct(u)) <= 1.0;
+  }
+  return size.prod() * inside / kVolumeSamples;
+}
+
+// True if a 17 x 17 grid on each face of the box [lo, hi] (which contains
+// the origin) is outside the shape.
+bool BoxSurfaceOutside(const Shape& shape, const Eigen::Vector3d& lo,
+                       const Eigen::Vector3d& hi) {
+  constexpr int kGrid = 16;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int a = (axis + 1) % 3;
+    const int b = (axis + 2) % 3;
+    for (int side = 0; side < 2; ++side) {
+      for (int i = 0; i <= kGrid; ++i) {
+        for (int j = 0; j <= kGrid; ++j) {
+          Eigen::Vector3d x;
+          x[axis] = side == 0 ? lo[axis] : hi[axis];
+          x[a] = lo[a] + (hi[a] - lo[a]) * i / kGrid;
+          x[b] = lo[b] + (hi[b] - lo[b]) * j / kGrid;
+          if (shape.Gamma(x) <= 1.0) return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+
+// Copies of the points shifted by +-thickness along each axis in `axes`.
+Eigen::Matrix3Xd Thicken(const Eigen::Matrix3Xd& points,
+                         const std::vector<Eigen::Vector3d>& axes,
+                         double thickness) {
+  Eigen::Matrix3Xd out = points;
+  for (const Eigen::Vector3d& axis : axes) {
+    const Eigen::Index n = out.cols();
+    Eigen::Matrix3Xd grown(3, 3 * n);
+    grown.leftCols(n) = out;
+    grown.middleCols(n, n) = out.colwise() + thickness * axis;
+    grown.rightCols(n) = out.colwise() - thickness * axis;
+    out = std::move(grown);
+  }
+  return out;
+}
+
+std::string Format(double value) {
+  std::ostringstream out;
+  out.precision(3);
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
+bool PartialViewOptions::IsValid(std::string* why) const {
+  std::ostringstream out;
+  if (!viewpoint_C.allFinite()) {
+    out << "viewpoint must be finite";
+  } else if (!(std::isfinite(min_depth_ratio) && min_depth_ratio >= 0)) {
+    out << "min_depth_ratio must be finite and >= 0, got " << min_depth_ratio;
+  } else if (extend_to_support_plane &&
+             !(support_plane_C.allFinite() &&
+               std::abs(support_plane_C.head<3>().norm() - 1.0) < 1e-6)) {
+    out << "support_plane must be finite with a unit normal, got "
+        << support_plane_C.transpose();
+  } else {
+    return true;
+  }
+  if (why != nullptr) *why = out.str();
+  return false;
+}
+
+CompletedCloud CompletePartialView(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const PartialViewOptions& options, const Eigen::Vector3d* center_hint_C) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("CompletePartialView: options: " + why);
+  }
+  CheckPoints(points_C, "CompletePartialView");
+  if (center_hint_C != nullptr && !center_hint_C->allFinite()) {
+    throw std::invalid_argument(
+        "CompletePartialView: the centre hint is not finite");
+  }
+  CompletedCloud cloud;
+  if (!options.enabled) {
+    cloud.points_C = points_C;
+    return cloud;
+  }
+  const Eigen::Index n = points_C.cols();
+  const Eigen::Vector3d& o = options.viewpoint_C;
+  const Eigen::Vector3d centroid = points_C.rowwise().mean();
+  const double distance = (centroid - o).norm();
+  if (!(distance > 0)) {
+    throw std::invalid_argument(
+        "CompletePartialView: the points' centroid is at the viewpoint");
+  }
+  // The depth direction: the least-variance axis of the visible points,
+  // pointing away from the viewpoint (the normal of a face seen face-on,
+  // the axis of a spherical cap, the depth of a box seen across an edge).
+  const Eigen::Matrix3Xd centered = points_C.colwise() - centroid;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(
+      centered * centered.transpose());
+  Eigen::Vector3d d = eig.eigenvectors().col(0);
+  if (d.dot(centroid - o) < 0) d = -d;
+  cloud.depth_direction_C = d;
+
+  // Depths along d (from the centroid) and positions across it.
+  Eigen::VectorXd z(n);
+  Eigen::Matrix2Xd lateral(2, n);
+  const Eigen::Vector3d e1 = d.unitOrthogonal();
+  const Eigen::Vector3d e2 = d.cross(e1);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    z[i] = d.dot(centered.col(i));
+    lateral.col(i) =
+        Eigen::Vector2d(e1.dot(centered.col(i)), e2.dot(centered.col(i)));
+  }
+  // Smallest and largest width across d, over 90 directions (principal
+  // axes are arbitrary for a square outline).
+  double width = std::numeric_limits<double>::infinity();
+  double length = 0.0;
+  constexpr int kDirections = 90;
+  for (int k = 0; k < kDirections; ++k) {
+    const double angle = kPi * k / kDirections;
+    const Eigen::RowVectorXd along =
+        std::cos(angle) * lateral.row(0) + std::sin(angle) * lateral.row(1);
+    const double extent = along.maxCoeff() - along.minCoeff();
+    width = std::min(width, extent);
+    length = std::max(length, extent);
+  }
+  const double rho = 0.5 * length;
+  // The front: mean depth of the 5 % of the points nearest the axis through
+  // the centroid (robust to a face seen slightly obliquely, whose nearest
+  // corner would put the front too close).
+  std::vector<std::pair<double, double>> by_radius(n);  // (radius, depth)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    by_radius[i] = {lateral.col(i).norm(), z[i]};
+  }
+  const Eigen::Index k = std::max<Eigen::Index>(1, n / 20);
+  std::nth_element(by_radius.begin(), by_radius.begin() + (k - 1),
+                   by_radius.end());
+  double z_front = 0.0;
+  for (Eigen::Index i = 0; i < k; ++i) z_front += by_radius[i].second / k;
+  const double z_rim = z.maxCoeff();
+
+  Eigen::Vector3d center;
+  if (center_hint_C != nullptr) {
+    center = *center_hint_C;
+  } else {
+    // The rim, and for a sphere of radius R at distance D the rim lies
+    // R^2 / D in front of the centre.
+    center = centroid + d * (z_rim + rho * rho / distance);
+  }
+  // Assumption 2: the centre lies at least min_depth_ratio w / 2 behind the
+  // front.
+  const double depth_needed = z_front + 0.5 * options.min_depth_ratio * width;
+  const double z_center = d.dot(center - centroid);
+  if (z_center < depth_needed) center += d * (depth_needed - z_center);
+  cloud.center_C = center;
+
+  std::vector<Eigen::Vector3d> extra;
+  extra.reserve(2 * n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = points_C.col(i);
+    if (d.dot(center - p) <= 0) continue;  // at or behind the centre
+    extra.push_back(2.0 * center - p);
+  }
+  if (options.extend_to_support_plane) {
+    const Eigen::Vector3d normal = options.support_plane_C.head<3>();
+    const double offset = options.support_plane_C[3];
+    const size_t mirrored = extra.size();
+    for (Eigen::Index i = 0; i < n + static_cast<Eigen::Index>(mirrored); ++i) {
+      const Eigen::Vector3d p =
+          i < n ? Eigen::Vector3d(points_C.col(i)) : extra[i - n];
+      const double height = normal.dot(p) + offset;
+      if (height > 0) extra.push_back(p - height * normal);
+    }
+  }
+  cloud.num_virtual = static_cast<int>(extra.size());
+  cloud.points_C.resize(3, n + cloud.num_virtual);
+  cloud.points_C.leftCols(n) = points_C;
+  for (int i = 0; i < cloud.num_virtual; ++i) {
+    cloud.points_C.col(n + i) = extra[i];
+  }
+  return cloud;
+}
+
+bool EnvelopeOptions::IsValid(std::string* why) const {
+  std::string inner;
+  std::ostringstream out;
+  if (!superquadric.IsValid(&inner)) {
+    out << "superquadric: " << inner;
+  } else if (!hull.IsValid(&inner)) {
+    out << "hull: " << inner;
+  } else if (!partial_view.IsValid(&inner)) {
+    out << "partial_view: " << inner;
+  } else if (!(std::isfinite(noise_margin) && noise_margin >= 0)) {
+    out << "noise_margin must be finite and >= 0, got " << noise_margin;
+  } else if (!(std::isfinite(max_volume_ratio) && max_volume_ratio > 1)) {
+    out << "max_volume_ratio must be finite and > 1, got " << max_volume_ratio;
+  } else if (!(flat_ratio >= 0 && flat_ratio < 1)) {
+    out << "flat_ratio must be in [0, 1), got " << flat_ratio;
+  } else if (!(collinear_ratio >= 0 && collinear_ratio < 1)) {
+    out << "collinear_ratio must be in [0, 1), got " << collinear_ratio;
+  } else if (!(std::isfinite(min_thickness) && min_thickness > 0)) {
+    out << "min_thickness must be finite and > 0, got " << min_thickness;
+  } else if (min_points < 1) {
+    out << "min_points must be >= 1, got " << min_points;
+  } else if (!(polytope_smoothing >= kMinPolytopeSmoothing &&
+               polytope_smoothing <= 1)) {
+    out << "polytope_smoothing must be in [" << kMinPolytopeSmoothing
+        << ", 1], got " << polytope_smoothing;
+  } else {
+    return true;
+  }
+  if (why != nullptr) *why = out.str();
+  return false;
+}
+
+const char* ToString(EnvelopeType type) {
+  return type == EnvelopeType::kSuperquadric ? "superquadric" : "polytope";
+}
+
+const Shape& EnvelopeResult::shape() const {
+  if (superquadric.has_value()) return *superquadric;
+  DSAVOID_DEMAND(polytope.has_value());
+  return *polytope;
+}
+
+Obstacle<3> EnvelopeResult::MakeObstacle() const {
+  Obstacle<3> obstacle(shape().Clone());
+  obstacle.SetPose(center_C, R_CE);
+  return obstacle;
+}
+
+namespace {
+
+// Why a cluster is degenerate ("" if it is not), and the axes to thicken.
+std::string Degeneracy(const PrincipalAxes& pa, const EnvelopeOptions& options,
+                       std::vector<Eigen::Vector3d>* thin_axes) {
+  const Eigen::Vector3d& sigma = pa.sigma;
+  if (!(sigma[0] > 0)) {
+    *thin_axes = {pa.axes_C.col(0), pa.axes_C.col(1), pa.axes_C.col(2)};
+    return "degenerate: all points coincide";
+  }
+  if (sigma[1] < options.collinear_ratio * sigma[0]) {
+    *thin_axes = {pa.axes_C.col(1), pa.axes_C.col(2)};
+    return "degenerate: collinear (sigma2/sigma1 = " +
+           Format(sigma[1] / sigma[0]) + " < " +
+           Format(options.collinear_ratio) + ")";
+  }
+  if (sigma[2] < options.flat_ratio * sigma[0]) {
+    *thin_axes = {pa.axes_C.col(2)};
+    return "degenerate: flat (sigma3/sigma1 = " + Format(sigma[2] / sigma[0]) +
+           " < " + Format(options.flat_ratio) + ")";
+  }
+  thin_axes->clear();
+  return "";
+}
+
+}  // namespace
+
+EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                           const EnvelopeOptions& options) {
+  const Clock::time_point start = Clock::now();
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("FitEnvelope: options: " + why);
+  }
+  CheckPoints(points_C, "FitEnvelope");
+  EnvelopeResult result;
+  result.num_points = static_cast<int>(points_C.cols());
+  const bool partial = options.partial_view.enabled;
+
+  // Degenerate (or tiny) clusters go to the (thickened) hull directly. The
+  // test is on the visible points: a face-on box is flat there.
+  std::vector<Eigen::Vector3d> thin_axes;
+  std::string reason =
+      Degeneracy(ComputePrincipalAxes(points_C), options, &thin_axes);
+  if (result.num_points < options.min_points) {
+    reason = "too few points: " + std::to_string(result.num_points) + " < " +
+             std::to_string(options.min_points);
+  }
+
+  // The surface is fitted to the real points only: the virtual points of
+  // a partial view are a guess, built from the fitted centre.
+  if (reason.empty()) {
+    SuperquadricFitOptions fit_options = options.superquadric;
+    fit_options.noise_margin = options.noise_margin;
+    result.fit = FitSuperquadric(points_C, fit_options);
+  } else {
+    result.fit.message = "skipped: " + reason;
+  }
+  // Only a good fit gives a trustworthy centre.
+  const bool good_fit = result.fit.IsUsable() &&
+                        result.fit.inlier_fraction >= kHintInlierFraction;
+  const Eigen::Vector3d* hint = good_fit ? &result.fit.center_C : nullptr;
+  const CompletedCloud completed =
+      CompletePartialView(points_C, options.partial_view, hint);
+  const Eigen::Matrix3Xd& cloud = completed.points_C;
+  result.num_virtual_points = completed.num_virtual;
+  const int n = static_cast<int>(cloud.cols());
+  const PrincipalAxes pa = ComputePrincipalAxes(cloud);
+  if (!reason.empty()) {
+    // Thicken the completed cloud along its own thin axes, if any are left
+    // (a face-on box is 3-D once completed).
+    std::vector<Eigen::Vector3d> axes;
+    Degeneracy(pa, options, &axes);
+    thin_axes = partial ? axes : thin_axes;
+    if (thin_axes.empty() && result.num_points < options.min_points) {
+      thin_axes = {pa.axes_C.col(2)};  // few points: make the hull 3-D
+    }
+  }
+  const double thickness =
+      std::max(options.noise_margin, options.min_thickness);
+
+  if (reason.empty()) {
+    result.hull = ComputeConvexHull(cloud, options.hull);
+    if (!result.hull.ok()) {
+      reason = "degenerate: " + result.hull.message;
+      thin_axes = {pa.axes_C.col(2)};
+    }
+  }
+  if (reason.empty()) {
+    SuperquadricFitResult& fit = result.fit;
+    if (fit.surface.has_value() && partial &&
+        !EncloseSuperquadric(cloud, options.noise_margin, &fit)) {
+      fit.status = SuperquadricFitStatus::kFailed;
+      fit.message = "degenerate enclosing scale";
+    }
+    result.hull_volume = result.hull.volume;
+    if (fit.status == SuperquadricFitStatus::kFailed) {
+      reason = "fit failed: " + fit.message;
+    } else if (fit.status == SuperquadricFitStatus::kNoConvergence) {
+      reason = "fit did not converge: " + fit.message;
+    } else {
+      const double ratio = fit.envelope->Volume() / result.hull_volume;
+      if (ratio > options.max_volume_ratio) {
+        reason = "loose: volume ratio " + Format(ratio) + " > " +
+                 Format(options.max_volume_ratio);
+      } else {
+        result.type = EnvelopeType::kSuperquadric;
+        result.center_C = fit.center_C;
+        result.R_CE = fit.R_CS;
+        result.superquadric = fit.envelope;
+        result.coverage = fit.coverage;
+        result.volume = fit.envelope->Volume();
+        result.volume_ratio = ratio;
+        result.time_ms =
+            std::chrono::duration<double, std::milli>(Clock::now() - start)
+                .count();
+        return result;
+      }
+    }
+  }
+
+  // Fallback: the hull envelope.
+  result.fallback_reason = reason;
+  if (!result.hull.ok()) {
+    result.hull =
+        ComputeConvexHull(Thicken(cloud, thin_axes, thickness), options.hull);
+    if (!result.hull.ok()) {
+      // Still flat after one thickening (e.g. a cluster of few points):
+      // thicken along every axis.
+      result.hull = ComputeConvexHull(
+          Thicken(cloud, {pa.axes_C.col(0), pa.axes_C.col(1), pa.axes_C.col(2)},
+                  thickness),
+          options.hull);
+    }
+    DSAVOID_DEMAND(result.hull.ok());
+  }
+  result.hull_volume = result.hull.volume;
+  result.type = EnvelopeType::kPolytope;
+  result.center_C = result.hull.interior_point_C;
+  result.R_CE.setIdentity();
+  double margin = options.noise_margin;
+  for (int attempt = 0;; ++attempt) {
+    result.polytope.emplace(
+        HullPolytope(result.hull, margin, options.polytope_smoothing));
+    int inside = 0;
+    for (int i = 0; i < n; ++i) {
+      inside += result.polytope->Gamma(cloud.col(i) - result.center_C) <= 1.0;
+    }
+    result.coverage = double(inside) / n;
+    if (inside == n || attempt == 20) break;
+    margin += 1e-9 * std::ldexp(1.0, attempt) * std::sqrt(result.hull.area);
+  }
+  // The envelope lies in (1 + r) P_margin, P_margin in (1 + margin / b_min) P
+  // and P (nearly: merged planes can reach slightly past the hull) in the
+  // box of the hull vertices about the interior point. The box is grown
+  // until its surface is outside the envelope.
+  const Eigen::Matrix3Xd local =
+      result.hull.vertices_C.colwise() - result.center_C;
+  const double b_min = result.polytope->offsets().minCoeff() - margin;
+  double grow = 1.05 * (1.0 + options.polytope_smoothing) *
+                (1.0 + margin / std::max(b_min, 1e-300));
+  Eigen::Vector3d lo = grow * local.rowwise().minCoeff();
+  Eigen::Vector3d hi = grow * local.rowwise().maxCoeff();
+  for (int attempt = 0;
+       attempt < 10 && !BoxSurfaceOutside(*result.polytope, lo, hi);
+       ++attempt) {
+    lo *= 1.5;
+    hi *= 1.5;
+  }
+  result.volume = HaltonVolume(*result.polytope, lo, hi);
+  result.volume_ratio =
+      result.hull_volume > 0 ? result.volume / result.hull_volume : 0.0;
+  result.time_ms =
+      std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  return result;
+}
+
+}  // namespace dsavoid

@@ -1,0 +1,436 @@
+#include "dsavoid/perception/envelope_fit.h"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "synthetic_shapes.h"
+
+namespace dsavoid {
+namespace {
+
+using testing::ClusterSpec;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+using ::testing::ThrowsMessage;
+using testing::TrueShape;
+
+// Fraction of points (frame C) inside the envelope.
+double Coverage(const EnvelopeResult& r, const Eigen::Matrix3Xd& points_C) {
+  int inside = 0;
+  for (int i = 0; i < points_C.cols(); ++i) {
+    const Eigen::Vector3d x_E =
+        r.R_CE.transpose() * (points_C.col(i) - r.center_C);
+    inside += r.shape().Gamma(x_E) <= 1.0;
+  }
+  return double(inside) / points_C.cols();
+}
+
+// Points on the whole true surface, posed.
+Eigen::Matrix3Xd TrueSurface(const TrueShape& shape, const Eigen::Vector3d& c,
+                             const Eigen::Matrix3d& R, std::mt19937* rng) {
+  const testing::Sample s = testing::SampleSurface(shape, 3000, rng);
+  return (R * s.points).colwise() + c;
+}
+
+TrueShape Box(double x, double y, double z) {
+  TrueShape s;
+  s.kind = TrueShape::kBox;
+  s.half = Eigen::Vector3d(x, y, z);
+  return s;
+}
+
+TrueShape Cylinder(double radius, double half_height) {
+  TrueShape s;
+  s.kind = TrueShape::kCylinder;
+  s.half = Eigen::Vector3d(radius, radius, half_height);
+  return s;
+}
+
+TrueShape Ellipsoid(double a, double b, double c) {
+  TrueShape s;
+  s.kind = TrueShape::kSuperquadric;
+  s.half = Eigen::Vector3d(a, b, c);
+  return s;
+}
+
+TEST(EnvelopeFitTest, FullViewGivesATightSuperquadric) {
+  std::mt19937 rng(301);
+  for (const TrueShape& shape : {Box(0.04, 0.07, 0.10), Cylinder(0.033, 0.06),
+                                 Ellipsoid(0.05, 0.07, 0.09)}) {
+    ClusterSpec spec;
+    spec.shape = shape;
+    spec.noise_sigma = 0.001;
+    const Eigen::Vector3d c(0.1, 0.0, 1.0);
+    const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
+    const testing::Cluster cluster = MakeCluster(spec, c, R, &rng);
+    const EnvelopeResult r = FitEnvelope(cluster.points_C);
+    EXPECT_EQ(r.type, EnvelopeType::kSuperquadric) << r.fallback_reason;
+    EXPECT_EQ(r.fallback_reason, "");
+    EXPECT_EQ(r.coverage, 1.0);
+    EXPECT_EQ(Coverage(r, cluster.points_C), 1.0);
+    EXPECT_GT(r.volume_ratio, 1.0);
+    EXPECT_LT(r.volume_ratio, 1.6);
+    EXPECT_NEAR(r.volume, r.superquadric->Volume(), 1e-15);
+    EXPECT_TRUE(r.fit.IsUsable());
+    std::printf(
+        "[ envelope ] full view %-12s vol/hull %.3f vol/true %.3f fit %.2f "
+        "ms total %.2f ms\n",
+        shape.kind == TrueShape::kBox        ? "box"
+        : shape.kind == TrueShape::kCylinder ? "cylinder"
+                                             : "ellipsoid",
+        r.volume_ratio, r.volume / shape.Volume(), r.fit.time_ms, r.time_ms);
+  }
+}
+
+struct PartialCase {
+  const char* name;
+  TrueShape shape;
+  Eigen::Matrix3d R;
+  double min_true_coverage;  // with completion
+};
+
+std::vector<PartialCase> PartialCases() {
+  std::mt19937 rng(303);
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  // Object axes: z up in the object is y in the camera (z forward).
+  Eigen::Matrix3d upright;
+  upright << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  const Eigen::Matrix3d yaw45 =
+      upright * Eigen::AngleAxisd(0.25 * testing::kPi, Eigen::Vector3d::UnitZ())
+                    .toRotationMatrix();
+  return {
+      {"box face-on", Box(0.05, 0.05, 0.05), I, 0.99},
+      {"box at 45 deg", Box(0.05, 0.05, 0.08), yaw45, 0.99},
+      {"box random", Box(0.04, 0.06, 0.08), testing::RandomRotation3(&rng),
+       0.97},
+      {"can upright", Cylinder(0.033, 0.06), upright, 0.99},
+      {"ellipsoid", Ellipsoid(0.05, 0.06, 0.07), testing::RandomRotation3(&rng),
+       0.99},
+  };
+}
+
+TEST(EnvelopeFitTest, PartialViewsAreCompletedBehindTheVisibleSurface) {
+  std::mt19937 rng(305);
+  for (const PartialCase& pc : PartialCases()) {
+    ClusterSpec spec;
+    spec.shape = pc.shape;
+    spec.noise_sigma = 0.001;
+    spec.partial = true;
+    spec.num_points = 1500;
+    const Eigen::Vector3d c(0.05, -0.05, 0.8);
+    const testing::Cluster cluster = MakeCluster(spec, c, pc.R, &rng);
+    const Eigen::Matrix3Xd truth = TrueSurface(pc.shape, c, pc.R, &rng);
+
+    EnvelopeOptions options;
+    const EnvelopeResult plain = FitEnvelope(cluster.points_C, options);
+    options.partial_view.enabled = true;
+    const EnvelopeResult completed = FitEnvelope(cluster.points_C, options);
+    EXPECT_EQ(completed.coverage, 1.0);
+    EXPECT_EQ(Coverage(completed, cluster.points_C), 1.0);
+    EXPECT_GT(completed.num_virtual_points, cluster.points_C.cols() / 2);
+    const double true_plain = Coverage(plain, truth);
+    const double true_completed = Coverage(completed, truth);
+    std::printf(
+        "[ partial  ] %-14s %-12s true coverage %.3f (without completion "
+        "%.3f) vol/true %.2f vol/hull %.2f%s%s\n",
+        pc.name, ToString(completed.type), true_completed, true_plain,
+        completed.volume / pc.shape.Volume(), completed.volume_ratio,
+        completed.fallback_reason.empty() ? "" : " reason: ",
+        completed.fallback_reason.c_str());
+    EXPECT_GE(true_completed, pc.min_true_coverage) << pc.name;
+    EXPECT_GE(true_completed, true_plain) << pc.name;
+    EXPECT_LT(completed.volume / pc.shape.Volume(), 3.0) << pc.name;
+  }
+}
+
+TEST(EnvelopeFitTest, DegenerateClustersGoToTheHullWithTheReason) {
+  std::mt19937 rng(307);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.0002);
+  const Eigen::Vector3d c(0.2, 0.1, 1.0);
+  const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
+  Eigen::Matrix3Xd flat(3, 500), line(3, 500), few(3, 7), same(3, 30);
+  for (int i = 0; i < 500; ++i) {
+    flat.col(i) =
+        c + R * Eigen::Vector3d(0.1 * u(rng), 0.06 * u(rng), noise(rng));
+    line.col(i) = c + R * Eigen::Vector3d(0.1 * u(rng), noise(rng), noise(rng));
+  }
+  for (int i = 0; i < 7; ++i) {
+    few.col(i) = c + 0.05 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+  }
+  same.colwise() = c;
+  struct Case {
+    const Eigen::Matrix3Xd* points;
+    std::string reason_prefix;
+  };
+  for (const Case& k : {Case{&flat, "degenerate: flat (sigma3/sigma1 = "},
+                        Case{&line, "degenerate: collinear (sigma2/sigma1 = "},
+                        Case{&few, "too few points: 7 < 20"},
+                        Case{&same, "degenerate: all points coincide"}}) {
+    const EnvelopeResult r = FitEnvelope(*k.points);
+    EXPECT_EQ(r.type, EnvelopeType::kPolytope);
+    EXPECT_THAT(r.fallback_reason, StartsWith(k.reason_prefix));
+    EXPECT_THAT(r.fit.message, StartsWith("skipped: "));
+    EXPECT_EQ(r.coverage, 1.0);
+    EXPECT_EQ(Coverage(r, *k.points), 1.0);
+    EXPECT_TRUE(r.hull.ok());
+    EXPECT_GT(r.volume, 0.0);
+    ASSERT_TRUE(r.polytope.has_value());
+    std::printf("[ fallback ] %-45s planes %3d volume %.3g\n",
+                r.fallback_reason.c_str(), r.polytope->num_planes(), r.volume);
+  }
+  // The flat cluster is thickened by the noise margin on each side.
+  const EnvelopeResult r = FitEnvelope(flat);
+  const Eigen::Vector3d up = R.col(2);
+  const Eigen::VectorXd top = r.polytope->SurfacePoint(up);
+  EXPECT_GT(top.norm(), 0.002 * 2);  // thickness + margin
+  EXPECT_LT(top.norm(), 0.002 * 2 * 1.06 + 0.001);
+}
+
+TEST(EnvelopeFitTest, LooseOrUnconvergedFitsGoToTheHull) {
+  std::mt19937 rng(309);
+  // A tetrahedron: no superquadric envelope comes close to its hull.
+  const Eigen::Vector3d v[4] = {
+      {0.1, 0.1, 0.1}, {0.1, -0.1, -0.1}, {-0.1, 0.1, -0.1}, {-0.1, -0.1, 0.1}};
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  Eigen::Matrix3Xd tetra(3, 1200);
+  for (int i = 0; i < 1200; ++i) {
+    const int f = i % 4;
+    double a = u01(rng), b = u01(rng);
+    if (a + b > 1) {
+      a = 1 - a;
+      b = 1 - b;
+    }
+    const Eigen::Vector3d& p0 = v[f];
+    const Eigen::Vector3d& p1 = v[(f + 1) % 4];
+    const Eigen::Vector3d& p2 = v[(f + 2) % 4];
+    tetra.col(i) =
+        p0 + a * (p1 - p0) + b * (p2 - p0) + Eigen::Vector3d(0, 0, 1);
+  }
+  const EnvelopeResult loose = FitEnvelope(tetra);
+  EXPECT_EQ(loose.type, EnvelopeType::kPolytope);
+  EXPECT_THAT(loose.fallback_reason, StartsWith("loose: volume ratio "));
+  EXPECT_THAT(loose.fallback_reason, HasSubstr(" > 1.6"));
+  EXPECT_TRUE(loose.fit.IsUsable());  // the fit itself was fine
+  EXPECT_EQ(loose.coverage, 1.0);
+  EXPECT_LT(loose.volume_ratio, 1.4);
+  std::printf("[ fallback ] tetrahedron: %s; polytope/hull %.3f, %d planes\n",
+              loose.fallback_reason.c_str(), loose.volume_ratio,
+              loose.polytope->num_planes());
+
+  ClusterSpec spec;
+  spec.shape = Box(0.04, 0.07, 0.10);
+  const testing::Cluster box = MakeCluster(
+      spec, Eigen::Vector3d(0, 0, 1), testing::RandomRotation3(&rng), &rng);
+  EnvelopeOptions options;
+  options.superquadric.max_iterations = 1;
+  options.superquadric.axis_probe_iterations = 0;
+  const EnvelopeResult unconverged = FitEnvelope(box.points_C, options);
+  EXPECT_EQ(unconverged.type, EnvelopeType::kPolytope);
+  EXPECT_THAT(unconverged.fallback_reason,
+              StartsWith("fit did not converge: "));
+  EXPECT_EQ(unconverged.coverage, 1.0);
+  options = {};
+  options.max_volume_ratio = 1.01;
+  const EnvelopeResult strict = FitEnvelope(box.points_C, options);
+  EXPECT_THAT(strict.fallback_reason, StartsWith("loose: volume ratio 1."));
+  EXPECT_THAT(strict.fallback_reason, HasSubstr(" > 1.01"));
+  // The hull envelope of a box is tight: within the smoothing (1.05^3) and
+  // the 2 mm margin on each face (1.10 for this box).
+  EXPECT_LT(strict.volume_ratio, 1.05 * 1.05 * 1.05 * 1.10);
+}
+
+TEST(EnvelopeFitTest, ObstacleFromTheEnvelope) {
+  std::mt19937 rng(311);
+  ClusterSpec spec;
+  spec.shape = Cylinder(0.04, 0.08);
+  spec.noise_sigma = 0.001;
+  const testing::Cluster cluster =
+      MakeCluster(spec, Eigen::Vector3d(0.3, 0.2, 1.1),
+                  testing::RandomRotation3(&rng), &rng);
+  for (double ratio : {1.6, 1.01}) {
+    EnvelopeOptions options;
+    options.max_volume_ratio = ratio;
+    const EnvelopeResult r = FitEnvelope(cluster.points_C, options);
+    const Obstacle<3> obstacle = r.MakeObstacle();
+    EXPECT_EQ(obstacle.shape().type_name(), ToString(r.type));
+    for (int i = 0; i < cluster.points_C.cols(); ++i) {
+      EXPECT_LE(obstacle.Gamma(cluster.points_C.col(i)), 1.0);
+    }
+  }
+  EXPECT_STREQ(ToString(EnvelopeType::kSuperquadric), "superquadric");
+  EXPECT_STREQ(ToString(EnvelopeType::kPolytope), "polytope");
+}
+
+TEST(CompletePartialViewTest, SphereCapIsMirroredOntoTheBackOfTheSphere) {
+  // A sphere of radius R at distance D: the visible cap, mirrored along
+  // its rays, lands near the far half of the sphere.
+  std::mt19937 rng(313);
+  const double R = 0.05, D = 1.0;
+  const Eigen::Vector3d center(0.0, 0.0, D);
+  Eigen::Matrix3Xd cap(3, 2000);
+  int k = 0;
+  while (k < 2000) {
+    const Eigen::Vector3d n = testing::RandomUnit(&rng);
+    const Eigen::Vector3d p = center + R * n;
+    if (n.dot(-p) > 0) cap.col(k++) = p;
+  }
+  PartialViewOptions options;
+  options.enabled = true;
+  const CompletedCloud cloud = CompletePartialView(cap, options);
+  EXPECT_GT(cloud.num_virtual, 1900);
+  EXPECT_NEAR(cloud.depth_direction_C.z(), 1.0, 1e-2);
+  // The reflection centre is the sphere's, up to the tilt of the sampled
+  // cap's principal axis (the rim correction R^2 / D is 2.5 mm here).
+  EXPECT_LE((cloud.center_C - center).norm(), 0.03 * R);
+  EXPECT_NEAR(cloud.center_C.z(), D, 0.4 * R * R / D);
+  double max_distance = 0.0;
+  int behind = 0;
+  for (int i = 2000; i < cloud.points_C.cols(); ++i) {
+    const Eigen::Vector3d p = cloud.points_C.col(i);
+    max_distance = std::max(max_distance, std::abs((p - center).norm() - R));
+    behind += p.z() > D;
+  }
+  EXPECT_LT(max_distance, 0.05 * R);
+  EXPECT_GT(behind, 0.95 * cloud.num_virtual);
+  EXPECT_LE((cloud.points_C.leftCols(2000) - cap).norm(), 0.0);
+}
+
+TEST(CompletePartialViewTest, HintIsTheCentreUnlessTooShallow) {
+  // A square 0.1 wide at z = 1, seen from the origin.
+  Eigen::Matrix3Xd face(3, 4);
+  face << -0.05, 0.05, 0.05, -0.05, -0.05, -0.05, 0.05, 0.05, 1, 1, 1, 1;
+  PartialViewOptions options;
+  options.enabled = true;
+  const Eigen::Vector3d deep(0.01, 0.02, 1.2);
+  CompletedCloud cloud = CompletePartialView(face, options, &deep);
+  EXPECT_EQ(cloud.center_C, deep);
+  EXPECT_EQ(cloud.num_virtual, 4);
+  EXPECT_LE((cloud.points_C.col(4) - (2 * deep - face.col(0))).norm(), 1e-15);
+  // A hint in front of the minimum depth (half the width behind the face)
+  // is moved back along the depth direction.
+  const Eigen::Vector3d shallow(0.0, 0.0, 1.01);
+  cloud = CompletePartialView(face, options, &shallow);
+  EXPECT_NEAR(cloud.center_C.z(), 1.05, 1e-12);
+  const Eigen::Vector3d bad(NAN, 0, 0);
+  EXPECT_THAT([&] { CompletePartialView(face, options, &bad); },
+              ThrowsMessage<std::invalid_argument>(
+                  "CompletePartialView: the centre hint is not finite"));
+}
+
+TEST(CompletePartialViewTest, FaceOnBoxGetsTheMinimumDepthAndPlaneProjection) {
+  // The front face of a cube, 0.1 wide, at z = 1: deep 0.1 by assumption 2.
+  std::mt19937 rng(315);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  Eigen::Matrix3Xd face(3, 400);
+  for (int i = 0; i < 400; ++i)
+    face.col(i) = Eigen::Vector3d(u(rng), u(rng), 1.0);
+  PartialViewOptions options;
+  options.enabled = true;
+  CompletedCloud cloud = CompletePartialView(face, options);
+  const double width = face.row(0).maxCoeff() - face.row(0).minCoeff();
+  EXPECT_NEAR(cloud.points_C.row(2).maxCoeff() - 1.0, width, 0.01 * width);
+  options.min_depth_ratio = 3.0;
+  cloud = CompletePartialView(face, options);
+  EXPECT_NEAR(cloud.points_C.row(2).maxCoeff() - 1.0, 3 * width, 0.03 * width);
+  // A support plane y = -0.2 (normal +y): every point gets its foot there.
+  options.extend_to_support_plane = true;
+  options.support_plane_C = Eigen::Vector4d(0, 1, 0, 0.2);
+  cloud = CompletePartialView(face, options);
+  EXPECT_EQ(cloud.num_virtual, 3 * 400);
+  EXPECT_NEAR(cloud.points_C.row(1).minCoeff(), -0.2, 1e-12);
+  // Disabled: a copy.
+  options = {};
+  cloud = CompletePartialView(face, options);
+  EXPECT_EQ(cloud.num_virtual, 0);
+  EXPECT_EQ(cloud.points_C, face);
+}
+
+TEST(EnvelopeFitTest, RejectsBadOptionsAndPoints) {
+  const Eigen::Matrix3Xd points = Eigen::Matrix3Xd::Random(3, 30);
+  const auto expect_error = [&](const EnvelopeOptions& o,
+                                const std::string& message) {
+    std::string why;
+    EXPECT_FALSE(o.IsValid(&why));
+    EXPECT_EQ(why, message);
+    EXPECT_FALSE(o.IsValid(nullptr));
+    EXPECT_THAT([&] { FitEnvelope(points, o); },
+                ThrowsMessage<std::invalid_argument>("FitEnvelope: options: " +
+                                                     message));
+  };
+  EnvelopeOptions o;
+  EXPECT_TRUE(o.IsValid(nullptr));
+  o.superquadric.max_iterations = 0;
+  expect_error(o, "superquadric: max_iterations must be >= 1, got 0");
+  o = {};
+  o.hull.merge_angle_deg = -1;
+  expect_error(o, "hull: merge_angle_deg must be in [0, 30], got -1");
+  o = {};
+  o.partial_view.min_depth_ratio = -1;
+  expect_error(o,
+               "partial_view: min_depth_ratio must be finite and >= 0, got -1");
+  o = {};
+  o.partial_view.viewpoint_C.x() = NAN;
+  expect_error(o, "partial_view: viewpoint must be finite");
+  o = {};
+  o.partial_view.extend_to_support_plane = true;
+  o.partial_view.support_plane_C = Eigen::Vector4d(0, 0, 2, 0);
+  expect_error(o,
+               "partial_view: support_plane must be finite with a unit "
+               "normal, got 0 0 2 0");
+  o = {};
+  o.noise_margin = -0.1;
+  expect_error(o, "noise_margin must be finite and >= 0, got -0.1");
+  o = {};
+  o.max_volume_ratio = 1.0;
+  expect_error(o, "max_volume_ratio must be finite and > 1, got 1");
+  o = {};
+  o.flat_ratio = 1.0;
+  expect_error(o, "flat_ratio must be in [0, 1), got 1");
+  o = {};
+  o.collinear_ratio = NAN;
+  expect_error(o, "collinear_ratio must be in [0, 1), got nan");
+  o = {};
+  o.min_thickness = 0;
+  expect_error(o, "min_thickness must be finite and > 0, got 0");
+  o = {};
+  o.min_points = 0;
+  expect_error(o, "min_points must be >= 1, got 0");
+  o = {};
+  o.polytope_smoothing = 0;
+  expect_error(o, "polytope_smoothing must be in [0.0001, 1], got 0");
+
+  EXPECT_THAT([&] { FitEnvelope(Eigen::Matrix3Xd(3, 0)); },
+              ThrowsMessage<std::invalid_argument>("FitEnvelope: no points"));
+  Eigen::Matrix3Xd bad = points;
+  bad(2, 3) = NAN;
+  EXPECT_THAT([&] { FitEnvelope(bad); },
+              ThrowsMessage<std::invalid_argument>(
+                  StartsWith("FitEnvelope: point 3 is not finite (")));
+  PartialViewOptions pv;
+  pv.enabled = true;
+  EXPECT_THAT([&] { CompletePartialView(bad, pv); },
+              ThrowsMessage<std::invalid_argument>(
+                  StartsWith("CompletePartialView: point 3 is not finite")));
+  pv.min_depth_ratio = INFINITY;
+  EXPECT_THAT([&] { CompletePartialView(points, pv); },
+              ThrowsMessage<std::invalid_argument>(
+                  "CompletePartialView: options: min_depth_ratio must be "
+                  "finite and >= 0, got inf"));
+  pv = {};
+  pv.enabled = true;
+  Eigen::Matrix3Xd around(3, 2);
+  around << 1, -1, 0, 0, 0, 0;
+  EXPECT_THAT([&] { CompletePartialView(around, pv); },
+              ThrowsMessage<std::invalid_argument>(
+                  "CompletePartialView: the points' centroid is at the "
+                  "viewpoint"));
+}
+
+}  // namespace
+}  // namespace dsavoid
