@@ -73,6 +73,10 @@ function(dsavoid_stage_tests)
       dsavoid_add_tests(${stage} dsavoid_${stage})
     endif()
   endforeach()
+  # The paper's scenes are simulated by the plot stage's scene test.
+  if(TARGET paper_scenes_test AND TARGET dsavoid_sim)
+    target_link_libraries(paper_scenes_test PRIVATE dsavoid_sim)
+  endif()
   if(TARGET dsavoid_perception)
     # Perception tests check private Ceres cost functors
     # (src/perception/*_cost.h) with ceres::GradientChecker.

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/field_command.h"
+#include "cli/plot_command.h"
 #include "cli/simulate_command.h"
 
 namespace {
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
 
   dsavoid::RegisterFieldCommand(app);
   dsavoid::RegisterSimulateCommand(app);
+  dsavoid::RegisterPlotCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli/output.h"
+#include "cli/plot_command.h"
 #include "dsavoid/io/atomic_file.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/scene.h"
@@ -22,6 +23,7 @@ struct SimulateOptions {
   std::string scene_path;
   std::string out_path;
   std::string summary_path;
+  std::string plot_path;
 };
 
 void CheckDistinct(const SimulateOptions& options) {
@@ -48,6 +50,10 @@ void RunSimulate(const SimulateOptions& options) {
   std::optional<AtomicFile> summary;
   if (!options.out_path.empty()) out.emplace(options.out_path);
   if (!options.summary_path.empty()) summary.emplace(options.summary_path);
+  // --plot: a bad path fails before the work too (the probe is discarded).
+  if (!options.plot_path.empty()) {
+    AtomicFile probe(options.plot_path);
+  }
 
   SimulationProgress progress;
   if (::isatty(STDERR_FILENO) == 1) progress = ShowProgress;
@@ -56,6 +62,11 @@ void RunSimulate(const SimulateOptions& options) {
   const std::string json = FormatSummaryJson(result.summaries);
   if (out.has_value()) out->Write(FormatTrajectoriesCsv(result));
   if (summary.has_value()) summary->Write(json);
+  // The figure (`dsavoid plot` with its defaults) before the commits: if it
+  // fails, no output appears.
+  if (!options.plot_path.empty()) {
+    WriteScenePlot(scene, PlotFlags{}, options.plot_path);
+  }
   if (out.has_value()) out->Commit();
   if (summary.has_value()) {
     summary->Commit();
@@ -83,6 +94,11 @@ void RegisterSimulateCommand(CLI::App& app) {
       ->add_option("--summary", options->summary_path,
                    "Summary JSON, one entry per start (default: stdout)")
       ->type_name("sum.json");
+  simulate
+      ->add_option("--plot", options->plot_path,
+                   "Figure PNG of the scene and its trajectories (as "
+                   "'dsavoid plot' with its defaults)")
+      ->type_name("fig.png");
   simulate->callback([options] { RunSimulate(*options); });
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
@@ -188,14 +189,57 @@ std::vector<Eigen::Vector2d> Star(const Eigen::Vector2d& c, double outer) {
   for (int k = 0; k < 10; ++k) {
     const double angle = -M_PI / 2 + k * M_PI / 5;
     const double r = k % 2 == 0 ? outer : inner;
-    points.emplace_back(c.x() + r * std::cos(angle), c.y() + r * std::sin(angle));
+    points.emplace_back(c.x() + r * std::cos(angle),
+                        c.y() + r * std::sin(angle));
   }
   return points;
 }
 
+// `colour` moved towards white by `amount` in [0, 1].
+Rgb Fade(const Rgb& colour, double amount) {
+  const auto mix = [amount](std::uint8_t c) {
+    return static_cast<std::uint8_t>(std::lround(c + amount * (255 - c)));
+  };
+  return {mix(colour.r), mix(colour.g), mix(colour.b)};
+}
+
 std::vector<Eigen::Vector2d> Diamond(const Eigen::Vector2d& c, double r) {
-  return {{c.x(), c.y() - r}, {c.x() + r, c.y()}, {c.x(), c.y() + r},
+  return {{c.x(), c.y() - r},
+          {c.x() + r, c.y()},
+          {c.x(), c.y() + r},
           {c.x() - r, c.y()}};
+}
+
+// The parts of a closed outline where `hidden` is false, as open runs; the
+// whole loop (closed again) if nothing is hidden.
+std::vector<std::vector<Eigen::Vector2d>> VisibleRuns(
+    const std::vector<Eigen::Vector2d>& outline,
+    const std::function<bool(const Eigen::Vector2d&)>& hidden) {
+  const size_t n = outline.size();
+  std::vector<char> off(n);
+  size_t first_hidden = n;
+  for (size_t i = 0; i < n; ++i) {
+    off[i] = hidden(outline[i]);
+    if (off[i] && first_hidden == n) first_hidden = i;
+  }
+  if (first_hidden == n) {
+    std::vector<Eigen::Vector2d> loop = outline;
+    if (!loop.empty()) loop.push_back(loop.front());
+    return {loop};
+  }
+  std::vector<std::vector<Eigen::Vector2d>> runs;
+  std::vector<Eigen::Vector2d> run;
+  for (size_t step = 1; step <= n; ++step) {
+    const size_t i = (first_hidden + step) % n;
+    if (off[i]) {
+      if (run.size() >= 2) runs.push_back(run);
+      run.clear();
+    } else {
+      run.push_back(outline[i]);
+    }
+  }
+  if (run.size() >= 2) runs.push_back(run);
+  return runs;
 }
 
 // Arrowhead at the middle (by length) of a pixel polyline.
@@ -242,8 +286,8 @@ double TextScale() { return 0.5 * kSuper; }
 
 void PutText(cv::Mat* mat, const std::string& text, const cv::Point& origin,
              double scale, const Rgb& colour) {
-  cv::putText(*mat, text, origin, cv::FONT_HERSHEY_SIMPLEX, scale,
-              Bgr(colour), kSuper, cv::LINE_AA);
+  cv::putText(*mat, text, origin, cv::FONT_HERSHEY_SIMPLEX, scale, Bgr(colour),
+              kSuper, cv::LINE_AA);
 }
 
 cv::Size TextSize(const std::string& text, double scale, int* baseline) {
@@ -254,14 +298,15 @@ cv::Size TextSize(const std::string& text, double scale, int* baseline) {
 // The axis name: a Greek glyph or text, a subscript index, an optional
 // unit. Centred horizontally at `centre_x` (canvas pixels) with its
 // baseline at `baseline_y`; or, with `right_x` >= 0, right-aligned there.
-void AxisName(cv::Mat* mat, const FigureOptions& options, int axis,
-              double anchor_x, double baseline_y, bool right_aligned) {
+// Returns the width of the name; draws nothing if mat is null.
+double AxisName(cv::Mat* mat, const FigureOptions& options, int axis,
+                double anchor_x, double baseline_y, bool right_aligned) {
   const double cap = 15.0 * kSuper;  // height of the main symbol
   const double scale = TextScale() * 1.3;
   const double sub_scale = TextScale() * 0.95;
   const std::string index = std::to_string(axis + 1);
   const std::string unit =
-      options.axis_unit.empty() ? "" : " (" + options.axis_unit + ")";
+      options.axis_unit.empty() ? "" : "(" + options.axis_unit + ")";
   int baseline = 0;
   double symbol_width = 0.0;
   const Glyph glyph = GreekGlyph(options.axis_symbol);
@@ -274,7 +319,9 @@ void AxisName(cv::Mat* mat, const FigureOptions& options, int axis,
   const double index_width = TextSize(index, sub_scale, &baseline).width;
   const double unit_width =
       unit.empty() ? 0.0 : TextSize(unit, scale, &baseline).width;
-  const double total = symbol_width + index_width + 2 * kSuper + unit_width;
+  const double total =
+      symbol_width + index_width + (unit.empty() ? 1 : 7) * kSuper + unit_width;
+  if (mat == nullptr) return total;
   double x = right_aligned ? anchor_x - total : anchor_x - 0.5 * total;
   const Rgb black{0, 0, 0};
   if (greek) {
@@ -290,20 +337,21 @@ void AxisName(cv::Mat* mat, const FigureOptions& options, int axis,
     }
   } else {
     PutText(mat, options.axis_symbol,
-            cv::Point(static_cast<int>(x), static_cast<int>(baseline_y)),
-            scale, black);
+            cv::Point(static_cast<int>(x), static_cast<int>(baseline_y)), scale,
+            black);
   }
   x += symbol_width + kSuper;
-  PutText(mat, index,
-          cv::Point(static_cast<int>(x),
-                    static_cast<int>(baseline_y + 0.3 * cap)),
-          sub_scale, black);
-  x += index_width + kSuper;
+  PutText(
+      mat, index,
+      cv::Point(static_cast<int>(x), static_cast<int>(baseline_y + 0.3 * cap)),
+      sub_scale, black);
+  x += index_width + 6 * kSuper;
   if (!unit.empty()) {
     PutText(mat, unit,
             cv::Point(static_cast<int>(x), static_cast<int>(baseline_y)), scale,
             black);
   }
+  return total;
 }
 
 void DrawAxes(Canvas* canvas, const PlotFrame& frame,
@@ -340,7 +388,8 @@ void DrawAxes(Canvas* canvas, const PlotFrame& frame,
                       static_cast<int>(y1 + 8 * kSuper + text_height)),
             scale, black);
   }
-  const int y_target = std::max(3, static_cast<int>(r.height / (80.0 * kSuper)));
+  const int y_target =
+      std::max(3, static_cast<int>(r.height / (80.0 * kSuper)));
   const std::vector<double> yt = NiceTicks(range.y_min, range.y_max, y_target);
   const double y_step = yt.size() > 1 ? yt[1] - yt[0] : range.height();
   int widest = 0;
@@ -361,9 +410,29 @@ void DrawAxes(Canvas* canvas, const PlotFrame& frame,
   // Axis names: below the x tick labels, left of the y tick labels.
   AxisName(&mat, options, options.view.axis_x, 0.5 * (x0 + x1),
            y1 + 8 * kSuper + 2 * text_height + 18 * kSuper, false);
-  AxisName(&mat, options, options.view.axis_y,
-           x0 - 6 * kSuper - widest - 8 * kSuper, 0.5 * (y0 + y1) + 7 * kSuper,
-           true);
+  // The y name: upright left of the tick labels when it is short (the
+  // paper's xi_2), else turned by 90 degrees (names with a unit).
+  const double y_right = x0 - 6 * kSuper - widest - 8 * kSuper;
+  const double width =
+      AxisName(nullptr, options, options.view.axis_y, 0, 0, false);
+  if (options.axis_unit.empty() && width <= y_right - 2 * kSuper) {
+    AxisName(&mat, options, options.view.axis_y, y_right,
+             0.5 * (y0 + y1) + 7 * kSuper, true);
+  } else {
+    const int w = static_cast<int>(std::ceil(width)) + 4 * kSuper;
+    const int h = 30 * kSuper;
+    cv::Mat label(h, w, CV_8UC3, Bgr(kBackground));
+    AxisName(&label, options, options.view.axis_y, 0.5 * w, 0.62 * h, false);
+    cv::Mat turned;
+    cv::rotate(label, turned, cv::ROTATE_90_COUNTERCLOCKWISE);
+    const int left = std::max(0, static_cast<int>(y_right) - turned.cols);
+    const int top =
+        std::max(0, static_cast<int>(0.5 * (y0 + y1)) - turned.rows / 2);
+    const cv::Rect roi(left, top, std::min(turned.cols, mat.cols - left),
+                       std::min(turned.rows, mat.rows - top));
+    cv::Mat target = mat(roi);
+    cv::min(target, turned(cv::Rect(0, 0, roi.width, roi.height)), target);
+  }
   if (!options.title.empty()) {
     const double title_scale = scale * 1.2;
     const cv::Size size = TextSize(options.title, title_scale, &baseline);
@@ -392,15 +461,16 @@ void CheckDimension(const Eigen::Ref<const Eigen::VectorXd>& x, int d,
 RenderedFigure RenderFigure(const Figure& figure,
                             const FigureOptions& options) {
   std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("RenderFigure: " + why);
+  if (!options.IsValid(&why))
+    throw std::invalid_argument("RenderFigure: " + why);
   const SliceView& view = options.view;
   const int d = view.dimension();
   for (const Obstacle<Eigen::Dynamic>& obstacle : figure.obstacles) {
     if (obstacle.dimension() != d) {
-      throw std::invalid_argument(
-          "RenderFigure: obstacle '" + obstacle.name() + "' has dimension " +
-          std::to_string(obstacle.dimension()) + ", the view has " +
-          std::to_string(d));
+      throw std::invalid_argument("RenderFigure: obstacle '" + obstacle.name() +
+                                  "' has dimension " +
+                                  std::to_string(obstacle.dimension()) +
+                                  ", the view has " + std::to_string(d));
     }
   }
   for (const FigureTrajectory& trajectory : figure.trajectories) {
@@ -437,7 +507,7 @@ RenderedFigure RenderFigure(const Figure& figure,
   if (options.range) {
     search = *options.range;
   } else if (!anchors.empty()) {
-    search = FitRange(anchors, 1.0, aspect);
+    search = FitRange(anchors, 0.5, aspect);
   } else {
     std::vector<Eigen::Vector2d> centres;
     for (const auto& obstacle : figure.obstacles) {
@@ -456,7 +526,8 @@ RenderedFigure RenderFigure(const Figure& figure,
   } else {
     std::vector<Eigen::Vector2d> points = anchors;
     for (const ObstacleOutline& outline : outlines) {
-      const auto& boundary = outline.margin.empty() ? outline.body : outline.margin;
+      const auto& boundary =
+          outline.margin.empty() ? outline.body : outline.margin;
       for (const Eigen::Vector2d& p : boundary) {
         Eigen::Vector2d q(std::clamp(p.x(), search.x_min, search.x_max),
                           std::clamp(p.y(), search.y_min, search.y_max));
@@ -504,14 +575,32 @@ RenderedFigure RenderFigure(const Figure& figure,
     }
   }
 
-  for (const ObstacleOutline& outline : outlines) {
-    if (!outline.margin.empty()) {
-      canvas.Polyline(to_pixels(outline.margin), true, kMarginColour, 1.2, 6.0,
-                      4.0);
+  // Edges of overlapping obstacles are drawn as the outline of their union:
+  // no edge inside another obstacle's body.
+  const auto inside_other = [&](size_t k, const Eigen::Vector2d& p) {
+    const Eigen::VectorXd x = view.Lift(p);
+    for (size_t j = 0; j < figure.obstacles.size(); ++j) {
+      if (j == k) continue;
+      const Obstacle<Eigen::Dynamic>& other = figure.obstacles[j];
+      const Eigen::VectorXd local =
+          other.rotation().transpose() * (x - other.center());
+      if (other.shape().Gamma(local) < 1.0) return true;
     }
-    canvas.Polyline(to_pixels(outline.body), true, kObstacleEdge, 1.2);
+    return false;
+  };
+  for (size_t k = 0; k < outlines.size(); ++k) {
+    const auto hidden = [&](const Eigen::Vector2d& p) {
+      return inside_other(k, p);
+    };
+    for (const auto& run : VisibleRuns(outlines[k].margin, hidden)) {
+      canvas.Polyline(to_pixels(run), false, kMarginColour, 1.2, 6.0, 4.0);
+    }
+    for (const auto& run : VisibleRuns(outlines[k].body, hidden)) {
+      canvas.Polyline(to_pixels(run), false, kObstacleEdge, 1.2);
+    }
   }
 
+  const double off_tolerance = 0.01 * std::max(range.width(), range.height());
   // Nominal runs underneath, then the modulated ones.
   for (const int pass : {0, 1}) {
     for (const FigureTrajectory& trajectory : figure.trajectories) {
@@ -522,16 +611,47 @@ RenderedFigure RenderFigure(const Figure& figure,
         plane.push_back(view.Project(trajectory.states.col(i)));
       }
       const std::vector<Eigen::Vector2d> pixels = to_pixels(plane);
-      switch (trajectory.kind) {
-        case TrajectoryKind::kModulated:
-          canvas.Polyline(pixels, false, kModulatedColour, 2.0);
-          break;
-        case TrajectoryKind::kStalled:
-          canvas.Polyline(pixels, false, kModulatedColour, 2.0, 7.0, 4.0);
-          break;
-        case TrajectoryKind::kNominal:
-          canvas.Polyline(pixels, false, kNominalColour, 1.8, 7.0, 4.0);
-          break;
+      // Runs of states on the slice plane (within off_tolerance) and off it
+      // (projected: drawn lighter and thinner); they share end points.
+      std::vector<char> off(pixels.size(), 0);
+      if (options.fade_off_slice && d > 2) {
+        for (int i = 0; i < trajectory.states.cols(); ++i) {
+          Eigen::VectorXd gap = trajectory.states.col(i) - view.point;
+          gap[view.axis_x] = 0.0;
+          gap[view.axis_y] = 0.0;
+          if (gap.norm() <= off_tolerance) continue;
+          // Off the plane: only where the projection falls on an obstacle's
+          // slice does it mislead (it passes beside, above or below).
+          const Eigen::VectorXd lifted = view.Lift(plane[i]);
+          for (const Obstacle<Eigen::Dynamic>& obstacle : figure.obstacles) {
+            if (obstacle.Gamma(lifted) < 1.0) off[i] = 1;
+          }
+        }
+      }
+      for (size_t begin = 0; begin < pixels.size();) {
+        size_t end = begin + 1;
+        while (end < pixels.size() && off[end] == off[begin]) ++end;
+        const std::vector<Eigen::Vector2d> run(
+            pixels.begin() + static_cast<long>(begin),
+            pixels.begin() +
+                static_cast<long>(std::min(end + 1, pixels.size())));
+        const double faded = off[begin] ? 0.6 : 0.0;
+        const double width = off[begin] ? 0.75 : 1.0;
+        switch (trajectory.kind) {
+          case TrajectoryKind::kModulated:
+            canvas.Polyline(run, false, Fade(kModulatedColour, faded),
+                            2.0 * width);
+            break;
+          case TrajectoryKind::kStalled:
+            canvas.Polyline(run, false, Fade(kModulatedColour, faded),
+                            2.0 * width, 7.0, 4.0);
+            break;
+          case TrajectoryKind::kNominal:
+            canvas.Polyline(run, false, Fade(kNominalColour, faded),
+                            1.8 * width, 7.0, 4.0);
+            break;
+        }
+        begin = end;
       }
       if (!trajectory.escaping.empty()) {
         std::vector<Eigen::Vector2d> run;
@@ -590,12 +710,41 @@ RenderedFigure RenderFigure(const Figure& figure,
     std::memcpy(image.rgb.data() + static_cast<size_t>(r) * rgb.cols * 3,
                 rgb.ptr(r), static_cast<size_t>(rgb.cols) * 3);
   }
-  result.frame =
-      PlotFrame(range, {static_cast<double>(layout.left),
-                        static_cast<double>(layout.top),
-                        static_cast<double>(plot_w),
-                        static_cast<double>(plot_h)});
+  result.frame = PlotFrame(
+      range, {static_cast<double>(layout.left), static_cast<double>(layout.top),
+              static_cast<double>(plot_w), static_cast<double>(plot_h)});
   return result;
+}
+
+Image RenderPanels(const Figure& figure,
+                   const std::vector<FigureOptions>& panels, int columns) {
+  DSAVOID_THROW_UNLESS(!panels.empty(), panels.size());
+  DSAVOID_THROW_UNLESS(columns >= 1, columns);
+  int cell_w = 0;
+  int cell_h = 0;
+  for (const FigureOptions& panel : panels) {
+    cell_w = std::max(cell_w, panel.width);
+    cell_h = std::max(cell_h, panel.height);
+  }
+  const int n = static_cast<int>(panels.size());
+  const int cols = std::min(columns, n);
+  const int rows = (n + cols - 1) / cols;
+  Image out;
+  out.width = cols * cell_w;
+  out.height = rows * cell_h;
+  out.rgb.assign(static_cast<size_t>(out.width) * out.height * 3, 255);
+  for (int k = 0; k < n; ++k) {
+    const Image panel = RenderFigure(figure, panels[k]).image;
+    const int x0 = (k % cols) * cell_w;
+    const int y0 = (k / cols) * cell_h;
+    for (int r = 0; r < panel.height; ++r) {
+      std::memcpy(
+          out.rgb.data() + (static_cast<size_t>(y0 + r) * out.width + x0) * 3,
+          panel.rgb.data() + static_cast<size_t>(r) * panel.width * 3,
+          static_cast<size_t>(panel.width) * 3);
+    }
+  }
+  return out;
 }
 
 }  // namespace plot

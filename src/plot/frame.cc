@@ -15,8 +15,8 @@ bool PlotRange::IsValid(std::string* why) const {
     if (why != nullptr) *why = message;
     return false;
   };
-  if (!(std::isfinite(x_min) && std::isfinite(x_max) &&
-        std::isfinite(y_min) && std::isfinite(y_max))) {
+  if (!(std::isfinite(x_min) && std::isfinite(x_max) && std::isfinite(y_min) &&
+        std::isfinite(y_max))) {
     return fail("range bounds must be finite");
   }
   if (!(x_min < x_max)) {
@@ -93,9 +93,18 @@ std::vector<double> NiceTicks(double lo, double hi, int target) {
 
 std::string TickLabel(double value, double step) {
   if (std::abs(value) < std::abs(step) * 1e-9) return "0";
-  int decimals = 0;
   const double s = std::abs(step);
-  // Fewest decimals that print the step itself exactly (to 1e-9).
+  char buffer[64];
+  if (std::abs(value) >= 1e6 || s < 1e-5) {
+    // Scientific: as many significant digits as tell ticks apart.
+    const int digits = std::clamp(
+        static_cast<int>(std::ceil(std::log10(std::abs(value) / s) + 1e-9)) + 1,
+        1, 15);
+    std::snprintf(buffer, sizeof(buffer), "%.*g", digits, value);
+    return buffer;
+  }
+  int decimals = 0;
+  // Fewest decimals that print the step itself exactly (to 1e-6).
   while (decimals < 10) {
     const double scaled = s * std::pow(10.0, decimals);
     if (std::abs(scaled - std::round(scaled)) < 1e-6 * std::max(1.0, scaled)) {
@@ -103,7 +112,6 @@ std::string TickLabel(double value, double step) {
     }
     ++decimals;
   }
-  char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, value);
   return buffer;
 }

@@ -16,8 +16,8 @@ namespace dsavoid {
 namespace plot {
 
 Rgb Image::At(int x, int y) const {
-  DSAVOID_THROW_UNLESS(x >= 0 && x < width && y >= 0 && y < height, x, y,
-                       width, height);
+  DSAVOID_THROW_UNLESS(x >= 0 && x < width && y >= 0 && y < height, x, y, width,
+                       height);
   const size_t i = (static_cast<size_t>(y) * width + x) * 3;
   return {rgb[i], rgb[i + 1], rgb[i + 2]};
 }

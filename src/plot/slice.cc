@@ -86,8 +86,9 @@ std::vector<Eigen::Vector2d> SliceOutline(const GammaFunction& g,
   double best_g = g(view.Lift(hint));
   for (int i = 0; i < kGrid; ++i) {
     for (int j = 0; j < kGrid; ++j) {
-      const Eigen::Vector2d p(search.x_min + (i + 0.5) * search.width() / kGrid,
-                              search.y_min + (j + 0.5) * search.height() / kGrid);
+      const Eigen::Vector2d p(
+          search.x_min + (i + 0.5) * search.width() / kGrid,
+          search.y_min + (j + 0.5) * search.height() / kGrid);
       const double value = g(view.Lift(p));
       if (value < best_g) {
         best_g = value;
@@ -154,8 +155,8 @@ std::vector<Eigen::Vector2d> SliceOutline(const GammaFunction& g,
 }
 
 ObstacleOutline OutlineObstacle(const Obstacle<Eigen::Dynamic>& obstacle,
-                                const SliceView& view,
-                                const PlotRange& search, int num_points) {
+                                const SliceView& view, const PlotRange& search,
+                                int num_points) {
   DSAVOID_THROW_UNLESS(obstacle.dimension() == view.dimension(),
                        obstacle.dimension(), view.dimension());
   const Eigen::VectorXd center = obstacle.center();
@@ -168,8 +169,7 @@ ObstacleOutline OutlineObstacle(const Obstacle<Eigen::Dynamic>& obstacle,
   const Eigen::Vector2d hint = view.Project(center);
   ObstacleOutline out;
   out.body = SliceOutline(body, view, hint, search, num_points);
-  const bool inflated =
-      (obstacle.safety_factor().array() != 1.0).any();
+  const bool inflated = (obstacle.safety_factor().array() != 1.0).any();
   if (inflated) {
     const GammaFunction margin = [&](const Eigen::VectorXd& x) {
       return obstacle.Gamma(x);

@@ -47,7 +47,8 @@ class Tracer {
     const double size = std::max(range.width(), range.height());
     const double cell = options.spacing * size;
     nx_ = std::max(1, static_cast<int>(std::ceil(range.width() / cell - 1e-9)));
-    ny_ = std::max(1, static_cast<int>(std::ceil(range.height() / cell - 1e-9)));
+    ny_ =
+        std::max(1, static_cast<int>(std::ceil(range.height() / cell - 1e-9)));
     cx_ = range.width() / nx_;
     cy_ = range.height() / ny_;
     owner_.assign(static_cast<size_t>(nx_) * ny_, -1);
@@ -101,11 +102,16 @@ class Tracer {
     int cell = Cell(q);
     int in_cell = 0;
     double length = 0.0;
+    Eigen::Vector2d previous = Eigen::Vector2d::Zero();
     for (int n = 0; n < options_.max_steps; ++n) {
       Eigen::Vector2d u1;
       Eigen::Vector2d u2;
       if (!Direction(q, sign, &u1)) break;
       if (!Direction(q + 0.5 * h * u1, sign, &u2)) break;
+      // A sharp turn within one step: an equilibrium or a flip of the field
+      // (a saddle); tracing on would only jitter.
+      if (u1.dot(u2) < 0.7 || (n > 0 && previous.dot(u2) < 0.7)) break;
+      previous = u2;
       Eigen::Vector2d next = q + h * u2;
       if (!Inside(next)) break;
       Eigen::Vector2d probe;

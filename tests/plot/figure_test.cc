@@ -66,8 +66,9 @@ TEST(RenderFigureTest, RequestedSizeFillInsideAndWhiteMargins) {
     for (const double r : {0.0, 0.8, 1.7}) {
       const Eigen::Vector2d px =
           out.frame.ToPixel({r * std::cos(a), r * std::sin(a)});
-      EXPECT_EQ(out.image.At(static_cast<int>(px.x()), static_cast<int>(px.y())),
-                kObstacleFill)
+      EXPECT_EQ(
+          out.image.At(static_cast<int>(px.x()), static_cast<int>(px.y())),
+          kObstacleFill)
           << "at r = " << r << ", angle = " << a;
     }
   }
@@ -121,13 +122,39 @@ TEST(RenderFigureTest, SliceOfA3dScene) {
   const RenderedFigure out = RenderFigure(figure, options);
   // The slice through x2 = 0 is the ellipse x1^2 + (x3 / 3)^2 < 1.
   const Eigen::Vector2d inside = out.frame.ToPixel({0.0, 2.7});
-  EXPECT_EQ(out.image.At(static_cast<int>(inside.x()),
-                         static_cast<int>(inside.y())),
-            kObstacleFill);
+  EXPECT_EQ(
+      out.image.At(static_cast<int>(inside.x()), static_cast<int>(inside.y())),
+      kObstacleFill);
   const Eigen::Vector2d outside = out.frame.ToPixel({1.3, 0.0});
   EXPECT_NE(out.image.At(static_cast<int>(outside.x()),
                          static_cast<int>(outside.y())),
             kObstacleFill);
+}
+
+TEST(RenderPanelsTest, TilesPanelsRowByRow) {
+  std::shared_ptr<Modulator<Eigen::Dynamic>> keep;
+  const Figure figure = Fig1a(&keep);
+  FigureOptions panel;
+  panel.width = 300;
+  panel.height = 200;
+  panel.streamlines = false;
+  panel.range = PlotRange{-3, 3, -2, 2};
+  const Image image = RenderPanels(figure, {panel, panel, panel}, 2);
+  EXPECT_EQ(image.width, 600);
+  EXPECT_EQ(image.height, 400);
+  // The sphere's centre in each of the three panels, white in the fourth.
+  const Eigen::Vector2d c = RenderFigure(figure, panel).frame.ToPixel({0, 0});
+  const int cx = static_cast<int>(c.x());
+  const int cy = static_cast<int>(c.y());
+  EXPECT_EQ(image.At(cx, cy), kObstacleFill);
+  EXPECT_EQ(image.At(cx + 300, cy), kObstacleFill);
+  EXPECT_EQ(image.At(cx, cy + 200), kObstacleFill);
+  EXPECT_EQ(image.At(cx + 300, cy + 200), kBackground);
+  EXPECT_THAT(
+      [&] { RenderPanels(figure, {}, 2); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("!panels.empty()")));
+  EXPECT_THAT([&] { RenderPanels(figure, {panel}, 0); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("columns >= 1")));
 }
 
 TEST(RenderFigureTest, RejectsBadOptions) {
@@ -149,9 +176,9 @@ TEST(RenderFigureTest, RejectsBadOptions) {
                   HasSubstr("axes 1,3 out of range 1..2")));
   options = {};
   options.title = "bad\ttitle";
-  EXPECT_THAT([&] { RenderFigure(figure, options); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("printable ASCII")));
+  EXPECT_THAT(
+      [&] { RenderFigure(figure, options); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("printable ASCII")));
 }
 
 TEST(RenderFigureTest, RejectsMismatchedData) {
@@ -164,14 +191,14 @@ TEST(RenderFigureTest, RejectsMismatchedData) {
                   HasSubstr("has dimension 2, the view has 3")));
   figure = Fig1a(&keep);
   figure.trajectories[0].escaping.push_back(true);
-  EXPECT_THAT([&] { RenderFigure(figure, FigureOptions{}); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("one entry per state")));
+  EXPECT_THAT(
+      [&] { RenderFigure(figure, FigureOptions{}); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("one entry per state")));
   figure = Fig1a(&keep);
   figure.target = (Eigen::VectorXd(2) << NAN, 0).finished();
-  EXPECT_THAT([&] { RenderFigure(figure, FigureOptions{}); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("target is not finite")));
+  EXPECT_THAT(
+      [&] { RenderFigure(figure, FigureOptions{}); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("target is not finite")));
 }
 
 }  // namespace

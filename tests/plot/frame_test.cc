@@ -32,16 +32,21 @@ TEST(PlotFrameTest, MapsCornersAndBack) {
 }
 
 TEST(PlotFrameTest, RejectsBadInput) {
-  EXPECT_THAT([] { PlotFrame({0, 0, 0, 1}, {0, 0, 1, 1}); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("xmin < xmax")));
-  EXPECT_THAT([] { PlotFrame({0, 1, 0, 1}, {0, 0, 0, 1}); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("rect.width > 0 && rect.height > 0")));
+  EXPECT_THAT(
+      [] {
+        PlotFrame({0, 0, 0, 1}, {0, 0, 1, 1});
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("xmin < xmax")));
+  EXPECT_THAT(
+      [] {
+        PlotFrame({0, 1, 0, 1}, {0, 0, 0, 1});
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("rect.width > 0 && rect.height > 0")));
 }
 
 TEST(NiceTicksTest, PicksRoundSteps) {
-  EXPECT_THAT(NiceTicks(-10, 10, 5),
-              ::testing::ElementsAre(-10, -5, 0, 5, 10));
+  EXPECT_THAT(NiceTicks(-10, 10, 5), ::testing::ElementsAre(-10, -5, 0, 5, 10));
   const std::vector<double> t = NiceTicks(0.43, 1.57, 6);
   ASSERT_GE(t.size(), 4u);
   EXPECT_NEAR(t[1] - t[0], 0.25, 1e-12);
@@ -67,6 +72,8 @@ TEST(TickLabelTest, UsesJustEnoughDecimals) {
   EXPECT_EQ(TickLabel(0.6000000001, 0.2), "0.6");
   EXPECT_EQ(TickLabel(1e-17, 0.1), "0");
   EXPECT_EQ(TickLabel(-1.25, 0.05), "-1.25");
+  EXPECT_EQ(TickLabel(2e150, 1e150), "2e+150");
+  EXPECT_EQ(TickLabel(1.5e-6, 5e-7), "1.5e-06");
 }
 
 TEST(FitRangeTest, PadsAndEqualisesScales) {
@@ -83,8 +90,11 @@ TEST(FitRangeTest, PadsAndEqualisesScales) {
 }
 
 TEST(FitRangeTest, RejectsBadInput) {
-  EXPECT_THAT([] { FitRange({{0, std::nan("")}}, 0.1, 1.0); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("p.allFinite()")));
+  EXPECT_THAT(
+      [] {
+        FitRange({{0, std::nan("")}}, 0.1, 1.0);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("p.allFinite()")));
   EXPECT_THAT([] { FitRange({}, 0.1, 0.0); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("aspect > 0")));
 }

@@ -93,8 +93,11 @@ TEST(ImageTest, RejectsBadInput) {
   EXPECT_THAT([] { EncodePng(Image{}); },
               ThrowsMessage<std::invalid_argument>(
                   HasSubstr("image.width > 0 && image.height > 0")));
-  EXPECT_THAT([] { DecodePng({1, 2, 3}); },
-              ThrowsMessage<std::runtime_error>(HasSubstr("not a decodable")));
+  EXPECT_THAT(
+      [] {
+        DecodePng({1, 2, 3});
+      },
+      ThrowsMessage<std::runtime_error>(HasSubstr("not a decodable")));
   EXPECT_THAT([] { ReadPng("/nonexistent/x.png"); },
               ThrowsMessage<std::runtime_error>(
                   HasSubstr("cannot read /nonexistent/x.png")));

@@ -94,23 +94,34 @@ TEST(SliceOutlineTest, ThinLongRegionKeepsItsEnds) {
 }
 
 TEST(SliceOutlineTest, RejectsBadInput) {
-  const GammaFunction g = [](const Eigen::VectorXd& x) { return x.squaredNorm(); };
-  EXPECT_THAT([&] { SliceOutline(g, View(2, 0, 0), {0, 0}, {-1, 1, -1, 1}); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("must differ")));
-  EXPECT_THAT([&] { SliceOutline(g, View(2, 0, 1), {0, 0}, {1, -1, -1, 1}); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("xmin < xmax")));
+  const GammaFunction g = [](const Eigen::VectorXd& x) {
+    return x.squaredNorm();
+  };
   EXPECT_THAT(
-      [&] { SliceOutline(g, View(2, 0, 1), {0, NAN}, {-1, 1, -1, 1}); },
+      [&] {
+        SliceOutline(g, View(2, 0, 0), {0, 0}, {-1, 1, -1, 1});
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("must differ")));
+  EXPECT_THAT(
+      [&] {
+        SliceOutline(g, View(2, 0, 1), {0, 0}, {1, -1, -1, 1});
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("xmin < xmax")));
+  EXPECT_THAT(
+      [&] {
+        SliceOutline(g, View(2, 0, 1), {0, NAN}, {-1, 1, -1, 1});
+      },
       ThrowsMessage<std::invalid_argument>(HasSubstr("hint.allFinite()")));
   EXPECT_THAT(
-      [&] { SliceOutline(g, View(2, 0, 1), {0, 0}, {-1, 1, -1, 1}, 4); },
+      [&] {
+        SliceOutline(g, View(2, 0, 1), {0, 0}, {-1, 1, -1, 1}, 4);
+      },
       ThrowsMessage<std::invalid_argument>(HasSubstr("num_points >= 8")));
 }
 
 TEST(OutlineObstacleTest, BodyAndInflatedMarginOfARotatedEllipse) {
-  Obstacle<Eigen::Dynamic> obstacle(
-      std::make_unique<Superellipsoid>(std::vector<double>{2, 1},
-                                       std::vector<double>{1, 1}));
+  Obstacle<Eigen::Dynamic> obstacle(std::make_unique<Superellipsoid>(
+      std::vector<double>{2, 1}, std::vector<double>{1, 1}));
   Eigen::VectorXd c(2);
   c << 1, 2;
   obstacle.SetPose(c, Rotation2D(M_PI / 2));  // long axis along x2
@@ -129,8 +140,8 @@ TEST(OutlineObstacleTest, BodyAndInflatedMarginOfARotatedEllipse) {
     margin_top = std::max(margin_top, p.y());
     margin_right = std::max(margin_right, p.x());
   }
-  EXPECT_NEAR(body_top, 4.0, 1e-6);    // c2 + a1
-  EXPECT_NEAR(margin_top, 5.0, 1e-6);  // c2 + eta1 a1
+  EXPECT_NEAR(body_top, 4.0, 1e-6);      // c2 + a1
+  EXPECT_NEAR(margin_top, 5.0, 1e-6);    // c2 + eta1 a1
   EXPECT_NEAR(margin_right, 2.0, 1e-6);  // c1 + eta2 a2
 }
 
@@ -144,9 +155,12 @@ TEST(OutlineObstacleTest, NoMarginWithoutInflation) {
 
 TEST(OutlineObstacleTest, RejectsDimensionMismatch) {
   Obstacle<Eigen::Dynamic> obstacle(std::make_unique<Sphere>(3, 1.0));
-  EXPECT_THAT([&] { OutlineObstacle(obstacle, View(2, 0, 1), {-1, 1, -1, 1}); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("obstacle.dimension() == view.dimension()")));
+  EXPECT_THAT(
+      [&] {
+        OutlineObstacle(obstacle, View(2, 0, 1), {-1, 1, -1, 1});
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("obstacle.dimension() == view.dimension()")));
 }
 
 }  // namespace

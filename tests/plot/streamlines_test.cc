@@ -73,22 +73,34 @@ TEST(StreamlinesTest, RejectsBadInput) {
     *v = Eigen::Vector2d(1, 0);
     return true;
   };
-  EXPECT_THAT([&] { TraceStreamlines(f, {0, 0, 0, 1}); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("xmin < xmax")));
+  EXPECT_THAT(
+      [&] {
+        TraceStreamlines(f, {0, 0, 0, 1});
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("xmin < xmax")));
   StreamlineOptions options;
   options.spacing = 0.0;
-  EXPECT_THAT([&] { TraceStreamlines(f, {0, 1, 0, 1}, options); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("spacing must be in (0, 1]")));
+  EXPECT_THAT(
+      [&] {
+        TraceStreamlines(f, {0, 1, 0, 1}, options);
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("spacing must be in (0, 1]")));
   options = {};
   options.step = 2.0;
-  EXPECT_THAT([&] { TraceStreamlines(f, {0, 1, 0, 1}, options); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("step must be in (0, 1]")));
+  EXPECT_THAT(
+      [&] {
+        TraceStreamlines(f, {0, 1, 0, 1}, options);
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("step must be in (0, 1]")));
   options = {};
   options.max_steps = 0;
-  EXPECT_THAT([&] { TraceStreamlines(f, {0, 1, 0, 1}, options); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("max_steps")));
+  EXPECT_THAT(
+      [&] {
+        TraceStreamlines(f, {0, 1, 0, 1}, options);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("max_steps")));
 }
 
 }  // namespace

@@ -82,6 +82,11 @@ struct FigureOptions {
   SliceView view;
   bool streamlines = true;
   StreamlineOptions streamline_options;
+  /// In 3-D and N-D views, trajectory states farther from the slice plane
+  /// than 1 % of the larger side of the window whose projection falls on an
+  /// obstacle's (inflated) slice are drawn lighter and thinner: the run
+  /// passes beside that obstacle, not through it.
+  bool fade_off_slice = true;
   /// Axis names: "xi" draws xi_1, xi_2 (the paper's state), "theta" draws
   /// theta_i (joint space); any other (ASCII) text is printed followed by
   /// the 1-based axis index.
@@ -106,8 +111,15 @@ struct RenderedFigure {
 /// Renders `figure` as `options` say.
 /// @throws std::invalid_argument if the options are invalid or a state,
 ///   obstacle or target does not have the view's dimension.
-RenderedFigure RenderFigure(const Figure& figure,
-                            const FigureOptions& options);
+RenderedFigure RenderFigure(const Figure& figure, const FigureOptions& options);
+
+/// Several views of one figure tiled row by row into one image: panel k is
+/// RenderFigure(figure, panels[k]) placed in column k % columns, row
+/// k / columns, each cell as large as the largest panel, white elsewhere.
+/// @throws std::invalid_argument if `panels` is empty, columns < 1, or as
+///   RenderFigure for any panel.
+Image RenderPanels(const Figure& figure,
+                   const std::vector<FigureOptions>& panels, int columns);
 
 }  // namespace plot
 }  // namespace dsavoid

@@ -22,8 +22,7 @@ struct PlotRange {
   double width() const { return x_max - x_min; }
   double height() const { return y_max - y_min; }
   bool Contains(const Eigen::Vector2d& p) const {
-    return p.x() >= x_min && p.x() <= x_max && p.y() >= y_min &&
-           p.y() <= y_max;
+    return p.x() >= x_min && p.x() <= x_max && p.y() >= y_min && p.y() <= y_max;
   }
   /// True if every bound is finite and min < max on both axes; otherwise
   /// `why` (if non-null) says which bound is wrong.
@@ -73,7 +72,8 @@ std::vector<double> NiceTicks(double lo, double hi, int target);
 
 /// The tick label of `value` for ticks spaced `step` apart: just enough
 /// decimals to tell neighbouring ticks apart, "0" for values that are zero
-/// to within step * 1e-9, and a true minus sign written as '-'.
+/// to within step * 1e-9; scientific notation (just enough significant
+/// digits) for |value| >= 1e6 or step < 1e-5.
 std::string TickLabel(double value, double step);
 
 /// A range holding every point of `points` (plane points), padded by

@@ -68,8 +68,7 @@ struct ObstacleOutline {
 /// @throws std::invalid_argument on a dimension mismatch, or as
 ///   SliceOutline.
 ObstacleOutline OutlineObstacle(const Obstacle<Eigen::Dynamic>& obstacle,
-                                const SliceView& view,
-                                const PlotRange& search,
+                                const SliceView& view, const PlotRange& search,
                                 int num_points = 720);
 
 }  // namespace plot

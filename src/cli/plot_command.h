@@ -1,0 +1,58 @@
+#pragma once
+// `dsavoid plot`: a phase-plot figure of a scene (PNG), and the same figure
+// for `dsavoid simulate --plot`.
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "dsavoid/io/scene.h"
+
+namespace dsavoid {
+
+/// The figure flags of `dsavoid plot`, as typed (parsed by WriteScenePlot).
+struct PlotFlags {
+  std::string size = "800,600";  ///< W,H in pixels
+  std::string range;             ///< xmin,xmax,ymin,ymax; empty: fitted
+  std::string axes = "1,2";      ///< i,j (1-based); panels: "i,j;k,l;..."
+  std::string slice;             ///< v1,..,vd; empty: the DS target
+  double time = 0.0;             ///< t of the streamline field (s)
+  bool streamlines = true;
+  bool trajectories = true;   ///< simulate the scene's starts
+  bool nominal = false;       ///< also the runs without obstacles
+  bool target = true;         ///< mark the DS target (if an attractor)
+  std::string escape;         ///< "", "on" or "off" (Algorithm 1)
+  std::string symbol = "xi";  ///< axis names: xi, theta or text
+  std::string unit;           ///< appended to the axis names
+  std::string title;
+  int density = 28;  ///< streamlines per 800 pixels
+};
+
+/// Adds the `plot` subcommand to `app`:
+///
+///   dsavoid plot --scene S.yaml --out fig.png [--size W,H]
+///     [--range xmin,xmax,ymin,ymax] [--axes i,j[;k,l...]]
+///     [--slice v1,..,vd] [--time T] [--no-streamlines] [--no-trajectories]
+///     [--no-target] [--nominal]
+///     [--escape on|off] [--symbol xi|theta|TEXT] [--unit TEXT]
+///     [--title TEXT] [--density N]
+///
+/// Draws the obstacles (filled) and their safety margins (dashed) in the
+/// plane of axes i, j through the slice point, the streamlines of the
+/// modulated field there, the trajectories of `simulation.starts`
+/// (projected onto the plane; stalled runs dashed, Algorithm 1 parts thick
+/// red), the nominal runs with --nominal (red dashed) and the target
+/// (star). Several --axes pairs give one panel each, tiled in a grid
+/// (`--size` is the whole image). Errors throw (main prints them, exit 2); the
+/// PNG is written atomically, never partially.
+void RegisterPlotCommand(CLI::App& app);
+
+/// Renders `scene` as `flags` say and writes the PNG to `out_path`
+/// atomically. Also the implementation of `dsavoid simulate --plot`
+/// (called with default flags).
+/// @throws InputError naming the flag or file on bad input;
+///   std::invalid_argument on values the renderer rejects.
+void WriteScenePlot(const Scene& scene, const PlotFlags& flags,
+                    const std::string& out_path);
+
+}  // namespace dsavoid
