@@ -10,12 +10,14 @@
 #include <benchmark/benchmark.h>
 
 #include "../tests/perception/synthetic_shapes.h"
+#include "dsavoid/perception/envelope_fit.h"
 #include "dsavoid/perception/superquadric_fit.h"
 
 namespace dsavoid {
 namespace {
 
-testing::Cluster MakeObject(testing::TrueShape::Kind kind, bool outliers) {
+testing::Cluster MakeObject(testing::TrueShape::Kind kind, bool outliers,
+                            bool partial = false) {
   std::mt19937 rng(7);
   testing::ClusterSpec spec;
   spec.shape.kind = kind;
@@ -25,6 +27,7 @@ testing::Cluster MakeObject(testing::TrueShape::Kind kind, bool outliers) {
   spec.num_points = 2000;
   spec.noise_sigma = 0.001;
   spec.outlier_fraction = outliers ? 0.2 : 0.0;
+  spec.partial = partial;
   return testing::MakeCluster(spec, Eigen::Vector3d(0.1, -0.1, 0.9),
                               testing::RandomRotation3(&rng), &rng);
 }
@@ -48,6 +51,27 @@ BENCHMARK(BM_FitSuperquadric)
     ->Args({1, 0})
     ->Args({2, 0})
     ->Args({0, 1})
+    ->Unit(benchmark::kMillisecond);
+
+// The whole envelope of one object: fit, CGAL hull, volume ratio (and the
+// fallback polytope when taken). Args: shape kind, partial view (0/1).
+void BM_FitEnvelope(benchmark::State& state) {
+  const auto kind = static_cast<testing::TrueShape::Kind>(state.range(0));
+  const bool partial = state.range(1) != 0;
+  const testing::Cluster cluster = MakeObject(kind, false, partial);
+  EnvelopeOptions options;
+  options.partial_view.enabled = partial;
+  for (auto _ : state) {
+    const EnvelopeResult r = FitEnvelope(cluster.points_C, options);
+    benchmark::DoNotOptimize(r.volume);
+  }
+}
+BENCHMARK(BM_FitEnvelope)
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({0, 1})
+    ->Args({2, 1})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -34,15 +34,16 @@ ConvexHull Degenerate(std::string message) {
 }  // namespace
 
 bool ConvexHullOptions::IsValid(std::string* why) const {
-  if (std::isfinite(merge_angle_deg) && merge_angle_deg >= 0 &&
-      merge_angle_deg <= 30) {
+  std::ostringstream out;
+  if (!(std::isfinite(merge_angle_deg) && merge_angle_deg >= 0 &&
+        merge_angle_deg <= 30)) {
+    out << "merge_angle_deg must be in [0, 30], got " << merge_angle_deg;
+  } else if (max_planes != 0 && max_planes < 4) {
+    out << "max_planes must be 0 (no limit) or >= 4, got " << max_planes;
+  } else {
     return true;
   }
-  if (why != nullptr) {
-    std::ostringstream out;
-    out << "merge_angle_deg must be in [0, 30], got " << merge_angle_deg;
-    *why = out.str();
-  }
+  if (why != nullptr) *why = out.str();
   return false;
 }
 
@@ -141,30 +142,43 @@ ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     return Degenerate(out.str());
   }
 
-  // Merge facets with close normals, largest first.
-  const double cos_merge =
-      std::cos(std::max(options.merge_angle_deg * kPi / 180.0, 1e-6));
+  // Merge facets with close normals, largest first; widen the angle until
+  // there are at most max_planes planes.
   std::vector<int> order(nt);
   for (int t = 0; t < nt; ++t) order[t] = t;
   std::sort(order.begin(), order.end(),
             [&](int a, int b) { return areas[a] > areas[b]; });
   std::vector<Eigen::Vector3d> group_sum;   // area-weighted normal sums
   std::vector<Eigen::Vector3d> group_unit;  // their directions
-  for (int t : order) {
-    if (areas[t] <= 0) continue;
-    int found = -1;
-    for (size_t g = 0; g < group_unit.size() && found < 0; ++g) {
-      if (group_unit[g].dot(normals[t]) >= cos_merge)
-        found = static_cast<int>(g);
+  double angle = std::max(options.merge_angle_deg * kPi / 180.0, 1e-6);
+  for (;;) {
+    const double cos_merge = std::cos(angle);
+    group_sum.clear();
+    group_unit.clear();
+    for (int t : order) {
+      if (areas[t] <= 0) continue;
+      int found = -1;
+      for (size_t g = 0; g < group_unit.size() && found < 0; ++g) {
+        if (group_unit[g].dot(normals[t]) >= cos_merge) {
+          found = static_cast<int>(g);
+        }
+      }
+      if (found < 0) {
+        group_sum.push_back(areas[t] * normals[t]);
+        group_unit.push_back(normals[t]);
+      } else {
+        group_sum[found] += areas[t] * normals[t];
+        group_unit[found] = group_sum[found].normalized();
+      }
     }
-    if (found < 0) {
-      group_sum.push_back(areas[t] * normals[t]);
-      group_unit.push_back(normals[t]);
-    } else {
-      group_sum[found] += areas[t] * normals[t];
-      group_unit[found] = group_sum[found].normalized();
+    if (options.max_planes == 0 ||
+        static_cast<int>(group_unit.size()) <= options.max_planes ||
+        angle >= kPi / 4) {
+      break;
     }
+    angle = std::min(1.25 * std::max(angle, 1.0 * kPi / 180.0), kPi / 4);
   }
+  hull.merge_angle_deg = angle * 180.0 / kPi;
   const int m = static_cast<int>(group_unit.size());
   hull.normals_C.resize(3, m);
   hull.offsets_C.resize(m);

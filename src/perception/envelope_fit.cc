@@ -438,9 +438,13 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   for (int attempt = 0;; ++attempt) {
     result.polytope.emplace(
         HullPolytope(result.hull, margin, options.polytope_smoothing));
+    // gamma <= h (P is inside the envelope), so h(x) <= 1 proves
+    // Gamma(x) <= 1 with one pass over the planes; Gamma decides the rest.
     int inside = 0;
     for (int i = 0; i < n; ++i) {
-      inside += result.polytope->Gamma(cloud.col(i) - result.center_C) <= 1.0;
+      const Eigen::Vector3d x = cloud.col(i) - result.center_C;
+      inside += result.polytope->PlaneGauge(x) <= 1.0 ||
+                result.polytope->Gamma(x) <= 1.0;
     }
     result.coverage = double(inside) / n;
     if (inside == n || attempt == 20) break;

@@ -70,6 +70,7 @@ TEST(ConvexHullTest, PlanesContainEveryPointAndMergingStaysOutside) {
   for (double angle : {0.0, 3.0, 10.0, 30.0}) {
     ConvexHullOptions options;
     options.merge_angle_deg = angle;
+    options.max_planes = 0;
     const ConvexHull hull = ComputeConvexHull(s.points, options);
     ASSERT_TRUE(hull.ok());
     for (int i = 0; i < s.points.cols(); ++i) {
@@ -83,6 +84,30 @@ TEST(ConvexHullTest, PlanesContainEveryPointAndMergingStaysOutside) {
     std::printf("[ hull     ] merge %4.1f deg: %4d triangles, %4d planes\n",
                 angle, static_cast<int>(hull.triangles.cols()),
                 previous_planes);
+  }
+}
+
+TEST(ConvexHullTest, MaxPlanesWidensTheMergeAngle) {
+  std::mt19937 rng(204);
+  testing::TrueShape ellipsoid;
+  ellipsoid.kind = testing::TrueShape::kSuperquadric;
+  ellipsoid.half = Eigen::Vector3d(0.05, 0.08, 0.1);
+  const testing::Sample s = testing::SampleSurface(ellipsoid, 2000, &rng);
+  for (int max_planes : {100, 20}) {
+    ConvexHullOptions options;
+    options.max_planes = max_planes;
+    const ConvexHull hull = ComputeConvexHull(s.points, options);
+    ASSERT_TRUE(hull.ok());
+    EXPECT_LE(hull.normals_C.cols(), max_planes);
+    EXPECT_GT(hull.merge_angle_deg, options.merge_angle_deg);
+    for (int i = 0; i < s.points.cols(); ++i) {
+      const Eigen::VectorXd slack =
+          hull.offsets_C - hull.normals_C.transpose() * s.points.col(i);
+      ASSERT_GE(slack.minCoeff(), -1e-12);
+    }
+    std::printf("[ hull     ] max_planes %3d: %3d planes at %.1f deg\n",
+                max_planes, static_cast<int>(hull.normals_C.cols()),
+                hull.merge_angle_deg);
   }
 }
 
@@ -147,6 +172,10 @@ TEST(ConvexHullTest, RejectsBadArguments) {
           "30], got 45"));
   options.merge_angle_deg = NAN;
   EXPECT_FALSE(options.IsValid(nullptr));
+  options = {};
+  options.max_planes = 3;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "max_planes must be 0 (no limit) or >= 4, got 3");
   Eigen::Matrix3Xd bad = Eigen::Matrix3Xd::Random(3, 10);
   bad(0, 4) = INFINITY;
   EXPECT_THAT([&] { ComputeConvexHull(bad); },

@@ -21,6 +21,12 @@ struct ConvexHullOptions {
   /// triangulation of flat faces and the facets of sensor noise. 0 merges
   /// only coplanar facets (to 1e-6 rad). In [0, 30].
   double merge_angle_deg = 5.0;
+  /// If merging at merge_angle_deg leaves more planes than this, the angle
+  /// is widened (by 25 % steps, up to 45 degrees) until it does not: each
+  /// plane costs a dot product in every Gamma evaluation of the envelope.
+  /// Wider merging only moves planes out (the polytope still contains the
+  /// hull). 0: no limit; otherwise >= 4.
+  int max_planes = 100;
 
   /// True if the options are usable; otherwise `why` (if non-null) says
   /// which field is wrong.
@@ -51,6 +57,9 @@ struct ConvexHull {
   Eigen::Vector3d interior_point_C = Eigen::Vector3d::Zero();
   double volume = 0.0;  ///< Volume of the triangulated hull, units^3.
   double area = 0.0;    ///< Its surface area, units^2.
+  /// The merge angle used (degrees): merge_angle_deg, or wider to respect
+  /// max_planes.
+  double merge_angle_deg = 0.0;
 };
 
 /// The convex hull of `points_C` (3 x n, finite). Degenerate inputs (fewer
