@@ -35,7 +35,7 @@ plot fig01b fig01b "${wide[@]}" --axes "1,3;1,2" --range -8.5,8.5,-6,6
 # Fig. 3: four kinds of flows.
 plot fig03a fig03a --range -6.5,4.5,-4,4
 plot fig03b fig03b "${wide[@]}" --axes "1,3;1,2" --range -6.5,4.5,-4,4
-plot fig03c fig03c --nominal --range -2.6,2.6,-2,2
+plot fig03c fig03c --nominal --range -2.7,2.7,-2.2,2.2
 plot fig03d fig03d "${wide[@]}" --axes "1,3;1,2" --range -6.5,4.5,-4,4 \
   --no-streamlines
 # Fig. 4: Algorithm 1 at a saddle point (a) and a local minimum (b).
@@ -56,8 +56,9 @@ plot table2a table2a --range -7,7,-6,6
 plot table2b table2b --range -4.7,4.7,-1,6.5
 plot table2c table2c --range -4.5,4.5,-4,4
 plot table2d table2d --range -3,3,-7,7 --size 600,800
-plot table2e table2e "${wide[@]}" --axes "1,3;1,2" --slice 0,1,0 \
-  --range -5.5,4.5,-3,3 --no-streamlines
+plot table2e table2e --axes 1,3 --slice 0,1,0 --range -5.5,4.5,-3,3 \
+  --size 800,520 --no-streamlines
 # Figs. 19 and 20: joint space (7-D), theta1 against each other joint.
 plot fig19 fig19 "${joint[@]}"
 plot fig20 fig20 "${joint[@]}" --no-target
+plot fig20b fig20 --series gamma --nominal --size 800,400

@@ -12,7 +12,7 @@ obstacles:
     shape: {type: sphere, radius: 1.5}
 simulation:
   dt: 0.01
-  duration: 8
+  duration: 12
   integrator: rk4
   starts: [[-6, 0, -2], [-6, 0, -1.2], [-6, 0, -0.6], [-6, 0, 0], [-6, 0, 0.6],
            [-6, 0.3, -1]]

@@ -205,12 +205,61 @@ std::optional<bool> ParseEscape(const std::string& text) {
   BadFlag("--escape", "expected on or off, got '" + text + "'");
 }
 
+// `--series gamma`: min_k Gamma_k (inflated obstacles) of every run over
+// time, with the boundary Gamma = 1 dashed.
+void WriteGammaSeries(const Scene& scene, const PlotFlags& flags, int width,
+                      int height, std::optional<bool> escape,
+                      const std::string& out_path) {
+  plot::SeriesOptions options;
+  options.width = width;
+  options.height = height;
+  options.title = flags.title;
+  if (!flags.range.empty()) {
+    const std::vector<double> r = ParseNumbers(
+        flags.range, "--range", 4, "tmin,tmax,ymin,ymax (four numbers)");
+    options.range = plot::PlotRange{r[0], r[1], r[2], r[3]};
+  }
+  std::string why;
+  if (!options.IsValid(&why)) BadFlag("--range", why);
+  if (!scene.simulation || scene.simulation->starts.empty()) {
+    throw SceneError(scene.source_path, "simulation.starts",
+                     "--series needs trajectories to plot");
+  }
+  const double dt = scene.simulation->dt;
+  const Modulator<Eigen::Dynamic> obstacles(scene.obstacles, scene.modulation);
+  plot::SeriesFigure figure;
+  figure.level = 1.0;
+  std::vector<plot::FigureTrajectory> runs;
+  if (flags.nominal) runs = Simulate(scene, false, escape);
+  for (plot::FigureTrajectory& run : Simulate(scene, true, escape)) {
+    runs.push_back(std::move(run));
+  }
+  for (const plot::FigureTrajectory& run : runs) {
+    plot::TimeSeries series;
+    series.kind = run.kind == plot::TrajectoryKind::kNominal
+                      ? plot::TrajectoryKind::kNominal
+                      : plot::TrajectoryKind::kModulated;
+    for (Eigen::Index i = 0; i < run.states.cols(); ++i) {
+      const Vec<Eigen::Dynamic> x = run.states.col(i);
+      const double gamma = obstacles.MinGamma(x);
+      if (!std::isfinite(gamma)) continue;  // no obstacles
+      series.t.push_back(static_cast<double>(i) * dt);
+      series.value.push_back(gamma);
+    }
+    figure.series.push_back(std::move(series));
+  }
+  plot::WritePng(plot::RenderSeries(figure, options).image, out_path);
+}
+
 }  // namespace
 
 void WriteScenePlot(const Scene& scene, const PlotFlags& flags,
                     const std::string& out_path) {
   if (out_path.empty()) BadFlag("--out", "must name the PNG file to write");
   const std::optional<bool> escape = ParseEscape(flags.escape);
+  if (!flags.series.empty() && flags.series != "gamma") {
+    BadFlag("--series", "expected gamma, got '" + flags.series + "'");
+  }
   std::unique_ptr<Dynamics> dynamics = MakeDynamics(scene.ds, scene.dimension);
   const Eigen::VectorXd target = dynamics->target();
   const std::vector<double> size =
@@ -220,6 +269,10 @@ void WriteScenePlot(const Scene& scene, const PlotFlags& flags,
   if (width < 200 || width > 4000 || height < 200 || height > 4000) {
     BadFlag("--size", "each side must be within 200..4000 pixels, got '" +
                           flags.size + "'");
+  }
+  if (flags.series == "gamma") {
+    WriteGammaSeries(scene, flags, width, height, escape, out_path);
+    return;
   }
   // Panels: "i,j;k,l;..." in a grid, 1 row for up to 3 panels, else about
   // square with more rows than columns (the paper's Figs. 19a and 20a).
@@ -323,6 +376,9 @@ void RegisterPlotCommand(CLI::App& app) {
                 "Also draw the runs of the DS without obstacles (dashed)");
   cmd->add_option("--escape", flags->escape,
                   "Algorithm 1 on or off (default: the scene's setting)");
+  cmd->add_option("--series", flags->series,
+                  "Instead of the phase plot: 'gamma' plots min Gamma of "
+                  "each run over time (--range tmin,tmax,ymin,ymax)");
   cmd->add_option("--symbol", flags->symbol,
                   "Axis names: xi (xi_1, xi_2), theta, or any text")
       ->capture_default_str();

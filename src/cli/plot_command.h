@@ -22,6 +22,7 @@ struct PlotFlags {
   bool nominal = false;       ///< also the runs without obstacles
   bool target = true;         ///< mark the DS target (if an attractor)
   std::string escape;         ///< "", "on" or "off" (Algorithm 1)
+  std::string series;         ///< "" (phase plot) or "gamma" (vs time)
   std::string symbol = "xi";  ///< axis names: xi, theta or text
   std::string unit;           ///< appended to the axis names
   std::string title;
@@ -33,7 +34,7 @@ struct PlotFlags {
 ///   dsavoid plot --scene S.yaml --out fig.png [--size W,H]
 ///     [--range xmin,xmax,ymin,ymax] [--axes i,j[;k,l...]]
 ///     [--slice v1,..,vd] [--time T] [--no-streamlines] [--no-trajectories]
-///     [--no-target] [--nominal]
+///     [--no-target] [--nominal] [--series gamma]
 ///     [--escape on|off] [--symbol xi|theta|TEXT] [--unit TEXT]
 ///     [--title TEXT] [--density N]
 ///
@@ -43,8 +44,11 @@ struct PlotFlags {
 /// (projected onto the plane; stalled runs dashed, Algorithm 1 parts thick
 /// red), the nominal runs with --nominal (red dashed) and the target
 /// (star). Several --axes pairs give one panel each, tiled in a grid
-/// (`--size` is the whole image). Errors throw (main prints them, exit 2); the
-/// PNG is written atomically, never partially.
+/// (`--size` is the whole image). `--series gamma` plots instead min_k
+/// Gamma_k over time for every run (the boundary Gamma = 1 dashed; with
+/// --nominal also for the unmodulated runs; --range is then
+/// tmin,tmax,ymin,ymax), paper Fig. 20b. Errors throw (main prints them, exit
+/// 2); the PNG is written atomically, never partially.
 void RegisterPlotCommand(CLI::App& app);
 
 /// Renders `scene` as `flags` say and writes the PNG to `out_path`

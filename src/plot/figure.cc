@@ -295,28 +295,39 @@ cv::Size TextSize(const std::string& text, double scale, int* baseline) {
                          baseline);
 }
 
-// The axis name: a Greek glyph or text, a subscript index, an optional
-// unit. Centred horizontally at `centre_x` (canvas pixels) with its
-// baseline at `baseline_y`; or, with `right_x` >= 0, right-aligned there.
-// Returns the width of the name; draws nothing if mat is null.
-double AxisName(cv::Mat* mat, const FigureOptions& options, int axis,
-                double anchor_x, double baseline_y, bool right_aligned) {
+// An axis name: a Greek glyph (xi, theta, Gamma) or text, a subscript, an
+// optional unit in parentheses.
+struct AxisLabel {
+  std::string symbol;
+  std::string subscript;
+  std::string unit;
+};
+
+AxisLabel StateAxisLabel(const FigureOptions& options, int axis) {
+  return {options.axis_symbol, std::to_string(axis + 1), options.axis_unit};
+}
+
+// Draws `label` centred horizontally at `anchor_x` (canvas pixels) with its
+// baseline at `baseline_y`, or right-aligned at `anchor_x`. Returns its
+// width; draws nothing if mat is null.
+double AxisName(cv::Mat* mat, const AxisLabel& label, double anchor_x,
+                double baseline_y, bool right_aligned) {
   const double cap = 15.0 * kSuper;  // height of the main symbol
   const double scale = TextScale() * 1.3;
   const double sub_scale = TextScale() * 0.95;
-  const std::string index = std::to_string(axis + 1);
-  const std::string unit =
-      options.axis_unit.empty() ? "" : "(" + options.axis_unit + ")";
+  const std::string& index = label.subscript;
+  const std::string unit = label.unit.empty() ? "" : "(" + label.unit + ")";
   int baseline = 0;
   double symbol_width = 0.0;
-  const Glyph glyph = GreekGlyph(options.axis_symbol);
+  const Glyph glyph = GreekGlyph(label.symbol);
   const bool greek = !glyph.strokes.empty();
   if (greek) {
     symbol_width = glyph.advance * cap;
   } else {
-    symbol_width = TextSize(options.axis_symbol, scale, &baseline).width;
+    symbol_width = TextSize(label.symbol, scale, &baseline).width;
   }
-  const double index_width = TextSize(index, sub_scale, &baseline).width;
+  const double index_width =
+      index.empty() ? 0.0 : TextSize(index, sub_scale, &baseline).width;
   const double unit_width =
       unit.empty() ? 0.0 : TextSize(unit, scale, &baseline).width;
   const double total =
@@ -336,15 +347,17 @@ double AxisName(cv::Mat* mat, const FigureOptions& options, int axis,
                     kShift);
     }
   } else {
-    PutText(mat, options.axis_symbol,
+    PutText(mat, label.symbol,
             cv::Point(static_cast<int>(x), static_cast<int>(baseline_y)), scale,
             black);
   }
   x += symbol_width + kSuper;
-  PutText(
-      mat, index,
-      cv::Point(static_cast<int>(x), static_cast<int>(baseline_y + 0.3 * cap)),
-      sub_scale, black);
+  if (!index.empty()) {
+    PutText(mat, index,
+            cv::Point(static_cast<int>(x),
+                      static_cast<int>(baseline_y + 0.3 * cap)),
+            sub_scale, black);
+  }
   x += index_width + 6 * kSuper;
   if (!unit.empty()) {
     PutText(mat, unit,
@@ -354,8 +367,8 @@ double AxisName(cv::Mat* mat, const FigureOptions& options, int axis,
   return total;
 }
 
-void DrawAxes(Canvas* canvas, const PlotFrame& frame,
-              const FigureOptions& options) {
+void DrawAxes(Canvas* canvas, const PlotFrame& frame, const AxisLabel& x_name,
+              const AxisLabel& y_name, const std::string& title) {
   cv::Mat& mat = canvas->mat();
   const PixelRect& r = frame.rect();
   const PlotRange& range = frame.range();
@@ -408,21 +421,19 @@ void DrawAxes(Canvas* canvas, const PlotFrame& frame,
             scale, black);
   }
   // Axis names: below the x tick labels, left of the y tick labels.
-  AxisName(&mat, options, options.view.axis_x, 0.5 * (x0 + x1),
+  AxisName(&mat, x_name, 0.5 * (x0 + x1),
            y1 + 8 * kSuper + 2 * text_height + 18 * kSuper, false);
   // The y name: upright left of the tick labels when it is short (the
   // paper's xi_2), else turned by 90 degrees (names with a unit).
   const double y_right = x0 - 6 * kSuper - widest - 8 * kSuper;
-  const double width =
-      AxisName(nullptr, options, options.view.axis_y, 0, 0, false);
-  if (options.axis_unit.empty() && width <= y_right - 2 * kSuper) {
-    AxisName(&mat, options, options.view.axis_y, y_right,
-             0.5 * (y0 + y1) + 7 * kSuper, true);
+  const double width = AxisName(nullptr, y_name, 0, 0, false);
+  if (y_name.unit.empty() && width <= y_right - 2 * kSuper) {
+    AxisName(&mat, y_name, y_right, 0.5 * (y0 + y1) + 7 * kSuper, true);
   } else {
     const int w = static_cast<int>(std::ceil(width)) + 4 * kSuper;
     const int h = 30 * kSuper;
     cv::Mat label(h, w, CV_8UC3, Bgr(kBackground));
-    AxisName(&label, options, options.view.axis_y, 0.5 * w, 0.62 * h, false);
+    AxisName(&label, y_name, 0.5 * w, 0.62 * h, false);
     cv::Mat turned;
     cv::rotate(label, turned, cv::ROTATE_90_COUNTERCLOCKWISE);
     const int left = std::max(0, static_cast<int>(y_right) - turned.cols);
@@ -433,14 +444,31 @@ void DrawAxes(Canvas* canvas, const PlotFrame& frame,
     cv::Mat target = mat(roi);
     cv::min(target, turned(cv::Rect(0, 0, roi.width, roi.height)), target);
   }
-  if (!options.title.empty()) {
+  if (!title.empty()) {
     const double title_scale = scale * 1.2;
-    const cv::Size size = TextSize(options.title, title_scale, &baseline);
-    PutText(&mat, options.title,
+    const cv::Size size = TextSize(title, title_scale, &baseline);
+    PutText(&mat, title,
             cv::Point(static_cast<int>(0.5 * (x0 + x1) - 0.5 * size.width),
                       static_cast<int>(y0 - 10 * kSuper)),
             title_scale, black);
   }
+}
+
+// The supersampled canvas averaged down to width x height, as RGB.
+Image ToImage(const cv::Mat& canvas, int width, int height) {
+  cv::Mat small;
+  cv::resize(canvas, small, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+  cv::Mat rgb;
+  cv::cvtColor(small, rgb, cv::COLOR_BGR2RGB);
+  Image image;
+  image.width = rgb.cols;
+  image.height = rgb.rows;
+  image.rgb.resize(static_cast<size_t>(rgb.cols) * rgb.rows * 3);
+  for (int r = 0; r < rgb.rows; ++r) {
+    std::memcpy(image.rgb.data() + static_cast<size_t>(r) * rgb.cols * 3,
+                rgb.ptr(r), static_cast<size_t>(rgb.cols) * 3);
+  }
+  return image;
 }
 
 void CheckDimension(const Eigen::Ref<const Eigen::VectorXd>& x, int d,
@@ -695,21 +723,10 @@ RenderedFigure RenderFigure(const Figure& figure,
   cv::rectangle(mat, cv::Rect(0, 0, l, mat.rows), white, cv::FILLED);
   cv::rectangle(mat, cv::Rect(l + pw, 0, mat.cols - l - pw, mat.rows), white,
                 cv::FILLED);
-  DrawAxes(&canvas, frame, options);
+  DrawAxes(&canvas, frame, StateAxisLabel(options, view.axis_x),
+           StateAxisLabel(options, view.axis_y), options.title);
 
-  cv::Mat small;
-  cv::resize(mat, small, cv::Size(options.width, options.height), 0, 0,
-             cv::INTER_AREA);
-  cv::Mat rgb;
-  cv::cvtColor(small, rgb, cv::COLOR_BGR2RGB);
-  Image& image = result.image;
-  image.width = rgb.cols;
-  image.height = rgb.rows;
-  image.rgb.resize(static_cast<size_t>(rgb.cols) * rgb.rows * 3);
-  for (int r = 0; r < rgb.rows; ++r) {
-    std::memcpy(image.rgb.data() + static_cast<size_t>(r) * rgb.cols * 3,
-                rgb.ptr(r), static_cast<size_t>(rgb.cols) * 3);
-  }
+  result.image = ToImage(mat, options.width, options.height);
   result.frame = PlotFrame(
       range, {static_cast<double>(layout.left), static_cast<double>(layout.top),
               static_cast<double>(plot_w), static_cast<double>(plot_h)});
@@ -745,6 +762,116 @@ Image RenderPanels(const Figure& figure,
     }
   }
   return out;
+}
+
+bool SeriesOptions::IsValid(std::string* why) const {
+  FigureOptions figure;
+  figure.width = width;
+  figure.height = height;
+  figure.range = range;
+  figure.streamlines = false;
+  figure.axis_symbol = symbol;
+  figure.axis_unit = subscript;
+  figure.title = title;
+  return figure.IsValid(why);
+}
+
+RenderedFigure RenderSeries(const SeriesFigure& figure,
+                            const SeriesOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("RenderSeries: " + why);
+  }
+  std::vector<Eigen::Vector2d> points;
+  for (size_t k = 0; k < figure.series.size(); ++k) {
+    const TimeSeries& series = figure.series[k];
+    if (series.t.size() != series.value.size()) {
+      throw std::invalid_argument(
+          "RenderSeries: series " + std::to_string(k) + " has " +
+          std::to_string(series.t.size()) + " times but " +
+          std::to_string(series.value.size()) + " values");
+    }
+    for (size_t i = 0; i < series.t.size(); ++i) {
+      if (!std::isfinite(series.t[i]) || !std::isfinite(series.value[i]) ||
+          (i > 0 && series.t[i] < series.t[i - 1])) {
+        throw std::invalid_argument(
+            "RenderSeries: series " + std::to_string(k) + " sample " +
+            std::to_string(i) + " is not finite or goes back in time");
+      }
+      points.emplace_back(series.t[i], series.value[i]);
+    }
+  }
+  const Layout layout{82, 22, options.title.empty() ? 18 : 42, 64};
+  const int plot_w = options.width - layout.left - layout.right;
+  const int plot_h = options.height - layout.top - layout.bottom;
+  PlotRange range;
+  if (options.range) {
+    range = *options.range;
+  } else {
+    range = {0.0, 1.0, 0.0, 1.0};
+    if (!points.empty()) {
+      range = {points.front().x(), points.front().x(), 0.0, 0.0};
+      for (const Eigen::Vector2d& p : points) {
+        range.x_min = std::min(range.x_min, p.x());
+        range.x_max = std::max(range.x_max, p.x());
+        range.y_min = std::min(range.y_min, p.y());
+        range.y_max = std::max(range.y_max, p.y());
+      }
+    }
+    if (figure.level) {
+      range.y_min = std::min(range.y_min, *figure.level);
+      range.y_max = std::max(range.y_max, *figure.level);
+    }
+    if (!(range.x_max > range.x_min)) range.x_max = range.x_min + 1.0;
+    if (!(range.y_max > range.y_min)) range.y_max = range.y_min + 1.0;
+    range.y_max += 0.05 * range.height();
+  }
+  Canvas canvas(options.width, options.height);
+  const PlotFrame frame(range, {static_cast<double>(layout.left * kSuper),
+                                static_cast<double>(layout.top * kSuper),
+                                static_cast<double>(plot_w * kSuper),
+                                static_cast<double>(plot_h * kSuper)});
+  if (figure.level) {
+    canvas.Polyline({frame.ToPixel({range.x_min, *figure.level}),
+                     frame.ToPixel({range.x_max, *figure.level})},
+                    false, kMarginColour, 1.2, 6.0, 4.0);
+  }
+  for (const int pass : {0, 1}) {
+    for (const TimeSeries& series : figure.series) {
+      const bool nominal = series.kind == TrajectoryKind::kNominal;
+      if (nominal != (pass == 0)) continue;
+      std::vector<Eigen::Vector2d> pixels;
+      for (size_t i = 0; i < series.t.size(); ++i) {
+        pixels.push_back(frame.ToPixel({series.t[i], series.value[i]}));
+      }
+      if (nominal) {
+        canvas.Polyline(pixels, false, kNominalColour, 1.8, 7.0, 4.0);
+      } else {
+        canvas.Polyline(pixels, false, kModulatedColour, 2.0);
+      }
+    }
+  }
+  cv::Mat& mat = canvas.mat();
+  const int l = layout.left * kSuper;
+  const int t = layout.top * kSuper;
+  const int pw = plot_w * kSuper;
+  const int ph = plot_h * kSuper;
+  const cv::Scalar white = Bgr(kBackground);
+  cv::rectangle(mat, cv::Rect(0, 0, mat.cols, t), white, cv::FILLED);
+  cv::rectangle(mat, cv::Rect(0, t + ph, mat.cols, mat.rows - t - ph), white,
+                cv::FILLED);
+  cv::rectangle(mat, cv::Rect(0, 0, l, mat.rows), white, cv::FILLED);
+  cv::rectangle(mat, cv::Rect(l + pw, 0, mat.cols - l - pw, mat.rows), white,
+                cv::FILLED);
+  DrawAxes(&canvas, frame, AxisLabel{"t", "", "s"},
+           AxisLabel{options.symbol, options.subscript, ""}, options.title);
+  RenderedFigure result{ToImage(mat, options.width, options.height),
+                        PlotFrame(range, {static_cast<double>(layout.left),
+                                          static_cast<double>(layout.top),
+                                          static_cast<double>(plot_w),
+                                          static_cast<double>(plot_h)}),
+                        0};
+  return result;
 }
 
 }  // namespace plot

@@ -67,6 +67,12 @@ Glyph GreekGlyph(const std::string& name) {
     glyph.strokes.push_back(oval);
     glyph.strokes.push_back({{0.07, 0.52}, {0.49, 0.52}});
     glyph.advance = 0.72;
+  } else if (name == "Gamma") {
+    // Upright, as capital Greek letters are set in mathematics.
+    glyph.strokes.push_back(
+        {{0.14, 0.0}, {0.14, 0.95}, {0.66, 0.95}, {0.66, 0.84}});
+    glyph.advance = 0.74;
+    return glyph;
   } else {
     return glyph;
   }

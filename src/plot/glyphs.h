@@ -17,7 +17,8 @@ struct Glyph {
   double advance = 0.0;  // pen advance after the glyph
 };
 
-// "xi" and "theta" (lower case, italic); an empty glyph for any other name.
+// "xi" and "theta" (lower case, italic), "Gamma" (capital, upright); an
+// empty glyph for any other name.
 Glyph GreekGlyph(const std::string& name);
 
 }  // namespace plot

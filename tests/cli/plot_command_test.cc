@@ -163,6 +163,8 @@ TEST(PlotCommandTest, RejectsBadFlags) {
   ExpectRejected(kScene, "--escape maybe",
                  "--escape: expected on or off, got 'maybe'");
   ExpectRejected(kScene, "--density 1", "--density: must be within 4..200");
+  ExpectRejected(kScene, "--series speed",
+                 "--series: expected gamma, got 'speed'");
   ExpectRejected(kScene, "--title \"$(printf 'a\tb')\"", "printable ASCII");
   ExpectRejected(kScene, "--size 400,400 --axes '1,2;1,2;2,1;1,2;2,1'",
                  "--size: too small for 5 panels");

@@ -157,6 +157,52 @@ TEST(RenderPanelsTest, TilesPanelsRowByRow) {
               ThrowsMessage<std::invalid_argument>(HasSubstr("columns >= 1")));
 }
 
+TEST(RenderSeriesTest, DrawsSeriesAndLevelAgainstTime) {
+  SeriesFigure figure;
+  TimeSeries modulated;
+  TimeSeries nominal;
+  nominal.kind = TrajectoryKind::kNominal;
+  for (int i = 0; i <= 100; ++i) {
+    const double t = 0.1 * i;
+    modulated.t.push_back(t);
+    modulated.value.push_back(2.0 + std::sin(t));
+    nominal.t.push_back(t);
+    nominal.value.push_back(1.5 + std::sin(t));
+  }
+  figure.series = {modulated, nominal};
+  figure.level = 1.0;
+  SeriesOptions options;
+  options.width = 500;
+  options.height = 300;
+  const RenderedFigure out = RenderSeries(figure, options);
+  EXPECT_EQ(out.image.width, 500);
+  EXPECT_EQ(out.image.height, 300);
+  const PlotRange& r = out.frame.range();
+  EXPECT_LE(r.x_min, 0.0);
+  EXPECT_GE(r.x_max, 10.0);
+  EXPECT_LE(r.y_min, 0.5);
+  EXPECT_GE(r.y_max, 3.0);
+  EXPECT_GT(CountColour(out.image, kModulatedColour), 50);
+  EXPECT_GT(CountColour(out.image, kNominalColour), 20);
+}
+
+TEST(RenderSeriesTest, RejectsBadInput) {
+  SeriesFigure figure;
+  figure.series.push_back({{0.0, 1.0}, {1.0}, TrajectoryKind::kModulated});
+  EXPECT_THAT([&] { RenderSeries(figure, SeriesOptions{}); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("series 0 has 2 times but 1 values")));
+  figure.series[0] = {{1.0, 0.0}, {1.0, 1.0}, TrajectoryKind::kModulated};
+  EXPECT_THAT(
+      [&] { RenderSeries(figure, SeriesOptions{}); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("goes back in time")));
+  SeriesOptions options;
+  options.height = 50;
+  EXPECT_THAT([&] { RenderSeries(SeriesFigure{}, options); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("within 200..4000 pixels")));
+}
+
 TEST(RenderFigureTest, RejectsBadOptions) {
   std::shared_ptr<Modulator<Eigen::Dynamic>> keep;
   const Figure figure = Fig1a(&keep);

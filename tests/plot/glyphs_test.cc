@@ -8,7 +8,7 @@ namespace plot {
 namespace {
 
 TEST(GlyphsTest, XiAndThetaFitTheirBox) {
-  for (const char* name : {"xi", "theta"}) {
+  for (const char* name : {"xi", "theta", "Gamma"}) {
     const Glyph glyph = GreekGlyph(name);
     ASSERT_FALSE(glyph.strokes.empty()) << name;
     EXPECT_GT(glyph.advance, 0.3);

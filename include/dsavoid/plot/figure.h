@@ -121,5 +121,43 @@ RenderedFigure RenderFigure(const Figure& figure, const FigureOptions& options);
 Image RenderPanels(const Figure& figure,
                    const std::vector<FigureOptions>& panels, int columns);
 
+/// A quantity along a trajectory over time, e.g. min_k Gamma_k (paper
+/// Fig. 20b plots the distance to the closest obstacle).
+struct TimeSeries {
+  std::vector<double> t;      ///< Times in s, increasing.
+  std::vector<double> value;  ///< One finite value per time.
+  /// kNominal: dashed red; otherwise solid blue.
+  TrajectoryKind kind = TrajectoryKind::kModulated;
+};
+
+/// What a time-series figure shows.
+struct SeriesFigure {
+  std::vector<TimeSeries> series;
+  /// A dashed horizontal reference line (e.g. Gamma = 1, the boundary).
+  std::optional<double> level;
+};
+
+/// How a time-series figure is drawn, with its defaults.
+struct SeriesOptions {
+  int width = 800;   ///< In [200, 4000].
+  int height = 400;  ///< In [200, 4000].
+  /// x: time (s), y: value. Empty: all samples and the level, y from 0.
+  std::optional<PlotRange> range;
+  /// Name of the value axis, drawn as the axis names of FigureOptions
+  /// ("Gamma" draws a capital Gamma), with a subscript (e.g. "min").
+  std::string symbol = "Gamma";
+  std::string subscript = "min";
+  std::string title;
+
+  /// True if usable; otherwise `why` says what is wrong.
+  bool IsValid(std::string* why) const;
+};
+
+/// Renders the series against time (x: t in s).
+/// @throws std::invalid_argument if the options are invalid, or a series
+///   has sizes that differ, non-finite values or decreasing times.
+RenderedFigure RenderSeries(const SeriesFigure& figure,
+                            const SeriesOptions& options);
+
 }  // namespace plot
 }  // namespace dsavoid
