@@ -1,0 +1,117 @@
+# Perception settings of `dsavoid fit` (include/dsavoid/perception/
+# perception_config.h). These are the built-in defaults: `dsavoid fit`
+# without --config behaves exactly as with this file. Every key is optional;
+# unknown keys, wrong types and values out of range are errors naming the
+# field. Lengths are metres, in the frame of the point cloud.
+version: 1
+
+# Step 1: filters, applied in this order.
+filter:
+  # Keep only points with min <= p <= max on every axis (cloud frame);
+  # null keeps every point. Example: {min: [-1, -1, 0], max: [1, 1, 1.5]}.
+  crop_box: null
+  # Edge of the voxel grid cells (m): each occupied cube becomes the
+  # centroid of its points. 0 disables the grid. >= 0.
+  voxel_size: 0.005
+  # Statistical outlier removal: a point is dropped if its mean distance to
+  # its `neighbours` nearest neighbours exceeds mean + std_ratio * stddev of
+  # that distance over the cloud. Skipped for clouds of <= neighbours points.
+  outliers:
+    enabled: true
+    neighbours: 20     # k >= 1
+    std_ratio: 2.0     # > 0; smaller drops more
+
+# Step 2: the supporting plane (a table), found by RANSAC, kept as an
+# obstacle and removed from the object points.
+plane:
+  enabled: true               # false: no plane; every point is an object point
+  distance_threshold: 0.01    # m, > 0: largest distance of a plane inlier
+  max_iterations: 1000        # RANSAC iterations, >= 1
+  probability: 0.99           # RANSAC confidence, in (0, 1)
+  min_inliers: 500            # fewer inliers: no plane, >= 3
+  # A supporting plane carries its objects on the sensor's side (the PCD
+  # VIEWPOINT). Points over the plane's footprint more than 3 distance
+  # thresholds behind it are counted; the plane is rejected when they
+  # outnumber those in front and exceed max_behind_fraction x inliers (a
+  # wall or the far floor behind the table, a face of a box). In [0, 1].
+  max_behind_fraction: 0.02
+  # Planes tried, >= 1: after a rejection, RANSAC runs again without the
+  # rejected plane's inliers.
+  max_attempts: 3
+  # The up direction in the cloud frame if known, e.g. [0, -1, 0] for a
+  # level camera with y down; then only planes whose normal is within
+  # max_tilt_deg (in (0, 90]) of it can be the support. null: any plane.
+  up: null
+  max_tilt_deg: 20
+  # Object points once a plane is found: all (every non-inlier), above
+  # (on the sensor's side), above_footprint (above and over the footprint:
+  # the objects standing on the table).
+  objects: above_footprint
+  # Growth of the footprint (the inliers' in-plane bounding rectangle), m,
+  # >= 0, for above_footprint and the behind test.
+  footprint_margin: 0.02
+  # The table obstacle (paper Sec. 8.3.1): a flat superellipsoid
+  # (u/a)^(2p) + (v/b)^(2p) + (w/c)^(2q) in the plane frame, its top face
+  # `margin` above the highest inlier, its in-plane axes the exact scale of
+  # the footprint that contains every inlier, plus the margin.
+  envelope:
+    thickness: 0.04       # m, > 0: 2c (grown if the inliers spread more)
+    in_plane_power: 3     # p > 1/2 (1 is round; larger is more rectangular)
+    across_power: 2       # q > 1/2
+    margin: 0.005         # m, >= 0
+
+# Step 3: Euclidean clustering of the object points.
+clustering:
+  tolerance: 0.02      # m, > 0: largest gap between points of one cluster
+  min_points: 100      # >= 1: smaller clusters are dropped (noise)
+  max_points: 200000   # >= min_points: larger clusters are dropped
+  max_clusters: 50     # >= 1: only the largest this many are fitted
+
+# Steps 4-7: the envelope of each cluster (envelope_fit.h): single-view
+# completion, a superquadric fitted with Ceres and scaled to contain every
+# point, or the convex-hull polytope when the superquadric is not good.
+fit:
+  noise_margin: 0.002     # m, >= 0: clearance of every point inside a
+                          # superquadric; outward shift of hull planes
+  max_volume_ratio: 1.6   # > 1: a superquadric larger than this times the
+                          # cluster's convex hull is loose: hull instead
+  flat_ratio: 0.05        # [0, 1): flat if sigma3 < flat_ratio sigma1 (PCA)
+  collinear_ratio: 0.05   # [0, 1): collinear if sigma2 < collinear_ratio
+                          # sigma1; degenerate clusters go to the hull
+  min_thickness: 0.001    # m, > 0: degenerate clusters are thickened by
+                          # max(noise_margin, min_thickness) to get a 3-D hull
+  min_points: 20          # >= 1: smaller clusters skip the fit (hull)
+  polytope_smoothing: 0.05  # [1e-4, 1]: rounding r of the hull polytope;
+                            # its envelope lies within (1 + r) x the hull
+  # A single view shows only the front of an object: every visible point
+  # gets a virtual twin behind it on its viewing ray, mirrored about a plane
+  # across the view at the depth of the object's silhouette (assumes a
+  # convex object symmetric about that plane; docs/perception.md).
+  partial_view:
+    enabled: true
+    min_depth_ratio: 1.0  # >= 0: the object is at least this times its
+                          # smaller visible width deep
+    extend_to_support_plane: true  # with a plane: envelopes reach down to it
+  hull:
+    merge_angle_deg: 5    # [0, 30]: hull facets closer than this in angle
+                          # merge into one plane
+    max_planes: 100       # 0 (no limit) or >= 4: if more planes remain, the
+                          # merge angle widens (each plane costs a dot
+                          # product per Gamma evaluation)
+  # The Ceres superquadric fit (superquadric_fit.h).
+  superquadric:
+    max_iterations: 100          # Levenberg-Marquardt iterations, >= 1
+    function_tolerance: 1.0e-5   # stop at this relative cost decrease, (0, 1)
+    parameter_tolerance: 1.0e-5  # or at this relative step size, (0, 1)
+    max_fit_points: 256      # >= 20: larger clusters are subsampled for the
+                             # surface fit (the enclosing step uses all)
+    axis_probe_iterations: 3 # >= 0: short solves with each principal axis
+                             # as the z axis pick the best one; 0: no probes
+    axis_probe_points: 64    # >= 20: points of those probes
+    try_all_axes: false      # full solves with every axis instead (slower)
+    loss_scale: 0.02         # > 0: Cauchy loss scale, fraction of the
+                             # cluster size (larger residuals = outliers)
+    eps_min: 0.1             # exponent bounds, 0.1 <= eps_min < eps_max
+    eps_max: 1.9             # <= 1.9: every envelope is convex and C1
+    max_axis_ratio: 1.5      # > 1: largest axis, in cluster sizes (partial
+                             # views otherwise admit huge thin slabs)

@@ -1,0 +1,214 @@
+#pragma once
+/// @file
+/// Settings of the perception pipeline (pipeline.h), as read from
+/// `configs/perception.yaml`. Every field has a default here; a config file
+/// overrides any subset of them. The file is read strictly, like the scene
+/// file: unknown keys, repeated keys, wrong types, non-finite numbers and
+/// values out of range are errors naming the file and the field
+/// (`perception.yaml: plane.distance_threshold: must be > 0, got -1`).
+///
+/// File format (version 1; every key optional; see configs/perception.yaml
+/// for the documented defaults):
+///
+/// ```yaml
+/// version: 1
+/// filter:
+///   crop_box: {min: [x, y, z], max: [x, y, z]}   # or null (no crop)
+///   voxel_size: 0.005          # m; 0 disables the voxel grid
+///   outliers: {enabled: true, neighbours: 20, std_ratio: 2.0}
+/// plane:
+///   enabled: true
+///   distance_threshold: 0.01   # m
+///   max_iterations: 1000
+///   probability: 0.99
+///   min_inliers: 500
+///   max_attempts: 3
+///   up: null                   # or [x, y, z]
+///   max_tilt_deg: 20
+///   max_behind_fraction: 0.02
+///   objects: above_footprint   # all | above | above_footprint
+///   footprint_margin: 0.02     # m
+///   envelope: {thickness: 0.04, in_plane_power: 3, across_power: 2,
+///              margin: 0.005}
+/// clustering: {tolerance: 0.02, min_points: 100, max_points: 200000,
+///              max_clusters: 50}
+/// fit:
+///   noise_margin: 0.002        # m
+///   max_volume_ratio: 1.6
+///   flat_ratio: 0.05
+///   collinear_ratio: 0.05
+///   min_thickness: 0.001       # m
+///   min_points: 20
+///   polytope_smoothing: 0.05
+///   partial_view: {enabled: true, min_depth_ratio: 1.0,
+///                  extend_to_support_plane: true}
+///   hull: {merge_angle_deg: 5, max_planes: 100}
+///   superquadric: {max_iterations: 100, function_tolerance: 1e-5,
+///                  parameter_tolerance: 1e-5, max_fit_points: 256,
+///                  axis_probe_iterations: 3, axis_probe_points: 64,
+///                  try_all_axes: false, loss_scale: 0.02, eps_min: 0.1,
+///                  eps_max: 1.9, max_axis_ratio: 1.5}
+/// ```
+
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "dsavoid/perception/envelope_fit.h"
+
+namespace dsavoid {
+
+/// An axis-aligned box in the cloud frame S (metres): points with
+/// min <= p <= max (every coordinate) are kept.
+struct CropBox {
+  Eigen::Vector3d min = Eigen::Vector3d::Constant(-1.0);
+  Eigen::Vector3d max = Eigen::Vector3d::Constant(1.0);
+};
+
+/// Pipeline step 1: crop, voxel grid, statistical outlier removal.
+struct FilterConfig {
+  /// Optional crop box (applied first); none keeps every point.
+  std::optional<CropBox> crop_box;
+  /// Edge of the voxel grid cells, metres (each occupied cell becomes the
+  /// centroid of its points); 0 disables the grid. >= 0.
+  double voxel_size = 0.005;
+  /// Statistical outlier removal: a point is dropped if the mean distance
+  /// to its `outlier_neighbours` nearest neighbours exceeds
+  /// mean + outlier_std_ratio * stddev of that distance over the cloud.
+  bool outlier_removal = true;
+  int outlier_neighbours = 20;     ///< k >= 1.
+  double outlier_std_ratio = 2.0;  ///< > 0.
+
+  /// True if every value is in range; otherwise `why` (if non-null) names
+  /// the first bad field as in the file (`filter.voxel_size: ...`).
+  bool IsValid(std::string* why) const;
+};
+
+/// Which points remain object points once a supporting plane is found.
+enum class ObjectRegion {
+  kAll,             ///< Every point that is not a plane inlier.
+  kAbove,           ///< Points on the sensor's side of the plane.
+  kAboveFootprint,  ///< Above, and over the plane's footprint (a prism).
+};
+
+/// "all", "above" or "above_footprint".
+const char* ToString(ObjectRegion region);
+
+/// The envelope of the supporting plane, as the paper models its table
+/// (Sec. 8.3.1): a flat superellipsoid below the objects, large in-plane,
+/// Gamma = (u/a)^(2 p) + (v/b)^(2 p) + (w/c)^(2 q) in the plane frame
+/// (u, v in-plane, w along the normal), p = in_plane_power,
+/// q = across_power.
+struct PlaneEnvelopeConfig {
+  /// Full thickness 2c of the slab, metres (> 0): its top face sits
+  /// `margin` above the highest inlier, the rest extends below the plane.
+  double thickness = 0.04;
+  double in_plane_power = 3.0;  ///< p > 1/2 (convex, C1).
+  double across_power = 2.0;    ///< q > 1/2.
+  /// Clearance above the highest inlier, metres (>= 0).
+  double margin = 0.005;
+};
+
+/// Pipeline step 2: the supporting plane (RANSAC).
+struct PlaneConfig {
+  /// false: never look for a plane (every point is an object point).
+  bool enabled = true;
+  /// Largest distance of an inlier to the plane, metres (> 0).
+  double distance_threshold = 0.01;
+  int max_iterations = 1000;  ///< RANSAC iterations, >= 1.
+  /// RANSAC's probability of drawing one outlier-free sample, in (0, 1).
+  double probability = 0.99;
+  /// Fewer inliers than this: no plane (>= 3).
+  int min_inliers = 500;
+  /// Planes tried (>= 1): when the largest plane is rejected by the
+  /// support test or the tilt test below (a wall or the far floor seen
+  /// behind the table, a face of a box), RANSAC runs again on the points
+  /// that are not its inliers, up to this many times.
+  int max_attempts = 3;
+  /// The up direction in the cloud frame, if known (e.g. from the robot's
+  /// kinematics; non-zero, any length): then only planes whose normal lies
+  /// within max_tilt_deg of it (either sign) can be the support. None: any
+  /// orientation.
+  std::optional<Eigen::Vector3d> up;
+  /// In (0, 90] degrees.
+  double max_tilt_deg = 20.0;
+  /// A supporting plane carries its objects on the sensor's side. Points
+  /// over its footprint that lie more than 3 distance thresholds behind it
+  /// are counted; the plane is rejected (plane = none) if they are more
+  /// than the points in front of it and more than this fraction of the
+  /// inliers (a face of a box seen at an angle, with the other faces behind
+  /// it). In [0, 1].
+  double max_behind_fraction = 0.02;
+  ObjectRegion objects = ObjectRegion::kAboveFootprint;
+  /// Growth of the footprint (the inliers' in-plane bounding rectangle)
+  /// for kAboveFootprint and for the behind test, metres (>= 0).
+  double footprint_margin = 0.02;
+  PlaneEnvelopeConfig envelope;
+
+  /// As FilterConfig::IsValid (fields `plane.*`).
+  bool IsValid(std::string* why) const;
+};
+
+/// Pipeline step 3: Euclidean clustering of the object points.
+struct ClusteringConfig {
+  /// Largest gap between two points of one cluster, metres (> 0).
+  double tolerance = 0.02;
+  /// Clusters with fewer points are dropped (counted), >= 1.
+  int min_points = 100;
+  /// Clusters with more points are dropped (counted), >= min_points.
+  int max_points = 200000;
+  /// Only the largest this many clusters are fitted (>= 1); the rest are
+  /// dropped (counted).
+  int max_clusters = 50;
+
+  /// As FilterConfig::IsValid (fields `clustering.*`).
+  bool IsValid(std::string* why) const;
+};
+
+/// The defaults of FitConfig::envelope: FitEnvelope's, with single-view
+/// completion on and objects extended down to the supporting plane.
+inline EnvelopeOptions DefaultEnvelopeOptions() {
+  EnvelopeOptions options;
+  options.partial_view.enabled = true;
+  options.partial_view.extend_to_support_plane = true;
+  return options;
+}
+
+/// Pipeline steps 4-7: the envelope of each cluster (envelope_fit.h).
+struct FitConfig {
+  /// FitEnvelope's options. The pipeline sets, per cloud,
+  /// partial_view.viewpoint_C (the PCD VIEWPOINT origin) and
+  /// partial_view.support_plane_C (the supporting plane, oriented towards
+  /// the sensor); extend_to_support_plane only applies when a plane was
+  /// found.
+  EnvelopeOptions envelope = DefaultEnvelopeOptions();
+
+  /// As FilterConfig::IsValid (fields `fit.*`).
+  bool IsValid(std::string* why) const;
+};
+
+/// Everything the pipeline needs.
+struct PerceptionConfig {
+  FilterConfig filter;
+  PlaneConfig plane;
+  ClusteringConfig clustering;
+  FitConfig fit;
+
+  /// True if every value is in range; otherwise `why` (if non-null) names
+  /// the first bad field (`plane.distance_threshold: must be > 0, got 0`).
+  bool IsValid(std::string* why) const;
+};
+
+/// Reads and validates a perception config file.
+/// @throws SceneError `<path>: <field>: <problem>` for a missing file, a
+///   YAML syntax error, an unknown or repeated key, a wrong type, a
+///   non-finite number or a value out of range.
+PerceptionConfig LoadPerceptionConfig(const std::string& path);
+
+/// Parses config YAML text; `source_name` stands for the file in messages.
+/// @throws SceneError as LoadPerceptionConfig.
+PerceptionConfig ParsePerceptionConfig(const std::string& yaml_text,
+                                       const std::string& source_name);
+
+}  // namespace dsavoid

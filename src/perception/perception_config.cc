@@ -1,0 +1,439 @@
+#include "dsavoid/perception/perception_config.h"
+
+#include <cmath>
+
+#include "dsavoid/io/scene.h"
+#include "dsavoid/io/text_file.h"
+#include "dsavoid/io/yaml_field.h"
+
+namespace dsavoid {
+namespace {
+
+// Collects the first failed check as `<field>: <problem>`.
+class Checker {
+ public:
+  explicit Checker(std::string* why) : why_(why) {}
+
+  bool ok() const { return ok_; }
+
+  void Require(bool condition, const std::string& field,
+               const std::string& problem) {
+    if (!ok_ || condition) return;
+    ok_ = false;
+    if (why_ != nullptr) *why_ = field + ": " + problem;
+  }
+  void Above(double value, double bound, const std::string& field) {
+    Require(
+        std::isfinite(value) && value > bound, field,
+        "must be > " + FormatNumber(bound) + ", got " + FormatNumber(value));
+  }
+  void AtLeast(double value, double bound, const std::string& field) {
+    Require(
+        std::isfinite(value) && value >= bound, field,
+        "must be >= " + FormatNumber(bound) + ", got " + FormatNumber(value));
+  }
+  void Within(double value, double lo, double hi, const std::string& field) {
+    Require(std::isfinite(value) && value >= lo && value <= hi, field,
+            "must be in [" + FormatNumber(lo) + ", " + FormatNumber(hi) +
+                "], got " + FormatNumber(value));
+  }
+
+ private:
+  std::string* why_;
+  bool ok_ = true;
+};
+
+// Throws the problem IsValid found (`<field path>: <problem>`) as a
+// SceneError of the file.
+[[noreturn]] void FailAt(const YamlField& root, const std::string& why) {
+  const std::size_t colon = why.find(": ");
+  throw SceneError(root.file(), why.substr(0, colon),
+                   colon == std::string::npos ? why : why.substr(colon + 2));
+}
+
+int IntegerAtLeast(const YamlField& field, int bound) {
+  const int value = field.Integer();
+  if (value < bound) {
+    field.Fail("must be >= " + std::to_string(bound) + ", got " +
+               std::to_string(value));
+  }
+  return value;
+}
+
+double NumberIn(const YamlField& field, double lo, double hi) {
+  const double value = field.Number();
+  if (value < lo || value > hi) {
+    field.Fail("must be in [" + FormatNumber(lo) + ", " + FormatNumber(hi) +
+               "], got " + FormatNumber(value));
+  }
+  return value;
+}
+
+// A number in [lo, hi).
+double NumberBelow(const YamlField& field, double lo, double hi) {
+  const double value = field.Number();
+  if (!(value >= lo && value < hi)) {
+    field.Fail("must be in [" + FormatNumber(lo) + ", " + FormatNumber(hi) +
+               "), got " + FormatNumber(value));
+  }
+  return value;
+}
+
+double NumberOpen(const YamlField& field, double lo, double hi) {
+  const double value = field.Number();
+  if (!(value > lo && value < hi)) {
+    field.Fail("must be in (" + FormatNumber(lo) + ", " + FormatNumber(hi) +
+               "), got " + FormatNumber(value));
+  }
+  return value;
+}
+
+bool IsNull(const YamlField& field) {
+  return field.IsDefined() && field.node().IsNull();
+}
+
+void ReadFilter(const YamlField& field, FilterConfig* config) {
+  field.ExpectMap({"crop_box", "voxel_size", "outliers"});
+  const YamlField crop = field.Child("crop_box");
+  if (crop.IsDefined() && !IsNull(crop)) {
+    crop.ExpectMap({"min", "max"});
+    CropBox box;
+    box.min = crop.Required("min").Vector(3);
+    box.max = crop.Required("max").Vector(3);
+    for (int i = 0; i < 3; ++i) {
+      if (!(box.min[i] < box.max[i])) {
+        crop.Required("max").Element(i).Fail(
+            "must be > min[" + std::to_string(i) + "] = " +
+            FormatNumber(box.min[i]) + ", got " + FormatNumber(box.max[i]));
+      }
+    }
+    config->crop_box = box;
+  } else if (IsNull(crop)) {
+    config->crop_box.reset();
+  }
+  const YamlField voxel = field.Child("voxel_size");
+  if (voxel.IsDefined()) config->voxel_size = voxel.NumberAtLeast(0.0);
+  const YamlField outliers = field.Child("outliers");
+  if (outliers.IsDefined()) {
+    outliers.ExpectMap({"enabled", "neighbours", "std_ratio"});
+    const YamlField enabled = outliers.Child("enabled");
+    if (enabled.IsDefined()) config->outlier_removal = enabled.Boolean();
+    const YamlField k = outliers.Child("neighbours");
+    if (k.IsDefined()) config->outlier_neighbours = IntegerAtLeast(k, 1);
+    const YamlField ratio = outliers.Child("std_ratio");
+    if (ratio.IsDefined()) config->outlier_std_ratio = ratio.NumberAbove(0.0);
+  }
+}
+
+ObjectRegion ReadObjectRegion(const YamlField& field) {
+  const std::string name = field.String();
+  for (ObjectRegion region : {ObjectRegion::kAll, ObjectRegion::kAbove,
+                              ObjectRegion::kAboveFootprint}) {
+    if (name == ToString(region)) return region;
+  }
+  field.Fail("unknown value '" + name +
+             "' (expected one of: all, above, above_footprint)");
+}
+
+void ReadPlane(const YamlField& field, PlaneConfig* config) {
+  field.ExpectMap({"enabled", "distance_threshold", "max_iterations",
+                   "probability", "min_inliers", "max_attempts", "up",
+                   "max_tilt_deg", "max_behind_fraction", "objects",
+                   "footprint_margin", "envelope"});
+  const YamlField enabled = field.Child("enabled");
+  if (enabled.IsDefined()) config->enabled = enabled.Boolean();
+  const YamlField threshold = field.Child("distance_threshold");
+  if (threshold.IsDefined()) {
+    config->distance_threshold = threshold.NumberAbove(0.0);
+  }
+  const YamlField iterations = field.Child("max_iterations");
+  if (iterations.IsDefined()) {
+    config->max_iterations = IntegerAtLeast(iterations, 1);
+  }
+  const YamlField probability = field.Child("probability");
+  if (probability.IsDefined()) {
+    config->probability = NumberOpen(probability, 0.0, 1.0);
+  }
+  const YamlField min_inliers = field.Child("min_inliers");
+  if (min_inliers.IsDefined()) {
+    config->min_inliers = IntegerAtLeast(min_inliers, 3);
+  }
+  const YamlField attempts = field.Child("max_attempts");
+  if (attempts.IsDefined()) config->max_attempts = IntegerAtLeast(attempts, 1);
+  const YamlField up = field.Child("up");
+  if (up.IsDefined() && !IsNull(up)) {
+    const Eigen::Vector3d direction = up.Vector(3);
+    if (!(direction.norm() > 0)) up.Fail("must not be the zero vector");
+    config->up = direction;
+  } else if (IsNull(up)) {
+    config->up.reset();
+  }
+  const YamlField tilt = field.Child("max_tilt_deg");
+  if (tilt.IsDefined()) {
+    config->max_tilt_deg = tilt.NumberAbove(0.0);
+    if (config->max_tilt_deg > 90.0) {
+      tilt.Fail("must be <= 90, got " + FormatNumber(config->max_tilt_deg));
+    }
+  }
+  const YamlField behind = field.Child("max_behind_fraction");
+  if (behind.IsDefined()) {
+    config->max_behind_fraction = NumberIn(behind, 0.0, 1.0);
+  }
+  const YamlField objects = field.Child("objects");
+  if (objects.IsDefined()) config->objects = ReadObjectRegion(objects);
+  const YamlField footprint = field.Child("footprint_margin");
+  if (footprint.IsDefined()) {
+    config->footprint_margin = footprint.NumberAtLeast(0.0);
+  }
+  const YamlField envelope = field.Child("envelope");
+  if (envelope.IsDefined()) {
+    envelope.ExpectMap(
+        {"thickness", "in_plane_power", "across_power", "margin"});
+    PlaneEnvelopeConfig& e = config->envelope;
+    const YamlField thickness = envelope.Child("thickness");
+    if (thickness.IsDefined()) e.thickness = thickness.NumberAbove(0.0);
+    const YamlField in_plane = envelope.Child("in_plane_power");
+    if (in_plane.IsDefined()) e.in_plane_power = in_plane.NumberAbove(0.5);
+    const YamlField across = envelope.Child("across_power");
+    if (across.IsDefined()) e.across_power = across.NumberAbove(0.5);
+    const YamlField margin = envelope.Child("margin");
+    if (margin.IsDefined()) e.margin = margin.NumberAtLeast(0.0);
+  }
+}
+
+void ReadClustering(const YamlField& field, ClusteringConfig* config) {
+  field.ExpectMap({"tolerance", "min_points", "max_points", "max_clusters"});
+  const YamlField tolerance = field.Child("tolerance");
+  if (tolerance.IsDefined()) config->tolerance = tolerance.NumberAbove(0.0);
+  const YamlField min_points = field.Child("min_points");
+  if (min_points.IsDefined()) {
+    config->min_points = IntegerAtLeast(min_points, 1);
+  }
+  const YamlField max_points = field.Child("max_points");
+  if (max_points.IsDefined()) {
+    config->max_points = IntegerAtLeast(max_points, 1);
+  }
+  const YamlField max_clusters = field.Child("max_clusters");
+  if (max_clusters.IsDefined()) {
+    config->max_clusters = IntegerAtLeast(max_clusters, 1);
+  }
+}
+
+void ReadSuperquadric(const YamlField& field, SuperquadricFitOptions* o) {
+  field.ExpectMap({"max_iterations", "function_tolerance",
+                   "parameter_tolerance", "max_fit_points",
+                   "axis_probe_iterations", "axis_probe_points", "try_all_axes",
+                   "loss_scale", "eps_min", "eps_max", "max_axis_ratio"});
+  const YamlField iterations = field.Child("max_iterations");
+  if (iterations.IsDefined()) o->max_iterations = IntegerAtLeast(iterations, 1);
+  const YamlField tolerance = field.Child("function_tolerance");
+  if (tolerance.IsDefined()) {
+    o->function_tolerance = NumberOpen(tolerance, 0.0, 1.0);
+  }
+  const YamlField parameter = field.Child("parameter_tolerance");
+  if (parameter.IsDefined()) {
+    o->parameter_tolerance = NumberOpen(parameter, 0.0, 1.0);
+  }
+  const YamlField fit_points = field.Child("max_fit_points");
+  if (fit_points.IsDefined()) {
+    o->max_fit_points = IntegerAtLeast(fit_points, 20);
+  }
+  const YamlField probe_iterations = field.Child("axis_probe_iterations");
+  if (probe_iterations.IsDefined()) {
+    o->axis_probe_iterations = IntegerAtLeast(probe_iterations, 0);
+  }
+  const YamlField probe_points = field.Child("axis_probe_points");
+  if (probe_points.IsDefined()) {
+    o->axis_probe_points = IntegerAtLeast(probe_points, 20);
+  }
+  const YamlField all_axes = field.Child("try_all_axes");
+  if (all_axes.IsDefined()) o->try_all_axes = all_axes.Boolean();
+  const YamlField loss = field.Child("loss_scale");
+  if (loss.IsDefined()) o->loss_scale = loss.NumberAbove(0.0);
+  const YamlField eps_min = field.Child("eps_min");
+  if (eps_min.IsDefined()) {
+    o->eps_min = NumberIn(eps_min, kSuperquadricEpsMin, kSuperquadricEpsMax);
+  }
+  const YamlField eps_max = field.Child("eps_max");
+  if (eps_max.IsDefined()) {
+    o->eps_max = NumberIn(eps_max, kSuperquadricEpsMin, kSuperquadricEpsMax);
+  }
+  const YamlField axis_ratio = field.Child("max_axis_ratio");
+  if (axis_ratio.IsDefined()) o->max_axis_ratio = axis_ratio.NumberAbove(1.0);
+}
+
+void ReadFit(const YamlField& field, FitConfig* config) {
+  field.ExpectMap({"noise_margin", "max_volume_ratio", "flat_ratio",
+                   "collinear_ratio", "min_thickness", "min_points",
+                   "polytope_smoothing", "partial_view", "hull",
+                   "superquadric"});
+  EnvelopeOptions& e = config->envelope;
+  const YamlField margin = field.Child("noise_margin");
+  if (margin.IsDefined()) e.noise_margin = margin.NumberAtLeast(0.0);
+  const YamlField ratio = field.Child("max_volume_ratio");
+  if (ratio.IsDefined()) e.max_volume_ratio = ratio.NumberAbove(1.0);
+  const YamlField flat = field.Child("flat_ratio");
+  if (flat.IsDefined()) e.flat_ratio = NumberBelow(flat, 0.0, 1.0);
+  const YamlField collinear = field.Child("collinear_ratio");
+  if (collinear.IsDefined()) {
+    e.collinear_ratio = NumberBelow(collinear, 0.0, 1.0);
+  }
+  const YamlField thickness = field.Child("min_thickness");
+  if (thickness.IsDefined()) e.min_thickness = thickness.NumberAbove(0.0);
+  const YamlField min_points = field.Child("min_points");
+  if (min_points.IsDefined()) e.min_points = IntegerAtLeast(min_points, 1);
+  const YamlField smoothing = field.Child("polytope_smoothing");
+  if (smoothing.IsDefined()) {
+    e.polytope_smoothing = NumberIn(smoothing, kMinPolytopeSmoothing, 1.0);
+  }
+  const YamlField partial = field.Child("partial_view");
+  if (partial.IsDefined()) {
+    partial.ExpectMap(
+        {"enabled", "min_depth_ratio", "extend_to_support_plane"});
+    const YamlField enabled = partial.Child("enabled");
+    if (enabled.IsDefined()) e.partial_view.enabled = enabled.Boolean();
+    const YamlField depth = partial.Child("min_depth_ratio");
+    if (depth.IsDefined()) {
+      e.partial_view.min_depth_ratio = depth.NumberAtLeast(0.0);
+    }
+    const YamlField extend = partial.Child("extend_to_support_plane");
+    if (extend.IsDefined()) {
+      e.partial_view.extend_to_support_plane = extend.Boolean();
+    }
+  }
+  const YamlField hull = field.Child("hull");
+  if (hull.IsDefined()) {
+    hull.ExpectMap({"merge_angle_deg", "max_planes"});
+    const YamlField angle = hull.Child("merge_angle_deg");
+    if (angle.IsDefined()) e.hull.merge_angle_deg = NumberIn(angle, 0.0, 30.0);
+    const YamlField planes = hull.Child("max_planes");
+    if (planes.IsDefined()) {
+      e.hull.max_planes = IntegerAtLeast(planes, 0);
+      if (e.hull.max_planes > 0 && e.hull.max_planes < 4) {
+        planes.Fail("must be 0 (no limit) or >= 4, got " +
+                    std::to_string(e.hull.max_planes));
+      }
+    }
+  }
+  const YamlField superquadric = field.Child("superquadric");
+  if (superquadric.IsDefined()) ReadSuperquadric(superquadric, &e.superquadric);
+}
+
+}  // namespace
+
+const char* ToString(ObjectRegion region) {
+  switch (region) {
+    case ObjectRegion::kAll:
+      return "all";
+    case ObjectRegion::kAbove:
+      return "above";
+    case ObjectRegion::kAboveFootprint:
+      return "above_footprint";
+  }
+  return "all";
+}
+
+bool FilterConfig::IsValid(std::string* why) const {
+  Checker check(why);
+  if (crop_box) {
+    for (int i = 0; i < 3; ++i) {
+      const std::string index = "[" + std::to_string(i) + "]";
+      const double lo = crop_box->min[i];
+      const double hi = crop_box->max[i];
+      check.Require(std::isfinite(lo), "filter.crop_box.min" + index,
+                    "must be finite, got " + FormatNumber(lo));
+      check.Require(std::isfinite(hi) && hi > lo, "filter.crop_box.max" + index,
+                    "must be finite and > min" + index + " = " +
+                        FormatNumber(lo) + ", got " + FormatNumber(hi));
+    }
+  }
+  check.AtLeast(voxel_size, 0.0, "filter.voxel_size");
+  check.AtLeast(outlier_neighbours, 1, "filter.outliers.neighbours");
+  check.Above(outlier_std_ratio, 0.0, "filter.outliers.std_ratio");
+  return check.ok();
+}
+
+bool PlaneConfig::IsValid(std::string* why) const {
+  Checker check(why);
+  check.Above(distance_threshold, 0.0, "plane.distance_threshold");
+  check.AtLeast(max_iterations, 1, "plane.max_iterations");
+  check.Require(probability > 0 && probability < 1, "plane.probability",
+                "must be in (0, 1), got " + FormatNumber(probability));
+  check.AtLeast(min_inliers, 3, "plane.min_inliers");
+  check.AtLeast(max_attempts, 1, "plane.max_attempts");
+  if (up) {
+    check.Require(up->allFinite() && up->norm() > 0, "plane.up",
+                  "must be finite and non-zero");
+  }
+  check.Within(max_tilt_deg, 1e-300, 90.0, "plane.max_tilt_deg");
+  check.Within(max_behind_fraction, 0.0, 1.0, "plane.max_behind_fraction");
+  check.AtLeast(footprint_margin, 0.0, "plane.footprint_margin");
+  check.Above(envelope.thickness, 0.0, "plane.envelope.thickness");
+  check.Above(envelope.in_plane_power, 0.5, "plane.envelope.in_plane_power");
+  check.Above(envelope.across_power, 0.5, "plane.envelope.across_power");
+  check.AtLeast(envelope.margin, 0.0, "plane.envelope.margin");
+  return check.ok();
+}
+
+bool ClusteringConfig::IsValid(std::string* why) const {
+  Checker check(why);
+  check.Above(tolerance, 0.0, "clustering.tolerance");
+  check.AtLeast(min_points, 1, "clustering.min_points");
+  check.Require(
+      max_points >= min_points, "clustering.max_points",
+      "must be >= clustering.min_points = " + std::to_string(min_points) +
+          ", got " + std::to_string(max_points));
+  check.AtLeast(max_clusters, 1, "clustering.max_clusters");
+  return check.ok();
+}
+
+bool FitConfig::IsValid(std::string* why) const {
+  Checker check(why);
+  std::string problem;
+  check.Require(envelope.IsValid(&problem), "fit", problem);
+  return check.ok();
+}
+
+bool PerceptionConfig::IsValid(std::string* why) const {
+  return filter.IsValid(why) && plane.IsValid(why) && clustering.IsValid(why) &&
+         fit.IsValid(why);
+}
+
+PerceptionConfig ParsePerceptionConfig(const std::string& yaml_text,
+                                       const std::string& source_name) {
+  const YamlField root(ParseYamlDocument(yaml_text, source_name), source_name,
+                       "");
+  PerceptionConfig config;
+  if (!root.IsDefined() || root.node().IsNull()) return config;  // empty
+  root.ExpectMap({"version", "filter", "plane", "clustering", "fit"});
+  const YamlField version = root.Child("version");
+  if (version.IsDefined() && version.Integer() != 1) {
+    version.Fail("unsupported version " + version.String() + " (expected 1)");
+  }
+  const YamlField filter = root.Child("filter");
+  if (filter.IsDefined()) ReadFilter(filter, &config.filter);
+  const YamlField plane = root.Child("plane");
+  if (plane.IsDefined()) ReadPlane(plane, &config.plane);
+  const YamlField clustering = root.Child("clustering");
+  if (clustering.IsDefined()) {
+    ReadClustering(clustering, &config.clustering);
+  }
+  const YamlField fit = root.Child("fit");
+  if (fit.IsDefined()) ReadFit(fit, &config.fit);
+  // Checks that involve several keys (e.g. eps_min < eps_max).
+  std::string why;
+  if (!config.IsValid(&why)) FailAt(root, why);
+  return config;
+}
+
+PerceptionConfig LoadPerceptionConfig(const std::string& path) {
+  std::string text;
+  try {
+    text = ReadTextFile(path);
+  } catch (const InputError& e) {
+    throw SceneError(e.file(), e.field(), e.problem());
+  }
+  return ParsePerceptionConfig(text, path);
+}
+
+}  // namespace dsavoid

@@ -1,0 +1,241 @@
+#include "dsavoid/perception/pipeline.h"
+
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "../io/temp_dir.h"
+#include "dsavoid/io/pcd_reader.h"
+#include "dsavoid/io/pcd_writer.h"
+#include "synthetic_scene.h"
+
+namespace dsavoid {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string DataFile(const std::string& name) {
+  return std::string(DSAVOID_SOURCE_DIR) + "/../shared/data/pcd/" + name;
+}
+
+double GammaAt(const PerceivedObject& object, const Eigen::Vector3d& p) {
+  return object.obstacle->Gamma(Vec<Eigen::Dynamic>(p));
+}
+
+// Every envelope contains every point of its cluster, and the result is
+// consistent (labels, counts, timing).
+void ExpectConsistent(const PerceptionResult& r) {
+  ASSERT_EQ(r.status, PerceptionStatus::kOk) << r.message;
+  int clustered = 0;
+  for (std::size_t k = 0; k < r.objects.size(); ++k) {
+    const PerceivedObject& object = r.objects[k];
+    EXPECT_EQ(object.id, static_cast<int>(k));
+    ASSERT_TRUE(object.obstacle.has_value()) << object.id;
+    EXPECT_EQ(object.coverage, 1.0);
+    EXPECT_EQ(object.obstacle->name(), "object" + std::to_string(k));
+    for (Eigen::Index i = 0; i < object.points_S.cols(); ++i) {
+      ASSERT_LE(GammaAt(object, object.points_S.col(i)), 1.0)
+          << "object " << k << " point " << i;
+    }
+    EXPECT_GT(object.volume, 0.0);
+    clustered += static_cast<int>(object.points_S.cols());
+  }
+  EXPECT_EQ(clustered, r.counts.clustered_points);
+  ASSERT_EQ(r.labels.size(),
+            static_cast<std::size_t>(r.filtered_points_S.cols()));
+  int plane_labels = 0;
+  std::vector<int> per_object(r.objects.size(), 0);
+  for (int label : r.labels) {
+    if (label == kLabelPlane) ++plane_labels;
+    if (label >= 0) ++per_object.at(static_cast<std::size_t>(label));
+  }
+  EXPECT_EQ(plane_labels, r.counts.plane_inliers);
+  for (std::size_t k = 0; k < r.objects.size(); ++k) {
+    EXPECT_EQ(per_object[k], r.objects[k].points_S.cols());
+  }
+  const PerceptionTiming& t = r.timing;
+  EXPECT_GT(t.total_ms, 0.0);
+  EXPECT_NEAR(t.segment_ms, t.plane_ms + t.cluster_ms, 1e-9);
+  EXPECT_GE(t.total_ms, t.filter_ms + t.segment_ms + t.fit_ms - 1e-6);
+  // The obstacles: table first, then the objects.
+  const std::vector<Obstacle<Eigen::Dynamic>> obstacles = r.Obstacles();
+  ASSERT_EQ(obstacles.size(), r.objects.size() + (r.plane ? 1 : 0));
+  if (r.plane) EXPECT_EQ(obstacles.front().name(), "table");
+}
+
+// The scene goes through a PCD file (binary, as written by our writer and
+// read back by our reader), as the CLI sees it.
+PointCloud ThroughPcd(const PointCloud& cloud) {
+  testing::TempDir dir;
+  const std::string path = dir.File("scene.pcd");
+  WritePcd(cloud, path);
+  return ReadPcd(path);
+}
+
+TEST(PipelineTest, TableWithThreeObjects) {
+  testing::TableScene scene;
+  scene.objects = testing::DefaultObjects();
+  const PointCloud cloud = ThroughPcd(testing::MakeTableScene(scene, 7));
+  EXPECT_EQ(cloud.viewpoint_origin, scene.viewpoint_S);
+  const PerceptionResult r = RunPerception(cloud, PerceptionConfig{});
+  ExpectConsistent(r);
+  ASSERT_EQ(r.plane_status, PlaneStatus::kFound) << r.plane_message;
+  ASSERT_TRUE(r.plane.has_value());
+  EXPECT_GT(r.plane->plane.normal_S.z(), 0.999);
+  EXPECT_NEAR(r.plane->plane.offset, 0.0, 0.003);
+  EXPECT_EQ(r.plane->envelope.coverage, 1.0);
+  // Every plane inlier is inside the table envelope.
+  const Obstacle<Eigen::Dynamic> table = r.plane->envelope.ToObstacle("t");
+  for (Eigen::Index i = 0; i < r.filtered_points_S.cols(); ++i) {
+    if (r.labels[i] == kLabelPlane) {
+      ASSERT_LE(table.Gamma(Vec<Eigen::Dynamic>(r.filtered_points_S.col(i))),
+                1.0);
+    }
+  }
+  ASSERT_EQ(r.objects.size(), 3u);
+  // Each true object centre lies inside exactly one envelope.
+  for (const testing::SceneObject& truth : scene.objects) {
+    int inside = 0;
+    for (const PerceivedObject& object : r.objects) {
+      if (GammaAt(object, truth.center_S) < 1.0) ++inside;
+    }
+    EXPECT_EQ(inside, 1) << truth.center_S.transpose();
+  }
+  // Outliers above the table stay out of the objects (SOR, min_points).
+  EXPECT_LE(r.counts.clustered_points, r.counts.object_points);
+}
+
+TEST(PipelineTest, HeavyOutliersAndNoiseStillGiveThreeObjects) {
+  testing::TableScene scene;
+  scene.objects = testing::DefaultObjects();
+  scene.noise_sigma = 0.002;
+  scene.outlier_fraction = 0.05;
+  const PerceptionResult r =
+      RunPerception(testing::MakeTableScene(scene, 11), PerceptionConfig{});
+  ExpectConsistent(r);
+  EXPECT_TRUE(r.plane.has_value());
+  EXPECT_EQ(r.objects.size(), 3u);
+}
+
+// One box seen from a viewpoint, no table: its faces are not supports.
+TEST(PipelineTest, SingleObjectWithoutPlane) {
+  testing::TableScene scene;
+  scene.with_table = false;
+  scene.outlier_fraction = 0.0;
+  testing::SceneObject box;
+  box.shape.kind = testing::TrueShape::kBox;
+  box.shape.half = Eigen::Vector3d(0.035, 0.045, 0.1);
+  box.center_S = Eigen::Vector3d(0.0, 0.0, 0.1);
+  box.yaw = 0.5;
+  box.num_points = 6000;
+  scene.objects = {box};
+  const PerceptionResult r = RunPerception(
+      ThroughPcd(testing::MakeTableScene(scene, 5)), PerceptionConfig{});
+  ExpectConsistent(r);
+  EXPECT_FALSE(r.plane.has_value());
+  EXPECT_NE(r.plane_status, PlaneStatus::kFound);
+  ASSERT_EQ(r.objects.size(), 1u);
+  EXPECT_EQ(r.counts.plane_inliers, 0);
+}
+
+TEST(PipelineTest, EmptyCloud) {
+  PointCloud cloud;
+  cloud.points.resize(3, 0);
+  const PerceptionResult r = RunPerception(cloud, PerceptionConfig{});
+  ExpectConsistent(r);
+  EXPECT_EQ(r.plane_status, PlaneStatus::kTooFewPoints);
+  EXPECT_TRUE(r.objects.empty());
+}
+
+TEST(PipelineTest, FilterFailureIsAStatusNamingTheField) {
+  PointCloud cloud;
+  cloud.points.resize(3, 2);
+  cloud.points << 0, 500, 0, 500, 0, 500;
+  PerceptionConfig config;
+  config.filter.voxel_size = 0.001;
+  const PerceptionResult r = RunPerception(cloud, config);
+  EXPECT_EQ(r.status, PerceptionStatus::kFailed);
+  EXPECT_THAT(r.message, ::testing::StartsWith("filter.voxel_size: 0.001 m "
+                                               "is too small"));
+  EXPECT_TRUE(r.objects.empty());
+}
+
+TEST(PipelineTest, InvalidConfigThrows) {
+  PerceptionConfig config;
+  config.plane.min_inliers = 0;
+  EXPECT_THAT([&] { RunPerception(PointCloud{}, config); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  "RunPerception: invalid config: plane.min_inliers: must be "
+                  ">= 3, got 0"));
+}
+
+// Real scans (skipped without ../shared/data).
+
+// table_scene_mug_stereo_textured.pcd: a stereo scan of a mug on a table
+// (PCL's test data). PCL's cylinder segmentation tutorial reports, for this
+// file, the table plane 0.0161902 x - 0.837667 y - 0.545941 z + 0.528862
+// = 0 and the mug as a cylinder of radius 0.031 around the axis through
+// (0.0585246, 0.0573773, 0.774763) along (-0.00186, 0.838651, 0.544719).
+// We check: the table plane is found within 2 degrees and 1 cm of that
+// plane, with the sensor (VIEWPOINT origin) on its normal's side; one
+// envelope contains the mug's axis from 1 cm above the table up to the top
+// of its cluster, and is mug-sized (every axis < 12 cm); every envelope
+// contains all its cluster points.
+TEST(PipelineRealScanTest, TableSceneGivesTheTableAndTheMug) {
+  const std::string path = DataFile("table_scene_mug_stereo_textured.pcd");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  const PointCloud cloud = ReadPcd(path);
+  const PerceptionResult r = RunPerception(cloud, PerceptionConfig{});
+  ExpectConsistent(r);
+  ASSERT_TRUE(r.plane.has_value()) << r.plane_message;
+  const SupportingPlane& plane = r.plane->plane;
+  const Eigen::Vector3d pcl_normal =
+      Eigen::Vector3d(0.0161902, -0.837667, -0.545941).normalized();
+  EXPECT_GT(plane.normal_S.dot(pcl_normal), std::cos(2.0 * M_PI / 180.0));
+  EXPECT_NEAR(plane.offset, 0.528862, 0.01);
+  EXPECT_GT(plane.Height(cloud.viewpoint_origin), 0.0);
+
+  const Eigen::Vector3d axis_point(0.0585246, 0.0573773, 0.774763);
+  const Eigen::Vector3d up = plane.normal_S;
+  const Eigen::Vector3d foot = axis_point - plane.Height(axis_point) * up;
+  const PerceivedObject* mug = nullptr;
+  for (const PerceivedObject& object : r.objects) {
+    if (GammaAt(object, foot + 0.05 * up) < 1.0) mug = &object;
+  }
+  ASSERT_NE(mug, nullptr) << "no envelope around the mug";
+  double top = 0.0;
+  for (Eigen::Index i = 0; i < mug->points_S.cols(); ++i) {
+    top = std::max(top, plane.Height(mug->points_S.col(i)));
+  }
+  EXPECT_GT(top, 0.08);  // the mug is about 10 cm tall
+  for (double h = 0.01; h <= top; h += 0.005) {
+    EXPECT_LT(GammaAt(*mug, foot + h * up), 1.0) << "axis at height " << h;
+  }
+  EXPECT_LT(mug->axes.maxCoeff(), 0.12);
+  EXPECT_GT(mug->points_S.cols(), 300);
+}
+
+// milk.pcd: one milk carton seen from one viewpoint (two faces visible),
+// no table. We check: no plane (both faces fail the support test), one
+// object, its envelope contains every point and is box-like (a
+// superquadric with both exponents <= 0.6, or a polytope).
+TEST(PipelineRealScanTest, MilkCartonGivesOneBoxLikeEnvelope) {
+  const std::string path = DataFile("milk.pcd");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  const PerceptionResult r = RunPerception(ReadPcd(path), PerceptionConfig{});
+  ExpectConsistent(r);
+  EXPECT_FALSE(r.plane.has_value());
+  ASSERT_EQ(r.objects.size(), 1u);
+  const PerceivedObject& carton = r.objects[0];
+  if (carton.envelope_type == EnvelopeType::kSuperquadric) {
+    ASSERT_TRUE(carton.eps.has_value());
+    EXPECT_LE(carton.eps->maxCoeff(), 0.6) << carton.eps->transpose();
+  }
+}
+
+}  // namespace
+}  // namespace dsavoid
