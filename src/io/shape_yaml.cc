@@ -105,8 +105,7 @@ bool WriteSuperellipsoid(const Shape& shape, YAML::Emitter* out) {
 
 // --- superquadric {axes, eps} (3-D only) -----------------------------------
 
-std::unique_ptr<Shape> ReadSuperquadric(const YamlField& field,
-                                        int dimension) {
+std::unique_ptr<Shape> ReadSuperquadric(const YamlField& field, int dimension) {
   field.ExpectMap({"type", "axes", "eps"});
   if (dimension != 3) {
     field.Child("type").Fail("superquadric needs dimension 3, got " +
@@ -117,10 +116,9 @@ std::unique_ptr<Shape> ReadSuperquadric(const YamlField& field,
   const Eigen::VectorXd eps = eps_field.Vector(2);
   for (int i = 0; i < 2; ++i) {
     if (!(eps[i] >= kSuperquadricEpsMin && eps[i] <= kSuperquadricEpsMax)) {
-      eps_field.Element(i).Fail("must be in [" +
-                                FormatNumber(kSuperquadricEpsMin) + ", " +
-                                FormatNumber(kSuperquadricEpsMax) + "], got " +
-                                FormatNumber(eps[i]));
+      eps_field.Element(i).Fail(
+          "must be in [" + FormatNumber(kSuperquadricEpsMin) + ", " +
+          FormatNumber(kSuperquadricEpsMax) + "], got " + FormatNumber(eps[i]));
     }
   }
   return Construct(field, [&] {
@@ -154,8 +152,9 @@ std::unique_ptr<Shape> ReadPolytope(const YamlField& field, int dimension) {
   if (smoothing_field.IsDefined()) {
     smoothing = smoothing_field.Number();
     if (!(smoothing >= kMinPolytopeSmoothing && smoothing <= 1.0)) {
-      smoothing_field.Fail("must be in [" + FormatNumber(kMinPolytopeSmoothing) +
-                           ", 1], got " + FormatNumber(smoothing));
+      smoothing_field.Fail("must be in [" +
+                           FormatNumber(kMinPolytopeSmoothing) + ", 1], got " +
+                           FormatNumber(smoothing));
     }
   }
   return Construct(field, [&] {
@@ -167,8 +166,7 @@ bool WritePolytope(const Shape& shape, YAML::Emitter* out) {
   const auto* p = dynamic_cast<const Polytope*>(&shape);
   if (p == nullptr) return false;
   const int d = p->dimension();
-  *out << YAML::Key << "normals" << YAML::Value << YAML::Flow
-       << YAML::BeginSeq;
+  *out << YAML::Key << "normals" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (int j = 0; j < p->num_planes(); ++j) {
     const Eigen::VectorXd normal = p->normals().col(j);
     EmitNumbers(normal.data(), d, out);

@@ -116,8 +116,7 @@ TEST(ShapeYamlTest, SuperquadricRoundTrip) {
   EXPECT_EQ(q.eps2(), 1.25);
   EXPECT_EQ(Write(q),
             "{type: superquadric, axes: [0.1, 0.2, 0.3], eps: [0.5, 1.25]}");
-  const Superquadric exact(Eigen::Vector3d(1.0 / 3.0, 2e-7, 5.0), 0.1,
-                           1.9);
+  const Superquadric exact(Eigen::Vector3d(1.0 / 3.0, 2e-7, 5.0), 0.1, 1.9);
   const std::unique_ptr<Shape> back = Read(Write(exact), 3);
   const auto& b = dynamic_cast<const Superquadric&>(*back);
   EXPECT_EQ(b.axes(), exact.axes());
