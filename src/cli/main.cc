@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/field_command.h"
+#include "cli/fit_command.h"
 #include "cli/plot_command.h"
 #include "cli/simulate_command.h"
 
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
 
   dsavoid::RegisterFieldCommand(app);
+  dsavoid::RegisterFitCommand(app);
   dsavoid::RegisterSimulateCommand(app);
   dsavoid::RegisterPlotCommand(app);
 

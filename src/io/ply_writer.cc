@@ -86,8 +86,7 @@ Mesh SurfaceMesh(const Obstacle<Eigen::Dynamic>& obstacle, int rings,
     for (int j = 0; j < segments; ++j) {
       const double phi = 2.0 * kPi * j / segments;
       const Eigen::Vector3d u(std::sin(theta) * std::cos(phi),
-                              std::sin(theta) * std::sin(phi),
-                              std::cos(theta));
+                              std::sin(theta) * std::sin(phi), std::cos(theta));
       mesh.vertices.col(1 + k * segments + j) = vertex(u);
     }
   }
@@ -121,10 +120,9 @@ std::string FormatPly(const std::vector<ColouredMesh>& meshes,
                       const ColouredPoints& points, PlyFormat format) {
   const Eigen::Index num_points = points.points.cols();
   if (points.rgb.cols() != 0 && points.rgb.cols() != num_points) {
-    throw std::invalid_argument(
-        "FormatPly: point colours must have 0 or " +
-        std::to_string(num_points) + " columns, got " +
-        std::to_string(points.rgb.cols()));
+    throw std::invalid_argument("FormatPly: point colours must have 0 or " +
+                                std::to_string(num_points) + " columns, got " +
+                                std::to_string(points.rgb.cols()));
   }
   std::int64_t num_vertices = num_points;
   std::int64_t num_faces = 0;
@@ -167,9 +165,9 @@ std::string FormatPly(const std::vector<ColouredMesh>& meshes,
     for (Eigen::Index f = 0; f < m.mesh.triangles.cols(); ++f) {
       const Eigen::Vector3i tri = m.mesh.triangles.col(f);
       if ((tri.array() < 0).any() || (tri.array() >= nv).any()) {
-        throw std::invalid_argument(
-            "FormatPly: triangle " + std::to_string(f) +
-            " has a vertex index outside [0, " + std::to_string(nv) + ")");
+        throw std::invalid_argument("FormatPly: triangle " + std::to_string(f) +
+                                    " has a vertex index outside [0, " +
+                                    std::to_string(nv) + ")");
       }
       if (format == PlyFormat::kAscii) {
         out += "3 " + std::to_string(base + tri[0]) + ' ' +

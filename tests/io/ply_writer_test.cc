@@ -119,8 +119,8 @@ TEST_P(FormatPlyTest, RoundTripsThroughThePlyReader) {
   ASSERT_EQ(data.face_count(),
             meshes[0].mesh.triangles.cols() + meshes[1].mesh.triangles.cols());
   for (Eigen::Index i = 0; i < n0; ++i) {
-    EXPECT_TRUE(data.vertices.col(i).isApprox(meshes[0].mesh.vertices.col(i),
-                                              1e-6));
+    EXPECT_TRUE(
+        data.vertices.col(i).isApprox(meshes[0].mesh.vertices.col(i), 1e-6));
     EXPECT_EQ(data.rgb(0, i), 10);
     EXPECT_EQ(data.rgb(2, i), 30);
   }
@@ -164,9 +164,9 @@ TEST(FormatPlyTest, RejectsBadInput) {
                   HasSubstr("point colours must have 0 or 2 columns, got 1")));
   points.rgb.resize(3, 0);
   points.points(1, 1) = std::nan("");
-  EXPECT_THAT([&] { FormatPly({}, points); },
-              ::testing::ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("not finite")));
+  EXPECT_THAT(
+      [&] { FormatPly({}, points); },
+      ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("not finite")));
   points.points(1, 1) = 1e300;  // finite, but not as a float
   EXPECT_THAT([&] { FormatPly({}, points); },
               ::testing::ThrowsMessage<std::invalid_argument>(
@@ -176,8 +176,8 @@ TEST(FormatPlyTest, RejectsBadInput) {
   meshes[0].mesh.triangles.resize(3, 1);
   meshes[0].mesh.triangles << 0, 1, 3;
   EXPECT_THAT([&] { FormatPly(meshes, ColouredPoints{}); },
-              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr(
-                  "triangle 0 has a vertex index outside [0, 3)")));
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("triangle 0 has a vertex index outside [0, 3)")));
 }
 
 TEST(WritePlyTest, WritesAtomicallyAndReportsUnwritablePaths) {

@@ -1,0 +1,371 @@
+// `dsavoid fit`, run as the real binary on clouds made by the test.
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../perception/synthetic_scene.h"
+#include "cli_test_util.h"
+#include "dsavoid/io/pcd_writer.h"
+#include "dsavoid/io/ply_reader.h"
+#include "dsavoid/io/ply_writer.h"
+#include "dsavoid/io/scene.h"
+
+namespace dsavoid {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::RunDsavoid;
+using testing::RunResult;
+using ::testing::StartsWith;
+using testing::TempDir;
+using Json = nlohmann::ordered_json;  // keeps the file's key order
+
+// A small table (8,000 points) with a box and a cylinder on it.
+PointCloud SmallTable(unsigned seed) {
+  testing::TableScene scene;
+  scene.table_half = Eigen::Vector2d(0.4, 0.3);
+  scene.table_points = 8000;
+  std::vector<testing::SceneObject> objects = testing::DefaultObjects();
+  objects.resize(2);
+  objects[0].center_S.x() = -0.2;
+  for (testing::SceneObject& o : objects) o.num_points = 800;
+  scene.objects = objects;
+  return testing::MakeTableScene(scene, seed);
+}
+
+// One box seen from a viewpoint, no table.
+PointCloud LoneBox(unsigned seed) {
+  testing::TableScene scene;
+  scene.with_table = false;
+  scene.outlier_fraction = 0.0;
+  testing::SceneObject box;
+  box.shape.half = Eigen::Vector3d(0.035, 0.045, 0.1);
+  box.center_S = Eigen::Vector3d(0.0, 0.0, 0.1);
+  box.yaw = 0.5;
+  box.num_points = 3000;
+  scene.objects = {box};
+  return testing::MakeTableScene(scene, seed);
+}
+
+const char kBadPcd[] =
+    "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+    "WIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA ascii\n1 2 3\n";
+
+// The names in a folder, sorted.
+std::vector<std::string> Entries(const std::string& folder) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+Json ReadJson(const std::string& path) {
+  return Json::parse(testing::ReadAll(path));
+}
+
+std::vector<std::string> Keys(const Json& object) {
+  std::vector<std::string> keys;
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    keys.push_back(it.key());
+  }
+  return keys;
+}
+
+// Width and height from a PNG's IHDR chunk.
+std::pair<int, int> PngSize(const std::string& bytes) {
+  EXPECT_EQ(bytes.substr(0, 8), "\x89PNG\r\n\x1a\n");
+  const auto be32 = [&](std::size_t at) {
+    return (static_cast<unsigned char>(bytes[at]) << 24) |
+           (static_cast<unsigned char>(bytes[at + 1]) << 16) |
+           (static_cast<unsigned char>(bytes[at + 2]) << 8) |
+           static_cast<unsigned char>(bytes[at + 3]);
+  };
+  return {static_cast<int>(be32(16)), static_cast<int>(be32(20))};
+}
+
+TEST(FitCommandTest, SingleCloudWritesEveryOutput) {
+  TempDir dir;
+  const PointCloud cloud = SmallTable(3);
+  WritePcd(cloud, dir.File("scene.pcd"));
+  const RunResult r = RunDsavoid(
+      dir,
+      "fit --cloud scene.pcd --out obstacles.yaml --mesh envelopes.ply "
+      "--report report.json --plot fit.png");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(dir.Entries(), (std::vector<std::string>{
+                               "envelopes.ply", "fit.png", "obstacles.yaml",
+                               "report.json", "scene.pcd"}));
+
+  // report.json: the fields of issue 4 (then a few extras).
+  const Json report = ReadJson(dir.File("report.json"));
+  const std::vector<std::string> keys = Keys(report);
+  ASSERT_GE(keys.size(), 6u);
+  EXPECT_EQ(std::vector<std::string>(keys.begin(), keys.begin() + 6),
+            (std::vector<std::string>{"input", "points_in", "points_valid",
+                                      "plane", "objects", "timing_ms"}));
+  EXPECT_EQ(report["input"], "scene.pcd");
+  EXPECT_EQ(report["points_in"], cloud.size());
+  EXPECT_EQ(report["points_valid"], cloud.size());
+  ASSERT_TRUE(report["plane"].is_object());
+  EXPECT_GT(report["plane"]["normal"][2].get<double>(), 0.999);
+  EXPECT_EQ(report["plane"]["coverage"], 1.0);
+  EXPECT_EQ(
+      Keys(report["timing_ms"]),
+      (std::vector<std::string>{"load", "filter", "segment", "fit", "total"}));
+  for (const auto& [name, ms] : report["timing_ms"].items()) {
+    EXPECT_GE(ms.get<double>(), 0.0) << name;
+  }
+  const Json& objects = report["objects"];
+  ASSERT_EQ(objects.size(), 2u);
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    const Json& o = objects[k];
+    const std::vector<std::string> okeys = Keys(o);
+    for (const char* key : {"id", "points", "envelope", "center", "axes", "eps",
+                            "coverage", "volume", "hull_volume", "volume_ratio",
+                            "fit_ms", "iterations", "fallback_reason"}) {
+      EXPECT_NE(std::find(okeys.begin(), okeys.end(), key), okeys.end()) << key;
+    }
+    EXPECT_EQ(o["id"], k);
+    EXPECT_EQ(o["coverage"], 1.0);
+    EXPECT_TRUE(o["envelope"] == "superquadric" || o["envelope"] == "polytope");
+    EXPECT_EQ(o["center"].size(), 3u);
+    EXPECT_GT(o["volume"].get<double>(), 0.0);
+    EXPECT_TRUE(o["fallback_reason"].is_null() ||
+                o["fallback_reason"].is_string());
+  }
+
+  // obstacles.yaml: the table and both objects, readable as an obstacles
+  // file; each object's envelope holds its reported centre.
+  const std::vector<Obstacle<Eigen::Dynamic>> obstacles =
+      LoadObstacles(dir.File("obstacles.yaml"), 3);
+  ASSERT_EQ(obstacles.size(), 3u);
+  EXPECT_EQ(obstacles[0].name(), "table");
+  EXPECT_EQ(obstacles[1].name(), "object0");
+  for (std::size_t k = 0; k < 2; ++k) {
+    Vec<Eigen::Dynamic> c(3);
+    for (int i = 0; i < 3; ++i) c[i] = objects[k]["center"][i].get<double>();
+    EXPECT_LT(obstacles[k + 1].Gamma(c), 1.0);
+  }
+
+  // envelopes.ply: three closed meshes plus every input point.
+  const PlyData ply =
+      ParsePlyData(testing::ReadAll(dir.File("envelopes.ply")), "e.ply");
+  const int mesh_vertices = 3 * (23 * 48 + 2);
+  EXPECT_EQ(ply.vertices.cols(), mesh_vertices + cloud.size());
+  EXPECT_EQ(ply.face_count(), 3 * 2 * 23 * 48);
+  EXPECT_EQ(ply.rgb.cols(), ply.vertices.cols());
+
+  // fit.png: two panels of 800 x 640.
+  EXPECT_EQ(PngSize(testing::ReadAll(dir.File("fit.png"))),
+            std::make_pair(1600, 640));
+}
+
+// The obstacles file is usable by a scene (obstacles_file).
+TEST(FitCommandTest, ObstaclesFileFeedsAScene) {
+  TempDir dir;
+  WritePcd(SmallTable(4), dir.File("scene.pcd"));
+  ASSERT_EQ(
+      RunDsavoid(dir, "fit --cloud scene.pcd --out obstacles.yaml").exit_code,
+      0);
+  dir.Write("scene.yaml",
+            "dimension: 3\nds: {type: linear, target: [0, 0, 0.5], gain: 1}\n"
+            "obstacles_file: obstacles.yaml\n");
+  dir.Write("points.csv", "x1,x2,x3\n0.5,0.5,0.5\n");
+  const RunResult r = RunDsavoid(dir,
+                                 "field --scene scene.yaml --points "
+                                 "points.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, StartsWith("x1,x2,x3,f1,f2,f3,v1,v2,v3,gamma_min\n"));
+}
+
+TEST(FitCommandTest, ObstaclesGoToStdoutWithoutOut) {
+  TempDir dir;
+  WritePcd(LoneBox(5), dir.File("box.pcd"));
+  const RunResult r = RunDsavoid(dir, "fit --cloud box.pcd --report r.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, StartsWith("dimension: 3\nobstacles:\n"));
+  const std::string yaml = dir.Write("copy.yaml", r.out);
+  EXPECT_EQ(LoadObstacles(yaml).size(), 1u);  // no table
+  const Json report = ReadJson(dir.File("r.json"));
+  EXPECT_TRUE(report["plane"].is_null());
+  EXPECT_EQ(report["objects"].size(), 1u);
+}
+
+// Bad input: one clear message, exit code 2, no output (an existing output
+// file is left as it was).
+void ExpectFailure(const std::string& args, const std::string& message,
+                   bool exact = false, int lines = 1) {
+  TempDir dir;
+  WritePcd(LoneBox(6), dir.File("good.pcd"));
+  dir.Write("bad.pcd", kBadPcd);
+  dir.Write("bad.yaml", "plane: {distance_threshold: -1}\n");
+  dir.Write("old.json", "old\n");
+  const std::vector<std::string> before = dir.Entries();
+  const RunResult r = RunDsavoid(dir, args);
+  EXPECT_EQ(r.exit_code, 2) << args;
+  if (exact) {
+    EXPECT_EQ(r.err, message + "\n") << args;
+  } else {
+    EXPECT_THAT(r.err, StartsWith(message)) << args;
+  }
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), lines) << r.err;
+  EXPECT_EQ(r.out, "") << args;
+  EXPECT_EQ(dir.Entries(), before) << args;
+  EXPECT_EQ(testing::ReadAll(dir.File("old.json")), "old\n");
+}
+
+TEST(FitCommandTest, BadInputFails) {
+  const std::string outs =
+      " --out o.yaml --mesh m.ply --report old.json --plot p.png";
+  ExpectFailure("fit --cloud bad.pcd" + outs, "dsavoid: bad.pcd: ");
+  ExpectFailure("fit --cloud missing.pcd" + outs,
+                "dsavoid: missing.pcd: (file): expected an existing regular "
+                "file, found No such file or directory",
+                true);
+  ExpectFailure("fit --cloud good.pcd --config bad.yaml" + outs,
+                "dsavoid: bad.yaml: plane.distance_threshold: must be > 0, "
+                "got -1",
+                true);
+  ExpectFailure("fit --cloud good.pcd --config none.yaml" + outs,
+                "dsavoid: none.yaml: (file): ");
+  ExpectFailure("fit --cloud good.pcd --jobs 0" + outs,
+                "dsavoid: command line: --jobs: must be >= 1, got 0", true);
+  ExpectFailure("fit --cloud good.pcd --shard 2/2" + outs,
+                "dsavoid: command line: --shard: expected I/N with integers "
+                "0 <= I < N, got '2/2'",
+                true);
+  ExpectFailure("fit --cloud good.pcd --shard x" + outs,
+                "dsavoid: command line: --shard: expected I/N");
+  ExpectFailure("fit --cloud good.pcd --summary s.json" + outs,
+                "dsavoid: command line: --summary: only with several inputs "
+                "or a folder (batch mode)",
+                true);
+  ExpectFailure("fit --cloud good.pcd --out no/such/dir/o.yaml",
+                "dsavoid: no/such/dir/o.yaml: (file): ");
+  // CLI11's own errors add a usage hint.
+  ExpectFailure("fit --out o.yaml", "dsavoid: command line: ", false, 2);
+}
+
+// A folder of three clouds, one malformed: the good ones get their outputs,
+// the bad one is reported and the batch still exits with 2.
+TEST(FitCommandTest, BatchReportsFailuresAndGoesOn) {
+  TempDir dir;
+  std::filesystem::create_directory(dir.File("in"));
+  WritePcd(SmallTable(7), dir.File("in/a.pcd"));
+  dir.Write("in/b_bad.pcd", kBadPcd);
+  const PointCloud box = LoneBox(8);
+  WritePly(dir.File("in/c.ply"), {}, ColouredPoints{box.points, {}});
+  dir.Write("in/notes.txt", "not a cloud\n");
+  const RunResult r = RunDsavoid(
+      dir,
+      "fit --cloud in --out out --report reports --mesh meshes --plot plots "
+      "--jobs 2 --summary summary.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_THAT(r.err, HasSubstr("dsavoid: in/b_bad.pcd: "));
+  EXPECT_THAT(r.err, HasSubstr("dsavoid: fit: 1 of 3 inputs failed"));
+  EXPECT_EQ(Entries(dir.File("out")),
+            (std::vector<std::string>{"a.yaml", "c.yaml"}));
+  EXPECT_EQ(Entries(dir.File("reports")),
+            (std::vector<std::string>{"a.json", "c.json"}));
+  EXPECT_EQ(Entries(dir.File("meshes")),
+            (std::vector<std::string>{"a.ply", "c.ply"}));
+  EXPECT_EQ(Entries(dir.File("plots")),
+            (std::vector<std::string>{"a.png", "c.png"}));
+  const Json summary = ReadJson(dir.File("summary.json"));
+  EXPECT_EQ(summary["processed"], 3);
+  EXPECT_EQ(summary["succeeded"], 2);
+  EXPECT_EQ(summary["failed"], 1);
+  EXPECT_EQ(summary["jobs"], 2);
+  const Json& files = summary["files"];
+  ASSERT_EQ(files.size(), 3u);
+  EXPECT_EQ(files[0]["input"], "in/a.pcd");
+  EXPECT_EQ(files[0]["status"], "ok");
+  EXPECT_EQ(files[0]["objects"], 2);
+  EXPECT_EQ(files[0]["outputs"]["report"], "reports/a.json");
+  EXPECT_EQ(files[1]["input"], "in/b_bad.pcd");
+  EXPECT_EQ(files[1]["status"], "failed");
+  EXPECT_THAT(files[1]["error"].get<std::string>(),
+              StartsWith("in/b_bad.pcd: "));
+  EXPECT_EQ(files[2]["input"], "in/c.ply");
+  EXPECT_EQ(files[2]["status"], "ok");
+  EXPECT_GE(files[2]["objects"].get<int>(), 1);
+  EXPECT_EQ(ReadJson(dir.File("reports/c.json"))["input"], "in/c.ply");
+}
+
+// --shard I/N splits the sorted inputs k mod N == I; the shards together
+// process each input once. Without --summary the summary goes to stdout.
+TEST(FitCommandTest, ShardsSplitTheSortedInputs) {
+  TempDir dir;
+  // Given out of order, as several files.
+  for (const char* name : {"c", "a", "d", "b"}) {
+    WritePcd(LoneBox(9), dir.File(std::string(name) + ".pcd"));
+  }
+  std::set<std::string> seen;
+  const std::vector<std::vector<std::string>> expected = {{"a.pcd", "c.pcd"},
+                                                          {"b.pcd", "d.pcd"}};
+  for (int shard = 0; shard < 2; ++shard) {
+    const RunResult r = RunDsavoid(
+        dir, "fit --cloud c.pcd a.pcd d.pcd b.pcd --report r --shard " +
+                 std::to_string(shard) + "/2");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const Json summary = Json::parse(r.out);
+    EXPECT_EQ(summary["inputs_total"], 4);
+    EXPECT_EQ(summary["shard"]["index"], shard);
+    EXPECT_EQ(summary["shard"]["count"], 2);
+    std::vector<std::string> inputs;
+    for (const Json& file : summary["files"]) {
+      inputs.push_back(file["input"]);
+      EXPECT_TRUE(seen.insert(file["input"]).second);
+    }
+    EXPECT_EQ(inputs, expected[shard]);
+  }
+  EXPECT_EQ(seen.size(), 4u);
+  EXPECT_EQ(Entries(dir.File("r")),
+            (std::vector<std::string>{"a.json", "b.json", "c.json", "d.json"}));
+  // A shard with nothing to do is not an error.
+  const RunResult empty =
+      RunDsavoid(dir, "fit --cloud a.pcd b.pcd --shard 3/4");
+  EXPECT_EQ(empty.exit_code, 0) << empty.err;
+  EXPECT_EQ(Json::parse(empty.out)["processed"], 0);
+}
+
+TEST(FitCommandTest, BatchRejectsCollidingNamesAndEmptyFolders) {
+  TempDir dir;
+  std::filesystem::create_directory(dir.File("x"));
+  std::filesystem::create_directory(dir.File("y"));
+  std::filesystem::create_directory(dir.File("empty"));
+  WritePcd(LoneBox(10), dir.File("x/s.pcd"));
+  WritePcd(LoneBox(10), dir.File("y/s.pcd"));
+  const RunResult collide = RunDsavoid(dir, "fit --cloud x y --report r");
+  EXPECT_EQ(collide.exit_code, 2);
+  EXPECT_EQ(collide.err,
+            "dsavoid: command line: --cloud: inputs 'x/s.pcd' and 'y/s.pcd' "
+            "would write outputs of the same name 's'\n");
+  EXPECT_FALSE(std::filesystem::exists(dir.File("r")));
+  const RunResult empty = RunDsavoid(dir, "fit --cloud empty");
+  EXPECT_EQ(empty.exit_code, 2);
+  EXPECT_EQ(empty.err,
+            "dsavoid: empty: (file): no .pcd or .ply file in the folder\n");
+  dir.Write("file.txt", "x");
+  const RunResult not_folder =
+      RunDsavoid(dir, "fit --cloud x --report file.txt");
+  EXPECT_EQ(not_folder.exit_code, 2);
+  EXPECT_EQ(not_folder.err,
+            "dsavoid: command line: --report: 'file.txt' is a file; with "
+            "several inputs it names a folder\n");
+}
+
+}  // namespace
+}  // namespace dsavoid
