@@ -1,6 +1,7 @@
 // `dsavoid fit`, run as the real binary on clouds made by the test.
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -320,6 +321,7 @@ TEST(FitCommandTest, ShardsSplitTheSortedInputs) {
         dir, "fit --cloud c.pcd a.pcd d.pcd b.pcd --report r --shard " +
                  std::to_string(shard) + "/2");
     ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");  // no progress bar: stderr is not a terminal
     const Json summary = Json::parse(r.out);
     EXPECT_EQ(summary["inputs_total"], 4);
     EXPECT_EQ(summary["shard"]["index"], shard);
@@ -339,6 +341,26 @@ TEST(FitCommandTest, ShardsSplitTheSortedInputs) {
       RunDsavoid(dir, "fit --cloud a.pcd b.pcd --shard 3/4");
   EXPECT_EQ(empty.exit_code, 0) << empty.err;
   EXPECT_EQ(Json::parse(empty.out)["processed"], 0);
+}
+
+// On a terminal (script(1) provides one), batch mode draws a progress bar
+// on stderr.
+TEST(FitCommandTest, ProgressBarOnATerminal) {
+  if (std::system("command -v script > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "no script(1) to provide a terminal";
+  }
+  TempDir dir;
+  WritePcd(LoneBox(11), dir.File("a.pcd"));
+  WritePcd(LoneBox(12), dir.File("b.pcd"));
+  const std::string command = "cd '" + dir.path() + "' && script -qec \"'" +
+                              testing::DsavoidBinary() +
+                              "' fit --cloud a.pcd b.pcd --summary s.json\" "
+                              "/dev/null > tty.txt";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const std::string tty = testing::ReadAll(dir.File("tty.txt"));
+  EXPECT_THAT(tty, HasSubstr("] 1/2"));
+  EXPECT_THAT(tty, HasSubstr("[##############################] 2/2"));
+  EXPECT_EQ(ReadJson(dir.File("s.json"))["succeeded"], 2);
 }
 
 TEST(FitCommandTest, BatchRejectsCollidingNamesAndEmptyFolders) {
