@@ -16,6 +16,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "../src/perception/outlier_removal.h"
 #include "../tests/perception/synthetic_scene.h"
 #include "dsavoid/io/pcd_reader.h"
 #include "dsavoid/perception/pipeline.h"
@@ -66,7 +67,7 @@ BENCHMARK(BM_TableSceneLoadAndPipeline)->Unit(benchmark::kMillisecond);
 
 // Each stage alone on the table scene (its CPU time is the figure to read
 // on a loaded machine).
-enum Stage { kLoad, kVoxel, kOutliers, kPlane, kCluster, kFit };
+enum Stage { kLoad, kVoxel, kOutliers, kPlane, kCluster, kFit, kPclOutliers };
 
 void BM_TableSceneStage(benchmark::State& state) {
   const std::string path = TableScenePath();
@@ -83,6 +84,10 @@ void BM_TableSceneStage(benchmark::State& state) {
   outliers_only.voxel_size = 0.0;
   const Eigen::Matrix3Xd voxelized =
       FilterCloud(cloud.points, voxel_only).points;
+  std::vector<Eigen::Vector3f> voxel_points;
+  for (Eigen::Index i = 0; i < voxelized.cols(); ++i) {
+    voxel_points.push_back(voxelized.col(i).cast<float>());
+  }
   const PlaneSegmentationResult plane = SegmentSupportingPlane(
       filtered.points, cloud.viewpoint_origin, config.plane);
   Eigen::Matrix3Xd objects(
@@ -119,6 +124,13 @@ void BM_TableSceneStage(benchmark::State& state) {
         benchmark::DoNotOptimize(
             ExtractClusters(objects, config.clustering).clusters.size());
         break;
+      case kPclOutliers:
+        benchmark::DoNotOptimize(
+            internal::PclStatisticalInliers(voxel_points,
+                                            config.filter.outlier_neighbours,
+                                            config.filter.outlier_std_ratio)
+                .size());
+        break;
       case kFit:
         for (const std::vector<int>& cluster : clusters.clusters) {
           Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(cluster.size()));
@@ -132,9 +144,11 @@ void BM_TableSceneStage(benchmark::State& state) {
   }
 }
 // Arg: 0 load (PCD reader), 1 voxel grid (all 209,280 points), 2 outlier
-// removal (on the 32,921 voxels), 3 plane, 4 clustering, 5 envelopes.
+// removal (on the 32,921 voxels), 3 plane, 4 clustering, 5 envelopes,
+// 6 pcl::StatisticalOutlierRemoval itself on the same voxels (what 2
+// replaces, same decisions).
 BENCHMARK(BM_TableSceneStage)
-    ->DenseRange(kLoad, kFit)
+    ->DenseRange(kLoad, kPclOutliers)
     ->Unit(benchmark::kMillisecond);
 
 // A synthetic table (20,000 points) with a box, a cylinder and a
