@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "cli/nominal.h"
 #include "cli/output.h"
 #include "dsavoid/core/modulator.h"
 #include "dsavoid/core/obstacle.h"
@@ -13,6 +12,8 @@
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/scene.h"
 #include "dsavoid/io/yaml_field.h"
+#include "dsavoid/sim/dynamics.h"
+#include "dsavoid/sim/scene_simulation.h"
 
 namespace dsavoid {
 namespace {
@@ -41,8 +42,9 @@ std::string PointLabel(const Eigen::MatrixXd& points, Eigen::Index j) {
 // Modulates the nominal field at every point with the fixed-size Modulator
 // of dimension D.
 template <int D>
-FieldResult ComputeField(const Scene& scene, const Eigen::MatrixXd& points,
-                         double t, const std::string& points_path) {
+FieldResult ComputeField(const Scene& scene, const Dynamics& dynamics,
+                         const Eigen::MatrixXd& points, double t,
+                         const std::string& points_path) {
   const Modulator<D> modulator(ConvertObstacles<D>(scene.obstacles),
                                scene.modulation);
   const Eigen::Index n = points.cols();
@@ -51,7 +53,8 @@ FieldResult ComputeField(const Scene& scene, const Eigen::MatrixXd& points,
                      Eigen::VectorXd(n)};
   for (Eigen::Index j = 0; j < n; ++j) {
     const Eigen::VectorXd x = points.col(j);
-    const Eigen::VectorXd f = EvaluateNominal(scene, t, x);
+    Eigen::VectorXd f(d);
+    dynamics.Evaluate(t, x, f);
     if (!f.allFinite()) {
       throw InputError(points_path, PointLabel(points, j),
                        "the nominal velocity is not finite there");
@@ -73,20 +76,22 @@ void RunField(const FieldOptions& options) {
         "must be a finite number, got " + FormatNumber(options.time));
   }
   const Scene scene = LoadScene(options.scene_path);
-  CheckNominalSupported(scene);
+  const std::unique_ptr<Dynamics> dynamics = MakeSceneDynamics(scene);
   const Eigen::MatrixXd points =
       ReadPointsCsv(options.points_path, scene.dimension);
   FieldResult field;
   switch (scene.dimension) {
     case 2:
-      field = ComputeField<2>(scene, points, options.time, options.points_path);
+      field = ComputeField<2>(scene, *dynamics, points, options.time,
+                              options.points_path);
       break;
     case 3:
-      field = ComputeField<3>(scene, points, options.time, options.points_path);
+      field = ComputeField<3>(scene, *dynamics, points, options.time,
+                              options.points_path);
       break;
     default:
-      field = ComputeField<Eigen::Dynamic>(scene, points, options.time,
-                                           options.points_path);
+      field = ComputeField<Eigen::Dynamic>(scene, *dynamics, points,
+                                           options.time, options.points_path);
       break;
   }
   WriteOutput(

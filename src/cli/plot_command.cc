@@ -16,7 +16,7 @@
 #include "dsavoid/plot/figure.h"
 #include "dsavoid/plot/image.h"
 #include "dsavoid/sim/dynamics.h"
-#include "dsavoid/sim/make_dynamics.h"
+#include "dsavoid/sim/scene_simulation.h"
 #include "dsavoid/sim/simulator.h"
 
 namespace dsavoid {
@@ -89,7 +89,7 @@ std::vector<plot::FigureTrajectory> Simulate(const Scene& scene,
   std::vector<Obstacle<Eigen::Dynamic>> obstacles;
   if (with_obstacles) obstacles = scene.obstacles;
   Simulator<Eigen::Dynamic> simulator(
-      MakeDynamics(scene.ds, scene.dimension),
+      MakeSceneDynamics(scene),
       Modulator<Eigen::Dynamic>(std::move(obstacles), scene.modulation),
       options);
   const long max_steps =
@@ -260,7 +260,7 @@ void WriteScenePlot(const Scene& scene, const PlotFlags& flags,
   if (!flags.series.empty() && flags.series != "gamma") {
     BadFlag("--series", "expected gamma, got '" + flags.series + "'");
   }
-  std::unique_ptr<Dynamics> dynamics = MakeDynamics(scene.ds, scene.dimension);
+  std::unique_ptr<Dynamics> dynamics = MakeSceneDynamics(scene);
   const Eigen::VectorXd target = dynamics->target();
   const std::vector<double> size =
       ParseNumbers(flags.size, "--size", 2, "W,H (two whole numbers)");

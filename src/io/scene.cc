@@ -374,11 +374,46 @@ SimulationSpec ReadSimulation(const YamlField& field, int d) {
   if (tolerance.IsDefined()) sim.tolerance = tolerance.NumberAbove(0.0);
   const YamlField escape = field.Child("escape");
   if (escape.IsDefined()) {
-    escape.ExpectMap({"enabled", "alpha"});
+    escape.ExpectMap({"enabled", "alpha", "stall_speed_ratio", "stall_gamma",
+                      "resume_speed_ratio", "stall_window", "chatter_ratio"});
     const YamlField enabled = escape.Child("enabled");
     if (enabled.IsDefined()) sim.escape.enabled = enabled.Boolean();
     const YamlField alpha = escape.Child("alpha");
     if (alpha.IsDefined()) sim.escape.alpha = alpha.NumberAbove(0.0);
+    // A number in the open interval (0, 1), or (0, 1] if `closed_one`.
+    const auto ratio = [&escape](const char* key, double* value,
+                                 bool closed_one) {
+      const YamlField f = escape.Child(key);
+      if (!f.IsDefined()) return;
+      const double v = f.NumberAbove(0.0);
+      if (closed_one ? v > 1.0 : v >= 1.0) {
+        f.Fail(std::string("must be ") + (closed_one ? "<= 1" : "< 1") +
+               ", got " + FormatNumber(v));
+      }
+      *value = v;
+    };
+    ratio("stall_speed_ratio", &sim.escape.stall_speed_ratio, false);
+    ratio("resume_speed_ratio", &sim.escape.resume_speed_ratio, true);
+    ratio("chatter_ratio", &sim.escape.chatter_ratio, false);
+    const YamlField stall_gamma = escape.Child("stall_gamma");
+    if (stall_gamma.IsDefined()) {
+      sim.escape.stall_gamma = stall_gamma.NumberAbove(0.0);
+    }
+    const YamlField stall_window = escape.Child("stall_window");
+    if (stall_window.IsDefined()) {
+      sim.escape.stall_window = stall_window.NumberAbove(0.0);
+      if (sim.escape.stall_window / sim.dt > 1e4) {
+        stall_window.Fail(
+            "must be at most 10^4 steps (dt = " + FormatNumber(sim.dt) +
+            "), got " + FormatNumber(sim.escape.stall_window));
+      }
+    }
+    if (sim.escape.resume_speed_ratio < sim.escape.stall_speed_ratio) {
+      escape.Fail("resume_speed_ratio (" +
+                  FormatNumber(sim.escape.resume_speed_ratio) +
+                  ") must be >= stall_speed_ratio (" +
+                  FormatNumber(sim.escape.stall_speed_ratio) + ")");
+    }
   }
   return sim;
 }

@@ -56,12 +56,7 @@ SceneSimulation SimulateScene(const Scene& scene, const SimulationSpec& spec,
   const SimulationOptions options = ToSimulationOptions(spec);
   std::string why;
   if (!options.IsValid(&why)) throw SceneError(file, "simulation", why);
-  std::unique_ptr<Dynamics> dynamics;
-  try {
-    dynamics = MakeDynamics(scene.ds, d);
-  } catch (const DynamicsError& error) {
-    throw SceneError(file, error.field(), error.problem());
-  }
+  std::unique_ptr<Dynamics> dynamics = MakeSceneDynamics(scene);
   switch (d) {
     case 2:
       return Run<2>(scene, spec, std::move(dynamics), options, progress);
@@ -70,6 +65,14 @@ SceneSimulation SimulateScene(const Scene& scene, const SimulationSpec& spec,
     default:
       return Run<Eigen::Dynamic>(scene, spec, std::move(dynamics), options,
                                  progress);
+  }
+}
+
+std::unique_ptr<Dynamics> MakeSceneDynamics(const Scene& scene) {
+  try {
+    return MakeDynamics(scene.ds, scene.dimension);
+  } catch (const DynamicsError& error) {
+    throw SceneError(scene.source_path, error.field(), error.problem());
   }
 }
 

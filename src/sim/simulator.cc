@@ -84,6 +84,11 @@ SimulationOptions ToSimulationOptions(const SimulationSpec& spec) {
   options.tolerance = spec.tolerance;
   options.escape.enabled = spec.escape.enabled;
   options.escape.alpha = spec.escape.alpha;
+  options.escape.stall_speed_ratio = spec.escape.stall_speed_ratio;
+  options.escape.stall_gamma = spec.escape.stall_gamma;
+  options.escape.resume_speed_ratio = spec.escape.resume_speed_ratio;
+  options.escape.stall_window = spec.escape.stall_window;
+  options.escape.chatter_ratio = spec.escape.chatter_ratio;
   return options;
 }
 

@@ -119,6 +119,30 @@ TEST(FieldCommandTest, WritesTheOutFileAtomically) {
   EXPECT_EQ(lines[1], "0,2,3,-2,3.75,-1.5,4");
 }
 
+// Every DS type of the scene file is evaluated (MakeDynamics), with --time.
+TEST(FieldCommandTest, EvaluatesNonLinearAndTimeVaryingDs) {
+  TempDir dir;
+  dir.Write("scene.yaml",
+            "dimension: 2\nds: {type: expression, expressions: ['-x1 + t', "
+            "'-3 * x2 * x1']}\n");
+  dir.Write("points.csv", "x1,x2\n1,2\n");
+  RunResult r = RunDsavoid(dir, std::string(kArgs) + " --time 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // No obstacles: v = f = (-1 + 2, -3 * 2 * 1).
+  EXPECT_EQ(Lines(r.out).at(1), "1,2,1,-6,1,-6,inf");
+
+  // The limit cycle of Fig. 3c at a point on its circle moves along it.
+  dir.Write("scene.yaml",
+            "dimension: 2\nds: {type: limit_cycle, radius: 1, speed: 1}\n");
+  dir.Write("points.csv", "x1,x2\n1,0\n");
+  r = RunDsavoid(dir, kArgs);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<double> cycle = Numbers(Lines(r.out).at(1));
+  ASSERT_EQ(cycle.size(), 7u);
+  EXPECT_NEAR(cycle[2], 0.0, 1e-12);  // no radial component on the circle
+  EXPECT_NE(cycle[3], 0.0);           // tangential
+}
+
 TEST(FieldCommandTest, SeventeenSignificantDigits) {
   TempDir dir;
   dir.Write("scene.yaml",
@@ -309,11 +333,17 @@ TEST(FieldCommandErrorTest, MalformedYaml) {
             (std::vector<std::string>{"points.csv", "scene.yaml"}));
 }
 
-TEST(FieldCommandErrorTest, UnsupportedDsType) {
+TEST(FieldCommandErrorTest, BadDsDefinition) {
   ExpectSceneFailure(
-      "dimension: 2\nds: {type: expression, expressions: ['-x1', '-x2']}\n",
-      "dsavoid: scene.yaml: ds.type: 'expression' is not supported by this "
-      "command yet (only linear)");
+      "dimension: 2\nds: {type: expression, expressions: ['-x1', 'x2 +* "
+      "2']}\n",
+      "dsavoid: scene.yaml: ds.expressions[1]: muParser: Unexpected operator "
+      "\"*\" found at position 4 in \"x2 +* 2\"");
+  ExpectSceneFailure(
+      "dimension: 2\nds: {type: expression, expressions: ['-x1', '-x2', "
+      "'-x3']}\n",
+      "dsavoid: scene.yaml: ds.expressions: must have 2 formulas (one per "
+      "component), got 3");
 }
 
 TEST(FieldCommandErrorTest, BadFlags) {

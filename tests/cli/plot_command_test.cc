@@ -1,5 +1,6 @@
 // `dsavoid plot` (and `simulate --plot`), run as the real binary.
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -78,6 +79,7 @@ std::vector<std::string> Files(const TempDir& dir) {
   for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
     names.push_back(entry.path().filename().string());
   }
+  std::sort(names.begin(), names.end());  // directory order is unspecified
   return names;
 }
 
@@ -182,6 +184,15 @@ TEST(PlotCommandTest, RejectsMissingInputAndUnwritableOutput) {
   r = RunDsavoid(dir, "plot --scene scene.yaml");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--out"));
+  // A bad DS definition names the scene file and the field.
+  dir.Write("bad.yaml",
+            "dimension: 2\nds: {type: expression, expressions: ['-x1', "
+            "'-x2 +']}\n");
+  r = RunDsavoid(dir, "plot --scene bad.yaml --out fig.png");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("dsavoid: bad.yaml: ds.expressions[1]: "
+                               "muParser: "));
+  EXPECT_THAT(Files(dir), ::testing::ElementsAre("bad.yaml", "scene.yaml"));
 }
 
 }  // namespace

@@ -212,7 +212,9 @@ simulation:
   integrator: euler
   starts: [[-6, 0], [-6, 1.5]]
   tolerance: 0.02
-  escape: {enabled: false, alpha: 0.25}
+  escape: {enabled: false, alpha: 0.25, stall_speed_ratio: 0.02,
+           stall_gamma: 0.2, resume_speed_ratio: 0.3, stall_window: 1,
+           chatter_ratio: 0.05}
 )",
                                  "s.yaml");
   EXPECT_EQ(scene.modulation.relevance_threshold, 0.01);
@@ -227,6 +229,11 @@ simulation:
   EXPECT_EQ(sim.tolerance, 0.02);
   EXPECT_FALSE(sim.escape.enabled);
   EXPECT_EQ(sim.escape.alpha, 0.25);
+  EXPECT_EQ(sim.escape.stall_speed_ratio, 0.02);
+  EXPECT_EQ(sim.escape.stall_gamma, 0.2);
+  EXPECT_EQ(sim.escape.resume_speed_ratio, 0.3);
+  EXPECT_EQ(sim.escape.stall_window, 1.0);
+  EXPECT_EQ(sim.escape.chatter_ratio, 0.05);
 
   const Scene defaults = ParseScene(
       "dimension: 2\nds: {type: linear, gain: 1}\nsimulation: {}\n", "s.yaml");
@@ -419,6 +426,26 @@ TEST(SceneErrorTest, SimulationValues) {
             "scene.yaml: simulation.tolerance: must be > 0, got 0");
   EXPECT_EQ(ErrorOf(head + "simulation: {escape: {alpha: 0}}"),
             "scene.yaml: simulation.escape.alpha: must be > 0, got 0");
+  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {stall_speed_ratio: 1}}"),
+            "scene.yaml: simulation.escape.stall_speed_ratio: must be < 1, "
+            "got 1");
+  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {chatter_ratio: -0.1}}"),
+            "scene.yaml: simulation.escape.chatter_ratio: must be > 0, got "
+            "-0.1");
+  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {resume_speed_ratio: 1.5}}"),
+            "scene.yaml: simulation.escape.resume_speed_ratio: must be <= 1, "
+            "got 1.5");
+  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {stall_gamma: .nan}}"),
+            "scene.yaml: simulation.escape.stall_gamma: must be a finite "
+            "number, got '.nan'");
+  EXPECT_EQ(ErrorOf(head + "simulation: {dt: 0.01, escape: {stall_window: "
+                           "200}}"),
+            "scene.yaml: simulation.escape.stall_window: must be at most "
+            "10^4 steps (dt = 0.01), got 200");
+  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {stall_speed_ratio: 0.5, "
+                           "resume_speed_ratio: 0.2}}"),
+            "scene.yaml: simulation.escape: resume_speed_ratio (0.2) must be "
+            ">= stall_speed_ratio (0.5)");
   EXPECT_EQ(ErrorOf(head + "simulation: {escape: {enabled: 1}}"),
             "scene.yaml: simulation.escape.enabled: must be true or false, "
             "got '1'");

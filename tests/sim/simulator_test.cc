@@ -514,7 +514,26 @@ TEST(SimulatorTest, SpecConversionAndStatusNames) {
   spec.tolerance = 0.2;
   spec.escape.enabled = false;
   spec.escape.alpha = 0.25;
+  // The scene's defaults are the simulator's.
+  const SimulationOptions from_defaults = ToSimulationOptions(spec);
+  const EscapeOptions defaults;
+  EXPECT_EQ(from_defaults.escape.stall_speed_ratio, defaults.stall_speed_ratio);
+  EXPECT_EQ(from_defaults.escape.stall_gamma, defaults.stall_gamma);
+  EXPECT_EQ(from_defaults.escape.resume_speed_ratio,
+            defaults.resume_speed_ratio);
+  EXPECT_EQ(from_defaults.escape.stall_window, defaults.stall_window);
+  EXPECT_EQ(from_defaults.escape.chatter_ratio, defaults.chatter_ratio);
+  spec.escape.stall_speed_ratio = 0.03;
+  spec.escape.stall_gamma = 0.3;
+  spec.escape.resume_speed_ratio = 0.4;
+  spec.escape.stall_window = 2.0;
+  spec.escape.chatter_ratio = 0.07;
   const SimulationOptions options = ToSimulationOptions(spec);
+  EXPECT_EQ(options.escape.stall_speed_ratio, 0.03);
+  EXPECT_EQ(options.escape.stall_gamma, 0.3);
+  EXPECT_EQ(options.escape.resume_speed_ratio, 0.4);
+  EXPECT_EQ(options.escape.stall_window, 2.0);
+  EXPECT_EQ(options.escape.chatter_ratio, 0.07);
   EXPECT_EQ(options.dt, 0.05);
   EXPECT_EQ(options.duration, 3.0);
   EXPECT_EQ(options.integrator, Integrator::kEuler);

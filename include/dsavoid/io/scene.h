@@ -34,7 +34,10 @@
 ///   integrator: rk4           # euler | rk4
 ///   starts: [[-6, 0], [-6, 1.5]]
 ///   tolerance: 0.01
-///   escape: {enabled: true, alpha: 0.5}
+///   escape: {enabled: true, alpha: 0.5}   # Algorithm 1; optional keys
+///                             # stall_speed_ratio, stall_gamma,
+///                             # resume_speed_ratio, stall_window,
+///                             # chatter_ratio (see EscapeSpec)
 /// ```
 ///
 /// `ds` by type (see DsSpec): `linear` {target, gain | matrix};
@@ -115,10 +118,24 @@ struct DsSpec {
 /// Integrator of the simulation.
 enum class Integrator { kEuler, kRk4 };
 
-/// Algorithm 1 (escape from stalls on a boundary).
+/// Algorithm 1 (escape from stalls on a boundary); the meaning of each
+/// value is that of the sim stage's EscapeOptions (simulator.h), with the
+/// same defaults.
 struct EscapeSpec {
   bool enabled = true;
-  double alpha = 0.5;  ///< Amplitude along the tangent, > 0.
+  double alpha = 0.5;  ///< Amplitude along the tangent, scene units/s, > 0.
+  /// Stall when |xdot| <= stall_speed_ratio |f|; in (0, 1).
+  double stall_speed_ratio = 1e-2;
+  /// Stall only where Gamma_min <= 1 + stall_gamma; > 0.
+  double stall_gamma = 0.1;
+  /// An escape ends once |xdot| >= resume_speed_ratio |f|; in
+  /// [stall_speed_ratio, 1].
+  double resume_speed_ratio = 0.1;
+  /// Window of the chatter test in s, > 0.
+  double stall_window = 0.5;
+  /// Chatter when net displacement <= chatter_ratio * path length over the
+  /// window; in (0, 1).
+  double chatter_ratio = 0.1;
 };
 
 /// The `simulation` key (issue 3), with its defaults.

@@ -5,9 +5,11 @@
 /// and the plots of trajectories use).
 
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "dsavoid/io/scene.h"
+#include "dsavoid/sim/dynamics.h"
 #include "dsavoid/sim/simulator.h"
 
 namespace dsavoid {
@@ -23,9 +25,15 @@ struct SceneSimulation {
 /// Called after each trajectory with (trajectories done, total).
 using SimulationProgress = std::function<void(int done, int total)>;
 
+/// The nominal DS of the scene's `ds` key (MakeDynamics), in the scene's
+/// dimension: what every command evaluates (`field`, `simulate`, `plot`).
+/// @throws SceneError naming scene.source_path and the field of a bad DS
+///   definition, e.g. `scene.yaml: ds.expressions[1]: muParser: ...`.
+std::unique_ptr<Dynamics> MakeSceneDynamics(const Scene& scene);
+
 /// Simulates every start of `spec` in `scene` (Simulator<D> with D = 2, 3
-/// or Eigen::Dynamic by scene.dimension; EscapeOptions beyond `enabled` and
-/// `alpha` at their defaults).
+/// or Eigen::Dynamic by scene.dimension; the escape settings
+/// of `spec.escape`, by ToSimulationOptions).
 /// @throws SceneError naming scene.source_path and the field: a bad DS
 ///   definition (`ds.expressions[0]: muParser: ...`), no start
 ///   (`simulation.starts`), a start of the wrong size
