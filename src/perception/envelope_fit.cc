@@ -217,6 +217,20 @@ CompletedCloud CompletePartialView(
   const double depth_needed = z_front + 0.5 * options.min_depth_ratio * width;
   const double z_center = d.dot(center - centroid);
   if (z_center < depth_needed) center += d * (depth_needed - z_center);
+  // Assumption 3 with assumption 1: an object standing on the support and
+  // symmetric about its centre has the centre at half its height or
+  // higher; a lower centre would mirror the top of the object below the
+  // support (a mug seen from above at an angle). Raise it along the normal.
+  if (options.extend_to_support_plane) {
+    const Eigen::Vector3d normal = options.support_plane_C.head<3>();
+    const double offset = options.support_plane_C[3];
+    double top = 0.0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      top = std::max(top, normal.dot(points_C.col(i)) + offset);
+    }
+    const double height = normal.dot(center) + offset;
+    if (height < 0.5 * top) center += (0.5 * top - height) * normal;
+  }
   cloud.center_C = center;
 
   std::vector<Eigen::Vector3d> extra;
@@ -265,6 +279,10 @@ bool EnvelopeOptions::IsValid(std::string* why) const {
     out << "collinear_ratio must be in [0, 1), got " << collinear_ratio;
   } else if (!(std::isfinite(min_thickness) && min_thickness > 0)) {
     out << "min_thickness must be finite and > 0, got " << min_thickness;
+  } else if (!(std::isfinite(partial_view_size_weight) &&
+               partial_view_size_weight >= 0)) {
+    out << "partial_view_size_weight must be finite and >= 0, got "
+        << partial_view_size_weight;
   } else if (min_points < 1) {
     out << "min_points must be >= 1, got " << min_points;
   } else if (!(polytope_smoothing >= kMinPolytopeSmoothing &&
@@ -348,6 +366,7 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   if (reason.empty()) {
     SuperquadricFitOptions fit_options = options.superquadric;
     fit_options.noise_margin = options.noise_margin;
+    if (partial) fit_options.size_weight = options.partial_view_size_weight;
     result.fit = FitSuperquadric(points_C, fit_options);
   } else {
     result.fit.message = "skipped: " + reason;
@@ -388,6 +407,12 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
         !EncloseSuperquadric(cloud, options.noise_margin, &fit)) {
       fit.status = SuperquadricFitStatus::kFailed;
       fit.message = "degenerate enclosing scale";
+    }
+    // The smallest enclosing envelope near the fit, on the hull vertices
+    // (the envelope is convex: they decide containment).
+    if (fit.IsUsable()) {
+      TightenSuperquadric(result.hull.vertices_C, cloud, options.noise_margin,
+                          options.superquadric, &fit);
     }
     result.hull_volume = result.hull.volume;
     if (fit.status == SuperquadricFitStatus::kFailed) {

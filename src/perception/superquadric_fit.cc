@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -264,6 +265,10 @@ constexpr double kPi = 3.14159265358979323846;
 // oriented bounding box): a_i in (kMinAxis, max_axis_ratio).
 constexpr double kMinAxis = 1e-3;
 
+// A fit with a diamond-like cross-section (e2 > 1) is replaced by the
+// turned square-like one if its cost is at most this factor higher.
+constexpr double kTurnedCostFactor = 1.25;
+
 double Millis(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start)
       .count();
@@ -313,6 +318,29 @@ Eigen::Matrix3d Orthonormalize(const Eigen::Matrix3d& M) {
   return R;
 }
 
+// The size prior of the surface fit: one residual w (a1 a2 a3)^(1/3) on the
+// shape block (a1, a2, a3, e1, e2); d/da_i = residual / (3 a_i).
+class SizePriorCost final : public ceres::SizedCostFunction<1, 5> {
+ public:
+  explicit SizePriorCost(double weight) : weight_(weight) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* a = parameters[0];
+    if (!(a[0] > 0 && a[1] > 0 && a[2] > 0)) return false;
+    residuals[0] = weight_ * std::cbrt(a[0] * a[1] * a[2]);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      for (int i = 0; i < 3; ++i) {
+        jacobians[0][i] = residuals[0] / (3.0 * a[i]);
+      }
+      jacobians[0][3] = jacobians[0][4] = 0.0;
+    }
+    return true;
+  }
+
+ private:
+  double weight_;
+};
+
 // One Levenberg-Marquardt solve in normalised coordinates.
 struct Solve {
   double shape[5];
@@ -359,6 +387,11 @@ void RunSolve(const Eigen::Matrix3Xd& points, int num_points,
     problem.AddResidualBlock(
         new internal::SuperquadricRadialCost(points.col(i)), &loss, solve.shape,
         solve.t, solve.R);
+  }
+  if (options.size_weight > 0) {
+    problem.AddResidualBlock(
+        new SizePriorCost(options.size_weight * std::sqrt(double(num_points))),
+        nullptr, solve.shape);
   }
   problem.SetManifold(solve.R, &rotation_manifold);
   problem.SetManifold(solve.shape, &shape_manifold);
@@ -442,10 +475,14 @@ bool SuperquadricFitOptions::IsValid(std::string* why) const {
     out << "eps_min, eps_max must satisfy " << kSuperquadricEpsMin
         << " <= eps_min < eps_max <= " << kSuperquadricEpsMax << ", got "
         << eps_min << ", " << eps_max;
+  } else if (!(std::isfinite(size_weight) && size_weight >= 0)) {
+    out << "size_weight must be finite and >= 0, got " << size_weight;
   } else if (!(std::isfinite(max_axis_ratio) && max_axis_ratio > 1)) {
     out << "max_axis_ratio must be finite and > 1, got " << max_axis_ratio;
   } else if (!(std::isfinite(noise_margin) && noise_margin >= 0)) {
     out << "noise_margin must be finite and >= 0, got " << noise_margin;
+  } else if (tighten_evaluations < 20) {
+    out << "tighten_evaluations must be >= 20, got " << tighten_evaluations;
   } else {
     return true;
   }
@@ -561,6 +598,30 @@ SuperquadricFitResult FitSuperquadric(
     result.iterations += static_cast<int>(best.summary.iterations.size());
     have_best = best.summary.IsSolutionUsable();
   }
+  // The 45-degree ambiguity of the cross-section: e2 near 2 is a diamond,
+  // the square of e2 near 0 turned by 45 degrees about z. Where the fit
+  // ends with e2 > 1, the turned shape (e2' = 2 - e2, in-plane axes over
+  // sqrt 2) is solved too and kept unless its cost is clearly worse.
+  if (have_best && best.shape[4] > 1.0) {
+    Solve turned = best;
+    Eigen::Map<Eigen::Matrix3d> R_turned(turned.R);
+    R_turned = Eigen::Map<const Eigen::Matrix3d>(best.R) *
+               Eigen::AngleAxisd(0.25 * kPi, Eigen::Vector3d::UnitZ())
+                   .toRotationMatrix();
+    const double side = 0.5 * (best.shape[0] + best.shape[1]) / std::sqrt(2.0);
+    turned.shape[0] = turned.shape[1] =
+        std::clamp(side, 2.0 * kMinAxis, 0.9 * options.max_axis_ratio);
+    const double margin = 0.01 * (options.eps_max - options.eps_min);
+    turned.shape[4] = std::clamp(2.0 - best.shape[4], options.eps_min + margin,
+                                 options.eps_max - margin);
+    RunSolve(fit_points, m, options.max_iterations, options, &turned);
+    result.iterations += static_cast<int>(turned.summary.iterations.size());
+    if (turned.summary.IsSolutionUsable() &&
+        turned.summary.final_cost <=
+            kTurnedCostFactor * best.summary.final_cost) {
+      best = turned;
+    }
+  }
   if (!have_best) {
     result.message = "solver failed: " + best.summary.message;
     result.time_ms = Millis(start);
@@ -666,6 +727,211 @@ bool EncloseSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     }
     scale *= 1.0 + 1e-15 * std::ldexp(1.0, attempt);
   }
+}
+
+namespace {
+
+// Volume of the superquadric with axes a and exponents e1, e2 (as
+// Superquadric::Volume, without constructing one).
+double SuperquadricVolume(const Eigen::Vector3d& a, double e1, double e2) {
+  const auto beta = [](double x, double y) {
+    return std::exp(std::lgamma(x) + std::lgamma(y) - std::lgamma(x + y));
+  };
+  return 2.0 * a.prod() * e1 * e2 * beta(0.5 * e1 + 1.0, e1) *
+         beta(0.5 * e2, 0.5 * e2);
+}
+
+// The tightening objective at theta = (ln a1, ln a2, ln a3, e1, e2, t1, t2,
+// t3): ln of the volume of the superquadric (a, e) centred at t (fit frame)
+// scaled to contain every point of `local` with the radial margin delta.
+class EnclosedVolume {
+ public:
+  EnclosedVolume(const Eigen::Matrix3Xd& local, double delta, double eps_min,
+                 double eps_max)
+      : local_(local), delta_(delta), eps_min_(eps_min), eps_max_(eps_max) {}
+
+  double operator()(const Eigen::Matrix<double, 8, 1>& theta) const {
+    const double e1 = theta[3];
+    const double e2 = theta[4];
+    if (!(e1 >= eps_min_ && e1 <= eps_max_ && e2 >= eps_min_ &&
+          e2 <= eps_max_) ||
+        !theta.allFinite() || theta.head<3>().maxCoeff() > 30 ||
+        theta.head<3>().minCoeff() < -30) {
+      return std::numeric_limits<double>::infinity();
+    }
+    const Eigen::Vector3d a = theta.head<3>().array().exp();
+    const RadialGauge gauge(Superquadric(a, e1, e2));
+    const Eigen::Vector3d t = theta.tail<3>();
+    double scale = 0.0;
+    for (Eigen::Index i = 0; i < local_.cols(); ++i) {
+      const Eigen::Vector3d x = local_.col(i) - t;
+      const double r = x.norm();
+      const double phi = gauge(x);
+      scale = std::max(scale, r > 0 ? phi * (1.0 + delta_ / r)
+                                    : std::numeric_limits<double>::infinity());
+    }
+    if (!(scale > 0) || !std::isfinite(scale)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return std::log(SuperquadricVolume(a, e1, e2)) + 3.0 * std::log(scale);
+  }
+
+ private:
+  const Eigen::Matrix3Xd& local_;
+  double delta_;
+  double eps_min_;
+  double eps_max_;
+};
+
+// Nelder-Mead (standard coefficients) from x0 with initial steps `step`;
+// at most max_evaluations evaluations. Returns the best vertex.
+template <typename F>
+Eigen::Matrix<double, 8, 1> NelderMead(const F& f,
+                                       const Eigen::Matrix<double, 8, 1>& x0,
+                                       const Eigen::Matrix<double, 8, 1>& step,
+                                       int max_evaluations, double tolerance,
+                                       int* evaluations) {
+  using Vec = Eigen::Matrix<double, 8, 1>;
+  constexpr int kN = 8;
+  Vec x[kN + 1];
+  double fx[kN + 1];
+  x[0] = x0;
+  fx[0] = f(x0);
+  int count = 1;
+  for (int k = 0; k < kN; ++k) {
+    x[k + 1] = x0;
+    x[k + 1][k] += step[k];
+    fx[k + 1] = f(x[k + 1]);
+    if (!std::isfinite(fx[k + 1])) {
+      x[k + 1][k] = x0[k] - step[k];
+      fx[k + 1] = f(x[k + 1]);
+      ++count;
+    }
+    ++count;
+  }
+  int order[kN + 1];
+  while (count < max_evaluations) {
+    std::iota(order, order + kN + 1, 0);
+    std::sort(order, order + kN + 1,
+              [&](int i, int j) { return fx[i] < fx[j]; });
+    const int best = order[0];
+    const int worst = order[kN];
+    const int second = order[kN - 1];
+    if (fx[worst] - fx[best] <= tolerance) break;
+    Vec centroid = Vec::Zero();
+    for (int k = 0; k < kN; ++k) centroid += x[order[k]] / kN;
+    const Vec reflected = centroid + (centroid - x[worst]);
+    const double f_reflected = f(reflected);
+    ++count;
+    if (f_reflected < fx[best]) {
+      const Vec expanded = centroid + 2.0 * (centroid - x[worst]);
+      const double f_expanded = f(expanded);
+      ++count;
+      if (f_expanded < f_reflected) {
+        x[worst] = expanded;
+        fx[worst] = f_expanded;
+      } else {
+        x[worst] = reflected;
+        fx[worst] = f_reflected;
+      }
+      continue;
+    }
+    if (f_reflected < fx[second]) {
+      x[worst] = reflected;
+      fx[worst] = f_reflected;
+      continue;
+    }
+    const bool outside = f_reflected < fx[worst];
+    const Vec contracted = outside ? centroid + 0.5 * (reflected - centroid)
+                                   : centroid + 0.5 * (x[worst] - centroid);
+    const double f_contracted = f(contracted);
+    ++count;
+    if (f_contracted < std::min(f_reflected, fx[worst])) {
+      x[worst] = contracted;
+      fx[worst] = f_contracted;
+      continue;
+    }
+    for (int k = 1; k <= kN; ++k) {  // shrink towards the best
+      const int i = order[k];
+      x[i] = x[best] + 0.5 * (x[i] - x[best]);
+      fx[i] = f(x[i]);
+      ++count;
+    }
+  }
+  int best = 0;
+  for (int k = 1; k <= kN; ++k) {
+    if (fx[k] < fx[best]) best = k;
+  }
+  *evaluations = count;
+  return x[best];
+}
+
+}  // namespace
+
+bool TightenSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& support_C,
+                         const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                         double noise_margin,
+                         const SuperquadricFitOptions& options,
+                         SuperquadricFitResult* fit) {
+  DSAVOID_THROW_UNLESS(fit != nullptr && fit->surface.has_value(),
+                       "the fit has no surface");
+  DSAVOID_THROW_UNLESS(std::isfinite(noise_margin) && noise_margin >= 0,
+                       noise_margin);
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("TightenSuperquadric: options: " + why);
+  }
+  CheckFinite(support_C, "TightenSuperquadric");
+  CheckFinite(points_C, "TightenSuperquadric");
+  if (support_C.cols() == 0 || points_C.cols() == 0) return false;
+  const Clock::time_point start = Clock::now();
+  const Superquadric& surface = *fit->surface;
+  // Normalised like the fit: the fit frame, in units of the largest axis.
+  const double size = surface.axes().maxCoeff();
+  const Eigen::Matrix3Xd local =
+      fit->R_CS.transpose() * (support_C.colwise() - fit->center_C) / size;
+  const EnclosedVolume objective(local, noise_margin / size, options.eps_min,
+                                 options.eps_max);
+  Eigen::Matrix<double, 8, 1> theta;
+  theta << (surface.axes() / size).array().log(), surface.eps1(),
+      surface.eps2(), 0.0, 0.0, 0.0;
+  const double before = objective(theta);
+  if (!std::isfinite(before)) return false;
+  Eigen::Matrix<double, 8, 1> step;
+  const double eps_step = 0.1 * (options.eps_max - options.eps_min);
+  step << 0.1, 0.1, 0.1, eps_step, eps_step, 0.03, 0.03, 0.03;
+  // Keep the initial exponents strictly inside their bounds.
+  for (int k = 3; k < 5; ++k) {
+    if (theta[k] + step[k] > options.eps_max) step[k] = -step[k];
+  }
+  int evaluations = 0;
+  Eigen::Matrix<double, 8, 1> best = theta;
+  // Two rounds: Nelder-Mead restarted from its own result escapes most of
+  // its premature collapses.
+  for (int round = 0; round < 2; ++round) {
+    int used = 0;
+    best = NelderMead(objective, best, step, options.tighten_evaluations / 2,
+                      1e-6, &used);
+    evaluations += used;
+    step *= 0.3;
+  }
+  const double after = objective(best);
+  if (!(after < before)) return false;
+  const Eigen::Vector3d a = size * best.head<3>().array().exp().matrix();
+  SuperquadricFitResult tightened = *fit;
+  tightened.surface.emplace(
+      a, std::clamp(best[3], options.eps_min, options.eps_max),
+      std::clamp(best[4], options.eps_min, options.eps_max));
+  tightened.center_C = fit->center_C + fit->R_CS * (size * best.tail<3>());
+  if (!EncloseSuperquadric(points_C, noise_margin, &tightened)) return false;
+  if (fit->envelope.has_value() &&
+      !(tightened.envelope->Volume() < fit->envelope->Volume())) {
+    return false;
+  }
+  tightened.tighten_evaluations = evaluations;
+  tightened.time_ms += Millis(start);
+  *fit = std::move(tightened);
+  return true;
 }
 
 }  // namespace dsavoid

@@ -110,6 +110,12 @@ struct EnvelopeOptions {
   /// along each degenerate axis (both ways) so that their hull is 3-D.
   /// > 0, point units.
   double min_thickness = 0.001;
+  /// With partial_view enabled, the surface fit's size_weight (see
+  /// SuperquadricFitOptions): a single view leaves the hidden depth free,
+  /// and the fitted centre, which places the mirrored points, slides back
+  /// with it unless the smallest superquadric through the points is
+  /// preferred. >= 0.
+  double partial_view_size_weight = 0.0;
   /// Clusters with fewer points skip the fit (>= 1).
   int min_points = 20;
   /// Smoothing r of the Polytope envelope (its inflation bound is 1 + r).

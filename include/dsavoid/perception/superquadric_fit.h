@@ -68,6 +68,16 @@ struct SuperquadricFitOptions {
   /// (the largest half extent of its oriented bounding box): residuals much
   /// larger than it count as outliers. > 0.
   double loss_scale = 0.02;
+  /// Weight w of the size prior (as in Solina and Bajcsy's fit, whose
+  /// cost carries a factor sqrt(a1 a2 a3)): the cost gets the term
+  /// (1/2) n w^2 (a1 a2 a3)^(2/3) (n fit points, axes in cluster sizes), so
+  /// of the superquadrics that pass through the points the smallest wins.
+  /// It decides the axes the points leave free: the hidden depth of a
+  /// partial view (a box seen across an edge would otherwise get its back
+  /// faces as far as max_axis_ratio allows, and the centre too deep).
+  /// 0 (the default) disables it; FitEnvelope uses
+  /// EnvelopeOptions::partial_view_size_weight for partial views. >= 0.
+  double size_weight = 0.0;
   /// Bounds of both exponents, within [kSuperquadricEpsMin,
   /// kSuperquadricEpsMax] (the envelope is then convex and C1), min < max.
   double eps_min = kSuperquadricEpsMin;
@@ -81,6 +91,9 @@ struct SuperquadricFitOptions {
   /// fit, each point lies at least this far inside the envelope along the
   /// ray from its centre. >= 0.
   double noise_margin = 0.0;
+  /// Objective evaluations of TightenSuperquadric (each costs one gauge
+  /// per support point), >= 20.
+  int tighten_evaluations = 300;
   /// True if the options are usable; otherwise `why` (if non-null) says
   /// which field is wrong and why.
   bool IsValid(std::string* why) const;
@@ -123,7 +136,9 @@ struct SuperquadricFitResult {
   /// Fraction of the fit points that are such inliers.
   double inlier_fraction = 0.0;
 
-  int iterations = 0;         ///< Solver iterations (all solves).
+  int iterations = 0;  ///< Solver iterations (all solves).
+  /// Objective evaluations of TightenSuperquadric (0 if not applied).
+  int tighten_evaluations = 0;
   double initial_cost = 0.0;  ///< Ceres cost at the start of the last solve.
   double final_cost = 0.0;    ///< Ceres cost at the solution.
   double time_ms = 0.0;       ///< Wall time of the whole call.
@@ -169,5 +184,28 @@ SuperquadricFitResult FitSuperquadric(
 ///   margin is negative or not finite, or a point is not finite.
 bool EncloseSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                          double noise_margin, SuperquadricFitResult* fit);
+
+/// Step 5: the smallest enclosing envelope near the fit. The surface fit
+/// minimises distances, not the envelope; its exact enclosing scale
+/// (EncloseSuperquadric) is one factor for all axes, so a rounded corner or
+/// a slightly shifted centre inflates every axis. This minimises the
+/// enclosed volume directly,
+///   min over (a, e1, e2, t) of  V(s a, e1, e2),
+///   s = max_j Phi_j(a, e, t) (1 + delta / |x_j - t|)   (exact enclosing),
+/// over the axes, both exponents (within options.eps_min, eps_max) and the
+/// centre t (the orientation is the fit's), by Nelder-Mead from the fit,
+/// on `support_C`: the points that decide containment (the vertices of the
+/// convex hull of points_C suffice, the envelope being convex). The result
+/// is then enclosed exactly on all of `points_C` (EncloseSuperquadric) and
+/// replaces *fit (surface, centre, envelope, scale, coverage) only if its
+/// volume is smaller; returns whether it did. Time is added to time_ms.
+/// @throws std::invalid_argument if fit is null or has no surface, the
+///   margin is negative or not finite, the options are invalid or a point
+///   is not finite.
+bool TightenSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& support_C,
+                         const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                         double noise_margin,
+                         const SuperquadricFitOptions& options,
+                         SuperquadricFitResult* fit);
 
 }  // namespace dsavoid
