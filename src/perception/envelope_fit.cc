@@ -24,6 +24,10 @@ constexpr double kPi = 3.14159265358979323846;
 // this fraction of the points are inliers of its surface.
 constexpr double kHintInlierFraction = 0.9;
 
+// Exponents below this give a superquadric flat faces (see FitEnvelope's
+// reflection centre).
+constexpr double kFlatFaceEps = 0.6;
+
 // Samples of the quasi-Monte-Carlo polytope volume.
 constexpr int kVolumeSamples = 8192;
 
@@ -337,6 +341,58 @@ std::string Degeneracy(const PrincipalAxes& pa, const EnvelopeOptions& options,
   return "";
 }
 
+// The minimum-volume box around `vertices` (the hull's) with a face on one
+// of the hull's planes (`normals`): for each plane, the turn about its
+// normal is searched in 5-degree steps over 90 degrees, then in 0.5-degree
+// steps around the best. Returns the frame (columns: box axes, right-handed)
+// and sets the box centre and half extents.
+Eigen::Matrix3d MinimumBox(const Eigen::Matrix3Xd& vertices,
+                           const Eigen::Matrix3Xd& normals,
+                           Eigen::Vector3d* center, Eigen::Vector3d* half) {
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Matrix3d best_R = Eigen::Matrix3d::Identity();
+  const auto frame = [](const Eigen::Vector3d& n, double angle) {
+    const Eigen::Vector3d u = n.unitOrthogonal();
+    const Eigen::Vector3d w = n.cross(u);
+    Eigen::Matrix3d R;
+    R.col(0) = std::cos(angle) * u + std::sin(angle) * w;
+    R.col(1) = n.cross(R.col(0));
+    R.col(2) = n;
+    return R;
+  };
+  const auto volume = [&](const Eigen::Matrix3d& R) {
+    const Eigen::Matrix3Xd local = R.transpose() * vertices;
+    return (local.rowwise().maxCoeff() - local.rowwise().minCoeff()).prod();
+  };
+  for (Eigen::Index j = 0; j < normals.cols(); ++j) {
+    const Eigen::Vector3d n = normals.col(j);
+    double best_angle = 0.0;
+    double best_here = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 18; ++k) {
+      const double angle = 0.5 * kPi * k / 18;
+      const double v = volume(frame(n, angle));
+      if (v < best_here) {
+        best_here = v;
+        best_angle = angle;
+      }
+    }
+    for (int k = -9; k <= 9; ++k) {
+      const Eigen::Matrix3d R = frame(n, best_angle + kPi / 360 * k);
+      const double v = volume(R);
+      if (v < best) {
+        best = v;
+        best_R = R;
+      }
+    }
+  }
+  const Eigen::Matrix3Xd local = best_R.transpose() * vertices;
+  const Eigen::Vector3d lo = local.rowwise().minCoeff();
+  const Eigen::Vector3d hi = local.rowwise().maxCoeff();
+  *half = 0.5 * (hi - lo);
+  *center = best_R * (0.5 * (hi + lo));
+  return best_R;
+}
+
 }  // namespace
 
 EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
@@ -374,7 +430,33 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   // Only a good fit gives a trustworthy centre.
   const bool good_fit = result.fit.IsUsable() &&
                         result.fit.inlier_fraction >= kHintInlierFraction;
-  const Eigen::Vector3d* hint = good_fit ? &result.fit.center_C : nullptr;
+  // The fitted centre, except along the axes where the fitted shape has
+  // flat faces (the exponents that shape that axis below
+  // kFlatFaceEps): there the points' extent bounds the object, and the
+  // centre is the middle of that extent (the centre of the smallest
+  // symmetric object containing them). The fitted centre slides along such
+  // axes, which the surface does not pin: a box seen across an edge shows
+  // its two front faces, and its fitted back faces, hence its centre, can
+  // lie anywhere behind them. Along round axes the curvature places the
+  // centre. CompletePartialView then enforces the minimum depth.
+  Eigen::Vector3d hint_C = result.fit.center_C;
+  if (good_fit) {
+    const Superquadric& s = *result.fit.surface;
+    const bool flat[3] = {std::max(s.eps1(), s.eps2()) < kFlatFaceEps,
+                          std::max(s.eps1(), s.eps2()) < kFlatFaceEps,
+                          s.eps1() < kFlatFaceEps};
+    const Eigen::Matrix3d& R = result.fit.R_CS;
+    const Eigen::Matrix3Xd local =
+        R.transpose() * (points_C.colwise() - result.fit.center_C);
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      if (flat[k]) {
+        offset[k] = 0.5 * (local.row(k).minCoeff() + local.row(k).maxCoeff());
+      }
+    }
+    hint_C += R * offset;
+  }
+  const Eigen::Vector3d* hint = good_fit ? &hint_C : nullptr;
   const CompletedCloud completed =
       CompletePartialView(points_C, options.partial_view, hint);
   const Eigen::Matrix3Xd& cloud = completed.points_C;
@@ -410,9 +492,26 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     }
     // The smallest enclosing envelope near the fit, on the hull vertices
     // (the envelope is convex: they decide containment).
+    // The same from the hull's minimum box (a box-like start, e = 0.3):
+    // the fit's orientation comes from the visible points only.
     if (fit.IsUsable()) {
       TightenSuperquadric(result.hull.vertices_C, cloud, options.noise_margin,
                           options.superquadric, &fit);
+      SuperquadricFitResult boxed = fit;
+      Eigen::Vector3d box_center, box_half;
+      boxed.R_CS = MinimumBox(result.hull.vertices_C, result.hull.normals_C,
+                              &box_center, &box_half);
+      boxed.center_C = box_center;
+      const double e0 = std::clamp(0.3, options.superquadric.eps_min,
+                                   options.superquadric.eps_max);
+      boxed.surface.emplace(box_half.cwiseMax(1e-9), e0, e0);
+      if (EncloseSuperquadric(cloud, options.noise_margin, &boxed)) {
+        TightenSuperquadric(result.hull.vertices_C, cloud, options.noise_margin,
+                            options.superquadric, &boxed);
+        if (boxed.envelope->Volume() < fit.envelope->Volume()) {
+          fit = std::move(boxed);
+        }
+      }
     }
     result.hull_volume = result.hull.volume;
     if (fit.status == SuperquadricFitStatus::kFailed) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -268,6 +269,8 @@ constexpr double kMinAxis = 1e-3;
 // A fit with a diamond-like cross-section (e2 > 1) is replaced by the
 // turned square-like one if its cost is at most this factor higher.
 constexpr double kTurnedCostFactor = 1.25;
+// The e2 above which a cross-section counts as diamond-like.
+constexpr double kDiamondEps = 1.0;
 
 double Millis(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start)
@@ -600,9 +603,9 @@ SuperquadricFitResult FitSuperquadric(
   }
   // The 45-degree ambiguity of the cross-section: e2 near 2 is a diamond,
   // the square of e2 near 0 turned by 45 degrees about z. Where the fit
-  // ends with e2 > 1, the turned shape (e2' = 2 - e2, in-plane axes over
+  // ends with e2 > 1.4, the turned shape (e2' = 2 - e2, in-plane axes over
   // sqrt 2) is solved too and kept unless its cost is clearly worse.
-  if (have_best && best.shape[4] > 1.0) {
+  if (have_best && best.shape[4] > kDiamondEps) {
     Solve turned = best;
     Eigen::Map<Eigen::Matrix3d> R_turned(turned.R);
     R_turned = Eigen::Map<const Eigen::Matrix3d>(best.R) *
@@ -890,13 +893,49 @@ bool TightenSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& support_C,
   const double size = surface.axes().maxCoeff();
   const Eigen::Matrix3Xd local =
       fit->R_CS.transpose() * (support_C.colwise() - fit->center_C) / size;
-  const EnclosedVolume objective(local, noise_margin / size, options.eps_min,
-                                 options.eps_max);
+  const double delta = noise_margin / size;
+  const int n = static_cast<int>(local.cols());
+  // The objective on all support points (the acceptance test) and on a
+  // working set: the points that decide the scale at the start, enlarged
+  // by the violators of each round's result (an active set: the optimum
+  // depends only on the points on the envelope).
+  const EnclosedVolume full(local, delta, options.eps_min, options.eps_max);
   Eigen::Matrix<double, 8, 1> theta;
   theta << (surface.axes() / size).array().log(), surface.eps1(),
       surface.eps2(), 0.0, 0.0, 0.0;
-  const double before = objective(theta);
+  const double before = full(theta);
   if (!std::isfinite(before)) return false;
+  // Need of each point (its scale factor) at theta, largest first.
+  const auto needs = [&](const Eigen::Matrix<double, 8, 1>& th) {
+    const RadialGauge gauge(
+        Superquadric(th.head<3>().array().exp(), th[3], th[4]));
+    std::vector<std::pair<double, int>> need(n);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d x = local.col(i) - th.tail<3>();
+      const double r = x.norm();
+      need[i] = {r > 0 ? gauge(x) * (1.0 + delta / r)
+                       : std::numeric_limits<double>::infinity(),
+                 i};
+    }
+    std::sort(need.begin(), need.end(), std::greater<>());
+    return need;
+  };
+  constexpr int kWorkingSet = 64;
+  constexpr int kAdded = 32;
+  constexpr int kRounds = 4;
+  std::vector<char> in_set(n, 0);
+  std::vector<int> set;
+  // The start: the points of largest need in each octant of the fit frame
+  // (the envelope is pressed from every side).
+  int per_octant[8] = {0};
+  for (const auto& [need, i] : needs(theta)) {
+    const Eigen::Vector3d x = local.col(i) - theta.tail<3>();
+    const int octant = (x[0] > 0) + 2 * (x[1] > 0) + 4 * (x[2] > 0);
+    if (per_octant[octant] == kWorkingSet / 8) continue;
+    ++per_octant[octant];
+    set.push_back(i);
+    in_set[i] = 1;
+  }
   Eigen::Matrix<double, 8, 1> step;
   const double eps_step = 0.1 * (options.eps_max - options.eps_min);
   step << 0.1, 0.1, 0.1, eps_step, eps_step, 0.03, 0.03, 0.03;
@@ -906,15 +945,33 @@ bool TightenSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& support_C,
   }
   int evaluations = 0;
   Eigen::Matrix<double, 8, 1> best = theta;
-  // Two rounds: Nelder-Mead restarted from its own result escapes most of
-  // its premature collapses.
-  for (int round = 0; round < 2; ++round) {
+  const int per_round = std::max(10, options.tighten_evaluations / kRounds);
+  for (int round = 0; round < kRounds; ++round) {
+    Eigen::Matrix3Xd working(3, set.size());
+    for (size_t k = 0; k < set.size(); ++k) working.col(k) = local.col(set[k]);
+    const EnclosedVolume objective(working, delta, options.eps_min,
+                                   options.eps_max);
     int used = 0;
-    best = NelderMead(objective, best, step, options.tighten_evaluations / 2,
-                      1e-6, &used);
+    best = NelderMead(objective, best, step, per_round, 1e-6, &used);
     evaluations += used;
-    step *= 0.3;
+    step *= 0.5;
+    // Points outside the working set that the result does not contain.
+    const double working_scale =
+        std::exp((objective(best) -
+                  std::log(SuperquadricVolume(best.head<3>().array().exp(),
+                                              best[3], best[4]))) /
+                 3.0);
+    int added = 0;
+    for (const auto& [need, i] : needs(best)) {
+      if (!(need > working_scale * (1.0 + 1e-9)) || added == kAdded) break;
+      if (in_set[i]) continue;
+      set.push_back(i);
+      in_set[i] = 1;
+      ++added;
+    }
+    if (added == 0) break;
   }
+  const auto& objective = full;
   const double after = objective(best);
   if (!(after < before)) return false;
   const Eigen::Vector3d a = size * best.head<3>().array().exp().matrix();
