@@ -40,8 +40,9 @@ plot fig03d fig03d "${wide[@]}" --axes "1,3;1,2" --range -6.5,4.5,-4,4 \
   --no-streamlines
 # Fig. 4: Algorithm 1 at a saddle point (a) and a local minimum (b).
 for s in fig04a fig04b; do
-  plot "${s}_off" "$s" --range -6.5,3.5,-3,3 --size 800,520 --escape off
-  plot "$s" "$s" --range -6.5,3.5,-3,3 --size 800,520
+  plot "${s}_off" "$s" --range -6.5,3.5,-3,3 --size 800,520 --escape off \
+    --equilibria
+  plot "$s" "$s" --range -6.5,3.5,-3,3 --size 800,520 --equilibria
 done
 # Figs. 5-7: safety factor, reactivity, tail effect (uniform flow).
 for s in fig05a fig05b fig05c fig06a fig06b fig06c fig07a fig07b; do

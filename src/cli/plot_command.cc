@@ -15,6 +15,7 @@
 #include "dsavoid/io/scene.h"
 #include "dsavoid/plot/figure.h"
 #include "dsavoid/plot/image.h"
+#include "dsavoid/sim/boundary_equilibria.h"
 #include "dsavoid/sim/dynamics.h"
 #include "dsavoid/sim/scene_simulation.h"
 #include "dsavoid/sim/simulator.h"
@@ -314,6 +315,26 @@ void WriteScenePlot(const Scene& scene, const PlotFlags& flags,
       figure.trajectories.push_back(std::move(run));
     }
   }
+  if (flags.equilibria) {
+    if (scene.dimension != 2) {
+      BadFlag("--equilibria", "needs a 2-D scene, got dimension " +
+                                  std::to_string(scene.dimension));
+    }
+    BoundaryEquilibriaOptions equilibria_options;
+    equilibria_options.time = flags.time;
+    for (const BoundaryEquilibrium& e :
+         FindBoundaryEquilibria(*dynamics, ConvertObstacles<2>(scene.obstacles),
+                                equilibria_options)) {
+      plot::FigureMarker marker;
+      marker.x = e.x_W;
+      marker.kind = e.kind == BoundaryEquilibriumKind::kMinimum
+                        ? plot::MarkerKind::kMinimum
+                    : e.kind == BoundaryEquilibriumKind::kSaddle
+                        ? plot::MarkerKind::kSaddle
+                        : plot::MarkerKind::kSource;
+      figure.markers.push_back(marker);
+    }
+  }
   if (options.streamlines) {
     auto modulator = std::make_shared<Modulator<Eigen::Dynamic>>(
         scene.obstacles, scene.modulation);
@@ -387,6 +408,10 @@ void RegisterPlotCommand(CLI::App& app) {
   cmd->add_option("--density", flags->density,
                   "Streamlines per 800 pixels of the image")
       ->capture_default_str();
+  cmd->add_flag("--equilibria", flags->equilibria,
+                "Mark the equilibria the modulation creates on the obstacle "
+                "boundaries (2-D): saddles (circles), local minima "
+                "(diamonds), unstable points (triangles), as paper Fig. 4");
   cmd->callback([flags, negations, scene_path, out_path]() {
     flags->streamlines = !negations->no_streamlines;
     flags->trajectories = !negations->no_trajectories;

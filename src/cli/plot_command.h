@@ -27,6 +27,8 @@ struct PlotFlags {
   std::string unit;           ///< appended to the axis names
   std::string title;
   int density = 28;  ///< streamlines per 800 pixels
+  /// Mark the boundary equilibria (saddles, local minima; 2-D scenes).
+  bool equilibria = false;
 };
 
 /// Adds the `plot` subcommand to `app`:
@@ -36,7 +38,7 @@ struct PlotFlags {
 ///     [--slice v1,..,vd] [--time T] [--no-streamlines] [--no-trajectories]
 ///     [--no-target] [--nominal] [--series gamma]
 ///     [--escape on|off] [--symbol xi|theta|TEXT] [--unit TEXT]
-///     [--title TEXT] [--density N]
+///     [--title TEXT] [--density N] [--equilibria]
 ///
 /// Draws the obstacles (filled) and their safety margins (dashed) in the
 /// plane of axes i, j through the slice point, the streamlines of the

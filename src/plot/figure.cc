@@ -517,6 +517,9 @@ RenderedFigure RenderFigure(const Figure& figure,
     }
   }
   if (figure.target) CheckDimension(*figure.target, d, "target");
+  for (const FigureMarker& marker : figure.markers) {
+    CheckDimension(marker.x, d, "marker");
+  }
 
   const Layout layout{82, 22, options.title.empty() ? 18 : 42, 64};
   const int plot_w = options.width - layout.left - layout.right;
@@ -699,11 +702,41 @@ RenderedFigure RenderFigure(const Figure& figure,
         const Rgb black{0, 0, 0};
         canvas.Disc(pixels.front(), nominal ? 3.0 : 4.0, black);
         if (trajectory.kind == TrajectoryKind::kStalled) {
-          canvas.Polyline(Diamond(pixels.back(), 6.0 * kSuper), true, black,
-                          1.5);
+          const Eigen::Vector2d& e = pixels.back();
+          const double h = 3.5 * kSuper;
+          canvas.FillPolygon({{e.x() - h, e.y() - h},
+                              {e.x() + h, e.y() - h},
+                              {e.x() + h, e.y() + h},
+                              {e.x() - h, e.y() + h}},
+                             black);
         }
       }
     }
+  }
+  for (const FigureMarker& marker : figure.markers) {
+    const Eigen::Vector2d c = frame.ToPixel(view.Project(marker.x));
+    const double r = 7.0 * kSuper;
+    std::vector<Eigen::Vector2d> outline;
+    switch (marker.kind) {
+      case MarkerKind::kSaddle:
+        for (int i = 0; i < 32; ++i) {
+          const double a = 2.0 * 3.14159265358979323846 * i / 32;
+          outline.emplace_back(c.x() + r * std::cos(a),
+                               c.y() + r * std::sin(a));
+        }
+        break;
+      case MarkerKind::kMinimum:
+        outline = Diamond(c, 1.25 * r);
+        break;
+      case MarkerKind::kSource:
+        outline = {{c.x(), c.y() - 1.2 * r},
+                   {c.x() + 1.04 * r, c.y() + 0.6 * r},
+                   {c.x() - 1.04 * r, c.y() + 0.6 * r}};
+        break;
+    }
+    // White inside (hollow), black outline, over everything drawn so far.
+    canvas.FillPolygon(outline, kBackground);
+    canvas.Polyline(outline, true, Rgb{0, 0, 0}, 1.6);
   }
   if (figure.target) {
     const Eigen::Vector2d star = frame.ToPixel(view.Project(*figure.target));

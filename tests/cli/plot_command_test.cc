@@ -111,6 +111,10 @@ TEST(PlotCommandTest, AllFlagsTogether) {
   const PngSize size = ReadPngSize(testing::ReadAll(dir.File("fig.png")));
   EXPECT_EQ(size.width, 400u);
   EXPECT_EQ(size.height, 300u);
+  dir.Write("flat.yaml", kScene);
+  const RunResult marked =
+      RunDsavoid(dir, "plot --scene flat.yaml --out marked.png --equilibria");
+  EXPECT_EQ(marked.exit_code, 0) << marked.err;
   const RunResult bare =
       RunDsavoid(dir,
                  "plot --scene scene.yaml --out bare.png --no-streamlines "
@@ -167,6 +171,8 @@ TEST(PlotCommandTest, RejectsBadFlags) {
   ExpectRejected(kScene, "--density 1", "--density: must be within 4..200");
   ExpectRejected(kScene, "--series speed",
                  "--series: expected gamma, got 'speed'");
+  ExpectRejected(kScene3d, "--equilibria",
+                 "--equilibria: needs a 2-D scene, got dimension 3");
   ExpectRejected(kScene, "--title \"$(printf 'a\tb')\"", "printable ASCII");
   ExpectRejected(kScene, "--size 400,400 --axes '1,2;1,2;2,1;1,2;2,1'",
                  "--size: too small for 5 panels");

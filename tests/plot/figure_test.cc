@@ -50,6 +50,39 @@ int CountColour(const Image& image, const Rgb& colour) {
   return n;
 }
 
+// Markers are hollow: white at their centre, a dark outline around it, on
+// top of the obstacle fill.
+TEST(RenderFigureTest, EquilibriumMarkersAreHollowOutlines) {
+  Figure figure;
+  figure.obstacles.emplace_back(std::make_unique<Sphere>(2, 2.0));
+  for (const MarkerKind kind :
+       {MarkerKind::kSaddle, MarkerKind::kMinimum, MarkerKind::kSource}) {
+    figure.markers = {
+        FigureMarker{(Eigen::VectorXd(2) << -2, 0).finished(), kind}};
+    FigureOptions options;
+    options.width = 400;
+    options.height = 400;
+    options.range = PlotRange{-4, 4, -4, 4};
+    options.streamlines = false;
+    const RenderedFigure out = RenderFigure(figure, options);
+    const Eigen::Vector2d c = out.frame.ToPixel({-2.0, 0.0});
+    const int cx = static_cast<int>(std::lround(c.x()));
+    const int cy = static_cast<int>(std::lround(c.y()));
+    EXPECT_EQ(out.image.At(cx, cy), kBackground);
+    int dark = 0;
+    for (int dy = -12; dy <= 12; ++dy) {
+      for (int dx = -12; dx <= 12; ++dx) {
+        const Rgb p = out.image.At(cx + dx, cy + dy);
+        dark += p.r < 80 && p.g < 80 && p.b < 80;
+      }
+    }
+    EXPECT_GT(dark, 20) << static_cast<int>(kind);
+  }
+  figure.markers = {
+      FigureMarker{Eigen::VectorXd::Zero(3), MarkerKind::kSaddle}};
+  EXPECT_THROW(RenderFigure(figure, FigureOptions{}), std::invalid_argument);
+}
+
 TEST(RenderFigureTest, RequestedSizeFillInsideAndWhiteMargins) {
   std::shared_ptr<Modulator<Eigen::Dynamic>> keep;
   const Figure figure = Fig1a(&keep);

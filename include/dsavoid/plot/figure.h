@@ -36,8 +36,8 @@ inline constexpr Rgb kEscapeColour{230, 30, 30};
 enum class TrajectoryKind {
   /// The modulated system: solid blue.
   kModulated,
-  /// A run that stalled (e.g. at a local minimum): dashed blue, its end
-  /// marked with a hollow diamond (paper Figs. 4 and 8d).
+  /// A run that stalled (e.g. at a local minimum): dashed blue (paper
+  /// Fig. 8d), its end marked with a small black square.
   kStalled,
   /// The original (unmodulated) dynamics: dashed red (Figs. 19, 20).
   kNominal,
@@ -54,6 +54,25 @@ struct FigureTrajectory {
   std::vector<bool> escaping;
 };
 
+/// An equilibrium point of the modulated DS on an obstacle boundary, drawn
+/// as the paper's Fig. 4 draws it.
+enum class MarkerKind {
+  /// A saddle point: a hollow circle.
+  kSaddle,
+  /// A local minimum: a hollow diamond.
+  kMinimum,
+  /// An unstable point (repels across and along the boundary): a hollow
+  /// triangle.
+  kSource,
+};
+
+/// A marked point of the scene's state, shown projected onto the plotted
+/// axes.
+struct FigureMarker {
+  Eigen::VectorXd x;  ///< In W, size d.
+  MarkerKind kind = MarkerKind::kSaddle;
+};
+
 /// The modulated velocity at a state x (size d) written to `xdot`; returns
 /// false where it is not defined (inside an obstacle or its margin).
 using StateField =
@@ -66,6 +85,8 @@ struct Figure {
   /// of this field; empty: no streamlines.
   StateField field;
   std::vector<FigureTrajectory> trajectories;
+  /// Equilibrium points to mark (e.g. from FindBoundaryEquilibria).
+  std::vector<FigureMarker> markers;
   /// The attractor, drawn as a black star; empty: none.
   std::optional<Eigen::VectorXd> target;
 };
