@@ -2,12 +2,15 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 #include <string>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "dsavoid/io/pcd_reader.h"
+#include "dsavoid/perception/pipeline.h"
 #include "synthetic_shapes.h"
 
 namespace dsavoid {
@@ -430,6 +433,83 @@ TEST(EnvelopeFitTest, RejectsBadOptionsAndPoints) {
               ThrowsMessage<std::invalid_argument>(
                   "CompletePartialView: the points' centroid is at the "
                   "viewpoint"));
+}
+
+// Real scans (skipped without ../shared/data, as in pipeline_test.cc).
+std::string DataFile(const std::string& name) {
+  return std::string(DSAVOID_SOURCE_DIR) + "/../shared/data/pcd/" + name;
+}
+
+// The envelope of the single object of `file` as the pipeline fits it
+// (default config, the PCD VIEWPOINT, the plane if found), with the
+// fallback threshold `max_volume_ratio`.
+EnvelopeResult FitScanObject(const std::string& file, double max_volume_ratio,
+                             Eigen::Matrix3Xd* points) {
+  const PointCloud cloud = ReadPcd(DataFile(file));
+  const PerceptionConfig config;
+  const PerceptionResult r = RunPerception(cloud, config);
+  EXPECT_EQ(r.objects.size(), 1u) << file;
+  if (r.objects.empty()) return {};
+  EnvelopeOptions options = config.fit.envelope;
+  options.max_volume_ratio = max_volume_ratio;
+  options.partial_view.viewpoint_C = cloud.viewpoint_origin;
+  if (r.plane) {
+    options.partial_view.support_plane_C << r.plane->plane.normal_S,
+        r.plane->plane.offset;
+  } else {
+    options.partial_view.extend_to_support_plane = false;
+  }
+  *points = r.objects[0].points_S;
+  return FitEnvelope(*points, options);
+}
+
+// milk.pcd: a carton seen across an edge (two faces visible, about 0.12 x
+// 0.10 x 0.245 m). It used to be loose (ratio 2.19, a diamond-shaped
+// cross-section and a reflection centre 8 cm too deep); it now gets a
+// box-like superquadric, 1.38 times its completed hull (whose own
+// minimum-volume box is 1.33 times the hull).
+TEST(EnvelopeFitRealScanTest, MilkCartonGetsATightBoxLikeSuperquadric) {
+  if (!std::filesystem::exists(DataFile("milk.pcd"))) {
+    GTEST_SKIP() << "no " << DataFile("milk.pcd");
+  }
+  Eigen::Matrix3Xd points;
+  const EnvelopeResult r =
+      FitScanObject("milk.pcd", EnvelopeOptions{}.max_volume_ratio, &points);
+  ASSERT_EQ(r.type, EnvelopeType::kSuperquadric) << r.fallback_reason;
+  EXPECT_EQ(r.coverage, 1.0);
+  EXPECT_EQ(Coverage(r, points), 1.0);
+  EXPECT_LT(r.volume_ratio, 1.45);
+  EXPECT_LE(std::max(r.superquadric->eps1(), r.superquadric->eps2()), 0.6);
+  // The completed carton: at most 1.5 times the visible faces' box.
+  EXPECT_LT(r.hull_volume, 1.5 * 0.12 * 0.10 * 0.245);
+  std::printf("[ realscan ] milk: %s ratio %.3f eps %.2f %.2f hull %.3g m^3\n",
+              ToString(r.type), r.volume_ratio, r.superquadric->eps1(),
+              r.superquadric->eps2(), r.hull_volume);
+}
+
+// table_scene_mug_stereo_textured.pcd: the mug (a cylinder with a handle,
+// seen from above at an angle). The single-view completion mirrors the
+// handle to the other side (the mug is not centrally symmetric), so its
+// completed hull is not a cylinder: its minimum-volume box is 1.38 times
+// the hull, and the best superquadric found is about 1.65 times the hull
+// (it was 8.3 when the mirrored points reached 6 cm under the table).
+// With the default limit 1.6 the hull polytope is used; with 1.8 the
+// superquadric is kept and contains every point.
+TEST(EnvelopeFitRealScanTest, MugGetsANearlyTightSuperquadric) {
+  const std::string file = "table_scene_mug_stereo_textured.pcd";
+  if (!std::filesystem::exists(DataFile(file))) {
+    GTEST_SKIP() << "no " << DataFile(file);
+  }
+  Eigen::Matrix3Xd points;
+  const EnvelopeResult r = FitScanObject(file, 1.8, &points);
+  ASSERT_EQ(r.type, EnvelopeType::kSuperquadric) << r.fallback_reason;
+  EXPECT_EQ(r.coverage, 1.0);
+  EXPECT_EQ(Coverage(r, points), 1.0);
+  EXPECT_LT(r.volume_ratio, 1.75);
+  EXPECT_LT(r.superquadric->axes().maxCoeff(), 0.12);
+  std::printf("[ realscan ] mug: %s ratio %.3f eps %.2f %.2f hull %.3g m^3\n",
+              ToString(r.type), r.volume_ratio, r.superquadric->eps1(),
+              r.superquadric->eps2(), r.hull_volume);
 }
 
 }  // namespace
