@@ -21,14 +21,7 @@ using ::dsavoid::testing::ErrorOf;
 using ::dsavoid::testing::V;
 using Kind = BoundaryEquilibriumKind;
 
-// The obstacle of paper Fig. 4.
-std::vector<Obstacle<2>> Fig4Obstacles() {
-  std::vector<Obstacle<2>> obstacles;
-  obstacles.emplace_back(std::make_unique<Superellipsoid>(
-      std::vector<double>{1, 2}, std::vector<double>{1, 1},
-      std::vector<double>{3, 2}, std::vector<double>{2, 1}));
-  return obstacles;
-}
+using ::dsavoid::testing::Fig4Obstacles;
 
 // The equilibria sorted by obstacle, then x, then y.
 std::vector<BoundaryEquilibrium> Sorted(std::vector<BoundaryEquilibrium> e) {

@@ -63,13 +63,7 @@ Counts CountSteps(Simulator<D>* sim, const Vec<D>& start, int steps) {
   return counts;
 }
 
-std::vector<Obstacle<2>> Fig4Obstacles() {
-  std::vector<Obstacle<2>> obstacles;
-  obstacles.emplace_back(std::make_unique<Superellipsoid>(
-      std::vector<double>{1, 2}, std::vector<double>{1, 1},
-      std::vector<double>{3, 2}, std::vector<double>{2, 1}));
-  return obstacles;
-}
+using ::dsavoid::testing::Fig4Obstacles;
 
 TEST(SimulatorAllocationTest, LinearWithEscapeAndClips2D) {
   for (Integrator integrator : {Integrator::kEuler, Integrator::kRk4}) {

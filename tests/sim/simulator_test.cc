@@ -22,13 +22,7 @@ namespace {
 using ::dsavoid::testing::ErrorOf;
 using ::dsavoid::testing::V;
 
-// The asymmetric obstacle of Fig. 4: (x1/1)^2 + (x2/2)^2 for x1 > 0,
-// (x1/3)^4 + (x2/2)^2 elsewhere.
-Obstacle<2> Fig4Obstacle() {
-  return Obstacle<2>(std::make_unique<Superellipsoid>(
-      std::vector<double>{1, 2}, std::vector<double>{1, 1},
-      std::vector<double>{3, 2}, std::vector<double>{2, 1}));
-}
+using ::dsavoid::testing::Fig4Obstacle;
 
 // Fig. 4a: xdot2 = -x2 (gain2 = 1); Fig. 4b: xdot2 = -3 x2 (gain2 = 3).
 Simulator<2> Fig4Simulator(double gain2, SimulationOptions options) {
