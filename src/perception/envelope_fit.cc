@@ -342,10 +342,11 @@ std::string Degeneracy(const PrincipalAxes& pa, const EnvelopeOptions& options,
 }
 
 // The minimum-volume box around `vertices` (the hull's) with a face on one
-// of the hull's planes (`normals`): for each plane, the turn about its
-// normal is searched in 5-degree steps over 90 degrees, then in 0.5-degree
-// steps around the best. Returns the frame (columns: box axes, right-handed)
-// and sets the box centre and half extents.
+// of the hull's planes (`normals`), nearly: for each plane, the turn about
+// its normal is searched in 5-degree steps over 90 degrees, then in
+// 0.5-degree steps around the best, on a subset of the vertices. Returns the
+// frame (columns: box axes, right-handed) and sets the box centre and half
+// extents.
 Eigen::Matrix3d MinimumBox(const Eigen::Matrix3Xd& vertices,
                            const Eigen::Matrix3Xd& normals,
                            Eigen::Vector3d* center, Eigen::Vector3d* half) {
@@ -360,8 +361,15 @@ Eigen::Matrix3d MinimumBox(const Eigen::Matrix3Xd& vertices,
     R.col(2) = n;
     return R;
   };
+  // The search sees at most 64 of the vertices (a start for the
+  // tightening, which is exact on every point); the extents use them all.
+  const Eigen::Index stride = std::max<Eigen::Index>(1, vertices.cols() / 64);
+  Eigen::Matrix3Xd sample(3, (vertices.cols() + stride - 1) / stride);
+  for (Eigen::Index i = 0; i < sample.cols(); ++i) {
+    sample.col(i) = vertices.col(i * stride);
+  }
   const auto volume = [&](const Eigen::Matrix3d& R) {
-    const Eigen::Matrix3Xd local = R.transpose() * vertices;
+    const Eigen::Matrix3Xd local = R.transpose() * sample;
     return (local.rowwise().maxCoeff() - local.rowwise().minCoeff()).prod();
   };
   for (Eigen::Index j = 0; j < normals.cols(); ++j) {

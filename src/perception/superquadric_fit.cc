@@ -266,11 +266,11 @@ constexpr double kPi = 3.14159265358979323846;
 // oriented bounding box): a_i in (kMinAxis, max_axis_ratio).
 constexpr double kMinAxis = 1e-3;
 
-// A fit with a diamond-like cross-section (e2 > 1) is replaced by the
+// A fit with a diamond-like cross-section (e2 > kDiamondEps) is replaced by the
 // turned square-like one if its cost is at most this factor higher.
 constexpr double kTurnedCostFactor = 1.25;
 // The e2 above which a cross-section counts as diamond-like.
-constexpr double kDiamondEps = 1.0;
+constexpr double kDiamondEps = 1.3;
 
 double Millis(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start)
@@ -603,7 +603,7 @@ SuperquadricFitResult FitSuperquadric(
   }
   // The 45-degree ambiguity of the cross-section: e2 near 2 is a diamond,
   // the square of e2 near 0 turned by 45 degrees about z. Where the fit
-  // ends with e2 > 1.4, the turned shape (e2' = 2 - e2, in-plane axes over
+  // ends with e2 > 1.3, the turned shape (e2' = 2 - e2, in-plane axes over
   // sqrt 2) is solved too and kept unless its cost is clearly worse.
   if (have_best && best.shape[4] > kDiamondEps) {
     Solve turned = best;

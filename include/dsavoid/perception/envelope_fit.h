@@ -49,7 +49,10 @@ namespace dsavoid {
 ///    for plates and books.
 /// 3. Optionally, the object stands on a support plane (the table): every
 ///    real and virtual point is also projected onto it, so the envelope
-///    reaches down to the plane.
+///    reaches down to the plane, and c is raised along the plane normal to
+///    at least half the height of the highest point (with assumption 1 the
+///    centre of an object standing on the plane is at half its height; a
+///    lower c would mirror its top under the table).
 /// Violations (a mug seen from the top, a concave object) leave part of the
 /// object outside; the validation issue measures how often.
 struct PartialViewOptions {
@@ -178,10 +181,16 @@ struct EnvelopeResult {
 /// The envelope of the cluster `points_C` (3 x n, frame C, metres):
 /// completion (if enabled), degeneracy test (PCA of all points), convex
 /// hull of all points, superquadric fitted to the real points and enclosing
-/// all of them (real and virtual). The superquadric is kept unless the fit
-/// failed, did not converge, or is loose; otherwise the hull's Polytope
-/// (planes moved out by noise_margin). Either way every point, real or
-/// virtual, has Gamma <= 1 (coverage 1.0). Never prints.
+/// all of them (real and virtual). The completion's centre is the fitted
+/// centre, except along the fitted axes with flat faces (the exponents
+/// shaping that axis below 0.6), where it is the middle of the real points'
+/// extent (the fit leaves the hidden back faces, hence the centre, free
+/// there). The enclosing envelope is then tightened (TightenSuperquadric on
+/// the hull vertices) from the fit and from the hull's minimum-volume box
+/// (a face on a hull plane, e = 0.3 start), and the smaller is kept. The
+/// superquadric is kept unless the fit failed, did not converge, or is loose;
+/// otherwise the hull's Polytope (planes moved out by noise_margin). Either way
+/// every point, real or virtual, has Gamma <= 1 (coverage 1.0). Never prints.
 /// @throws std::invalid_argument on invalid options, no points or a point
 ///   that is not finite.
 EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,

@@ -159,6 +159,11 @@ struct SuperquadricFitResult {
 ///    Jacobian) and rho the Cauchy loss. The rotation lives on SO(3) and
 ///    the shape on a manifold that keeps a_i in (1e-3, max_axis_ratio)
 ///    cluster sizes and e in (eps_min, eps_max) without bound constraints.
+///    If the result has e2 > 1.3 (a diamond-like cross-section: a box seen
+///    across an edge is fitted as well by a diamond on its diagonals), the
+///    shape turned by 45 degrees about z with e2' = 2 - e2 and in-plane axes
+///    over sqrt 2 is solved too, and kept unless its cost is over 1.25
+///    times the diamond's.
 /// 4. Enclose: F(x; s a) = s^(-2/e1) F(x; a), so with Phi = F^(e1/2) (the
 ///    radial gauge, homogeneous of degree 1 in x) the smallest scale that
 ///    puts point x_i inside, with the radial margin delta, is
