@@ -15,6 +15,7 @@
 #include "cli/field_command.h"
 #include "cli/fit_command.h"
 #include "cli/plot_command.h"
+#include "cli/sample_command.h"
 #include "cli/simulate_command.h"
 
 namespace {
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
   dsavoid::RegisterFitCommand(app);
   dsavoid::RegisterSimulateCommand(app);
   dsavoid::RegisterPlotCommand(app);
+  dsavoid::RegisterSampleCommand(app);
 
   try {
     app.parse(argc, argv);
