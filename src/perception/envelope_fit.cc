@@ -28,6 +28,10 @@ constexpr double kHintInlierFraction = 0.9;
 // reflection centre).
 constexpr double kFlatFaceEps = 0.6;
 
+// A tightened envelope over this times the hull is tightened again from
+// the hull's minimum box.
+constexpr double kBoxStartRatio = 1.3;
+
 // Samples of the quasi-Monte-Carlo polytope volume.
 constexpr int kVolumeSamples = 8192;
 
@@ -500,11 +504,15 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     }
     // The smallest enclosing envelope near the fit, on the hull vertices
     // (the envelope is convex: they decide containment).
-    // The same from the hull's minimum box (a box-like start, e = 0.3):
-    // the fit's orientation comes from the visible points only.
+    // The same from the hull's minimum box (a box-like start, e = 0.3) if
+    // the result is still over kBoxStartRatio times the hull: the fit's
+    // orientation comes from the visible points only.
     if (fit.IsUsable()) {
       TightenSuperquadric(result.hull.vertices_C, cloud, options.noise_margin,
                           options.superquadric, &fit);
+    }
+    if (fit.IsUsable() &&
+        fit.envelope->Volume() > kBoxStartRatio * result.hull.volume) {
       SuperquadricFitResult boxed = fit;
       Eigen::Vector3d box_center, box_half;
       boxed.R_CS = MinimumBox(result.hull.vertices_C, result.hull.normals_C,

@@ -402,6 +402,9 @@ TEST(EnvelopeFitTest, RejectsBadOptionsAndPoints) {
   o.min_thickness = 0;
   expect_error(o, "min_thickness must be finite and > 0, got 0");
   o = {};
+  o.partial_view_size_weight = -1;
+  expect_error(o, "partial_view_size_weight must be finite and >= 0, got -1");
+  o = {};
   o.min_points = 0;
   expect_error(o, "min_points must be >= 1, got 0");
   o = {};

@@ -390,6 +390,71 @@ TEST(SuperquadricFitTest, IterationLimitIsReported) {
   EXPECT_EQ(r.coverage, 1.0);
 }
 
+// TightenSuperquadric: the enclosed volume only goes down, every point
+// stays inside with the margin, the exponents stay in bounds.
+TEST(SuperquadricFitTest, TighteningShrinksTheEnvelopeAndKeepsEveryPoint) {
+  std::mt19937 rng(131);
+  ClusterSpec spec;
+  spec.shape.kind = TrueShape::kBox;
+  spec.shape.half = Eigen::Vector3d(0.04, 0.07, 0.10);
+  spec.noise_sigma = 0.001;
+  const testing::Cluster cluster = MakeCluster(
+      spec, Eigen::Vector3d(0.1, 0, 1), testing::RandomRotation3(&rng), &rng);
+  SuperquadricFitOptions options;
+  options.noise_margin = 0.002;
+  SuperquadricFitResult fit = FitSuperquadric(cluster.points_C, options);
+  ASSERT_TRUE(fit.IsUsable());
+  const double before = fit.envelope->Volume();
+  // Every point as the support (the hull vertices would do).
+  const bool tightened = TightenSuperquadric(cluster.points_C, cluster.points_C,
+                                             0.002, options, &fit);
+  EXPECT_TRUE(tightened);
+  EXPECT_GT(fit.tighten_evaluations, 0);
+  EXPECT_LT(fit.envelope->Volume(), before);
+  EXPECT_EQ(fit.coverage, 1.0);
+  for (int i = 0; i < cluster.points_C.cols(); ++i) {
+    const Eigen::Vector3d q =
+        fit.R_CS.transpose() * (cluster.points_C.col(i) - fit.center_C);
+    EXPECT_LE(fit.envelope->Gamma(q), 1.0);
+    EXPECT_GE(fit.envelope->SurfacePoint(q).norm() - q.norm(), 0.002 - 1e-9);
+  }
+  EXPECT_GE(fit.envelope->eps1(), options.eps_min);
+  EXPECT_LE(fit.envelope->eps2(), options.eps_max);
+  std::printf("[ tighten  ] box: volume %.3g -> %.3g m^3, %d evaluations\n",
+              before, fit.envelope->Volume(), fit.tighten_evaluations);
+
+  SuperquadricFitResult empty;
+  EXPECT_THAT(
+      [&] {
+        TightenSuperquadric(cluster.points_C, cluster.points_C, 0.0, options,
+                            &empty);
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("the fit has no surface")));
+  EXPECT_THAT(
+      [&] {
+        TightenSuperquadric(cluster.points_C, cluster.points_C, -1.0, options,
+                            &fit);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("noise_margin")));
+  SuperquadricFitOptions bad_options;
+  bad_options.tighten_evaluations = 1;
+  EXPECT_THAT(
+      [&] {
+        TightenSuperquadric(cluster.points_C, cluster.points_C, 0.0,
+                            bad_options, &fit);
+      },
+      ThrowsMessage<std::invalid_argument>(
+          "TightenSuperquadric: options: tighten_evaluations must be >= 20, "
+          "got 1"));
+  Eigen::Matrix3Xd bad = cluster.points_C;
+  bad(0, 3) = NAN;
+  EXPECT_THAT(
+      [&] { TightenSuperquadric(bad, cluster.points_C, 0.0, options, &fit); },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("TightenSuperquadric: point 3 is not finite")));
+}
+
 TEST(SuperquadricFitTest, RejectsBadOptionsAndPoints) {
   const Eigen::Matrix3Xd points = Eigen::Matrix3Xd::Random(3, 50);
   const auto expect_option_error = [&](SuperquadricFitOptions o,
@@ -441,6 +506,12 @@ TEST(SuperquadricFitTest, RejectsBadOptionsAndPoints) {
   o = {};
   o.noise_margin = NAN;
   expect_option_error(o, "noise_margin must be finite and >= 0, got nan");
+  o = {};
+  o.size_weight = -0.5;
+  expect_option_error(o, "size_weight must be finite and >= 0, got -0.5");
+  o = {};
+  o.tighten_evaluations = 19;
+  expect_option_error(o, "tighten_evaluations must be >= 20, got 19");
 
   Eigen::Matrix3Xd bad = points;
   bad(1, 17) = NAN;
