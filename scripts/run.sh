@@ -2,7 +2,11 @@
 # The main job of the README on the built-in default scene
 # (configs/scenes/default.yaml): installs what is missing, builds, then
 # simulates the scene's trajectories around its obstacles and evaluates the
-# modulated field on a grid of points. Outputs go to out/ (or $DSAVOID_OUT).
+# modulated field on a grid of points; then the whole mission on the 3-D
+# tabletop scene (configs/scenes/tabletop.yaml), without external data:
+# sample the cloud a sensor sees -> fit envelopes -> simulate the reaching
+# motion around them -> check it against the true obstacles. Outputs go to
+# out/ (or $DSAVOID_OUT).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 source "$root/scripts/setup.sh"
@@ -16,3 +20,47 @@ scene="$root/configs/scenes/default.yaml"
   --out "$out/field.csv"
 echo "run: default scene simulated -> $out/trajectories.csv, $out/summary.json;" \
   "field -> $out/field.csv"
+
+# The tabletop mission. The flags are those of the chain test in
+# tests/cli/sample_command_test.cc.
+truth="$root/configs/scenes/tabletop.yaml"
+"$bin" sample --scene "$truth" --out "$out/tabletop.pcd" \
+  --table -0.6,-0.4,0.6,0.4 --viewpoint 0,-1,1 --noise 0.001 \
+  --outliers 0.01 --seed 1 --summary "$out/tabletop_sample.json"
+echo "run: tabletop sampled -> $out/tabletop.pcd" \
+  "($(grep -m1 '"points"' "$out/tabletop_sample.json" | tr -dc 0-9) points)"
+"$bin" fit --cloud "$out/tabletop.pcd" --out "$out/tabletop_obstacles.yaml" \
+  --report "$out/tabletop_fit.json" --plot "$out/tabletop_fit.png"
+echo "run: tabletop fitted -> $out/tabletop_obstacles.yaml" \
+  "($(grep -c 'name:' "$out/tabletop_obstacles.yaml") envelopes)," \
+  "$out/tabletop_fit.json, $out/tabletop_fit.png"
+# The perceived scene resolves obstacles_file next to itself.
+cp "$root/configs/scenes/tabletop_perceived.yaml" "$out/"
+"$bin" simulate --scene "$out/tabletop_perceived.yaml" \
+  --out "$out/tabletop_trajectories.csv" \
+  --summary "$out/tabletop_summary.json" --plot "$out/tabletop.png"
+total=$(grep -o '"reached": *[a-z]*' "$out/tabletop_summary.json" | wc -l)
+reached=$(grep -o '"reached": *true' "$out/tabletop_summary.json" | wc -l)
+fitted_gamma=$(grep -o '"min_gamma": *[0-9.e+-]*' \
+  "$out/tabletop_summary.json" | awk -F: 'NR == 1 || $2 + 0 < g { g = $2 + 0 }
+  END { print g }')
+echo "run: tabletop simulated around the fitted envelopes ->" \
+  "$out/tabletop_trajectories.csv, $out/tabletop.png ($reached/$total" \
+  "reached, min Gamma $fitted_gamma)"
+# Every state against the TRUE obstacles (Gamma >= 1) and table (z > 0).
+awk -F, 'NR == 1 { print "x1,x2,x3"; next } { print $3 "," $4 "," $5 }' \
+  "$out/tabletop_trajectories.csv" >"$out/tabletop_states.csv"
+"$bin" field --scene "$truth" --points "$out/tabletop_states.csv" \
+  --out "$out/tabletop_true_field.csv"
+read -r true_gamma min_z < <(awk -F, 'NR == FNR { if (FNR > 1 && (g == "" ||
+  $NF + 0 < g)) g = $NF + 0; next } FNR > 1 && (z == "" || $3 + 0 < z) {
+  z = $3 + 0 } END { print g, z }' "$out/tabletop_true_field.csv" \
+  "$out/tabletop_states.csv")
+echo "run: tabletop checked against the true scene: min Gamma $true_gamma" \
+  "(>= 1: outside every true obstacle), lowest z $min_z m (table top: 0)"
+if [ "$reached" -ne "$total" ] || ! awk -v f="$fitted_gamma" \
+  -v g="$true_gamma" -v z="$min_z" 'BEGIN { exit !(f >= 1 && g >= 1 && z > 0) }'; then
+  echo "run: tabletop FAILED: a trajectory missed the target or entered an" \
+    "envelope or a true obstacle" >&2
+  exit 1
+fi
