@@ -298,6 +298,12 @@ TEST(SceneCloudTest, BadOptionsThrow) {
       ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
       HasSubstr("t.min_xy.x() < t.max_xy.x()"));
   o = SceneCloudOptions{};
+  o.table = TableRectangle{};
+  o.table->height = NAN;
+  EXPECT_THAT(
+      ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
+      HasSubstr("std::isfinite(t.height) failed"));
+  o = SceneCloudOptions{};
   o.viewpoint = Eigen::Vector3d::Zero();
   EXPECT_THAT(ErrorOf<std::invalid_argument>([&] {
                 SampleSceneCloud({SphereAt(Eigen::Vector3d::Zero(), 1)}, o);
