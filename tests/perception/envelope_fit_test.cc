@@ -469,7 +469,7 @@ EnvelopeResult FitScanObject(const std::string& file, double max_volume_ratio,
 // milk.pcd: a carton seen across an edge (two faces visible, about 0.12 x
 // 0.10 x 0.245 m). It used to be loose (ratio 2.19, a diamond-shaped
 // cross-section and a reflection centre 8 cm too deep); it now gets a
-// box-like superquadric, 1.38 times its completed hull (whose own
+// box-like superquadric, 1.39 times its completed hull (whose own
 // minimum-volume box is 1.33 times the hull).
 TEST(EnvelopeFitRealScanTest, MilkCartonGetsATightBoxLikeSuperquadric) {
   if (!std::filesystem::exists(DataFile("milk.pcd"))) {
@@ -494,7 +494,7 @@ TEST(EnvelopeFitRealScanTest, MilkCartonGetsATightBoxLikeSuperquadric) {
 // seen from above at an angle). The single-view completion mirrors the
 // handle to the other side (the mug is not centrally symmetric), so its
 // completed hull is not a cylinder: its minimum-volume box is 1.38 times
-// the hull, and the best superquadric found is about 1.65 times the hull
+// the hull, and the best superquadric found is about 1.62 times the hull
 // (it was 8.3 when the mirrored points reached 6 cm under the table).
 // With the default limit 1.6 the hull polytope is used; with 1.8 the
 // superquadric is kept and contains every point.

@@ -221,8 +221,8 @@ TEST(PipelineRealScanTest, TableSceneGivesTheTableAndTheMug) {
 
 // milk.pcd: one milk carton seen from one viewpoint (two faces visible),
 // no table. We check: no plane (both faces fail the support test), one
-// object, its envelope contains every point and is box-like (a
-// superquadric with both exponents <= 0.6, or a polytope).
+// object, its envelope contains every point and is a box-like superquadric
+// (both exponents <= 0.6; envelope_fit_test.cc checks its volume ratio).
 TEST(PipelineRealScanTest, MilkCartonGivesOneBoxLikeEnvelope) {
   const std::string path = DataFile("milk.pcd");
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
@@ -231,6 +231,8 @@ TEST(PipelineRealScanTest, MilkCartonGivesOneBoxLikeEnvelope) {
   EXPECT_FALSE(r.plane.has_value());
   ASSERT_EQ(r.objects.size(), 1u);
   const PerceivedObject& carton = r.objects[0];
+  EXPECT_EQ(carton.envelope_type, EnvelopeType::kSuperquadric)
+      << carton.fallback_reason.value_or("");
   if (carton.envelope_type == EnvelopeType::kSuperquadric) {
     ASSERT_TRUE(carton.eps.has_value());
     EXPECT_LE(carton.eps->maxCoeff(), 0.6) << carton.eps->transpose();
