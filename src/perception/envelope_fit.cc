@@ -513,6 +513,8 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     }
     if (fit.IsUsable() &&
         fit.envelope->Volume() > kBoxStartRatio * result.hull.volume) {
+      const Clock::time_point box_start = Clock::now();
+      const double time_before_box = fit.time_ms;
       SuperquadricFitResult boxed = fit;
       Eigen::Vector3d box_center, box_half;
       boxed.R_CS = MinimumBox(result.hull.vertices_C, result.hull.normals_C,
@@ -528,6 +530,10 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
           fit = std::move(boxed);
         }
       }
+      // The fit's time includes both starts.
+      fit.time_ms = time_before_box + std::chrono::duration<double, std::milli>(
+                                          Clock::now() - box_start)
+                                          .count();
     }
     result.hull_volume = result.hull.volume;
     if (fit.status == SuperquadricFitStatus::kFailed) {

@@ -203,7 +203,8 @@ bool EncloseSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
 /// convex hull of points_C suffice, the envelope being convex). The result
 /// is then enclosed exactly on all of `points_C` (EncloseSuperquadric) and
 /// replaces *fit (surface, centre, envelope, scale, coverage) only if its
-/// volume is smaller; returns whether it did. Time is added to time_ms.
+/// volume is smaller; returns whether it did (and then adds its time to
+/// time_ms).
 /// @throws std::invalid_argument if fit is null or has no surface, the
 ///   margin is negative or not finite, the options are invalid or a point
 ///   is not finite.
