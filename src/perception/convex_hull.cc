@@ -80,15 +80,38 @@ ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     return Degenerate("the points are collinear or coplanar");
   }
 
-  // Vertices and triangles.
+  // Vertices and triangles, in a canonical order: CGAL's order depends on
+  // memory addresses (its internal handles), and every sum below would
+  // then differ in the last digits from run to run. Vertices sorted
+  // lexicographically; each triangle starts at its smallest index
+  // (orientation kept); triangles sorted.
   ConvexHull hull;
-  std::vector<int> index(mesh.num_vertices(), -1);
   std::vector<Eigen::Vector3d> vertices;
+  std::vector<Mesh::Vertex_index> handles;
   for (Mesh::Vertex_index v : mesh.vertices()) {
     const Point& p = mesh.point(v);
-    index[v.idx()] = static_cast<int>(vertices.size());
     vertices.emplace_back(p.x(), p.y(), p.z());
+    handles.push_back(v);
   }
+  std::vector<int> by_position(vertices.size());
+  for (size_t i = 0; i < by_position.size(); ++i) {
+    by_position[i] = static_cast<int>(i);
+  }
+  const auto lexicographic = [](const Eigen::Vector3d& a,
+                                const Eigen::Vector3d& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(),
+                                        b.data() + 3);
+  };
+  std::sort(by_position.begin(), by_position.end(), [&](int a, int b) {
+    return lexicographic(vertices[a], vertices[b]);
+  });
+  std::vector<int> index(mesh.num_vertices(), -1);
+  std::vector<Eigen::Vector3d> sorted(vertices.size());
+  for (size_t r = 0; r < by_position.size(); ++r) {
+    sorted[r] = vertices[by_position[r]];
+    index[handles[by_position[r]].idx()] = static_cast<int>(r);
+  }
+  vertices.swap(sorted);
   std::vector<Eigen::Vector3i> triangles;
   for (Mesh::Face_index f : mesh.faces()) {
     Eigen::Vector3i t;
@@ -99,8 +122,14 @@ ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
       ++k;
     }
     if (k != 3) return Degenerate("the hull has a non-triangular face");
+    while (t[0] > t[1] || t[0] > t[2]) t = Eigen::Vector3i(t[1], t[2], t[0]);
     triangles.push_back(t);
   }
+  std::sort(triangles.begin(), triangles.end(),
+            [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+              return std::lexicographical_compare(a.data(), a.data() + 3,
+                                                  b.data(), b.data() + 3);
+            });
   const int nv = static_cast<int>(vertices.size());
   const int nt = static_cast<int>(triangles.size());
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -146,8 +175,8 @@ ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   // there are at most max_planes planes.
   std::vector<int> order(nt);
   for (int t = 0; t < nt; ++t) order[t] = t;
-  std::sort(order.begin(), order.end(),
-            [&](int a, int b) { return areas[a] > areas[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return areas[a] > areas[b]; });
   std::vector<Eigen::Vector3d> group_sum;   // area-weighted normal sums
   std::vector<Eigen::Vector3d> group_unit;  // their directions
   double angle = std::max(options.merge_angle_deg * kPi / 180.0, 1e-6);

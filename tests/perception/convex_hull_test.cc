@@ -1,7 +1,9 @@
 #include "dsavoid/perception/convex_hull.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -109,6 +111,36 @@ TEST(ConvexHullTest, MaxPlanesWidensTheMergeAngle) {
                 max_planes, static_cast<int>(hull.normals_C.cols()),
                 hull.merge_angle_deg);
   }
+}
+
+// CGAL's output order depends on the input order and on memory addresses;
+// the hull does not: the same points in another order (the first, the
+// reference for accuracy, kept) give a bit-identical hull and planes.
+TEST(ConvexHullTest, OutputIsCanonicalWhateverTheInputOrder) {
+  std::mt19937 rng(209);
+  testing::TrueShape ellipsoid;
+  ellipsoid.kind = testing::TrueShape::kSuperquadric;
+  ellipsoid.half = Eigen::Vector3d(0.05, 0.08, 0.1);
+  const Eigen::Matrix3Xd points =
+      testing::SampleSurface(ellipsoid, 1500, &rng).points;
+  std::vector<int> order(points.cols());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::shuffle(order.begin() + 1, order.end(), rng);
+  Eigen::Matrix3Xd shuffled(3, points.cols());
+  for (size_t i = 0; i < order.size(); ++i) {
+    shuffled.col(i) = points.col(order[i]);
+  }
+  ConvexHullOptions options;
+  options.max_planes = 40;
+  const ConvexHull a = ComputeConvexHull(points, options);
+  const ConvexHull b = ComputeConvexHull(shuffled, options);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a.vertices_C, b.vertices_C);
+  EXPECT_EQ(a.triangles, b.triangles);
+  EXPECT_EQ(a.normals_C, b.normals_C);
+  EXPECT_EQ(a.offsets_C, b.offsets_C);
+  EXPECT_EQ(a.volume, b.volume);
+  EXPECT_EQ(a.interior_point_C, b.interior_point_C);
 }
 
 TEST(ConvexHullTest, DegenerateInputsSayWhy) {
