@@ -92,6 +92,9 @@ fit:
     min_depth_ratio: 1.0  # >= 0: the object is at least this times its
                           # smaller visible width deep
     extend_to_support_plane: true  # with a plane: envelopes reach down to it
+    size_weight: 0.0      # >= 0: the superquadric fit's size prior for
+                          # partial views (fit.superquadric.size_weight);
+                          # 0: off
   hull:
     merge_angle_deg: 5    # [0, 30]: hull facets closer than this in angle
                           # merge into one plane
@@ -111,7 +114,12 @@ fit:
     try_all_axes: false      # full solves with every axis instead (slower)
     loss_scale: 0.02         # > 0: Cauchy loss scale, fraction of the
                              # cluster size (larger residuals = outliers)
+    size_weight: 0.0         # >= 0: size prior (Solina-Bajcsy): among the
+                             # superquadrics through the points the smallest
+                             # wins; 0: off (full views)
     eps_min: 0.1             # exponent bounds, 0.1 <= eps_min < eps_max
     eps_max: 1.9             # <= 1.9: every envelope is convex and C1
     max_axis_ratio: 1.5      # > 1: largest axis, in cluster sizes (partial
                              # views otherwise admit huge thin slabs)
+    tighten_evaluations: 300 # >= 20: budget of the step that minimises the
+                             # enclosed volume after the fit

@@ -223,7 +223,8 @@ void ReadSuperquadric(const YamlField& field, SuperquadricFitOptions* o) {
   field.ExpectMap({"max_iterations", "function_tolerance",
                    "parameter_tolerance", "max_fit_points",
                    "axis_probe_iterations", "axis_probe_points", "try_all_axes",
-                   "loss_scale", "eps_min", "eps_max", "max_axis_ratio"});
+                   "loss_scale", "size_weight", "eps_min", "eps_max",
+                   "max_axis_ratio", "tighten_evaluations"});
   const YamlField iterations = field.Child("max_iterations");
   if (iterations.IsDefined()) o->max_iterations = IntegerAtLeast(iterations, 1);
   const YamlField tolerance = field.Child("function_tolerance");
@@ -250,6 +251,12 @@ void ReadSuperquadric(const YamlField& field, SuperquadricFitOptions* o) {
   if (all_axes.IsDefined()) o->try_all_axes = all_axes.Boolean();
   const YamlField loss = field.Child("loss_scale");
   if (loss.IsDefined()) o->loss_scale = loss.NumberAbove(0.0);
+  const YamlField size_weight = field.Child("size_weight");
+  if (size_weight.IsDefined()) o->size_weight = size_weight.NumberAtLeast(0.0);
+  const YamlField tighten = field.Child("tighten_evaluations");
+  if (tighten.IsDefined()) {
+    o->tighten_evaluations = IntegerAtLeast(tighten, 20);
+  }
   const YamlField eps_min = field.Child("eps_min");
   if (eps_min.IsDefined()) {
     o->eps_min = NumberIn(eps_min, kSuperquadricEpsMin, kSuperquadricEpsMax);
@@ -288,8 +295,12 @@ void ReadFit(const YamlField& field, FitConfig* config) {
   }
   const YamlField partial = field.Child("partial_view");
   if (partial.IsDefined()) {
-    partial.ExpectMap(
-        {"enabled", "min_depth_ratio", "extend_to_support_plane"});
+    partial.ExpectMap({"enabled", "min_depth_ratio", "extend_to_support_plane",
+                       "size_weight"});
+    const YamlField partial_size = partial.Child("size_weight");
+    if (partial_size.IsDefined()) {
+      e.partial_view_size_weight = partial_size.NumberAtLeast(0.0);
+    }
     const YamlField enabled = partial.Child("enabled");
     if (enabled.IsDefined()) e.partial_view.enabled = enabled.Boolean();
     const YamlField depth = partial.Child("min_depth_ratio");

@@ -89,6 +89,9 @@ TEST(PerceptionConfigTest, ShippedFileEqualsTheDefaults) {
   EXPECT_EQ(f.eps_min, g.eps_min);
   EXPECT_EQ(f.eps_max, g.eps_max);
   EXPECT_EQ(f.max_axis_ratio, g.max_axis_ratio);
+  EXPECT_EQ(f.size_weight, g.size_weight);
+  EXPECT_EQ(f.tighten_evaluations, g.tighten_evaluations);
+  EXPECT_EQ(e.partial_view_size_weight, h.partial_view_size_weight);
 }
 
 TEST(PerceptionConfigTest, ReadsEveryField) {
@@ -121,13 +124,14 @@ fit:
   min_points: 9
   polytope_smoothing: 0.2
   partial_view: {enabled: false, min_depth_ratio: 0.5,
-                 extend_to_support_plane: false}
+                 extend_to_support_plane: false, size_weight: 0.03}
   hull: {merge_angle_deg: 10, max_planes: 12}
   superquadric: {max_iterations: 7, function_tolerance: 0.001,
                  parameter_tolerance: 0.002, max_fit_points: 50,
                  axis_probe_iterations: 0, axis_probe_points: 30,
                  loss_scale: 0.1, eps_min: 0.2, eps_max: 1.5,
-                 max_axis_ratio: 2.5, try_all_axes: true}
+                 max_axis_ratio: 2.5, try_all_axes: true,
+                 size_weight: 0.01, tighten_evaluations: 40}
 )",
                                                    "p.yaml");
   ASSERT_TRUE(c.filter.crop_box.has_value());
@@ -181,6 +185,9 @@ fit:
   EXPECT_EQ(e.superquadric.eps_max, 1.5);
   EXPECT_EQ(e.superquadric.max_axis_ratio, 2.5);
   EXPECT_TRUE(e.superquadric.try_all_axes);
+  EXPECT_EQ(e.superquadric.size_weight, 0.01);
+  EXPECT_EQ(e.superquadric.tighten_evaluations, 40);
+  EXPECT_EQ(e.partial_view_size_weight, 0.03);
   // crop_box: null removes the box.
   EXPECT_FALSE(ParsePerceptionConfig("filter: {crop_box: null}", "p.yaml")
                    .filter.crop_box.has_value());
@@ -197,6 +204,11 @@ TEST(PerceptionConfigTest, ErrorsNameTheFileAndTheField) {
             "p.yaml: version: unsupported version 2 (expected 1)");
   EXPECT_EQ(ErrorOf("filter: {voxel_size: -1}"),
             "p.yaml: filter.voxel_size: must be >= 0, got -1");
+  EXPECT_EQ(ErrorOf("fit: {superquadric: {tighten_evaluations: 10}}"),
+            "p.yaml: fit.superquadric.tighten_evaluations: must be >= 20, "
+            "got 10");
+  EXPECT_EQ(ErrorOf("fit: {partial_view: {size_weight: -0.1}}"),
+            "p.yaml: fit.partial_view.size_weight: must be >= 0, got -0.1");
   EXPECT_EQ(ErrorOf("filter: {voxel_size: .nan}"),
             "p.yaml: filter.voxel_size: must be a finite number, got '.nan'");
   EXPECT_EQ(ErrorOf("filter: {crop_box: {min: [0, 0, 0], max: [1, 0, 1]}}"),
@@ -251,13 +263,14 @@ TEST(PerceptionConfigTest, ErrorsNameTheFileAndTheField) {
             "p.yaml: fit.hull.max_planes: must be 0 (no limit) or >= 4, got 3");
   EXPECT_EQ(ErrorOf("fit: {partial_view: {mirror: true}}"),
             "p.yaml: fit.partial_view.mirror: unknown key (expected one of: "
-            "enabled, min_depth_ratio, extend_to_support_plane)");
+            "enabled, min_depth_ratio, extend_to_support_plane, "
+            "size_weight)");
   EXPECT_EQ(ErrorOf("fit: {superquadric: {noise_margin: 0.1}}"),
             "p.yaml: fit.superquadric.noise_margin: unknown key (expected "
             "one of: max_iterations, function_tolerance, "
             "parameter_tolerance, max_fit_points, axis_probe_iterations, "
-            "axis_probe_points, try_all_axes, loss_scale, eps_min, "
-            "eps_max, max_axis_ratio)");
+            "axis_probe_points, try_all_axes, loss_scale, size_weight, "
+            "eps_min, eps_max, max_axis_ratio, tighten_evaluations)");
   EXPECT_THAT(ErrorOf("plane: [1, 2"),
               ::testing::StartsWith("p.yaml: line 1, column"));
   EXPECT_EQ(ErrorOf("plane: {enabled: true, enabled: false}"),
