@@ -20,6 +20,10 @@ constexpr double kExitTolerance = 1e-9;
 constexpr double kMaxWindow = 1e4;
 // An escape step shortened below this fraction is blocked.
 constexpr double kBlockedFraction = 0.01;
+// RK4 stages are consistent when |sum w_i k_i| >= this * sum w_i |k_i|.
+constexpr double kMinStageAgreement = 0.5;
+// Largest max_halvings.
+constexpr int kMaxHalvings = 20;
 
 bool Fail(std::string* why, const std::string& message) {
   if (why != nullptr) *why = message;
@@ -73,6 +77,10 @@ bool SimulationOptions::IsValid(std::string* why) const {
     return Fail(why, "tolerance must be finite and > 0, got " +
                          std::to_string(tolerance));
   }
+  if (!(max_halvings >= 0 && max_halvings <= kMaxHalvings)) {
+    return Fail(why, "max_halvings must be in [0, 20], got " +
+                         std::to_string(max_halvings));
+  }
   return escape.IsValid(why);
 }
 
@@ -106,6 +114,18 @@ const char* TrajectoryStatusName(TrajectoryStatus status) {
   return "unknown";
 }
 
+const char* StallReasonName(StallReason reason) {
+  switch (reason) {
+    case StallReason::kNone:
+      return "none";
+    case StallReason::kBoundary:
+      return "boundary";
+    case StallReason::kUnresolved:
+      return "unresolved";
+  }
+  return "unknown";
+}
+
 template <int D>
 Simulator<D>::Simulator(std::unique_ptr<Dynamics> dynamics,
                         Modulator<D> modulator, SimulationOptions options)
@@ -124,7 +144,7 @@ Simulator<D>::Simulator(std::unique_ptr<Dynamics> dynamics,
       modulator_dimension == 0 || modulator_dimension == dimension_,
       modulator_dimension, dimension_);
   const int d = dimension_;
-  x_ = f_ = k1_ = k2_ = k3_ = k4_ = y_ = delta_ = Vector::Zero(d);
+  x_ = f_ = k1_ = k2_ = k3_ = k4_ = y_ = delta_ = z_ = Vector::Zero(d);
   escape_direction_ = Vector::Zero(d);
   outside_.assign(modulator_.num_obstacles(), 1);
   const double window_steps =
@@ -145,6 +165,8 @@ void Simulator<D>::Reset(const Vector& start, double t0) {
   steps_ = 0;
   escapes_ = 0;
   clips_ = 0;
+  substeps_ = 0;
+  last_unresolved_step_ = -1;
   escaping_ = false;
   has_escape_direction_ = false;
   escape_flipped_ = false;
@@ -187,7 +209,79 @@ bool Simulator<D>::IsChattering(const Vector& x, bool with_escapes) const {
   for (int i = 0; i < window_; ++i) path += past_step_[i];
   // When full, head_ is the oldest entry: the state window_ steps ago.
   const double net = (x - past_x_[head_]).norm();
-  return path > 0.0 && net <= options_.escape.chatter_ratio * path;
+  // path == 0: blocked in place (every step clipped to nothing).
+  return net <= options_.escape.chatter_ratio * path;
+}
+
+template <int D>
+bool Simulator<D>::IsFrozen(const Vector& v) const {
+  if (filled_all_ < window_) return false;
+  double path = 0.0;
+  for (int i = 0; i < window_; ++i) path += past_step_[i];
+  const double expected = v.norm() * window_ * options_.dt;
+  return expected > 0.0 && path <= options_.escape.chatter_ratio * expected;
+}
+
+template <int D>
+bool Simulator<D>::Rk4(double t, const Vector& y, double h, bool* consistent) {
+  Modulated<D> m;
+  z_ = y + (0.5 * h) * k1_;
+  if (!Field(t + 0.5 * h, z_, &f_, &m)) return false;
+  k2_ = m.velocity;
+  z_ = y + (0.5 * h) * k2_;
+  if (!Field(t + 0.5 * h, z_, &f_, &m)) return false;
+  k3_ = m.velocity;
+  z_ = y + h * k3_;
+  if (!Field(t + h, z_, &f_, &m)) return false;
+  k4_ = m.velocity;
+  delta_ = (h / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+  const double spread =
+      k1_.norm() + 2.0 * k2_.norm() + 2.0 * k3_.norm() + k4_.norm();
+  *consistent = !(delta_.norm() * 6.0 < kMinStageAgreement * h * spread);
+  return true;
+}
+
+template <int D>
+bool Simulator<D>::SplitStep(StepInfo<D>* info) {
+  // Time in units of the finest substep dt / 2^max_halvings.
+  const long units = 1L << options_.max_halvings;
+  const double unit = options_.dt / static_cast<double>(units);
+  long done = 0;
+  long size = units / 2;
+  Vector y = x_;  // inline storage: no allocation for D = 2, 3, <= 16
+  info->unresolved = false;
+  bool have_k1 = false;
+  while (done < units) {
+    size = std::min(size, units - done);
+    const double t = t_ + done * unit;
+    const double h = size * unit;
+    Modulated<D> m;
+    if (!have_k1) {
+      if (!Field(t, y, &f_, &m)) return false;
+      k1_ = m.velocity;
+      have_k1 = true;
+    }
+    bool consistent = true;
+    if (!Rk4(t, y, h, &consistent)) return false;
+    if (!consistent && size > 1) {
+      size /= 2;
+      continue;
+    }
+    if (!consistent) info->unresolved = true;
+    double s = SafeFraction(y, delta_);
+    if (s < 1.0) {
+      info->clipped = true;
+      delta_ = h * k1_;  // the Euler step, as for a whole step
+      s = SafeFraction(y, delta_);
+    }
+    y += s * delta_;
+    have_k1 = false;
+    done += size;
+    ++info->substeps;
+    if (consistent && size < units / 2 && done % (2 * size) == 0) size *= 2;
+  }
+  x_ = y;
+  return true;
 }
 
 template <int D>
@@ -337,6 +431,7 @@ StepInfo<D> Simulator<D>::Step() {
     info.escape_started = true;
   }
 
+  bool split = false;
   if (escaping_) {
     // Keep e tangent as n turns, never flipping it.
     const Vector n = UnitNormal(m.closest, x_);
@@ -350,58 +445,56 @@ StepInfo<D> Simulator<D>::Step() {
     if (options_.integrator == Integrator::kEuler) {
       delta_ = dt * k1_;  // Eq. (3)
     } else {
-      bool finite = true;
-      y_ = x_ + (0.5 * dt) * k1_;
-      finite = finite && Field(t_ + 0.5 * dt, y_, &f_, &m);
-      if (finite) {
-        k2_ = m.velocity;
-        y_ = x_ + (0.5 * dt) * k2_;
-        finite = Field(t_ + 0.5 * dt, y_, &f_, &m);
-      }
-      if (finite) {
-        k3_ = m.velocity;
-        y_ = x_ + dt * k3_;
-        finite = Field(t_ + dt, y_, &f_, &m);
-      }
-      if (!finite) {
+      bool consistent = true;
+      if (!Rk4(t_, x_, dt, &consistent)) {
         info.finite = false;
         return info;
       }
-      k4_ = m.velocity;
-      delta_ = (dt / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+      split = !consistent && options_.max_halvings > 0;
+      info.unresolved = !consistent && !split;
     }
   }
-  if (!delta_.allFinite() || !(x_ + delta_).allFinite()) {
+  if (split) {
+    // The stages disagree: integrate the step by finer substeps.
+    if (!SplitStep(&info)) {  // x_ is kept
+      info.finite = false;
+      return info;
+    }
+    if (info.clipped) ++clips_;
+    substeps_ += info.substeps;
+  } else if (!delta_.allFinite() || !(x_ + delta_).allFinite()) {
     info.finite = false;
     return info;
-  }
-  double s = SafeFraction(x_, delta_);
-  if (s < 1.0) {
-    info.clipped = true;
-    ++clips_;
-    if (!info.escaping && options_.integrator == Integrator::kRk4) {
-      // RK4's error may point inwards where the exact flow slides along
-      // the boundary, and then no fraction of the step is safe; the Euler
-      // step follows the tangent there (Theorem 2) and stays outside.
-      delta_ = dt * k1_;
-      s = SafeFraction(x_, delta_);
-    }
-    x_ += s * delta_;
-    if (info.escaping && s < kBlockedFraction) {
-      // Blocked (e.g. by a second obstacle): contour the other way, or,
-      // blocked both ways, give up for one window.
-      if (!escape_flipped_) {
-        escape_direction_ = -escape_direction_;
-        escape_flipped_ = true;
-      } else {
-        EndEscape();
-        has_escape_direction_ = false;
-        no_escape_before_ = steps_ + 1 + window_;
-      }
-    }
   } else {
-    x_ += delta_;
+    double s = SafeFraction(x_, delta_);
+    if (s < 1.0) {
+      info.clipped = true;
+      ++clips_;
+      if (!info.escaping && options_.integrator == Integrator::kRk4) {
+        // RK4's error may point inwards where the exact flow slides along
+        // the boundary, and then no fraction of the step is safe; the Euler
+        // step follows the tangent there (Theorem 2) and stays outside.
+        delta_ = dt * k1_;
+        s = SafeFraction(x_, delta_);
+      }
+      x_ += s * delta_;
+      if (info.escaping && s < kBlockedFraction) {
+        // Blocked (e.g. by a second obstacle): contour the other way, or,
+        // blocked both ways, give up for one window.
+        if (!escape_flipped_) {
+          escape_direction_ = -escape_direction_;
+          escape_flipped_ = true;
+        } else {
+          EndEscape();
+          has_escape_direction_ = false;
+          no_escape_before_ = steps_ + 1 + window_;
+        }
+      }
+    } else {
+      x_ += delta_;
+    }
   }
+  if (info.unresolved) last_unresolved_step_ = steps_;
   past_x_[head_] = info.x;
   past_step_[head_] = (x_ - info.x).norm();
   head_ = (head_ + 1) % window_;
@@ -451,6 +544,7 @@ TrajectorySummary Simulator<D>::Run(const Vector& start,
   summary.steps = steps_;
   summary.escapes = escapes_;
   summary.clips = clips_;
+  summary.substeps = substeps_;
   if (!finite) {
     summary.status = TrajectoryStatus::kNonFinite;
   } else if (Reached()) {
@@ -460,9 +554,18 @@ TrajectorySummary Simulator<D>::Run(const Vector& start,
     Field(t_, x_, &f_, &m);
     // At the end, escapes count in the chatter test: a trajectory that
     // keeps trying to escape from the same spot is stalled there.
-    const bool chattering = m.gamma_min <= 1.0 + options_.escape.stall_gamma &&
-                            IsChattering(x_, true);
-    summary.status = escaping_ || chattering || IsStall(x_, f_, m)
+    const bool stopped = IsChattering(x_, true) || IsFrozen(m.velocity);
+    if (m.gamma_min <= 1.0 + options_.escape.stall_gamma) {
+      if (escaping_ || stopped || IsStall(x_, f_, m)) {
+        summary.stall_reason = StallReason::kBoundary;
+      }
+    } else if (stopped && last_unresolved_step_ >= 0 &&
+               steps_ - last_unresolved_step_ <= window_) {
+      // Away from every boundary: stopped only because the finest
+      // substeps still could not follow the field.
+      summary.stall_reason = StallReason::kUnresolved;
+    }
+    summary.status = summary.stall_reason != StallReason::kNone
                          ? TrajectoryStatus::kStalled
                          : TrajectoryStatus::kRunning;
   }

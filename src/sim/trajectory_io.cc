@@ -61,6 +61,11 @@ std::string FormatSummaryJson(const std::vector<TrajectorySummary>& summaries) {
                              : nlohmann::ordered_json(nullptr);
     entry["escapes"] = s.escapes;
     entry["clips"] = s.clips;
+    entry["substeps"] = s.substeps;
+    entry["stall_reason"] =
+        s.stall_reason == StallReason::kNone
+            ? nlohmann::ordered_json(nullptr)
+            : nlohmann::ordered_json(StallReasonName(s.stall_reason));
     text += separator + entry.dump();
     separator = ",\n  ";
   }

@@ -9,8 +9,10 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
+#include "dsavoid/core/rotation.h"
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
+#include "dsavoid/core/superquadric.h"
 #include "dsavoid/sim/expression_dynamics.h"
 #include "dsavoid/sim/limit_cycle_dynamics.h"
 #include "dsavoid/sim/linear_dynamics.h"
@@ -53,6 +55,7 @@ TEST_P(Fig4Test, StallsWithoutAlgorithm1AndReachesTargetWithIt) {
   EXPECT_TRUE(stuck.stalled);
   EXPECT_FALSE(stuck.reached);
   EXPECT_EQ(stuck.status, TrajectoryStatus::kStalled);
+  EXPECT_EQ(stuck.stall_reason, StallReason::kBoundary);
   // Stopped at the spurious equilibrium (-3, 0) on the boundary.
   EXPECT_LT((stuck.final_state - V({-3, 0})).norm(), 0.02);
   EXPECT_GE(stuck.min_gamma, 1.0);
@@ -65,6 +68,7 @@ TEST_P(Fig4Test, StallsWithoutAlgorithm1AndReachesTargetWithIt) {
   const TrajectorySummary escaped = on.Run(Vec<2>(-6, 0), &samples);
   EXPECT_TRUE(escaped.reached);
   EXPECT_FALSE(escaped.stalled);
+  EXPECT_EQ(escaped.stall_reason, StallReason::kNone);
   EXPECT_LT((escaped.final_state - V({3, 0})).norm(), options.tolerance);
   EXPECT_GE(escaped.escapes, 1);
   EXPECT_GE(escaped.min_gamma, 1.0);
@@ -177,7 +181,8 @@ void RandomScenes(int d, Integrator integrator, int scenes, int starts,
   std::normal_distribution<double> jitter(0.0, 0.3);
   std::uniform_int_distribution<int> count(1, 5);
   std::uniform_int_distribution<int> pick(0, starts - 1);
-  long trajectories = 0, reached = 0, clips = 0, escapes = 0, steps = 0;
+  long trajectories = 0, reached = 0, clips = 0, escapes = 0, steps = 0,
+       substeps = 0;
   double min_gamma = INFINITY;
   for (int scene = 0; scene < scenes; ++scene) {
     Vec<D> target(d);
@@ -221,6 +226,7 @@ void RandomScenes(int d, Integrator integrator, int scenes, int starts,
       ++trajectories;
       reached += result.reached;
       clips += result.clips;
+      substeps += result.substeps;
       escapes += result.escapes;
       steps += result.steps;
       min_gamma = std::min(min_gamma, result.min_gamma);
@@ -240,7 +246,8 @@ void RandomScenes(int d, Integrator integrator, int scenes, int starts,
             << (integrator == Integrator::kEuler ? "euler" : "rk4")
             << ", dt = " << dt << ": " << reached << "/" << trajectories
             << " reached, min Gamma " << min_gamma << ", " << steps
-            << " steps, " << clips << " clips, " << escapes << " escapes\n";
+            << " steps, " << clips << " clips, " << escapes << " escapes, "
+            << substeps << " substeps\n";
 }
 
 TEST(SimulatorTest, RandomScenesStayOutsideAndReachTheTarget2D) {
@@ -424,6 +431,93 @@ TEST(SimulatorTest, ChatterInACreaseIsAStall) {
   for (const TrajectorySample& s : samples) ASSERT_GE(s.gamma_min, 1.0);
 }
 
+// A steep superquadric: the cylinder that `dsavoid fit` made of the
+// tabletop cloud of `dsavoid sample --seed 6` (scripts/run.sh), rounded.
+// With e1 ~ 0.1, Gamma ~ r^20: Gamma falls from ~1.45 to 1 within ~1 mm, less
+// than one step of the reaching motion (0.14 m/s x 0.01 s). Unsplit, the
+// RK4 stages there cancel (the fourth lands inside, where the interior
+// policy pushes back) and the state froze at Gamma ~ 1.45, far above the
+// boundary layer where Algorithm 1 starts, at a full modulated speed.
+Simulator<3> SteepSuperquadricSimulator(SimulationOptions options) {
+  std::vector<Obstacle<3>> obstacles;
+  obstacles.emplace_back(std::make_unique<Superquadric>(
+      Eigen::Vector3d(0.0419, 0.0996, 0.0655), 0.102, 0.394));
+  const Eigen::Vector4d q =
+      Eigen::Vector4d(0.0, -0.0603, -0.9982, 0.0).normalized();
+  obstacles.back().SetPose(Vec<3>(0.0568, 0.1347, 0.058),
+                           RotationFromQuaternion(q[0], q[1], q[2], q[3]));
+  return Simulator<3>(
+      LinearDynamics::FromGain(V({1, 1, 1}), V({0.45, 0.05, 0.08})),
+      Modulator<3>(std::move(obstacles)), options);
+}
+
+SimulationOptions TabletopOptions() {
+  SimulationOptions options;
+  options.dt = 0.01;
+  options.duration = 20.0;
+  options.tolerance = 0.005;
+  options.escape.alpha = 0.1;
+  return options;
+}
+
+const std::vector<Vec<3>>& TabletopStarts() {
+  static const std::vector<Vec<3>> starts = {
+      Vec<3>(-0.5, 0.0, 0.08), Vec<3>(-0.5, 0.1, 0.12),
+      Vec<3>(-0.5, -0.08, 0.06), Vec<3>(-0.45, 0.2, 0.1)};
+  return starts;
+}
+
+TEST(SimulatorTest, SteepSuperquadricFreezesUnsplitAndIsFlagged) {
+  SimulationOptions options = TabletopOptions();
+  options.max_halvings = 0;  // the integration before step subdivision
+  Simulator<3> sim = SteepSuperquadricSimulator(options);
+  int frozen = 0;
+  for (const Vec<3>& start : TabletopStarts()) {
+    std::vector<TrajectorySample> samples;
+    const TrajectorySummary result = sim.Run(start, &samples);
+    std::cout << "unsplit from " << start.transpose() << ": "
+              << TrajectoryStatusName(result.status) << " ("
+              << StallReasonName(result.stall_reason) << ") at "
+              << result.final_state.transpose() << ", Gamma "
+              << samples.back().gamma_min << ", speed "
+              << samples.back().v.norm() << "\n";
+    if (result.reached) continue;
+    ++frozen;
+    // Frozen away from the boundary layer, at full modulated speed...
+    EXPECT_GT(samples.back().gamma_min, 1.0 + options.escape.stall_gamma);
+    EXPECT_GT(samples.back().v.norm(), 0.1);
+    EXPECT_LT((samples.back().x - samples[samples.size() - 101].x).norm(),
+              1e-4);
+    // ... and no longer silently: stalled, unresolved.
+    EXPECT_TRUE(result.stalled);
+    EXPECT_EQ(result.stall_reason, StallReason::kUnresolved);
+    EXPECT_EQ(result.substeps, 0);
+  }
+  EXPECT_GE(frozen, 1);
+}
+
+TEST(SimulatorTest, SteepSuperquadricIsIntegratedBySubsteps) {
+  const SimulationOptions options = TabletopOptions();
+  Simulator<3> sim = SteepSuperquadricSimulator(options);
+  long substeps = 0;
+  for (const Vec<3>& start : TabletopStarts()) {
+    std::vector<TrajectorySample> samples;
+    const TrajectorySummary result = sim.Run(start, &samples);
+    EXPECT_TRUE(result.reached) << "from " << start.transpose() << ": "
+                                << TrajectoryStatusName(result.status) << " at "
+                                << result.final_state.transpose();
+    EXPECT_EQ(result.stall_reason, StallReason::kNone);
+    for (const TrajectorySample& s : samples) ASSERT_GE(s.gamma_min, 1.0);
+    substeps += result.substeps;
+    std::cout << "split from " << start.transpose() << ": "
+              << TrajectoryStatusName(result.status)
+              << " at t = " << result.time << " s, " << result.substeps
+              << " substeps, " << result.clips << " clips, " << result.escapes
+              << " escapes, min Gamma " << result.min_gamma << "\n";
+  }
+  EXPECT_GT(substeps, 0);
+}
+
 TEST(SimulatorTest, BadArgumentsThrowClearly) {
   SimulationOptions options;
   options.dt = 0.0;
@@ -445,6 +539,13 @@ TEST(SimulatorTest, BadArgumentsThrowClearly) {
   options.dt = 1e-12;
   EXPECT_FALSE(options.IsValid(&why));
   EXPECT_EQ(why, "duration / dt must be at most 1e9 steps");
+  options = {};
+  options.max_halvings = 21;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "max_halvings must be in [0, 20], got 21");
+  options.max_halvings = -1;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "max_halvings must be in [0, 20], got -1");
   options = {};
   options.escape.alpha = 0.0;
   EXPECT_FALSE(options.IsValid(&why));
@@ -534,6 +635,9 @@ TEST(SimulatorTest, SpecConversionAndStatusNames) {
   EXPECT_EQ(options.tolerance, 0.2);
   EXPECT_FALSE(options.escape.enabled);
   EXPECT_EQ(options.escape.alpha, 0.25);
+  EXPECT_STREQ(StallReasonName(StallReason::kNone), "none");
+  EXPECT_STREQ(StallReasonName(StallReason::kBoundary), "boundary");
+  EXPECT_STREQ(StallReasonName(StallReason::kUnresolved), "unresolved");
   EXPECT_STREQ(TrajectoryStatusName(TrajectoryStatus::kReached), "reached");
   EXPECT_STREQ(TrajectoryStatusName(TrajectoryStatus::kStalled), "stalled");
   EXPECT_STREQ(TrajectoryStatusName(TrajectoryStatus::kRunning), "running");

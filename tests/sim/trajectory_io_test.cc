@@ -33,10 +33,14 @@ SceneSimulation TwoTrajectories() {
   a.min_gamma = 1.0000000001;
   a.escapes = 1;
   a.clips = 2;
+  a.substeps = 16;
   TrajectorySummary b;
   b.start = V({1, 2});
   b.final_state = V({1, 2});
   b.min_gamma = std::numeric_limits<double>::infinity();
+  b.status = TrajectoryStatus::kStalled;
+  b.stalled = true;
+  b.stall_reason = StallReason::kUnresolved;
   s.summaries = {a, b};
   return s;
 }
@@ -68,9 +72,10 @@ TEST(TrajectoryIoTest, SummaryJsonHasTheIssueKeysInOrder) {
   for (auto it = list[0].begin(); it != list[0].end(); ++it) {
     keys.push_back(it.key());
   }
-  EXPECT_EQ(keys, (std::vector<std::string>{"start", "final", "reached",
-                                            "stalled", "time", "steps",
-                                            "min_gamma", "escapes", "clips"}));
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{"start", "final", "reached", "stalled",
+                                      "time", "steps", "min_gamma", "escapes",
+                                      "clips", "substeps", "stall_reason"}));
   EXPECT_EQ(list[0]["start"], nlohmann::ordered_json::parse("[-6.0, 0.0]"));
   EXPECT_EQ(list[0]["final"][1].get<double>(), 1e-17);
   EXPECT_EQ(list[0]["reached"], true);
@@ -80,6 +85,10 @@ TEST(TrajectoryIoTest, SummaryJsonHasTheIssueKeysInOrder) {
   EXPECT_EQ(list[0]["min_gamma"].get<double>(), 1.0000000001);  // exact
   EXPECT_EQ(list[0]["escapes"].get<int>(), 1);
   EXPECT_EQ(list[0]["clips"].get<long>(), 2);
+  EXPECT_EQ(list[0]["substeps"].get<long>(), 16);
+  EXPECT_TRUE(list[0]["stall_reason"].is_null());
+  EXPECT_EQ(list[1]["stalled"], true);
+  EXPECT_EQ(list[1]["stall_reason"], "unresolved");
   EXPECT_TRUE(list[1]["min_gamma"].is_null());
   EXPECT_EQ(list[1]["reached"], false);
   EXPECT_EQ(text.back(), '\n');

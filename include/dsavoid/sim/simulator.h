@@ -97,6 +97,10 @@ struct SimulationOptions {
   /// A trajectory has reached the target when |x - xi*| < tolerance
   /// (scene units, finite and > 0); it stops there.
   double tolerance = 0.01;
+  /// RK4 step subdivision (see Simulator): a step whose stages disagree is
+  /// split into halves, recursively, at most max_halvings times (substeps
+  /// no shorter than dt / 2^max_halvings); in [0, 20], 0 turns it off.
+  int max_halvings = 6;
   EscapeOptions escape;
 
   /// True if usable; otherwise `why` says which field is wrong.
@@ -121,6 +125,22 @@ enum class TrajectoryStatus {
 /// "reached", "stalled", "running", "non_finite".
 const char* TrajectoryStatusName(TrajectoryStatus status);
 
+/// Why a trajectory is kStalled.
+enum class StallReason {
+  kNone,        ///< Not stalled.
+  kBoundary,    ///< Stalled on a boundary (Gamma_min <= 1 + stall_gamma: see
+                ///< EscapeOptions), or still in an Algorithm 1 escape.
+  kUnresolved,  ///< Away from every boundary, the state stopped moving
+                ///< (over the last stall_window, a path at most
+                ///< chatter_ratio times |xdot| stall_window long, or a net
+                ///< displacement at most chatter_ratio times the path)
+                ///< while the RK4 stages still disagreed at the finest
+                ///< substep: the field is too stiff there for dt.
+};
+
+/// "none", "boundary", "unresolved".
+const char* StallReasonName(StallReason reason);
+
 /// What one control step did. `x`, `t`, `velocity` and `gamma_min` describe
 /// the state the step started from.
 template <int D>
@@ -135,6 +155,11 @@ struct StepInfo {
   bool clipped = false;         ///< The step was shortened to stay outside.
   bool escaping = false;        ///< The step was an Algorithm 1 step.
   bool escape_started = false;  ///< A new escape began at this state.
+  /// Substeps the step was split into (see Simulator); 0 if not split.
+  int substeps = 0;
+  /// The step was split to the finest substep and its stages still
+  /// disagreed there.
+  bool unresolved = false;
 };
 
 /// One recorded state of a trajectory (W frame, scene units, s).
@@ -157,6 +182,9 @@ struct TrajectorySummary {
   double min_gamma = 0.0;  ///< Smallest Gamma_min over all states.
   int escapes = 0;         ///< Algorithm 1 episodes.
   long clips = 0;          ///< Steps shortened by the boundary-safe stepping.
+  /// Substeps taken by the steps that were split (RK4 subdivision).
+  long substeps = 0;
+  StallReason stall_reason = StallReason::kNone;  ///< kNone unless stalled.
 };
 
 /// Integrates the modulated DS xdot = M(x) (f(t, x) - v_o) + v_o of a
@@ -177,6 +205,24 @@ struct TrajectorySummary {
 /// needed dt = 0.01 s; see the tests for dt = 0.05 s). A start inside an
 /// obstacle is left by the Modulator's InteriorPolicy; that obstacle is
 /// constrained from the first state outside it on.
+///
+/// RK4 step subdivision: the stages k1..k4 of a step from x over h are
+/// consistent when |k1 + 2 k2 + 2 k3 + k4| >= 1/2 (|k1| + 2 |k2| + 2 |k3|
+/// + |k4|): for a field that is smooth at the scale of the step they are
+/// nearly parallel and the ratio is ~1. Where the field is stiff at that
+/// scale (e.g. a thin boundary layer: a superquadric with e1 = 0.1 has
+/// Gamma ~ r^20, so Gamma falls from 1.45 to 1 within ~1 mm; a stage point
+/// then lands inside the obstacle, where the InteriorPolicy pushes back),
+/// the stages cancel and the weighted mean becomes a spurious fixed point
+/// of the RK4 map: the state freezes although xdot(x) is large. A step
+/// with inconsistent stages (and not an escape step) is therefore split:
+/// the interval is integrated by substeps of h / 2, each checked the same
+/// way and halved again, down to dt / 2^max_halvings; after a consistent
+/// substep the size doubles back where it is aligned. Each substep is
+/// boundary-safe on its own (as below). The substeps count in
+/// TrajectorySummary::substeps; a step still inconsistent at the finest
+/// substep is `unresolved` (StepInfo). The time still advances by dt per
+/// step; a step whose stages agree is exactly the classic RK4 step.
 ///
 /// Step() is the control step of a real-time loop: it allocates nothing
 /// (Vec<D> storage is inline; the DS and Modulator allocate nothing).
@@ -214,6 +260,8 @@ class Simulator {
   long steps() const { return steps_; }
   int escapes() const { return escapes_; }
   long clips() const { return clips_; }
+  /// Substeps taken by split steps since Reset.
+  long substeps() const { return substeps_; }
   bool escaping() const { return escaping_; }
 
   /// |x - xi*| < tolerance at the current state.
@@ -237,6 +285,16 @@ class Simulator {
   // True if the state has oscillated in place over the last window (of
   // DS-driven motion only, unless with_escapes).
   bool IsChattering(const Vector& x, bool with_escapes) const;
+  // True if, over the last window, the state moved a path of at most
+  // chatter_ratio * |v| * window time (v: the velocity at x).
+  bool IsFrozen(const Vector& v) const;
+  // Classic RK4 stages over h from (t, y) with k1 = k1_ given; the
+  // increment in delta_. False if f turned non-finite. *consistent: the
+  // stages agree (see the class comment).
+  bool Rk4(double t, const Vector& y, double h, bool* consistent);
+  // Integrates [t_, t_ + dt] from x_ by split RK4 substeps into x_ (see the
+  // class comment). False if f turned non-finite.
+  bool SplitStep(StepInfo<D>* info);
   // Unit outward normal of obstacle k at x.
   Vector UnitNormal(int k, const Vector& x) const;
   // Tangent part of v at the unit normal n, normalised; false if tiny.
@@ -258,6 +316,8 @@ class Simulator {
   long steps_ = 0;
   int escapes_ = 0;
   long clips_ = 0;
+  long substeps_ = 0;
+  long last_unresolved_step_ = -1;  // steps_ of the last unresolved step
   bool escaping_ = false;
   bool has_escape_direction_ = false;
   bool escape_flipped_ = false;  // the running escape was blocked once
@@ -274,7 +334,7 @@ class Simulator {
 
   // Scratch, sized once.
   mutable std::vector<char> outside_;  // Gamma_k(x) >= 1 at the step start
-  mutable Vector f_, k1_, k2_, k3_, k4_, y_, delta_;
+  mutable Vector f_, k1_, k2_, k3_, k4_, y_, delta_, z_;
 };
 
 extern template class Simulator<2>;
