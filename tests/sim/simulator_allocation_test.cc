@@ -8,8 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include "dsavoid/core/rotation.h"
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
+#include "dsavoid/core/superquadric.h"
 #include "dsavoid/sim/expression_dynamics.h"
 #include "dsavoid/sim/gmr_dynamics.h"
 #include "dsavoid/sim/limit_cycle_dynamics.h"
@@ -39,6 +41,7 @@ struct Counts {
   long allocations = 0;
   long clips = 0;
   long escape_steps = 0;
+  long substeps = 0;
 };
 
 template <int D>
@@ -53,6 +56,7 @@ Counts CountSteps(Simulator<D>* sim, const Vec<D>& start, int steps) {
     sink += info.velocity[0];
     counts.clips += info.clipped;
     counts.escape_steps += info.escaping;
+    counts.substeps += info.substeps;
     if (i == steps / 2) {
       sim->mutable_dynamics().SetTarget(sim->dynamics().target());
     }
@@ -158,6 +162,35 @@ TEST(SimulatorAllocationTest, GmrDynamic7D) {
     const Vec<Eigen::Dynamic> start = Vec<Eigen::Dynamic>::Constant(d, 2.0);
     EXPECT_EQ(CountSteps<Eigen::Dynamic>(&sim, start, 200).allocations, 0);
   }
+}
+
+// RK4 step subdivision: a steep superquadric (e1 ~ 0.1) where the stages of
+// a whole step cancel (see SimulatorTest.SteepSuperquadric*), in 3-D and
+// with dynamic size.
+template <int D>
+void CountSplitSteps() {
+  std::vector<Obstacle<D>> obstacles;
+  obstacles.emplace_back(std::make_unique<Superquadric>(
+      Eigen::Vector3d(0.0419, 0.0996, 0.0655), 0.102, 0.394));
+  const Eigen::Vector4d q =
+      Eigen::Vector4d(0.0, -0.0603, -0.9982, 0.0).normalized();
+  const Mat<D> R = RotationFromQuaternion(q[0], q[1], q[2], q[3]);
+  obstacles.back().SetPose(Vec<D>(V({0.0568, 0.1347, 0.058})), R);
+  SimulationOptions options;
+  options.escape.alpha = 0.1;
+  options.tolerance = 0.005;
+  Simulator<D> sim(
+      LinearDynamics::FromGain(V({1, 1, 1}), V({0.45, 0.05, 0.08})),
+      Modulator<D>(std::move(obstacles)), options);
+  const Counts counts = CountSteps<D>(&sim, Vec<D>(V({-0.45, 0.2, 0.1})), 800);
+  EXPECT_EQ(counts.allocations, 0);
+  EXPECT_GT(counts.substeps, 0);  // steps were split
+  EXPECT_GT(counts.escape_steps, 0);
+}
+
+TEST(SimulatorAllocationTest, SplitSteps3DAndDynamic) {
+  CountSplitSteps<3>();
+  CountSplitSteps<Eigen::Dynamic>();
 }
 
 TEST(SimulatorAllocationTest, CounterWorks) {
