@@ -145,7 +145,7 @@ Simulator<D>::Simulator(std::unique_ptr<Dynamics> dynamics,
       modulator_dimension, dimension_);
   const int d = dimension_;
   x_ = f_ = k1_ = k2_ = k3_ = k4_ = y_ = delta_ = z_ = Vector::Zero(d);
-  escape_direction_ = Vector::Zero(d);
+  escape_direction_ = escape_start_ = Vector::Zero(d);
   outside_.assign(modulator_.num_obstacles(), 1);
   const double window_steps =
       std::ceil(options_.escape.stall_window / options_.dt - 1e-9);
@@ -318,6 +318,12 @@ void Simulator<D>::StartEscape(const Vector& x, int closest) {
   bool found = has_escape_direction_ &&
                TangentDirection(n, escape_direction_, &e) &&
                e.dot(escape_direction_) > 0.5;
+  if (found && escape_direction_.dot(x - escape_start_) <
+                   options_.escape.alpha * options_.dt) {
+    // The last escape ended in the flow back to where it began (less than
+    // one escape step ahead): that way leads back into the basin.
+    e = -e;
+  }
   if (!found) {
     const Vector to_target = dynamics_->target() - x;
     found = TangentDirection(n, to_target, &e);
@@ -330,6 +336,7 @@ void Simulator<D>::StartEscape(const Vector& x, int closest) {
     e /= e.norm();  // |e_1| >= |n_pivot| > 0 for a unit n
   }
   escape_direction_ = e;
+  escape_start_ = x;
   has_escape_direction_ = true;
   escape_flipped_ = false;
   escaping_ = true;

@@ -16,6 +16,7 @@
 #include "dsavoid/sim/expression_dynamics.h"
 #include "dsavoid/sim/limit_cycle_dynamics.h"
 #include "dsavoid/sim/linear_dynamics.h"
+#include "dsavoid/sim/scene_simulation.h"
 #include "sim_test_utils.h"
 
 namespace dsavoid {
@@ -516,6 +517,40 @@ TEST(SimulatorTest, SteepSuperquadricIsIntegratedBySubsteps) {
               << " escapes, min Gamma " << result.min_gamma << "\n";
   }
   EXPECT_GT(substeps, 0);
+}
+
+// The fitted envelopes of the seed-6 tabletop chain (fixture
+// data/tabletop_seed6.yaml; scripts/run.sh with `--seed 6`). From
+// (-0.5, 0.1, 0.12) the flow slides into a local minimum on the cylinder's
+// face (n parallel to f, so the tangent part of xi* - x is ~0 and the first
+// escape goes down), into the crease with the table, where the escape hands
+// back to a flow that climbs to the same minimum: before the turn-round
+// rule every later escape repeated this (7 escapes in 20 s, never reached).
+// The next escape there now turns round and contours over the top.
+TEST(SimulatorTest, Seed6TabletopReachesEveryTarget) {
+  std::string dir = __FILE__;
+  dir = dir.substr(0, dir.find_last_of('/') + 1);
+  const Scene scene = LoadScene(dir + "data/tabletop_seed6.yaml");
+  const SceneSimulation run = SimulateScene(scene);
+  ASSERT_EQ(run.summaries.size(), 4u);
+  long substeps = 0;
+  int escapes = 0;
+  for (size_t i = 0; i < run.summaries.size(); ++i) {
+    const TrajectorySummary& result = run.summaries[i];
+    EXPECT_TRUE(result.reached)
+        << "start " << i << ": " << TrajectoryStatusName(result.status)
+        << " at " << result.final_state.transpose();
+    for (const TrajectorySample& s : run.trajectories[i]) {
+      ASSERT_GE(s.gamma_min, 1.0);
+    }
+    substeps += result.substeps;
+    escapes += result.escapes;
+  }
+  EXPECT_GT(run.summaries[1].escapes, 1);  // the second one turned round
+  EXPECT_LE(escapes, 6);
+  EXPECT_GT(substeps, 0);
+  std::cout << "seed-6 tabletop: " << escapes << " escapes, " << substeps
+            << " substeps\n";
 }
 
 TEST(SimulatorTest, BadArgumentsThrowClearly) {

@@ -51,7 +51,11 @@ namespace dsavoid {
 /// obstacle past the saddle that bounds the basin (Fig. 4b).
 ///
 /// Choice of e: the previous escape's direction if it still has a tangent
-/// part (so repeated stalls in one basin keep going the same way), else the
+/// part (so repeated stalls in one basin keep going the same way), turned
+/// round if the new stall is less than one escape step (alpha dt) ahead of
+/// where that escape began along it (the flow led back into the same basin,
+/// e.g. from the crease of a local minimum next to a second obstacle), else
+/// the
 /// tangent part of (xi* - x), else the first basis vector e_1 of the
 /// paper's Eq. (14) (pivot at the largest |n_j|). While an escape runs, e is
 /// re-projected onto the tangent plane at each step, so the direction stays
@@ -323,6 +327,7 @@ class Simulator {
   bool escape_flipped_ = false;  // the running escape was blocked once
   long no_escape_before_ = 0;    // steps_ before which no escape starts
   Vector escape_direction_;      // unit tangent e of the current/last escape
+  Vector escape_start_;          // the state where that escape began
 
   // The last `window_` pre-step states and step lengths (ring buffers).
   int window_ = 1;
