@@ -318,10 +318,12 @@ void Simulator<D>::StartEscape(const Vector& x, int closest) {
   bool found = has_escape_direction_ &&
                TangentDirection(n, escape_direction_, &e) &&
                e.dot(escape_direction_) > 0.5;
-  if (found && escape_direction_.dot(x - escape_start_) <
-                   options_.escape.alpha * options_.dt) {
-    // The last escape ended in the flow back to where it began (less than
-    // one escape step ahead): that way leads back into the basin.
+  if (found && !escape_flipped_ &&
+      escape_direction_.dot(x - escape_start_) <
+          options_.escape.alpha * options_.dt) {
+    // The last escape ran its way unblocked, yet the flow led back to
+    // where it began (less than one escape step ahead): that way leads back
+    // into the basin. (A blocked one has already turned round.)
     e = -e;
   }
   if (!found) {

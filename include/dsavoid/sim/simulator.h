@@ -52,8 +52,9 @@ namespace dsavoid {
 ///
 /// Choice of e: the previous escape's direction if it still has a tangent
 /// part (so repeated stalls in one basin keep going the same way), turned
-/// round if the new stall is less than one escape step (alpha dt) ahead of
-/// where that escape began along it (the flow led back into the same basin,
+/// round if that escape was not blocked and the new stall is less than one
+/// escape step (alpha dt) ahead of where it began along it (the flow led
+/// back into the same basin,
 /// e.g. from the crease of a local minimum next to a second obstacle), else
 /// the
 /// tangent part of (xi* - x), else the first basis vector e_1 of the
@@ -119,7 +120,10 @@ enum class TrajectoryStatus {
   kReached,    ///< |x - xi*| < tolerance.
   kStalled,    ///< At the end of `duration`, stalled on a boundary (see
                ///< EscapeOptions; the chatter test then also counts escape
-               ///< steps), or still in an Algorithm 1 escape.
+               ///< steps, and a state that moved a path of at most
+               ///< chatter_ratio |xdot| stall_window is stalled too), still
+               ///< in an Algorithm 1 escape, or unresolved away from the
+               ///< boundaries (see StallReason).
   kRunning,    ///< At the end of `duration`, neither (moving, a limit
                ///< cycle, another attractor of the DS, ...).
   kNonFinite,  ///< f(t, x) was not finite (e.g. log of a negative number);
