@@ -553,6 +553,32 @@ TEST(SimulatorTest, Seed6TabletopReachesEveryTarget) {
             << " substeps\n";
 }
 
+// The same with Euler: its first escape also runs down into the crease with
+// the table, where every DS step is clipped to nothing (a blocked state,
+// formerly not even a stall) and the escape along the table turns round;
+// that turned escape must not be turned back into the cylinder.
+TEST(SimulatorTest, Seed6TabletopReachesEveryTargetWithEuler) {
+  std::string dir = __FILE__;
+  dir = dir.substr(0, dir.find_last_of('/') + 1);
+  const Scene scene = LoadScene(dir + "data/tabletop_seed6.yaml");
+  SimulationSpec spec = *scene.simulation;
+  spec.integrator = Integrator::kEuler;
+  const SceneSimulation run = SimulateScene(scene, spec);
+  ASSERT_EQ(run.summaries.size(), 4u);
+  for (size_t i = 0; i < run.summaries.size(); ++i) {
+    const TrajectorySummary& result = run.summaries[i];
+    EXPECT_TRUE(result.reached)
+        << "start " << i << ": " << TrajectoryStatusName(result.status)
+        << " at " << result.final_state.transpose() << ", " << result.escapes
+        << " escapes";
+    EXPECT_LE(result.escapes, 6);
+    EXPECT_EQ(result.substeps, 0);  // RK4 only
+    for (const TrajectorySample& s : run.trajectories[i]) {
+      ASSERT_GE(s.gamma_min, 1.0);
+    }
+  }
+}
+
 TEST(SimulatorTest, BadArgumentsThrowClearly) {
   SimulationOptions options;
   options.dt = 0.0;
