@@ -35,7 +35,7 @@ echo "run: tabletop fitted -> $out/tabletop_obstacles.yaml" \
   "($(grep -c 'name:' "$out/tabletop_obstacles.yaml") envelopes)," \
   "$out/tabletop_fit.json, $out/tabletop_fit.png"
 # The perceived scene resolves obstacles_file next to itself.
-cp "$root/configs/scenes/tabletop_perceived.yaml" "$out/"
+cp "$root/configs/templates/tabletop_perceived.yaml" "$out/"
 "$bin" simulate --scene "$out/tabletop_perceived.yaml" \
   --out "$out/tabletop_trajectories.csv" \
   --summary "$out/tabletop_summary.json" --plot "$out/tabletop.png"

@@ -199,7 +199,7 @@ TEST(SampleCommandTest, TabletopChainClearsTheTrueObstacles) {
   EXPECT_EQ(fitted[0].name(), "table");
 
   std::filesystem::copy_file(
-      SourceFile("configs/scenes/tabletop_perceived.yaml"),
+      SourceFile("configs/templates/tabletop_perceived.yaml"),
       dir.File("tabletop_perceived.yaml"));
   // The perceived scene runs the true scene's motion.
   const Scene perceived = LoadScene(dir.File("tabletop_perceived.yaml"));

@@ -1,4 +1,4 @@
-# Regression fixture (our own generated data): configs/scenes/tabletop_perceived.yaml
+# Regression fixture (our own generated data): configs/templates/tabletop_perceived.yaml
 # around the envelopes that `dsavoid fit` made of the cloud of
 # `dsavoid sample --seed 6` (scripts/run.sh flags), saved in
 # tabletop_seed6_obstacles.yaml. The cylinder's superquadric has eps1 ~ 0.1
