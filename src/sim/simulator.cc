@@ -146,6 +146,7 @@ Simulator<D>::Simulator(std::unique_ptr<Dynamics> dynamics,
   const int d = dimension_;
   x_ = f_ = k1_ = k2_ = k3_ = k4_ = y_ = delta_ = z_ = Vector::Zero(d);
   escape_direction_ = escape_start_ = Vector::Zero(d);
+  escape_lo_ = escape_hi_ = Vector::Zero(d);
   outside_.assign(modulator_.num_obstacles(), 1);
   const double window_steps =
       std::ceil(options_.escape.stall_window / options_.dt - 1e-9);
@@ -164,6 +165,7 @@ void Simulator<D>::Reset(const Vector& start, double t0) {
   t_ = t0;
   steps_ = 0;
   escapes_ = 0;
+  repeated_escapes_ = 0;
   clips_ = 0;
   substeps_ = 0;
   last_unresolved_step_ = -1;
@@ -337,6 +339,15 @@ void Simulator<D>::StartEscape(const Vector& x, int closest) {
     e = E.col(1);
     e /= e.norm();  // |e_1| >= |n_pivot| > 0 for a unit n
   }
+  // Does this escape begin among the spots earlier ones began at (the box
+  // they span, grown by alpha stall_window)?
+  const double near = options_.escape.alpha * options_.escape.stall_window;
+  const bool again = escapes_ > 0 &&
+                     (x.array() >= escape_lo_.array() - near).all() &&
+                     (x.array() <= escape_hi_.array() + near).all();
+  repeated_escapes_ = again ? repeated_escapes_ + 1 : 0;
+  escape_lo_ = escapes_ == 0 ? x : Vector(escape_lo_.cwiseMin(x));
+  escape_hi_ = escapes_ == 0 ? x : Vector(escape_hi_.cwiseMax(x));
   escape_direction_ = e;
   escape_start_ = x;
   has_escape_direction_ = true;
@@ -563,8 +574,22 @@ TrajectorySummary Simulator<D>::Run(const Vector& start,
     Field(t_, x_, &f_, &m);
     // At the end, escapes count in the chatter test: a trajectory that
     // keeps trying to escape from the same spot is stalled there.
+    // So is one whose last escapes began where earlier ones did and that
+    // is still among those spots: the flow keeps leading into the same
+    // basins.
+    bool cycling = false;
+    if (repeated_escapes_ >= 2) {
+      // The final state lies in the box spanned by every escape start of
+      // the run, grown by alpha stall_window.
+      const double near = options_.escape.alpha * options_.escape.stall_window;
+      cycling = (x_.array() >= escape_lo_.array() - near).all() &&
+                (x_.array() <= escape_hi_.array() + near).all();
+    }
     const bool stopped = IsChattering(x_, true) || IsFrozen(m.velocity);
-    if (m.gamma_min <= 1.0 + options_.escape.stall_gamma) {
+    if (cycling) {
+      // Between the boundary spots it keeps escaping from.
+      summary.stall_reason = StallReason::kBoundary;
+    } else if (m.gamma_min <= 1.0 + options_.escape.stall_gamma) {
       if (escaping_ || stopped || IsStall(x_, f_, m)) {
         summary.stall_reason = StallReason::kBoundary;
       }

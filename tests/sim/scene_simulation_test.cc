@@ -1,5 +1,7 @@
 #include "dsavoid/sim/scene_simulation.h"
 
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "sim_test_utils.h"
@@ -56,6 +58,28 @@ TEST(SceneSimulationTest, Fig4aSceneWithAndWithoutAlgorithm1) {
       SimulateScene(ParseScene(Fig4a(false), "fig4a.yaml"));
   EXPECT_TRUE(off.summaries[0].stalled);
   EXPECT_TRUE(off.summaries[1].reached);  // off the axis: no saddle
+}
+
+// Fig. 8d: the runs caught in the creases of the connected discs keep
+// escaping from the same spots (Algorithm 1 cannot leave a concave union,
+// paper Sec. 9). A run there is reported stalled, not running, unless it
+// is on its way between those spots at the end; the two outer runs pass.
+TEST(SceneSimulationTest, Fig8dCreasesAreStallsNotRuns) {
+  const SceneSimulation run = SimulateScene(LoadScene(
+      std::string(DSAVOID_SOURCE_DIR) + "/configs/scenes/fig08d.yaml"));
+  ASSERT_EQ(run.summaries.size(), 9u);
+  int stalled = 0;
+  for (size_t k = 0; k < run.summaries.size(); ++k) {
+    const TrajectorySummary& s = run.summaries[k];
+    EXPECT_GE(s.min_gamma, 1.0);
+    const bool outer = k == 7 || k == 8;
+    EXPECT_EQ(s.escapes > 0, !outer) << k;
+    if (s.stalled) {
+      ++stalled;
+      EXPECT_EQ(s.stall_reason, StallReason::kBoundary) << k;
+    }
+  }
+  EXPECT_GE(stalled, 6);
 }
 
 TEST(SceneSimulationTest, SevenDimensionalSceneUsesDynamicSize) {

@@ -137,7 +137,12 @@ const char* TrajectoryStatusName(TrajectoryStatus status);
 enum class StallReason {
   kNone,        ///< Not stalled.
   kBoundary,    ///< Stalled on a boundary (Gamma_min <= 1 + stall_gamma: see
-                ///< EscapeOptions), or still in an Algorithm 1 escape.
+                ///< EscapeOptions), still in an Algorithm 1 escape, or
+                ///< cycling: the last three escapes each began within
+                ///< alpha stall_window of the box spanned by the earlier
+                ///< escape starts, and the final state lies in that grown
+                ///< box too (the flow keeps leading back into the
+                ///< same basins, e.g. between the creases of Fig. 8d).
   kUnresolved,  ///< Away from every boundary, the state stopped moving
                 ///< (over the last stall_window, a path at most
                 ///< chatter_ratio times |xdot| stall_window long, or a net
@@ -332,6 +337,10 @@ class Simulator {
   long no_escape_before_ = 0;    // steps_ before which no escape starts
   Vector escape_direction_;      // unit tangent e of the current/last escape
   Vector escape_start_;          // the state where that escape began
+  // The box spanned by every escape start of the run, and how many
+  // escapes in a row began inside it (grown by alpha stall_window).
+  Vector escape_lo_, escape_hi_;
+  int repeated_escapes_ = 0;
 
   // The last `window_` pre-step states and step lengths (ring buffers).
   int window_ = 1;
