@@ -335,8 +335,8 @@ ModulationOptions ReadModulation(const YamlField& field) {
 }
 
 SimulationSpec ReadSimulation(const YamlField& field, int d) {
-  field.ExpectMap(
-      {"dt", "duration", "integrator", "starts", "tolerance", "escape"});
+  field.ExpectMap({"dt", "duration", "integrator", "starts", "tolerance",
+                   "max_halvings", "escape"});
   SimulationSpec sim;
   const YamlField dt = field.Child("dt");
   if (dt.IsDefined()) sim.dt = dt.NumberAbove(0.0);
@@ -372,6 +372,14 @@ SimulationSpec ReadSimulation(const YamlField& field, int d) {
   }
   const YamlField tolerance = field.Child("tolerance");
   if (tolerance.IsDefined()) sim.tolerance = tolerance.NumberAbove(0.0);
+  const YamlField halvings = field.Child("max_halvings");
+  if (halvings.IsDefined()) {
+    const int n = halvings.Integer();
+    if (n < 0 || n > 20) {
+      halvings.Fail("must be within 0..20, got " + std::to_string(n));
+    }
+    sim.max_halvings = n;
+  }
   const YamlField escape = field.Child("escape");
   if (escape.IsDefined()) {
     escape.ExpectMap({"enabled", "alpha", "stall_speed_ratio", "stall_gamma",

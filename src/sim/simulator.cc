@@ -90,6 +90,7 @@ SimulationOptions ToSimulationOptions(const SimulationSpec& spec) {
   options.duration = spec.duration;
   options.integrator = spec.integrator;
   options.tolerance = spec.tolerance;
+  options.max_halvings = spec.max_halvings;
   options.escape.enabled = spec.escape.enabled;
   options.escape.alpha = spec.escape.alpha;
   options.escape.stall_speed_ratio = spec.escape.stall_speed_ratio;

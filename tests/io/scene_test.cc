@@ -212,6 +212,7 @@ simulation:
   integrator: euler
   starts: [[-6, 0], [-6, 1.5]]
   tolerance: 0.02
+  max_halvings: 3
   escape: {enabled: false, alpha: 0.25, stall_speed_ratio: 0.02,
            stall_gamma: 0.2, resume_speed_ratio: 0.3, stall_window: 1,
            chatter_ratio: 0.05}
@@ -227,6 +228,7 @@ simulation:
   ASSERT_EQ(sim.starts.size(), 2u);
   EXPECT_TRUE(sim.starts[1].isApprox(Eigen::Vector2d(-6, 1.5)));
   EXPECT_EQ(sim.tolerance, 0.02);
+  EXPECT_EQ(sim.max_halvings, 3);
   EXPECT_FALSE(sim.escape.enabled);
   EXPECT_EQ(sim.escape.alpha, 0.25);
   EXPECT_EQ(sim.escape.stall_speed_ratio, 0.02);
@@ -243,6 +245,7 @@ simulation:
   EXPECT_EQ(defaults.simulation->integrator, Integrator::kRk4);
   EXPECT_TRUE(defaults.simulation->starts.empty());
   EXPECT_EQ(defaults.simulation->tolerance, 0.01);
+  EXPECT_EQ(defaults.simulation->max_halvings, 6);
   EXPECT_TRUE(defaults.simulation->escape.enabled);
   EXPECT_EQ(defaults.simulation->escape.alpha, 0.5);
 }
@@ -426,6 +429,9 @@ TEST(SceneErrorTest, SimulationValues) {
             "scene.yaml: simulation.tolerance: must be > 0, got 0");
   EXPECT_EQ(ErrorOf(head + "simulation: {escape: {alpha: 0}}"),
             "scene.yaml: simulation.escape.alpha: must be > 0, got 0");
+  EXPECT_EQ(ErrorOf(head + "simulation: {max_halvings: 21}"),
+            "scene.yaml: simulation.max_halvings: must be within 0..20, got "
+            "21");
   EXPECT_EQ(ErrorOf(head + "simulation: {escape: {stall_speed_ratio: 1}}"),
             "scene.yaml: simulation.escape.stall_speed_ratio: must be < 1, "
             "got 1");

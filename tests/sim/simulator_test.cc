@@ -679,12 +679,15 @@ TEST(SimulatorTest, SpecConversionAndStatusNames) {
             defaults.resume_speed_ratio);
   EXPECT_EQ(from_defaults.escape.stall_window, defaults.stall_window);
   EXPECT_EQ(from_defaults.escape.chatter_ratio, defaults.chatter_ratio);
+  EXPECT_EQ(from_defaults.max_halvings, SimulationOptions().max_halvings);
   spec.escape.stall_speed_ratio = 0.03;
   spec.escape.stall_gamma = 0.3;
   spec.escape.resume_speed_ratio = 0.4;
   spec.escape.stall_window = 2.0;
   spec.escape.chatter_ratio = 0.07;
+  spec.max_halvings = 2;
   const SimulationOptions options = ToSimulationOptions(spec);
+  EXPECT_EQ(options.max_halvings, 2);
   EXPECT_EQ(options.escape.stall_speed_ratio, 0.03);
   EXPECT_EQ(options.escape.stall_gamma, 0.3);
   EXPECT_EQ(options.escape.resume_speed_ratio, 0.4);

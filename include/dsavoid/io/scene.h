@@ -34,6 +34,7 @@
 ///   integrator: rk4           # euler | rk4
 ///   starts: [[-6, 0], [-6, 1.5]]
 ///   tolerance: 0.01
+///   max_halvings: 6           # 0..20: RK4 step splitting (0: off)
 ///   escape: {enabled: true, alpha: 0.5}   # Algorithm 1; optional keys
 ///                             # stall_speed_ratio, stall_gamma,
 ///                             # resume_speed_ratio, stall_window,
@@ -145,6 +146,9 @@ struct SimulationSpec {
   Integrator integrator = Integrator::kRk4;
   std::vector<Eigen::VectorXd> starts;  ///< Start states, each size d.
   double tolerance = 0.01;  ///< Reached when |x - target| < tolerance, > 0.
+  /// RK4 steps whose stages disagree are split in halves at most this many
+  /// times (the sim stage's SimulationOptions::max_halvings); 0..20.
+  int max_halvings = 6;
   EscapeSpec escape;
 };
 
