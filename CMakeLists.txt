@@ -44,6 +44,7 @@ if(DSAVOID_BUILD_TESTS)
       get_filename_component(name ${source} NAME_WE)
       add_executable(${name} ${source})
       target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
+      target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
       target_compile_definitions(${name} PRIVATE
         DSAVOID_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
         DSAVOID_BINARY_DIR="${CMAKE_BINARY_DIR}")

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "dsavoid/core/check.h"
+#include "plot/cv_image.h"
 #include "plot/glyphs.h"
 
 namespace dsavoid {
@@ -367,6 +368,24 @@ double AxisName(cv::Mat* mat, const AxisLabel& label, double anchor_x,
   return total;
 }
 
+// Paints white everything outside the plot area of plot_w x plot_h pixels
+// (drawing may overflow it), before the axes are drawn there.
+void BlankMargins(const Layout& layout, int plot_w, int plot_h,
+                  Canvas* canvas) {
+  cv::Mat& mat = canvas->mat();
+  const int l = layout.left * kSuper;
+  const int t = layout.top * kSuper;
+  const int pw = plot_w * kSuper;
+  const int ph = plot_h * kSuper;
+  const cv::Scalar white = Bgr(kBackground);
+  cv::rectangle(mat, cv::Rect(0, 0, mat.cols, t), white, cv::FILLED);
+  cv::rectangle(mat, cv::Rect(0, t + ph, mat.cols, mat.rows - t - ph), white,
+                cv::FILLED);
+  cv::rectangle(mat, cv::Rect(0, 0, l, mat.rows), white, cv::FILLED);
+  cv::rectangle(mat, cv::Rect(l + pw, 0, mat.cols - l - pw, mat.rows), white,
+                cv::FILLED);
+}
+
 void DrawAxes(Canvas* canvas, const PlotFrame& frame, const AxisLabel& x_name,
               const AxisLabel& y_name, const std::string& title) {
   cv::Mat& mat = canvas->mat();
@@ -458,17 +477,7 @@ void DrawAxes(Canvas* canvas, const PlotFrame& frame, const AxisLabel& x_name,
 Image ToImage(const cv::Mat& canvas, int width, int height) {
   cv::Mat small;
   cv::resize(canvas, small, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-  cv::Mat rgb;
-  cv::cvtColor(small, rgb, cv::COLOR_BGR2RGB);
-  Image image;
-  image.width = rgb.cols;
-  image.height = rgb.rows;
-  image.rgb.resize(static_cast<size_t>(rgb.cols) * rgb.rows * 3);
-  for (int r = 0; r < rgb.rows; ++r) {
-    std::memcpy(image.rgb.data() + static_cast<size_t>(r) * rgb.cols * 3,
-                rgb.ptr(r), static_cast<size_t>(rgb.cols) * 3);
-  }
-  return image;
+  return ImageFromBgr(small);
 }
 
 void CheckDimension(const Eigen::Ref<const Eigen::VectorXd>& x, int d,
@@ -744,22 +753,11 @@ RenderedFigure RenderFigure(const Figure& figure,
   }
 
   // Blank the margins (drawing above may overflow the plot area), then axes.
-  cv::Mat& mat = canvas.mat();
-  const int l = layout.left * kSuper;
-  const int t = layout.top * kSuper;
-  const int pw = plot_w * kSuper;
-  const int ph = plot_h * kSuper;
-  const cv::Scalar white = Bgr(kBackground);
-  cv::rectangle(mat, cv::Rect(0, 0, mat.cols, t), white, cv::FILLED);
-  cv::rectangle(mat, cv::Rect(0, t + ph, mat.cols, mat.rows - t - ph), white,
-                cv::FILLED);
-  cv::rectangle(mat, cv::Rect(0, 0, l, mat.rows), white, cv::FILLED);
-  cv::rectangle(mat, cv::Rect(l + pw, 0, mat.cols - l - pw, mat.rows), white,
-                cv::FILLED);
+  BlankMargins(layout, plot_w, plot_h, &canvas);
   DrawAxes(&canvas, frame, StateAxisLabel(options, view.axis_x),
            StateAxisLabel(options, view.axis_y), options.title);
 
-  result.image = ToImage(mat, options.width, options.height);
+  result.image = ToImage(canvas.mat(), options.width, options.height);
   result.frame = PlotFrame(
       range, {static_cast<double>(layout.left), static_cast<double>(layout.top),
               static_cast<double>(plot_w), static_cast<double>(plot_h)});
@@ -884,21 +882,10 @@ RenderedFigure RenderSeries(const SeriesFigure& figure,
       }
     }
   }
-  cv::Mat& mat = canvas.mat();
-  const int l = layout.left * kSuper;
-  const int t = layout.top * kSuper;
-  const int pw = plot_w * kSuper;
-  const int ph = plot_h * kSuper;
-  const cv::Scalar white = Bgr(kBackground);
-  cv::rectangle(mat, cv::Rect(0, 0, mat.cols, t), white, cv::FILLED);
-  cv::rectangle(mat, cv::Rect(0, t + ph, mat.cols, mat.rows - t - ph), white,
-                cv::FILLED);
-  cv::rectangle(mat, cv::Rect(0, 0, l, mat.rows), white, cv::FILLED);
-  cv::rectangle(mat, cv::Rect(l + pw, 0, mat.cols - l - pw, mat.rows), white,
-                cv::FILLED);
+  BlankMargins(layout, plot_w, plot_h, &canvas);
   DrawAxes(&canvas, frame, AxisLabel{"t", "", "s"},
            AxisLabel{options.symbol, options.subscript, ""}, options.title);
-  RenderedFigure result{ToImage(mat, options.width, options.height),
+  RenderedFigure result{ToImage(canvas.mat(), options.width, options.height),
                         PlotFrame(range, {static_cast<double>(layout.left),
                                           static_cast<double>(layout.top),
                                           static_cast<double>(plot_w),

@@ -11,6 +11,7 @@
 
 #include "dsavoid/core/check.h"
 #include "dsavoid/io/atomic_file.h"
+#include "plot/cv_image.h"
 
 namespace dsavoid {
 namespace plot {
@@ -39,9 +40,7 @@ std::vector<std::uint8_t> EncodePng(const Image& image) {
   return bytes;
 }
 
-namespace {
-
-Image FromBgr(const cv::Mat& bgr) {
+Image ImageFromBgr(const cv::Mat& bgr) {
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
   Image image;
@@ -55,13 +54,11 @@ Image FromBgr(const cv::Mat& bgr) {
   return image;
 }
 
-}  // namespace
-
 Image DecodePng(const std::vector<std::uint8_t>& bytes) {
   if (bytes.empty()) throw std::runtime_error("DecodePng: no bytes");
   const cv::Mat bgr = cv::imdecode(bytes, cv::IMREAD_COLOR);
   if (bgr.empty()) throw std::runtime_error("DecodePng: not a decodable image");
-  return FromBgr(bgr);
+  return ImageFromBgr(bgr);
 }
 
 void WritePng(const Image& image, const std::string& path) {

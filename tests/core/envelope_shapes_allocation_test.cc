@@ -2,29 +2,15 @@
 // the hot path allocation-free: this executable replaces the global
 // operator new and fails any evaluation or modulation that calls it.
 
-#include <cstdlib>
-#include <new>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "common/allocation_counter.h"
 #include "dsavoid/core/modulator.h"
 #include "dsavoid/core/polytope.h"
 #include "dsavoid/core/superquadric.h"
 #include "test_utils.h"
-
-namespace {
-thread_local bool g_counting = false;
-thread_local long g_allocations = 0;
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace dsavoid {
 namespace {

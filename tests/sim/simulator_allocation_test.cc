@@ -2,12 +2,11 @@
 // operator new and counts the calls made while Simulator::Step runs, for
 // every DS type, both integrators, clipped steps and Algorithm 1 steps.
 
-#include <cstdlib>
-#include <new>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "common/allocation_counter.h"
 #include "dsavoid/core/rotation.h"
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
@@ -18,19 +17,6 @@
 #include "dsavoid/sim/linear_dynamics.h"
 #include "dsavoid/sim/simulator.h"
 #include "sim_test_utils.h"
-
-namespace {
-thread_local bool g_counting = false;
-thread_local long g_allocations = 0;
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace dsavoid {
 namespace {
