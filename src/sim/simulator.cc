@@ -253,7 +253,7 @@ bool Simulator<D>::SplitStep(StepInfo<D>* info) {
   long size = units / 2;
   Vector y = x_;  // inline storage: no allocation for D = 2, 3, <= 16
   info->unresolved = false;
-  bool have_k1 = false;
+  bool have_k1 = true;  // k1_ is the field at x_, from the whole step
   while (done < units) {
     size = std::min(size, units - done);
     const double t = t_ + done * unit;
