@@ -245,6 +245,23 @@ bool Simulator<D>::Rk4(double t, const Vector& y, double h, bool* consistent) {
 }
 
 template <int D>
+double Simulator<D>::SafeStepFraction(const Vector& y, double h, bool rk4,
+                                      bool* clipped) {
+  double s = SafeFraction(y, delta_);
+  if (s < 1.0) {
+    *clipped = true;
+    if (rk4) {
+      // RK4's error may point inwards where the exact flow slides along
+      // the boundary, and then no fraction of the step is safe; the Euler
+      // step follows the tangent there (Theorem 2) and stays outside.
+      delta_ = h * k1_;
+      s = SafeFraction(y, delta_);
+    }
+  }
+  return s;
+}
+
+template <int D>
 bool Simulator<D>::SplitStep(StepInfo<D>* info) {
   // Time in units of the finest substep dt / 2^max_halvings.
   const long units = 1L << options_.max_halvings;
@@ -271,12 +288,7 @@ bool Simulator<D>::SplitStep(StepInfo<D>* info) {
       continue;
     }
     if (!consistent) info->unresolved = true;
-    double s = SafeFraction(y, delta_);
-    if (s < 1.0) {
-      info->clipped = true;
-      delta_ = h * k1_;  // the Euler step, as for a whole step
-      s = SafeFraction(y, delta_);
-    }
+    const double s = SafeStepFraction(y, h, true, &info->clipped);
     y += s * delta_;
     have_k1 = false;
     done += size;
@@ -487,17 +499,10 @@ StepInfo<D> Simulator<D>::Step() {
     info.finite = false;
     return info;
   } else {
-    double s = SafeFraction(x_, delta_);
-    if (s < 1.0) {
-      info.clipped = true;
+    const bool rk4 = !info.escaping && options_.integrator == Integrator::kRk4;
+    const double s = SafeStepFraction(x_, dt, rk4, &info.clipped);
+    if (info.clipped) {
       ++clips_;
-      if (!info.escaping && options_.integrator == Integrator::kRk4) {
-        // RK4's error may point inwards where the exact flow slides along
-        // the boundary, and then no fraction of the step is safe; the Euler
-        // step follows the tangent there (Theorem 2) and stays outside.
-        delta_ = dt * k1_;
-        s = SafeFraction(x_, delta_);
-      }
       x_ += s * delta_;
       if (info.escaping && s < kBlockedFraction) {
         // Blocked (e.g. by a second obstacle): contour the other way, or,

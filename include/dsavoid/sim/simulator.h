@@ -316,6 +316,10 @@ class Simulator {
   void EndEscape();
   // Largest fraction s in [0, 1] of delta that keeps x outside (see class).
   double SafeFraction(const Vector& x, const Vector& delta) const;
+  // The safe fraction of the step delta_ (h seconds) from y; sets *clipped
+  // if it is below 1, and then, for an RK4 step (`rk4`), first replaces
+  // delta_ by the Euler step h k1_.
+  double SafeStepFraction(const Vector& y, double h, bool rk4, bool* clipped);
   bool StaysOutside(const Vector& y) const;
 
   std::unique_ptr<Dynamics> dynamics_;
