@@ -1,63 +1,92 @@
-# Stages above the core. Each stage is one library built from the sources of
-# its folder; a stage with no sources yet is skipped. Data flows one way:
-# io -> perception -> library -> core; sim and cli sit on top.
+# The stages above the core, built from cmake/stage_graph.cmake (the one
+# declaration of the stages and of what each may include). Each stage is one
+# library dsavoid_<stage> built from the sources of src/<stage>/, linked to
+# the stages it may include that exist; a stage with no sources yet is
+# skipped. Third-party libraries are added per stage below, PRIVATE where the
+# public headers do not need them.
 
+include(${CMAKE_CURRENT_LIST_DIR}/stage_graph.cmake)
+
+# dsavoid_stage(<name>): the library of stage <name>, if it has sources.
 function(dsavoid_stage name)
-  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cc)
+  if(NOT sources)
+    return()
+  endif()
+  add_library(dsavoid_${name} ${sources})
+  target_include_directories(dsavoid_${name} PUBLIC ${CMAKE_SOURCE_DIR}/include
+                             PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  foreach(dep ${DSAVOID_STAGE_DEPS_${name}})
+    if(TARGET dsavoid_${dep})
+      target_link_libraries(dsavoid_${name} PUBLIC dsavoid_${dep})
+    endif()
+  endforeach()
+  target_compile_options(dsavoid_${name} PRIVATE -Wall -Wextra)
+endfunction()
+
+# True in <out> if src/<name>/ has sources.
+function(dsavoid_stage_has_sources name out)
+  file(GLOB sources ${CMAKE_SOURCE_DIR}/src/${name}/*.cc)
   if(sources)
-    add_library(dsavoid_${name} ${sources})
-    target_include_directories(dsavoid_${name} PUBLIC ${CMAKE_SOURCE_DIR}/include
-                               PRIVATE ${CMAKE_SOURCE_DIR}/src)
-    target_link_libraries(dsavoid_${name} PUBLIC ${ARG_DEPS})
-    target_compile_options(dsavoid_${name} PRIVATE -Wall -Wextra)
+    set(${out} TRUE PARENT_SCOPE)
+  else()
+    set(${out} FALSE PARENT_SCOPE)
   endif()
 endfunction()
 
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-dsavoid_stage(io DEPS dsavoid_core yaml-cpp nlohmann_json::nlohmann_json)
 
-# Perception: PCL (its VTK needs MPI::MPI_C declared first), Ceres, CGAL.
-file(GLOB _perception_sources ${CMAKE_SOURCE_DIR}/src/perception/*.cc)
-if(_perception_sources)
-  find_package(MPI COMPONENTS C)
-  find_package(PCL 1.10 REQUIRED COMPONENTS common io filters segmentation
-               sample_consensus kdtree search features)
-  find_package(Ceres REQUIRED)
-  find_package(CGAL REQUIRED)
-  dsavoid_stage(perception DEPS dsavoid_io dsavoid_core)
+# Third-party packages each stage needs, found only if the stage has sources.
+foreach(stage ${DSAVOID_STAGES})
+  if(stage STREQUAL "core" OR stage STREQUAL "cli")
+    continue()
+  endif()
+  dsavoid_stage_has_sources(${stage} _has)
+  if(NOT _has)
+    continue()
+  endif()
+  if(stage STREQUAL "perception")
+    # PCL's VTK needs MPI::MPI_C declared first.
+    find_package(MPI COMPONENTS C)
+    find_package(PCL 1.10 REQUIRED COMPONENTS common io filters segmentation
+                 sample_consensus kdtree search features)
+    find_package(Ceres REQUIRED)
+    find_package(CGAL REQUIRED)
+  elseif(stage STREQUAL "sim")
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
+  elseif(stage STREQUAL "plot")
+    find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  endif()
+  dsavoid_stage(${stage})
+endforeach()
+
+if(TARGET dsavoid_io)
+  target_link_libraries(dsavoid_io PUBLIC yaml-cpp nlohmann_json::nlohmann_json)
+endif()
+if(TARGET dsavoid_perception)
   target_link_libraries(dsavoid_perception PRIVATE ${PCL_LIBRARIES}
                         Ceres::ceres CGAL::CGAL)
   target_include_directories(dsavoid_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_compile_definitions(dsavoid_perception PRIVATE ${PCL_DEFINITIONS})
 endif()
-
-# Simulation: nominal dynamical systems, integration, Algorithm 1.
-file(GLOB _sim_sources ${CMAKE_SOURCE_DIR}/src/sim/*.cc)
-if(_sim_sources)
-  find_package(PkgConfig REQUIRED)
-  pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
-  dsavoid_stage(sim DEPS dsavoid_io dsavoid_core PkgConfig::MUPARSER)
+if(TARGET dsavoid_sim)
+  target_link_libraries(dsavoid_sim PUBLIC PkgConfig::MUPARSER)
 endif()
-
-# Plot: figures rendered with OpenCV (kept out of the public headers).
-file(GLOB _plot_sources ${CMAKE_SOURCE_DIR}/src/plot/*.cc)
-if(_plot_sources)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-  dsavoid_stage(plot DEPS dsavoid_io dsavoid_core)
+if(TARGET dsavoid_plot)
   target_link_libraries(dsavoid_plot PRIVATE ${OpenCV_LIBS})
   target_include_directories(dsavoid_plot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
 
-# Command-line tool build/bin/dsavoid: src/cli/*.cc.
+# Command-line tool build/bin/dsavoid: src/cli/*.cc, on every stage built.
 file(GLOB _cli_sources ${CMAKE_SOURCE_DIR}/src/cli/*.cc)
 if(_cli_sources)
   find_package(CLI11 REQUIRED)
-  set(_cli_deps dsavoid_io dsavoid_core CLI11::CLI11)
-  foreach(stage perception sim plot)
-    if(TARGET dsavoid_${stage})
-      list(APPEND _cli_deps dsavoid_${stage})
+  set(_cli_deps CLI11::CLI11)
+  foreach(dep ${DSAVOID_STAGE_DEPS_cli})
+    if(TARGET dsavoid_${dep})
+      list(APPEND _cli_deps dsavoid_${dep})
     endif()
   endforeach()
   add_executable(dsavoid ${_cli_sources})
@@ -68,8 +97,9 @@ endif()
 
 # Tests of each stage: tests/<stage>/*_test.cc, linked to that stage.
 function(dsavoid_stage_tests)
-  foreach(stage io perception sim plot)
-    if(TARGET dsavoid_${stage})
+  foreach(stage ${DSAVOID_STAGES})
+    if(NOT stage STREQUAL "core" AND NOT stage STREQUAL "cli"
+       AND TARGET dsavoid_${stage})
       dsavoid_add_tests(${stage} dsavoid_${stage})
     endif()
   endforeach()
@@ -96,4 +126,16 @@ function(dsavoid_stage_tests)
       add_dependencies(${name} dsavoid)
     endforeach()
   endif()
+  # The stage graph holds (see cmake/check_includes.cmake), and the check
+  # fails on planted wrong-way includes.
+  add_test(NAME include_direction
+           COMMAND ${CMAKE_COMMAND} -DDSAVOID_ROOT=${CMAKE_SOURCE_DIR}
+                   -P ${CMAKE_SOURCE_DIR}/cmake/check_includes.cmake)
+  add_test(NAME include_direction_catches_wrong_way
+           COMMAND ${CMAKE_COMMAND}
+                   -DDSAVOID_ROOT=${CMAKE_SOURCE_DIR}/tests/include_check/planted
+                   -P ${CMAKE_SOURCE_DIR}/cmake/check_includes.cmake)
+  set_tests_properties(include_direction_catches_wrong_way PROPERTIES
+    PASS_REGULAR_EXPRESSION
+    "stage core must not include io.*core includes only Eigen.*stage io must not include sim.*public header must not include pcl.*4 wrong-way")
 endfunction()

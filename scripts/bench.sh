@@ -4,6 +4,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 source "$root/scripts/setup.sh"
+dsavoid_build modulation_bench
 command -v python3 >/dev/null || { apt-get update -q && apt-get install -y -q python3; }
 json="$root/build/modulation_bench.json"
 "$root/build/bin/modulation_bench" --benchmark_repetitions=5 \

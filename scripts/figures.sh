@@ -11,6 +11,7 @@ if [ -n "${DSAVOID_BIN:-}" ]; then
   bin="$DSAVOID_BIN"
 else
   source "$root/scripts/setup.sh"
+  dsavoid_build dsavoid
   bin="$root/build/bin/dsavoid"
 fi
 scenes="$root/configs/scenes"

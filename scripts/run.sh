@@ -10,6 +10,8 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 source "$root/scripts/setup.sh"
+# Only the tool: the tests and benchmarks are built by scripts/test.sh.
+dsavoid_build dsavoid
 out="${DSAVOID_OUT:-$root/out}"
 mkdir -p "$out"
 bin="$root/build/bin/dsavoid"

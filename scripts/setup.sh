@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs the Debian packages dsavoid needs (only those missing), then
-# configures and builds it in build/ (Release). Sourced by run.sh and test.sh.
+# Installs the Debian packages dsavoid needs (only those missing) and
+# configures build/ (Release). Sourced by run.sh and test.sh, which then call
+# dsavoid_build with the targets they need (none: everything).
 set -euo pipefail
 
 DSAVOID_PACKAGES=(
@@ -29,12 +30,20 @@ dsavoid_install_packages() {
     --no-install-recommends "${missing[@]}"
 }
 
+DSAVOID_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+dsavoid_configure() {
+  cmake -S "$DSAVOID_ROOT" -B "$DSAVOID_ROOT/build" \
+    -DCMAKE_BUILD_TYPE=Release >/dev/null
+}
+
+# dsavoid_build [target...]: builds the given targets (default: all).
 dsavoid_build() {
-  local root
-  root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-  cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$root/build" -j"$(nproc)"
+  local targets=()
+  local t
+  for t in "$@"; do targets+=(--target "$t"); done
+  cmake --build "$DSAVOID_ROOT/build" -j"$(nproc)" "${targets[@]}"
 }
 
 dsavoid_install_packages
-dsavoid_build
+dsavoid_configure

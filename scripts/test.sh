@@ -4,5 +4,6 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 source "$root/scripts/setup.sh"
+dsavoid_build
 cd "$root/build"
 ctest --output-on-failure -j"$(nproc)" --timeout 600

@@ -98,28 +98,80 @@ TEST(PlotCommandTest, WritesAPngOfTheRequestedSize) {
               ::testing::UnorderedElementsAre("scene.yaml", "fig.png"));
 }
 
-TEST(PlotCommandTest, AllFlagsTogether) {
+// A time-varying DS (it turns with t), for --time.
+const char kSceneTimed[] = R"(dimension: 2
+ds: {type: expression, expressions: ["-x1 + sin(t)", "-x2 + cos(t)"]
+}
+obstacles : -{
+center:
+  [ 0, 0 ], shape : {
+  type:
+    sphere, radius : 1
+  }
+}
+simulation:
+  dt: 0.05
+  duration: 2
+  starts: [[-3, 0.5]]
+)";
+
+// Every flag changes the figure: each run differs from the same run without
+// that flag (PNG bytes: the encoder is deterministic, so equal pixels give
+// equal files), and the flags also work all together.
+TEST(PlotCommandTest, EachFlagChangesTheFigure) {
   TempDir dir;
-  dir.Write("scene.yaml", kScene3d);
+  dir.Write("s3.yaml", kScene3d);
+  dir.Write("s2.yaml", kScene);
+  dir.Write("timed.yaml", kSceneTimed);
+  int run = 0;
+  const auto render = [&](const std::string& scene, const std::string& flags) {
+    const std::string out = "fig" + std::to_string(run++) + ".png";
+    const RunResult r = RunDsavoid(dir, "plot --scene " + scene + " --out " +
+                                            out + " --size 240,180 " + flags);
+    EXPECT_EQ(r.exit_code, 0) << flags << ": " << r.err;
+    return testing::ReadAll(dir.File(out));
+  };
+  struct Case {
+    const char* scene;
+    const char* base;
+    const char* flag;
+  };
+  const Case cases[] = {
+      {"s3.yaml", "", "--range -4,4,-3,3"},
+      {"s3.yaml", "", "--axes 1,3"},
+      {"s3.yaml", "", "--slice 0,0.6,0"},
+      {"timed.yaml", "--time 0", "--time 2"},
+      {"s3.yaml", "", "--no-streamlines"},
+      {"s3.yaml", "", "--no-trajectories"},
+      {"s3.yaml", "", "--no-target"},
+      {"s2.yaml", "", "--nominal"},
+      // Fig. 4a stalls at the saddle (-3, 0)... without Algorithm 1.
+      {"s2.yaml", "--escape on", "--escape off"},
+      {"s2.yaml", "", "--series gamma"},
+      {"s3.yaml", "", "--symbol theta"},
+      {"s3.yaml", "", "--unit rad"},
+      {"s3.yaml", "", "--title 'a slice'"},
+      {"s3.yaml", "", "--density 4"},
+      {"s2.yaml", "", "--equilibria"},
+  };
+  for (const Case& c : cases) {
+    const std::string without = render(c.scene, c.base);
+    const std::string with =
+        render(c.scene, std::string(c.base) + " " + c.flag);
+    ASSERT_FALSE(without.empty()) << c.flag;
+    EXPECT_NE(with, without) << c.flag << " left the figure unchanged";
+  }
+  // --size sets the image size; all flags at once still give a figure.
   const RunResult r = RunDsavoid(
       dir,
-      "plot --scene scene.yaml --out fig.png --size 400,300 "
+      "plot --scene s3.yaml --out all.png --size 400,300 "
       "--range -4,4,-3,3 --axes 1,3 --slice 0,0.2,0 --time 0 --nominal "
       "--escape off --symbol theta --unit rad --title 'a slice' "
-      "--density 12");
+      "--density 12 --no-target");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const PngSize size = ReadPngSize(testing::ReadAll(dir.File("fig.png")));
+  const PngSize size = ReadPngSize(testing::ReadAll(dir.File("all.png")));
   EXPECT_EQ(size.width, 400u);
   EXPECT_EQ(size.height, 300u);
-  dir.Write("flat.yaml", kScene);
-  const RunResult marked =
-      RunDsavoid(dir, "plot --scene flat.yaml --out marked.png --equilibria");
-  EXPECT_EQ(marked.exit_code, 0) << marked.err;
-  const RunResult bare =
-      RunDsavoid(dir,
-                 "plot --scene scene.yaml --out bare.png --no-streamlines "
-                 "--no-trajectories");
-  EXPECT_EQ(bare.exit_code, 0) << bare.err;
 }
 
 TEST(PlotCommandTest, SimulatePlotWritesTheSameKindOfFigure) {

@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/shared_data.h"
+
 namespace dsavoid {
 namespace testing_util {
 
@@ -69,18 +71,5 @@ void PutBigEndian(T value, std::string* out) {
   }
 }
 
-/// The shared real-data folder (may be absent).
-inline std::filesystem::path SharedData() {
-  return std::filesystem::path(DSAVOID_SOURCE_DIR) / ".." / "shared" / "data";
-}
-
 }  // namespace testing_util
 }  // namespace dsavoid
-
-/// Skips the test when `path` does not exist.
-#define SKIP_UNLESS_EXISTS(path)                                  \
-  do {                                                            \
-    if (!std::filesystem::exists(path)) {                         \
-      GTEST_SKIP() << "real data not found: " << (path).string(); \
-    }                                                             \
-  } while (false)

@@ -277,8 +277,8 @@ TEST_F(MeshReaderTest, EveryPrefixAndRandomCorruptionFailCleanly) {
 // --- Real data (skipped when ../shared/data is absent) --------------------
 
 TEST(MeshRealDataTest, PrincetonShapeBenchmarkMatchesItsIndex) {
-  const auto folder = testing_util::SharedData() / "psb";
-  SKIP_UNLESS_EXISTS(folder);
+  const auto folder = testing_data::SharedData() / "psb";
+  DSAVOID_REQUIRE_SHARED(folder);
   // classes.csv: model,class,vertices,faces.
   std::map<std::string, std::pair<long, long>> counts;
   std::ifstream csv(folder / "classes.csv");
@@ -311,8 +311,8 @@ TEST(MeshRealDataTest, PrincetonShapeBenchmarkMatchesItsIndex) {
 }
 
 TEST(MeshRealDataTest, YcbObjectsInMetres) {
-  const auto folder = testing_util::SharedData() / "ycb";
-  SKIP_UNLESS_EXISTS(folder);
+  const auto folder = testing_data::SharedData() / "ycb";
+  DSAVOID_REQUIRE_SHARED(folder);
   int meshes = 0;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     if (entry.path().extension() != ".off") continue;

@@ -893,7 +893,7 @@ TEST_F(PcdReaderTest, RandomCorruptionsFailCleanly) {
 // --- Real data (skipped when ../shared/data is absent) --------------------
 
 std::filesystem::path PcdData(const std::string& name) {
-  return testing_util::SharedData() / "pcd" / name;
+  return testing_data::SharedData() / "pcd" / name;
 }
 
 struct Box {
@@ -906,7 +906,7 @@ Box BoundingBox(const PointCloud& cloud) {
 
 TEST(PcdRealDataTest, TableSceneOrganizedWithNaNs) {
   const auto path = PcdData("table_scene_mug_stereo_textured.pcd");
-  SKIP_UNLESS_EXISTS(path);
+  DSAVOID_REQUIRE_SHARED(path);
   const auto start = std::chrono::steady_clock::now();
   const PointCloud cloud = ReadPcd(path.string());
   const double ms = std::chrono::duration<double, std::milli>(
@@ -937,7 +937,7 @@ TEST(PcdRealDataTest, TableSceneOrganizedWithNaNs) {
 
 TEST(PcdRealDataTest, MilkCartonBinaryCompressed) {
   const auto path = PcdData("milk.pcd");
-  SKIP_UNLESS_EXISTS(path);
+  DSAVOID_REQUIRE_SHARED(path);
   const PointCloud cloud = ReadPcd(path.string());
   EXPECT_FALSE(cloud.organized);
   EXPECT_EQ(cloud.stats.points_declared, 13704);
@@ -951,7 +951,7 @@ TEST(PcdRealDataTest, MilkCartonBinaryCompressed) {
 
 TEST(PcdRealDataTest, KinectSequenceFrames) {
   const auto folder = PcdData("kinect_sequence");
-  SKIP_UNLESS_EXISTS(folder);
+  DSAVOID_REQUIRE_SHARED(folder);
   int frames = 0;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     if (entry.path().extension() != ".pcd") continue;
@@ -970,7 +970,7 @@ TEST(PcdRealDataTest, KinectSequenceFrames) {
 
 TEST(PcdRealDataTest, BunnyAscii) {
   const auto path = PcdData("bun0.pcd");
-  SKIP_UNLESS_EXISTS(path);
+  DSAVOID_REQUIRE_SHARED(path);
   const PointCloud cloud = ReadPcd(path.string());
   EXPECT_EQ(cloud.stats.points_declared, 397);
   EXPECT_EQ(cloud.stats.points_valid, 397);
@@ -982,7 +982,7 @@ TEST(PcdRealDataTest, BunnyAscii) {
 
 TEST(PcdRealDataTest, CarBinaryCompressed) {
   const auto path = PcdData("car6.pcd");
-  SKIP_UNLESS_EXISTS(path);
+  DSAVOID_REQUIRE_SHARED(path);
   const PointCloud cloud = ReadPcd(path.string());
   EXPECT_EQ(cloud.stats.points_declared, 10031);
   EXPECT_EQ(cloud.stats.points_valid + cloud.stats.points_dropped_nonfinite,

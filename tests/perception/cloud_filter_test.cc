@@ -9,6 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/shared_data.h"
 #include "dsavoid/io/pcd_reader.h"
 #include "perception/outlier_removal.h"
 
@@ -183,10 +184,9 @@ TEST(StatisticalInliersTest, SameDecisionsAsPcl) {
 
 // The same on the voxelized table scene (32,921 points), if present.
 TEST(StatisticalInliersTest, SameDecisionsAsPclOnTheTableScene) {
-  const std::string path = std::string(DSAVOID_SOURCE_DIR) +
-                           "/../shared/data/pcd/"
-                           "table_scene_mug_stereo_textured.pcd";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  const std::string path =
+      testing_data::SharedData("pcd/table_scene_mug_stereo_textured.pcd");
+  DSAVOID_REQUIRE_SHARED(path);
   FilterConfig voxel_only;
   voxel_only.outlier_removal = false;
   const FilterResult voxels = FilterCloud(ReadPcd(path).points, voxel_only);

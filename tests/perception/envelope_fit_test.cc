@@ -9,6 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/shared_data.h"
 #include "dsavoid/io/pcd_reader.h"
 #include "dsavoid/perception/pipeline.h"
 #include "synthetic_shapes.h"
@@ -440,7 +441,7 @@ TEST(EnvelopeFitTest, RejectsBadOptionsAndPoints) {
 
 // Real scans (skipped without ../shared/data, as in pipeline_test.cc).
 std::string DataFile(const std::string& name) {
-  return std::string(DSAVOID_SOURCE_DIR) + "/../shared/data/pcd/" + name;
+  return testing_data::SharedData("pcd/" + name).string();
 }
 
 // The envelope of the single object of `file` as the pipeline fits it
@@ -472,9 +473,7 @@ EnvelopeResult FitScanObject(const std::string& file, double max_volume_ratio,
 // box-like superquadric, 1.39 times its completed hull (whose own
 // minimum-volume box is 1.33 times the hull).
 TEST(EnvelopeFitRealScanTest, MilkCartonGetsATightBoxLikeSuperquadric) {
-  if (!std::filesystem::exists(DataFile("milk.pcd"))) {
-    GTEST_SKIP() << "no " << DataFile("milk.pcd");
-  }
+  DSAVOID_REQUIRE_SHARED(DataFile("milk.pcd"));
   Eigen::Matrix3Xd points;
   const EnvelopeResult r =
       FitScanObject("milk.pcd", EnvelopeOptions{}.max_volume_ratio, &points);
@@ -500,9 +499,7 @@ TEST(EnvelopeFitRealScanTest, MilkCartonGetsATightBoxLikeSuperquadric) {
 // superquadric is kept and contains every point.
 TEST(EnvelopeFitRealScanTest, MugGetsANearlyTightSuperquadric) {
   const std::string file = "table_scene_mug_stereo_textured.pcd";
-  if (!std::filesystem::exists(DataFile(file))) {
-    GTEST_SKIP() << "no " << DataFile(file);
-  }
+  DSAVOID_REQUIRE_SHARED(DataFile(file));
   Eigen::Matrix3Xd points;
   const EnvelopeResult r = FitScanObject(file, 1.8, &points);
   ASSERT_EQ(r.type, EnvelopeType::kSuperquadric) << r.fallback_reason;

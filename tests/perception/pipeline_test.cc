@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "../io/temp_dir.h"
+#include "common/shared_data.h"
 #include "dsavoid/io/pcd_reader.h"
 #include "dsavoid/io/pcd_writer.h"
 #include "synthetic_scene.h"
@@ -19,7 +20,7 @@ namespace {
 using ::testing::HasSubstr;
 
 std::string DataFile(const std::string& name) {
-  return std::string(DSAVOID_SOURCE_DIR) + "/../shared/data/pcd/" + name;
+  return testing_data::SharedData("pcd/" + name).string();
 }
 
 double GammaAt(const PerceivedObject& object, const Eigen::Vector3d& p) {
@@ -187,7 +188,7 @@ TEST(PipelineTest, InvalidConfigThrows) {
 // contains all its cluster points.
 TEST(PipelineRealScanTest, TableSceneGivesTheTableAndTheMug) {
   const std::string path = DataFile("table_scene_mug_stereo_textured.pcd");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  DSAVOID_REQUIRE_SHARED(path);
   const PointCloud cloud = ReadPcd(path);
   const PerceptionResult r = RunPerception(cloud, PerceptionConfig{});
   ExpectConsistent(r);
@@ -225,7 +226,7 @@ TEST(PipelineRealScanTest, TableSceneGivesTheTableAndTheMug) {
 // (both exponents <= 0.6; envelope_fit_test.cc checks its volume ratio).
 TEST(PipelineRealScanTest, MilkCartonGivesOneBoxLikeEnvelope) {
   const std::string path = DataFile("milk.pcd");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  DSAVOID_REQUIRE_SHARED(path);
   const PerceptionResult r = RunPerception(ReadPcd(path), PerceptionConfig{});
   ExpectConsistent(r);
   EXPECT_FALSE(r.plane.has_value());

@@ -1,0 +1,2 @@
+// Planted: a public header may not include PCL.
+#include <pcl/point_types.h>
