@@ -99,21 +99,15 @@ TEST(PlotCommandTest, WritesAPngOfTheRequestedSize) {
 }
 
 // A time-varying DS (it turns with t), for --time.
-const char kSceneTimed[] = R"(dimension: 2
-ds: {type: expression, expressions: ["-x1 + sin(t)", "-x2 + cos(t)"]
-}
-obstacles : -{
-center:
-  [ 0, 0 ], shape : {
-  type:
-    sphere, radius : 1
-  }
-}
+const char kSceneTimed[] = R"yaml(dimension: 2
+ds: {type: expression, expressions: ["-x1 + sin(t)", "-x2 + cos(t)"]}
+obstacles:
+  - {center: [0, 0], shape: {type: sphere, radius: 1}}
 simulation:
   dt: 0.05
   duration: 2
   starts: [[-3, 0.5]]
-)";
+)yaml";
 
 // Every flag changes the figure: each run differs from the same run without
 // that flag (PNG bytes: the encoder is deterministic, so equal pixels give
@@ -127,7 +121,7 @@ TEST(PlotCommandTest, EachFlagChangesTheFigure) {
   const auto render = [&](const std::string& scene, const std::string& flags) {
     const std::string out = "fig" + std::to_string(run++) + ".png";
     const RunResult r = RunDsavoid(dir, "plot --scene " + scene + " --out " +
-                                            out + " --size 240,180 " + flags);
+                                            out + " --size 240,200 " + flags);
     EXPECT_EQ(r.exit_code, 0) << flags << ": " << r.err;
     return testing::ReadAll(dir.File(out));
   };
@@ -139,14 +133,14 @@ TEST(PlotCommandTest, EachFlagChangesTheFigure) {
   const Case cases[] = {
       {"s3.yaml", "", "--range -4,4,-3,3"},
       {"s3.yaml", "", "--axes 1,3"},
-      {"s3.yaml", "", "--slice 0,0.6,0"},
-      {"timed.yaml", "--time 0", "--time 2"},
+      {"s3.yaml", "", "--slice 0,0,0.6"},
+      {"timed.yaml", "", "--time 2"},
       {"s3.yaml", "", "--no-streamlines"},
       {"s3.yaml", "", "--no-trajectories"},
       {"s3.yaml", "", "--no-target"},
       {"s2.yaml", "", "--nominal"},
       // Fig. 4a stalls at the saddle (-3, 0)... without Algorithm 1.
-      {"s2.yaml", "--escape on", "--escape off"},
+      {"s2.yaml", "", "--escape off"},
       {"s2.yaml", "", "--series gamma"},
       {"s3.yaml", "", "--symbol theta"},
       {"s3.yaml", "", "--unit rad"},
@@ -159,7 +153,7 @@ TEST(PlotCommandTest, EachFlagChangesTheFigure) {
     const std::string with =
         render(c.scene, std::string(c.base) + " " + c.flag);
     ASSERT_FALSE(without.empty()) << c.flag;
-    EXPECT_NE(with, without) << c.flag << " left the figure unchanged";
+    EXPECT_TRUE(with != without) << c.flag << " left the figure unchanged";
   }
   // --size sets the image size; all flags at once still give a figure.
   const RunResult r = RunDsavoid(
