@@ -6,7 +6,6 @@
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
 #include "dsavoid/core/superquadric.h"
-#include "dsavoid/io/scene.h"
 
 namespace dsavoid {
 namespace {
@@ -20,7 +19,7 @@ struct ShapeCodec {
 };
 
 // Calls a core constructor, turning its std::invalid_argument (a value the
-// reader did not already check) into a SceneError on the shape field.
+// reader did not already check) into a YamlError on the shape field.
 template <typename Make>
 std::unique_ptr<Shape> Construct(const YamlField& field, const Make& make) {
   try {

@@ -6,8 +6,6 @@
 #include <set>
 #include <system_error>
 
-#include "dsavoid/io/scene.h"
-
 namespace dsavoid {
 namespace {
 
@@ -87,7 +85,7 @@ std::string YamlField::path() const {
 }
 
 void YamlField::Fail(const std::string& problem) const {
-  throw SceneError(file_, path(), problem);
+  throw YamlError(file_, path(), problem);
 }
 
 YamlField YamlField::Child(const std::string& key) const {
@@ -123,11 +121,11 @@ void YamlField::ExpectMap(std::initializer_list<const char*> allowed) const {
       for (const char* name : allowed) {
         expected += (expected.empty() ? "" : ", ") + std::string(name);
       }
-      throw SceneError(file_, key_path,
-                       "unknown key (expected one of: " + expected + ")");
+      throw YamlError(file_, key_path,
+                      "unknown key (expected one of: " + expected + ")");
     }
     if (!seen.insert(key).second) {
-      throw SceneError(file_, key_path, "key given twice");
+      throw YamlError(file_, key_path, "key given twice");
     }
   }
 }
@@ -183,6 +181,15 @@ int YamlField::Integer() const {
   if (node_.Tag() == "!" || begin == end || result.ec != std::errc() ||
       result.ptr != end) {
     Fail("must be an integer, got " + Quoted(text));
+  }
+  return value;
+}
+
+int YamlField::IntegerIn(int min, int max) const {
+  const int value = Integer();
+  if (value < min || value > max) {
+    Fail("must be between " + std::to_string(min) + " and " +
+         std::to_string(max) + ", got " + std::to_string(value));
   }
   return value;
 }
@@ -256,10 +263,10 @@ YAML::Node ParseYamlDocument(const std::string& text, const std::string& file) {
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw SceneError(file,
-                     "line " + std::to_string(e.mark.line + 1) + ", column " +
-                         std::to_string(e.mark.column + 1),
-                     "YAML syntax error: " + e.msg);
+    throw YamlError(file,
+                    "line " + std::to_string(e.mark.line + 1) + ", column " +
+                        std::to_string(e.mark.column + 1),
+                    "YAML syntax error: " + e.msg);
   }
 }
 

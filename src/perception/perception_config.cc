@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "dsavoid/io/scene.h"
 #include "dsavoid/io/text_file.h"
 #include "dsavoid/io/yaml_field.h"
 
@@ -44,11 +43,11 @@ class Checker {
 };
 
 // Throws the problem IsValid found (`<field path>: <problem>`) as a
-// SceneError of the file.
+// YamlError of the file.
 [[noreturn]] void FailAt(const YamlField& root, const std::string& why) {
   const std::size_t colon = why.find(": ");
-  throw SceneError(root.file(), why.substr(0, colon),
-                   colon == std::string::npos ? why : why.substr(colon + 2));
+  throw YamlError(root.file(), why.substr(0, colon),
+                  colon == std::string::npos ? why : why.substr(colon + 2));
 }
 
 int IntegerAtLeast(const YamlField& field, int bound) {
@@ -442,7 +441,7 @@ PerceptionConfig LoadPerceptionConfig(const std::string& path) {
   try {
     text = ReadTextFile(path);
   } catch (const InputError& e) {
-    throw SceneError(e.file(), e.field(), e.problem());
+    throw YamlError(e.file(), e.field(), e.problem());
   }
   return ParsePerceptionConfig(text, path);
 }

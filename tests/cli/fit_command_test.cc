@@ -13,10 +13,10 @@
 
 #include "../perception/synthetic_scene.h"
 #include "cli_test_util.h"
+#include "dsavoid/io/obstacle_yaml.h"
 #include "dsavoid/io/pcd_writer.h"
 #include "dsavoid/io/ply_reader.h"
 #include "dsavoid/io/ply_writer.h"
-#include "dsavoid/io/scene.h"
 
 namespace dsavoid {
 namespace {

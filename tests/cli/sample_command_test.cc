@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.h"
+#include "dsavoid/io/obstacle_yaml.h"
 #include "dsavoid/io/point_cloud.h"
 #include "dsavoid/io/scene.h"
 

@@ -38,11 +38,11 @@ obstacles:
     shape: {type: sphere, radius: 1}
 )";
 
-// The message of the SceneError that parsing `yaml` throws ("" if none).
+// The message of the YamlError that parsing `yaml` throws ("" if none).
 std::string ErrorOf(const std::string& yaml) {
   try {
     ParseScene(yaml, "scene.yaml");
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     return e.what();
   }
   return "";
@@ -252,7 +252,7 @@ simulation:
 
 // --- bad input: every message is "<file>: <field path>: <problem>" --------
 
-TEST(SceneErrorTest, MessageFormatOfTheBrief) {
+TEST(SceneFileErrorTest, MessageFormatOfTheBrief) {
   const std::string yaml = R"(
 dimension: 2
 ds: {type: linear, target: [3, 0], gain: [1, 1]}
@@ -264,14 +264,14 @@ obstacles:
             "scene.yaml: obstacles[1].safety_factor: must be >= 1, got 0.5");
   try {
     ParseScene(yaml, "scene.yaml");
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     EXPECT_EQ(e.file(), "scene.yaml");
     EXPECT_EQ(e.field(), "obstacles[1].safety_factor");
     EXPECT_EQ(e.problem(), "must be >= 1, got 0.5");
   }
 }
 
-TEST(SceneErrorTest, UnknownKeysAtEveryLevel) {
+TEST(SceneFileErrorTest, UnknownKeysAtEveryLevel) {
   EXPECT_EQ(ErrorOf("dimension: 2\nds: {type: linear, gain: 1}\ncolour: 1\n"),
             "scene.yaml: colour: unknown key (expected one of: version, "
             "description, dimension, ds, obstacles_file, obstacles, "
@@ -297,12 +297,12 @@ TEST(SceneErrorTest, UnknownKeysAtEveryLevel) {
               StartsWith("scene.yaml: ds.radius: unknown key"));
 }
 
-TEST(SceneErrorTest, RepeatedKey) {
+TEST(SceneFileErrorTest, RepeatedKey) {
   EXPECT_EQ(ErrorOf("dimension: 2\ndimension: 3\nds: {type: linear, gain: 1}"),
             "scene.yaml: dimension: key given twice");
 }
 
-TEST(SceneErrorTest, MissingKeys) {
+TEST(SceneFileErrorTest, MissingKeys) {
   EXPECT_EQ(ErrorOf("ds: {type: linear, gain: 1}\n"),
             "scene.yaml: dimension: required key is missing");
   EXPECT_EQ(ErrorOf("dimension: 2\n"),
@@ -315,12 +315,22 @@ TEST(SceneErrorTest, MissingKeys) {
             "scene.yaml: obstacles[0].shape.type: required key is missing");
   EXPECT_EQ(ErrorOf(WithObstacle("{center: [0, 0], shape: {type: sphere}}")),
             "scene.yaml: obstacles[0].shape.radius: required key is missing");
-  EXPECT_EQ(ErrorOf("dimension: 2\nds: {type: linear}\n"),
-            "scene.yaml: ds: linear ds needs exactly one of gain (diagonal of "
-            "A) or matrix (rows of A)");
 }
 
-TEST(SceneErrorTest, WrongLengths) {
+TEST(SceneFileTest, LinearDsDefaultsToGainOne) {
+  // The paper's xdot = -(x - x*): A = I without gain or matrix.
+  const Scene scene = ParseScene(
+      "dimension: 3\nds: {type: linear, target: [0, 0, 0]}\n", "scene.yaml");
+  EXPECT_EQ(scene.ds.type, DsType::kLinear);
+  EXPECT_TRUE(scene.ds.matrix == Eigen::MatrixXd::Identity(3, 3))
+      << scene.ds.matrix;
+  EXPECT_TRUE(scene.ds.target == Eigen::VectorXd::Zero(3));
+  const Scene gain_one =
+      ParseScene("dimension: 3\nds: {type: linear, gain: 1}\n", "scene.yaml");
+  EXPECT_TRUE(gain_one.ds.matrix == scene.ds.matrix);
+}
+
+TEST(SceneFileErrorTest, WrongLengths) {
   EXPECT_EQ(ErrorOf(WithObstacle(
                 "{center: [0, 0, 0], shape: {type: sphere, radius: 1}}")),
             "scene.yaml: obstacles[0].center: must have 2 numbers, got 3");
@@ -348,7 +358,7 @@ TEST(SceneErrorTest, WrongLengths) {
             "scene.yaml: simulation.starts[1]: must have 2 numbers, got 3");
 }
 
-TEST(SceneErrorTest, DimensionMismatchAndRange) {
+TEST(SceneFileErrorTest, DimensionMismatchAndRange) {
   // The shape's dimension is the scene's.
   EXPECT_EQ(ErrorOf(WithObstacle("{center: [0, 0], shape: {type: "
                                  "superellipsoid, axes: [1, 2, 3]}}")),
@@ -361,7 +371,7 @@ TEST(SceneErrorTest, DimensionMismatchAndRange) {
             "scene.yaml: dimension: must be an integer, got '2.5'");
 }
 
-TEST(SceneErrorTest, ValuesOutOfRange) {
+TEST(SceneFileErrorTest, ValuesOutOfRange) {
   const std::string sphere = "{center: [0, 0], shape: {type: sphere, radius: ";
   EXPECT_EQ(ErrorOf(WithObstacle(sphere + "0}}")),
             "scene.yaml: obstacles[0].shape.radius: must be > 0, got 0");
@@ -410,7 +420,7 @@ TEST(SceneErrorTest, ValuesOutOfRange) {
             "scene.yaml: version: only version 1 is supported, got 2");
 }
 
-TEST(SceneErrorTest, SimulationValues) {
+TEST(SceneFileErrorTest, SimulationValues) {
   const std::string head = "dimension: 2\nds: {type: linear, gain: 1}\n";
   EXPECT_EQ(ErrorOf(head + "simulation: {dt: 0}"),
             "scene.yaml: simulation.dt: must be > 0, got 0");
@@ -457,11 +467,11 @@ TEST(SceneErrorTest, SimulationValues) {
             "got '1'");
 }
 
-TEST(SceneErrorTest, DsDefinitions) {
+TEST(SceneFileErrorTest, DsDefinitions) {
   EXPECT_EQ(ErrorOf("dimension: 2\nds: {type: linear, gain: 1, matrix: [[1, "
                     "0], [0, 1]]}"),
-            "scene.yaml: ds: linear ds needs exactly one of gain (diagonal of "
-            "A) or matrix (rows of A)");
+            "scene.yaml: ds: linear ds takes one of gain (diagonal of A) or "
+            "matrix (rows of A), not both");
   EXPECT_EQ(ErrorOf("dimension: 2\nds: {type: expression, expressions: "
                     "['-x1', ' ']}"),
             "scene.yaml: ds.expressions[1]: must not be empty");
@@ -502,7 +512,7 @@ TEST(SceneErrorTest, DsDefinitions) {
             "scene.yaml: ds.priors: must have at least one component");
 }
 
-TEST(SceneErrorTest, NonFiniteAndNonNumbers) {
+TEST(SceneFileErrorTest, NonFiniteAndNonNumbers) {
   const std::string sphere = "{center: [0, 0], shape: {type: sphere, radius: ";
   EXPECT_EQ(ErrorOf(WithObstacle(sphere + ".nan}}")),
             "scene.yaml: obstacles[0].shape.radius: must be a finite number, "
@@ -536,7 +546,7 @@ TEST(SceneErrorTest, NonFiniteAndNonNumbers) {
             "scene.yaml: ds.gain: must be a finite number, got '.NaN'");
 }
 
-TEST(SceneErrorTest, Orientations) {
+TEST(SceneFileErrorTest, Orientations) {
   const std::string shape = ", shape: {type: sphere, radius: 1}}";
   EXPECT_EQ(ErrorOf(WithObstacle(
                 "{center: [0, 0], orientation: [[1, 0], [0, 2]]" + shape)),
@@ -573,7 +583,7 @@ TEST(SceneErrorTest, Orientations) {
       "radians or a 2x2 matrix");
 }
 
-TEST(SceneErrorTest, DocumentShape) {
+TEST(SceneFileErrorTest, DocumentShape) {
   EXPECT_EQ(ErrorOf(""),
             "scene.yaml: (document): must be a mapping, got "
             "nothing");
@@ -597,14 +607,14 @@ TEST(SceneFileTest, MissingFile) {
   try {
     LoadScene(path);
     FAIL() << "no error";
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     EXPECT_EQ(std::string(e.what()),
               path + ": (file): cannot read: No such file or directory");
   }
   try {
     LoadScene(dir.path());
     FAIL() << "no error";
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     EXPECT_EQ(std::string(e.what()),
               dir.path() + ": (file): cannot read: is a directory");
   }
@@ -653,7 +663,7 @@ TEST(SceneFileTest, ObstaclesFileErrors) {
   try {
     LoadScene(scene_path);
     FAIL() << "no error";
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     EXPECT_EQ(std::string(e.what()),
               scene_path + ": obstacles_file: '" + dir.File("missing.yaml") +
                   "': cannot read: No such file or directory");
@@ -669,7 +679,7 @@ TEST(SceneFileTest, ObstaclesFileErrors) {
   try {
     LoadScene(bad_scene);
     FAIL() << "no error";
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     EXPECT_EQ(
         std::string(e.what()),
         dir.File("bad.yaml") + ": obstacles[0].reactivity: must be > 0, got 0");
@@ -683,7 +693,7 @@ TEST(SceneFileTest, ObstaclesFileErrors) {
   try {
     LoadScene(three_scene);
     FAIL() << "no error";
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     EXPECT_EQ(std::string(e.what()),
               dir.File("three.yaml") +
                   ": dimension: must match the scene dimension 2, got 3");
@@ -699,7 +709,7 @@ TEST(SceneFileTest, ObstaclesFileErrors) {
   try {
     LoadScene(wide_scene);
     FAIL() << "no error";
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     EXPECT_EQ(std::string(e.what()),
               dir.File("wide.yaml") +
                   ": obstacles[0].center: must have 2 numbers, got 3");
@@ -707,55 +717,6 @@ TEST(SceneFileTest, ObstaclesFileErrors) {
   EXPECT_THAT(ErrorOf("dimension: 2\nds: {type: linear, gain: 1}\n"
                       "obstacles_file: ''\n"),
               "scene.yaml: obstacles_file: must not be empty");
-}
-
-TEST(SceneFileTest, LoadObstaclesInfersTheDimension) {
-  testing::TempDir dir;
-  const std::string path =
-      dir.Write("o.yaml",
-                "obstacles:\n  - {center: [0, 0, 1], shape: {type: sphere, "
-                "radius: 1}}\n");
-  const std::vector<Obstacle<Eigen::Dynamic>> obstacles = LoadObstacles(path);
-  ASSERT_EQ(obstacles.size(), 1u);
-  EXPECT_EQ(obstacles[0].dimension(), 3);
-  EXPECT_EQ(obstacles[0].name(), "obstacle0");
-  try {
-    LoadObstacles(path, 2);
-    FAIL() << "no error";
-  } catch (const SceneError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              path + ": obstacles[0].center: must have 2 numbers, got 3");
-  }
-  const std::string empty = dir.Write("e.yaml", "obstacles: []\n");
-  try {
-    LoadObstacles(empty);
-    FAIL() << "no error";
-  } catch (const SceneError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              empty + ": obstacles: is empty, and no dimension is given");
-  }
-  EXPECT_TRUE(LoadObstacles(empty, 2).empty());
-  const std::string extra =
-      dir.Write("x.yaml", "obstacles: []\ndimension: 2\nds: {}\n");
-  try {
-    LoadObstacles(extra);
-    FAIL() << "no error";
-  } catch (const SceneError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              extra +
-                  ": ds: unknown key (expected one of: dimension, "
-                  "obstacles)");
-  }
-}
-
-// --- writing --------------------------------------------------------------
-
-Obstacle<Eigen::Dynamic> MakeObstacle(std::unique_ptr<Shape> shape,
-                                      const Eigen::VectorXd& center,
-                                      const Eigen::MatrixXd& R) {
-  Obstacle<Eigen::Dynamic> o(std::move(shape));
-  o.SetPose(center, R);
-  return o;
 }
 
 void ExpectSameObstacle(const Obstacle<Eigen::Dynamic>& a,
@@ -778,111 +739,6 @@ void ExpectSameObstacle(const Obstacle<Eigen::Dynamic>& a,
     const Vec<Eigen::Dynamic> xv = x;
     EXPECT_NEAR(a.Gamma(xv), b.Gamma(xv), 1e-12 * (1 + a.Gamma(xv)));
   }
-}
-
-TEST(SaveObstaclesTest, RoundTripIn2D3DAnd7D) {
-  std::vector<Obstacle<Eigen::Dynamic>> two;
-  two.push_back(
-      MakeObstacle(std::make_unique<Superellipsoid>(
-                       std::vector<double>{1, 2}, std::vector<double>{1, 1},
-                       std::vector<double>{3, 2}, std::vector<double>{2, 1}),
-                   Eigen::Vector2d(0.1, -0.3), Rotation2D(0.7)));
-  two[0].set_name("blob with spaces: and colon");
-  two[0].set_safety_factor(Eigen::Vector2d(1.1, 1.3));
-  two[0].set_reactivity(2.5);
-  two[0].set_tail_effect(false);
-  two[0].set_velocity(Eigen::Vector2d(0.25, -1.0 / 3.0));
-  two.push_back(MakeObstacle(std::make_unique<Sphere>(2, 1.0 / 7.0),
-                             Eigen::Vector2d(5, 5), Rotation2D(-3.0)));
-
-  std::vector<Obstacle<Eigen::Dynamic>> three;
-  three.push_back(MakeObstacle(
-      std::make_unique<Superellipsoid>(std::vector<double>{1, 2, 3},
-                                       std::vector<double>{1, 2, 1.5}),
-      Eigen::Vector3d(1, 2, 3), RotationFromQuaternion(0.5, 0.5, -0.5, 0.5)));
-  three[0].set_safety_factor(1.25);
-
-  std::vector<Obstacle<Eigen::Dynamic>> seven;
-  Eigen::MatrixXd R7 = Eigen::MatrixXd::Identity(7, 7);
-  R7.topLeftCorner(2, 2) = Rotation2D(0.3);
-  Eigen::VectorXd c7(7);
-  c7 << 0, -1.1, 0, 0, 0, 0, 0;
-  seven.push_back(MakeObstacle(std::make_unique<Sphere>(7, 0.087), c7, R7));
-
-  testing::TempDir dir;
-  for (const auto* list : {&two, &three, &seven}) {
-    const std::string path = dir.File("out.yaml");
-    SaveObstacles(path, *list);
-    for (const std::string& name : dir.Entries()) {
-      EXPECT_NE(name[0], '.') << "temporary file left: " << name;
-    }
-    const std::vector<Obstacle<Eigen::Dynamic>> back = LoadObstacles(path);
-    ASSERT_EQ(back.size(), list->size()) << testing::ReadAll(path);
-    for (size_t k = 0; k < back.size(); ++k) {
-      if ((*list)[k].name().empty()) {
-        EXPECT_EQ(back[k].name(), "obstacle" + std::to_string(k));
-      } else {
-        ExpectSameObstacle((*list)[k], back[k]);
-      }
-      EXPECT_EQ(back[k].shape().type_name(), (*list)[k].shape().type_name());
-    }
-    // And usable as a scene's obstacles_file.
-    const int d = list->front().dimension();
-    const std::string scene =
-        dir.Write("scene.yaml", "dimension: " + std::to_string(d) +
-                                    "\nds: {type: linear, gain: 1}\n"
-                                    "obstacles_file: out.yaml\n");
-    EXPECT_EQ(LoadScene(scene).obstacles.size(), list->size());
-  }
-}
-
-TEST(SaveObstaclesTest, WritesReadableYaml) {
-  std::vector<Obstacle<Eigen::Dynamic>> list;
-  list.push_back(MakeObstacle(std::make_unique<Sphere>(2, 0.1),
-                              Eigen::Vector2d(1, 2), Rotation2D(0)));
-  list[0].set_name("cup");
-  const std::string yaml = ObstaclesToYaml(list);
-  EXPECT_THAT(yaml, HasSubstr("dimension: 2"));
-  EXPECT_THAT(yaml, HasSubstr("name: cup"));
-  EXPECT_THAT(yaml, HasSubstr("center: [1, 2]"));
-  EXPECT_THAT(yaml, HasSubstr("shape: {type: sphere, radius: 0.1}"));
-  EXPECT_THAT(yaml, HasSubstr("safety_factor: 1"));
-  EXPECT_THAT(yaml, HasSubstr("tail_effect: true"));
-}
-
-TEST(SaveObstaclesTest, Errors) {
-  std::vector<Obstacle<Eigen::Dynamic>> mixed;
-  mixed.push_back(MakeObstacle(std::make_unique<Sphere>(2, 1),
-                               Eigen::Vector2d::Zero(),
-                               Eigen::Matrix2d::Identity()));
-  mixed.push_back(MakeObstacle(std::make_unique<Sphere>(3, 1),
-                               Eigen::Vector3d::Zero(),
-                               Eigen::Matrix3d::Identity()));
-  EXPECT_THROW(
-      {
-        try {
-          ObstaclesToYaml(mixed);
-        } catch (const std::invalid_argument& e) {
-          EXPECT_STREQ(e.what(),
-                       "ObstaclesToYaml: obstacles of dimensions 2 and 3");
-          throw;
-        }
-      },
-      std::invalid_argument);
-  testing::TempDir dir;
-  const std::string path = dir.File("no/such/folder/o.yaml");
-  try {
-    SaveObstacles(path, {});
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              path + ": (file): cannot create: No such file or directory");
-  }
-  // Unwritable data leaves an existing file untouched.
-  const std::string existing = dir.Write("keep.yaml", "old\n");
-  EXPECT_THROW(SaveObstacles(existing, mixed), std::invalid_argument);
-  EXPECT_EQ(testing::ReadAll(existing), "old\n");
-  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"keep.yaml"});
 }
 
 TEST(ConvertObstacleTest, DynamicToFixedAndBack) {

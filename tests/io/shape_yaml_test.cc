@@ -9,7 +9,7 @@
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
 #include "dsavoid/core/superquadric.h"
-#include "dsavoid/io/scene.h"
+#include "dsavoid/io/yaml_error.h"
 
 namespace dsavoid {
 namespace {
@@ -22,7 +22,7 @@ std::unique_ptr<Shape> Read(const std::string& yaml, int d) {
 std::string ErrorOf(const std::string& yaml, int d) {
   try {
     Read(yaml, d);
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     return e.what();
   }
   return "";

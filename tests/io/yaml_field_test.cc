@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "dsavoid/io/scene.h"
+#include "dsavoid/io/yaml_error.h"
 
 namespace dsavoid {
 namespace {
@@ -14,12 +14,12 @@ YamlField Root(const std::string& yaml) {
   return YamlField(ParseYamlDocument(yaml, "f.yaml"), "f.yaml", "");
 }
 
-// The message of the SceneError `call` throws ("" if none).
+// The message of the YamlError `call` throws ("" if none).
 template <typename Call>
 std::string ErrorOf(const Call& call) {
   try {
     call();
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     return e.what();
   }
   return "";
@@ -91,6 +91,17 @@ TEST(YamlFieldTest, NumbersAndRanges) {
             "f.yaml: i: must be an integer, got '7.0'");
   EXPECT_EQ(ErrorOf([&] { root.Child("c").Integer(); }),
             "f.yaml: c: must be an integer, got '3'");
+}
+
+TEST(YamlFieldTest, IntegerIn) {
+  const YamlField root = Root("a: 2\nb: 17\nc: 1.5\n");
+  EXPECT_EQ(root.Child("a").IntegerIn(2, 16), 2);
+  EXPECT_EQ(ErrorOf([&] { root.Child("b").IntegerIn(2, 16); }),
+            "f.yaml: b: must be between 2 and 16, got 17");
+  EXPECT_EQ(ErrorOf([&] { root.Child("a").IntegerIn(3, 16); }),
+            "f.yaml: a: must be between 3 and 16, got 2");
+  EXPECT_EQ(ErrorOf([&] { root.Child("c").IntegerIn(0, 9); }),
+            "f.yaml: c: must be an integer, got '1.5'");
 }
 
 TEST(YamlFieldTest, Booleans) {

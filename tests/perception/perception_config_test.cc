@@ -5,7 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "dsavoid/io/scene.h"
+#include "dsavoid/io/yaml_error.h"
 
 namespace dsavoid {
 namespace {
@@ -15,7 +15,7 @@ using ::testing::HasSubstr;
 std::string ErrorOf(const std::string& yaml) {
   try {
     ParsePerceptionConfig(yaml, "p.yaml");
-  } catch (const SceneError& e) {
+  } catch (const YamlError& e) {
     return e.what();
   }
   return "";
@@ -279,7 +279,7 @@ TEST(PerceptionConfigTest, ErrorsNameTheFileAndTheField) {
 
 TEST(PerceptionConfigTest, MissingFile) {
   EXPECT_THAT([] { LoadPerceptionConfig("/no/such/perception.yaml"); },
-              ::testing::ThrowsMessage<SceneError>(
+              ::testing::ThrowsMessage<YamlError>(
                   ::testing::StartsWith("/no/such/perception.yaml: (file): ")));
 }
 

@@ -100,24 +100,24 @@ simulation: {dt: 0.05, duration: 30, starts: [[0.5, -1.3, 0, 0, 0, 0, 0]]}
   EXPECT_GE(result.summaries[0].min_gamma, 1.0);
 }
 
-TEST(SceneSimulationTest, SceneErrorsNameFileAndField) {
+TEST(SceneSimulationTest, YamlErrorsNameFileAndField) {
   std::string bad = Fig4a(true);
   const std::string linear = "{type: linear, target: [3, 0], gain: [1, 1]}";
   bad.replace(bad.find(linear), linear.size(),
               "{type: expression, expressions: [\"-x1 + 3\", \"x2 ++\"]}");
   EXPECT_EQ(
-      ErrorOf<SceneError>([&] { SimulateScene(ParseScene(bad, "bad.yaml")); }),
+      ErrorOf<YamlError>([&] { SimulateScene(ParseScene(bad, "bad.yaml")); }),
       "bad.yaml: ds.expressions[1]: muParser: an operator lacks its "
       "operand in \"x2 ++\"");
   const std::string no_simulation = R"(
 dimension: 2
 ds: {type: linear, target: [3, 0], gain: 1}
 )";
-  EXPECT_EQ(ErrorOf<SceneError>(
+  EXPECT_EQ(ErrorOf<YamlError>(
                 [&] { SimulateScene(ParseScene(no_simulation, "s.yaml")); }),
             "s.yaml: simulation: missing; add e.g. simulation: {dt: 0.01, "
             "duration: 20, starts: [[-6, 0]]}");
-  EXPECT_EQ(ErrorOf<SceneError>([&] {
+  EXPECT_EQ(ErrorOf<YamlError>([&] {
               SimulateScene(ParseScene(no_simulation + "simulation: {dt: 0.1}",
                                        "s.yaml"));
             }),
@@ -126,11 +126,11 @@ ds: {type: linear, target: [3, 0], gain: 1}
   const Scene scene = ParseScene(Fig4a(true), "f.yaml");
   SimulationSpec spec = *scene.simulation;
   spec.starts[1] = Eigen::VectorXd::Zero(3);
-  EXPECT_EQ(ErrorOf<SceneError>([&] { SimulateScene(scene, spec); }),
+  EXPECT_EQ(ErrorOf<YamlError>([&] { SimulateScene(scene, spec); }),
             "f.yaml: simulation.starts[1]: needs 2 numbers, got 3");
   spec = *scene.simulation;
   spec.dt = -1;
-  EXPECT_EQ(ErrorOf<SceneError>([&] { SimulateScene(scene, spec); }),
+  EXPECT_EQ(ErrorOf<YamlError>([&] { SimulateScene(scene, spec); }),
             "f.yaml: simulation: dt must be finite and > 0, got -1.000000");
 }
 

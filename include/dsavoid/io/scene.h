@@ -41,17 +41,20 @@
 ///                             # chatter_ratio (see EscapeSpec)
 /// ```
 ///
-/// `ds` by type (see DsSpec): `linear` {target, gain | matrix};
+/// `ds` by type (see DsSpec): `linear` {target, gain | matrix; default
+/// gain 1};
 /// `expression` {expressions: [one string per component], target};
 /// `limit_cycle` {target, radius, speed}; `gmr` {priors, means,
 /// covariances, target}. `target` is optional everywhere (default: origin).
 ///
-/// Shapes are read by shape_yaml.h (sphere {radius}, superellipsoid {axes,
-/// powers, axes_negative, powers_negative}, ...). An obstacles file holds
-/// `obstacles:` (same list format) and optionally `dimension:`.
+/// Obstacles are read by obstacle_yaml.h (which also writes them), shapes by
+/// shape_yaml.h (sphere {radius}, superellipsoid {axes, powers,
+/// axes_negative, powers_negative}, ...). An obstacles file holds
+/// `obstacles:` (same list format) and optionally `dimension:`; see
+/// LoadObstacles and SaveObstacles in obstacle_yaml.h.
 ///
 /// All numbers must be finite numbers (`.nan`, `.inf`, strings are errors
-/// naming the field). Every error is a SceneError whose message reads
+/// naming the field). Every error is a YamlError whose message reads
 /// `<file>: <field path>: <problem>`.
 
 #include <optional>
@@ -63,14 +66,13 @@
 #include "dsavoid/core/modulator.h"
 #include "dsavoid/core/obstacle.h"
 #include "dsavoid/io/input_error.h"
+#include "dsavoid/io/yaml_error.h"
 
 namespace dsavoid {
 
-/// A bad scene or obstacles file. Message: `<file>: <field path>: <problem>`.
-class SceneError : public InputError {
- public:
-  using InputError::InputError;
-};
+/// Former name of YamlError (yaml_error.h).
+// TODO(integrator): remove after merge
+using SceneError = YamlError;
 
 /// Type of the nominal dynamical system f(t, x) (issue 3).
 enum class DsType {
@@ -95,7 +97,8 @@ struct DsSpec {
   bool target_given = false;
 
   /// linear: A (d x d), from `matrix` (list of d rows of d numbers) or
-  /// `gain` (scalar or d numbers: A = diag(gain)); exactly one is given.
+  /// `gain` (scalar or d numbers: A = diag(gain)); at most one is given,
+  /// and without either A = I (gain 1: the paper's xdot = -(x - x*)).
   Eigen::MatrixXd matrix;
 
   /// expression: d non-empty formulas in x1..xd and t (muParser syntax,
@@ -167,34 +170,13 @@ struct Scene {
 
 /// Reads and validates a scene file; `obstacles_file` paths are resolved
 /// relative to the folder of `path`.
-/// @throws SceneError on any problem (missing file, YAML syntax, unknown
+/// @throws YamlError on any problem (missing file, YAML syntax, unknown
 ///   key, wrong length, value out of range, non-finite number, ...).
 Scene LoadScene(const std::string& path);
 
 /// Parses scene YAML text; `source_name` is used in error messages and as
 /// `source_path`, and its folder resolves `obstacles_file`.
-/// @throws SceneError as LoadScene.
+/// @throws YamlError as LoadScene.
 Scene ParseScene(const std::string& yaml_text, const std::string& source_name);
-
-/// Reads an obstacles file (top-level `obstacles:` list, optional
-/// `dimension:`). `dimension` > 0 requires that dimension; 0 takes it from
-/// the file's `dimension` key or else the first obstacle's center.
-/// @throws SceneError on any problem, naming `path`.
-std::vector<Obstacle<Eigen::Dynamic>> LoadObstacles(const std::string& path,
-                                                    int dimension = 0);
-
-/// The obstacles YAML document (`dimension:` and `obstacles:`), numbers with
-/// 17 significant digits, readable back by LoadObstacles / obstacles_file.
-/// @throws std::invalid_argument if obstacles have different dimensions or a
-///   shape type has no YAML form.
-std::string ObstaclesToYaml(
-    const std::vector<Obstacle<Eigen::Dynamic>>& obstacles);
-
-/// Writes ObstaclesToYaml atomically (temp file in the same folder, then
-/// rename): `path` is either untouched or complete.
-/// @throws InputError if the file cannot be written;
-///   std::invalid_argument as ObstaclesToYaml.
-void SaveObstacles(const std::string& path,
-                   const std::vector<Obstacle<Eigen::Dynamic>>& obstacles);
 
 }  // namespace dsavoid

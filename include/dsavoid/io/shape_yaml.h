@@ -35,7 +35,7 @@
 namespace dsavoid {
 
 /// Reads a `shape:` mapping of a shape in dimension `dimension`.
-/// @throws SceneError naming the field (unknown type or key, wrong length,
+/// @throws YamlError naming the field (unknown type or key, wrong length,
 ///   value out of range, non-finite number).
 std::unique_ptr<Shape> ShapeFromYaml(const YamlField& field, int dimension);
 

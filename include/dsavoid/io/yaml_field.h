@@ -1,7 +1,9 @@
 #pragma once
 /// @file
-/// Strict, path-aware reading of YAML values for the scene and obstacles
-/// files. Every accessor either returns a valid value or throws SceneError
+/// Strict, path-aware reading of YAML values for every YAML config (scene,
+/// obstacles and perception files), and YamlError, the one error type of
+/// them all (yaml_error.h). Every accessor either returns a valid value or
+/// throws YamlError
 /// `<file>: <field path>: <problem>`, e.g.
 /// `scene.yaml: obstacles[1].shape.axes[0]: must be > 0, got -1`.
 ///
@@ -16,6 +18,8 @@
 
 #include <yaml-cpp/yaml.h>
 #include <Eigen/Core>
+
+#include "dsavoid/io/yaml_error.h"
 
 namespace dsavoid {
 
@@ -35,19 +39,19 @@ class YamlField {
   bool IsDefined() const { return node_.IsDefined(); }
 
   /// Child `key` of this mapping (possibly undefined; see IsDefined).
-  /// @throws SceneError if this is not a mapping.
+  /// @throws YamlError if this is not a mapping.
   YamlField Child(const std::string& key) const;
   /// Child `key`, which must exist.
-  /// @throws SceneError "required key is missing" naming the child path.
+  /// @throws YamlError "required key is missing" naming the child path.
   YamlField Required(const std::string& key) const;
   /// Element `index` of this sequence.
   YamlField Element(int index) const;
 
   /// Checks this is a mapping with unique keys, all in `allowed`.
-  /// @throws SceneError naming the first unknown or repeated key.
+  /// @throws YamlError naming the first unknown or repeated key.
   void ExpectMap(std::initializer_list<const char*> allowed) const;
   /// Number of elements of this sequence.
-  /// @throws SceneError if this is not a sequence.
+  /// @throws YamlError if this is not a sequence.
   int SequenceSize() const;
   bool IsSequence() const { return node_.IsSequence(); }
   bool IsScalar() const { return node_.IsScalar(); }
@@ -60,6 +64,8 @@ class YamlField {
   double NumberAtLeast(double bound) const;
   /// An integer (no fraction, no exponent).
   int Integer() const;
+  /// An integer in [min, max] ("must be between <min> and <max>, got <n>").
+  int IntegerIn(int min, int max) const;
   bool Boolean() const;
   /// A scalar as written (quoted or not).
   std::string String() const;
@@ -72,7 +78,7 @@ class YamlField {
   /// every row the same length).
   Eigen::MatrixXd Matrix(int rows, int cols) const;
 
-  /// Throws SceneError(file, path, problem).
+  /// Throws YamlError(file, path, problem).
   [[noreturn]] void Fail(const std::string& problem) const;
 
  private:
@@ -91,7 +97,7 @@ std::string FormatNumber(double value);
 bool ParseFiniteNumber(const std::string& text, double* value);
 
 /// Parses a YAML document.
-/// @throws SceneError `<file>: line L, column C: YAML syntax error: ...`.
+/// @throws YamlError `<file>: line L, column C: YAML syntax error: ...`.
 YAML::Node ParseYamlDocument(const std::string& text, const std::string& file);
 
 }  // namespace dsavoid

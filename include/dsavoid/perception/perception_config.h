@@ -55,6 +55,7 @@
 
 #include <Eigen/Core>
 
+#include "dsavoid/io/yaml_error.h"
 #include "dsavoid/perception/envelope_fit.h"
 
 namespace dsavoid {
@@ -201,13 +202,13 @@ struct PerceptionConfig {
 };
 
 /// Reads and validates a perception config file.
-/// @throws SceneError `<path>: <field>: <problem>` for a missing file, a
+/// @throws YamlError `<path>: <field>: <problem>` for a missing file, a
 ///   YAML syntax error, an unknown or repeated key, a wrong type, a
 ///   non-finite number or a value out of range.
 PerceptionConfig LoadPerceptionConfig(const std::string& path);
 
 /// Parses config YAML text; `source_name` stands for the file in messages.
-/// @throws SceneError as LoadPerceptionConfig.
+/// @throws YamlError as LoadPerceptionConfig.
 PerceptionConfig ParsePerceptionConfig(const std::string& yaml_text,
                                        const std::string& source_name);
 

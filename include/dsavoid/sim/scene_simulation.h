@@ -27,14 +27,14 @@ using SimulationProgress = std::function<void(int done, int total)>;
 
 /// The nominal DS of the scene's `ds` key (MakeDynamics), in the scene's
 /// dimension: what every command evaluates (`field`, `simulate`, `plot`).
-/// @throws SceneError naming scene.source_path and the field of a bad DS
+/// @throws YamlError naming scene.source_path and the field of a bad DS
 ///   definition, e.g. `scene.yaml: ds.expressions[1]: muParser: ...`.
 std::unique_ptr<Dynamics> MakeSceneDynamics(const Scene& scene);
 
 /// Simulates every start of `spec` in `scene` (Simulator<D> with D = 2, 3
 /// or Eigen::Dynamic by scene.dimension; the escape settings
 /// of `spec.escape`, by ToSimulationOptions).
-/// @throws SceneError naming scene.source_path and the field: a bad DS
+/// @throws YamlError naming scene.source_path and the field: a bad DS
 ///   definition (`ds.expressions[0]: muParser: ...`), no start
 ///   (`simulation.starts`), a start of the wrong size
 ///   (`simulation.starts[i]`), or invalid settings (`simulation`).
@@ -42,7 +42,7 @@ SceneSimulation SimulateScene(const Scene& scene, const SimulationSpec& spec,
                               const SimulationProgress& progress = {});
 
 /// The same with the scene's own `simulation` key.
-/// @throws SceneError as above, and with field `simulation` if the scene
+/// @throws YamlError as above, and with field `simulation` if the scene
 ///   has none.
 SceneSimulation SimulateScene(const Scene& scene,
                               const SimulationProgress& progress = {});
