@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -22,6 +23,16 @@
 
 namespace dsavoid {
 namespace cloud_io {
+
+/// Throws std::invalid_argument `<caller>: options: <why>` unless
+/// options.IsValid.
+inline void CheckReadOptions(const CloudReadOptions& options,
+                             const char* caller) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument(std::string(caller) + ": options: " + why);
+  }
+}
 
 /// Reads the whole regular file at `path`. Refuses anything that is not a
 /// regular file (a directory, a FIFO or a device could block or never end).

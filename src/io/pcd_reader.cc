@@ -287,8 +287,7 @@ class PcdParser {
                std::to_string(height) + " = " + std::to_string(grid),
            std::to_string(points));
     }
-    const auto max_points = static_cast<std::uint64_t>(
-        options_.max_points < 0 ? 0 : options_.max_points);
+    const auto max_points = static_cast<std::uint64_t>(options_.max_points);
     if (points > max_points) {
       Fail(At(kPoints), "at most " + std::to_string(max_points) + " points",
            std::to_string(points));
@@ -713,10 +712,12 @@ class PcdParser {
 
 PointCloud ParsePcd(std::string_view bytes, const std::string& name,
                     const CloudReadOptions& options) {
+  cloud_io::CheckReadOptions(options, "ParsePcd");
   return PcdParser(bytes, name, options).Parse();
 }
 
 PointCloud ReadPcd(const std::string& path, const CloudReadOptions& options) {
+  cloud_io::CheckReadOptions(options, "ReadPcd");
   const std::string bytes = cloud_io::ReadFileBytes(path);
   return ParsePcd(bytes, path, options);
 }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -85,7 +86,25 @@ std::vector<Row> Rows(const PointCloud& cloud, std::int64_t* width,
 
 }  // namespace
 
+bool PcdWriteOptions::IsValid(std::string* why) const {
+  switch (format) {
+    case PcdFormat::kAscii:
+    case PcdFormat::kBinary:
+    case PcdFormat::kBinaryCompressed:
+      return true;
+  }
+  if (why != nullptr) {
+    *why = "format must be ascii, binary or binary_compressed, got " +
+           std::to_string(static_cast<int>(format));
+  }
+  return false;
+}
+
 std::string FormatPcd(const PointCloud& cloud, const PcdWriteOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("FormatPcd: options: " + why);
+  }
   const Eigen::Index n = cloud.points.cols();
   DSAVOID_THROW_UNLESS(n <= kMaxPoints, n);
   DSAVOID_THROW_UNLESS(cloud.rgb.cols() == 0 || cloud.rgb.cols() == n,

@@ -499,6 +499,7 @@ class PlyParser {
 
 PlyData ParsePlyData(std::string_view bytes, const std::string& name,
                      const CloudReadOptions& options) {
+  cloud_io::CheckReadOptions(options, "ParsePlyData");
   return PlyParser(bytes, name, options).Parse();
 }
 
@@ -527,6 +528,7 @@ PointCloud ParsePly(std::string_view bytes, const std::string& name,
 }
 
 PointCloud ReadPly(const std::string& path, const CloudReadOptions& options) {
+  cloud_io::CheckReadOptions(options, "ReadPly");
   const std::string bytes = cloud_io::ReadFileBytes(path);
   return ParsePly(bytes, path, options);
 }

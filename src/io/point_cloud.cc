@@ -8,6 +8,16 @@
 
 namespace dsavoid {
 
+bool CloudReadOptions::IsValid(std::string* why) const {
+  if (max_points < 0) {
+    if (why != nullptr) {
+      *why = "max_points must be >= 0, got " + std::to_string(max_points);
+    }
+    return false;
+  }
+  return true;
+}
+
 PointCloud ReadPointCloud(const std::string& path,
                           const CloudReadOptions& options) {
   const std::string ext = cloud_io::LowerExtension(path);

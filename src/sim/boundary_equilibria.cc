@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "dsavoid/core/check.h"
 
@@ -61,12 +64,27 @@ const char* BoundaryEquilibriumKindName(BoundaryEquilibriumKind kind) {
   return "unknown";
 }
 
+bool BoundaryEquilibriaOptions::IsValid(std::string* why) const {
+  std::ostringstream problem;
+  if (samples < 8) {
+    problem << "samples must be >= 8, got " << samples;
+  } else if (!std::isfinite(time)) {
+    problem << "time must be finite, got " << time;
+  } else {
+    return true;
+  }
+  if (why != nullptr) *why = problem.str();
+  return false;
+}
+
 std::vector<BoundaryEquilibrium> FindBoundaryEquilibria(
     const Dynamics& dynamics, const std::vector<Obstacle<2>>& obstacles,
     const BoundaryEquilibriaOptions& options) {
   DSAVOID_THROW_UNLESS(dynamics.dimension() == 2, dynamics.dimension());
-  DSAVOID_THROW_UNLESS(options.samples >= 8, options.samples);
-  DSAVOID_THROW_UNLESS(std::isfinite(options.time), options.time);
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("FindBoundaryEquilibria: options: " + why);
+  }
   std::vector<BoundaryEquilibrium> found;
   Eigen::VectorXd x(2);
   Eigen::VectorXd f(2);

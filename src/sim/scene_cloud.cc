@@ -8,8 +8,6 @@
 #include <string>
 #include <utility>
 
-#include "dsavoid/core/check.h"
-
 namespace dsavoid {
 namespace {
 
@@ -139,32 +137,53 @@ std::string SurfaceName(const Obstacle<3>& obstacle, int k) {
                                  : obstacle.name();
 }
 
-void CheckOptions(const SceneCloudOptions& o) {
-  DSAVOID_THROW_UNLESS(o.viewpoint.allFinite(), o.viewpoint.transpose());
-  DSAVOID_THROW_UNLESS(o.points_per_obstacle >= 0, o.points_per_obstacle);
-  DSAVOID_THROW_UNLESS(o.table_points >= 0, o.table_points);
-  DSAVOID_THROW_UNLESS(std::isfinite(o.noise_sigma) && o.noise_sigma >= 0,
-                       o.noise_sigma);
-  DSAVOID_THROW_UNLESS(std::isfinite(o.outlier_fraction) &&
-                           o.outlier_fraction >= 0 && o.outlier_fraction < 1,
-                       o.outlier_fraction);
-  DSAVOID_THROW_UNLESS(o.max_draws_per_point >= 1, o.max_draws_per_point);
-  if (o.table.has_value()) {
-    const TableRectangle& t = *o.table;
-    DSAVOID_THROW_UNLESS(
-        t.min_xy.allFinite() && t.max_xy.allFinite() && std::isfinite(t.height),
-        t.min_xy.transpose(), t.max_xy.transpose(), t.height);
-    DSAVOID_THROW_UNLESS(
-        t.min_xy.x() < t.max_xy.x() && t.min_xy.y() < t.max_xy.y(),
-        t.min_xy.transpose(), t.max_xy.transpose());
-  }
-}
-
 }  // namespace
+
+bool SceneCloudOptions::IsValid(std::string* why) const {
+  std::ostringstream problem;
+  problem.precision(17);
+  const auto xy = [](const Eigen::Vector2d& p) {
+    std::ostringstream text;
+    text.precision(17);
+    text << "(" << p.x() << ", " << p.y() << ")";
+    return text.str();
+  };
+  if (!viewpoint.allFinite()) {
+    problem << "viewpoint must be finite, got (" << viewpoint.x() << ", "
+            << viewpoint.y() << ", " << viewpoint.z() << ")";
+  } else if (points_per_obstacle < 0) {
+    problem << "points_per_obstacle must be >= 0, got " << points_per_obstacle;
+  } else if (table_points < 0) {
+    problem << "table_points must be >= 0, got " << table_points;
+  } else if (!(std::isfinite(noise_sigma) && noise_sigma >= 0)) {
+    problem << "noise_sigma must be finite and >= 0, got " << noise_sigma;
+  } else if (!(std::isfinite(outlier_fraction) && outlier_fraction >= 0 &&
+               outlier_fraction < 1)) {
+    problem << "outlier_fraction must be in [0, 1), got " << outlier_fraction;
+  } else if (max_draws_per_point < 1) {
+    problem << "max_draws_per_point must be >= 1, got " << max_draws_per_point;
+  } else if (table.has_value() &&
+             !(table->min_xy.allFinite() && table->max_xy.allFinite() &&
+               std::isfinite(table->height))) {
+    problem << "table must be finite, got min_xy " << xy(table->min_xy)
+            << ", max_xy " << xy(table->max_xy) << ", height " << table->height;
+  } else if (table.has_value() && !(table->min_xy.x() < table->max_xy.x() &&
+                                    table->min_xy.y() < table->max_xy.y())) {
+    problem << "table needs min_xy < max_xy in x and y, got min_xy "
+            << xy(table->min_xy) << ", max_xy " << xy(table->max_xy);
+  } else {
+    return true;
+  }
+  if (why != nullptr) *why = problem.str();
+  return false;
+}
 
 SceneCloud SampleSceneCloud(const std::vector<Obstacle<3>>& obstacles,
                             const SceneCloudOptions& options) {
-  CheckOptions(options);
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("SampleSceneCloud: options: " + why);
+  }
   const Eigen::Vector3d& v = options.viewpoint;
   std::mt19937_64 rng(options.seed);
 

@@ -194,6 +194,24 @@ TEST(PcdWriterTest, RejectsInconsistentClouds) {
                   HasSubstr("cloud.viewpoint_origin.allFinite() failed")));
 }
 
+TEST(PcdWriterTest, RejectsAnUnknownFormat) {
+  PcdWriteOptions options;
+  std::string why;
+  for (PcdFormat format :
+       {PcdFormat::kAscii, PcdFormat::kBinary, PcdFormat::kBinaryCompressed}) {
+    options.format = format;
+    EXPECT_TRUE(options.IsValid(&why)) << why;
+  }
+  options.format = static_cast<PcdFormat>(7);
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "format must be ascii, binary or binary_compressed, got 7");
+  EXPECT_FALSE(options.IsValid(nullptr));
+  EXPECT_THAT([&] { FormatPcd(FloatCloud(1, false, 9), options); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  "FormatPcd: options: format must be ascii, binary or "
+                  "binary_compressed, got 7"));
+}
+
 TEST(PcdWriterTest, UnwritablePathLeavesNothingBehind) {
   ScratchDir dir;
   const std::string path = (dir.path() / "missing" / "out.pcd").string();

@@ -1,11 +1,14 @@
 #include "dsavoid/io/point_cloud.h"
 
+#include <stdexcept>
 #include <string>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "cloud_test_util.h"
+#include "dsavoid/io/pcd_reader.h"
+#include "dsavoid/io/ply_reader.h"
 
 namespace dsavoid {
 namespace {
@@ -43,6 +46,36 @@ TEST(PointCloudTest, ReadPointCloudRejectsOtherExtensions) {
   EXPECT_THAT(
       [&] { ReadPointCloud(bare); },
       ::testing::ThrowsMessage<CloudError>(HasSubstr("found no extension")));
+}
+
+TEST(PointCloudTest, ReadOptionsRejectANegativeMaxPoints) {
+  CloudReadOptions options;
+  std::string why;
+  EXPECT_TRUE(options.IsValid(&why)) << why;
+  options.max_points = 0;
+  EXPECT_TRUE(options.IsValid(&why)) << why;
+  options.max_points = -1;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "max_points must be >= 0, got -1");
+  EXPECT_FALSE(options.IsValid(nullptr));
+  // Every reader refuses them, before reading the file.
+  ScratchDir dir;
+  const std::string pcd = dir.Write("a.pcd", kPcd);
+  const std::string ply = dir.Write("b.ply", kPly);
+  const std::string problem = ": options: max_points must be >= 0, got -1";
+  using ::testing::ThrowsMessage;
+  EXPECT_THAT([&] { ReadPointCloud(pcd, options); },
+              ThrowsMessage<std::invalid_argument>("ReadPcd" + problem));
+  EXPECT_THAT([&] { ReadPointCloud(ply, options); },
+              ThrowsMessage<std::invalid_argument>("ReadPly" + problem));
+  EXPECT_THAT([&] { ReadPcd(pcd, options); },
+              ThrowsMessage<std::invalid_argument>("ReadPcd" + problem));
+  EXPECT_THAT([&] { ParsePcd(kPcd, "a.pcd", options); },
+              ThrowsMessage<std::invalid_argument>("ParsePcd" + problem));
+  EXPECT_THAT([&] { ParsePly(kPly, "b.ply", options); },
+              ThrowsMessage<std::invalid_argument>("ParsePlyData" + problem));
+  EXPECT_THAT([&] { ParsePlyData(kPly, "b.ply", options); },
+              ThrowsMessage<std::invalid_argument>("ParsePlyData" + problem));
 }
 
 TEST(PointCloudTest, CloudErrorIsAnInputError) {

@@ -117,19 +117,26 @@ TEST(BoundaryEquilibriaTest, PointsInsideAnotherObstacleAreSkipped) {
 
 TEST(BoundaryEquilibriaTest, RejectsBadArguments) {
   BoundaryEquilibriaOptions options;
+  std::string why;
+  EXPECT_TRUE(options.IsValid(&why)) << why;
   options.samples = 4;
-  EXPECT_THAT(ErrorOf<std::invalid_argument>([&] {
-                FindBoundaryEquilibria(Fig4Dynamics(1.0), Fig4Obstacles(),
-                                       options);
-              }),
-              ::testing::HasSubstr("options.samples >= 8"));
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "samples must be >= 8, got 4");
+  EXPECT_FALSE(options.IsValid(nullptr));
+  EXPECT_EQ(ErrorOf<std::invalid_argument>([&] {
+              FindBoundaryEquilibria(Fig4Dynamics(1.0), Fig4Obstacles(),
+                                     options);
+            }),
+            "FindBoundaryEquilibria: options: samples must be >= 8, got 4");
   options = {};
   options.time = NAN;
-  EXPECT_THAT(ErrorOf<std::invalid_argument>([&] {
-                FindBoundaryEquilibria(Fig4Dynamics(1.0), Fig4Obstacles(),
-                                       options);
-              }),
-              ::testing::HasSubstr("std::isfinite(options.time)"));
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_EQ(why, "time must be finite, got nan");
+  EXPECT_EQ(ErrorOf<std::invalid_argument>([&] {
+              FindBoundaryEquilibria(Fig4Dynamics(1.0), Fig4Obstacles(),
+                                     options);
+            }),
+            "FindBoundaryEquilibria: options: time must be finite, got nan");
   EXPECT_STREQ(BoundaryEquilibriumKindName(Kind::kMinimum), "minimum");
   EXPECT_STREQ(BoundaryEquilibriumKindName(Kind::kSaddle), "saddle");
   EXPECT_STREQ(BoundaryEquilibriumKindName(Kind::kSource), "source");

@@ -261,48 +261,57 @@ TEST(SceneCloudTest, TableSeenFromBelowHasNoPoints) {
 
 TEST(SceneCloudTest, BadOptionsThrow) {
   const std::vector<Obstacle<3>> none;
+  // Each bad option, and the message IsValid and SampleSceneCloud give.
+  const auto expect_rejected = [&](const SceneCloudOptions& o,
+                                   const std::string& why) {
+    std::string got;
+    EXPECT_FALSE(o.IsValid(&got));
+    EXPECT_EQ(got, why);
+    EXPECT_FALSE(o.IsValid(nullptr));
+    EXPECT_EQ(
+        ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
+        "SampleSceneCloud: options: " + why);
+  };
   SceneCloudOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.table = TableRectangle{};
+  EXPECT_TRUE(o.IsValid(nullptr));
+  o = SceneCloudOptions{};
   o.points_per_obstacle = -1;
-  EXPECT_THAT(
-      ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
-      HasSubstr("points_per_obstacle >= 0 failed"));
+  expect_rejected(o, "points_per_obstacle must be >= 0, got -1");
   o = SceneCloudOptions{};
   o.table_points = -3;
-  EXPECT_THAT(
-      ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
-      HasSubstr("table_points >= 0 failed"));
+  expect_rejected(o, "table_points must be >= 0, got -3");
   o = SceneCloudOptions{};
   o.noise_sigma = -0.1;
-  EXPECT_THAT(
-      ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
-      HasSubstr("o.noise_sigma = -0.1"));
+  expect_rejected(
+      o, "noise_sigma must be finite and >= 0, got -0.10000000000000001");
+  o.noise_sigma = INFINITY;
+  expect_rejected(o, "noise_sigma must be finite and >= 0, got inf");
   o = SceneCloudOptions{};
   o.outlier_fraction = 1.0;
-  EXPECT_THAT(
-      ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
-      HasSubstr("o.outlier_fraction = 1"));
+  expect_rejected(o, "outlier_fraction must be in [0, 1), got 1");
+  o.outlier_fraction = -0.5;
+  expect_rejected(o, "outlier_fraction must be in [0, 1), got -0.5");
   o = SceneCloudOptions{};
   o.viewpoint.x() = NAN;
-  EXPECT_THAT(
-      ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
-      HasSubstr("viewpoint.allFinite()"));
+  expect_rejected(o, "viewpoint must be finite, got (nan, -1, 1)");
   o = SceneCloudOptions{};
   o.max_draws_per_point = 0;
-  EXPECT_THAT(
-      ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
-      HasSubstr("max_draws_per_point >= 1"));
+  expect_rejected(o, "max_draws_per_point must be >= 1, got 0");
   o = SceneCloudOptions{};
   o.table = TableRectangle{};
   o.table->max_xy.x() = -1.0;
-  EXPECT_THAT(
-      ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
-      HasSubstr("t.min_xy.x() < t.max_xy.x()"));
+  expect_rejected(o,
+                  "table needs min_xy < max_xy in x and y, got min_xy (-0.5, "
+                  "-0.5), max_xy (-1, 0.5)");
   o = SceneCloudOptions{};
   o.table = TableRectangle{};
   o.table->height = NAN;
-  EXPECT_THAT(
-      ErrorOf<std::invalid_argument>([&] { SampleSceneCloud(none, o); }),
-      HasSubstr("std::isfinite(t.height) failed"));
+  expect_rejected(o,
+                  "table must be finite, got min_xy (-0.5, -0.5), max_xy "
+                  "(0.5, 0.5), height nan");
   o = SceneCloudOptions{};
   o.viewpoint = Eigen::Vector3d::Zero();
   EXPECT_THAT(ErrorOf<std::invalid_argument>([&] {

@@ -50,12 +50,15 @@ namespace dsavoid {
 ///   missing path, a directory or other non-regular file, an empty or
 ///   truncated file, and any malformed header or data (where: `line N
 ///   (KEYWORD)`, `line N (field 'x')`, `byte N (...)`).
+/// @throws std::invalid_argument `ReadPcd: options: <why>` unless
+///   options.IsValid.
 PointCloud ReadPcd(const std::string& path,
                    const CloudReadOptions& options = {});
 
 /// Parses PCD file contents already in memory (tests, fuzzing). `name`
 /// stands for the file in error messages.
-/// @throws CloudError as ReadPcd.
+/// @throws CloudError as ReadPcd; std::invalid_argument
+///   `ParsePcd: options: <why>` unless options.IsValid.
 PointCloud ParsePcd(std::string_view bytes, const std::string& name,
                     const CloudReadOptions& options = {});
 

@@ -26,10 +26,15 @@ struct PcdWriteOptions {
   PcdFormat format = PcdFormat::kBinary;
   /// Store coordinates as F 8 (exact) instead of F 4 (rounded to float).
   bool double_precision = false;
+
+  /// True if `format` is one of the PcdFormat values; otherwise `why` (if
+  /// non-null) says what is wrong.
+  bool IsValid(std::string* why) const;
 };
 
 /// The PCD file contents for `cloud`.
-/// @throws std::invalid_argument if the cloud is inconsistent: a viewpoint
+/// @throws std::invalid_argument `FormatPcd: options: <why>` unless
+///   options.IsValid, or if the cloud is inconsistent: a viewpoint
 ///   that is not finite or not a unit quaternion (within 1e-3), rgb with a
 ///   column count other than 0 or size(); organized without one pixel per
 ///   point, with a pixel outside width x height, or two points on one

@@ -55,6 +55,8 @@ struct PlyData {
 /// @throws CloudError `<name>: <where>: expected <..>, found <..>` on any
 ///   malformed header or data (where: `line N`, `byte N (element 'vertex'
 ///   12, property 'x')`, ...).
+/// @throws std::invalid_argument `ParsePlyData: options: <why>` unless
+///   options.IsValid.
 PlyData ParsePlyData(std::string_view bytes, const std::string& name,
                      const CloudReadOptions& options = {});
 
@@ -62,12 +64,13 @@ PlyData ParsePlyData(std::string_view bytes, const std::string& name,
 /// (unorganized: width = vertex count, height = 1; non-finite vertices
 /// dropped and counted; faces validated and ignored).
 /// @throws CloudError for a missing path, a directory, an empty or
-///   truncated file and as ParsePlyData.
+///   truncated file and as ParsePlyData; std::invalid_argument
+///   `ReadPly: options: <why>` unless options.IsValid.
 PointCloud ReadPly(const std::string& path,
                    const CloudReadOptions& options = {});
 
 /// ReadPly on file contents already in memory.
-/// @throws CloudError as ParsePlyData.
+/// @throws CloudError and std::invalid_argument as ParsePlyData.
 PointCloud ParsePly(std::string_view bytes, const std::string& name,
                     const CloudReadOptions& options = {});
 

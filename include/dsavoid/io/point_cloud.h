@@ -46,6 +46,10 @@ struct CloudReadOptions {
   /// also hold the bytes their header declares, so memory stays
   /// proportional to the file size whatever this is.
   std::int64_t max_points = (std::int64_t{1} << 31) - 1;
+
+  /// True if max_points >= 0; otherwise `why` (if non-null) says what is
+  /// wrong (`max_points must be >= 0, got -1`).
+  bool IsValid(std::string* why) const;
 };
 
 /// A point cloud in the sensor frame S.
@@ -84,7 +88,8 @@ struct PointCloud {
 
 /// Reads a point cloud, choosing the format from the file extension
 /// (case-insensitive): `.pcd` (pcd_reader.h) or `.ply` (ply_reader.h).
-/// @throws CloudError for an unknown extension and as the chosen reader.
+/// @throws CloudError for an unknown extension and as the chosen reader;
+///   std::invalid_argument unless options.IsValid.
 PointCloud ReadPointCloud(const std::string& path,
                           const CloudReadOptions& options = {});
 

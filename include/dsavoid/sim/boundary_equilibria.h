@@ -53,6 +53,10 @@ struct BoundaryEquilibriaOptions {
   int samples = 1440;
   /// Time t in s at which the (possibly non-autonomous) DS is evaluated.
   double time = 0.0;
+
+  /// True if samples >= 8 and time is finite; otherwise `why` (if non-null)
+  /// says what is wrong (`samples must be >= 8, got 4`).
+  bool IsValid(std::string* why) const;
 };
 
 /// Every equilibrium of the modulated DS xdot = M(x) f(t, x) on the
@@ -61,8 +65,8 @@ struct BoundaryEquilibriaOptions {
 /// centre (which must lie inside it: the shapes of the core are star-shaped
 /// about it); boundary points inside another obstacle are skipped, and so
 /// are points where f = 0 (an attractor on the boundary).
-/// @throws std::invalid_argument if `dynamics` is not 2-D, samples < 8, or
-///   time is not finite.
+/// @throws std::invalid_argument if `dynamics` is not 2-D, or
+///   `FindBoundaryEquilibria: options: <why>` unless options.IsValid.
 std::vector<BoundaryEquilibrium> FindBoundaryEquilibria(
     const Dynamics& dynamics, const std::vector<Obstacle<2>>& obstacles,
     const BoundaryEquilibriaOptions& options = {});

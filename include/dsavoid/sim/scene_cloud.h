@@ -72,6 +72,12 @@ struct SceneCloudOptions {
   /// Surface draws allowed per wanted point before giving up on a surface
   /// that is (almost) hidden, >= 1.
   int max_draws_per_point = 50;
+
+  /// True if every value is in the range documented above and the table,
+  /// if any, is finite with x_min < x_max and y_min < y_max; otherwise
+  /// `why` (if non-null) names the first bad field
+  /// (`noise_sigma must be finite and >= 0, got -0.1`).
+  bool IsValid(std::string* why) const;
 };
 
 /// Why a surface got fewer points than wanted.
@@ -108,9 +114,8 @@ struct SceneCloud {
 
 /// Samples the cloud of `obstacles` (and options.table) seen from
 /// options.viewpoint (model in the file comment). Not a hot path.
-/// @throws std::invalid_argument on a non-finite or negative option, an
-///   outlier fraction outside [0, 1), a table with x_min >= x_max or
-///   y_min >= y_max, or a viewpoint inside (Gamma < 1) an obstacle.
+/// @throws std::invalid_argument `SampleSceneCloud: options: <why>` unless
+///   options.IsValid, or if the viewpoint is inside (Gamma < 1) an obstacle.
 SceneCloud SampleSceneCloud(const std::vector<Obstacle<3>>& obstacles,
                             const SceneCloudOptions& options);
 
