@@ -140,6 +140,11 @@ std::vector<std::string> ExpandInputs(const std::vector<std::string>& args,
 // In batch mode, a flag names a folder (created if missing).
 void PrepareFolder(const std::string& folder, const char* flag) {
   if (folder.empty()) return;
+  if (IsStandardStream(folder)) {
+    throw InputError(
+        kCommandLine, flag,
+        "'" + folder + "' is a stream; with several inputs it names a folder");
+  }
   std::error_code error;
   if (fs::exists(folder, error) && !fs::is_directory(folder, error)) {
     throw InputError(

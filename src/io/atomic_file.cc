@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -31,9 +32,22 @@ void SplitPath(const std::string& path, std::string* folder,
   }
 }
 
+// The stream `path` names, or null.
+std::FILE* StandardStream(const std::string& path) {
+  if (path == "-" || path == "/dev/stdout") return stdout;
+  if (path == "/dev/stderr") return stderr;
+  return nullptr;
+}
+
 }  // namespace
 
+bool IsStandardStream(const std::string& path) {
+  return StandardStream(path) != nullptr;
+}
+
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  stream_ = StandardStream(path_);
+  if (stream_ != nullptr) return;
   std::string folder, name;
   SplitPath(path_, &folder, &name);
   if (name.empty() || name == "." || name == "..") {
@@ -84,6 +98,13 @@ void AtomicFile::Discard() {
 }
 
 void AtomicFile::Write(const std::string& data) {
+  if (stream_ != nullptr) {
+    if (committed_) {
+      throw InputError(path_, kWholeFile, "cannot write: already committed");
+    }
+    stream_data_ += data;
+    return;
+  }
   if (fd_ < 0) {
     throw InputError(path_, kWholeFile, "cannot write: file already closed");
   }
@@ -103,6 +124,20 @@ void AtomicFile::Write(const std::string& data) {
 }
 
 void AtomicFile::Commit() {
+  if (stream_ != nullptr) {
+    if (committed_) {
+      throw InputError(path_, kWholeFile, "cannot write: already committed");
+    }
+    committed_ = true;
+    const std::string data = std::move(stream_data_);
+    stream_data_.clear();
+    if (std::fwrite(data.data(), 1, data.size(), stream_) != data.size() ||
+        std::fflush(stream_) != 0) {
+      throw InputError(path_ == "-" ? "(stdout)" : path_, kWholeFile,
+                       "cannot write: " + ErrnoText());
+    }
+    return;
+  }
   if (fd_ < 0) {
     throw InputError(path_, kWholeFile, "cannot write: file already closed");
   }

@@ -119,6 +119,28 @@ TEST(FieldCommandTest, WritesTheOutFileAtomically) {
   EXPECT_EQ(lines[1], "0,2,3,-2,3.75,-1.5,4");
 }
 
+TEST(FieldCommandTest, OutToStandardStreams) {
+  TempDir dir;
+  dir.Write("scene.yaml", kSphereScene);
+  dir.Write("points.csv", kPoints);
+  const RunResult plain = RunDsavoid(dir, kArgs);
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  for (const char* stream : {"-", "/dev/stdout"}) {
+    const RunResult r =
+        RunDsavoid(dir, std::string(kArgs) + " --out " + stream);
+    ASSERT_EQ(r.exit_code, 0) << stream << r.err;
+    EXPECT_EQ(r.out, plain.out) << stream;
+    EXPECT_EQ(r.err, "");
+  }
+  const RunResult r =
+      RunDsavoid(dir, std::string(kArgs) + " --out /dev/stderr");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, plain.out);
+  EXPECT_EQ(dir.Entries(),
+            (std::vector<std::string>{"points.csv", "scene.yaml"}));
+}
+
 // Every DS type of the scene file is evaluated (MakeDynamics), with --time.
 TEST(FieldCommandTest, EvaluatesNonLinearAndTimeVaryingDs) {
   TempDir dir;

@@ -203,6 +203,38 @@ TEST(FitCommandTest, ObstaclesGoToStdoutWithoutOut) {
   EXPECT_EQ(report["objects"].size(), 1u);
 }
 
+// A report without its timings (they differ from run to run).
+Json WithoutTimings(Json report) {
+  report.erase("timing_ms");
+  for (Json& object : report["objects"]) object.erase("fit_ms");
+  return report;
+}
+
+TEST(FitCommandTest, ReportAndObstaclesToStandardStreams) {
+  TempDir dir;
+  WritePcd(LoneBox(5), dir.File("box.pcd"));
+  const RunResult files =
+      RunDsavoid(dir, "fit --cloud box.pcd --out o.yaml --report r.json");
+  ASSERT_EQ(files.exit_code, 0) << files.err;
+  const Json expected = WithoutTimings(ReadJson(dir.File("r.json")));
+  const std::string yaml = testing::ReadAll(dir.File("o.yaml"));
+  for (const char* stream : {"-", "/dev/stdout"}) {
+    TempDir run;
+    WritePcd(LoneBox(5), run.File("box.pcd"));
+    RunResult r = RunDsavoid(
+        run,
+        std::string("fit --cloud box.pcd --out o.yaml --report ") + stream);
+    ASSERT_EQ(r.exit_code, 0) << stream << r.err;
+    EXPECT_EQ(WithoutTimings(Json::parse(r.out)), expected) << stream;
+    EXPECT_EQ(run.Entries(), (std::vector<std::string>{"box.pcd", "o.yaml"}));
+    r = RunDsavoid(run, std::string("fit --cloud box.pcd --out ") + stream +
+                            " --report /dev/stderr");
+    ASSERT_EQ(r.exit_code, 0) << stream << r.err;
+    EXPECT_EQ(r.out, yaml) << stream;
+    EXPECT_EQ(WithoutTimings(Json::parse(r.err)), expected) << stream;
+  }
+}
+
 // Bad input: one clear message, exit code 2, no output (an existing output
 // file is left as it was).
 void ExpectFailure(const std::string& args, const std::string& message,
@@ -387,6 +419,16 @@ TEST(FitCommandTest, BatchRejectsCollidingNamesAndEmptyFolders) {
   EXPECT_EQ(not_folder.err,
             "dsavoid: command line: --report: 'file.txt' is a file; with "
             "several inputs it names a folder\n");
+  // A stream is no folder; the batch summary can stream.
+  const RunResult stream = RunDsavoid(dir, "fit --cloud x --report -");
+  EXPECT_EQ(stream.exit_code, 2);
+  EXPECT_EQ(stream.err,
+            "dsavoid: command line: --report: '-' is a stream; with several "
+            "inputs it names a folder\n");
+  const RunResult summary =
+      RunDsavoid(dir, "fit --cloud x --summary /dev/stdout");
+  EXPECT_EQ(summary.exit_code, 0) << summary.err;
+  EXPECT_EQ(Json::parse(summary.out)["succeeded"], 1);
 }
 
 }  // namespace

@@ -88,6 +88,33 @@ TEST(SimulateCommandTest, SummaryToStdoutAndStallIsNotAnError) {
   EXPECT_EQ(dir.Entries(), (std::vector<std::string>{"scene.yaml"}));
 }
 
+TEST(SimulateCommandTest, OutputsToStandardStreams) {
+  TempDir dir;
+  dir.Write("scene.yaml", Fig4aScene());
+  const RunResult files = RunDsavoid(
+      dir, "simulate --scene scene.yaml --out traj.csv --summary sum.json");
+  ASSERT_EQ(files.exit_code, 0) << files.err;
+  const std::string summary = testing::ReadAll(dir.File("sum.json"));
+  const std::string csv = testing::ReadAll(dir.File("traj.csv"));
+  for (const char* stream : {"-", "/dev/stdout"}) {
+    TempDir run;
+    run.Write("scene.yaml", Fig4aScene());
+    RunResult r = RunDsavoid(run, std::string("simulate --scene scene.yaml "
+                                              "--out traj.csv --summary ") +
+                                      stream);
+    ASSERT_EQ(r.exit_code, 0) << stream << r.err;
+    EXPECT_EQ(r.out, summary) << stream;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(run.Entries(),
+              (std::vector<std::string>{"scene.yaml", "traj.csv"}));
+    r = RunDsavoid(run, std::string("simulate --scene scene.yaml --out ") +
+                            stream + " --summary /dev/stderr");
+    ASSERT_EQ(r.exit_code, 0) << stream << r.err;
+    EXPECT_EQ(r.out, csv) << stream;
+    EXPECT_EQ(r.err, summary) << stream;
+  }
+}
+
 // Exit code 2, `message` on stderr, nothing on stdout, no file created.
 void ExpectFailure(const std::string& scene, const std::string& args,
                    const std::string& message) {

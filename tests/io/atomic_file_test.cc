@@ -54,6 +54,36 @@ TEST(AtomicFileTest, UsesNormalPermissions) {
   EXPECT_EQ(info.st_mode & 0777, 0644u);
 }
 
+TEST(AtomicFileTest, StandardStreams) {
+  for (const char* path : {"-", "/dev/stdout", "/dev/stderr"}) {
+    EXPECT_TRUE(IsStandardStream(path)) << path;
+  }
+  for (const char* path : {"", "--", "out.txt", "/dev/null", "/dev/stdin",
+                           "./-", "/dev/stdout/x"}) {
+    EXPECT_FALSE(IsStandardStream(path)) << path;
+  }
+  // Written at Commit, all at once; nothing without Commit.
+  for (const char* path : {"-", "/dev/stdout"}) {
+    ::testing::internal::CaptureStdout();
+    {
+      AtomicFile abandoned(path);
+      abandoned.Write("lost\n");
+    }
+    AtomicFile file(path);
+    file.Write("one ");
+    file.Write("two\n");
+    EXPECT_EQ(::testing::internal::GetCapturedStdout(), "") << path;
+    ::testing::internal::CaptureStdout();
+    file.Commit();
+    EXPECT_EQ(::testing::internal::GetCapturedStdout(), "one two\n") << path;
+    EXPECT_THROW(file.Write("more"), InputError);
+    EXPECT_THROW(file.Commit(), InputError);
+  }
+  ::testing::internal::CaptureStderr();
+  WriteFileAtomically("/dev/stderr", "to stderr\n");
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "to stderr\n");
+}
+
 TEST(AtomicFileTest, Errors) {
   testing::TempDir dir;
   const auto error_of = [](const std::string& path) -> std::string {

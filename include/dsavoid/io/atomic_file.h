@@ -5,10 +5,20 @@
 /// destination only when complete (rename is atomic within one file system),
 /// so a failure never leaves a partial file and never touches an existing
 /// one.
+///
+/// The standard streams are outputs too: `-` and `/dev/stdout` name stdout,
+/// `/dev/stderr` stderr (IsStandardStream). Their data is held in memory
+/// and written to the stream at Commit, so a failed command prints nothing
+/// of an output it did not complete.
 
+#include <cstdio>
 #include <string>
 
 namespace dsavoid {
+
+/// True for the paths that name a standard stream: `-` and `/dev/stdout`
+/// (stdout), `/dev/stderr` (stderr).
+bool IsStandardStream(const std::string& path);
 
 /// An output file being written. Use:
 ///
@@ -17,7 +27,9 @@ namespace dsavoid {
 ///   file.Commit();           // flush, close, rename over `path`
 ///
 /// If Commit is not reached (an exception, an early return), the destructor
-/// removes the temporary file and `path` is left as it was.
+/// removes the temporary file and `path` is left as it was. For a standard
+/// stream (IsStandardStream), Write keeps the data in memory and Commit
+/// writes it to the stream; nothing is written without Commit.
 class AtomicFile {
  public:
   /// @throws InputError `<path>: (file): cannot create: <reason>` if the
@@ -44,6 +56,11 @@ class AtomicFile {
   std::string path_;
   std::string temp_path_;
   int fd_ = -1;
+  // The standard stream `path_` names (stdout or stderr), or null for a
+  // file; its data waits in `stream_data_` until Commit.
+  std::FILE* stream_ = nullptr;
+  std::string stream_data_;
+  bool committed_ = false;
 };
 
 /// Writes `contents` to `path` through an AtomicFile.
