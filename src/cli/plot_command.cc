@@ -78,68 +78,54 @@ bool HasAttractor(const DsSpec& ds) {
   return false;
 }
 
-// Runs every start of the scene; with_obstacles = false gives the nominal
-// (unmodulated) runs.
-std::vector<plot::FigureTrajectory> Simulate(const Scene& scene,
-                                             bool with_obstacles,
-                                             std::optional<bool> escape) {
+// The figure trajectories of a simulation: stalled runs as the simulator
+// says, each state flagged when the step that produced it was an Algorithm 1
+// step; `nominal` for the runs without obstacles.
+std::vector<plot::FigureTrajectory> FigureTrajectories(
+    const SceneSimulation& simulation, int d, bool nominal) {
   std::vector<plot::FigureTrajectory> runs;
-  if (!scene.simulation || scene.simulation->starts.empty()) return runs;
-  SimulationOptions options = ToSimulationOptions(*scene.simulation);
-  if (escape) options.escape.enabled = *escape;
-  std::vector<Obstacle<Eigen::Dynamic>> obstacles;
-  if (with_obstacles) obstacles = scene.obstacles;
-  Simulator<Eigen::Dynamic> simulator(
-      MakeSceneDynamics(scene),
-      Modulator<Eigen::Dynamic>(std::move(obstacles), scene.modulation),
-      options);
-  const long max_steps =
-      static_cast<long>(std::ceil(options.duration / options.dt - 1e-9));
-  for (const Eigen::VectorXd& start : scene.simulation->starts) {
-    const Vec<Eigen::Dynamic> x0 = start;
-    // The summary says whether the run stalled; the step loop below (the
-    // same loop as Run's, hence the same states) records which steps were
-    // Algorithm 1 steps.
-    const TrajectorySummary summary = simulator.Run(x0);
-    simulator.Reset(x0);
-    std::vector<Eigen::VectorXd> states{start};
-    std::vector<bool> escaping{false};
-    while (!simulator.Reached() && simulator.steps() < max_steps) {
-      const StepInfo<Eigen::Dynamic> info = simulator.Step();
-      if (!info.finite) break;
-      states.emplace_back(simulator.state());
-      escaping.push_back(info.escaping);
-    }
-    // Stopped on a boundary: stalled by the simulator's test, or pinned
-    // where obstacles touch (the steps are all clipped there, so the speed
-    // stays up while the state no longer moves; paper Fig. 8d).
-    bool stopped = summary.stalled;
-    const size_t window =
-        static_cast<size_t>(std::ceil(1.0 / options.dt - 1e-9));
-    if (!summary.reached && !stopped && states.size() > window) {
-      const Vec<Eigen::Dynamic> last = states.back();
-      const double moved =
-          (states.back() - states[states.size() - 1 - window]).norm();
-      stopped = simulator.modulator().MinGamma(last) <=
-                    1.0 + options.escape.stall_gamma &&
-                moved < 10.0 * options.tolerance;
-    }
+  for (size_t j = 0; j < simulation.trajectories.size(); ++j) {
+    const std::vector<TrajectorySample>& samples = simulation.trajectories[j];
     plot::FigureTrajectory run;
-    run.states.resize(scene.dimension,
-                      static_cast<Eigen::Index>(states.size()));
-    for (size_t i = 0; i < states.size(); ++i) {
-      run.states.col(static_cast<Eigen::Index>(i)) = states[i];
+    run.states.resize(d, static_cast<Eigen::Index>(samples.size()));
+    std::vector<bool> escaping(samples.size(), false);
+    for (size_t i = 0; i < samples.size(); ++i) {
+      run.states.col(static_cast<Eigen::Index>(i)) = samples[i].x;
+      if (i > 0) escaping[i] = samples[i - 1].escaping;
     }
-    if (!with_obstacles) {
+    if (nominal) {
       run.kind = plot::TrajectoryKind::kNominal;
     } else {
-      run.kind = stopped ? plot::TrajectoryKind::kStalled
-                         : plot::TrajectoryKind::kModulated;
+      run.kind = simulation.summaries[j].stalled
+                     ? plot::TrajectoryKind::kStalled
+                     : plot::TrajectoryKind::kModulated;
       run.escaping = std::move(escaping);
     }
     runs.push_back(std::move(run));
   }
   return runs;
+}
+
+// Runs every start of the scene; with_obstacles = false gives the nominal
+// (unmodulated) runs. `simulated`: the scene's own simulation, reused for
+// the modulated runs unless --escape overrides the scene's setting.
+std::vector<plot::FigureTrajectory> Simulate(const Scene& scene,
+                                             bool with_obstacles,
+                                             std::optional<bool> escape,
+                                             const SceneSimulation* simulated) {
+  if (!scene.simulation || scene.simulation->starts.empty()) return {};
+  if (with_obstacles && simulated != nullptr && !escape) {
+    return FigureTrajectories(*simulated, scene.dimension, false);
+  }
+  SimulationSpec spec = *scene.simulation;
+  if (escape) spec.options.escape.enabled = *escape;
+  if (with_obstacles) {
+    return FigureTrajectories(SimulateScene(scene, spec), scene.dimension,
+                              false);
+  }
+  Scene free = scene;
+  free.obstacles.clear();
+  return FigureTrajectories(SimulateScene(free, spec), scene.dimension, true);
 }
 
 // The options of one panel with axes `pair` ("i,j"), size w x h.
@@ -210,6 +196,7 @@ std::optional<bool> ParseEscape(const std::string& text) {
 // time, with the boundary Gamma = 1 dashed.
 void WriteGammaSeries(const Scene& scene, const PlotFlags& flags, int width,
                       int height, std::optional<bool> escape,
+                      const SceneSimulation* simulated,
                       const std::string& out_path) {
   plot::SeriesOptions options;
   options.width = width;
@@ -226,13 +213,14 @@ void WriteGammaSeries(const Scene& scene, const PlotFlags& flags, int width,
     throw SceneError(scene.source_path, "simulation.starts",
                      "--series needs trajectories to plot");
   }
-  const double dt = scene.simulation->dt;
+  const double dt = scene.simulation->options.dt;
   const Modulator<Eigen::Dynamic> obstacles(scene.obstacles, scene.modulation);
   plot::SeriesFigure figure;
   figure.level = 1.0;
   std::vector<plot::FigureTrajectory> runs;
-  if (flags.nominal) runs = Simulate(scene, false, escape);
-  for (plot::FigureTrajectory& run : Simulate(scene, true, escape)) {
+  if (flags.nominal) runs = Simulate(scene, false, escape, nullptr);
+  for (plot::FigureTrajectory& run :
+       Simulate(scene, true, escape, simulated)) {
     runs.push_back(std::move(run));
   }
   for (const plot::FigureTrajectory& run : runs) {
@@ -255,7 +243,8 @@ void WriteGammaSeries(const Scene& scene, const PlotFlags& flags, int width,
 }  // namespace
 
 void WriteScenePlot(const Scene& scene, const PlotFlags& flags,
-                    const std::string& out_path) {
+                    const std::string& out_path,
+                    const SceneSimulation* simulated) {
   if (out_path.empty()) BadFlag("--out", "must name the PNG file to write");
   const std::optional<bool> escape = ParseEscape(flags.escape);
   if (!flags.series.empty() && flags.series != "gamma") {
@@ -272,7 +261,8 @@ void WriteScenePlot(const Scene& scene, const PlotFlags& flags,
                           flags.size + "'");
   }
   if (flags.series == "gamma") {
-    WriteGammaSeries(scene, flags, width, height, escape, out_path);
+    WriteGammaSeries(scene, flags, width, height, escape, simulated,
+                     out_path);
     return;
   }
   // Panels: "i,j;k,l;..." in a grid, 1 row for up to 3 panels, else about
@@ -310,8 +300,11 @@ void WriteScenePlot(const Scene& scene, const PlotFlags& flags,
   figure.obstacles = scene.obstacles;
   if (flags.target && HasAttractor(scene.ds)) figure.target = target;
   if (flags.trajectories) {
-    if (flags.nominal) figure.trajectories = Simulate(scene, false, escape);
-    for (plot::FigureTrajectory& run : Simulate(scene, true, escape)) {
+    if (flags.nominal) {
+      figure.trajectories = Simulate(scene, false, escape, nullptr);
+    }
+    for (plot::FigureTrajectory& run :
+         Simulate(scene, true, escape, simulated)) {
       figure.trajectories.push_back(std::move(run));
     }
   }

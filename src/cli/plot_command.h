@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "dsavoid/io/scene.h"
+#include "dsavoid/sim/scene_simulation.h"
 
 namespace dsavoid {
 
@@ -55,10 +56,14 @@ void RegisterPlotCommand(CLI::App& app);
 
 /// Renders `scene` as `flags` say and writes the PNG to `out_path`
 /// atomically. Also the implementation of `dsavoid simulate --plot`
-/// (called with default flags).
+/// (called with default flags and the simulation it ran): `simulated`, if
+/// non-null, is the scene's own simulation (SimulateScene(scene)) and is
+/// drawn as is instead of being run again, unless --escape overrides the
+/// scene's setting. A trajectory is drawn stalled when its status is.
 /// @throws InputError naming the flag or file on bad input;
 ///   std::invalid_argument on values the renderer rejects.
 void WriteScenePlot(const Scene& scene, const PlotFlags& flags,
-                    const std::string& out_path);
+                    const std::string& out_path,
+                    const SceneSimulation* simulated = nullptr);
 
 }  // namespace dsavoid

@@ -65,7 +65,7 @@ void RunSimulate(const SimulateOptions& options) {
   // The figure (`dsavoid plot` with its defaults) before the commits: if it
   // fails, no output appears.
   if (!options.plot_path.empty()) {
-    WriteScenePlot(scene, PlotFlags{}, options.plot_path);
+    WriteScenePlot(scene, PlotFlags{}, options.plot_path, &result);
   }
   if (out.has_value()) out->Commit();
   if (summary.has_value()) {
@@ -96,8 +96,8 @@ void RegisterSimulateCommand(CLI::App& app) {
       ->type_name("sum.json");
   simulate
       ->add_option("--plot", options->plot_path,
-                   "Figure PNG of the scene and its trajectories (as "
-                   "'dsavoid plot' with its defaults)")
+                   "Figure PNG of the scene and the trajectories just "
+                   "simulated (as 'dsavoid plot' with its defaults)")
       ->type_name("fig.png");
   simulate->callback([options] { RunSimulate(*options); });
 }

@@ -20,9 +20,6 @@ namespace {
 
 using DynamicObstacle = Obstacle<Eigen::Dynamic>;
 
-// A simulation longer than this many steps is a typo (dt in ms?), not a run.
-constexpr double kMaxSimulationSteps = 1e8;
-
 // Relative tolerance of the symmetry check of GMR covariances.
 constexpr double kSymmetryTolerance = 1e-9;
 
@@ -334,31 +331,27 @@ ModulationOptions ReadModulation(const YamlField& field) {
   return options;
 }
 
+// Parses the keys of `simulation` (ranges are SimulationOptions::IsValid's,
+// whose message names the field inside `simulation`).
 SimulationSpec ReadSimulation(const YamlField& field, int d) {
   field.ExpectMap({"dt", "duration", "integrator", "starts", "tolerance",
                    "max_halvings", "escape"});
   SimulationSpec sim;
-  const YamlField dt = field.Child("dt");
-  if (dt.IsDefined()) sim.dt = dt.NumberAbove(0.0);
-  const YamlField duration = field.Child("duration");
-  if (duration.IsDefined()) sim.duration = duration.NumberAbove(0.0);
-  if (sim.dt > sim.duration) {
-    (dt.IsDefined() ? dt : field)
-        .Fail("dt must be <= duration (" + FormatNumber(sim.duration) +
-              "), got " + FormatNumber(sim.dt));
-  }
-  if (sim.duration / sim.dt > kMaxSimulationSteps) {
-    (dt.IsDefined() ? dt : field)
-        .Fail("duration / dt must be at most 1e8 steps, got " +
-              FormatNumber(sim.duration / sim.dt));
-  }
+  SimulationOptions& options = sim.options;
+  const auto number = [](const YamlField& parent, const char* key,
+                         double* value) {
+    const YamlField f = parent.Child(key);
+    if (f.IsDefined()) *value = f.Number();
+  };
+  number(field, "dt", &options.dt);
+  number(field, "duration", &options.duration);
   const YamlField integrator = field.Child("integrator");
   if (integrator.IsDefined()) {
     const std::string name = integrator.String();
     if (name == "euler") {
-      sim.integrator = Integrator::kEuler;
+      options.integrator = Integrator::kEuler;
     } else if (name == "rk4") {
-      sim.integrator = Integrator::kRk4;
+      options.integrator = Integrator::kRk4;
     } else {
       integrator.Fail("unknown integrator '" + name +
                       "' (expected euler or rk4)");
@@ -370,59 +363,24 @@ SimulationSpec ReadSimulation(const YamlField& field, int d) {
     for (int i = 0; i < n; ++i)
       sim.starts.push_back(starts.Element(i).Vector(d));
   }
-  const YamlField tolerance = field.Child("tolerance");
-  if (tolerance.IsDefined()) sim.tolerance = tolerance.NumberAbove(0.0);
+  number(field, "tolerance", &options.tolerance);
   const YamlField halvings = field.Child("max_halvings");
-  if (halvings.IsDefined()) {
-    const int n = halvings.Integer();
-    if (n < 0 || n > 20) {
-      halvings.Fail("must be within 0..20, got " + std::to_string(n));
-    }
-    sim.max_halvings = n;
-  }
+  if (halvings.IsDefined()) options.max_halvings = halvings.Integer();
   const YamlField escape = field.Child("escape");
   if (escape.IsDefined()) {
     escape.ExpectMap({"enabled", "alpha", "stall_speed_ratio", "stall_gamma",
                       "resume_speed_ratio", "stall_window", "chatter_ratio"});
     const YamlField enabled = escape.Child("enabled");
-    if (enabled.IsDefined()) sim.escape.enabled = enabled.Boolean();
-    const YamlField alpha = escape.Child("alpha");
-    if (alpha.IsDefined()) sim.escape.alpha = alpha.NumberAbove(0.0);
-    // A number in the open interval (0, 1), or (0, 1] if `closed_one`.
-    const auto ratio = [&escape](const char* key, double* value,
-                                 bool closed_one) {
-      const YamlField f = escape.Child(key);
-      if (!f.IsDefined()) return;
-      const double v = f.NumberAbove(0.0);
-      if (closed_one ? v > 1.0 : v >= 1.0) {
-        f.Fail(std::string("must be ") + (closed_one ? "<= 1" : "< 1") +
-               ", got " + FormatNumber(v));
-      }
-      *value = v;
-    };
-    ratio("stall_speed_ratio", &sim.escape.stall_speed_ratio, false);
-    ratio("resume_speed_ratio", &sim.escape.resume_speed_ratio, true);
-    ratio("chatter_ratio", &sim.escape.chatter_ratio, false);
-    const YamlField stall_gamma = escape.Child("stall_gamma");
-    if (stall_gamma.IsDefined()) {
-      sim.escape.stall_gamma = stall_gamma.NumberAbove(0.0);
-    }
-    const YamlField stall_window = escape.Child("stall_window");
-    if (stall_window.IsDefined()) {
-      sim.escape.stall_window = stall_window.NumberAbove(0.0);
-      if (sim.escape.stall_window / sim.dt > 1e4) {
-        stall_window.Fail(
-            "must be at most 10^4 steps (dt = " + FormatNumber(sim.dt) +
-            "), got " + FormatNumber(sim.escape.stall_window));
-      }
-    }
-    if (sim.escape.resume_speed_ratio < sim.escape.stall_speed_ratio) {
-      escape.Fail("resume_speed_ratio (" +
-                  FormatNumber(sim.escape.resume_speed_ratio) +
-                  ") must be >= stall_speed_ratio (" +
-                  FormatNumber(sim.escape.stall_speed_ratio) + ")");
-    }
+    if (enabled.IsDefined()) options.escape.enabled = enabled.Boolean();
+    EscapeOptions& e = options.escape;
+    number(escape, "alpha", &e.alpha);
+    number(escape, "stall_speed_ratio", &e.stall_speed_ratio);
+    number(escape, "stall_gamma", &e.stall_gamma);
+    number(escape, "resume_speed_ratio", &e.resume_speed_ratio);
+    number(escape, "stall_window", &e.stall_window);
+    number(escape, "chatter_ratio", &e.chatter_ratio);
   }
+  CheckSimulationOptions(options, field.file());
   return sim;
 }
 
@@ -460,6 +418,16 @@ void EmitOrientation(const Mat<Eigen::Dynamic>& R, YAML::Emitter* out) {
 }
 
 }  // namespace
+
+void CheckSimulationOptions(const SimulationOptions& options,
+                            const std::string& file) {
+  std::string why;
+  if (options.IsValid(&why)) return;
+  // why = "<field inside simulation>: <problem>"
+  const size_t colon = why.find(": ");
+  throw SceneError(file, "simulation." + why.substr(0, colon),
+                   why.substr(colon + 2));
+}
 
 const char* DsTypeName(DsType type) {
   switch (type) {

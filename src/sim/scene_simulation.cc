@@ -13,12 +13,11 @@ namespace {
 template <int D>
 SceneSimulation Run(const Scene& scene, const SimulationSpec& spec,
                     std::unique_ptr<Dynamics> dynamics,
-                    const SimulationOptions& options,
                     const SimulationProgress& progress) {
   Simulator<D> simulator(
       std::move(dynamics),
       Modulator<D>(ConvertObstacles<D>(scene.obstacles), scene.modulation),
-      options);
+      spec.options);
   SceneSimulation result;
   result.dimension = scene.dimension;
   const int total = static_cast<int>(spec.starts.size());
@@ -53,17 +52,15 @@ SceneSimulation SimulateScene(const Scene& scene, const SimulationSpec& spec,
     }
     if (!start.allFinite()) throw SceneError(file, field, "must be finite");
   }
-  const SimulationOptions options = ToSimulationOptions(spec);
-  std::string why;
-  if (!options.IsValid(&why)) throw SceneError(file, "simulation", why);
+  CheckSimulationOptions(spec.options, file);
   std::unique_ptr<Dynamics> dynamics = MakeSceneDynamics(scene);
   switch (d) {
     case 2:
-      return Run<2>(scene, spec, std::move(dynamics), options, progress);
+      return Run<2>(scene, spec, std::move(dynamics), progress);
     case 3:
-      return Run<3>(scene, spec, std::move(dynamics), options, progress);
+      return Run<3>(scene, spec, std::move(dynamics), progress);
     default:
-      return Run<Eigen::Dynamic>(scene, spec, std::move(dynamics), options,
+      return Run<Eigen::Dynamic>(scene, spec, std::move(dynamics),
                                  progress);
   }
 }

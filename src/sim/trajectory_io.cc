@@ -52,6 +52,7 @@ std::string FormatSummaryJson(const std::vector<TrajectorySummary>& summaries) {
     nlohmann::ordered_json entry;
     entry["start"] = Array(s.start);
     entry["final"] = Array(s.final_state);
+    entry["status"] = TrajectoryStatusName(s.status);
     entry["reached"] = s.reached;
     entry["stalled"] = s.stalled;
     entry["time"] = s.time;

@@ -28,7 +28,7 @@
 /// modulation:                 # optional
 ///   relevance_threshold: 0.0  # sigma >= 0, default 0
 ///   interior_policy: escape_normal   # escape_normal | clamp
-/// simulation:                 # optional (see SimulationSpec)
+/// simulation:                 # optional (see SimulationOptions)
 ///   dt: 0.01
 ///   duration: 20
 ///   integrator: rk4           # euler | rk4
@@ -38,7 +38,7 @@
 ///   escape: {enabled: true, alpha: 0.5}   # Algorithm 1; optional keys
 ///                             # stall_speed_ratio, stall_gamma,
 ///                             # resume_speed_ratio, stall_window,
-///                             # chatter_ratio (see EscapeSpec)
+///                             # chatter_ratio (see EscapeOptions)
 /// ```
 ///
 /// `ds` by type (see DsSpec): `linear` {target, gain | matrix};
@@ -63,6 +63,7 @@
 #include "dsavoid/core/modulator.h"
 #include "dsavoid/core/obstacle.h"
 #include "dsavoid/io/input_error.h"
+#include "dsavoid/io/simulation_options.h"
 
 namespace dsavoid {
 
@@ -116,40 +117,11 @@ struct DsSpec {
   std::vector<Eigen::MatrixXd> covariances;
 };
 
-/// Integrator of the simulation.
-enum class Integrator { kEuler, kRk4 };
-
-/// Algorithm 1 (escape from stalls on a boundary); the meaning of each
-/// value is that of the sim stage's EscapeOptions (simulator.h), with the
-/// same defaults.
-struct EscapeSpec {
-  bool enabled = true;
-  double alpha = 0.5;  ///< Amplitude along the tangent, scene units/s, > 0.
-  /// Stall when |xdot| <= stall_speed_ratio |f|; in (0, 1).
-  double stall_speed_ratio = 1e-2;
-  /// Stall only where Gamma_min <= 1 + stall_gamma; > 0.
-  double stall_gamma = 0.1;
-  /// An escape ends once |xdot| >= resume_speed_ratio |f|; in
-  /// [stall_speed_ratio, 1].
-  double resume_speed_ratio = 0.1;
-  /// Window of the chatter test in s, > 0.
-  double stall_window = 0.5;
-  /// Chatter when net displacement <= chatter_ratio * path length over the
-  /// window; in (0, 1).
-  double chatter_ratio = 0.1;
-};
-
-/// The `simulation` key (issue 3), with its defaults.
+/// The `simulation` key: the settings (see simulation_options.h, same
+/// defaults) and the start states.
 struct SimulationSpec {
-  double dt = 0.01;        ///< Step in s, > 0.
-  double duration = 20.0;  ///< Simulated time in s, > 0.
-  Integrator integrator = Integrator::kRk4;
+  SimulationOptions options;
   std::vector<Eigen::VectorXd> starts;  ///< Start states, each size d.
-  double tolerance = 0.01;  ///< Reached when |x - target| < tolerance, > 0.
-  /// RK4 steps whose stages disagree are split in halves at most this many
-  /// times (the sim stage's SimulationOptions::max_halvings); 0..20.
-  int max_halvings = 6;
-  EscapeSpec escape;
 };
 
 /// A parsed scene.
@@ -164,6 +136,13 @@ struct Scene {
   ModulationOptions modulation;
   std::optional<SimulationSpec> simulation;
 };
+
+/// Throws unless options.IsValid: SceneError(file, "simulation.<field>",
+/// problem), e.g. `scene.yaml: simulation.escape.alpha: must be finite and
+/// > 0, got 0`. What the scene reader checks the `simulation` key with.
+/// @throws SceneError as said.
+void CheckSimulationOptions(const SimulationOptions& options,
+                            const std::string& file);
 
 /// Reads and validates a scene file; `obstacles_file` paths are resolved
 /// relative to the folder of `path`.

@@ -18,7 +18,8 @@ namespace dsavoid {
 struct SceneSimulation {
   int dimension = 0;
   std::vector<TrajectorySummary> summaries;
-  /// Every state of each trajectory (start and final state included).
+  /// Every state of each trajectory (start and final state included), as
+  /// the simulator stepped through them.
   std::vector<std::vector<TrajectorySample>> trajectories;
 };
 
@@ -32,8 +33,8 @@ using SimulationProgress = std::function<void(int done, int total)>;
 std::unique_ptr<Dynamics> MakeSceneDynamics(const Scene& scene);
 
 /// Simulates every start of `spec` in `scene` (Simulator<D> with D = 2, 3
-/// or Eigen::Dynamic by scene.dimension; the escape settings
-/// of `spec.escape`, by ToSimulationOptions).
+/// or Eigen::Dynamic by scene.dimension, with `spec.options`), recording
+/// every state of each trajectory (TrajectoryRecorder).
 /// @throws SceneError naming scene.source_path and the field: a bad DS
 ///   definition (`ds.expressions[0]: muParser: ...`), no start
 ///   (`simulation.starts`), a start of the wrong size

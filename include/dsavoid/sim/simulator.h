@@ -3,6 +3,9 @@
 /// Integration of the modulated DS xdot = M(x) f(t, x) (paper Eq. 19 and
 /// Table 1) with boundary-safe fixed steps and Algorithm 1 (escape from
 /// saddle points and local minima on an obstacle boundary, paper Sec. 4).
+/// The Simulator orchestrates one mechanism per header:
+/// boundary_safe_step.h, rk4_stepper.h, stall_detector.h and
+/// escape_controller.h; the settings are io/simulation_options.h.
 
 #include <memory>
 #include <string>
@@ -12,108 +15,14 @@
 
 #include "dsavoid/core/modulator.h"
 #include "dsavoid/core/types.h"
-#include "dsavoid/io/scene.h"
+#include "dsavoid/io/simulation_options.h"
+#include "dsavoid/sim/boundary_safe_step.h"
 #include "dsavoid/sim/dynamics.h"
+#include "dsavoid/sim/escape_controller.h"
+#include "dsavoid/sim/rk4_stepper.h"
+#include "dsavoid/sim/stall_detector.h"
 
 namespace dsavoid {
-
-/// Algorithm 1 of the paper, and when it starts.
-///
-/// A *stall* is a state where the modulation has stopped the motion on a
-/// boundary: x is not the target (|x - xi*| >= tolerance), the closest
-/// obstacle is near (Gamma_min <= 1 + stall_gamma), f != 0, and either
-/// - the modulated speed is a small part of the nominal one,
-///   |xdot| <= stall_speed_ratio |f|: by Eq. (20) such states surround the
-///   spurious equilibria of the modulated DS (n parallel to f on
-///   Gamma = 1), which the flow approaches ever more slowly (Fig. 4); or
-/// - over the last stall_window seconds of DS-driven motion (escape steps
-///   do not count) the state has moved a net distance of at most
-///   chatter_ratio times the length of its path: it oscillates in place. This
-///   happens in the crease of two overlapping obstacles (Fig. 8d), where the
-///   modulated field is discontinuous, so a discrete trajectory chatters there
-///   at full speed instead of slowing down.
-///
-/// On a stall, with `enabled`, the simulator leaves the DS and moves along a
-/// unit tangent e of the closest obstacle at speed alpha,
-/// x <- x + alpha e dt (Algorithm 1, line 5), until the modulated velocity
-/// xdot at the new state satisfies e . xdot > 0 or n . xdot > 0 (line 7;
-/// n the unit outward normal) and has picked up again,
-/// |xdot| >= resume_speed_ratio |f|; or until the state has left the
-/// boundary layer (Gamma_min > 1 + stall_gamma). Each such episode counts as
-/// one escape. The speed condition is ours: the paper starts Algorithm 1 on
-/// the boundary itself, where line 7 suffices, but a simulated stall is
-/// detected slightly outside it (the flow approaches the equilibrium
-/// asymptotically); just past a saddle the flow there still points mostly
-/// inwards, and without the hysteresis it would stall again a few steps
-/// later (Fig. 4a: 3 escapes of 1-2 steps at dt = 0.01 s instead of one).
-/// At a saddle an escape then lasts until the flow along the boundary is
-/// fast enough (Fig. 4a: ~0.4 s); at a local minimum it contours the
-/// obstacle past the saddle that bounds the basin (Fig. 4b).
-///
-/// Choice of e: the previous escape's direction if it still has a tangent
-/// part (so repeated stalls in one basin keep going the same way), turned
-/// round if that escape was not blocked and the new stall is less than one
-/// escape step (alpha dt) ahead of where it began along it (the flow led
-/// back into the same basin,
-/// e.g. from the crease of a local minimum next to a second obstacle), else
-/// the
-/// tangent part of (xi* - x), else the first basis vector e_1 of the
-/// paper's Eq. (14) (pivot at the largest |n_j|). While an escape runs, e is
-/// re-projected onto the tangent plane at each step, so the direction stays
-/// consistent as n turns along the boundary. It is flipped only when the
-/// boundary-safe stepping blocks it (less than 1% of the escape step is
-/// possible, e.g. against a second obstacle); blocked both ways, the escape
-/// gives up and no new one starts for stall_window seconds (a concave
-/// union such as Fig. 8d is beyond Algorithm 1, as the paper's Sec. 9
-/// says).
-///
-/// alpha trades contouring speed against drift (the paper's Sec. 4): a
-/// tangent step on a convex boundary drifts outwards by ~(alpha dt)^2
-/// curvature / 2, which the boundary-safe stepping never lets turn inwards.
-struct EscapeOptions {
-  bool enabled = true;
-  /// Speed along e in scene units per second, finite and > 0.
-  double alpha = 0.5;
-  /// Stall when |xdot| <= stall_speed_ratio |f|; in (0, 1).
-  double stall_speed_ratio = 1e-2;
-  /// Stall only where Gamma_min <= 1 + stall_gamma; finite and > 0.
-  double stall_gamma = 0.1;
-  /// An escape ends (given line 7) once |xdot| >= resume_speed_ratio |f|;
-  /// in [stall_speed_ratio, 1].
-  double resume_speed_ratio = 0.1;
-  /// Window of the chatter test in s, finite and > 0 (at most 10^4 steps).
-  double stall_window = 0.5;
-  /// Chatter when net displacement <= chatter_ratio * path length over the
-  /// window; in (0, 1).
-  double chatter_ratio = 0.1;
-
-  /// True if usable; otherwise `why` says which field is wrong.
-  bool IsValid(std::string* why) const;
-};
-
-/// Fixed-step integration settings (defaults as the scene's `simulation`).
-struct SimulationOptions {
-  /// Step dt in s, finite and > 0.
-  double dt = 0.01;
-  /// Simulated time per trajectory in s, finite and > 0.
-  double duration = 20.0;
-  /// Explicit Euler (Eq. 3: x_{t+1} = x_t + xdot_t dt) or classic RK4.
-  Integrator integrator = Integrator::kRk4;
-  /// A trajectory has reached the target when |x - xi*| < tolerance
-  /// (scene units, finite and > 0); it stops there.
-  double tolerance = 0.01;
-  /// RK4 step subdivision (see Simulator): a step whose stages disagree is
-  /// split into halves, recursively, at most max_halvings times (substeps
-  /// no shorter than dt / 2^max_halvings); in [0, 20], 0 turns it off.
-  int max_halvings = 6;
-  EscapeOptions escape;
-
-  /// True if usable; otherwise `why` says which field is wrong.
-  bool IsValid(std::string* why) const;
-};
-
-/// The options of a scene's `simulation` key (starts are not options).
-SimulationOptions ToSimulationOptions(const SimulationSpec& spec);
 
 /// How a trajectory ended.
 enum class TrajectoryStatus {
@@ -168,7 +77,7 @@ struct StepInfo {
   bool clipped = false;         ///< The step was shortened to stay outside.
   bool escaping = false;        ///< The step was an Algorithm 1 step.
   bool escape_started = false;  ///< A new escape began at this state.
-  /// Substeps the step was split into (see Simulator); 0 if not split.
+  /// Substeps the step was split into (see Rk4Stepper); 0 if not split.
   int substeps = 0;
   /// The step was split to the finest substep and its stages still
   /// disagreed there.
@@ -181,6 +90,9 @@ struct TrajectorySample {
   Eigen::VectorXd x;
   Eigen::VectorXd v;  ///< Velocity followed from this state (see StepInfo).
   double gamma_min = 0.0;
+  /// The step from this state was an Algorithm 1 step (false for the final
+  /// state).
+  bool escaping = false;
 };
 
 /// The outcome of one trajectory (the `dsavoid simulate` summary).
@@ -200,42 +112,56 @@ struct TrajectorySummary {
   StallReason stall_reason = StallReason::kNone;  ///< kNone unless stalled.
 };
 
+/// Receives every control step of Simulator::Run as it happens, e.g. to
+/// record, draw or stream a trajectory. The simulator itself allocates
+/// nothing to call it; what an implementation does is its own business.
+template <int D>
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  /// After each control step, with what it did (`info.x` is the state it
+  /// started from).
+  virtual void OnStep(const StepInfo<D>& info) = 0;
+  /// Once at the end of the run, with Probe() at the final state (the last
+  /// finite one if f turned non-finite).
+  virtual void OnFinish(const StepInfo<D>& last) { (void)last; }
+};
+
+/// A StepObserver that records every state (the final one included) as
+/// TrajectorySamples; it allocates as the vector grows.
+template <int D>
+class TrajectoryRecorder : public StepObserver<D> {
+ public:
+  /// Appends to *samples (not owned, must outlive the recorder).
+  explicit TrajectoryRecorder(std::vector<TrajectorySample>* samples)
+      : samples_(samples) {}
+  void OnStep(const StepInfo<D>& info) override;
+  void OnFinish(const StepInfo<D>& last) override;
+
+ private:
+  std::vector<TrajectorySample>* samples_;
+};
+
 /// Integrates the modulated DS xdot = M(x) (f(t, x) - v_o) + v_o of a
 /// Modulator (Table 1) from a start state with a fixed step dt.
 ///
-/// Boundary-safe stepping: a step from x to x + Delta is accepted when, for
-/// every obstacle k with Gamma_k(x) >= 1, both Gamma_k(x + Delta) >= 1 and
-/// Gamma_k(x + Delta / 2) >= 1 (the midpoint catches a step that would jump
-/// across a thin obstacle). Otherwise the step counts as a clip: an RK4
-/// step is first replaced by the Euler step dt xdot(x) (on a boundary the
-/// modulated velocity is tangent, Theorem 2, so the Euler step slides along
-/// a convex obstacle where RK4's error can point inwards and block every
-/// fraction of its own step), and the step is then shortened to
-/// x + s Delta, with s the largest fraction found by bisection (to 1e-12
-/// relative) that passes the test; time still advances by dt. Hence no
-/// recorded state of a trajectory that starts
-/// outside every obstacle ever has Gamma < 1, whatever dt (the paper
-/// needed dt = 0.01 s; see the tests for dt = 0.05 s). A start inside an
-/// obstacle is left by the Modulator's InteriorPolicy; that obstacle is
-/// constrained from the first state outside it on.
+/// Each control step, from the state x at time t:
+/// 1. f(t, x) and xdot(x) (ModulatedField); a non-finite f stops here.
+/// 2. Algorithm 1: a running escape ends by line 7 (EscapeController); a
+///    new one starts on a stall (StallDetector), unless suspended.
+/// 3. The step: while escaping, x + alpha e dt; else the Euler step
+///    x + dt xdot (Eq. 3) or an RK4 step split where stiff (Rk4Stepper).
+///    Every step and substep is boundary-safe (BoundarySafeStep), so no
+///    recorded state of a trajectory that starts outside every obstacle
+///    ever has Gamma < 1, whatever dt (the paper needed dt = 0.01 s; see
+///    the tests for dt = 0.05 s). A clipped escape step may turn the escape
+///    round or end it. A start inside an obstacle is left by the
+///    Modulator's InteriorPolicy; that obstacle is constrained from the
+///    first state outside it on.
+/// 4. The step is recorded for the stall tests; t advances by dt.
 ///
-/// RK4 step subdivision: the stages k1..k4 of a step from x over h are
-/// consistent when |k1 + 2 k2 + 2 k3 + k4| >= 1/2 (|k1| + 2 |k2| + 2 |k3|
-/// + |k4|): for a field that is smooth at the scale of the step they are
-/// nearly parallel and the ratio is ~1. Where the field is stiff at that
-/// scale (e.g. a thin boundary layer: a superquadric with e1 = 0.1 has
-/// Gamma ~ r^20, so Gamma falls from 1.45 to 1 within ~1 mm; a stage point
-/// then lands inside the obstacle, where the InteriorPolicy pushes back),
-/// the stages cancel and the weighted mean becomes a spurious fixed point
-/// of the RK4 map: the state freezes although xdot(x) is large. A step
-/// with inconsistent stages (and not an escape step) is therefore split:
-/// the interval is integrated by substeps of h / 2, each checked the same
-/// way and halved again, down to dt / 2^max_halvings; after a consistent
-/// substep the size doubles back where it is aligned. Each substep is
-/// boundary-safe on its own (as below). The substeps count in
-/// TrajectorySummary::substeps; a step still inconsistent at the finest
-/// substep is `unresolved` (StepInfo). The time still advances by dt per
-/// step; a step whose stages agree is exactly the classic RK4 step.
+/// Obstacles may move between steps (mutable_modulator(): SetPose,
+/// set_velocity), and the target too (mutable_dynamics().SetTarget).
 ///
 /// Step() is the control step of a real-time loop: it allocates nothing
 /// (Vec<D> storage is inline; the DS and Modulator allocate nothing).
@@ -246,7 +172,8 @@ class Simulator {
   using Vector = Vec<D>;
 
   /// @throws std::invalid_argument if dynamics is null, the dimensions of
-  ///   the DS, the Modulator and D disagree, or the options are invalid.
+  ///   the DS, the Modulator and D disagree, or the options are invalid
+  ///   (message `SimulationOptions: <field>: <problem>`).
   Simulator(std::unique_ptr<Dynamics> dynamics, Modulator<D> modulator,
             SimulationOptions options = {});
 
@@ -264,101 +191,73 @@ class Simulator {
   /// @throws std::invalid_argument on a wrong size or non-finite entries.
   void Reset(const Vector& start, double t0 = 0.0);
 
-  /// One control step of dt from the current state (see the class comment
-  /// and EscapeOptions). Allocates nothing.
+  /// One control step of dt from the current state (see the class
+  /// comment). Allocates nothing.
   StepInfo<D> Step();
 
   const Vector& state() const { return x_; }
   double time() const { return t_; }
   long steps() const { return steps_; }
-  int escapes() const { return escapes_; }
+  int escapes() const { return escape_.escapes(); }
   long clips() const { return clips_; }
   /// Substeps taken by split steps since Reset.
   long substeps() const { return substeps_; }
-  bool escaping() const { return escaping_; }
+  bool escaping() const { return escape_.active(); }
 
   /// |x - xi*| < tolerance at the current state.
   bool Reached() const;
 
-  /// The modulated velocity at the current state, its gamma_min, and
-  /// whether it is a stall (see EscapeOptions); `finite` false if f is not.
+  /// The modulated velocity at the current state and its gamma_min;
+  /// `finite` false if f is not.
   StepInfo<D> Probe() const;
 
   /// Reset(start), then Step() until the target is reached, f turns
-  /// non-finite, or `duration` has elapsed. Records every state (the final
-  /// one included) in `samples` when non-null.
+  /// non-finite, or `duration` has elapsed; every step goes to `observer`
+  /// when non-null (OnStep, then OnFinish with the final state).
   /// @throws std::invalid_argument as Reset.
   TrajectorySummary Run(const Vector& start,
-                        std::vector<TrajectorySample>* samples = nullptr);
+                        StepObserver<D>* observer = nullptr);
+
+  /// Run, recording every state (the final one included) into *samples
+  /// (cleared first) with a TrajectoryRecorder.
+  TrajectorySummary Run(const Vector& start,
+                        std::vector<TrajectorySample>* samples);
 
  private:
-  // f(t, x) and the modulated velocity; false if f is not finite.
-  bool Field(double t, const Vector& x, Vector* f, Modulated<D>* m) const;
-  bool IsStall(const Vector& x, const Vector& f, const Modulated<D>& m) const;
-  // True if the state has oscillated in place over the last window (of
-  // DS-driven motion only, unless with_escapes).
-  bool IsChattering(const Vector& x, bool with_escapes) const;
-  // True if, over the last window, the state moved a path of at most
-  // chatter_ratio * |v| * window time (v: the velocity at x).
-  bool IsFrozen(const Vector& v) const;
-  // Classic RK4 stages over h from (t, y) with k1 = k1_ given; the
-  // increment in delta_. False if f turned non-finite. *consistent: the
-  // stages agree (see the class comment).
-  bool Rk4(double t, const Vector& y, double h, bool* consistent);
-  // Integrates [t_, t_ + dt] from x_ by split RK4 substeps into x_ (see the
-  // class comment). False if f turned non-finite.
-  bool SplitStep(StepInfo<D>* info);
-  // Unit outward normal of obstacle k at x.
-  Vector UnitNormal(int k, const Vector& x) const;
-  // Tangent part of v at the unit normal n, normalised; false if tiny.
-  static bool TangentDirection(const Vector& n, const Vector& v, Vector* e);
-  void StartEscape(const Vector& x, int closest);
-  void EndEscape();
-  // Largest fraction s in [0, 1] of delta that keeps x outside (see class).
-  double SafeFraction(const Vector& x, const Vector& delta) const;
-  // The safe fraction of the step delta_ (h seconds) from y; sets *clipped
-  // if it is below 1, and then, for an RK4 step (`rk4`), first replaces
-  // delta_ by the Euler step h k1_.
-  double SafeStepFraction(const Vector& y, double h, bool rk4, bool* clipped);
-  bool StaysOutside(const Vector& y) const;
+  ModulatedField<D> field() const { return {*dynamics_, modulator_}; }
+  // Moves x_ by delta_ (dt seconds of an Euler or escape step), shortened
+  // to its safe fraction; false (x_ kept) if the step is not finite.
+  bool SafeMove(StepInfo<D>* info, double* fraction);
+  // Why a trajectory that is neither reached nor non-finite ended where it
+  // is (kNone: it is running).
+  StallReason FinalStallReason();
 
   std::unique_ptr<Dynamics> dynamics_;
   Modulator<D> modulator_;
   SimulationOptions options_;
-  int dimension_ = 0;
 
+  BoundarySafeStep<D> safe_;
+  Rk4Stepper<D> rk4_;
+  StallDetector<D> stall_;
+  EscapeController<D> escape_;
+
+  int dimension_ = 0;
   Vector x_;
   double t0_ = 0.0;
   double t_ = 0.0;
   long steps_ = 0;
-  int escapes_ = 0;
   long clips_ = 0;
   long substeps_ = 0;
   long last_unresolved_step_ = -1;  // steps_ of the last unresolved step
-  bool escaping_ = false;
-  bool has_escape_direction_ = false;
-  bool escape_flipped_ = false;  // the running escape was blocked once
-  long no_escape_before_ = 0;    // steps_ before which no escape starts
-  Vector escape_direction_;      // unit tangent e of the current/last escape
-  Vector escape_start_;          // the state where that escape began
-  // The box spanned by every escape start of the run, and how many
-  // escapes in a row began inside it (grown by alpha stall_window).
-  Vector escape_lo_, escape_hi_;
-  int repeated_escapes_ = 0;
-
-  // The last `window_` pre-step states and step lengths (ring buffers).
-  int window_ = 1;
-  int head_ = 0;
-  int filled_ = 0;      // steps recorded since the last escape ended
-  int filled_all_ = 0;  // steps recorded since Reset
-  std::vector<Vector> past_x_;
-  std::vector<double> past_step_;
 
   // Scratch, sized once.
-  mutable std::vector<char> outside_;  // Gamma_k(x) >= 1 at the step start
-  mutable Vector f_, k1_, k2_, k3_, k4_, y_, delta_, z_;
+  mutable Vector f_;
+  Vector delta_;
 };
 
+extern template class TrajectoryRecorder<2>;
+extern template class TrajectoryRecorder<3>;
+extern template class TrajectoryRecorder<Eigen::Dynamic>;
 extern template class Simulator<2>;
 extern template class Simulator<3>;
 extern template class Simulator<Eigen::Dynamic>;

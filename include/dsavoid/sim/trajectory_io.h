@@ -19,11 +19,27 @@ namespace dsavoid {
 std::string FormatTrajectoriesCsv(const SceneSimulation& simulation);
 
 /// JSON, one trajectory object per line, numbers round-trip exact:
-/// `{"trajectories":[{"start":[..],"final":[..],"reached":true,
-/// "stalled":false,"time":s,"steps":n,"min_gamma":g,"escapes":n,
-/// "clips":n}, ...]}`, keys in this order, one object per start. `time` is
-/// the time of the final state in s; `min_gamma` is null when the scene has
-/// no obstacles (+inf has no JSON form).
+///
+///     {"trajectories": [
+///       {"start":[..],"final":[..],"status":"reached","reached":true,
+///        "stalled":false,"time":s,"steps":n,"min_gamma":g,"escapes":n,
+///        "clips":n,"substeps":n,"stall_reason":null},
+///       ...
+///     ]}
+///
+/// one object per start, keys in this order:
+/// - `start`, `final`: the start and final states (d numbers each);
+/// - `status`: how it ended (TrajectoryStatusName): "reached",
+///   "stalled", "non_finite" (f turned non-finite; `final` is the last
+///   finite state) or "running" (still moving when `duration` ran out);
+/// - `reached`, `stalled`: status == "reached", status == "stalled";
+/// - `time`: the time of the final state in s; `steps`: control steps;
+/// - `min_gamma`: the smallest Gamma_min over all states, null when the
+///   scene has no obstacles (+inf has no JSON form);
+/// - `escapes`: Algorithm 1 episodes; `clips`: steps shortened by the
+///   boundary-safe stepping; `substeps`: substeps of split RK4 steps;
+/// - `stall_reason`: null unless stalled, else "boundary" or "unresolved"
+///   (StallReasonName).
 std::string FormatSummaryJson(const std::vector<TrajectorySummary>& summaries);
 
 }  // namespace dsavoid

@@ -1,0 +1,117 @@
+#pragma once
+/// @file
+/// The Algorithm 1 escape controller (paper Sec. 4): which tangent an escape
+/// follows, when it ends, when it turns round or gives up, and whether a
+/// run keeps escaping from the same spots. When an escape starts is the
+/// StallDetector's question; the options are EscapeOptions
+/// (io/simulation_options.h).
+
+#include "dsavoid/core/obstacle.h"
+#include "dsavoid/core/types.h"
+#include "dsavoid/io/simulation_options.h"
+
+namespace dsavoid {
+
+/// The unit outward normal n of `obstacle` at x (W frame); where the
+/// gradient vanishes or is not finite (the reference point), the first axis
+/// of the obstacle frame.
+template <int D>
+Vec<D> UnitNormal(const Obstacle<D>& obstacle, const Vec<D>& x);
+
+/// The tangent part v - (n . v) n of v at the unit normal n, normalised,
+/// into *e; false (e unspecified) if it is shorter than 1e-6 |v|.
+template <int D>
+bool TangentDirection(const Vec<D>& n, const Vec<D>& v, Vec<D>* e);
+
+/// The state of Algorithm 1 over one trajectory.
+///
+/// Choice of e at Start: the previous escape's direction if it still has a
+/// tangent part (so repeated stalls in one basin keep going the same way),
+/// turned round if that escape was not blocked and the new stall is less
+/// than one escape step (alpha dt) ahead of where it began along it (the
+/// flow led back into the same basin, e.g. from the crease of a local
+/// minimum next to a second obstacle); else the tangent part of (xi* - x);
+/// else the first basis vector e_1 of the paper's Eq. (14) (pivot at the
+/// largest |n_j|). While an escape runs, e is re-projected onto the tangent
+/// plane at each step (Velocity), so the direction stays consistent as n
+/// turns along the boundary. It is flipped only when the boundary-safe
+/// stepping blocks it (less than 1% of the escape step is possible, e.g.
+/// against a second obstacle); blocked both ways, the escape gives up and
+/// no new one starts for one chatter window (a concave union such as
+/// Fig. 8d is beyond Algorithm 1, as the paper's Sec. 9 says).
+///
+/// Cycling: each escape start is compared with the box spanned by the
+/// earlier ones, grown by alpha stall_window; the run is cycling when the
+/// last three escapes each began in it and the state lies in it too (the
+/// flow keeps leading back into the same basins).
+///
+/// Allocates nothing (Vec<D> storage is inline). Not thread-safe.
+template <int D>
+class EscapeController {
+ public:
+  using Vector = Vec<D>;
+
+  /// @pre options.IsValid(nullptr).
+  EscapeController(const SimulationOptions& options, int d);
+
+  /// Forgets every escape (a new trajectory).
+  void Reset();
+
+  /// An escape is running.
+  bool active() const { return active_; }
+  /// Escapes started since Reset.
+  int escapes() const { return escapes_; }
+  /// No escape may start at control step `step` (after giving up).
+  bool Suspended(long step) const { return step < no_escape_before_; }
+
+  /// Algorithm 1, line 7, for the running escape at a state with unit
+  /// normal n, modulated velocity xdot, nominal speed |f| = f_norm and
+  /// gamma_min: e . xdot > 0 or n . xdot > 0 (to 1e-9 |f|) with
+  /// |xdot| >= resume_speed_ratio |f|; or the state has left the boundary
+  /// layer (gamma_min > 1 + stall_gamma).
+  bool ShouldEnd(const Vector& n, const Vector& xdot, double f_norm,
+                 double gamma_min) const;
+
+  /// Starts an escape at x with unit normal n of the closest obstacle,
+  /// toward `target` if no earlier direction applies (see the class).
+  void Start(const Vector& x, const Vector& n, const Vector& target);
+  /// Ends the running escape.
+  void End() { active_ = false; }
+
+  /// The escape velocity alpha e at a state with unit normal n, after
+  /// re-projecting e onto its tangent plane. @pre active().
+  Vector Velocity(const Vector& n);
+
+  /// The escape step of control step `step` was shortened to the fraction s
+  /// of itself; `window` is the chatter window in steps. Below 1% it is
+  /// blocked: the first time e turns round, the second time the escape
+  /// gives up (ends, forgets its direction, suspends new escapes for
+  /// `window` steps). @return true if the escape ended.
+  bool OnClipped(double s, long step, int window);
+
+  /// The run is cycling at x (see the class).
+  bool Cycling(const Vector& x) const;
+
+ private:
+  bool InBox(const Vector& x) const;
+
+  EscapeOptions options_;
+  double dt_ = 0.0;
+  bool active_ = false;
+  int escapes_ = 0;
+  bool has_direction_ = false;
+  bool flipped_ = false;       // the running escape was blocked once
+  long no_escape_before_ = 0;  // control step before which none starts
+  Vector direction_;           // unit tangent e of the current/last escape
+  Vector start_;               // the state where that escape began
+  // The box spanned by every escape start of the run, and how many
+  // escapes in a row began inside it (grown by alpha stall_window).
+  Vector lo_, hi_;
+  int repeated_ = 0;
+};
+
+extern template class EscapeController<2>;
+extern template class EscapeController<3>;
+extern template class EscapeController<Eigen::Dynamic>;
+
+}  // namespace dsavoid

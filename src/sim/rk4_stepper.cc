@@ -1,0 +1,126 @@
+#include "dsavoid/sim/rk4_stepper.h"
+
+#include <algorithm>
+
+namespace dsavoid {
+namespace {
+
+// RK4 stages are consistent when |sum w_i k_i| >= this * sum w_i |k_i|.
+constexpr double kMinStageAgreement = 0.5;
+
+}  // namespace
+
+template <int D>
+Rk4Stepper<D>::Rk4Stepper(int d, int max_halvings)
+    : max_halvings_(max_halvings) {
+  f_ = k1_ = k2_ = k3_ = k4_ = z_ = delta_ = Vector::Zero(d);
+}
+
+template <int D>
+bool Rk4Stepper<D>::Stages(const ModulatedField<D>& field, double t,
+                           const Vector& y, double h, bool* consistent) {
+  Modulated<D> m;
+  z_ = y + (0.5 * h) * k1_;
+  if (!field.Evaluate(t + 0.5 * h, z_, &f_, &m)) return false;
+  k2_ = m.velocity;
+  z_ = y + (0.5 * h) * k2_;
+  if (!field.Evaluate(t + 0.5 * h, z_, &f_, &m)) return false;
+  k3_ = m.velocity;
+  z_ = y + h * k3_;
+  if (!field.Evaluate(t + h, z_, &f_, &m)) return false;
+  k4_ = m.velocity;
+  delta_ = (h / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+  const double spread =
+      k1_.norm() + 2.0 * k2_.norm() + 2.0 * k3_.norm() + k4_.norm();
+  *consistent = !(delta_.norm() * 6.0 < kMinStageAgreement * h * spread);
+  return true;
+}
+
+template <int D>
+double Rk4Stepper<D>::SafeFraction(const Modulator<D>& modulator,
+                                   BoundarySafeStep<D>* safe, const Vector& y,
+                                   double h, bool* clipped) {
+  double s = safe->Fraction(modulator, y, delta_);
+  if (s < 1.0) {
+    *clipped = true;
+    // RK4's error may point inwards where the exact flow slides along
+    // the boundary, and then no fraction of the step is safe; the Euler
+    // step follows the tangent there (Theorem 2) and stays outside.
+    delta_ = h * k1_;
+    s = safe->Fraction(modulator, y, delta_);
+  }
+  return s;
+}
+
+template <int D>
+bool Rk4Stepper<D>::Split(const ModulatedField<D>& field,
+                          BoundarySafeStep<D>* safe, double t0, double dt,
+                          Vector* x, Rk4StepResult* result) {
+  // Time in units of the finest substep dt / 2^max_halvings.
+  const long units = 1L << max_halvings_;
+  const double unit = dt / static_cast<double>(units);
+  long done = 0;
+  long size = units / 2;
+  Vector y = *x;  // inline storage: no allocation for D = 2, 3, <= 16
+  bool have_k1 = true;  // k1_ is the field at *x, from the whole step
+  while (done < units) {
+    size = std::min(size, units - done);
+    const double t = t0 + done * unit;
+    const double h = size * unit;
+    if (!have_k1) {
+      Modulated<D> m;
+      if (!field.Evaluate(t, y, &f_, &m)) return false;
+      k1_ = m.velocity;
+      have_k1 = true;
+    }
+    bool consistent = true;
+    if (!Stages(field, t, y, h, &consistent)) return false;
+    if (!consistent && size > 1) {
+      size /= 2;
+      continue;
+    }
+    if (!consistent) result->unresolved = true;
+    const double s =
+        SafeFraction(field.modulator(), safe, y, h, &result->clipped);
+    y += s * delta_;
+    have_k1 = false;
+    done += size;
+    ++result->substeps;
+    if (consistent && size < units / 2 && done % (2 * size) == 0) size *= 2;
+  }
+  *x = y;
+  return true;
+}
+
+template <int D>
+Rk4StepResult Rk4Stepper<D>::Step(const ModulatedField<D>& field,
+                                  BoundarySafeStep<D>* safe, double t,
+                                  double dt, const Vector& k1, Vector* x) {
+  Rk4StepResult result;
+  k1_ = k1;
+  bool consistent = true;
+  if (!Stages(field, t, *x, dt, &consistent)) {
+    result.finite = false;
+    return result;
+  }
+  if (!consistent && max_halvings_ > 0) {
+    // The stages disagree: integrate the step by finer substeps.
+    result.finite = Split(field, safe, t, dt, x, &result);  // *x kept if not
+    return result;
+  }
+  result.unresolved = !consistent;
+  if (!delta_.allFinite() || !(*x + delta_).allFinite()) {
+    result.finite = false;
+    return result;
+  }
+  const double s = SafeFraction(field.modulator(), safe, *x, dt,
+                                &result.clipped);
+  *x += s * delta_;
+  return result;
+}
+
+template class Rk4Stepper<2>;
+template class Rk4Stepper<3>;
+template class Rk4Stepper<Eigen::Dynamic>;
+
+}  // namespace dsavoid
