@@ -222,32 +222,32 @@ simulation:
   EXPECT_EQ(scene.modulation.interior_policy, InteriorPolicy::kClamp);
   ASSERT_TRUE(scene.simulation.has_value());
   const SimulationSpec& sim = *scene.simulation;
-  EXPECT_EQ(sim.dt, 0.05);
-  EXPECT_EQ(sim.duration, 10.0);
-  EXPECT_EQ(sim.integrator, Integrator::kEuler);
+  EXPECT_EQ(sim.options.dt, 0.05);
+  EXPECT_EQ(sim.options.duration, 10.0);
+  EXPECT_EQ(sim.options.integrator, Integrator::kEuler);
   ASSERT_EQ(sim.starts.size(), 2u);
   EXPECT_TRUE(sim.starts[1].isApprox(Eigen::Vector2d(-6, 1.5)));
-  EXPECT_EQ(sim.tolerance, 0.02);
-  EXPECT_EQ(sim.max_halvings, 3);
-  EXPECT_FALSE(sim.escape.enabled);
-  EXPECT_EQ(sim.escape.alpha, 0.25);
-  EXPECT_EQ(sim.escape.stall_speed_ratio, 0.02);
-  EXPECT_EQ(sim.escape.stall_gamma, 0.2);
-  EXPECT_EQ(sim.escape.resume_speed_ratio, 0.3);
-  EXPECT_EQ(sim.escape.stall_window, 1.0);
-  EXPECT_EQ(sim.escape.chatter_ratio, 0.05);
+  EXPECT_EQ(sim.options.tolerance, 0.02);
+  EXPECT_EQ(sim.options.max_halvings, 3);
+  EXPECT_FALSE(sim.options.escape.enabled);
+  EXPECT_EQ(sim.options.escape.alpha, 0.25);
+  EXPECT_EQ(sim.options.escape.stall_speed_ratio, 0.02);
+  EXPECT_EQ(sim.options.escape.stall_gamma, 0.2);
+  EXPECT_EQ(sim.options.escape.resume_speed_ratio, 0.3);
+  EXPECT_EQ(sim.options.escape.stall_window, 1.0);
+  EXPECT_EQ(sim.options.escape.chatter_ratio, 0.05);
 
   const Scene defaults = ParseScene(
       "dimension: 2\nds: {type: linear, gain: 1}\nsimulation: {}\n", "s.yaml");
   ASSERT_TRUE(defaults.simulation.has_value());
-  EXPECT_EQ(defaults.simulation->dt, 0.01);
-  EXPECT_EQ(defaults.simulation->duration, 20.0);
-  EXPECT_EQ(defaults.simulation->integrator, Integrator::kRk4);
+  EXPECT_EQ(defaults.simulation->options.dt, 0.01);
+  EXPECT_EQ(defaults.simulation->options.duration, 20.0);
+  EXPECT_EQ(defaults.simulation->options.integrator, Integrator::kRk4);
   EXPECT_TRUE(defaults.simulation->starts.empty());
-  EXPECT_EQ(defaults.simulation->tolerance, 0.01);
-  EXPECT_EQ(defaults.simulation->max_halvings, 6);
-  EXPECT_TRUE(defaults.simulation->escape.enabled);
-  EXPECT_EQ(defaults.simulation->escape.alpha, 0.5);
+  EXPECT_EQ(defaults.simulation->options.tolerance, 0.01);
+  EXPECT_EQ(defaults.simulation->options.max_halvings, 6);
+  EXPECT_TRUE(defaults.simulation->options.escape.enabled);
+  EXPECT_EQ(defaults.simulation->options.escape.alpha, 0.5);
 }
 
 // --- bad input: every message is "<file>: <field path>: <problem>" --------
@@ -410,49 +410,66 @@ TEST(SceneErrorTest, ValuesOutOfRange) {
             "scene.yaml: version: only version 1 is supported, got 2");
 }
 
+// Every limit of SimulationOptions::IsValid, once, with the field path the
+// reader adds.
 TEST(SceneErrorTest, SimulationValues) {
   const std::string head = "dimension: 2\nds: {type: linear, gain: 1}\n";
-  EXPECT_EQ(ErrorOf(head + "simulation: {dt: 0}"),
-            "scene.yaml: simulation.dt: must be > 0, got 0");
-  EXPECT_EQ(ErrorOf(head + "simulation: {duration: -1}"),
-            "scene.yaml: simulation.duration: must be > 0, got -1");
-  EXPECT_EQ(ErrorOf(head + "simulation: {dt: 2, duration: 1}"),
-            "scene.yaml: simulation.dt: dt must be <= duration (1), got 2");
-  EXPECT_EQ(ErrorOf(head + "simulation: {dt: 0.0000152587890625, duration: "
-                           "4096}"),
+  const auto error = [&head](const std::string& simulation) {
+    return ErrorOf(head + "simulation: " + simulation);
+  };
+  EXPECT_EQ(error("{dt: 0}"),
+            "scene.yaml: simulation.dt: must be finite and > 0, got 0");
+  EXPECT_EQ(error("{duration: -1}"),
+            "scene.yaml: simulation.duration: must be finite and > 0, got -1");
+  EXPECT_EQ(error("{dt: 2, duration: 1}"),
+            "scene.yaml: simulation.dt: must be <= duration (1), got 2");
+  EXPECT_EQ(error("{dt: 0.0000152587890625, duration: 4096}"),
             "scene.yaml: simulation.dt: duration / dt must be at most 1e8 "
             "steps, got 268435456");
-  EXPECT_EQ(ErrorOf(head + "simulation: {integrator: rk45}"),
+  EXPECT_EQ(error("{integrator: rk45}"),
             "scene.yaml: simulation.integrator: unknown integrator 'rk45' "
             "(expected euler or rk4)");
-  EXPECT_EQ(ErrorOf(head + "simulation: {tolerance: 0}"),
-            "scene.yaml: simulation.tolerance: must be > 0, got 0");
-  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {alpha: 0}}"),
-            "scene.yaml: simulation.escape.alpha: must be > 0, got 0");
-  EXPECT_EQ(ErrorOf(head + "simulation: {max_halvings: 21}"),
+  EXPECT_EQ(error("{tolerance: 0}"),
+            "scene.yaml: simulation.tolerance: must be finite and > 0, got 0");
+  EXPECT_EQ(error("{max_halvings: 21}"),
             "scene.yaml: simulation.max_halvings: must be within 0..20, got "
             "21");
-  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {stall_speed_ratio: 1}}"),
-            "scene.yaml: simulation.escape.stall_speed_ratio: must be < 1, "
-            "got 1");
-  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {chatter_ratio: -0.1}}"),
-            "scene.yaml: simulation.escape.chatter_ratio: must be > 0, got "
-            "-0.1");
-  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {resume_speed_ratio: 1.5}}"),
-            "scene.yaml: simulation.escape.resume_speed_ratio: must be <= 1, "
-            "got 1.5");
-  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {stall_gamma: .nan}}"),
+  EXPECT_EQ(error("{max_halvings: -1}"),
+            "scene.yaml: simulation.max_halvings: must be within 0..20, got "
+            "-1");
+  EXPECT_EQ(error("{escape: {alpha: 0}}"),
+            "scene.yaml: simulation.escape.alpha: must be finite and > 0, got "
+            "0");
+  EXPECT_EQ(error("{escape: {stall_speed_ratio: 1}}"),
+            "scene.yaml: simulation.escape.stall_speed_ratio: must be in "
+            "(0, 1), got 1");
+  EXPECT_EQ(error("{escape: {stall_gamma: -1}}"),
+            "scene.yaml: simulation.escape.stall_gamma: must be finite and > "
+            "0, got -1");
+  EXPECT_EQ(error("{escape: {stall_gamma: .nan}}"),
             "scene.yaml: simulation.escape.stall_gamma: must be a finite "
             "number, got '.nan'");
-  EXPECT_EQ(ErrorOf(head + "simulation: {dt: 0.01, escape: {stall_window: "
-                           "200}}"),
-            "scene.yaml: simulation.escape.stall_window: must be at most "
-            "10^4 steps (dt = 0.01), got 200");
-  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {stall_speed_ratio: 0.5, "
-                           "resume_speed_ratio: 0.2}}"),
-            "scene.yaml: simulation.escape: resume_speed_ratio (0.2) must be "
-            ">= stall_speed_ratio (0.5)");
-  EXPECT_EQ(ErrorOf(head + "simulation: {escape: {enabled: 1}}"),
+  EXPECT_EQ(error("{escape: {resume_speed_ratio: 1.5}}"),
+            "scene.yaml: simulation.escape.resume_speed_ratio: must be in "
+            "[stall_speed_ratio (0.01), 1], got 1.5");
+  EXPECT_EQ(error("{escape: {stall_speed_ratio: 0.5, resume_speed_ratio: "
+                  "0.2}}"),
+            "scene.yaml: simulation.escape.resume_speed_ratio: must be in "
+            "[stall_speed_ratio (0.5), 1], got 0.2");
+  EXPECT_EQ(error("{escape: {stall_window: 0}}"),
+            "scene.yaml: simulation.escape.stall_window: must be finite and > "
+            "0, got 0");
+  EXPECT_EQ(error("{escape: {chatter_ratio: -0.1}}"),
+            "scene.yaml: simulation.escape.chatter_ratio: must be in (0, 1), "
+            "got -0.1");
+  // The window the Simulator used to clamp silently: 2 to 10^4 steps.
+  EXPECT_EQ(error("{dt: 0.01, escape: {stall_window: 200}}"),
+            "scene.yaml: simulation.escape.stall_window: must span 2 to 10^4 "
+            "steps of dt (0.01 s), got 200 s (20000 steps)");
+  EXPECT_EQ(error("{dt: 0.01, escape: {stall_window: 0.01}}"),
+            "scene.yaml: simulation.escape.stall_window: must span 2 to 10^4 "
+            "steps of dt (0.01 s), got 0.01 s (1 steps)");
+  EXPECT_EQ(error("{escape: {enabled: 1}}"),
             "scene.yaml: simulation.escape.enabled: must be true or false, "
             "got '1'");
 }

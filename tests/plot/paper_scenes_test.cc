@@ -54,7 +54,7 @@ TEST_P(PaperSceneTest, StaysOutsideAtFiveTimesTheStep) {
   const Scene scene = LoadScene(GetParam());
   ASSERT_TRUE(scene.simulation.has_value());
   SimulationSpec spec = *scene.simulation;
-  spec.dt = 0.05;
+  spec.options.dt = 0.05;
   const SceneSimulation run = SimulateScene(scene, spec);
   for (size_t k = 0; k < run.summaries.size(); ++k) {
     EXPECT_GE(run.summaries[k].min_gamma, 1.0) << GetParam() << ", start " << k;

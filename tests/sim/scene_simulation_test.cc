@@ -129,9 +129,9 @@ ds: {type: linear, target: [3, 0], gain: 1}
   EXPECT_EQ(ErrorOf<SceneError>([&] { SimulateScene(scene, spec); }),
             "f.yaml: simulation.starts[1]: needs 2 numbers, got 3");
   spec = *scene.simulation;
-  spec.dt = -1;
+  spec.options.dt = -1;
   EXPECT_EQ(ErrorOf<SceneError>([&] { SimulateScene(scene, spec); }),
-            "f.yaml: simulation: dt must be finite and > 0, got -1.000000");
+            "f.yaml: simulation.dt: must be finite and > 0, got -1");
 }
 
 }  // namespace

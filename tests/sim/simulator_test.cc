@@ -562,7 +562,7 @@ TEST(SimulatorTest, Seed6TabletopReachesEveryTargetWithEuler) {
   dir = dir.substr(0, dir.find_last_of('/') + 1);
   const Scene scene = LoadScene(dir + "data/tabletop_seed6.yaml");
   SimulationSpec spec = *scene.simulation;
-  spec.integrator = Integrator::kEuler;
+  spec.options.integrator = Integrator::kEuler;
   const SceneSimulation run = SimulateScene(scene, spec);
   ASSERT_EQ(run.summaries.size(), 4u);
   for (size_t i = 0; i < run.summaries.size(); ++i) {
@@ -579,6 +579,7 @@ TEST(SimulatorTest, Seed6TabletopReachesEveryTargetWithEuler) {
   }
 }
 
+// The limits themselves are tested once, in tests/io/scene_test.cc.
 TEST(SimulatorTest, BadArgumentsThrowClearly) {
   SimulationOptions options;
   options.dt = 0.0;
@@ -586,55 +587,7 @@ TEST(SimulatorTest, BadArgumentsThrowClearly) {
               SphereSimulator(1.0, options,
                               LinearDynamics::FromGain(V({1, 1}), V({0, 0})));
             }),
-            "SimulationOptions: dt must be finite and > 0, got 0.000000");
-  std::string why;
-  options = {};
-  options.duration = -1.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "duration must be finite and > 0, got -1.000000");
-  options = {};
-  options.tolerance = NAN;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "tolerance must be finite and > 0, got nan");
-  options = {};
-  options.dt = 1e-12;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "duration / dt must be at most 1e9 steps");
-  options = {};
-  options.max_halvings = 21;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "max_halvings must be in [0, 20], got 21");
-  options.max_halvings = -1;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "max_halvings must be in [0, 20], got -1");
-  options = {};
-  options.escape.alpha = 0.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "escape.alpha must be finite and > 0, got 0.000000");
-  options = {};
-  options.escape.stall_speed_ratio = 1.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "escape.stall_speed_ratio must be in (0, 1), got 1.000000");
-  options = {};
-  options.escape.resume_speed_ratio = 0.001;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why,
-            "escape.resume_speed_ratio must be in [stall_speed_ratio, 1], got "
-            "0.001000");
-  options = {};
-  options.escape.stall_window = 0.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "escape.stall_window must be finite and > 0, got 0.000000");
-  options = {};
-  options.escape.chatter_ratio = 0.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "escape.chatter_ratio must be in (0, 1), got 0.000000");
-  options = {};
-  options.escape.stall_gamma = -1.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "escape.stall_gamma must be finite and > 0, got -1.000000");
-  EXPECT_TRUE(SimulationOptions{}.IsValid(&why));
-
+            "SimulationOptions: dt: must be finite and > 0, got 0");
   EXPECT_THAT(ErrorOf<std::invalid_argument>(
                   [] { Simulator<2>(nullptr, Modulator<2>({})); }),
               ::testing::HasSubstr("dynamics_ != nullptr failed"));
@@ -662,43 +615,7 @@ TEST(SimulatorTest, BadArgumentsThrowClearly) {
       ::testing::HasSubstr("start.allFinite() failed"));
 }
 
-TEST(SimulatorTest, SpecConversionAndStatusNames) {
-  SimulationSpec spec;
-  spec.dt = 0.05;
-  spec.duration = 3.0;
-  spec.integrator = Integrator::kEuler;
-  spec.tolerance = 0.2;
-  spec.escape.enabled = false;
-  spec.escape.alpha = 0.25;
-  // The scene's defaults are the simulator's.
-  const SimulationOptions from_defaults = ToSimulationOptions(spec);
-  const EscapeOptions defaults;
-  EXPECT_EQ(from_defaults.escape.stall_speed_ratio, defaults.stall_speed_ratio);
-  EXPECT_EQ(from_defaults.escape.stall_gamma, defaults.stall_gamma);
-  EXPECT_EQ(from_defaults.escape.resume_speed_ratio,
-            defaults.resume_speed_ratio);
-  EXPECT_EQ(from_defaults.escape.stall_window, defaults.stall_window);
-  EXPECT_EQ(from_defaults.escape.chatter_ratio, defaults.chatter_ratio);
-  EXPECT_EQ(from_defaults.max_halvings, SimulationOptions().max_halvings);
-  spec.escape.stall_speed_ratio = 0.03;
-  spec.escape.stall_gamma = 0.3;
-  spec.escape.resume_speed_ratio = 0.4;
-  spec.escape.stall_window = 2.0;
-  spec.escape.chatter_ratio = 0.07;
-  spec.max_halvings = 2;
-  const SimulationOptions options = ToSimulationOptions(spec);
-  EXPECT_EQ(options.max_halvings, 2);
-  EXPECT_EQ(options.escape.stall_speed_ratio, 0.03);
-  EXPECT_EQ(options.escape.stall_gamma, 0.3);
-  EXPECT_EQ(options.escape.resume_speed_ratio, 0.4);
-  EXPECT_EQ(options.escape.stall_window, 2.0);
-  EXPECT_EQ(options.escape.chatter_ratio, 0.07);
-  EXPECT_EQ(options.dt, 0.05);
-  EXPECT_EQ(options.duration, 3.0);
-  EXPECT_EQ(options.integrator, Integrator::kEuler);
-  EXPECT_EQ(options.tolerance, 0.2);
-  EXPECT_FALSE(options.escape.enabled);
-  EXPECT_EQ(options.escape.alpha, 0.25);
+TEST(SimulatorTest, StatusNames) {
   EXPECT_STREQ(StallReasonName(StallReason::kNone), "none");
   EXPECT_STREQ(StallReasonName(StallReason::kBoundary), "boundary");
   EXPECT_STREQ(StallReasonName(StallReason::kUnresolved), "unresolved");

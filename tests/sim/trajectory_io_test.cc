@@ -73,9 +73,12 @@ TEST(TrajectoryIoTest, SummaryJsonHasTheIssueKeysInOrder) {
     keys.push_back(it.key());
   }
   EXPECT_EQ(keys,
-            (std::vector<std::string>{"start", "final", "reached", "stalled",
-                                      "time", "steps", "min_gamma", "escapes",
-                                      "clips", "substeps", "stall_reason"}));
+            (std::vector<std::string>{"start", "final", "status", "reached",
+                                      "stalled", "time", "steps", "min_gamma",
+                                      "escapes", "clips", "substeps",
+                                      "stall_reason"}));
+  EXPECT_EQ(list[0]["status"], "reached");
+  EXPECT_EQ(list[1]["status"], "stalled");
   EXPECT_EQ(list[0]["start"], nlohmann::ordered_json::parse("[-6.0, 0.0]"));
   EXPECT_EQ(list[0]["final"][1].get<double>(), 1e-17);
   EXPECT_EQ(list[0]["reached"], true);
@@ -93,6 +96,20 @@ TEST(TrajectoryIoTest, SummaryJsonHasTheIssueKeysInOrder) {
   EXPECT_EQ(list[1]["reached"], false);
   EXPECT_EQ(text.back(), '\n');
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 4);  // one per entry
+}
+
+// A non-finite trajectory is told apart from one that ran out of time.
+TEST(TrajectoryIoTest, SummaryStatusOfEveryEnding) {
+  std::vector<TrajectorySummary> summaries(2);
+  summaries[0].status = TrajectoryStatus::kNonFinite;
+  summaries[1].status = TrajectoryStatus::kRunning;
+  for (TrajectorySummary& s : summaries) s.start = s.final_state = V({0, 0});
+  const nlohmann::json json =
+      nlohmann::json::parse(FormatSummaryJson(summaries));
+  EXPECT_EQ(json["trajectories"][0]["status"], "non_finite");
+  EXPECT_EQ(json["trajectories"][1]["status"], "running");
+  EXPECT_EQ(json["trajectories"][0]["reached"], false);
+  EXPECT_EQ(json["trajectories"][0]["stalled"], false);
 }
 
 TEST(TrajectoryIoTest, EmptySummaryIsValidJson) {
