@@ -198,7 +198,7 @@ StepInfo<D> Simulator<D>::Step() {
     }
   } else {
     info.velocity = xdot;
-    const Rk4StepResult r = rk4_.Step(modulated, &safe_, t_, dt, xdot, &x_);
+    const Rk4StepResult r = rk4_.Step(modulated, &safe_, t_, dt, m, &x_);
     info.clipped = r.clipped;
     info.substeps = r.substeps;
     info.unresolved = r.unresolved;

@@ -468,33 +468,48 @@ const std::vector<Vec<3>>& TabletopStarts() {
   return starts;
 }
 
-TEST(SimulatorTest, SteepSuperquadricFreezesUnsplitAndIsFlagged) {
+// Unsplit (the integration before step subdivision), the RK4 stages that
+// land inside froze the state at full speed far above the boundary layer
+// (Gamma ~ 1.45; formerly flagged as an unresolved stall). Stages inside an
+// obstacle that stop the step now give way to the boundary-safe Euler step,
+// so every start reaches, without splitting.
+TEST(SimulatorTest, SteepSuperquadricReachesUnsplit) {
   SimulationOptions options = TabletopOptions();
-  options.max_halvings = 0;  // the integration before step subdivision
+  options.max_halvings = 0;
   Simulator<3> sim = SteepSuperquadricSimulator(options);
-  int frozen = 0;
   for (const Vec<3>& start : TabletopStarts()) {
     std::vector<TrajectorySample> samples;
     const TrajectorySummary result = sim.Run(start, &samples);
-    std::cout << "unsplit from " << start.transpose() << ": "
-              << TrajectoryStatusName(result.status) << " ("
-              << StallReasonName(result.stall_reason) << ") at "
-              << result.final_state.transpose() << ", Gamma "
-              << samples.back().gamma_min << ", speed "
-              << samples.back().v.norm() << "\n";
-    if (result.reached) continue;
-    ++frozen;
-    // Frozen away from the boundary layer, at full modulated speed...
-    EXPECT_GT(samples.back().gamma_min, 1.0 + options.escape.stall_gamma);
-    EXPECT_GT(samples.back().v.norm(), 0.1);
-    EXPECT_LT((samples.back().x - samples[samples.size() - 101].x).norm(),
-              1e-4);
-    // ... and no longer silently: stalled, unresolved.
-    EXPECT_TRUE(result.stalled);
-    EXPECT_EQ(result.stall_reason, StallReason::kUnresolved);
+    EXPECT_TRUE(result.reached)
+        << "unsplit from " << start.transpose() << ": "
+        << TrajectoryStatusName(result.status) << " at "
+        << result.final_state.transpose() << ", Gamma "
+        << samples.back().gamma_min << ", speed " << samples.back().v.norm();
     EXPECT_EQ(result.substeps, 0);
+    for (const TrajectorySample& s : samples) ASSERT_GE(s.gamma_min, 1.0);
   }
-  EXPECT_GE(frozen, 1);
+}
+
+// Away from every obstacle, a DS that is discontinuous across x1 = 1 (a
+// sliding surface) cannot be followed by RK4 at any substep: the stages
+// cancel, the state stops while |f| = 10, and that ends as an unresolved
+// stall, not as a running trajectory.
+TEST(SimulatorTest, StiffFieldAwayFromObstaclesIsAnUnresolvedStall) {
+  for (int halvings : {0, 3}) {
+    SimulationOptions options;
+    options.dt = 0.05;
+    options.duration = 5.0;
+    options.max_halvings = halvings;
+    Simulator<2> sim = SphereSimulator(
+        0.5, options,
+        std::make_unique<ExpressionDynamics>(
+            std::vector<std::string>{"-10 * tanh(1e6 * (x1 - 1))", "0"},
+            V({1, 5})));
+    const TrajectorySummary result = sim.Run(Vec<2>(0.0, 3.0));
+    EXPECT_TRUE(result.stalled) << TrajectoryStatusName(result.status);
+    EXPECT_EQ(result.stall_reason, StallReason::kUnresolved);
+    EXPECT_NEAR(result.final_state[0], 1.0, 0.5);
+  }
 }
 
 TEST(SimulatorTest, SteepSuperquadricIsIntegratedBySubsteps) {

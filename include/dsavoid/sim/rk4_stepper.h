@@ -35,6 +35,19 @@ struct Rk4StepResult {
 /// `unresolved`. Time advances by dt per control step; a step whose stages
 /// agree is exactly the classic RK4 step.
 ///
+/// Stages inside an obstacle: a step from a state outside every obstacle
+/// whose stage point y + h k3 (or y + h/2 k_i) lands inside one samples the
+/// Modulator's InteriorPolicy, which pushes outwards at full nominal speed,
+/// not the flow the state follows. Such stages can cancel the inward part
+/// of the step exactly and make the weighted mean a fixed point of the RK4
+/// map at a state where xdot is far from zero (it may even pass the
+/// consistency test, the interior velocity dominating the sum), so the
+/// state would sit still for the rest of the run. These stages are
+/// therefore treated as inconsistent (the step is split), and at the finest
+/// substep (or unsplit, max_halvings = 0) the substep is the boundary-safe
+/// Euler step h k1 instead: it follows xdot, slides along the boundary
+/// (Theorem 2) and always makes progress unless xdot itself stops it.
+///
 /// Each (sub)step is boundary-safe (BoundarySafeStep): when it is not, it
 /// counts as clipped, it is first replaced by the Euler step h k1 (on a
 /// boundary the modulated velocity is tangent, Theorem 2, so the Euler step
@@ -51,18 +64,23 @@ class Rk4Stepper {
   /// @pre 0 <= max_halvings <= SimulationOptions::kMaxHalvings.
   Rk4Stepper(int d, int max_halvings);
 
-  /// Advances *x over [t, t + dt]; k1 is the modulated velocity at (t, *x).
+  /// Advances *x over [t, t + dt]; `at_x` is the modulation at (t, *x)
+  /// (its velocity is k1).
   Rk4StepResult Step(const ModulatedField<D>& field, BoundarySafeStep<D>* safe,
-                     double t, double dt, const Vector& k1, Vector* x);
+                     double t, double dt, const Modulated<D>& at_x, Vector* x);
 
  private:
+  enum class StageCheck { kConsistent, kInconsistent, kInside, kNonFinite };
+
   // Stages over h from (t, y) with k1_ given; the increment into delta_.
-  // False if f turned non-finite. *consistent: the stages agree.
-  bool Stages(const ModulatedField<D>& field, double t, const Vector& y,
-              double h, bool* consistent);
+  // kInside: a stage point lies inside an obstacle although y does not
+  // (`y_inside`: y is inside one).
+  StageCheck Stages(const ModulatedField<D>& field, double t, const Vector& y,
+                    double h, bool y_inside);
   // Integrates [t, t + dt] from *x by split substeps.
   bool Split(const ModulatedField<D>& field, BoundarySafeStep<D>* safe,
-             double t, double dt, Vector* x, Rk4StepResult* result);
+             double t, double dt, bool x_inside, Vector* x,
+             Rk4StepResult* result);
   // The safe fraction of delta_ (h seconds) from y; on a clip, delta_
   // becomes the Euler step h k1_ first.
   double SafeFraction(const Modulator<D>& modulator, BoundarySafeStep<D>* safe,
