@@ -1,5 +1,7 @@
 #include "dsavoid/sim/scene_simulation.h"
 
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -132,6 +134,58 @@ ds: {type: linear, target: [3, 0], gain: 1}
   spec.options.dt = -1;
   EXPECT_EQ(ErrorOf<SceneError>([&] { SimulateScene(scene, spec); }),
             "f.yaml: simulation.dt: must be finite and > 0, got -1");
+}
+
+// The scenes of ../shared/regressions (where `dsavoid simulate` once froze
+// or failed to escape): skipped when absent, failed under
+// DSAVOID_REQUIRE_DATA=1.
+std::string RegressionScene(const std::string& name) {
+  return std::string(DSAVOID_SOURCE_DIR) + "/../shared/regressions/" + name;
+}
+
+bool DataRequired() {
+  const char* value = std::getenv("DSAVOID_REQUIRE_DATA");
+  return value != nullptr && std::string(value) == "1";
+}
+
+// Every start of the scene reaches its target with both integrators (the
+// scene's own RK4 at dt 0.05, and Euler), never entering an obstacle.
+void ExpectEveryStartReaches(const std::string& name, int max_escapes) {
+  const std::string path = RegressionScene(name);
+  if (!std::filesystem::exists(path)) {
+    if (DataRequired()) FAIL() << "missing " << path;
+    GTEST_SKIP() << "no " << path;
+  }
+  const Scene scene = LoadScene(path);
+  for (Integrator integrator : {Integrator::kRk4, Integrator::kEuler}) {
+    SimulationSpec spec = *scene.simulation;
+    spec.options.integrator = integrator;
+    const SceneSimulation run = SimulateScene(scene, spec);
+    for (size_t i = 0; i < run.summaries.size(); ++i) {
+      const TrajectorySummary& s = run.summaries[i];
+      EXPECT_EQ(s.status, TrajectoryStatus::kReached)
+          << name << (integrator == Integrator::kRk4 ? " rk4" : " euler")
+          << " start " << i << ": " << TrajectoryStatusName(s.status)
+          << " at " << s.final_state.transpose() << ", " << s.escapes
+          << " escapes, " << s.substeps << " substeps";
+      EXPECT_LE(s.escapes, max_escapes) << name << " start " << i;
+      EXPECT_GE(s.min_gamma, 1.0) << name << " start " << i;
+    }
+  }
+}
+
+// RK4 at dt 0.05 froze at Gamma_min 1.133, speed 0.60, for the rest of the
+// run: its fourth stage landed inside o5, whose interior policy pushed back
+// (issue 8).
+TEST(SceneSimulationTest, RegressionRk4FreezeReaches) {
+  ExpectEveryStartReaches("rk4_freeze_2d.yaml", 1);
+}
+
+// A flat slab between the starts and the target: RK4 at dt 0.05 ended
+// stalled on the top face (or frozen in front of it) after escapes that ran
+// to both edges and came back (issue 8).
+TEST(SceneSimulationTest, RegressionRk4FlatFaceReaches) {
+  ExpectEveryStartReaches("rk4_flat_face_2d.yaml", 1);
 }
 
 }  // namespace

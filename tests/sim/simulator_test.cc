@@ -271,6 +271,113 @@ TEST(SimulatorTest, RandomScenesStayOutsideAtHugeSteps) {
   RandomScenes<3>(3, Integrator::kRk4, 10, 10, 98, 0.3, false);
 }
 
+// The random-scene soak of issue 8 (which found the RK4 freezes): 2-D
+// scenes of up to 8 convex superellipsoids with powers 1..4 (up to flat
+// faces and sharp corners), asymmetric halves, random pose, safety factor,
+// reactivity and tail effect, on the way from random starts to the target
+// of a linear DS with unequal gains; both integrators at dt 0.01..0.05.
+// Disjoint obstacles (inflated bounding circles 0.2 apart): Algorithm 1
+// must leave every local minimum on their convex boundaries (paper Sec. 4),
+// so every trajectory reaches. In one scene of four the obstacles are
+// placed regardless of each other and may touch; there a trajectory may
+// also end stalled (a crease, Fig. 8d), but none may end still running.
+TEST(SimulatorTest, RandomConvexScenesReachOrStallWhereObstaclesTouch) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> box(-5.0, 5.0);
+  std::uniform_real_distribution<double> axis(0.2, 1.0);
+  std::uniform_int_distribution<int> power(1, 4);
+  std::uniform_real_distribution<double> eta(1.0, 1.3);
+  std::uniform_real_distribution<double> rho(0.6, 2.5);
+  std::uniform_real_distribution<double> gain(1.0, 2.0);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  std::uniform_real_distribution<double> fraction(0.2, 0.8);
+  std::uniform_int_distribution<int> count(2, 8);
+  std::bernoulli_distribution coin(0.5);
+  const double dts[] = {0.01, 0.02, 0.05};
+  const int kScenes = 40;
+  const int kStarts = 4;
+  int counts[4] = {0, 0, 0, 0};  // by TrajectoryStatus
+  long escapes = 0, substeps = 0;
+  for (int scene = 0; scene < kScenes; ++scene) {
+    const bool may_touch = scene % 4 == 3;
+    const Vec<2> target(box(rng), box(rng));
+    std::vector<Vec<2>> starts;
+    for (int i = 0; i < kStarts; ++i) {
+      starts.push_back(Vec<2>(1.4 * box(rng), 1.4 * box(rng)));
+    }
+    std::vector<Obstacle<2>> obstacles;
+    std::vector<double> radii;
+    const int K = count(rng);
+    for (int attempt = 0; attempt < 400 && (int)obstacles.size() < K;
+         ++attempt) {
+      std::vector<double> a(2), p(2), an(2), pn(2);
+      for (int i = 0; i < 2; ++i) {
+        a[i] = axis(rng);
+        p[i] = power(rng);
+        an[i] = coin(rng) ? axis(rng) : a[i];
+        pn[i] = coin(rng) ? power(rng) : p[i];
+      }
+      Obstacle<2> obstacle(std::make_unique<Superellipsoid>(a, p, an, pn));
+      const Vec<2> e(eta(rng), eta(rng));
+      obstacle.set_safety_factor(e);
+      obstacle.set_reactivity(rho(rng));
+      obstacle.set_tail_effect(coin(rng));
+      const Vec<2>& from = starts[scene % kStarts];
+      const Vec<2> center = from + fraction(rng) * (target - from) +
+                            Vec<2>(0.5 * box(rng), 0.5 * box(rng)) * 0.3;
+      obstacle.SetPose(center, Rotation2D(angle(rng)));
+      const double radius =
+          std::hypot(std::max(a[0], an[0]) * e[0], std::max(a[1], an[1]) * e[1]);
+      bool ok = (center - target).norm() > radius + 0.2;
+      for (size_t j = 0; j < obstacles.size() && ok && !may_touch; ++j) {
+        ok = (center - obstacles[j].center()).norm() > radius + radii[j] + 0.2;
+      }
+      for (const Vec<2>& start : starts) {
+        ok = ok && obstacle.Gamma(start) > 1.05;
+      }
+      if (!ok) continue;
+      obstacles.push_back(std::move(obstacle));
+      radii.push_back(radius);
+    }
+    for (Integrator integrator : {Integrator::kEuler, Integrator::kRk4}) {
+      SimulationOptions options;
+      options.dt = dts[scene % 3];
+      options.duration = 60.0;
+      options.integrator = integrator;
+      Simulator<2> sim(
+          LinearDynamics::FromGain(V({gain(rng), gain(rng)}), target),
+          Modulator<2>(obstacles), options);
+      for (const Vec<2>& start : starts) {
+        const TrajectorySummary r = sim.Run(start);
+        ++counts[static_cast<int>(r.status)];
+        escapes += r.escapes;
+        substeps += r.substeps;
+        EXPECT_GE(r.min_gamma, 1.0);
+        const bool ok =
+            r.reached || (may_touch && r.status == TrajectoryStatus::kStalled);
+        EXPECT_TRUE(ok) << "scene " << scene << (may_touch ? " (may touch)" : "")
+                        << ", " << (integrator == Integrator::kRk4 ? "rk4" : "euler")
+                        << ", dt " << options.dt << ", start "
+                        << start.transpose() << ": "
+                        << TrajectoryStatusName(r.status) << " at "
+                        << r.final_state.transpose() << ", " << r.escapes
+                        << " escapes";
+      }
+    }
+  }
+  std::cout << "random convex scenes: "
+            << counts[static_cast<int>(TrajectoryStatus::kReached)]
+            << " reached, "
+            << counts[static_cast<int>(TrajectoryStatus::kStalled)]
+            << " stalled, "
+            << counts[static_cast<int>(TrajectoryStatus::kRunning)]
+            << " running, "
+            << counts[static_cast<int>(TrajectoryStatus::kNonFinite)]
+            << " non-finite; " << escapes << " escapes, " << substeps
+            << " substeps\n";
+  EXPECT_EQ(counts[static_cast<int>(TrajectoryStatus::kRunning)], 0);
+}
+
 Simulator<2> SphereSimulator(double radius, SimulationOptions options,
                              std::unique_ptr<Dynamics> ds) {
   std::vector<Obstacle<2>> obstacles;
@@ -359,6 +466,39 @@ TEST(SimulatorTest, LimitCycleKeepsRunning) {
   EXPECT_FALSE(result.stalled);
   EXPECT_NEAR(result.final_state.norm(), 2.0, 1e-3);
   EXPECT_GE(result.min_gamma, 1.0);
+}
+
+// Obstacles moving between steps (the Modulator's Table 1 with v_o): a
+// unit sphere crosses the straight path to the target at 0.5 m/s just as
+// the state comes by (x1 = 0 at t ~ 2.3 s), its pose and
+// velocity set before every step. The state is never found inside it and
+// still reaches the target.
+TEST(SimulatorTest, ObstacleMovingBetweenStepsIsAvoided) {
+  for (Integrator integrator : {Integrator::kEuler, Integrator::kRk4}) {
+    SimulationOptions options;
+    options.dt = 0.02;
+    options.integrator = integrator;
+    Simulator<2> sim = SphereSimulator(
+        1.0, options, LinearDynamics::FromGain(V({0.3, 0.3}), V({6, 0})));
+    const Vec<2> velocity(0.0, 0.5);
+    const Vec<2> center0(0.0, -1.5);
+    sim.mutable_modulator().mutable_obstacle(0).set_velocity(velocity);
+    sim.Reset(Vec<2>(-6.0, 0.0));
+    double min_gamma = INFINITY;
+    double closest = INFINITY;
+    for (int i = 0; i < 3000 && !sim.Reached(); ++i) {
+      const Vec<2> center = center0 + velocity * sim.time();
+      sim.mutable_modulator().mutable_obstacle(0).SetPose(
+          center, Mat<2>::Identity());
+      const StepInfo<2> info = sim.Step();
+      ASSERT_TRUE(info.finite);
+      min_gamma = std::min(min_gamma, info.gamma_min);
+      closest = std::min(closest, (info.x - center).norm());
+    }
+    EXPECT_TRUE(sim.Reached()) << sim.state().transpose();
+    EXPECT_GE(min_gamma, 1.0 - 1e-3);
+    EXPECT_LT(closest, 1.5);  // it did pass close by: the test tests
+  }
 }
 
 TEST(SimulatorTest, NonFiniteDsStopsTheTrajectory) {
