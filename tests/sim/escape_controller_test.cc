@@ -1,0 +1,77 @@
+#include "dsavoid/sim/escape_controller.h"
+
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "dsavoid/core/sphere.h"
+
+namespace dsavoid {
+namespace {
+
+SimulationOptions Options() {
+  SimulationOptions options;
+  options.dt = 0.1;
+  return options;  // alpha 0.5, stall_window 0.5
+}
+
+TEST(EscapeControllerTest, UnitNormalAndTangent) {
+  const Obstacle<2> circle(std::make_unique<Sphere>(2, 1.0));
+  const Vec<2> n = UnitNormal(circle, Vec<2>(-2, 0));
+  EXPECT_NEAR((n - Vec<2>(-1, 0)).norm(), 0.0, 1e-12);
+  Vec<2> e;
+  EXPECT_TRUE(TangentDirection<2>(n, Vec<2>(1, 1), &e));
+  EXPECT_NEAR((e - Vec<2>(0, 1)).norm(), 0.0, 1e-12);
+  EXPECT_FALSE(TangentDirection<2>(n, Vec<2>(1, 0), &e));  // along n
+}
+
+TEST(EscapeControllerTest, StartsTowardTheTargetAndEndsByLine7) {
+  EscapeController<2> escape(Options(), 2);
+  const Vec<2> n(-1, 0);  // on the left of an obstacle
+  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));
+  EXPECT_TRUE(escape.active());
+  EXPECT_EQ(escape.escapes(), 1);
+  const Vec<2> v = escape.Velocity(n);
+  EXPECT_NEAR((v - Vec<2>(0, 0.5)).norm(), 0.0, 1e-12);  // alpha e, e = +x2
+  // Still pushed into the obstacle, slowly: goes on.
+  EXPECT_FALSE(escape.ShouldEnd(n, Vec<2>(0.5, -0.01), 1.0, 1.01));
+  // The flow carries on along e, fast enough: ends.
+  EXPECT_TRUE(escape.ShouldEnd(n, Vec<2>(0.1, 0.5), 1.0, 1.01));
+  // Left the boundary layer: ends whatever the flow.
+  EXPECT_TRUE(escape.ShouldEnd(n, Vec<2>(0.5, -0.01), 1.0, 1.2));
+}
+
+TEST(EscapeControllerTest, TurnsRoundWhenBlockedAndGivesUpBothWays) {
+  EscapeController<2> escape(Options(), 2);
+  const Vec<2> n(-1, 0);
+  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));
+  EXPECT_FALSE(escape.OnClipped(0.5, 3, 5));  // shortened, not blocked
+  EXPECT_GT(escape.Velocity(n)[1], 0.0);
+  EXPECT_FALSE(escape.OnClipped(0.0, 4, 5));  // blocked: turns round
+  EXPECT_LT(escape.Velocity(n)[1], 0.0);
+  EXPECT_TRUE(escape.OnClipped(0.0, 5, 5));  // blocked again: gives up
+  EXPECT_FALSE(escape.active());
+  EXPECT_TRUE(escape.Suspended(10));
+  EXPECT_FALSE(escape.Suspended(11));
+}
+
+TEST(EscapeControllerTest, ABasinThatLedBackTurnsTheNextEscapeRound) {
+  EscapeController<2> escape(Options(), 2);
+  const Vec<2> n(-1, 0);
+  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));
+  escape.End();
+  // Stalled again where the first began: this time the other way.
+  escape.Start(Vec<2>(-1, 0.01), n, Vec<2>(3, 0.5));
+  EXPECT_LT(escape.Velocity(n)[1], 0.0);
+  escape.End();
+  EXPECT_FALSE(escape.Cycling(Vec<2>(-1, 0)));  // two repeats needed
+  escape.Start(Vec<2>(-1, 0.02), n, Vec<2>(3, 0.5));
+  EXPECT_TRUE(escape.Cycling(Vec<2>(-1, 0)));
+  EXPECT_FALSE(escape.Cycling(Vec<2>(-1, 5)));  // away from the spots
+  escape.Reset();
+  EXPECT_EQ(escape.escapes(), 0);
+  EXPECT_FALSE(escape.Cycling(Vec<2>(-1, 0)));
+}
+
+}  // namespace
+}  // namespace dsavoid
