@@ -501,6 +501,41 @@ TEST(SimulatorTest, ObstacleMovingBetweenStepsIsAvoided) {
   }
 }
 
+// The observer sees every control step as it happens, then the final state;
+// the recorded samples are exactly those states.
+TEST(SimulatorTest, ObserverSeesEveryStepOfTheOneRun) {
+  struct Counter : StepObserver<2> {
+    long steps = 0, escaping = 0, finished = 0;
+    double last_t = -1.0;
+    void OnStep(const StepInfo<2>& info) override {
+      ++steps;
+      escaping += info.escaping;
+      EXPECT_GT(info.t, last_t);
+      last_t = info.t;
+    }
+    void OnFinish(const StepInfo<2>& last) override {
+      ++finished;
+      EXPECT_GT(last.t, last_t);
+    }
+  };
+  SimulationOptions options;
+  options.dt = 0.05;
+  Simulator<2> sim = Fig4Simulator(3.0, options);
+  Counter counter;
+  const TrajectorySummary result = sim.Run(Vec<2>(-6, 0), &counter);
+  EXPECT_TRUE(result.reached);
+  EXPECT_EQ(counter.steps, result.steps);
+  EXPECT_EQ(counter.finished, 1);
+  EXPECT_GT(counter.escaping, 0);
+  std::vector<TrajectorySample> samples;
+  const TrajectorySummary again = sim.Run(Vec<2>(-6, 0), &samples);
+  ASSERT_EQ(static_cast<long>(samples.size()), again.steps + 1);
+  long escaping = 0;
+  for (const TrajectorySample& sample : samples) escaping += sample.escaping;
+  EXPECT_EQ(escaping, counter.escaping);
+  EXPECT_EQ(samples.back().x, again.final_state);
+}
+
 TEST(SimulatorTest, NonFiniteDsStopsTheTrajectory) {
   Simulator<2> sim = SphereSimulator(
       1.0, {},
