@@ -219,8 +219,7 @@ void WriteGammaSeries(const Scene& scene, const PlotFlags& flags, int width,
   figure.level = 1.0;
   std::vector<plot::FigureTrajectory> runs;
   if (flags.nominal) runs = Simulate(scene, false, escape, nullptr);
-  for (plot::FigureTrajectory& run :
-       Simulate(scene, true, escape, simulated)) {
+  for (plot::FigureTrajectory& run : Simulate(scene, true, escape, simulated)) {
     runs.push_back(std::move(run));
   }
   for (const plot::FigureTrajectory& run : runs) {
@@ -261,8 +260,7 @@ void WriteScenePlot(const Scene& scene, const PlotFlags& flags,
                           flags.size + "'");
   }
   if (flags.series == "gamma") {
-    WriteGammaSeries(scene, flags, width, height, escape, simulated,
-                     out_path);
+    WriteGammaSeries(scene, flags, width, height, escape, simulated, out_path);
     return;
   }
   // Panels: "i,j;k,l;..." in a grid, 1 row for up to 3 panels, else about

@@ -45,8 +45,7 @@ bool EscapeOptions::IsValid(std::string* why) const {
                 "must be finite and > 0" + Got(stall_window));
   }
   if (!(chatter_ratio > 0.0 && chatter_ratio < 1.0)) {
-    return Fail(why, "chatter_ratio",
-                "must be in (0, 1)" + Got(chatter_ratio));
+    return Fail(why, "chatter_ratio", "must be in (0, 1)" + Got(chatter_ratio));
   }
   return true;
 }
@@ -65,22 +64,21 @@ bool SimulationOptions::IsValid(std::string* why) const {
     return Fail(why, "duration", "must be finite and > 0" + Got(duration));
   }
   if (dt > duration) {
-    return Fail(why, "dt",
-                "must be <= duration (" + FormatNumber(duration) + ")" +
-                    Got(dt));
+    return Fail(
+        why, "dt",
+        "must be <= duration (" + FormatNumber(duration) + ")" + Got(dt));
   }
   if (duration / dt > kMaxSteps) {
     return Fail(why, "dt",
-                "duration / dt must be at most 1e8 steps" +
-                    Got(duration / dt));
+                "duration / dt must be at most 1e8 steps" + Got(duration / dt));
   }
   if (!Positive(tolerance)) {
     return Fail(why, "tolerance", "must be finite and > 0" + Got(tolerance));
   }
   if (!(max_halvings >= 0 && max_halvings <= kMaxHalvings)) {
     return Fail(why, "max_halvings",
-                "must be within 0.." + std::to_string(kMaxHalvings) +
-                    ", got " + std::to_string(max_halvings));
+                "must be within 0.." + std::to_string(kMaxHalvings) + ", got " +
+                    std::to_string(max_halvings));
   }
   std::string escape_why;
   if (!escape.IsValid(&escape_why)) {

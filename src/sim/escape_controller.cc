@@ -137,10 +137,9 @@ bool EscapeController<D>::Cycling(const Vector& x) const {
   return repeated_ >= 2 && InBox(x);
 }
 
-#define DSAVOID_INSTANTIATE(D)                                         \
-  template Vec<D> UnitNormal<D>(const Obstacle<D>&, const Vec<D>&);    \
-  template bool TangentDirection<D>(const Vec<D>&, const Vec<D>&,      \
-                                    Vec<D>*);                          \
+#define DSAVOID_INSTANTIATE(D)                                              \
+  template Vec<D> UnitNormal<D>(const Obstacle<D>&, const Vec<D>&);         \
+  template bool TangentDirection<D>(const Vec<D>&, const Vec<D>&, Vec<D>*); \
   template class EscapeController<D>;
 DSAVOID_INSTANTIATE(2)
 DSAVOID_INSTANTIATE(3)

@@ -79,7 +79,7 @@ bool Rk4Stepper<D>::Split(const ModulatedField<D>& field,
   const double unit = dt / static_cast<double>(units);
   long done = 0;
   long size = units / 2;
-  Vector y = *x;  // inline storage: no allocation for D = 2, 3, <= 16
+  Vector y = *x;        // inline storage: no allocation for D = 2, 3, <= 16
   bool have_k1 = true;  // k1_ is the field at *x, from the whole step
   bool y_inside = x_inside;
   while (done < units) {

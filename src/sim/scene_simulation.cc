@@ -60,8 +60,7 @@ SceneSimulation SimulateScene(const Scene& scene, const SimulationSpec& spec,
     case 3:
       return Run<3>(scene, spec, std::move(dynamics), progress);
     default:
-      return Run<Eigen::Dynamic>(scene, spec, std::move(dynamics),
-                                 progress);
+      return Run<Eigen::Dynamic>(scene, spec, std::move(dynamics), progress);
   }
 }
 

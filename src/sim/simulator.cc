@@ -225,7 +225,8 @@ StallReason Simulator<D>::FinalStallReason() {
   // last escapes began where earlier ones did and that is still among
   // those spots: the flow keeps leading into the same basins.
   if (escape_.Cycling(x_)) return StallReason::kBoundary;
-  const bool stopped = stall_.IsChattering(x_, true) || stall_.IsFrozen(m.velocity);
+  const bool stopped =
+      stall_.IsChattering(x_, true) || stall_.IsFrozen(m.velocity);
   if (m.gamma_min <= 1.0 + options_.escape.stall_gamma) {
     if (escape_.active() || stopped ||
         stall_.IsStall(x_, f_, m, dynamics_->target())) {

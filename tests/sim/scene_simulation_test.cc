@@ -165,9 +165,9 @@ void ExpectEveryStartReaches(const std::string& name, int max_escapes) {
       const TrajectorySummary& s = run.summaries[i];
       EXPECT_EQ(s.status, TrajectoryStatus::kReached)
           << name << (integrator == Integrator::kRk4 ? " rk4" : " euler")
-          << " start " << i << ": " << TrajectoryStatusName(s.status)
-          << " at " << s.final_state.transpose() << ", " << s.escapes
-          << " escapes, " << s.substeps << " substeps";
+          << " start " << i << ": " << TrajectoryStatusName(s.status) << " at "
+          << s.final_state.transpose() << ", " << s.escapes << " escapes, "
+          << s.substeps << " substeps";
       EXPECT_LE(s.escapes, max_escapes) << name << " start " << i;
       EXPECT_GE(s.min_gamma, 1.0) << name << " start " << i;
     }

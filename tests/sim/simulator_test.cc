@@ -326,8 +326,8 @@ TEST(SimulatorTest, RandomConvexScenesReachOrStallWhereObstaclesTouch) {
       const Vec<2> center = from + fraction(rng) * (target - from) +
                             Vec<2>(0.5 * box(rng), 0.5 * box(rng)) * 0.3;
       obstacle.SetPose(center, Rotation2D(angle(rng)));
-      const double radius =
-          std::hypot(std::max(a[0], an[0]) * e[0], std::max(a[1], an[1]) * e[1]);
+      const double radius = std::hypot(std::max(a[0], an[0]) * e[0],
+                                       std::max(a[1], an[1]) * e[1]);
       bool ok = (center - target).norm() > radius + 0.2;
       for (size_t j = 0; j < obstacles.size() && ok && !may_touch; ++j) {
         ok = (center - obstacles[j].center()).norm() > radius + radii[j] + 0.2;
@@ -355,8 +355,9 @@ TEST(SimulatorTest, RandomConvexScenesReachOrStallWhereObstaclesTouch) {
         EXPECT_GE(r.min_gamma, 1.0);
         const bool ok =
             r.reached || (may_touch && r.status == TrajectoryStatus::kStalled);
-        EXPECT_TRUE(ok) << "scene " << scene << (may_touch ? " (may touch)" : "")
-                        << ", " << (integrator == Integrator::kRk4 ? "rk4" : "euler")
+        EXPECT_TRUE(ok) << "scene " << scene
+                        << (may_touch ? " (may touch)" : "") << ", "
+                        << (integrator == Integrator::kRk4 ? "rk4" : "euler")
                         << ", dt " << options.dt << ", start "
                         << start.transpose() << ": "
                         << TrajectoryStatusName(r.status) << " at "
@@ -488,8 +489,8 @@ TEST(SimulatorTest, ObstacleMovingBetweenStepsIsAvoided) {
     double closest = INFINITY;
     for (int i = 0; i < 3000 && !sim.Reached(); ++i) {
       const Vec<2> center = center0 + velocity * sim.time();
-      sim.mutable_modulator().mutable_obstacle(0).SetPose(
-          center, Mat<2>::Identity());
+      sim.mutable_modulator().mutable_obstacle(0).SetPose(center,
+                                                          Mat<2>::Identity());
       const StepInfo<2> info = sim.Step();
       ASSERT_TRUE(info.finite);
       min_gamma = std::min(min_gamma, info.gamma_min);

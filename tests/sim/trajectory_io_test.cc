@@ -72,11 +72,10 @@ TEST(TrajectoryIoTest, SummaryJsonHasTheIssueKeysInOrder) {
   for (auto it = list[0].begin(); it != list[0].end(); ++it) {
     keys.push_back(it.key());
   }
-  EXPECT_EQ(keys,
-            (std::vector<std::string>{"start", "final", "status", "reached",
-                                      "stalled", "time", "steps", "min_gamma",
-                                      "escapes", "clips", "substeps",
-                                      "stall_reason"}));
+  EXPECT_EQ(keys, (std::vector<std::string>{
+                      "start", "final", "status", "reached", "stalled", "time",
+                      "steps", "min_gamma", "escapes", "clips", "substeps",
+                      "stall_reason"}));
   EXPECT_EQ(list[0]["status"], "reached");
   EXPECT_EQ(list[1]["status"], "stalled");
   EXPECT_EQ(list[0]["start"], nlohmann::ordered_json::parse("[-6.0, 0.0]"));
