@@ -13,12 +13,11 @@ namespace {
 template <int D>
 SceneSimulation Run(const Scene& scene, const SimulationSpec& spec,
                     std::unique_ptr<Dynamics> dynamics,
-                    const SimulationOptions& options,
                     const SimulationProgress& progress) {
   Simulator<D> simulator(
       std::move(dynamics),
       Modulator<D>(ConvertObstacles<D>(scene.obstacles), scene.modulation),
-      options);
+      spec.options);
   SceneSimulation result;
   result.dimension = scene.dimension;
   const int total = static_cast<int>(spec.starts.size());
@@ -39,7 +38,7 @@ SceneSimulation SimulateScene(const Scene& scene, const SimulationSpec& spec,
   const std::string& file = scene.source_path;
   const int d = scene.dimension;
   if (spec.starts.empty()) {
-    throw SceneError(file, "simulation.starts",
+    throw YamlError(file, "simulation.starts",
                      "must list at least one start state, e.g. "
                      "[[-6, 0], [-6, 1.5]]");
   }
@@ -47,24 +46,21 @@ SceneSimulation SimulateScene(const Scene& scene, const SimulationSpec& spec,
     const Eigen::VectorXd& start = spec.starts[i];
     const std::string field = "simulation.starts[" + std::to_string(i) + "]";
     if (start.size() != d) {
-      throw SceneError(file, field,
+      throw YamlError(file, field,
                        "needs " + std::to_string(d) + " numbers, got " +
                            std::to_string(start.size()));
     }
-    if (!start.allFinite()) throw SceneError(file, field, "must be finite");
+    if (!start.allFinite()) throw YamlError(file, field, "must be finite");
   }
-  const SimulationOptions options = ToSimulationOptions(spec);
-  std::string why;
-  if (!options.IsValid(&why)) throw SceneError(file, "simulation", why);
+  CheckSimulationOptions(spec.options, file);
   std::unique_ptr<Dynamics> dynamics = MakeSceneDynamics(scene);
   switch (d) {
     case 2:
-      return Run<2>(scene, spec, std::move(dynamics), options, progress);
+      return Run<2>(scene, spec, std::move(dynamics), progress);
     case 3:
-      return Run<3>(scene, spec, std::move(dynamics), options, progress);
+      return Run<3>(scene, spec, std::move(dynamics), progress);
     default:
-      return Run<Eigen::Dynamic>(scene, spec, std::move(dynamics), options,
-                                 progress);
+      return Run<Eigen::Dynamic>(scene, spec, std::move(dynamics), progress);
   }
 }
 
@@ -72,14 +68,14 @@ std::unique_ptr<Dynamics> MakeSceneDynamics(const Scene& scene) {
   try {
     return MakeDynamics(scene.ds, scene.dimension);
   } catch (const DynamicsError& error) {
-    throw SceneError(scene.source_path, error.field(), error.problem());
+    throw YamlError(scene.source_path, error.field(), error.problem());
   }
 }
 
 SceneSimulation SimulateScene(const Scene& scene,
                               const SimulationProgress& progress) {
   if (!scene.simulation.has_value()) {
-    throw SceneError(scene.source_path, "simulation",
+    throw YamlError(scene.source_path, "simulation",
                      "missing; add e.g. simulation: {dt: 0.01, duration: 20, "
                      "starts: [[-6, 0]]}");
   }

@@ -271,6 +271,114 @@ TEST(SimulatorTest, RandomScenesStayOutsideAtHugeSteps) {
   RandomScenes<3>(3, Integrator::kRk4, 10, 10, 98, 0.3, false);
 }
 
+// The random-scene soak of issue 8 (which found the RK4 freezes): 2-D
+// scenes of up to 8 convex superellipsoids with powers 1..4 (up to flat
+// faces and sharp corners), asymmetric halves, random pose, safety factor,
+// reactivity and tail effect, on the way from random starts to the target
+// of a linear DS with unequal gains; both integrators at dt 0.01..0.05.
+// Disjoint obstacles (inflated bounding circles 0.2 apart): Algorithm 1
+// must leave every local minimum on their convex boundaries (paper Sec. 4),
+// so every trajectory reaches. In one scene of four the obstacles are
+// placed regardless of each other and may touch; there a trajectory may
+// also end stalled (a crease, Fig. 8d), but none may end still running.
+TEST(SimulatorTest, RandomConvexScenesReachOrStallWhereObstaclesTouch) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> box(-5.0, 5.0);
+  std::uniform_real_distribution<double> axis(0.2, 1.0);
+  std::uniform_int_distribution<int> power(1, 4);
+  std::uniform_real_distribution<double> eta(1.0, 1.3);
+  std::uniform_real_distribution<double> rho(0.6, 2.5);
+  std::uniform_real_distribution<double> gain(1.0, 2.0);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  std::uniform_real_distribution<double> fraction(0.2, 0.8);
+  std::uniform_int_distribution<int> count(2, 8);
+  std::bernoulli_distribution coin(0.5);
+  const double dts[] = {0.01, 0.02, 0.05};
+  const int kScenes = 40;
+  const int kStarts = 4;
+  int counts[4] = {0, 0, 0, 0};  // by TrajectoryStatus
+  long escapes = 0, substeps = 0;
+  for (int scene = 0; scene < kScenes; ++scene) {
+    const bool may_touch = scene % 4 == 3;
+    const Vec<2> target(box(rng), box(rng));
+    std::vector<Vec<2>> starts;
+    for (int i = 0; i < kStarts; ++i) {
+      starts.push_back(Vec<2>(1.4 * box(rng), 1.4 * box(rng)));
+    }
+    std::vector<Obstacle<2>> obstacles;
+    std::vector<double> radii;
+    const int K = count(rng);
+    for (int attempt = 0; attempt < 400 && (int)obstacles.size() < K;
+         ++attempt) {
+      std::vector<double> a(2), p(2), an(2), pn(2);
+      for (int i = 0; i < 2; ++i) {
+        a[i] = axis(rng);
+        p[i] = power(rng);
+        an[i] = coin(rng) ? axis(rng) : a[i];
+        pn[i] = coin(rng) ? power(rng) : p[i];
+      }
+      Obstacle<2> obstacle(std::make_unique<Superellipsoid>(a, p, an, pn));
+      const Vec<2> e(eta(rng), eta(rng));
+      obstacle.set_safety_factor(e);
+      obstacle.set_reactivity(rho(rng));
+      obstacle.set_tail_effect(coin(rng));
+      const Vec<2>& from = starts[scene % kStarts];
+      const Vec<2> center = from + fraction(rng) * (target - from) +
+                            Vec<2>(0.5 * box(rng), 0.5 * box(rng)) * 0.3;
+      obstacle.SetPose(center, Rotation2D(angle(rng)));
+      const double radius = std::hypot(std::max(a[0], an[0]) * e[0],
+                                       std::max(a[1], an[1]) * e[1]);
+      bool ok = (center - target).norm() > radius + 0.2;
+      for (size_t j = 0; j < obstacles.size() && ok && !may_touch; ++j) {
+        ok = (center - obstacles[j].center()).norm() > radius + radii[j] + 0.2;
+      }
+      for (const Vec<2>& start : starts) {
+        ok = ok && obstacle.Gamma(start) > 1.05;
+      }
+      if (!ok) continue;
+      obstacles.push_back(std::move(obstacle));
+      radii.push_back(radius);
+    }
+    for (Integrator integrator : {Integrator::kEuler, Integrator::kRk4}) {
+      SimulationOptions options;
+      options.dt = dts[scene % 3];
+      options.duration = 60.0;
+      options.integrator = integrator;
+      Simulator<2> sim(
+          LinearDynamics::FromGain(V({gain(rng), gain(rng)}), target),
+          Modulator<2>(obstacles), options);
+      for (const Vec<2>& start : starts) {
+        const TrajectorySummary r = sim.Run(start);
+        ++counts[static_cast<int>(r.status)];
+        escapes += r.escapes;
+        substeps += r.substeps;
+        EXPECT_GE(r.min_gamma, 1.0);
+        const bool ok =
+            r.reached || (may_touch && r.status == TrajectoryStatus::kStalled);
+        EXPECT_TRUE(ok) << "scene " << scene
+                        << (may_touch ? " (may touch)" : "") << ", "
+                        << (integrator == Integrator::kRk4 ? "rk4" : "euler")
+                        << ", dt " << options.dt << ", start "
+                        << start.transpose() << ": "
+                        << TrajectoryStatusName(r.status) << " at "
+                        << r.final_state.transpose() << ", " << r.escapes
+                        << " escapes";
+      }
+    }
+  }
+  std::cout << "random convex scenes: "
+            << counts[static_cast<int>(TrajectoryStatus::kReached)]
+            << " reached, "
+            << counts[static_cast<int>(TrajectoryStatus::kStalled)]
+            << " stalled, "
+            << counts[static_cast<int>(TrajectoryStatus::kRunning)]
+            << " running, "
+            << counts[static_cast<int>(TrajectoryStatus::kNonFinite)]
+            << " non-finite; " << escapes << " escapes, " << substeps
+            << " substeps\n";
+  EXPECT_EQ(counts[static_cast<int>(TrajectoryStatus::kRunning)], 0);
+}
+
 Simulator<2> SphereSimulator(double radius, SimulationOptions options,
                              std::unique_ptr<Dynamics> ds) {
   std::vector<Obstacle<2>> obstacles;
@@ -359,6 +467,74 @@ TEST(SimulatorTest, LimitCycleKeepsRunning) {
   EXPECT_FALSE(result.stalled);
   EXPECT_NEAR(result.final_state.norm(), 2.0, 1e-3);
   EXPECT_GE(result.min_gamma, 1.0);
+}
+
+// Obstacles moving between steps (the Modulator's Table 1 with v_o): a
+// unit sphere crosses the straight path to the target at 0.5 m/s just as
+// the state comes by (x1 = 0 at t ~ 2.3 s), its pose and
+// velocity set before every step. The state is never found inside it and
+// still reaches the target.
+TEST(SimulatorTest, ObstacleMovingBetweenStepsIsAvoided) {
+  for (Integrator integrator : {Integrator::kEuler, Integrator::kRk4}) {
+    SimulationOptions options;
+    options.dt = 0.02;
+    options.integrator = integrator;
+    Simulator<2> sim = SphereSimulator(
+        1.0, options, LinearDynamics::FromGain(V({0.3, 0.3}), V({6, 0})));
+    const Vec<2> velocity(0.0, 0.5);
+    const Vec<2> center0(0.0, -1.5);
+    sim.mutable_modulator().mutable_obstacle(0).set_velocity(velocity);
+    sim.Reset(Vec<2>(-6.0, 0.0));
+    double min_gamma = INFINITY;
+    double closest = INFINITY;
+    for (int i = 0; i < 3000 && !sim.Reached(); ++i) {
+      const Vec<2> center = center0 + velocity * sim.time();
+      sim.mutable_modulator().mutable_obstacle(0).SetPose(center,
+                                                          Mat<2>::Identity());
+      const StepInfo<2> info = sim.Step();
+      ASSERT_TRUE(info.finite);
+      min_gamma = std::min(min_gamma, info.gamma_min);
+      closest = std::min(closest, (info.x - center).norm());
+    }
+    EXPECT_TRUE(sim.Reached()) << sim.state().transpose();
+    EXPECT_GE(min_gamma, 1.0 - 1e-3);
+    EXPECT_LT(closest, 1.5);  // it did pass close by: the test tests
+  }
+}
+
+// The observer sees every control step as it happens, then the final state;
+// the recorded samples are exactly those states.
+TEST(SimulatorTest, ObserverSeesEveryStepOfTheOneRun) {
+  struct Counter : StepObserver<2> {
+    long steps = 0, escaping = 0, finished = 0;
+    double last_t = -1.0;
+    void OnStep(const StepInfo<2>& info) override {
+      ++steps;
+      escaping += info.escaping;
+      EXPECT_GT(info.t, last_t);
+      last_t = info.t;
+    }
+    void OnFinish(const StepInfo<2>& last) override {
+      ++finished;
+      EXPECT_GT(last.t, last_t);
+    }
+  };
+  SimulationOptions options;
+  options.dt = 0.05;
+  Simulator<2> sim = Fig4Simulator(3.0, options);
+  Counter counter;
+  const TrajectorySummary result = sim.Run(Vec<2>(-6, 0), &counter);
+  EXPECT_TRUE(result.reached);
+  EXPECT_EQ(counter.steps, result.steps);
+  EXPECT_EQ(counter.finished, 1);
+  EXPECT_GT(counter.escaping, 0);
+  std::vector<TrajectorySample> samples;
+  const TrajectorySummary again = sim.Run(Vec<2>(-6, 0), &samples);
+  ASSERT_EQ(static_cast<long>(samples.size()), again.steps + 1);
+  long escaping = 0;
+  for (const TrajectorySample& sample : samples) escaping += sample.escaping;
+  EXPECT_EQ(escaping, counter.escaping);
+  EXPECT_EQ(samples.back().x, again.final_state);
 }
 
 TEST(SimulatorTest, NonFiniteDsStopsTheTrajectory) {
@@ -468,33 +644,48 @@ const std::vector<Vec<3>>& TabletopStarts() {
   return starts;
 }
 
-TEST(SimulatorTest, SteepSuperquadricFreezesUnsplitAndIsFlagged) {
+// Unsplit (the integration before step subdivision), the RK4 stages that
+// land inside froze the state at full speed far above the boundary layer
+// (Gamma ~ 1.45; formerly flagged as an unresolved stall). Stages inside an
+// obstacle that stop the step now give way to the boundary-safe Euler step,
+// so every start reaches, without splitting.
+TEST(SimulatorTest, SteepSuperquadricReachesUnsplit) {
   SimulationOptions options = TabletopOptions();
-  options.max_halvings = 0;  // the integration before step subdivision
+  options.max_halvings = 0;
   Simulator<3> sim = SteepSuperquadricSimulator(options);
-  int frozen = 0;
   for (const Vec<3>& start : TabletopStarts()) {
     std::vector<TrajectorySample> samples;
     const TrajectorySummary result = sim.Run(start, &samples);
-    std::cout << "unsplit from " << start.transpose() << ": "
-              << TrajectoryStatusName(result.status) << " ("
-              << StallReasonName(result.stall_reason) << ") at "
-              << result.final_state.transpose() << ", Gamma "
-              << samples.back().gamma_min << ", speed "
-              << samples.back().v.norm() << "\n";
-    if (result.reached) continue;
-    ++frozen;
-    // Frozen away from the boundary layer, at full modulated speed...
-    EXPECT_GT(samples.back().gamma_min, 1.0 + options.escape.stall_gamma);
-    EXPECT_GT(samples.back().v.norm(), 0.1);
-    EXPECT_LT((samples.back().x - samples[samples.size() - 101].x).norm(),
-              1e-4);
-    // ... and no longer silently: stalled, unresolved.
-    EXPECT_TRUE(result.stalled);
-    EXPECT_EQ(result.stall_reason, StallReason::kUnresolved);
+    EXPECT_TRUE(result.reached)
+        << "unsplit from " << start.transpose() << ": "
+        << TrajectoryStatusName(result.status) << " at "
+        << result.final_state.transpose() << ", Gamma "
+        << samples.back().gamma_min << ", speed " << samples.back().v.norm();
     EXPECT_EQ(result.substeps, 0);
+    for (const TrajectorySample& s : samples) ASSERT_GE(s.gamma_min, 1.0);
   }
-  EXPECT_GE(frozen, 1);
+}
+
+// Away from every obstacle, a DS that is discontinuous across x1 = 1 (a
+// sliding surface) cannot be followed by RK4 at any substep: the stages
+// cancel, the state stops while |f| = 10, and that ends as an unresolved
+// stall, not as a running trajectory.
+TEST(SimulatorTest, StiffFieldAwayFromObstaclesIsAnUnresolvedStall) {
+  for (int halvings : {0, 3}) {
+    SimulationOptions options;
+    options.dt = 0.05;
+    options.duration = 5.0;
+    options.max_halvings = halvings;
+    Simulator<2> sim = SphereSimulator(
+        0.5, options,
+        std::make_unique<ExpressionDynamics>(
+            std::vector<std::string>{"-10 * tanh(1e6 * (x1 - 1))", "0"},
+            V({1, 5})));
+    const TrajectorySummary result = sim.Run(Vec<2>(0.0, 3.0));
+    EXPECT_TRUE(result.stalled) << TrajectoryStatusName(result.status);
+    EXPECT_EQ(result.stall_reason, StallReason::kUnresolved);
+    EXPECT_NEAR(result.final_state[0], 1.0, 0.5);
+  }
 }
 
 TEST(SimulatorTest, SteepSuperquadricIsIntegratedBySubsteps) {
@@ -562,7 +753,7 @@ TEST(SimulatorTest, Seed6TabletopReachesEveryTargetWithEuler) {
   dir = dir.substr(0, dir.find_last_of('/') + 1);
   const Scene scene = LoadScene(dir + "data/tabletop_seed6.yaml");
   SimulationSpec spec = *scene.simulation;
-  spec.integrator = Integrator::kEuler;
+  spec.options.integrator = Integrator::kEuler;
   const SceneSimulation run = SimulateScene(scene, spec);
   ASSERT_EQ(run.summaries.size(), 4u);
   for (size_t i = 0; i < run.summaries.size(); ++i) {
@@ -579,6 +770,7 @@ TEST(SimulatorTest, Seed6TabletopReachesEveryTargetWithEuler) {
   }
 }
 
+// The limits themselves are tested once, in tests/io/scene_test.cc.
 TEST(SimulatorTest, BadArgumentsThrowClearly) {
   SimulationOptions options;
   options.dt = 0.0;
@@ -586,55 +778,7 @@ TEST(SimulatorTest, BadArgumentsThrowClearly) {
               SphereSimulator(1.0, options,
                               LinearDynamics::FromGain(V({1, 1}), V({0, 0})));
             }),
-            "SimulationOptions: dt must be finite and > 0, got 0.000000");
-  std::string why;
-  options = {};
-  options.duration = -1.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "duration must be finite and > 0, got -1.000000");
-  options = {};
-  options.tolerance = NAN;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "tolerance must be finite and > 0, got nan");
-  options = {};
-  options.dt = 1e-12;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "duration / dt must be at most 1e9 steps");
-  options = {};
-  options.max_halvings = 21;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "max_halvings must be in [0, 20], got 21");
-  options.max_halvings = -1;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "max_halvings must be in [0, 20], got -1");
-  options = {};
-  options.escape.alpha = 0.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "escape.alpha must be finite and > 0, got 0.000000");
-  options = {};
-  options.escape.stall_speed_ratio = 1.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "escape.stall_speed_ratio must be in (0, 1), got 1.000000");
-  options = {};
-  options.escape.resume_speed_ratio = 0.001;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why,
-            "escape.resume_speed_ratio must be in [stall_speed_ratio, 1], got "
-            "0.001000");
-  options = {};
-  options.escape.stall_window = 0.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "escape.stall_window must be finite and > 0, got 0.000000");
-  options = {};
-  options.escape.chatter_ratio = 0.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "escape.chatter_ratio must be in (0, 1), got 0.000000");
-  options = {};
-  options.escape.stall_gamma = -1.0;
-  EXPECT_FALSE(options.IsValid(&why));
-  EXPECT_EQ(why, "escape.stall_gamma must be finite and > 0, got -1.000000");
-  EXPECT_TRUE(SimulationOptions{}.IsValid(&why));
-
+            "SimulationOptions: dt: must be finite and > 0, got 0");
   EXPECT_THAT(ErrorOf<std::invalid_argument>(
                   [] { Simulator<2>(nullptr, Modulator<2>({})); }),
               ::testing::HasSubstr("dynamics_ != nullptr failed"));
@@ -662,43 +806,7 @@ TEST(SimulatorTest, BadArgumentsThrowClearly) {
       ::testing::HasSubstr("start.allFinite() failed"));
 }
 
-TEST(SimulatorTest, SpecConversionAndStatusNames) {
-  SimulationSpec spec;
-  spec.dt = 0.05;
-  spec.duration = 3.0;
-  spec.integrator = Integrator::kEuler;
-  spec.tolerance = 0.2;
-  spec.escape.enabled = false;
-  spec.escape.alpha = 0.25;
-  // The scene's defaults are the simulator's.
-  const SimulationOptions from_defaults = ToSimulationOptions(spec);
-  const EscapeOptions defaults;
-  EXPECT_EQ(from_defaults.escape.stall_speed_ratio, defaults.stall_speed_ratio);
-  EXPECT_EQ(from_defaults.escape.stall_gamma, defaults.stall_gamma);
-  EXPECT_EQ(from_defaults.escape.resume_speed_ratio,
-            defaults.resume_speed_ratio);
-  EXPECT_EQ(from_defaults.escape.stall_window, defaults.stall_window);
-  EXPECT_EQ(from_defaults.escape.chatter_ratio, defaults.chatter_ratio);
-  EXPECT_EQ(from_defaults.max_halvings, SimulationOptions().max_halvings);
-  spec.escape.stall_speed_ratio = 0.03;
-  spec.escape.stall_gamma = 0.3;
-  spec.escape.resume_speed_ratio = 0.4;
-  spec.escape.stall_window = 2.0;
-  spec.escape.chatter_ratio = 0.07;
-  spec.max_halvings = 2;
-  const SimulationOptions options = ToSimulationOptions(spec);
-  EXPECT_EQ(options.max_halvings, 2);
-  EXPECT_EQ(options.escape.stall_speed_ratio, 0.03);
-  EXPECT_EQ(options.escape.stall_gamma, 0.3);
-  EXPECT_EQ(options.escape.resume_speed_ratio, 0.4);
-  EXPECT_EQ(options.escape.stall_window, 2.0);
-  EXPECT_EQ(options.escape.chatter_ratio, 0.07);
-  EXPECT_EQ(options.dt, 0.05);
-  EXPECT_EQ(options.duration, 3.0);
-  EXPECT_EQ(options.integrator, Integrator::kEuler);
-  EXPECT_EQ(options.tolerance, 0.2);
-  EXPECT_FALSE(options.escape.enabled);
-  EXPECT_EQ(options.escape.alpha, 0.25);
+TEST(SimulatorTest, StatusNames) {
   EXPECT_STREQ(StallReasonName(StallReason::kNone), "none");
   EXPECT_STREQ(StallReasonName(StallReason::kBoundary), "boundary");
   EXPECT_STREQ(StallReasonName(StallReason::kUnresolved), "unresolved");
