@@ -8,7 +8,7 @@ namespace dsavoid {
 namespace {
 
 // The limits and their messages are tested through the scene reader
-// (tests/io/scene_test.cc, SceneErrorTest.SimulationValues).
+// (tests/io/scene_test.cc, SceneFileErrorTest.SimulationValues).
 
 TEST(SimulationOptionsTest, DefaultsAreValid) {
   std::string why = "untouched";
