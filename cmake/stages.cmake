@@ -17,6 +17,8 @@ endfunction()
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 dsavoid_stage(io DEPS dsavoid_core yaml-cpp nlohmann_json::nlohmann_json)
+# Sensor models (procedural scene clouds); no sim.
+dsavoid_stage(sensor DEPS dsavoid_io dsavoid_core)
 
 # Perception: PCL (its VTK needs MPI::MPI_C declared first), Ceres, CGAL.
 file(GLOB _perception_sources ${CMAKE_SOURCE_DIR}/src/perception/*.cc)
@@ -55,7 +57,7 @@ file(GLOB _cli_sources ${CMAKE_SOURCE_DIR}/src/cli/*.cc)
 if(_cli_sources)
   find_package(CLI11 REQUIRED)
   set(_cli_deps dsavoid_io dsavoid_core CLI11::CLI11)
-  foreach(stage perception sim plot)
+  foreach(stage sensor perception sim plot)
     if(TARGET dsavoid_${stage})
       list(APPEND _cli_deps dsavoid_${stage})
     endif()
@@ -68,7 +70,7 @@ endif()
 
 # Tests of each stage: tests/<stage>/*_test.cc, linked to that stage.
 function(dsavoid_stage_tests)
-  foreach(stage io perception sim plot)
+  foreach(stage io sensor perception sim plot)
     if(TARGET dsavoid_${stage})
       dsavoid_add_tests(${stage} dsavoid_${stage})
     endif()

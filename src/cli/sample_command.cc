@@ -19,7 +19,7 @@
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/pcd_writer.h"
 #include "dsavoid/io/scene.h"
-#include "dsavoid/sim/scene_cloud.h"
+#include "dsavoid/sensor/scene_cloud.h"
 
 namespace dsavoid {
 namespace {

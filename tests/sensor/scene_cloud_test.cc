@@ -1,4 +1,4 @@
-#include "dsavoid/sim/scene_cloud.h"
+#include "dsavoid/sensor/scene_cloud.h"
 
 #include <cmath>
 #include <memory>
@@ -10,7 +10,7 @@
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
 #include "dsavoid/core/superquadric.h"
-#include "sim_test_utils.h"
+#include "sim/sim_test_utils.h"
 
 namespace dsavoid {
 namespace {

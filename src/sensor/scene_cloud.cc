@@ -1,4 +1,4 @@
-#include "dsavoid/sim/scene_cloud.h"
+#include "dsavoid/sensor/scene_cloud.h"
 
 #include <algorithm>
 #include <cmath>
