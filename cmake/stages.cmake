@@ -16,9 +16,12 @@ endfunction()
 
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-dsavoid_stage(io DEPS dsavoid_core yaml-cpp nlohmann_json::nlohmann_json)
+# Geometry: meshes and the envelope surface mesher (core only).
+dsavoid_stage(geometry DEPS dsavoid_core)
+dsavoid_stage(io DEPS dsavoid_geometry dsavoid_core yaml-cpp
+              nlohmann_json::nlohmann_json)
 # Sensor models (procedural scene clouds); no sim.
-dsavoid_stage(sensor DEPS dsavoid_io dsavoid_core)
+dsavoid_stage(sensor DEPS dsavoid_io dsavoid_geometry dsavoid_core)
 
 # Perception: PCL (its VTK needs MPI::MPI_C declared first), Ceres, CGAL.
 file(GLOB _perception_sources ${CMAKE_SOURCE_DIR}/src/perception/*.cc)
@@ -70,7 +73,7 @@ endif()
 
 # Tests of each stage: tests/<stage>/*_test.cc, linked to that stage.
 function(dsavoid_stage_tests)
-  foreach(stage io sensor perception sim plot)
+  foreach(stage geometry io sensor perception sim plot)
     if(TARGET dsavoid_${stage})
       dsavoid_add_tests(${stage} dsavoid_${stage})
     endif()

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "dsavoid/io/ply_writer.h"
+#include "dsavoid/geometry/envelope_mesh.h"
 #include "dsavoid/plot/figure.h"
 #include "dsavoid/plot/frame.h"
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "dsavoid/io/mesh_reader.h"
+#include "dsavoid/geometry/mesh.h"
 #include "dsavoid/perception/pipeline.h"
 #include "dsavoid/plot/image.h"
 

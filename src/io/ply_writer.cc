@@ -1,7 +1,6 @@
 #include "dsavoid/io/ply_writer.h"
 
 #include <charconv>
-#include <cmath>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -10,8 +9,6 @@
 
 namespace dsavoid {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 void AppendFloat(float value, std::string* out) {
   char buffer[32];
@@ -56,65 +53,6 @@ void AppendVertex(const Eigen::Vector3d& p, const std::uint8_t* rgb,
 }
 
 }  // namespace
-
-Mesh SurfaceMesh(const Obstacle<Eigen::Dynamic>& obstacle, int rings,
-                 int segments) {
-  if (obstacle.dimension() != 3) {
-    throw std::invalid_argument("SurfaceMesh: needs a 3-D obstacle, got " +
-                                std::to_string(obstacle.dimension()) + "-D");
-  }
-  if (rings < 2 || segments < 3) {
-    throw std::invalid_argument(
-        "SurfaceMesh: needs rings >= 2 and segments >= 3, got rings = " +
-        std::to_string(rings) + ", segments = " + std::to_string(segments));
-  }
-  const Eigen::Vector3d c = obstacle.center();
-  const Eigen::Matrix3d R = obstacle.rotation();
-  const Shape& shape = obstacle.shape();
-  const int inner = rings - 1;  // latitude circles
-  Mesh mesh;
-  mesh.vertices.resize(3, inner * segments + 2);
-  const auto vertex = [&](const Eigen::Vector3d& u) -> Eigen::Vector3d {
-    const Eigen::Vector3d p_O = shape.SurfacePoint(u);
-    return c + R * p_O;
-  };
-  // Vertex 0: north pole (+z), 1 .. inner * segments: rings from north to
-  // south, last: south pole.
-  mesh.vertices.col(0) = vertex(Eigen::Vector3d::UnitZ());
-  for (int k = 0; k < inner; ++k) {
-    const double theta = kPi * (k + 1) / rings;
-    for (int j = 0; j < segments; ++j) {
-      const double phi = 2.0 * kPi * j / segments;
-      const Eigen::Vector3d u(std::sin(theta) * std::cos(phi),
-                              std::sin(theta) * std::sin(phi), std::cos(theta));
-      mesh.vertices.col(1 + k * segments + j) = vertex(u);
-    }
-  }
-  const int south = inner * segments + 1;
-  mesh.vertices.col(south) = vertex(-Eigen::Vector3d::UnitZ());
-
-  mesh.triangles.resize(3, 2 * inner * segments);
-  int t = 0;
-  const auto at = [&](int k, int j) { return 1 + k * segments + j % segments; };
-  // Seen from outside, phi grows counter-clockwise around +z; going south
-  // along a meridian and then east is counter-clockwise on the surface.
-  for (int j = 0; j < segments; ++j) {
-    mesh.triangles.col(t++) = Eigen::Vector3i(0, at(0, j), at(0, j + 1));
-  }
-  for (int k = 0; k + 1 < inner; ++k) {
-    for (int j = 0; j < segments; ++j) {
-      mesh.triangles.col(t++) =
-          Eigen::Vector3i(at(k, j), at(k + 1, j), at(k + 1, j + 1));
-      mesh.triangles.col(t++) =
-          Eigen::Vector3i(at(k, j), at(k + 1, j + 1), at(k, j + 1));
-    }
-  }
-  for (int j = 0; j < segments; ++j) {
-    mesh.triangles.col(t++) =
-        Eigen::Vector3i(south, at(inner - 1, j + 1), at(inner - 1, j));
-  }
-  return mesh;
-}
 
 std::string FormatPly(const std::vector<ColouredMesh>& meshes,
                       const ColouredPoints& points, PlyFormat format) {

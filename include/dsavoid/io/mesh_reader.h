@@ -25,18 +25,10 @@
 
 #include <Eigen/Core>
 
+#include "dsavoid/geometry/mesh.h"
 #include "dsavoid/io/point_cloud.h"
 
 namespace dsavoid {
-
-/// A triangle mesh in the units and frame of its file.
-struct Mesh {
-  /// Vertex positions, one per column.
-  Eigen::Matrix3Xd vertices;
-  /// Vertex indices of each triangle (one per column, each in
-  /// [0, vertices.cols())), in the order the file gives them.
-  Eigen::Matrix3Xi triangles;
-};
 
 /// Reads a mesh, choosing the format from the extension (case-insensitive):
 /// `.off`, `.obj` or `.ply`.

@@ -1,8 +1,9 @@
 #pragma once
 /// @file
-/// Envelope meshes and their PLY file: the Gamma = 1 surface of each
-/// obstacle as a triangle mesh, coloured per object, together with a point
-/// cloud, viewable in MeshLab or CloudCompare (`dsavoid fit --mesh`).
+/// Envelope meshes and their PLY file: triangle meshes (the Gamma = 1
+/// surface of each obstacle, geometry/envelope_mesh.h), coloured per
+/// object, together with a point cloud, viewable in MeshLab or CloudCompare
+/// (`dsavoid fit --mesh`).
 
 #include <cstdint>
 #include <string>
@@ -10,27 +11,9 @@
 
 #include <Eigen/Core>
 
-#include "dsavoid/core/obstacle.h"
-#include "dsavoid/io/mesh_reader.h"
+#include "dsavoid/geometry/mesh.h"
 
 namespace dsavoid {
-
-/// The Gamma = 1 surface of a 3-D obstacle (its body, without the safety
-/// factor) as a closed triangle mesh in W, on a latitude-longitude grid of
-/// directions in the obstacle frame O:
-///
-///   u(theta, phi) = (sin theta cos phi, sin theta sin phi, cos theta),
-///   theta = pi k / rings (k = 1 .. rings - 1), phi = 2 pi j / segments,
-///
-/// plus the two poles; vertex = c + R Shape::SurfacePoint(u). Every shape
-/// is star-shaped about its centre (Gamma grows along rays), so the mesh
-/// is a closed, non-self-intersecting surface. Triangles are oriented
-/// counter-clockwise seen from outside. (rings - 1) segments + 2 vertices,
-/// 2 (rings - 1) segments triangles.
-/// @throws std::invalid_argument if the obstacle is not 3-D, rings < 2 or
-///   segments < 3.
-Mesh SurfaceMesh(const Obstacle<Eigen::Dynamic>& obstacle, int rings = 24,
-                 int segments = 48);
 
 /// One mesh of a PLY scene, drawn in one colour.
 struct ColouredMesh {
