@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "temp_dir.h"
+#include "common/temp_dir.h"
 
 namespace dsavoid {
 namespace testing {

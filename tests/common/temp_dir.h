@@ -1,5 +1,6 @@
 #pragma once
-// A temporary folder for file tests, removed with everything in it.
+// A temporary folder for file tests, removed with everything in it (the one
+// scratch-folder helper of every test).
 
 #include <algorithm>
 #include <cstdlib>
@@ -8,6 +9,8 @@
 #include <iterator>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 namespace dsavoid {
 namespace testing {
@@ -18,7 +21,10 @@ class TempDir {
     std::string pattern =
         (std::filesystem::temp_directory_path() / "dsavoid_test_XXXXXX")
             .string();
-    path_ = ::mkdtemp(pattern.data());
+    if (::mkdtemp(pattern.data()) == nullptr) {
+      ADD_FAILURE() << "mkdtemp failed for " << pattern;
+    }
+    path_ = pattern;
   }
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
@@ -30,11 +36,14 @@ class TempDir {
   const std::string& path() const { return path_; }
   std::string File(const std::string& name) const { return path_ + "/" + name; }
 
-  // Writes `contents` to `name` in the folder and returns its path.
+  // Writes `contents` byte for byte to `name` in the folder and returns its
+  // path.
   std::string Write(const std::string& name,
                     const std::string& contents) const {
     const std::string file = File(name);
-    std::ofstream(file, std::ios::binary) << contents;
+    std::ofstream out(file, std::ios::binary);
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    EXPECT_TRUE(out.good()) << file;
     return file;
   }
 

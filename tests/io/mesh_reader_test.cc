@@ -16,7 +16,7 @@ namespace dsavoid {
 namespace {
 
 using ::testing::HasSubstr;
-using testing_util::ScratchDir;
+using testing::TempDir;
 
 class MeshReaderTest : public ::testing::Test {
  protected:
@@ -40,7 +40,7 @@ class MeshReaderTest : public ::testing::Test {
     return {};
   }
 
-  ScratchDir dir_;
+  TempDir dir_;
 };
 
 // A unit square (one quad) and a triangle on top, as OFF.
@@ -237,11 +237,12 @@ TEST_F(MeshReaderTest, PathProblems) {
               ::testing::ThrowsMessage<CloudError>(
                   stl + ": (file): expected a .off, .obj or .ply mesh file, "
                         "found '.stl'"));
-  const std::string missing = dir_.Path("none.off");
+  const std::string missing = dir_.File("none.off");
   EXPECT_THAT([&] { ReadMesh(missing); },
               ::testing::ThrowsMessage<CloudError>(
                   HasSubstr("expected an existing regular file")));
-  const std::filesystem::path folder = dir_.path() / "folder.obj";
+  const std::filesystem::path folder =
+      std::filesystem::path(dir_.path()) / "folder.obj";
   std::filesystem::create_directory(folder);
   EXPECT_THAT([&] { ReadMesh(folder.string()); },
               ::testing::ThrowsMessage<CloudError>(

@@ -21,8 +21,8 @@ namespace {
 
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
+using testing::TempDir;
 using testing_util::Put;
-using testing_util::ScratchDir;
 
 constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
 
@@ -115,13 +115,13 @@ class PcdReaderTest : public ::testing::Test {
     return ReadPcd(dir_.Write("good.pcd", bytes));
   }
 
-  ScratchDir dir_;
+  TempDir dir_;
 };
 
 // --- Whole-file problems -----------------------------------------------
 
 TEST_F(PcdReaderTest, NonexistentPath) {
-  const std::string path = dir_.Path("missing.pcd");
+  const std::string path = dir_.File("missing.pcd");
   EXPECT_THAT([&] { ReadPcd(path); },
               ::testing::ThrowsMessage<CloudError>(
                   path + ": (file): expected an existing regular file, found "
@@ -129,7 +129,7 @@ TEST_F(PcdReaderTest, NonexistentPath) {
 }
 
 TEST_F(PcdReaderTest, DirectoryInsteadOfFile) {
-  const std::string path = dir_.path().string();
+  const std::string path = dir_.path();
   EXPECT_THAT([&] { ReadPcd(path); },
               ::testing::ThrowsMessage<CloudError>(
                   path + ": (file): expected a regular file, found a "

@@ -17,7 +17,7 @@ namespace dsavoid {
 namespace {
 
 using ::testing::HasSubstr;
-using testing_util::ScratchDir;
+using testing::TempDir;
 
 // An unorganized cloud with values that are exact floats.
 PointCloud FloatCloud(int n, bool colour, std::uint32_t seed) {
@@ -59,14 +59,14 @@ const PcdFormat kFormats[] = {PcdFormat::kAscii, PcdFormat::kBinary,
                               PcdFormat::kBinaryCompressed};
 
 TEST(PcdWriterTest, RoundTripsInEveryFormat) {
-  ScratchDir dir;
+  TempDir dir;
   for (const PcdFormat format : kFormats) {
     for (bool colour : {false, true}) {
       SCOPED_TRACE(static_cast<int>(format) * 2 + colour);
       const PointCloud cloud = FloatCloud(1000, colour, 3);
       PcdWriteOptions options;
       options.format = format;
-      const std::string path = dir.Path("cloud.pcd");
+      const std::string path = dir.File("cloud.pcd");
       WritePcd(cloud, path, options);
       const PointCloud read = ReadPcd(path);
       ExpectSameCloud(read, cloud);
@@ -195,8 +195,9 @@ TEST(PcdWriterTest, RejectsInconsistentClouds) {
 }
 
 TEST(PcdWriterTest, UnwritablePathLeavesNothingBehind) {
-  ScratchDir dir;
-  const std::string path = (dir.path() / "missing" / "out.pcd").string();
+  TempDir dir;
+  const std::string path =
+      (std::filesystem::path(dir.path()) / "missing" / "out.pcd").string();
   EXPECT_THAT([&] { WritePcd(FloatCloud(2, false, 10), path); },
               ::testing::ThrowsMessage<InputError>(HasSubstr(path)));
   EXPECT_FALSE(std::filesystem::exists(path));

@@ -17,9 +17,9 @@ namespace {
 
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
+using testing::TempDir;
 using testing_util::Put;
 using testing_util::PutBigEndian;
-using testing_util::ScratchDir;
 
 const char kAsciiCube[] =
     "ply\n"
@@ -69,7 +69,7 @@ class PlyReaderTest : public ::testing::Test {
     return {};
   }
 
-  ScratchDir dir_;
+  TempDir dir_;
 };
 
 TEST_F(PlyReaderTest, AsciiVerticesColoursAndFaces) {
@@ -163,12 +163,12 @@ TEST_F(PlyReaderTest, TrailingBytesAfterBinaryDataAreIgnored) {
 }
 
 TEST_F(PlyReaderTest, NonexistentPathAndDirectory) {
-  const std::string missing = dir_.Path("none.ply");
+  const std::string missing = dir_.File("none.ply");
   EXPECT_THAT([&] { ReadPly(missing); },
               ::testing::ThrowsMessage<CloudError>(
                   missing + ": (file): expected an existing regular file, "
                             "found No such file or directory"));
-  EXPECT_THAT([&] { ReadPly(dir_.path().string()); },
+  EXPECT_THAT([&] { ReadPly(dir_.path()); },
               ::testing::ThrowsMessage<CloudError>(
                   HasSubstr("expected a regular file, found a directory")));
 }

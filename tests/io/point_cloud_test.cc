@@ -11,7 +11,7 @@ namespace dsavoid {
 namespace {
 
 using ::testing::HasSubstr;
-using testing_util::ScratchDir;
+using testing::TempDir;
 
 const char kPcd[] =
     "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n"
@@ -21,7 +21,7 @@ const char kPly[] =
     "property float y\nproperty float z\nend_header\n4 5 6\n";
 
 TEST(PointCloudTest, ReadPointCloudChoosesTheReaderByExtension) {
-  ScratchDir dir;
+  TempDir dir;
   EXPECT_EQ(ReadPointCloud(dir.Write("a.pcd", kPcd)).points.col(0),
             Eigen::Vector3d(1, 2, 3));
   EXPECT_EQ(ReadPointCloud(dir.Write("b.PLY", kPly)).points.col(0),
@@ -33,7 +33,7 @@ TEST(PointCloudTest, ReadPointCloudChoosesTheReaderByExtension) {
 }
 
 TEST(PointCloudTest, ReadPointCloudRejectsOtherExtensions) {
-  ScratchDir dir;
+  TempDir dir;
   const std::string xyz = dir.Write("c.xyz", "1 2 3\n");
   EXPECT_THAT([&] { ReadPointCloud(xyz); },
               ::testing::ThrowsMessage<CloudError>(

@@ -6,11 +6,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/temp_dir.h"
 #include "dsavoid/core/rotation.h"
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
 #include "dsavoid/io/shape_yaml.h"
-#include "temp_dir.h"
 
 namespace dsavoid {
 namespace {

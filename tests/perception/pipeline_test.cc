@@ -8,7 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "../io/temp_dir.h"
+#include "common/temp_dir.h"
 #include "dsavoid/io/pcd_reader.h"
 #include "dsavoid/io/pcd_writer.h"
 #include "synthetic_scene.h"

@@ -1,15 +1,14 @@
 #include "dsavoid/plot/image.h"
 
 #include <sys/stat.h>
-#include <unistd.h>
 
-#include <cstdio>
 #include <fstream>
 #include <string>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/temp_dir.h"
 #include "dsavoid/io/input_error.h"
 
 namespace dsavoid {
@@ -35,13 +34,6 @@ Image Gradient(int w, int h) {
   return image;
 }
 
-std::string TempDir() {
-  char pattern[] = "/tmp/dsavoid-image-test-XXXXXX";
-  const char* dir = mkdtemp(pattern);
-  EXPECT_NE(dir, nullptr);
-  return dir;
-}
-
 TEST(ImageTest, PngRoundTripIsLossless) {
   const Image image = Gradient(40, 30);
   const std::vector<std::uint8_t> png = EncodePng(image);
@@ -57,25 +49,23 @@ TEST(ImageTest, PngRoundTripIsLossless) {
 }
 
 TEST(ImageTest, WritesAndReadsFiles) {
-  const std::string dir = TempDir();
-  const std::string path = dir + "/out.png";
+  const dsavoid::testing::TempDir scratch;
+  const std::string path = scratch.File("out.png");
   WritePng(Gradient(20, 10), path);
   const Image back = ReadPng(path);
   EXPECT_EQ(back.width, 20);
   EXPECT_EQ(back.height, 10);
-  std::remove(path.c_str());
-  rmdir(dir.c_str());
 }
 
 TEST(ImageTest, FailedWriteLeavesNoFile) {
-  const std::string dir = TempDir();
-  const std::string path = dir + "/missing/out.png";
+  const dsavoid::testing::TempDir scratch;
+  const std::string path = scratch.File("missing/out.png");
   EXPECT_THAT([&] { WritePng(Gradient(4, 4), path); },
               ThrowsMessage<InputError>(HasSubstr(path)));
   struct stat info;
   EXPECT_NE(stat(path.c_str(), &info), 0);
   // A bad image never touches an existing file.
-  const std::string existing = dir + "/keep.png";
+  const std::string existing = scratch.File("keep.png");
   { std::ofstream(existing) << "old"; }
   Image broken = Gradient(4, 4);
   broken.rgb.pop_back();
@@ -85,8 +75,6 @@ TEST(ImageTest, FailedWriteLeavesNoFile) {
   std::string contents;
   in >> contents;
   EXPECT_EQ(contents, "old");
-  std::remove(existing.c_str());
-  rmdir(dir.c_str());
 }
 
 TEST(ImageTest, RejectsBadInput) {
