@@ -9,7 +9,6 @@
 // next to the source tree; its benchmarks report an error without it.
 // Links dsavoid_perception (bench/perception_*_bench.cc, see CMakeLists.txt).
 
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -18,6 +17,7 @@
 
 #include "../src/perception/outlier_removal.h"
 #include "../tests/perception/synthetic_scene.h"
+#include "dsavoid/core/timer.h"
 #include "dsavoid/io/pcd_reader.h"
 #include "dsavoid/perception/pipeline.h"
 
@@ -44,11 +44,9 @@ void BM_TableSceneLoadAndPipeline(benchmark::State& state) {
   const PerceptionConfig config;
   double load = 0, filter = 0, segment = 0, fit = 0;
   for (auto _ : state) {
-    const auto start = std::chrono::steady_clock::now();
+    const Timer timer;
     const PointCloud cloud = ReadPcd(path);
-    load += std::chrono::duration<double, std::milli>(
-                std::chrono::steady_clock::now() - start)
-                .count();
+    load += timer.ElapsedMs();
     const PerceptionResult r = RunPerception(cloud, config);
     benchmark::DoNotOptimize(r.objects.size());
     filter += r.timing.filter_ms;
@@ -99,7 +97,7 @@ void BM_TableSceneStage(benchmark::State& state) {
   const ClusteringResult clusters = ExtractClusters(objects, config.clustering);
   EnvelopeOptions envelope = config.fit.envelope;
   envelope.partial_view.viewpoint_C = cloud.viewpoint_origin;
-  envelope.partial_view.support_plane_C << plane.plane->normal_S,
+  envelope.partial_view.support_plane_C << plane.plane->normal_C,
       plane.plane->offset;
   for (auto _ : state) {
     switch (state.range(0)) {

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "dsavoid/core/check.h"
+#include "dsavoid/core/constants.h"
 #include "plot/cv_image.h"
 #include "plot/glyphs.h"
 
@@ -188,7 +189,7 @@ std::vector<Eigen::Vector2d> Star(const Eigen::Vector2d& c, double outer) {
   std::vector<Eigen::Vector2d> points;
   const double inner = outer * 0.42;
   for (int k = 0; k < 10; ++k) {
-    const double angle = -M_PI / 2 + k * M_PI / 5;
+    const double angle = -kPi / 2 + k * kPi / 5;
     const double r = k % 2 == 0 ? outer : inner;
     points.emplace_back(c.x() + r * std::cos(angle),
                         c.y() + r * std::sin(angle));

@@ -4,11 +4,10 @@
 #include <optional>
 
 #include "dsavoid/core/check.h"
+#include "dsavoid/core/constants.h"
 
 namespace dsavoid {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The boundary of one obstacle, Gamma = 1, along rays from its centre.
 class Boundary {

@@ -7,6 +7,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "dsavoid/core/constants.h"
+
 namespace dsavoid {
 namespace {
 
@@ -86,7 +88,7 @@ GmrDynamics::GmrDynamics(const Eigen::VectorXd& priors,
     c.b = means.row(k).tail(d).transpose() - c.A * c.mean_x;
     const double log_det = 2.0 * L.diagonal().array().log().sum();
     c.log_weight =
-        std::log(priors[k]) - 0.5 * (d * std::log(2.0 * M_PI) + log_det);
+        std::log(priors[k]) - 0.5 * (d * std::log(2.0 * kPi) + log_det);
     if (!(c.A.allFinite() && c.b.allFinite() && c.inv_chol.allFinite() &&
           std::isfinite(log_det))) {
       throw DynamicsError(CovarianceField(k),

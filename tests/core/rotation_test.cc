@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "dsavoid/core/constants.h"
+
 namespace dsavoid {
 namespace {
 
@@ -12,7 +14,7 @@ using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
 TEST(RotationTest, Planar) {
-  const Eigen::Matrix2d R = Rotation2D(M_PI / 2);
+  const Eigen::Matrix2d R = Rotation2D(kPi / 2);
   EXPECT_TRUE((R * Eigen::Vector2d(1, 0)).isApprox(Eigen::Vector2d(0, 1)));
   EXPECT_NO_THROW(ValidateRotation(R));
   EXPECT_THAT([] { Rotation2D(NAN); },

@@ -1,6 +1,5 @@
 #include "dsavoid/io/pcd_reader.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "cloud_test_util.h"
+#include "dsavoid/core/timer.h"
 #include "dsavoid/io/lzf.h"
 
 namespace dsavoid {
@@ -907,11 +907,9 @@ Box BoundingBox(const PointCloud& cloud) {
 TEST(PcdRealDataTest, TableSceneOrganizedWithNaNs) {
   const auto path = PcdData("table_scene_mug_stereo_textured.pcd");
   SKIP_UNLESS_EXISTS(path);
-  const auto start = std::chrono::steady_clock::now();
+  const Timer timer;
   const PointCloud cloud = ReadPcd(path.string());
-  const double ms = std::chrono::duration<double, std::milli>(
-                        std::chrono::steady_clock::now() - start)
-                        .count();
+  const double ms = timer.ElapsedMs();
   std::cout << "table scene load: " << ms << " ms, " << cloud.size()
             << " valid of " << cloud.stats.points_declared << std::endl;
   ::testing::Test::RecordProperty("table_scene_load_ms", std::to_string(ms));

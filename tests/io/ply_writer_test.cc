@@ -21,16 +21,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-Obstacle<Eigen::Dynamic> Ellipsoid(const Eigen::Vector3d& axes,
-                                   const Eigen::Vector3d& center,
-                                   const Eigen::Matrix3d& R) {
-  Obstacle<Eigen::Dynamic> obstacle(std::make_unique<Superellipsoid>(
-      std::vector<double>{axes[0], axes[1], axes[2]},
-      std::vector<double>{1.0, 1.0, 1.0}));
-  obstacle.SetPose(Vec<Eigen::Dynamic>(center), Mat<Eigen::Dynamic>(R));
-  return obstacle;
-}
-
 class FormatPlyTest : public ::testing::TestWithParam<PlyFormat> {};
 
 TEST_P(FormatPlyTest, RoundTripsThroughThePlyReader) {
@@ -40,8 +30,11 @@ TEST_P(FormatPlyTest, RoundTripsThroughThePlyReader) {
   meshes[0].rgb[0] = 10;
   meshes[0].rgb[1] = 20;
   meshes[0].rgb[2] = 30;
-  meshes[1].mesh = SurfaceMesh(
-      Ellipsoid({1, 2, 3}, {4, 5, 6}, Eigen::Matrix3d::Identity()), 3, 5);
+  Obstacle<Eigen::Dynamic> ellipsoid(std::make_unique<Superellipsoid>(
+      std::vector<double>{1, 2, 3}, std::vector<double>{1, 1, 1}));
+  ellipsoid.SetPose(Vec<Eigen::Dynamic>(Eigen::Vector3d(4, 5, 6)),
+                    Mat<Eigen::Dynamic>::Identity(3, 3));
+  meshes[1].mesh = SurfaceMesh(ellipsoid, 3, 5);
   ColouredPoints points;
   points.points.resize(3, 2);
   points.points << 0.1, 1e-3, 0.2, -7.25, 0.3, 1e6;

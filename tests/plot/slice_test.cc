@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "dsavoid/core/constants.h"
 #include "dsavoid/core/rotation.h"
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
@@ -61,7 +62,7 @@ TEST(SliceOutlineTest, CircleIsExactAndCounterClockwise) {
     area += 0.5 * (a.x() * b.y() - b.x() * a.y());
   }
   EXPECT_GT(area, 0.0);  // counter-clockwise
-  EXPECT_NEAR(area, M_PI * 1.5 * 1.5, 0.01);
+  EXPECT_NEAR(area, kPi * 1.5 * 1.5, 0.01);
 }
 
 TEST(SliceOutlineTest, SliceOfAHigherDimensionalSphere) {
@@ -124,7 +125,7 @@ TEST(OutlineObstacleTest, BodyAndInflatedMarginOfARotatedEllipse) {
       std::vector<double>{2, 1}, std::vector<double>{1, 1}));
   Eigen::VectorXd c(2);
   c << 1, 2;
-  obstacle.SetPose(c, Rotation2D(M_PI / 2));  // long axis along x2
+  obstacle.SetPose(c, Rotation2D(kPi / 2));  // long axis along x2
   Eigen::VectorXd eta(2);
   eta << 1.5, 1.0;
   obstacle.set_safety_factor(eta);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
+#include "dsavoid/core/constants.h"
 #include "sim_test_utils.h"
 
 namespace dsavoid {
@@ -53,7 +54,7 @@ Eigen::VectorXd DirectGmr(const Mixture& m, const Eigen::VectorXd& xi) {
     const Eigen::VectorXd e = xi - mx;
     const double density =
         std::exp(-0.5 * e.dot(Sxx.inverse() * e)) /
-        std::sqrt(std::pow(2.0 * M_PI, d) * Sxx.determinant());
+        std::sqrt(std::pow(2.0 * kPi, d) * Sxx.determinant());
     const double w = m.priors[k] * density;
     numerator += w * (mv + Svx * Sxx.inverse() * e);
     denominator += w;
