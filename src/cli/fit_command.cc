@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -14,12 +13,14 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "cli/fit_plot.h"
 #include "cli/output.h"
+#include "dsavoid/core/timer.h"
+#include "dsavoid/geometry/envelope_mesh.h"
 #include "dsavoid/io/atomic_file.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/ply_writer.h"
@@ -27,6 +28,7 @@
 #include "dsavoid/io/scene.h"
 #include "dsavoid/perception/perception_config.h"
 #include "dsavoid/perception/pipeline.h"
+#include "dsavoid/plot/fit_figure.h"
 #include "dsavoid/plot/image.h"
 
 namespace dsavoid {
@@ -34,14 +36,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
-using Clock = std::chrono::steady_clock;
 
 constexpr const char* kCommandLine = "command line";
-
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start)
-      .count();
-}
 
 struct FitOptions {
   std::vector<std::string> clouds;
@@ -182,7 +178,7 @@ Json Finite(double value) {
 
 Json PlaneJson(const PerceivedPlane& p) {
   Json plane;
-  plane["normal"] = Numbers(p.plane.normal_S);
+  plane["normal"] = Numbers(p.plane.normal_C);
   plane["offset"] = p.plane.offset;
   plane["inliers"] = p.plane.num_inliers;
   plane["rms_distance"] = p.plane.rms_distance;
@@ -190,8 +186,8 @@ Json PlaneJson(const PerceivedPlane& p) {
   plane["points_in_front"] = p.plane.points_in_front;
   plane["points_behind"] = p.plane.points_behind;
   plane["envelope"] = "superellipsoid";
-  plane["center"] = Numbers(p.envelope.center_S);
-  plane["orientation"] = Quaternion(p.envelope.R_SO);
+  plane["center"] = Numbers(p.envelope.center_C);
+  plane["orientation"] = Quaternion(p.envelope.R_CO);
   plane["axes"] = Numbers(p.envelope.axes);
   plane["powers"] = Numbers(p.envelope.powers);
   plane["coverage"] = p.envelope.coverage;
@@ -200,24 +196,27 @@ Json PlaneJson(const PerceivedPlane& p) {
 }
 
 Json ObjectJson(const PerceivedObject& o) {
+  const EnvelopeResult& e = o.envelope;
   Json object;
   object["id"] = o.id;
-  object["points"] = o.points_S.cols();
-  object["envelope"] =
-      o.obstacle ? Json(ToString(o.envelope_type)) : Json(nullptr);
-  object["center"] = Numbers(o.center_S);
-  object["orientation"] = Quaternion(o.R_SO);
-  object["axes"] = Numbers(o.axes);
-  object["eps"] = o.eps ? Numbers(*o.eps) : Json(nullptr);
-  object["coverage"] = o.coverage;
-  object["volume"] = o.volume;
-  object["hull_volume"] = o.hull_volume;
-  object["volume_ratio"] = Finite(o.volume_ratio);
-  object["fit_ms"] = o.fit_ms;
-  object["iterations"] = o.iterations;
-  object["fit_status"] = o.fit_status;
+  object["points"] = o.points_C.cols();
+  object["envelope"] = o.obstacle ? Json(ToString(e.type)) : Json(nullptr);
+  object["center"] = Numbers(e.center_C);
+  object["orientation"] = Quaternion(e.R_CE);
+  object["axes"] = Numbers(e.Axes());
+  object["eps"] = e.superquadric
+                      ? Numbers(Eigen::Vector2d(e.superquadric->eps1(),
+                                                e.superquadric->eps2()))
+                      : Json(nullptr);
+  object["coverage"] = e.coverage;
+  object["volume"] = e.volume;
+  object["hull_volume"] = e.hull_volume;
+  object["volume_ratio"] = Finite(e.volume_ratio);
+  object["fit_ms"] = e.time_ms;
+  object["iterations"] = e.fit.iterations;
+  object["fit_status"] = ToString(e.fit.status);
   object["fallback_reason"] =
-      o.fallback_reason ? Json(*o.fallback_reason) : Json(nullptr);
+      e.fallback_reason.empty() ? Json(nullptr) : Json(e.fallback_reason);
   return object;
 }
 
@@ -260,6 +259,47 @@ Json ReportJson(const std::string& input, const std::string& config_path,
 
 // --- one input -------------------------------------------------------------
 
+// The surface meshes of the envelopes, in C: the plane's first (if any),
+// then each object's with an envelope, in order; `colours` gets the
+// matching colours.
+std::vector<Mesh> EnvelopeMeshes(const PerceptionResult& result,
+                                 std::vector<plot::Rgb>* colours) {
+  std::vector<Mesh> meshes;
+  colours->clear();
+  if (result.plane) {
+    meshes.push_back(SurfaceMesh(result.plane->envelope.ToObstacle("table")));
+    colours->push_back(plot::kTableColour);
+  }
+  for (const PerceivedObject& object : result.objects) {
+    if (!object.obstacle) continue;
+    meshes.push_back(SurfaceMesh(*object.obstacle));
+    colours->push_back(plot::ObjectColour(object.id));
+  }
+  return meshes;
+}
+
+// The fit figure's data: the filtered cloud with its labels, the envelope
+// meshes, and the plane frame.
+plot::FitFigureData FitFigureOf(const PerceptionResult& result,
+                                std::vector<Mesh> meshes,
+                                std::vector<plot::Rgb> colours,
+                                const std::string& title) {
+  static_assert(kLabelPlane == plot::kFitLabelPlane &&
+                    kLabelUnassigned == plot::kFitLabelUnassigned,
+                "perception and plot labels agree");
+  plot::FitFigureData data;
+  data.points_C = result.filtered_points_C;
+  data.labels = result.labels;
+  data.meshes_C = std::move(meshes);
+  data.colours = std::move(colours);
+  if (result.plane) {
+    data.plane = plot::FitFigurePlane{result.plane->plane.R_CP,
+                                      result.plane->plane.origin_C};
+  }
+  data.title = title;
+  return data;
+}
+
 struct Outcome {
   std::string input;
   OutputSet outputs;
@@ -287,9 +327,9 @@ Outcome ProcessInput(const std::string& input, const OutputSet& outputs,
                      const PerceptionConfig& config,
                      const std::string& config_path, bool stdout_obstacles,
                      bool mesh_ascii) {
-  const Clock::time_point start = Clock::now();
+  const Timer timer;
   const PointCloud cloud = ReadPointCloud(input);
-  const double load_ms = MillisecondsSince(start);
+  const double load_ms = timer.ElapsedMs();
   const PerceptionResult result = RunPerception(cloud, config);
   if (result.status != PerceptionStatus::kOk) {
     throw std::runtime_error(input + ": " + result.message);
@@ -317,8 +357,8 @@ Outcome ProcessInput(const std::string& input, const OutputSet& outputs,
                                             : PlyFormat::kBinaryLittleEndian));
   }
   if (!outputs.plot.empty()) {
-    const plot::Image image = RenderFitPlot(
-        result, meshes, colours, fs::path(input).filename().string());
+    const plot::Image image = plot::RenderFitFigure(FitFigureOf(
+        result, meshes, colours, fs::path(input).filename().string()));
     const std::vector<std::uint8_t> png = plot::EncodePng(image);
     files.emplace_back(outputs.plot, std::string(png.begin(), png.end()));
   }
@@ -336,7 +376,7 @@ Outcome ProcessInput(const std::string& input, const OutputSet& outputs,
   outcome.ok = true;
   outcome.objects = static_cast<int>(result.objects.size());
   outcome.plane = result.plane.has_value();
-  outcome.total_ms = MillisecondsSince(start);
+  outcome.total_ms = timer.ElapsedMs();
   return outcome;
 }
 
@@ -412,7 +452,7 @@ void RunBatch(const FitOptions& options, const std::vector<std::string>& all,
   PrepareFolder(options.report_path, "--report");
   PrepareFolder(options.plot_path, "--plot");
 
-  const Clock::time_point start = Clock::now();
+  const Timer timer;
   std::vector<Outcome> outcomes(inputs.size());
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> done{0};
@@ -456,7 +496,7 @@ void RunBatch(const FitOptions& options, const std::vector<std::string>& all,
   summary["succeeded"] = inputs.size() - failed;
   summary["failed"] = failed.load();
   summary["jobs"] = jobs;
-  summary["wall_ms"] = MillisecondsSince(start);
+  summary["wall_ms"] = timer.ElapsedMs();
   Json files = Json::array();
   for (const Outcome& o : outcomes) {
     Json file;

@@ -39,9 +39,29 @@ Superquadric::Superquadric(const Eigen::Vector3d& axes, double eps1,
   r_ = 2.0 / eps2_;
 }
 
+double SuperquadricVolume(const Eigen::Vector3d& axes, double eps1,
+                          double eps2) {
+  return 2.0 * axes.prod() * eps1 * eps2 * Beta(0.5 * eps1 + 1.0, eps1) *
+         Beta(0.5 * eps2, 0.5 * eps2);
+}
+
 double Superquadric::Volume() const {
-  return 2.0 * axes_.prod() * eps1_ * eps2_ * Beta(0.5 * eps1_ + 1.0, eps1_) *
-         Beta(0.5 * eps2_, 0.5 * eps2_);
+  return SuperquadricVolume(axes_, eps1_, eps2_);
+}
+
+double Superquadric::RadialGauge(const Eigen::Vector3d& x_S) const {
+  const Eigen::Vector3d u = x_S.cwiseAbs().cwiseProduct(inv_axes_);
+  const double L = u.maxCoeff();
+  if (L == 0.0) return 0.0;
+  const Eigen::Vector3d w = u / L;
+  const double m = std::max(w[0], w[1]);
+  double f = 0.0;
+  if (m > 0.0) {
+    const double sum = std::pow(w[0] / m, r_) + std::pow(w[1] / m, r_);
+    f = std::pow(m * std::pow(sum, 1.0 / r_), q_);
+  }
+  if (w[2] > 0.0) f += std::pow(w[2], q_);
+  return L * std::pow(f, 1.0 / q_);
 }
 
 Superquadric Superquadric::Scaled(double scale) const {

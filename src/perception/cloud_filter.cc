@@ -7,6 +7,7 @@
 #include <pcl/filters/crop_box.h>
 #include <pcl/filters/voxel_grid.h>
 
+#include "dsavoid/core/timer.h"
 #include "dsavoid/io/yaml_field.h"
 #include "perception/outlier_removal.h"
 #include "perception/pcl_util.h"
@@ -46,31 +47,31 @@ double VoxelCount(const Bounds& b, double leaf) {
 
 }  // namespace
 
-FilterResult FilterCloud(const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
+FilterResult FilterCloud(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                          const FilterConfig& config) {
-  const internal::Clock::time_point start = internal::Clock::now();
+  const Timer timer;
   std::string why;
   if (!config.IsValid(&why)) {
     throw std::invalid_argument("FilterCloud: " + why);
   }
-  if (!points_S.allFinite()) {
+  if (!points_C.allFinite()) {
     throw std::invalid_argument("FilterCloud: a point is not finite");
   }
   internal::SilencePcl();
   FilterResult result;
-  result.counts.input = static_cast<int>(points_S.cols());
+  result.counts.input = static_cast<int>(points_C.cols());
 
   // Points PCL's float storage cannot hold.
   Cloud::Ptr cloud(new Cloud);
-  cloud->reserve(static_cast<std::size_t>(points_S.cols()));
-  for (Eigen::Index i = 0; i < points_S.cols(); ++i) {
-    if (points_S.col(i).cwiseAbs().maxCoeff() > kFloatMax) {
+  cloud->reserve(static_cast<std::size_t>(points_C.cols()));
+  for (Eigen::Index i = 0; i < points_C.cols(); ++i) {
+    if (points_C.col(i).cwiseAbs().maxCoeff() > kFloatMax) {
       ++result.counts.out_of_range;
       continue;
     }
-    cloud->push_back(pcl::PointXYZ(static_cast<float>(points_S(0, i)),
-                                   static_cast<float>(points_S(1, i)),
-                                   static_cast<float>(points_S(2, i))));
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(points_C(0, i)),
+                                   static_cast<float>(points_C(1, i)),
+                                   static_cast<float>(points_C(2, i))));
   }
   cloud->is_dense = true;
 
@@ -98,7 +99,7 @@ FilterResult FilterCloud(const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
           " m is too small for a cloud of extent " + FormatNumber(size[0]) +
           " x " + FormatNumber(size[1]) + " x " + FormatNumber(size[2]) + " m" +
           " (more than 2^31 - 1 voxels); use a larger voxel or a crop box";
-      result.time_ms = internal::MillisecondsSince(start);
+      result.time_ms = timer.ElapsedMs();
       return result;
     }
     pcl::VoxelGrid<pcl::PointXYZ> grid;
@@ -130,7 +131,7 @@ FilterResult FilterCloud(const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
   result.counts.after_outliers = static_cast<int>(cloud->size());
 
   result.points = internal::FromPcl(*cloud);
-  result.time_ms = internal::MillisecondsSince(start);
+  result.time_ms = timer.ElapsedMs();
   return result;
 }
 

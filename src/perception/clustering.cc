@@ -8,28 +8,29 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 
+#include "dsavoid/core/timer.h"
 #include "perception/pcl_util.h"
 
 namespace dsavoid {
 
 ClusteringResult ExtractClusters(
-    const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     const ClusteringConfig& config) {
-  const internal::Clock::time_point start = internal::Clock::now();
+  const Timer timer;
   std::string why;
   if (!config.IsValid(&why)) {
     throw std::invalid_argument("ExtractClusters: " + why);
   }
-  if (!points_S.allFinite()) {
+  if (!points_C.allFinite()) {
     throw std::invalid_argument("ExtractClusters: a point is not finite");
   }
   ClusteringResult result;
-  if (points_S.cols() == 0) {
-    result.time_ms = internal::MillisecondsSince(start);
+  if (points_C.cols() == 0) {
+    result.time_ms = timer.ElapsedMs();
     return result;
   }
   internal::SilencePcl();
-  const pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = internal::ToPcl(points_S);
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = internal::ToPcl(points_C);
   const pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(
       new pcl::search::KdTree<pcl::PointXYZ>);
   tree->setInputCloud(cloud);
@@ -72,7 +73,7 @@ ClusteringResult ExtractClusters(
     kept.pop_back();
   }
   result.clusters = std::move(kept);
-  result.time_ms = internal::MillisecondsSince(start);
+  result.time_ms = timer.ElapsedMs();
   return result;
 }
 

@@ -14,6 +14,8 @@
 #include <Eigen/Dense>
 
 #include "dsavoid/core/check.h"
+#include "dsavoid/core/constants.h"
+#include "dsavoid/core/finite_points.h"
 
 namespace dsavoid {
 namespace {
@@ -21,8 +23,6 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
-
-constexpr double kPi = 3.14159265358979323846;
 
 ConvexHull Degenerate(std::string message) {
   ConvexHull hull;
@@ -54,15 +54,7 @@ ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     throw std::invalid_argument("ComputeConvexHull: options: " + why);
   }
   const Eigen::Index n = points_C.cols();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (!points_C.col(i).allFinite()) {
-      std::ostringstream out;
-      out << "ComputeConvexHull: point " << i << " is not finite ("
-          << points_C(0, i) << ", " << points_C(1, i) << ", " << points_C(2, i)
-          << ")";
-      throw std::invalid_argument(out.str());
-    }
-  }
+  CheckFinitePoints(points_C, "ComputeConvexHull");
   if (n < 4) {
     return Degenerate("fewer than 4 points (" + std::to_string(n) + ")");
   }

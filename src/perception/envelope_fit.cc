@@ -1,7 +1,6 @@
 #include "dsavoid/perception/envelope_fit.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -12,13 +11,12 @@
 #include <Eigen/Dense>
 
 #include "dsavoid/core/check.h"
+#include "dsavoid/core/constants.h"
+#include "dsavoid/core/finite_points.h"
+#include "dsavoid/core/timer.h"
 
 namespace dsavoid {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-constexpr double kPi = 3.14159265358979323846;
 
 // A fit gives the reflection centre of a partial view only if at least
 // this fraction of the points are inliers of its surface.
@@ -40,14 +38,7 @@ void CheckPoints(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
   if (points.cols() == 0) {
     throw std::invalid_argument(std::string(function) + ": no points");
   }
-  for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    if (!points.col(i).allFinite()) {
-      std::ostringstream out;
-      out << function << ": point " << i << " is not finite (" << points(0, i)
-          << ", " << points(1, i) << ", " << points(2, i) << ")";
-      throw std::invalid_argument(out.str());
-    }
-  }
+  CheckFinitePoints(points, function);
 }
 
 double RadicalInverse(int i, int base) {
@@ -314,6 +305,15 @@ const Shape& EnvelopeResult::shape() const {
   return *polytope;
 }
 
+Eigen::Vector3d EnvelopeResult::Axes() const {
+  if (superquadric) return superquadric->axes();
+  Eigen::Vector3d axes = Eigen::Vector3d::Zero();
+  for (Eigen::Index i = 0; i < hull.vertices_C.cols(); ++i) {
+    axes = axes.cwiseMax((hull.vertices_C.col(i) - center_C).cwiseAbs());
+  }
+  return axes;
+}
+
 Obstacle<3> EnvelopeResult::MakeObstacle() const {
   Obstacle<3> obstacle(shape().Clone());
   obstacle.SetPose(center_C, R_CE);
@@ -409,7 +409,7 @@ Eigen::Matrix3d MinimumBox(const Eigen::Matrix3Xd& vertices,
 
 EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                            const EnvelopeOptions& options) {
-  const Clock::time_point start = Clock::now();
+  const Timer timer;
   std::string why;
   if (!options.IsValid(&why)) {
     throw std::invalid_argument("FitEnvelope: options: " + why);
@@ -513,7 +513,7 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     }
     if (fit.IsUsable() &&
         fit.envelope->Volume() > kBoxStartRatio * result.hull.volume) {
-      const Clock::time_point box_start = Clock::now();
+      const Timer box_timer;
       const double time_before_box = fit.time_ms;
       SuperquadricFitResult boxed = fit;
       Eigen::Vector3d box_center, box_half;
@@ -531,9 +531,7 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
         }
       }
       // The fit's time includes both starts.
-      fit.time_ms = time_before_box + std::chrono::duration<double, std::milli>(
-                                          Clock::now() - box_start)
-                                          .count();
+      fit.time_ms = time_before_box + box_timer.ElapsedMs();
     }
     result.hull_volume = result.hull.volume;
     if (fit.status == SuperquadricFitStatus::kFailed) {
@@ -553,9 +551,7 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
         result.coverage = fit.coverage;
         result.volume = fit.envelope->Volume();
         result.volume_ratio = ratio;
-        result.time_ms =
-            std::chrono::duration<double, std::milli>(Clock::now() - start)
-                .count();
+        result.time_ms = timer.ElapsedMs();
         return result;
       }
     }
@@ -616,8 +612,7 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   result.volume = HaltonVolume(*result.polytope, lo, hi);
   result.volume_ratio =
       result.hull_volume > 0 ? result.volume / result.hull_volume : 0.0;
-  result.time_ms =
-      std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  result.time_ms = timer.ElapsedMs();
   return result;
 }
 

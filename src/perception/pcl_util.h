@@ -3,7 +3,6 @@
 // clustering.cc): conversion between Eigen point matrices and PCL clouds,
 // silencing PCL's console output (the pipeline never prints), timing.
 
-#include <chrono>
 #include <mutex>
 
 #include <pcl/console/print.h>
@@ -47,13 +46,6 @@ inline Eigen::Matrix3Xd FromPcl(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
     points.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3d(p.x, p.y, p.z);
   }
   return points;
-}
-
-using Clock = std::chrono::steady_clock;
-
-inline double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start)
-      .count();
 }
 
 }  // namespace internal

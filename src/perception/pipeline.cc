@@ -2,8 +2,12 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
+#include "dsavoid/core/check.h"
+#include "dsavoid/core/timer.h"
 #include "dsavoid/perception/envelope_fit.h"
 #include "perception/pcl_util.h"
 
@@ -20,38 +24,14 @@ Eigen::Matrix3Xd Gather(const Eigen::Matrix3Xd& points,
 }
 
 // Steps 4-7 for one cluster.
-PerceivedObject FitObject(int id, Eigen::Matrix3Xd points_S,
+PerceivedObject FitObject(int id, Eigen::Matrix3Xd points_C,
                           const EnvelopeOptions& options) {
   PerceivedObject object;
   object.id = id;
-  object.points_S = std::move(points_S);
-  const EnvelopeResult envelope = FitEnvelope(object.points_S, options);
-  object.envelope_type = envelope.type;
-  object.center_S = envelope.center_C;
-  object.R_SO = envelope.R_CE;
-  if (envelope.superquadric) {
-    object.axes = envelope.superquadric->axes();
-    object.eps = Eigen::Vector2d(envelope.superquadric->eps1(),
-                                 envelope.superquadric->eps2());
-  } else {
-    for (Eigen::Index i = 0; i < envelope.hull.vertices_C.cols(); ++i) {
-      object.axes = object.axes.cwiseMax(
-          (envelope.hull.vertices_C.col(i) - envelope.center_C).cwiseAbs());
-    }
-  }
-  object.coverage = envelope.coverage;
-  object.volume = envelope.volume;
-  object.hull_volume = envelope.hull_volume;
-  object.volume_ratio = envelope.volume_ratio;
-  object.fit_ms = envelope.time_ms;
-  object.iterations = envelope.fit.iterations;
-  object.fit_status = ToString(envelope.fit.status);
-  object.virtual_points = envelope.num_virtual_points;
-  if (!envelope.fallback_reason.empty()) {
-    object.fallback_reason = envelope.fallback_reason;
-  }
+  object.points_C = std::move(points_C);
+  object.envelope = FitEnvelope(object.points_C, options);
   Obstacle<Eigen::Dynamic> obstacle =
-      ConvertObstacle<Eigen::Dynamic>(envelope.MakeObstacle());
+      ConvertObstacle<Eigen::Dynamic>(object.envelope.MakeObstacle());
   obstacle.set_name("object" + std::to_string(id));
   object.obstacle = std::move(obstacle);
   return object;
@@ -68,9 +48,35 @@ std::vector<Obstacle<Eigen::Dynamic>> PerceptionResult::Obstacles() const {
   return obstacles;
 }
 
+void AssignObjectIds(const std::vector<int>& ids, PerceptionResult* result) {
+  DSAVOID_THROW_UNLESS(result != nullptr);
+  std::vector<PerceivedObject>& objects = result->objects;
+  DSAVOID_THROW_UNLESS(ids.size() == objects.size(), ids.size(),
+                       objects.size());
+  std::unordered_map<int, int> new_id;  // old id -> new id
+  std::unordered_set<int> seen;
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    DSAVOID_THROW_UNLESS(ids[k] >= 0, k, ids[k]);
+    if (!seen.insert(ids[k]).second) {
+      throw std::invalid_argument("AssignObjectIds: id " +
+                                  std::to_string(ids[k]) + " given twice");
+    }
+    new_id[objects[k].id] = ids[k];
+  }
+  for (int& label : result->labels) {
+    if (label >= 0) label = new_id.at(label);
+  }
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    objects[k].id = ids[k];
+    if (objects[k].obstacle) {
+      objects[k].obstacle->set_name("object" + std::to_string(ids[k]));
+    }
+  }
+}
+
 PerceptionResult RunPerception(const PointCloud& cloud,
                                const PerceptionConfig& config) {
-  const internal::Clock::time_point start = internal::Clock::now();
+  const Timer timer;
   std::string why;
   if (!config.IsValid(&why)) {
     throw std::invalid_argument("RunPerception: invalid config: " + why);
@@ -80,7 +86,7 @@ PerceptionResult RunPerception(const PointCloud& cloud,
   const auto finish = [&]() -> PerceptionResult {
     result.timing.segment_ms =
         result.timing.plane_ms + result.timing.cluster_ms;
-    result.timing.total_ms = internal::MillisecondsSince(start);
+    result.timing.total_ms = timer.ElapsedMs();
     return std::move(result);
   };
 
@@ -93,26 +99,26 @@ PerceptionResult RunPerception(const PointCloud& cloud,
     result.message = filtered.message;
     return finish();
   }
-  result.filtered_points_S = std::move(filtered.points);
-  const Eigen::Matrix3Xd& points = result.filtered_points_S;
+  result.filtered_points_C = std::move(filtered.points);
+  const Eigen::Matrix3Xd& points = result.filtered_points_C;
   result.labels.assign(static_cast<std::size_t>(points.cols()),
                        kLabelUnassigned);
 
   // 2. Supporting plane.
-  const Eigen::Vector3d viewpoint_S = cloud.viewpoint_origin;
+  const Eigen::Vector3d viewpoint_C = cloud.viewpoint_origin;
   PlaneSegmentationResult segmented =
-      SegmentSupportingPlane(points, viewpoint_S, config.plane);
+      SegmentSupportingPlane(points, viewpoint_C, config.plane);
   result.timing.plane_ms = segmented.time_ms;
   result.plane_status = segmented.status;
   result.plane_message = segmented.message;
   if (segmented.plane) {
-    const internal::Clock::time_point envelope_start = internal::Clock::now();
+    const Timer envelope_timer;
     PerceivedPlane plane{
         *segmented.plane,
         MakePlaneEnvelope(*segmented.plane, Gather(points, segmented.inliers),
                           config.plane)};
     result.plane = std::move(plane);
-    result.timing.plane_ms += internal::MillisecondsSince(envelope_start);
+    result.timing.plane_ms += envelope_timer.ElapsedMs();
     for (int i : segmented.inliers) result.labels[i] = kLabelPlane;
     result.counts.plane_inliers = static_cast<int>(segmented.inliers.size());
   }
@@ -126,15 +132,15 @@ PerceptionResult RunPerception(const PointCloud& cloud,
 
   // 4-7. Envelopes.
   EnvelopeOptions envelope_options = config.fit.envelope;
-  envelope_options.partial_view.viewpoint_C = viewpoint_S;
+  envelope_options.partial_view.viewpoint_C = viewpoint_C;
   if (result.plane) {
     const SupportingPlane& plane = result.plane->plane;
-    envelope_options.partial_view.support_plane_C << plane.normal_S,
+    envelope_options.partial_view.support_plane_C << plane.normal_C,
         plane.offset;
   } else {
     envelope_options.partial_view.extend_to_support_plane = false;
   }
-  const internal::Clock::time_point fit_start = internal::Clock::now();
+  const Timer fit_timer;
   for (std::size_t k = 0; k < clusters.clusters.size(); ++k) {
     const int id = static_cast<int>(k);
     std::vector<int> indices;
@@ -148,7 +154,7 @@ PerceptionResult RunPerception(const PointCloud& cloud,
     result.objects.push_back(
         FitObject(id, Gather(points, indices), envelope_options));
   }
-  result.timing.fit_ms = internal::MillisecondsSince(fit_start);
+  result.timing.fit_ms = fit_timer.ElapsedMs();
   clusters.clusters.clear();
   result.clustering = std::move(clusters);
   return finish();

@@ -15,6 +15,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "dsavoid/core/superellipsoid.h"
+#include "dsavoid/core/timer.h"
 #include "dsavoid/io/yaml_field.h"
 #include "perception/pcl_util.h"
 
@@ -25,17 +26,17 @@ namespace {
 // as clearly in front of or behind it.
 constexpr double kSideFactor = 3.0;
 
-// Least-squares plane through `points_S` (columns `indices`): the centroid
+// Least-squares plane through `points_C` (columns `indices`): the centroid
 // and the unit normal (smallest principal direction).
-void FitPlane(const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
+void FitPlane(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
               const std::vector<int>& indices, Eigen::Vector3d* centroid,
               Eigen::Vector3d* normal) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i : indices) mean += points_S.col(i);
+  for (int i : indices) mean += points_C.col(i);
   mean /= static_cast<double>(indices.size());
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (int i : indices) {
-    const Eigen::Vector3d d = points_S.col(i) - mean;
+    const Eigen::Vector3d d = points_C.col(i) - mean;
     covariance += d * d.transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
@@ -45,11 +46,11 @@ void FitPlane(const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
 
 // PCL's RANSAC. Returns false where PCL logs "no solution" and returns an
 // empty model.
-bool Ransac(const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
+bool Ransac(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
             const PlaneConfig& config, Eigen::Vector4d* coefficients,
             std::vector<int>* inliers) {
   internal::SilencePcl();
-  const pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = internal::ToPcl(points_S);
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = internal::ToPcl(points_C);
   pcl::SACSegmentation<pcl::PointXYZ> segmentation;
   segmentation.setModelType(pcl::SACMODEL_PLANE);
   segmentation.setMethodType(pcl::SAC_RANSAC);
@@ -81,20 +82,20 @@ double Height(const Eigen::Vector3d& normal, double offset,
 // the plane, or nothing with `status` and `why_not` set. `inliers` gets the
 // refined plane's inliers (sorted) either way.
 std::optional<SupportingPlane> TryPlane(
-    const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
-    const Eigen::Vector3d& viewpoint_S, const std::vector<int>& candidates,
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const Eigen::Vector3d& viewpoint_C, const std::vector<int>& candidates,
     const std::vector<int>& ransac_inliers, const PlaneConfig& config,
     std::vector<int>* inliers, PlaneStatus* status, std::string* why_not) {
-  const int n = static_cast<int>(points_S.cols());
+  const int n = static_cast<int>(points_C.cols());
   // Refine by least squares on RANSAC's inliers (in double precision), then
   // take the inliers of the refined plane.
   Eigen::Vector3d centroid;
   Eigen::Vector3d normal;
-  FitPlane(points_S, ransac_inliers, &centroid, &normal);
+  FitPlane(points_C, ransac_inliers, &centroid, &normal);
   double offset = -normal.dot(centroid);
   inliers->clear();
   for (int i : candidates) {
-    if (std::abs(Height(normal, offset, points_S.col(i))) <=
+    if (std::abs(Height(normal, offset, points_C.col(i))) <=
         config.distance_threshold) {
       inliers->push_back(i);
     }
@@ -124,12 +125,12 @@ std::optional<SupportingPlane> TryPlane(
 
   // Orientation: towards the sensor (if it lies on the plane, towards the
   // side with more points).
-  const double viewpoint_height = Height(normal, offset, viewpoint_S);
+  const double viewpoint_height = Height(normal, offset, viewpoint_C);
   bool flip = viewpoint_height < 0;
   if (std::abs(viewpoint_height) <= config.distance_threshold) {
     long balance = 0;
     for (int i = 0; i < n; ++i) {
-      balance += Height(normal, offset, points_S.col(i)) > 0 ? 1 : -1;
+      balance += Height(normal, offset, points_C.col(i)) > 0 ? 1 : -1;
     }
     flip = balance < 0;
   }
@@ -140,7 +141,7 @@ std::optional<SupportingPlane> TryPlane(
 
   // In-plane principal axes and footprint.
   SupportingPlane plane;
-  plane.normal_S = normal;
+  plane.normal_C = normal;
   plane.offset = offset;
   const Eigen::Vector3d seed = std::abs(normal.x()) < 0.9
                                    ? Eigen::Vector3d::UnitX()
@@ -150,10 +151,10 @@ std::optional<SupportingPlane> TryPlane(
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
   double sum_h2 = 0.0;
   for (int i : *inliers) {
-    const Eigen::Vector3d d = points_S.col(i) - centroid;
+    const Eigen::Vector3d d = points_C.col(i) - centroid;
     const Eigen::Vector2d q(d.dot(e1), d.dot(e2));
     covariance += q * q.transpose();
-    const double h = plane.Height(points_S.col(i));
+    const double h = plane.Height(points_C.col(i));
     sum_h2 += h * h;
   }
   plane.rms_distance = std::sqrt(sum_h2 / static_cast<double>(inliers->size()));
@@ -161,13 +162,13 @@ std::optional<SupportingPlane> TryPlane(
   const Eigen::Vector2d major = solver.eigenvectors().col(1);
   const Eigen::Vector3d u = (major.x() * e1 + major.y() * e2).normalized();
   const Eigen::Vector3d v = normal.cross(u);
-  plane.R_SP.col(0) = u;
-  plane.R_SP.col(1) = v;
-  plane.R_SP.col(2) = normal;
+  plane.R_CP.col(0) = u;
+  plane.R_CP.col(1) = v;
+  plane.R_CP.col(2) = normal;
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(HUGE_VAL);
   Eigen::Vector2d hi = Eigen::Vector2d::Constant(-HUGE_VAL);
   for (int i : *inliers) {
-    const Eigen::Vector3d d = points_S.col(i) - centroid;
+    const Eigen::Vector3d d = points_C.col(i) - centroid;
     const Eigen::Vector2d q(d.dot(u), d.dot(v));
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
@@ -175,7 +176,7 @@ std::optional<SupportingPlane> TryPlane(
   const Eigen::Vector2d mid = 0.5 * (lo + hi);
   plane.half_extents = 0.5 * (hi - lo);
   // The centroid lies on the refined plane, so the origin does too.
-  plane.origin_S = centroid + mid.x() * u + mid.y() * v;
+  plane.origin_C = centroid + mid.x() * u + mid.y() * v;
   plane.num_inliers = static_cast<int>(inliers->size());
 
   // Support test over every point that is not an inlier.
@@ -188,7 +189,7 @@ std::optional<SupportingPlane> TryPlane(
       ++next_inlier;
       continue;
     }
-    const Eigen::Vector3d d = points_S.col(i) - plane.origin_S;
+    const Eigen::Vector3d d = points_C.col(i) - plane.origin_C;
     if (std::abs(d.dot(u)) > reach.x() || std::abs(d.dot(v)) > reach.y()) {
       continue;
     }
@@ -213,14 +214,14 @@ std::optional<SupportingPlane> TryPlane(
 
 // The object points of an accepted plane, per config.objects (sorted).
 std::vector<int> ObjectIndices(
-    const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     const SupportingPlane& plane, const std::vector<int>& inliers,
     const PlaneConfig& config) {
-  const int n = static_cast<int>(points_S.cols());
+  const int n = static_cast<int>(points_C.cols());
   const Eigen::Vector2d reach =
       plane.half_extents + Eigen::Vector2d::Constant(config.footprint_margin);
-  const Eigen::Vector3d u = plane.R_SP.col(0);
-  const Eigen::Vector3d v = plane.R_SP.col(1);
+  const Eigen::Vector3d u = plane.R_CP.col(0);
+  const Eigen::Vector3d v = plane.R_CP.col(1);
   std::vector<int> objects;
   std::size_t next_inlier = 0;
   for (int i = 0; i < n; ++i) {
@@ -228,8 +229,8 @@ std::vector<int> ObjectIndices(
       ++next_inlier;
       continue;
     }
-    const Eigen::Vector3d d = points_S.col(i) - plane.origin_S;
-    const double h = d.dot(plane.normal_S);
+    const Eigen::Vector3d d = points_C.col(i) - plane.origin_C;
+    const double h = d.dot(plane.normal_C);
     bool keep = true;
     switch (config.objects) {
       case ObjectRegion::kAll:
@@ -270,18 +271,18 @@ const char* ToString(PlaneStatus status) {
 }
 
 PlaneSegmentationResult SegmentSupportingPlane(
-    const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
-    const Eigen::Vector3d& viewpoint_S, const PlaneConfig& config) {
-  const internal::Clock::time_point start = internal::Clock::now();
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const Eigen::Vector3d& viewpoint_C, const PlaneConfig& config) {
+  const Timer timer;
   std::string why;
   if (!config.IsValid(&why)) {
     throw std::invalid_argument("SegmentSupportingPlane: " + why);
   }
-  if (!points_S.allFinite() || !viewpoint_S.allFinite()) {
+  if (!points_C.allFinite() || !viewpoint_C.allFinite()) {
     throw std::invalid_argument(
         "SegmentSupportingPlane: a point or the viewpoint is not finite");
   }
-  const int n = static_cast<int>(points_S.cols());
+  const int n = static_cast<int>(points_C.cols());
   PlaneSegmentationResult result;
   const auto keep_all = [&](PlaneStatus status, std::string message) {
     result.status = status;
@@ -290,7 +291,7 @@ PlaneSegmentationResult SegmentSupportingPlane(
     result.inliers.clear();
     result.object_indices.resize(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) result.object_indices[i] = i;
-    result.time_ms = internal::MillisecondsSince(start);
+    result.time_ms = timer.ElapsedMs();
     return result;
   };
   if (!config.enabled) return keep_all(PlaneStatus::kDisabled, "disabled");
@@ -307,7 +308,7 @@ PlaneSegmentationResult SegmentSupportingPlane(
   for (int attempt = 0;; ++attempt) {
     Eigen::Matrix3Xd subset(3, static_cast<Eigen::Index>(candidates.size()));
     for (std::size_t k = 0; k < candidates.size(); ++k) {
-      subset.col(static_cast<Eigen::Index>(k)) = points_S.col(candidates[k]);
+      subset.col(static_cast<Eigen::Index>(k)) = points_C.col(candidates[k]);
     }
     if (static_cast<int>(candidates.size()) < config.min_inliers) {
       return keep_all(PlaneStatus::kTooFewInliers,
@@ -326,7 +327,7 @@ PlaneSegmentationResult SegmentSupportingPlane(
     std::string why_not;
     std::vector<int> inliers;
     std::optional<SupportingPlane> plane =
-        TryPlane(points_S, viewpoint_S, candidates, ransac_inliers, config,
+        TryPlane(points_C, viewpoint_C, candidates, ransac_inliers, config,
                  &inliers, &status, &why_not);
     result.candidate_inliers.push_back(static_cast<int>(inliers.size()));
     if (plane) {
@@ -335,8 +336,8 @@ PlaneSegmentationResult SegmentSupportingPlane(
       result.plane = plane;
       result.inliers = std::move(inliers);
       result.object_indices =
-          ObjectIndices(points_S, *plane, result.inliers, config);
-      result.time_ms = internal::MillisecondsSince(start);
+          ObjectIndices(points_C, *plane, result.inliers, config);
+      result.time_ms = timer.ElapsedMs();
       return result;
     }
     result.message += (result.message.empty() ? "" : "; ") + why_not;
@@ -358,7 +359,7 @@ Obstacle<Eigen::Dynamic> PlaneEnvelope::ToObstacle(
   Obstacle<Eigen::Dynamic> obstacle(std::make_unique<Superellipsoid>(
       std::vector<double>{axes[0], axes[1], axes[2]},
       std::vector<double>{powers[0], powers[1], powers[2]}));
-  obstacle.SetPose(Vec<Eigen::Dynamic>(center_S), Mat<Eigen::Dynamic>(R_SO));
+  obstacle.SetPose(Vec<Eigen::Dynamic>(center_C), Mat<Eigen::Dynamic>(R_CO));
   obstacle.set_name(name);
   return obstacle;
 }
@@ -378,21 +379,21 @@ double PlaneEnvelope::Volume() const {
 
 PlaneEnvelope MakePlaneEnvelope(
     const SupportingPlane& plane,
-    const Eigen::Ref<const Eigen::Matrix3Xd>& inliers_S,
+    const Eigen::Ref<const Eigen::Matrix3Xd>& inliers_C,
     const PlaneConfig& config) {
   std::string why;
   if (!config.IsValid(&why)) {
     throw std::invalid_argument("MakePlaneEnvelope: " + why);
   }
-  if (inliers_S.cols() == 0 || !inliers_S.allFinite()) {
+  if (inliers_C.cols() == 0 || !inliers_C.allFinite()) {
     throw std::invalid_argument(
         "MakePlaneEnvelope: needs at least one inlier, all finite");
   }
   const PlaneEnvelopeConfig& e = config.envelope;
-  const Eigen::Index m = inliers_S.cols();
+  const Eigen::Index m = inliers_C.cols();
   // Inliers in the plane frame.
   const Eigen::Matrix3Xd local =
-      plane.R_SP.transpose() * (inliers_S.colwise() - plane.origin_S);
+      plane.R_CP.transpose() * (inliers_C.colwise() - plane.origin_C);
   const double h_max = local.row(2).maxCoeff();
   const double h_min = local.row(2).minCoeff();
   const double thickness =
@@ -426,8 +427,8 @@ PlaneEnvelope MakePlaneEnvelope(
   const double s = std::max(std::pow(s_pow, 1.0 / p2), 1e-3) * (1.0 + 1e-9);
 
   PlaneEnvelope envelope;
-  envelope.R_SO = plane.R_SP;
-  envelope.center_S = plane.origin_S + center_height * plane.normal_S;
+  envelope.R_CO = plane.R_CP;
+  envelope.center_C = plane.origin_C + center_height * plane.normal_C;
   envelope.axes = Eigen::Vector3d(s * A + e.margin, s * B + e.margin, c);
   envelope.powers =
       Eigen::Vector3d(e.in_plane_power, e.in_plane_power, e.across_power);
@@ -437,7 +438,7 @@ PlaneEnvelope MakePlaneEnvelope(
   Eigen::Index inside = 0;
   for (Eigen::Index i = 0; i < m; ++i) {
     const Eigen::Vector3d x =
-        plane.R_SP.transpose() * (inliers_S.col(i) - envelope.center_S);
+        plane.R_CP.transpose() * (inliers_C.col(i) - envelope.center_C);
     if (shape.Gamma(x) <= 1.0) ++inside;
   }
   envelope.coverage = static_cast<double>(inside) / static_cast<double>(m);

@@ -3,6 +3,8 @@
 // here): the cost functor of the superquadric fit and the rotation
 // manifold it is optimised on.
 
+#include <cmath>
+
 #include <ceres/manifold.h>
 #include <ceres/sized_cost_function.h>
 
@@ -54,6 +56,36 @@ class SuperquadricRadialCost final
 
  private:
   Eigen::Vector3d point_;
+};
+
+// The size prior of the surface fit (SuperquadricFitOptions::size_weight):
+// one residual on the shape block (a1, a2, a3, e1, e2),
+//
+//   residual = w (a1 a2 a3)^(1/3),
+//   d residual / d a_i = residual / (3 a_i),  d residual / d e_j = 0.
+//
+// Evaluate fails (returns false) unless every axis is > 0.
+class SizePriorCost final
+    : public ceres::SizedCostFunction<1, kShapeBlockSize> {
+ public:
+  explicit SizePriorCost(double weight) : weight_(weight) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* a = parameters[0];
+    if (!(a[0] > 0 && a[1] > 0 && a[2] > 0)) return false;
+    residuals[0] = weight_ * std::cbrt(a[0] * a[1] * a[2]);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      for (int i = 0; i < 3; ++i) {
+        jacobians[0][i] = residuals[0] / (3.0 * a[i]);
+      }
+      jacobians[0][3] = jacobians[0][4] = 0.0;
+    }
+    return true;
+  }
+
+ private:
+  double weight_;
 };
 
 // SO(3) stored as a column-major 3x3 matrix: Plus(R, delta) = R Exp(delta),

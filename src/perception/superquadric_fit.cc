@@ -1,7 +1,6 @@
 #include "dsavoid/perception/superquadric_fit.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -16,6 +15,9 @@
 #include <Eigen/Geometry>
 
 #include "dsavoid/core/check.h"
+#include "dsavoid/core/constants.h"
+#include "dsavoid/core/finite_points.h"
+#include "dsavoid/core/timer.h"
 #include "perception/superquadric_cost.h"
 
 namespace dsavoid {
@@ -245,23 +247,6 @@ bool ShapeManifold::MinusJacobian(const double* x, double* jacobian) const {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-// Throws naming the first non-finite point.
-void CheckFinite(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
-                 const char* function) {
-  for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    if (!points.col(i).allFinite()) {
-      std::ostringstream out;
-      out << function << ": point " << i << " is not finite (" << points(0, i)
-          << ", " << points(1, i) << ", " << points(2, i) << ")";
-      throw std::invalid_argument(out.str());
-    }
-  }
-}
-
-constexpr double kPi = 3.14159265358979323846;
-
 // Axis bounds of the fit, in cluster sizes (the largest half extent of the
 // oriented bounding box): a_i in (kMinAxis, max_axis_ratio).
 constexpr double kMinAxis = 1e-3;
@@ -271,42 +256,6 @@ constexpr double kMinAxis = 1e-3;
 constexpr double kTurnedCostFactor = 1.25;
 // The e2 above which a cross-section counts as diamond-like.
 constexpr double kDiamondEps = 1.3;
-
-double Millis(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start)
-      .count();
-}
-
-// The radial gauge Phi = F^(e1/2) of `s` at x (degree 1 in x), without
-// overflow: with u_i = |x_i| / a_i = L w_i, max w = 1,
-//   Phi = L ((w1^r + w2^r)^(q/r) + w3^q)^(1/q),  q = 2/e1, r = 2/e2.
-class RadialGauge {
- public:
-  explicit RadialGauge(const Superquadric& s)
-      : inv_axes_(s.axes().cwiseInverse()),
-        q_(2.0 / s.eps1()),
-        r_(2.0 / s.eps2()) {}
-
-  double operator()(const Eigen::Vector3d& x) const {
-    const Eigen::Vector3d u = x.cwiseAbs().cwiseProduct(inv_axes_);
-    const double L = u.maxCoeff();
-    if (L == 0.0) return 0.0;
-    const Eigen::Vector3d w = u / L;
-    const double m = std::max(w[0], w[1]);
-    double f = 0.0;
-    if (m > 0.0) {
-      const double sum = std::pow(w[0] / m, r_) + std::pow(w[1] / m, r_);
-      f = std::pow(m * std::pow(sum, 1.0 / r_), q_);
-    }
-    if (w[2] > 0.0) f += std::pow(w[2], q_);
-    return L * std::pow(f, 1.0 / q_);
-  }
-
- private:
-  Eigen::Vector3d inv_axes_;
-  double q_;
-  double r_;
-};
 
 // Closest proper rotation (SVD projection).
 Eigen::Matrix3d Orthonormalize(const Eigen::Matrix3d& M) {
@@ -320,29 +269,6 @@ Eigen::Matrix3d Orthonormalize(const Eigen::Matrix3d& M) {
   }
   return R;
 }
-
-// The size prior of the surface fit: one residual w (a1 a2 a3)^(1/3) on the
-// shape block (a1, a2, a3, e1, e2); d/da_i = residual / (3 a_i).
-class SizePriorCost final : public ceres::SizedCostFunction<1, 5> {
- public:
-  explicit SizePriorCost(double weight) : weight_(weight) {}
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const double* a = parameters[0];
-    if (!(a[0] > 0 && a[1] > 0 && a[2] > 0)) return false;
-    residuals[0] = weight_ * std::cbrt(a[0] * a[1] * a[2]);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      for (int i = 0; i < 3; ++i) {
-        jacobians[0][i] = residuals[0] / (3.0 * a[i]);
-      }
-      jacobians[0][3] = jacobians[0][4] = 0.0;
-    }
-    return true;
-  }
-
- private:
-  double weight_;
-};
 
 // One Levenberg-Marquardt solve in normalised coordinates.
 struct Solve {
@@ -393,7 +319,8 @@ void RunSolve(const Eigen::Matrix3Xd& points, int num_points,
   }
   if (options.size_weight > 0) {
     problem.AddResidualBlock(
-        new SizePriorCost(options.size_weight * std::sqrt(double(num_points))),
+        new internal::SizePriorCost(options.size_weight *
+                                    std::sqrt(double(num_points))),
         nullptr, solve.shape);
   }
   problem.SetManifold(solve.R, &rotation_manifold);
@@ -437,7 +364,7 @@ PrincipalAxes ComputePrincipalAxes(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C) {
   const Eigen::Index n = points_C.cols();
   DSAVOID_THROW_UNLESS(n >= 1, n);
-  CheckFinite(points_C, "ComputePrincipalAxes");
+  CheckFinitePoints(points_C, "ComputePrincipalAxes");
   PrincipalAxes pa;
   pa.centroid_C = points_C.rowwise().mean();
   const Eigen::Matrix3Xd centered = points_C.colwise() - pa.centroid_C;
@@ -508,12 +435,12 @@ const char* ToString(SuperquadricFitStatus status) {
 SuperquadricFitResult FitSuperquadric(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     const SuperquadricFitOptions& options) {
-  const Clock::time_point start = Clock::now();
+  const Timer timer;
   std::string why;
   if (!options.IsValid(&why)) {
     throw std::invalid_argument("FitSuperquadric: options: " + why);
   }
-  CheckFinite(points_C, "FitSuperquadric");
+  CheckFinitePoints(points_C, "FitSuperquadric");
   SuperquadricFitResult result;
   const int n = static_cast<int>(points_C.cols());
   result.num_points = n;
@@ -521,7 +448,7 @@ SuperquadricFitResult FitSuperquadric(
   if (n < kMinPoints) {
     result.message = "too few points: " + std::to_string(n) + " < " +
                      std::to_string(kMinPoints);
-    result.time_ms = Millis(start);
+    result.time_ms = timer.ElapsedMs();
     return result;
   }
 
@@ -530,7 +457,7 @@ SuperquadricFitResult FitSuperquadric(
   const double size = pa.box_half_extents.maxCoeff();
   if (!(size > 0)) {
     result.message = "all points coincide";
-    result.time_ms = Millis(start);
+    result.time_ms = timer.ElapsedMs();
     return result;
   }
   // A fixed-seed random order: its first m points are the fit subset, its
@@ -627,7 +554,7 @@ SuperquadricFitResult FitSuperquadric(
   }
   if (!have_best) {
     result.message = "solver failed: " + best.summary.message;
-    result.time_ms = Millis(start);
+    result.time_ms = timer.ElapsedMs();
     return result;
   }
   const ceres::Solver::Summary& summary = best.summary;
@@ -649,8 +576,6 @@ SuperquadricFitResult FitSuperquadric(
   result.surface.emplace(axes, e1, e2);
   const Superquadric& surface = *result.surface;
 
-  const RadialGauge gauge(surface);
-
   // Inlier statistics of the surface fit (point units).
   {
     const double inlier_bound = 3.0 * options.loss_scale * size;
@@ -659,7 +584,7 @@ SuperquadricFitResult FitSuperquadric(
     for (int i = 0; i < m; ++i) {
       const Eigen::Vector3d q =
           result.R_CS.transpose() * (points_C.col(index[i]) - result.center_C);
-      const double phi = gauge(q);
+      const double phi = surface.RadialGauge(q);
       const double d =
           phi > 0.0 ? q.norm() * (1.0 - 1.0 / phi) : -axes.minCoeff();
       if (std::abs(d) <= inlier_bound) {
@@ -676,7 +601,7 @@ SuperquadricFitResult FitSuperquadric(
     result.status = SuperquadricFitStatus::kFailed;
     result.message = "degenerate enclosing scale";
   }
-  result.time_ms = Millis(start);
+  result.time_ms = timer.ElapsedMs();
   return result;
 }
 
@@ -686,10 +611,9 @@ bool EncloseSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                        "the fit has no surface");
   DSAVOID_THROW_UNLESS(std::isfinite(noise_margin) && noise_margin >= 0,
                        noise_margin);
-  CheckFinite(points_C, "EncloseSuperquadric");
+  CheckFinitePoints(points_C, "EncloseSuperquadric");
   const int n = static_cast<int>(points_C.cols());
   const Superquadric& surface = *fit->surface;
-  const RadialGauge gauge(surface);
   // s = max_i (Phi_i + delta Phi_i / |x_i|). A convex superquadric
   // (e <= 2) contains the octahedron with the same axes, whose inradius
   // about the centre is at least min a / sqrt(3): the need of a point at
@@ -702,7 +626,7 @@ bool EncloseSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   for (int i = 0; i < n; ++i) {
     local[i] = fit->R_CS.transpose() * (points_C.col(i) - fit->center_C);
     const double r = local[i].norm();
-    const double phi = gauge(local[i]);
+    const double phi = surface.RadialGauge(local[i]);
     need[i] = r > 0.0 ? phi + delta * phi / r : delta / rho_min;
     scale = std::max(scale, need[i]);
   }
@@ -734,16 +658,6 @@ bool EncloseSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
 
 namespace {
 
-// Volume of the superquadric with axes a and exponents e1, e2 (as
-// Superquadric::Volume, without constructing one).
-double SuperquadricVolume(const Eigen::Vector3d& a, double e1, double e2) {
-  const auto beta = [](double x, double y) {
-    return std::exp(std::lgamma(x) + std::lgamma(y) - std::lgamma(x + y));
-  };
-  return 2.0 * a.prod() * e1 * e2 * beta(0.5 * e1 + 1.0, e1) *
-         beta(0.5 * e2, 0.5 * e2);
-}
-
 // The tightening objective at theta = (ln a1, ln a2, ln a3, e1, e2, t1, t2,
 // t3): ln of the volume of the superquadric (a, e) centred at t (fit frame)
 // scaled to contain every point of `local` with the radial margin delta.
@@ -763,13 +677,13 @@ class EnclosedVolume {
       return std::numeric_limits<double>::infinity();
     }
     const Eigen::Vector3d a = theta.head<3>().array().exp();
-    const RadialGauge gauge(Superquadric(a, e1, e2));
+    const Superquadric shape(a, e1, e2);
     const Eigen::Vector3d t = theta.tail<3>();
     double scale = 0.0;
     for (Eigen::Index i = 0; i < local_.cols(); ++i) {
       const Eigen::Vector3d x = local_.col(i) - t;
       const double r = x.norm();
-      const double phi = gauge(x);
+      const double phi = shape.RadialGauge(x);
       scale = std::max(scale, r > 0 ? phi * (1.0 + delta_ / r)
                                     : std::numeric_limits<double>::infinity());
     }
@@ -884,10 +798,10 @@ bool TightenSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& support_C,
   if (!options.IsValid(&why)) {
     throw std::invalid_argument("TightenSuperquadric: options: " + why);
   }
-  CheckFinite(support_C, "TightenSuperquadric");
-  CheckFinite(points_C, "TightenSuperquadric");
+  CheckFinitePoints(support_C, "TightenSuperquadric");
+  CheckFinitePoints(points_C, "TightenSuperquadric");
   if (support_C.cols() == 0 || points_C.cols() == 0) return false;
-  const Clock::time_point start = Clock::now();
+  const Timer timer;
   const Superquadric& surface = *fit->surface;
   // Normalised like the fit: the fit frame, in units of the largest axis.
   const double size = surface.axes().maxCoeff();
@@ -907,13 +821,12 @@ bool TightenSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& support_C,
   if (!std::isfinite(before)) return false;
   // Need of each point (its scale factor) at theta, largest first.
   const auto needs = [&](const Eigen::Matrix<double, 8, 1>& th) {
-    const RadialGauge gauge(
-        Superquadric(th.head<3>().array().exp(), th[3], th[4]));
+    const Superquadric shape(th.head<3>().array().exp(), th[3], th[4]);
     std::vector<std::pair<double, int>> need(n);
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector3d x = local.col(i) - th.tail<3>();
       const double r = x.norm();
-      need[i] = {r > 0 ? gauge(x) * (1.0 + delta / r)
+      need[i] = {r > 0 ? shape.RadialGauge(x) * (1.0 + delta / r)
                        : std::numeric_limits<double>::infinity(),
                  i};
     }
@@ -986,7 +899,7 @@ bool TightenSuperquadric(const Eigen::Ref<const Eigen::Matrix3Xd>& support_C,
     return false;
   }
   tightened.tighten_evaluations = evaluations;
-  tightened.time_ms += Millis(start);
+  tightened.time_ms += timer.ElapsedMs();
   *fit = std::move(tightened);
   return true;
 }

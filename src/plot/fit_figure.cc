@@ -1,18 +1,17 @@
-#include "cli/fit_plot.h"
+#include "dsavoid/plot/fit_figure.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
-#include "dsavoid/geometry/envelope_mesh.h"
 #include "dsavoid/plot/figure.h"
 #include "dsavoid/plot/frame.h"
 
 namespace dsavoid {
+namespace plot {
 namespace {
-
-constexpr plot::Rgb kUnassignedColour{205, 205, 205};
 
 // Convex hull of 2-D points (Andrew's monotone chain), counter-clockwise.
 std::vector<Eigen::Vector2d> ConvexHull2(std::vector<Eigen::Vector2d> p) {
@@ -42,10 +41,10 @@ std::vector<Eigen::Vector2d> ConvexHull2(std::vector<Eigen::Vector2d> p) {
 // A raster to draw on, clipped to the plot area of a panel.
 class Painter {
  public:
-  Painter(plot::Image* image, const plot::PlotFrame& frame)
+  Painter(Image* image, const PlotFrame& frame)
       : image_(image), frame_(frame) {}
 
-  void Dot(const Eigen::Vector2d& p, int radius, const plot::Rgb& colour) {
+  void Dot(const Eigen::Vector2d& p, int radius, const Rgb& colour) {
     const Eigen::Vector2d px = frame_.ToPixel(p);
     if (!px.allFinite()) return;
     const int cx = static_cast<int>(std::floor(px.x()));
@@ -56,7 +55,7 @@ class Painter {
   }
 
   void Polyline(const std::vector<Eigen::Vector2d>& points, bool closed,
-                const plot::Rgb& colour) {
+                const Rgb& colour) {
     const std::size_t n = points.size();
     for (std::size_t i = 0; i + (closed ? 0 : 1) < n; ++i) {
       const Eigen::Vector2d a = frame_.ToPixel(points[i]);
@@ -77,8 +76,8 @@ class Painter {
   }
 
  private:
-  void Set(int x, int y, const plot::Rgb& colour) {
-    const plot::PixelRect& r = frame_.rect();
+  void Set(int x, int y, const Rgb& colour) {
+    const PixelRect& r = frame_.rect();
     if (x < r.left || y < r.top || x >= r.left + r.width ||
         y >= r.top + r.height || x < 0 || y < 0 || x >= image_->width ||
         y >= image_->height) {
@@ -91,11 +90,11 @@ class Painter {
     pixel[2] = colour.b;
   }
 
-  plot::Image* image_;
-  plot::PlotFrame frame_;
+  Image* image_;
+  PlotFrame frame_;
 };
 
-plot::Rgb Darker(const plot::Rgb& c) {
+Rgb Darker(const Rgb& c) {
   return {static_cast<std::uint8_t>(c.r * 0.6),
           static_cast<std::uint8_t>(c.g * 0.6),
           static_cast<std::uint8_t>(c.b * 0.6)};
@@ -103,64 +102,60 @@ plot::Rgb Darker(const plot::Rgb& c) {
 
 }  // namespace
 
-plot::Rgb ObjectColour(int id) {
+Rgb ObjectColour(int id) {
   // Tableau 10.
-  static constexpr plot::Rgb kPalette[10] = {
+  static constexpr Rgb kPalette[10] = {
       {31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
       {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {127, 127, 127},
       {188, 189, 34},  {23, 190, 207}};
   return kPalette[((id % 10) + 10) % 10];
 }
 
-std::vector<Mesh> EnvelopeMeshes(const PerceptionResult& result,
-                                 std::vector<plot::Rgb>* colours) {
-  std::vector<Mesh> meshes;
-  colours->clear();
-  if (result.plane) {
-    meshes.push_back(SurfaceMesh(result.plane->envelope.ToObstacle("table")));
-    colours->push_back(kTableColour);
-  }
-  for (const PerceivedObject& object : result.objects) {
-    if (!object.obstacle) continue;
-    meshes.push_back(SurfaceMesh(*object.obstacle));
-    colours->push_back(ObjectColour(object.id));
-  }
-  return meshes;
-}
-
-plot::Image RenderFitPlot(const PerceptionResult& result,
-                          const std::vector<Mesh>& meshes,
-                          const std::vector<plot::Rgb>& colours,
-                          const std::string& title, int panel_width,
-                          int panel_height) {
+Image RenderFitFigure(const FitFigureData& data, int panel_width,
+                      int panel_height) {
   if (panel_width < 200 || panel_width > 4000 || panel_height < 200 ||
       panel_height > 4000) {
-    throw std::invalid_argument("RenderFitPlot: panel size out of range");
+    throw std::invalid_argument(
+        "RenderFitFigure: panel size out of range [200, 4000]: " +
+        std::to_string(panel_width) + " x " + std::to_string(panel_height));
   }
-  // The view frame V: x_V = R^T (x_S - origin).
+  const Eigen::Matrix3Xd& points = data.points_C;
+  if (data.labels.size() != static_cast<std::size_t>(points.cols())) {
+    throw std::invalid_argument(
+        "RenderFitFigure: " + std::to_string(data.labels.size()) +
+        " labels for " + std::to_string(points.cols()) + " points");
+  }
+  const std::vector<Mesh>& meshes = data.meshes_C;
+  const std::vector<Rgb>& colours = data.colours;
+  if (colours.size() != meshes.size()) {
+    throw std::invalid_argument(
+        "RenderFitFigure: " + std::to_string(colours.size()) + " colours for " +
+        std::to_string(meshes.size()) + " meshes");
+  }
+  const std::string& title = data.title;
+  // The view frame V: x_V = R^T (x_C - origin).
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-  const bool in_plane = result.plane.has_value();
+  const bool in_plane = data.plane.has_value();
   if (in_plane) {
-    R = result.plane->plane.R_SP;
-    origin = result.plane->plane.origin_S;
+    R = data.plane->R_CP;
+    origin = data.plane->origin_C;
   }
   const auto to_view = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
     return R.transpose() * (p - origin);
   };
-  const Eigen::Matrix3Xd& points = result.filtered_points_S;
   const int axes_y[2] = {1, 2};
   const char* names[2] = {"top", "side"};
 
-  plot::Image image;
+  Image image;
   image.width = 2 * panel_width;
   image.height = panel_height;
   image.rgb.assign(static_cast<std::size_t>(image.width) * image.height * 3,
                    255);
   for (int panel = 0; panel < 2; ++panel) {
     const int ay = axes_y[panel];
-    const auto project = [&](const Eigen::Vector3d& p_S) {
-      const Eigen::Vector3d v = to_view(p_S);
+    const auto project = [&](const Eigen::Vector3d& p_C) {
+      const Eigen::Vector3d v = to_view(p_C);
       return Eigen::Vector2d(v.x(), v[ay]);
     };
     // The window: envelopes and labelled points (all points if none).
@@ -171,11 +166,11 @@ plot::Image RenderFitPlot(const PerceptionResult& result,
       }
     }
     for (Eigen::Index i = 0; i < points.cols(); ++i) {
-      if (meshes.empty() || result.labels[i] != kLabelUnassigned) {
+      if (meshes.empty() || data.labels[i] != kFitLabelUnassigned) {
         anchors.push_back(project(points.col(i)));
       }
     }
-    plot::FigureOptions options;
+    FigureOptions options;
     options.width = panel_width;
     options.height = panel_height;
     options.streamlines = false;
@@ -193,23 +188,22 @@ plot::Image RenderFitPlot(const PerceptionResult& result,
     // Plot area as RenderFigure lays it out (margins 82 + 22, 42 + 64).
     const double aspect =
         static_cast<double>(panel_width - 104) / (panel_height - 106);
-    options.range = plot::FitRange(anchors, 0.04, aspect);
-    const plot::RenderedFigure rendered =
-        plot::RenderFigure(plot::Figure{}, options);
-    plot::Image panel_image = rendered.image;
+    options.range = FitRange(anchors, 0.04, aspect);
+    const RenderedFigure rendered = RenderFigure(Figure{}, options);
+    Image panel_image = rendered.image;
     Painter painter(&panel_image, rendered.frame);
 
     // Points: unassigned, table, then objects on top.
     for (int pass = 0; pass < 3; ++pass) {
       for (Eigen::Index i = 0; i < points.cols(); ++i) {
-        const int label = result.labels[i];
-        const int kind = label == kLabelUnassigned ? 0
-                         : label == kLabelPlane    ? 1
-                                                   : 2;
+        const int label = data.labels[i];
+        const int kind = label == kFitLabelUnassigned ? 0
+                         : label == kFitLabelPlane    ? 1
+                                                      : 2;
         if (kind != pass) continue;
-        const plot::Rgb colour = kind == 0   ? kUnassignedColour
-                                 : kind == 1 ? kTableColour
-                                             : ObjectColour(label);
+        const Rgb colour = kind == 0   ? kUnassignedColour
+                           : kind == 1 ? kTableColour
+                                       : ObjectColour(label);
         painter.Dot(project(points.col(i)), kind == 2 ? 1 : 0, colour);
       }
     }
@@ -234,4 +228,5 @@ plot::Image RenderFitPlot(const PerceptionResult& result,
   return image;
 }
 
+}  // namespace plot
 }  // namespace dsavoid

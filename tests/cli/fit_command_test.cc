@@ -35,7 +35,7 @@ PointCloud SmallTable(unsigned seed) {
   scene.table_points = 8000;
   std::vector<testing::SceneObject> objects = testing::DefaultObjects();
   objects.resize(2);
-  objects[0].center_S.x() = -0.2;
+  objects[0].center_C.x() = -0.2;
   for (testing::SceneObject& o : objects) o.num_points = 800;
   scene.objects = objects;
   return testing::MakeTableScene(scene, seed);
@@ -48,7 +48,7 @@ PointCloud LoneBox(unsigned seed) {
   scene.outlier_fraction = 0.0;
   testing::SceneObject box;
   box.shape.half = Eigen::Vector3d(0.035, 0.045, 0.1);
-  box.center_S = Eigen::Vector3d(0.0, 0.0, 0.1);
+  box.center_C = Eigen::Vector3d(0.0, 0.0, 0.1);
   box.yaw = 0.5;
   box.num_points = 3000;
   scene.objects = {box};

@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "dsavoid/core/constants.h"
 #include "dsavoid/core/modulator.h"
 #include "dsavoid/core/superellipsoid.h"
 #include "test_utils.h"
@@ -16,8 +17,6 @@ namespace {
 
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Central finite differences with a step relative to |x|.
 Eigen::Vector3d NumericGradient(const Shape& shape, const Eigen::Vector3d& x) {
@@ -258,6 +257,37 @@ TEST(SuperquadricTest, RejectsBadArguments) {
   EXPECT_THAT(
       [&] { s.GammaAndGradient(Eigen::Vector3d(1.0, 0.0, 0.0), g); },
       ThrowsMessage<std::invalid_argument>(HasSubstr("grad_S.size() == 3")));
+}
+
+TEST(SuperquadricTest, FreeVolumeIsTheMemberVolume) {
+  const Eigen::Vector3d axes(0.4, 1.1, 2.5);
+  for (const auto& [e1, e2] : ExponentPairs()) {
+    EXPECT_EQ(SuperquadricVolume(axes, e1, e2),
+              Superquadric(axes, e1, e2).Volume())
+        << e1 << " " << e2;
+  }
+}
+
+// Phi = F^(e1/2): 1 on the surface, degree 1 along rays, 0 at the centre,
+// and finite where F itself would overflow.
+TEST(SuperquadricTest, RadialGaugeIsTheDegreeOneGamma) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> coord(-2.0, 2.0);
+  const Eigen::Vector3d axes(0.5, 1.2, 0.8);
+  for (const auto& [e1, e2] : ExponentPairs()) {
+    const Superquadric s(axes, e1, e2);
+    EXPECT_EQ(s.RadialGauge(Eigen::Vector3d::Zero()), 0.0);
+    for (int trial = 0; trial < 50; ++trial) {
+      const Eigen::Vector3d x(coord(rng), coord(rng), coord(rng));
+      const double phi = s.RadialGauge(x);
+      EXPECT_NEAR(phi, std::pow(s.Gamma(x), 0.5 * e1), 1e-9 * phi)
+          << e1 << " " << e2 << " " << x.transpose();
+      EXPECT_NEAR(s.RadialGauge(x / phi), 1.0, 1e-12);
+      EXPECT_NEAR(s.RadialGauge(3.5 * x), 3.5 * phi, 1e-12 * phi);
+    }
+    const double far = s.RadialGauge(Eigen::Vector3d(1e200, 0.0, 0.0));
+    EXPECT_NEAR(far / 1e200, 1.0 / axes[0], 1e-12) << e1 << " " << e2;
+  }
 }
 
 }  // namespace

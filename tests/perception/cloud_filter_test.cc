@@ -9,6 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "dsavoid/core/timer.h"
 #include "dsavoid/io/pcd_reader.h"
 #include "perception/outlier_removal.h"
 
@@ -49,7 +50,22 @@ TEST(CloudFilterTest, NoFiltersKeepsEveryPointAsFloat) {
   EXPECT_EQ(r.points(0, 0), static_cast<double>(0.1f));
   EXPECT_EQ(r.counts.input, 2);
   EXPECT_EQ(r.counts.after_outliers, 2);
-  EXPECT_GE(r.time_ms, 0.0);
+}
+
+// time_ms is the wall time of the call, in milliseconds: positive for a
+// cloud that takes work, and within the time measured around the call.
+TEST(CloudFilterTest, TimeIsTheWallTimeOfTheCall) {
+  FilterConfig config;
+  config.voxel_size = 0.02;
+  config.outlier_removal = true;
+  const Eigen::Matrix3Xd points = Grid();
+  const Timer outer;
+  const FilterResult r = FilterCloud(points, config);
+  const double outer_ms = outer.ElapsedMs();
+  ASSERT_EQ(r.status, FilterStatus::kOk) << r.message;
+  EXPECT_TRUE(std::isfinite(r.time_ms));
+  EXPECT_GT(r.time_ms, 0.0);
+  EXPECT_LE(r.time_ms, outer_ms);
 }
 
 TEST(CloudFilterTest, CropBoxIsInclusive) {

@@ -104,7 +104,7 @@ std::vector<PartialCase> PartialCases() {
   Eigen::Matrix3d upright;
   upright << 1, 0, 0, 0, 0, -1, 0, 1, 0;
   const Eigen::Matrix3d yaw45 =
-      upright * Eigen::AngleAxisd(0.25 * testing::kPi, Eigen::Vector3d::UnitZ())
+      upright * Eigen::AngleAxisd(0.25 * kPi, Eigen::Vector3d::UnitZ())
                     .toRotationMatrix();
   return {
       {"box face-on", Box(0.05, 0.05, 0.05), I, 0.99},
@@ -457,12 +457,12 @@ EnvelopeResult FitScanObject(const std::string& file, double max_volume_ratio,
   options.max_volume_ratio = max_volume_ratio;
   options.partial_view.viewpoint_C = cloud.viewpoint_origin;
   if (r.plane) {
-    options.partial_view.support_plane_C << r.plane->plane.normal_S,
+    options.partial_view.support_plane_C << r.plane->plane.normal_C,
         r.plane->plane.offset;
   } else {
     options.partial_view.extend_to_support_plane = false;
   }
-  *points = r.objects[0].points_S;
+  *points = r.objects[0].points_C;
   return FitEnvelope(*points, options);
 }
 

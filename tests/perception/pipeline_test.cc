@@ -1,14 +1,21 @@
 #include "dsavoid/perception/pipeline.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <numeric>
+#include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "common/temp_dir.h"
+#include "dsavoid/core/constants.h"
+#include "dsavoid/core/sphere.h"
 #include "dsavoid/io/pcd_reader.h"
 #include "dsavoid/io/pcd_writer.h"
 #include "synthetic_scene.h"
@@ -17,6 +24,7 @@ namespace dsavoid {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
 std::string DataFile(const std::string& name) {
   return std::string(DSAVOID_SOURCE_DIR) + "/../shared/data/pcd/" + name;
@@ -35,18 +43,18 @@ void ExpectConsistent(const PerceptionResult& r) {
     const PerceivedObject& object = r.objects[k];
     EXPECT_EQ(object.id, static_cast<int>(k));
     ASSERT_TRUE(object.obstacle.has_value()) << object.id;
-    EXPECT_EQ(object.coverage, 1.0);
+    EXPECT_EQ(object.envelope.coverage, 1.0);
     EXPECT_EQ(object.obstacle->name(), "object" + std::to_string(k));
-    for (Eigen::Index i = 0; i < object.points_S.cols(); ++i) {
-      ASSERT_LE(GammaAt(object, object.points_S.col(i)), 1.0)
+    for (Eigen::Index i = 0; i < object.points_C.cols(); ++i) {
+      ASSERT_LE(GammaAt(object, object.points_C.col(i)), 1.0)
           << "object " << k << " point " << i;
     }
-    EXPECT_GT(object.volume, 0.0);
-    clustered += static_cast<int>(object.points_S.cols());
+    EXPECT_GT(object.envelope.volume, 0.0);
+    clustered += static_cast<int>(object.points_C.cols());
   }
   EXPECT_EQ(clustered, r.counts.clustered_points);
   ASSERT_EQ(r.labels.size(),
-            static_cast<std::size_t>(r.filtered_points_S.cols()));
+            static_cast<std::size_t>(r.filtered_points_C.cols()));
   int plane_labels = 0;
   std::vector<int> per_object(r.objects.size(), 0);
   for (int label : r.labels) {
@@ -55,7 +63,7 @@ void ExpectConsistent(const PerceptionResult& r) {
   }
   EXPECT_EQ(plane_labels, r.counts.plane_inliers);
   for (std::size_t k = 0; k < r.objects.size(); ++k) {
-    EXPECT_EQ(per_object[k], r.objects[k].points_S.cols());
+    EXPECT_EQ(per_object[k], r.objects[k].points_C.cols());
   }
   const PerceptionTiming& t = r.timing;
   EXPECT_GT(t.total_ms, 0.0);
@@ -80,19 +88,19 @@ TEST(PipelineTest, TableWithThreeObjects) {
   testing::TableScene scene;
   scene.objects = testing::DefaultObjects();
   const PointCloud cloud = ThroughPcd(testing::MakeTableScene(scene, 7));
-  EXPECT_EQ(cloud.viewpoint_origin, scene.viewpoint_S);
+  EXPECT_EQ(cloud.viewpoint_origin, scene.viewpoint_C);
   const PerceptionResult r = RunPerception(cloud, PerceptionConfig{});
   ExpectConsistent(r);
   ASSERT_EQ(r.plane_status, PlaneStatus::kFound) << r.plane_message;
   ASSERT_TRUE(r.plane.has_value());
-  EXPECT_GT(r.plane->plane.normal_S.z(), 0.999);
+  EXPECT_GT(r.plane->plane.normal_C.z(), 0.999);
   EXPECT_NEAR(r.plane->plane.offset, 0.0, 0.003);
   EXPECT_EQ(r.plane->envelope.coverage, 1.0);
   // Every plane inlier is inside the table envelope.
   const Obstacle<Eigen::Dynamic> table = r.plane->envelope.ToObstacle("t");
-  for (Eigen::Index i = 0; i < r.filtered_points_S.cols(); ++i) {
+  for (Eigen::Index i = 0; i < r.filtered_points_C.cols(); ++i) {
     if (r.labels[i] == kLabelPlane) {
-      ASSERT_LE(table.Gamma(Vec<Eigen::Dynamic>(r.filtered_points_S.col(i))),
+      ASSERT_LE(table.Gamma(Vec<Eigen::Dynamic>(r.filtered_points_C.col(i))),
                 1.0);
     }
   }
@@ -101,9 +109,9 @@ TEST(PipelineTest, TableWithThreeObjects) {
   for (const testing::SceneObject& truth : scene.objects) {
     int inside = 0;
     for (const PerceivedObject& object : r.objects) {
-      if (GammaAt(object, truth.center_S) < 1.0) ++inside;
+      if (GammaAt(object, truth.center_C) < 1.0) ++inside;
     }
-    EXPECT_EQ(inside, 1) << truth.center_S.transpose();
+    EXPECT_EQ(inside, 1) << truth.center_C.transpose();
   }
   // Outliers above the table stay out of the objects (SOR, min_points).
   EXPECT_LE(r.counts.clustered_points, r.counts.object_points);
@@ -129,7 +137,7 @@ TEST(PipelineTest, SingleObjectWithoutPlane) {
   testing::SceneObject box;
   box.shape.kind = testing::TrueShape::kBox;
   box.shape.half = Eigen::Vector3d(0.035, 0.045, 0.1);
-  box.center_S = Eigen::Vector3d(0.0, 0.0, 0.1);
+  box.center_C = Eigen::Vector3d(0.0, 0.0, 0.1);
   box.yaw = 0.5;
   box.num_points = 6000;
   scene.objects = {box};
@@ -195,12 +203,12 @@ TEST(PipelineRealScanTest, TableSceneGivesTheTableAndTheMug) {
   const SupportingPlane& plane = r.plane->plane;
   const Eigen::Vector3d pcl_normal =
       Eigen::Vector3d(0.0161902, -0.837667, -0.545941).normalized();
-  EXPECT_GT(plane.normal_S.dot(pcl_normal), std::cos(2.0 * M_PI / 180.0));
+  EXPECT_GT(plane.normal_C.dot(pcl_normal), std::cos(2.0 * kPi / 180.0));
   EXPECT_NEAR(plane.offset, 0.528862, 0.01);
   EXPECT_GT(plane.Height(cloud.viewpoint_origin), 0.0);
 
   const Eigen::Vector3d axis_point(0.0585246, 0.0573773, 0.774763);
-  const Eigen::Vector3d up = plane.normal_S;
+  const Eigen::Vector3d up = plane.normal_C;
   const Eigen::Vector3d foot = axis_point - plane.Height(axis_point) * up;
   const PerceivedObject* mug = nullptr;
   for (const PerceivedObject& object : r.objects) {
@@ -208,15 +216,15 @@ TEST(PipelineRealScanTest, TableSceneGivesTheTableAndTheMug) {
   }
   ASSERT_NE(mug, nullptr) << "no envelope around the mug";
   double top = 0.0;
-  for (Eigen::Index i = 0; i < mug->points_S.cols(); ++i) {
-    top = std::max(top, plane.Height(mug->points_S.col(i)));
+  for (Eigen::Index i = 0; i < mug->points_C.cols(); ++i) {
+    top = std::max(top, plane.Height(mug->points_C.col(i)));
   }
   EXPECT_GT(top, 0.08);  // the mug is about 10 cm tall
   for (double h = 0.01; h <= top; h += 0.005) {
     EXPECT_LT(GammaAt(*mug, foot + h * up), 1.0) << "axis at height " << h;
   }
-  EXPECT_LT(mug->axes.maxCoeff(), 0.12);
-  EXPECT_GT(mug->points_S.cols(), 300);
+  EXPECT_LT(mug->envelope.Axes().maxCoeff(), 0.12);
+  EXPECT_GT(mug->points_C.cols(), 300);
 }
 
 // milk.pcd: one milk carton seen from one viewpoint (two faces visible),
@@ -231,12 +239,66 @@ TEST(PipelineRealScanTest, MilkCartonGivesOneBoxLikeEnvelope) {
   EXPECT_FALSE(r.plane.has_value());
   ASSERT_EQ(r.objects.size(), 1u);
   const PerceivedObject& carton = r.objects[0];
-  EXPECT_EQ(carton.envelope_type, EnvelopeType::kSuperquadric)
-      << carton.fallback_reason.value_or("");
-  if (carton.envelope_type == EnvelopeType::kSuperquadric) {
-    ASSERT_TRUE(carton.eps.has_value());
-    EXPECT_LE(carton.eps->maxCoeff(), 0.6) << carton.eps->transpose();
+  EXPECT_EQ(carton.envelope.type, EnvelopeType::kSuperquadric)
+      << carton.envelope.fallback_reason;
+  if (carton.envelope.type == EnvelopeType::kSuperquadric) {
+    ASSERT_TRUE(carton.envelope.superquadric.has_value());
+    const Superquadric& sq = *carton.envelope.superquadric;
+    EXPECT_LE(std::max(sq.eps1(), sq.eps2()), 0.6)
+        << sq.eps1() << " " << sq.eps2();
   }
+}
+
+// A tracker's ids replace the cluster ranks everywhere they appear.
+TEST(AssignObjectIdsTest, RenamesObjectsObstaclesAndLabels) {
+  PerceptionResult r;
+  for (int k = 0; k < 2; ++k) {
+    PerceivedObject object;
+    object.id = k;
+    object.obstacle.emplace(std::make_unique<Sphere>(3, 1.0));
+    object.obstacle->set_name("object" + std::to_string(k));
+    r.objects.push_back(std::move(object));
+  }
+  r.labels = {0, 1, kLabelPlane, kLabelUnassigned, 1};
+  AssignObjectIds({7, 3}, &r);
+  EXPECT_EQ(r.objects[0].id, 7);
+  EXPECT_EQ(r.objects[1].id, 3);
+  EXPECT_EQ(r.objects[0].obstacle->name(), "object7");
+  EXPECT_EQ(r.objects[1].obstacle->name(), "object3");
+  EXPECT_EQ(r.labels,
+            (std::vector<int>{7, 3, kLabelPlane, kLabelUnassigned, 3}));
+  // Swapping back is a relabelling too (old and new ids overlap).
+  AssignObjectIds({3, 7}, &r);
+  EXPECT_EQ(r.labels,
+            (std::vector<int>{3, 7, kLabelPlane, kLabelUnassigned, 7}));
+  EXPECT_EQ(r.Obstacles()[0].name(), "object3");
+}
+
+TEST(AssignObjectIdsTest, RejectsWrongCountsNegativeAndRepeatedIds) {
+  PerceptionResult r;
+  r.objects.resize(2);
+  r.objects[1].id = 1;
+  EXPECT_THAT([&] { AssignObjectIds({1}, &r); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("ids.size() == objects.size() failed "
+                            "(ids.size(), objects.size() = 1, 2)")));
+  EXPECT_THAT(
+      [&] {
+        AssignObjectIds({0, -1}, &r);
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("ids[k] >= 0 failed (k, ids[k] = 1, -1)")));
+  EXPECT_THAT(
+      [&] {
+        AssignObjectIds({4, 4}, &r);
+      },
+      ThrowsMessage<std::invalid_argument>(
+          "AssignObjectIds: id 4 given twice"));
+  EXPECT_THAT(
+      [&] {
+        AssignObjectIds({0, 1}, nullptr);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("result")));
 }
 
 }  // namespace

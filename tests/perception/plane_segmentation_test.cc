@@ -8,12 +8,11 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
+#include "dsavoid/core/constants.h"
 #include "dsavoid/core/superellipsoid.h"
 
 namespace dsavoid {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Matrix3Xd ToMatrix(const std::vector<Eigen::Vector3d>& points) {
   Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(points.size()));
@@ -67,12 +66,12 @@ TEST(PlaneSegmentationTest, FindsTheTableOrientedTowardsTheSensor) {
   ASSERT_EQ(r.status, PlaneStatus::kFound) << r.message;
   ASSERT_TRUE(r.plane.has_value());
   const SupportingPlane& p = *r.plane;
-  EXPECT_GT(p.normal_S.dot(t.up), 0.9999);
+  EXPECT_GT(p.normal_C.dot(t.up), 0.9999);
   EXPECT_NEAR(p.Height(t.origin), 0.0, 1e-3);
   EXPECT_NEAR(p.rms_distance, 0.002, 5e-4);
   EXPECT_NEAR(p.half_extents.x(), 0.4, 0.01);
   EXPECT_NEAR(p.half_extents.y(), 0.25, 0.01);
-  EXPECT_NEAR(std::abs(p.R_SP.determinant() - 1.0), 0.0, 1e-12);
+  EXPECT_NEAR(std::abs(p.R_CP.determinant() - 1.0), 0.0, 1e-12);
   // All table points are inliers (noise 2 mm, threshold 1 cm).
   EXPECT_EQ(p.num_inliers, t.table_points);
   EXPECT_EQ(static_cast<int>(r.inliers.size()), t.table_points);
@@ -157,13 +156,13 @@ TEST(PlaneSegmentationTest, UpDirectionRejectsAWall) {
   const PlaneSegmentationResult any =
       SegmentSupportingPlane(cloud, viewpoint, PlaneConfig{});
   ASSERT_TRUE(any.plane.has_value());
-  EXPECT_LT(std::abs(any.plane->normal_S.dot(t.up)), 0.01);  // the wall
+  EXPECT_LT(std::abs(any.plane->normal_C.dot(t.up)), 0.01);  // the wall
   PlaneConfig config;
   config.up = 3.0 * t.up;
   const PlaneSegmentationResult r =
       SegmentSupportingPlane(cloud, viewpoint, config);
   ASSERT_EQ(r.status, PlaneStatus::kFound) << r.message;
-  EXPECT_GT(r.plane->normal_S.dot(t.up), 0.999);
+  EXPECT_GT(r.plane->normal_C.dot(t.up), 0.999);
   EXPECT_EQ(r.candidate_inliers.size(), 2u);
   EXPECT_EQ(r.plane->num_inliers, t.table_points);
   // Only one attempt: the tilted wall is all there is.
@@ -241,7 +240,7 @@ TEST(PlaneEnvelopeTest, ContainsEveryInlierWithItsTopAboveThem) {
   }
   // The top face: margin above the highest inlier, on the normal through
   // the envelope centre.
-  const double top = r.plane->Height(e.center_S) + e.axes.z();
+  const double top = r.plane->Height(e.center_C) + e.axes.z();
   EXPECT_NEAR(top, h_max + config.envelope.margin, 1e-9);
   EXPECT_NEAR(2.0 * e.axes.z(), config.envelope.thickness, 1e-12);
   EXPECT_EQ(e.powers, Eigen::Vector3d(3, 3, 2));

@@ -128,6 +128,43 @@ TEST(SuperquadricCostTest, JacobianMatchesGradientChecker) {
   }
 }
 
+TEST(SizePriorCostTest, JacobianMatchesGradientChecker) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> axis(0.05, 3.0);
+  std::uniform_real_distribution<double> eps(0.1, 1.9);
+  std::uniform_real_distribution<double> weight(0.01, 5.0);
+  ceres::NumericDiffOptions numeric;
+  numeric.ridders_relative_initial_step_size = 1e-3;
+  for (int trial = 0; trial < 100; ++trial) {
+    const double w = weight(rng);
+    internal::SizePriorCost cost(w);
+    double shape[5] = {axis(rng), axis(rng), axis(rng), eps(rng), eps(rng)};
+    const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+    ceres::GradientChecker checker(&cost, no_manifolds, numeric);
+    const double* parameters[1] = {shape};
+    ceres::GradientChecker::ProbeResults results;
+    EXPECT_TRUE(checker.Probe(parameters, 1e-7, &results))
+        << "trial " << trial << "\n"
+        << results.error_log;
+    EXPECT_NEAR(results.residuals[0],
+                w * std::cbrt(shape[0] * shape[1] * shape[2]),
+                1e-12 * results.residuals[0]);
+    // The exponents do not enter the prior.
+    EXPECT_EQ(results.jacobians[0](0, 3), 0.0);
+    EXPECT_EQ(results.jacobians[0](0, 4), 0.0);
+  }
+}
+
+TEST(SizePriorCostTest, FailsOnANonPositiveAxis) {
+  internal::SizePriorCost cost(1.0);
+  double shape[5] = {1.0, 0.0, 1.0, 1.0, 1.0};
+  const double* parameters[1] = {shape};
+  double residual = 0.0;
+  EXPECT_FALSE(cost.Evaluate(parameters, &residual, nullptr));
+  shape[1] = -0.5;
+  EXPECT_FALSE(cost.Evaluate(parameters, &residual, nullptr));
+}
+
 TEST(SuperquadricCostTest, ResidualIsTheRadialDistance) {
   double shape[5] = {1.0, 2.0, 0.5, 1.0, 1.0};
   double t[3] = {0.0, 0.0, 0.0};
@@ -523,6 +560,45 @@ TEST(SuperquadricFitTest, RejectsBadOptionsAndPoints) {
                   HasSubstr("ComputePrincipalAxes: point 17 is not finite")));
   EXPECT_THAT([&] { ComputePrincipalAxes(Eigen::Matrix3Xd(3, 0)); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("n >= 1")));
+}
+
+// The @throws of the enclosing step (EncloseSuperquadric) and of the
+// tightening that follows it, with their messages.
+TEST(SuperquadricFitTest, EnclosingRejectsWhatItsContractRejects) {
+  const Eigen::Matrix3Xd points = 0.1 * Eigen::Matrix3Xd::Random(3, 30);
+  SuperquadricFitResult fit;
+  fit.surface.emplace(Eigen::Vector3d(0.1, 0.2, 0.3), 1.0, 1.0);
+  EXPECT_TRUE(EncloseSuperquadric(points, 0.0, &fit));
+  EXPECT_FALSE(EncloseSuperquadric(Eigen::Matrix3Xd(3, 0), 0.0, &fit));
+
+  const std::string no_surface =
+      "fit != nullptr && fit->surface.has_value() failed";
+  EXPECT_THAT([&] { EncloseSuperquadric(points, 0.0, nullptr); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr(no_surface)));
+  SuperquadricFitResult empty;
+  EXPECT_THAT([&] { EncloseSuperquadric(points, 0.0, &empty); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr(no_surface)));
+  EXPECT_THAT([&] { TightenSuperquadric(points, points, 0.0, {}, nullptr); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr(no_surface)));
+  EXPECT_THAT([&] { TightenSuperquadric(points, points, 0.0, {}, &empty); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr(no_surface)));
+
+  fit.surface.emplace(Eigen::Vector3d(0.1, 0.2, 0.3), 1.0, 1.0);
+  EXPECT_THAT([&] { EncloseSuperquadric(points, -0.01, &fit); },
+              ThrowsMessage<std::invalid_argument>(
+                  "std::isfinite(noise_margin) && noise_margin >= 0 failed "
+                  "(noise_margin = -0.01)"));
+  EXPECT_THAT(
+      [&] { EncloseSuperquadric(points, NAN, &fit); },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("(noise_margin = nan)")));
+  Eigen::Matrix3Xd bad = points;
+  bad(2, 11) = INFINITY;
+  EXPECT_THAT([&] { EncloseSuperquadric(bad, 0.0, &fit); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("EncloseSuperquadric: point 11 is not finite (")));
+  EXPECT_THAT([&] { TightenSuperquadric(points, bad, 0.0, {}, &fit); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("TightenSuperquadric: point 11 is not finite (")));
 }
 
 }  // namespace

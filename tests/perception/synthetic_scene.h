@@ -14,10 +14,10 @@
 namespace dsavoid {
 namespace testing {
 
-// One object of a scene, in the world (= cloud) frame S.
+// One object of a scene, in the world (= cloud) frame C.
 struct SceneObject {
   TrueShape shape;
-  Eigen::Vector3d center_S;
+  Eigen::Vector3d center_C;
   double yaw = 0.0;  // rotation about the table normal (+z)
   int num_points = 1500;
 };
@@ -27,7 +27,7 @@ struct TableScene {
   Eigen::Vector2d table_half{0.6, 0.4};
   int table_points = 20000;
   std::vector<SceneObject> objects;
-  Eigen::Vector3d viewpoint_S{0.0, -1.0, 1.0};
+  Eigen::Vector3d viewpoint_C{0.0, -1.0, 1.0};
   double noise_sigma = 0.001;
   // Uniform outliers in the box over the table (fraction of all points).
   double outlier_fraction = 0.01;
@@ -39,16 +39,16 @@ inline std::vector<SceneObject> DefaultObjects() {
   std::vector<SceneObject> objects(3);
   objects[0].shape.kind = TrueShape::kBox;
   objects[0].shape.half = Eigen::Vector3d(0.05, 0.04, 0.08);
-  objects[0].center_S = Eigen::Vector3d(-0.3, 0.1, 0.08);
+  objects[0].center_C = Eigen::Vector3d(-0.3, 0.1, 0.08);
   objects[0].yaw = 0.4;
   objects[1].shape.kind = TrueShape::kCylinder;
   objects[1].shape.half = Eigen::Vector3d(0.04, 0.04, 0.06);
-  objects[1].center_S = Eigen::Vector3d(0.0, 0.2, 0.06);
+  objects[1].center_C = Eigen::Vector3d(0.0, 0.2, 0.06);
   objects[2].shape.kind = TrueShape::kSuperquadric;
   objects[2].shape.half = Eigen::Vector3d(0.07, 0.05, 0.05);
   objects[2].shape.eps1 = 0.5;
   objects[2].shape.eps2 = 1.0;
-  objects[2].center_S = Eigen::Vector3d(0.3, -0.1, 0.05);
+  objects[2].center_C = Eigen::Vector3d(0.3, -0.1, 0.05);
   objects[2].yaw = -0.7;
   return objects;
 }
@@ -72,11 +72,11 @@ inline PointCloud MakeTableScene(const TableScene& scene, unsigned seed) {
     spec.num_points = object.num_points;
     spec.noise_sigma = scene.noise_sigma;
     spec.partial = true;
-    spec.viewpoint_C = scene.viewpoint_S;
+    spec.viewpoint_C = scene.viewpoint_C;
     const Eigen::Matrix3d R =
         Eigen::AngleAxisd(object.yaw, Eigen::Vector3d::UnitZ())
             .toRotationMatrix();
-    const Cluster cluster = MakeCluster(spec, object.center_S, R, &rng);
+    const Cluster cluster = MakeCluster(spec, object.center_C, R, &rng);
     for (Eigen::Index i = 0; i < cluster.points_C.cols(); ++i) {
       points.push_back(cluster.points_C.col(i));
     }
@@ -98,7 +98,7 @@ inline PointCloud MakeTableScene(const TableScene& scene, unsigned seed) {
   }
   cloud.width = cloud.points.cols();
   cloud.height = 1;
-  cloud.viewpoint_origin = scene.viewpoint_S;
+  cloud.viewpoint_origin = scene.viewpoint_C;
   cloud.stats.points_declared = cloud.points.cols();
   cloud.stats.points_valid = cloud.points.cols();
   return cloud;

@@ -9,12 +9,11 @@
 
 #include <Eigen/Dense>
 
+#include "dsavoid/core/constants.h"
 #include "dsavoid/core/superquadric.h"
 
 namespace dsavoid {
 namespace testing {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Points and outward unit normals in the object frame O.
 struct Sample {

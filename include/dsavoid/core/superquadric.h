@@ -17,6 +17,11 @@ inline constexpr double kSuperquadricEpsMin = 0.1;
 /// Largest exponent eps accepted by Superquadric (see the class comment).
 inline constexpr double kSuperquadricEpsMax = 1.9;
 
+/// Volume of the superquadric with `axes` and exponents eps1, eps2 (the
+/// formula of Superquadric), without constructing one or checking ranges.
+double SuperquadricVolume(const Eigen::Vector3d& axes, double eps1,
+                          double eps2);
+
 /// The boundary function, in the shape frame S (x, y, z):
 ///
 ///   Gamma(x) = F(x) = ((|x|/a1)^(2/e2) + (|y|/a2)^(2/e2))^(e2/e1)
@@ -70,6 +75,15 @@ class Superquadric final : public Shape {
 
   /// Volume enclosed by Gamma = 1 (formula above), in scene units cubed.
   double Volume() const;
+
+  /// The radial gauge Phi(x) = F(x)^(e1/2), positively homogeneous of
+  /// degree 1 (Phi(t x) = t Phi(x)): the surface point on the ray through
+  /// x_S is x_S / Phi(x_S), and scaling the axes by s puts x_S on the
+  /// surface for s = Phi(x_S). Overflow-safe and not clamped: with
+  /// u_i = |x_i| / a_i = L w_i, max w = 1,
+  ///   Phi = L ((w1^r + w2^r)^(q/r) + w3^q)^(1/q),  q = 2/e1, r = 2/e2.
+  /// Phi(0) = 0.
+  double RadialGauge(const Eigen::Vector3d& x_S) const;
 
   /// The same shape with every axis multiplied by `scale`; its Gamma is
   /// scale^(-2/e1) Gamma(x) (F is homogeneous in the axes).

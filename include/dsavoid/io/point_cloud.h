@@ -48,14 +48,14 @@ struct CloudReadOptions {
   std::int64_t max_points = (std::int64_t{1} << 31) - 1;
 };
 
-/// A point cloud in the sensor frame S.
+/// A point cloud in the cloud (sensor) frame C.
 ///
 /// Only valid (finite) points are stored. An organized cloud (an image-like
 /// grid, `height > 1`) keeps its grid size in width x height, and `pixels`
 /// maps each stored point back to its grid cell, so image-space neighbours
 /// can still be found after the empty pixels are dropped.
 struct PointCloud {
-  /// Finite points p_S, metres, one per column (3 x points_valid).
+  /// Finite points p_C, metres, one per column (3 x points_valid).
   Eigen::Matrix3Xd points;
   /// Grid size of the file: width x height == stats.points_declared.
   /// Unorganized clouds have height 1.
@@ -63,9 +63,9 @@ struct PointCloud {
   std::int64_t height = 0;
   /// True for image-like clouds (height > 1).
   bool organized = false;
-  /// Position of the sensor in S (PCD VIEWPOINT tx ty tz), metres.
+  /// Position of the sensor in C (PCD VIEWPOINT tx ty tz), metres.
   Eigen::Vector3d viewpoint_origin = Eigen::Vector3d::Zero();
-  /// Orientation of the sensor in S (PCD VIEWPOINT qw qx qy qz), unit.
+  /// Orientation of the sensor in C (PCD VIEWPOINT qw qx qy qz), unit.
   Eigen::Quaterniond viewpoint_orientation = Eigen::Quaterniond::Identity();
   /// Colour of each stored point (rows r, g, b in 0..255), or 0 columns if
   /// the file has no colour (PCD `rgb`/`rgba`, PLY `red green blue`).

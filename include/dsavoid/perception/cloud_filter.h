@@ -33,7 +33,7 @@ struct FilterResult {
   FilterStatus status = FilterStatus::kOk;
   /// Why the filter failed (empty when kOk).
   std::string message;
-  /// Filtered points p_S, metres, one per column. PCL filters in single
+  /// Filtered points p_C, metres, one per column. PCL filters in single
   /// precision: coordinates are rounded to float.
   Eigen::Matrix3Xd points;
   FilterCounts counts;
@@ -54,10 +54,10 @@ struct FilterResult {
 ///    to keep the same points); the neighbour search is our exact grid search,
 ///    about 10 times faster than PCL's per-point k-d tree queries. Skipped when
 ///    the cloud has at most k points.
-/// `points_S` (3 x n) must be finite. Never prints.
+/// `points_C` (3 x n) must be finite. Never prints.
 /// @throws std::invalid_argument if `config` is invalid or a point is not
 ///   finite.
-FilterResult FilterCloud(const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
+FilterResult FilterCloud(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                          const FilterConfig& config);
 
 }  // namespace dsavoid

@@ -31,14 +31,14 @@ struct ClusteringResult {
   double time_ms = 0.0;
 };
 
-/// Splits `points_S` (3 x n, finite) into connected components: two points
+/// Splits `points_C` (3 x n, finite) into connected components: two points
 /// are connected when closer than config.tolerance (a k-d tree radius
 /// search, as PCL's EuclideanClusterExtraction), then applies min_points,
 /// max_points and max_clusters. Deterministic. Never prints.
 /// @throws std::invalid_argument if `config` is invalid or a point is not
 ///   finite.
 ClusteringResult ExtractClusters(
-    const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     const ClusteringConfig& config);
 
 }  // namespace dsavoid

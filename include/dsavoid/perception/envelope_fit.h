@@ -134,8 +134,9 @@ enum class EnvelopeType { kSuperquadric, kPolytope };
 /// "superquadric" or "polytope" (the scene-file type names).
 const char* ToString(EnvelopeType type);
 
-/// The envelope of one cluster. Its frame E sits in the frame of the points
-/// by x_C = center_C + R_CE x_E (for a polytope, R_CE = I).
+/// The envelope of one cluster. Its frame E (the shape frame of the
+/// envelope) sits in the frame C of the points by x_C = center_C + R_CE x_E
+/// (for a polytope, R_CE = I).
 struct EnvelopeResult {
   EnvelopeType type = EnvelopeType::kPolytope;
   /// Why the hull fallback was taken (empty for superquadric envelopes),
@@ -174,6 +175,9 @@ struct EnvelopeResult {
 
   /// The envelope shape (whichever is set).
   const Shape& shape() const;
+  /// Size along the axes of E: a superquadric's a1, a2, a3; for a polytope,
+  /// the half extents of the hull's bounding box about center_C (R_CE = I).
+  Eigen::Vector3d Axes() const;
   /// An Obstacle<3> with this shape and pose (defaults otherwise).
   Obstacle<3> MakeObstacle() const;
 };

@@ -13,8 +13,13 @@
 ///      Gamma <= 1, or the convex-hull polytope when the fit fails, does
 ///      not converge, is loose or the cluster is degenerate.
 ///
-/// Everything is in the frame S of the cloud, in metres. The pipeline
-/// returns a result struct with per-stage timing and never prints.
+/// Frames (suffixes of names): C is the frame of the cloud (the sensor's
+/// frame, in which the PCD file gives its points and VIEWPOINT); every
+/// point, pose and plane here is in C, in metres. E is the frame of an
+/// envelope (its shape frame S in core terms), P the plane frame of the
+/// supporting plane (plane_segmentation.h); W, the world frame of scenes,
+/// is C when the obstacles are used as a scene. The pipeline returns a
+/// result struct with per-stage timing and never prints.
 
 #include <optional>
 #include <string>
@@ -34,44 +39,22 @@ namespace dsavoid {
 
 /// One cluster and its envelope.
 struct PerceivedObject {
-  /// 0, 1, ... in order of decreasing cluster size.
+  /// The object's identity. RunPerception assigns the cluster rank: 0, 1,
+  /// ... in order of decreasing cluster size, which can change from frame
+  /// to frame. A caller that keeps ids stable across frames (a tracker)
+  /// supplies its own with AssignObjectIds; PerceptionResult::labels and
+  /// the obstacle name `object<id>` always follow this id.
   int id = 0;
-  /// The cluster's points p_S (3 x n).
-  Eigen::Matrix3Xd points_S;
-  EnvelopeType envelope_type = EnvelopeType::kSuperquadric;
-  /// The envelope as an obstacle (shape in its frame O, pose in S), named
+  /// The cluster's points p_C (3 x n).
+  Eigen::Matrix3Xd points_C;
+  /// The envelope fit of the cluster: type, pose of the envelope frame E
+  /// in C (x_C = center_C + R_CE x_E), shape, coverage, volumes, the
+  /// superquadric fit (status, iterations), the hull, the fallback reason
+  /// and the wall time.
+  EnvelopeResult envelope;
+  /// The envelope as an obstacle (shape in E, pose in C), named
   /// `object<id>`.
   std::optional<Obstacle<Eigen::Dynamic>> obstacle;
-  /// Pose of the envelope frame O in S: p_S = center_S + R_SO p_O.
-  Eigen::Vector3d center_S = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d R_SO = Eigen::Matrix3d::Identity();
-  /// Superquadric: a1, a2, a3. Polytope: half extents of the hull's
-  /// bounding box about the centre, along the axes of O (R_SO = I).
-  Eigen::Vector3d axes = Eigen::Vector3d::Zero();
-  /// Superquadric: e1, e2. Polytope: empty.
-  std::optional<Eigen::Vector2d> eps;
-  /// Fraction of the cluster points (real and virtual) with envelope
-  /// Gamma <= 1: 1.0.
-  double coverage = 0.0;
-  /// Volume inside the envelope, m^3.
-  double volume = 0.0;
-  /// Volume of the convex hull of the cluster points (real and virtual),
-  /// m^3.
-  double hull_volume = 0.0;
-  /// volume / hull_volume.
-  double volume_ratio = 0.0;
-  /// Wall time of the envelope of this cluster (completion, hull, fit), ms.
-  double fit_ms = 0.0;
-  /// Solver iterations of the superquadric fit.
-  int iterations = 0;
-  /// The superquadric fit's status ("converged", "no_convergence",
-  /// "failed").
-  std::string fit_status;
-  /// Virtual points added by the single-view completion.
-  int virtual_points = 0;
-  /// Why the superquadric was replaced by the hull fallback; empty when the
-  /// superquadric is kept.
-  std::optional<std::string> fallback_reason;
 };
 
 /// The supporting plane and its envelope.
@@ -123,11 +106,11 @@ struct PerceptionResult {
   std::string plane_message;
   /// The plane, if a supporting plane was found.
   std::optional<PerceivedPlane> plane;
-  /// One per kept cluster, by id.
+  /// One per kept cluster, in order of decreasing cluster size.
   std::vector<PerceivedObject> objects;
-  /// The filtered cloud p_S (3 x m) and, per point, its object id, or
+  /// The filtered cloud p_C (3 x m) and, per point, its object id, or
   /// kLabelPlane, or kLabelUnassigned (dropped region or cluster).
-  Eigen::Matrix3Xd filtered_points_S;
+  Eigen::Matrix3Xd filtered_points_C;
   std::vector<int> labels;
   PerceptionCounts counts;
   ClusteringResult clustering;  ///< Without the index lists.
@@ -138,10 +121,18 @@ struct PerceptionResult {
   std::vector<Obstacle<Eigen::Dynamic>> Obstacles() const;
 };
 
-/// Runs the pipeline on `cloud` (its points, in S; its VIEWPOINT origin is
+/// Runs the pipeline on `cloud` (its points, in C; its VIEWPOINT origin is
 /// the sensor position used to orient the plane and for partial views).
 /// @throws std::invalid_argument if `config` is invalid (IsValid).
 PerceptionResult RunPerception(const PointCloud& cloud,
                                const PerceptionConfig& config);
+
+/// Gives object k the id ids[k] (k in the order of result->objects): sets
+/// PerceivedObject::id, renames its obstacle `object<id>` and relabels its
+/// points in result->labels. For a tracker that keeps ids stable across
+/// frames.
+/// @throws std::invalid_argument unless ids has one entry per object and
+///   the ids are distinct and >= 0 (labels < 0 mean plane or unassigned).
+void AssignObjectIds(const std::vector<int>& ids, PerceptionResult* result);
 
 }  // namespace dsavoid

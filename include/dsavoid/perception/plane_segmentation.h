@@ -35,18 +35,18 @@ enum class PlaneStatus {
 /// "behind", "tilted".
 const char* ToString(PlaneStatus status);
 
-/// A supporting plane in the cloud frame S (metres).
+/// A supporting plane in the cloud frame C (metres).
 ///
 /// The plane is {p : n . p + d = 0}; h(p) = n . p + d is the signed height
 /// of p above it, positive on the sensor's side (n points towards the
 /// viewpoint). The plane frame P has its origin on the plane at the centre
-/// of the footprint and axes R_SP = [u v n]: u and v are the principal
+/// of the footprint and axes R_CP = [u v n]: u and v are the principal
 /// in-plane directions of the inliers (u the longer), n the normal.
 struct SupportingPlane {
-  Eigen::Vector3d normal_S = Eigen::Vector3d::UnitZ();  ///< n, unit.
+  Eigen::Vector3d normal_C = Eigen::Vector3d::UnitZ();  ///< n, unit.
   double offset = 0.0;                                  ///< d.
-  Eigen::Vector3d origin_S = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d R_SP = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d origin_C = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_CP = Eigen::Matrix3d::Identity();
   /// Half sizes of the footprint (the inliers' bounding rectangle in P)
   /// along u and v.
   Eigen::Vector2d half_extents = Eigen::Vector2d::Zero();
@@ -58,9 +58,9 @@ struct SupportingPlane {
   int points_in_front = 0;
   int points_behind = 0;
 
-  /// h(p) for p in S.
-  double Height(const Eigen::Vector3d& p_S) const {
-    return normal_S.dot(p_S) + offset;
+  /// h(p) for p in C.
+  double Height(const Eigen::Vector3d& p_C) const {
+    return normal_C.dot(p_C) + offset;
   }
 };
 
@@ -83,11 +83,11 @@ struct PlaneSegmentationResult {
   double time_ms = 0.0;
 };
 
-/// Finds the supporting plane of `points_S` (3 x n, finite):
+/// Finds the supporting plane of `points_C` (3 x n, finite):
 /// 1. RANSAC (pcl::SACSegmentation, plane model, distance_threshold,
 ///    max_iterations, probability; deterministic: PCL's fixed seed), then a
 ///    least-squares refit to the inliers, whose inlier set is recomputed.
-/// 2. The normal is oriented towards `viewpoint_S` (the sensor position;
+/// 2. The normal is oriented towards `viewpoint_C` (the sensor position;
 ///    if it lies on the plane, towards the side with more points).
 /// 3. Footprint: the inliers' bounding rectangle in their in-plane
 ///    principal axes.
@@ -106,8 +106,8 @@ struct PlaneSegmentationResult {
 /// @throws std::invalid_argument if `config` is invalid or a point or the
 ///   viewpoint is not finite.
 PlaneSegmentationResult SegmentSupportingPlane(
-    const Eigen::Ref<const Eigen::Matrix3Xd>& points_S,
-    const Eigen::Vector3d& viewpoint_S, const PlaneConfig& config);
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const Eigen::Vector3d& viewpoint_C, const PlaneConfig& config);
 
 /// The envelope of a supporting plane: a flat superellipsoid in the plane
 /// frame, centred below the plane,
@@ -127,9 +127,9 @@ PlaneSegmentationResult SegmentSupportingPlane(
 /// a = s A + margin, b = s B + margin (A, B the footprint half extents, at
 /// least the distance threshold each).
 struct PlaneEnvelope {
-  Eigen::Vector3d center_S = Eigen::Vector3d::Zero();
-  /// R_SO = the plane's R_SP.
-  Eigen::Matrix3d R_SO = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d center_C = Eigen::Vector3d::Zero();
+  /// R_CO = the plane's R_CP.
+  Eigen::Matrix3d R_CO = Eigen::Matrix3d::Identity();
   /// a, b, c.
   Eigen::Vector3d axes = Eigen::Vector3d::Ones();
   /// p, p, q.
@@ -143,13 +143,13 @@ struct PlaneEnvelope {
   double Volume() const;
 };
 
-/// Builds the envelope of `plane` around `inliers_S` (3 x m, the plane's
+/// Builds the envelope of `plane` around `inliers_C` (3 x m, the plane's
 /// inliers, m >= 1).
 /// @throws std::invalid_argument if `config` is invalid or there are no
 ///   inliers.
 PlaneEnvelope MakePlaneEnvelope(
     const SupportingPlane& plane,
-    const Eigen::Ref<const Eigen::Matrix3Xd>& inliers_S,
+    const Eigen::Ref<const Eigen::Matrix3Xd>& inliers_C,
     const PlaneConfig& config);
 
 }  // namespace dsavoid

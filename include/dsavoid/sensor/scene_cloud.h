@@ -6,8 +6,8 @@
 /// outliers. The seed of a CPU depth renderer; used by `dsavoid sample` to
 /// feed the perception stage without external data.
 ///
-/// Model, all in the world frame W (metres), which is also the cloud's
-/// sensor frame S (the cloud's VIEWPOINT is the sensor position, with
+/// Model, all in the world frame W (metres), which is also the
+/// cloud frame C (the cloud's VIEWPOINT is the sensor position, with
 /// identity orientation):
 /// - The physical surface of obstacle k is the shape's Gamma(R_k^T (x - c_k))
 ///   = 1, WITHOUT the safety factor eta (a sensor sees the object, not its
