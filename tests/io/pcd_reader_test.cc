@@ -1,6 +1,5 @@
 #include "dsavoid/io/pcd_reader.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "cloud_test_util.h"
+#include "dsavoid/core/timer.h"
 #include "dsavoid/io/lzf.h"
 
 namespace dsavoid {
@@ -21,8 +21,8 @@ namespace {
 
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
+using testing::TempDir;
 using testing_util::Put;
-using testing_util::ScratchDir;
 
 constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
 
@@ -115,13 +115,13 @@ class PcdReaderTest : public ::testing::Test {
     return ReadPcd(dir_.Write("good.pcd", bytes));
   }
 
-  ScratchDir dir_;
+  TempDir dir_;
 };
 
 // --- Whole-file problems -----------------------------------------------
 
 TEST_F(PcdReaderTest, NonexistentPath) {
-  const std::string path = dir_.Path("missing.pcd");
+  const std::string path = dir_.File("missing.pcd");
   EXPECT_THAT([&] { ReadPcd(path); },
               ::testing::ThrowsMessage<CloudError>(
                   path + ": (file): expected an existing regular file, found "
@@ -129,7 +129,7 @@ TEST_F(PcdReaderTest, NonexistentPath) {
 }
 
 TEST_F(PcdReaderTest, DirectoryInsteadOfFile) {
-  const std::string path = dir_.path().string();
+  const std::string path = dir_.path();
   EXPECT_THAT([&] { ReadPcd(path); },
               ::testing::ThrowsMessage<CloudError>(
                   path + ": (file): expected a regular file, found a "
@@ -907,11 +907,9 @@ Box BoundingBox(const PointCloud& cloud) {
 TEST(PcdRealDataTest, TableSceneOrganizedWithNaNs) {
   const auto path = PcdData("table_scene_mug_stereo_textured.pcd");
   DSAVOID_REQUIRE_SHARED(path);
-  const auto start = std::chrono::steady_clock::now();
+  const Timer timer;
   const PointCloud cloud = ReadPcd(path.string());
-  const double ms = std::chrono::duration<double, std::milli>(
-                        std::chrono::steady_clock::now() - start)
-                        .count();
+  const double ms = timer.ElapsedMs();
   std::cout << "table scene load: " << ms << " ms, " << cloud.size()
             << " valid of " << cloud.stats.points_declared << std::endl;
   ::testing::Test::RecordProperty("table_scene_load_ms", std::to_string(ms));
