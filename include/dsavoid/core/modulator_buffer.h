@@ -4,25 +4,23 @@
 /// model) to the control thread, which must neither allocate nor wait: a
 /// lock-free triple buffer of Modulators.
 
-#include <atomic>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "dsavoid/core/modulator.h"
+#include "dsavoid/core/triple_buffer.h"
 
 namespace dsavoid {
 
-/// A single-producer, single-consumer triple buffer of Modulator<D>.
+/// A single-producer, single-consumer triple buffer of Modulator<D>
+/// (TripleBuffer<Modulator<D>>, whose comment gives the guarantees).
 ///
 /// Three slots: the consumer's `front` (the Modulator the control thread
 /// evaluates), the producer's `back` (where the next obstacle set is built)
-/// and a shared `middle`, whose index is exchanged atomically together with
-/// a "fresh" flag. Publish() moves a complete Modulator into `back` and
-/// swaps `back` with `middle`; Acquire() swaps `front` with `middle` only if
-/// the middle is fresh. Hence
-/// - the consumer never waits (Acquire is one atomic load, plus one
-///   exchange when a new set is there) and never allocates or frees: the
-///   Modulator it gives up is destroyed later by the producer, when Publish
+/// and a shared `middle`, exchanged atomically. Hence
+/// - the consumer never waits and never allocates or frees: the Modulator
+///   it gives up is destroyed later by the producer, when Publish
 ///   overwrites that slot;
 /// - the consumer always sees a whole obstacle set (every obstacle, the
 ///   options and the per-obstacle scratch of one Publish), never a mix;
@@ -41,14 +39,14 @@ class ModulatorBuffer {
  public:
   /// All three slots start as copies of `initial` (the obstacle set the
   /// controller uses until the first Publish; may have no obstacles).
-  explicit ModulatorBuffer(const Modulator<D>& initial);
+  explicit ModulatorBuffer(const Modulator<D>& initial) : buffer_(initial) {}
 
   ModulatorBuffer(const ModulatorBuffer&) = delete;
   ModulatorBuffer& operator=(const ModulatorBuffer&) = delete;
 
   /// Producer thread: makes `next` the newest obstacle set. Destroys the
   /// Modulator left in the reused slot (on this thread). Never blocks.
-  void Publish(Modulator<D> next);
+  void Publish(Modulator<D> next) { buffer_.Publish(std::move(next)); }
 
   /// Producer thread: Publish(Modulator<D>(obstacles, options)).
   /// @throws std::invalid_argument as the Modulator constructor; nothing is
@@ -59,25 +57,19 @@ class ModulatorBuffer {
   /// Consumer thread: switches to the newest published set, if there is one
   /// not yet acquired (then `*changed` = true), and returns the current
   /// Modulator. Wait-free; allocates and frees nothing.
-  const Modulator<D>& Acquire(bool* changed = nullptr);
+  const Modulator<D>& Acquire(bool* changed = nullptr) {
+    return buffer_.Acquire(changed);
+  }
 
   /// Consumer thread: the Modulator of the last Acquire (the initial one
   /// before any). Allocates nothing.
-  const Modulator<D>& current() const { return slots_[front_]; }
+  const Modulator<D>& current() const { return buffer_.current(); }
 
   /// Consumer thread: the number of sets the consumer has switched to.
-  std::uint64_t acquired() const { return acquired_; }
+  std::uint64_t acquired() const { return buffer_.acquired(); }
 
  private:
-  static constexpr std::uint8_t kIndex = 3;
-  static constexpr std::uint8_t kFresh = 4;
-
-  Modulator<D> slots_[3];
-  // Index of the middle slot, | kFresh if it holds a set not yet acquired.
-  std::atomic<std::uint8_t> middle_{1};
-  std::uint8_t front_ = 0;  // consumer-owned
-  std::uint8_t back_ = 2;   // producer-owned
-  std::uint64_t acquired_ = 0;
+  TripleBuffer<Modulator<D>> buffer_;
 };
 
 extern template class ModulatorBuffer<2>;
