@@ -7,7 +7,6 @@
 #include "dsavoid/core/check.h"
 
 namespace dsavoid {
-namespace library {
 namespace {
 
 // Complete assignment of every row of the n x m matrix `c` (n <= m, all
@@ -126,5 +125,4 @@ Assignment SolveAssignment(const Eigen::Ref<const Eigen::MatrixXd>& cost) {
   return result;
 }
 
-}  // namespace library
 }  // namespace dsavoid

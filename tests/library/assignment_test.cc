@@ -11,7 +11,6 @@
 #include <gtest/gtest.h>
 
 namespace dsavoid {
-namespace library {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -125,5 +124,4 @@ TEST(AssignmentTest, RejectsNanAndMinusInfinity) {
 }
 
 }  // namespace
-}  // namespace library
 }  // namespace dsavoid

@@ -9,7 +9,6 @@
 #include <Eigen/Core>
 
 namespace dsavoid {
-namespace library {
 
 /// The result of SolveAssignment.
 struct Assignment {
@@ -41,5 +40,4 @@ struct Assignment {
 /// @throws std::invalid_argument on NaN or -infinity entries.
 Assignment SolveAssignment(const Eigen::Ref<const Eigen::MatrixXd>& cost);
 
-}  // namespace library
 }  // namespace dsavoid
