@@ -14,6 +14,12 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(DSAVOID_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(DSAVOID_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(DSAVOID_BUILD_TESTS "Build the tests" ON)
+option(DSAVOID_TSAN_TESTS
+       "Build the world model's concurrency test with ThreadSanitizer" ON)
+if(DSAVOID_SANITIZE)
+  # ASan and TSan cannot be combined in one program.
+  set(DSAVOID_TSAN_TESTS OFF)
+endif()
 
 if(DSAVOID_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer

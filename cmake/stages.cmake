@@ -126,6 +126,27 @@ function(dsavoid_stage_tests)
       add_dependencies(${name} dsavoid)
     endforeach()
   endif()
+  if(TARGET dsavoid_library AND DSAVOID_TSAN_TESTS)
+    # The world model's two-thread test again under ThreadSanitizer: the
+    # test, the library and the core (the library's sources include only
+    # core headers) compiled with -fsanitize=thread into one executable.
+    file(GLOB _library_sources ${CMAKE_SOURCE_DIR}/src/library/*.cc)
+    add_executable(world_model_concurrency_tsan_test
+      ${CMAKE_SOURCE_DIR}/tests/library/world_model_concurrency_test.cc
+      ${_library_sources} ${DSAVOID_CORE_SOURCES})
+    target_include_directories(world_model_concurrency_tsan_test PRIVATE
+      ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/tests)
+    target_compile_options(world_model_concurrency_tsan_test PRIVATE
+      -fsanitize=thread -O1 -g -fno-omit-frame-pointer)
+    target_link_options(world_model_concurrency_tsan_test PRIVATE
+      -fsanitize=thread)
+    target_link_libraries(world_model_concurrency_tsan_test PRIVATE
+      Eigen3::Eigen GTest::gtest GTest::gtest_main)
+    add_test(NAME world_model_concurrency_tsan
+             COMMAND world_model_concurrency_tsan_test)
+    set_tests_properties(world_model_concurrency_tsan PROPERTIES
+      ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1 exitcode=66")
+  endif()
   # The stage graph holds (see cmake/check_includes.cmake), and the check
   # fails on planted wrong-way includes.
   add_test(NAME include_direction
