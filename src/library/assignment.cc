@@ -85,8 +85,7 @@ Assignment SolveAssignment(const Eigen::Ref<const Eigen::MatrixXd>& cost) {
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < m; ++j) {
       const double value = cost(i, j);
-      DSAVOID_THROW_UNLESS(std::isfinite(value) || value == kInf, i, j,
-                           value);
+      DSAVOID_THROW_UNLESS(std::isfinite(value) || value == kInf, i, j, value);
       if (std::isfinite(value)) {
         c_min = std::min(c_min, value);
         c_max = std::max(c_max, value);

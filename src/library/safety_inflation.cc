@@ -36,8 +36,8 @@ bool InflationOptions::IsValid(std::string* why) const {
   for (const auto& b : bounds) {
     if (!FiniteAtLeast(b.value, b.low)) {
       std::ostringstream out;
-      out << b.name << " must be finite and >= " << b.low << " (is "
-          << b.value << ")";
+      out << b.name << " must be finite and >= " << b.low << " (is " << b.value
+          << ")";
       return Fail(why, out.str());
     }
   }
@@ -48,8 +48,8 @@ bool InflationOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(reference_speed) && reference_speed > 0.0)) {
     return Fail(why, "reference_speed must be finite and > 0");
   }
-  if (safety_factor && !(safety_factor->allFinite() &&
-                         (safety_factor->array() >= 1.0).all())) {
+  if (safety_factor &&
+      !(safety_factor->allFinite() && (safety_factor->array() >= 1.0).all())) {
     return Fail(why, "safety_factor must be finite and >= 1 on every axis");
   }
   if (reactivity && !(std::isfinite(*reactivity) && *reactivity > 0.0)) {
@@ -70,10 +70,9 @@ Inflation ComputeInflation(const InflationInput& in,
                            in.position_covariance_W.allFinite() &&
                            in.velocity_W.allFinite(),
                        in.center_W.transpose(), in.velocity_W.transpose());
-  DSAVOID_THROW_UNLESS(
-      FiniteAtLeast(in.fit_residual, 0.0) &&
-          FiniteAtLeast(in.coverage_margin, 0.0),
-      in.fit_residual, in.coverage_margin);
+  DSAVOID_THROW_UNLESS(FiniteAtLeast(in.fit_residual, 0.0) &&
+                           FiniteAtLeast(in.coverage_margin, 0.0),
+                       in.fit_residual, in.coverage_margin);
 
   Inflation out;
   const Mat<3> S = PointCovariance(options.sensor, in.center_W, in.sensor_W);
@@ -88,10 +87,9 @@ Inflation ComputeInflation(const InflationInput& in,
     out.track_sigma[i] =
         std::sqrt(std::max(r.dot(in.position_covariance_W * r), 0.0));
     out.motion[i] = std::abs(r.dot(in.velocity_W)) * tau;
-    const double random =
-        std::sqrt(out.sensor_sigma[i] * out.sensor_sigma[i] +
-                  out.track_sigma[i] * out.track_sigma[i] +
-                  in.fit_residual * in.fit_residual);
+    const double random = std::sqrt(out.sensor_sigma[i] * out.sensor_sigma[i] +
+                                    out.track_sigma[i] * out.track_sigma[i] +
+                                    in.fit_residual * in.fit_residual);
     const double margin =
         options.confidence * random + in.coverage_margin + out.motion[i];
     out.margin[i] = std::min(margin, options.max_margin);
@@ -100,9 +98,9 @@ Inflation ComputeInflation(const InflationInput& in,
     out.safety_factor[i] = std::min(eta, options.max_safety_factor);
     out.eta_bounded |= eta > options.max_safety_factor;
   }
-  out.reactivity =
-      std::min(options.max_reactivity,
-               options.base_reactivity * (1.0 + out.speed / options.reference_speed));
+  out.reactivity = std::min(
+      options.max_reactivity,
+      options.base_reactivity * (1.0 + out.speed / options.reference_speed));
 
   const std::optional<Vec<3>>& eta =
       in.safety_factor ? in.safety_factor : options.safety_factor;

@@ -26,9 +26,9 @@ bool Positive(double value) { return std::isfinite(value) && value > 0.0; }
 void CheckObservation(const ObservedObject& o, int j) {
   DSAVOID_THROW_UNLESS(o.centroid_W.allFinite() && o.sensor_W.allFinite(), j,
                        o.centroid_W.transpose(), o.sensor_W.transpose());
-  DSAVOID_THROW_UNLESS(o.half_extent_W.allFinite() &&
-                           (o.half_extent_W.array() >= 0.0).all(),
-                       j, o.half_extent_W.transpose());
+  DSAVOID_THROW_UNLESS(
+      o.half_extent_W.allFinite() && (o.half_extent_W.array() >= 0.0).all(), j,
+      o.half_extent_W.transpose());
   DSAVOID_THROW_UNLESS(std::isfinite(o.fit_residual) && o.fit_residual >= 0.0 &&
                            std::isfinite(o.coverage_margin) &&
                            o.coverage_margin >= 0.0,
@@ -122,7 +122,8 @@ const Track* Tracker::FindTrack(int id) const {
 
 Mat<3> Tracker::MeasurementCovariance(const ObservedObject& o) const {
   return PointCovariance(options_.sensor, o.centroid_W, o.sensor_W) +
-         Mat<3>::Identity() * (options_.centroid_sigma * options_.centroid_sigma);
+         Mat<3>::Identity() *
+             (options_.centroid_sigma * options_.centroid_sigma);
 }
 
 double Tracker::Cost(const Track& track, const ObservedObject& o,
@@ -138,12 +139,12 @@ double Tracker::Cost(const Track& track, const ObservedObject& o,
   for (int a = 0; a < 3; ++a) {
     const double mine = std::max(track.half_extent_W[a], options_.extent_floor);
     const double theirs = std::max(o.half_extent_W[a], options_.extent_floor);
-    if (std::max(mine, theirs) > options_.max_extent_ratio *
-                                     std::min(mine, theirs)) {
+    if (std::max(mine, theirs) >
+        options_.max_extent_ratio * std::min(mine, theirs)) {
       return kInf;
     }
-    const double change = (o.half_extent_W[a] - track.half_extent_W[a]) /
-                          options_.extent_sigma;
+    const double change =
+        (o.half_extent_W[a] - track.half_extent_W[a]) / options_.extent_sigma;
     extent += change * change;
   }
   return d2 + extent;
@@ -170,8 +171,7 @@ void Tracker::Absorb(const ObservedObject& o, double time_s,
 TrackerUpdate Tracker::Update(const std::vector<ObservedObject>& observations,
                               double time_s) {
   DSAVOID_THROW_UNLESS(std::isfinite(time_s), time_s);
-  DSAVOID_THROW_UNLESS(frames_ == 0 || time_s > last_time_, time_s,
-                       last_time_);
+  DSAVOID_THROW_UNLESS(frames_ == 0 || time_s > last_time_, time_s, last_time_);
   for (size_t j = 0; j < observations.size(); ++j) {
     CheckObservation(observations[j], static_cast<int>(j));
   }
@@ -193,7 +193,8 @@ TrackerUpdate Tracker::Update(const std::vector<ObservedObject>& observations,
   const int m = static_cast<int>(observations.size());
   Eigen::MatrixXd cost(n, m);
   for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < m; ++j) cost(i, j) = Cost(tracks_[i], observations[j], dt);
+    for (int j = 0; j < m; ++j)
+      cost(i, j) = Cost(tracks_[i], observations[j], dt);
   }
   const Assignment assignment = SolveAssignment(cost);
   update.observation_track.assign(m, -1);

@@ -59,9 +59,8 @@ WorldUpdate WorldModel::Update(const std::vector<ObservedObject>& observations,
     obstacle.set_safety_factor(published.inflation.safety_factor);
     obstacle.set_reactivity(published.inflation.reactivity);
     obstacle.set_tail_effect(options_.tail_effect);
-    obstacle.set_velocity(options_.use_obstacle_velocity
-                              ? track.velocity_W()
-                              : Vec<3>::Zero());
+    obstacle.set_velocity(options_.use_obstacle_velocity ? track.velocity_W()
+                                                         : Vec<3>::Zero());
     obstacles.push_back(std::move(obstacle));
     snapshot.ids.push_back(track.id);
     snapshot.velocities_W.push_back(track.velocity_W());
@@ -85,10 +84,9 @@ ControlStep WorldModel::ModulatedVelocity(const Vec<3>& x_W, const Vec<3>& f_W,
   const double max_ratio = options_.quasi_static.max_ratio;
   const double min_speed = options_.quasi_static.min_robot_speed;
   for (int k = 0; k < step.num_obstacles; ++k) {
-    const double ratio =
-        QuasiStaticRatio(x_W, step.modulated.velocity,
-                         modulator.obstacle(k).center(),
-                         snapshot.velocities_W[k], min_speed);
+    const double ratio = QuasiStaticRatio(x_W, step.modulated.velocity,
+                                          modulator.obstacle(k).center(),
+                                          snapshot.velocities_W[k], min_speed);
     snapshot.ratios[k] = ratio;
     if (ratio > step.max_quasi_static_ratio) {
       step.max_quasi_static_ratio = ratio;
@@ -99,7 +97,8 @@ ControlStep WorldModel::ModulatedVelocity(const Vec<3>& x_W, const Vec<3>& f_W,
   ++summary_.steps;
   if (step.quasi_static_violations > 0) ++summary_.violating_steps;
   summary_.violations += step.quasi_static_violations;
-  summary_.max_ratio = std::max(summary_.max_ratio, step.max_quasi_static_ratio);
+  summary_.max_ratio =
+      std::max(summary_.max_ratio, step.max_quasi_static_ratio);
   return step;
 }
 

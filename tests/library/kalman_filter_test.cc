@@ -5,9 +5,9 @@
 #include <cmath>
 #include <random>
 
-#include <Eigen/Cholesky>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <Eigen/Cholesky>
 
 namespace dsavoid {
 namespace {
@@ -35,14 +35,13 @@ TEST(ConstantVelocityFilterTest, RecoversAConstantVelocityFromNoisyPositions) {
     EXPECT_LT(std::abs(filter.velocity()[i] - velocity[i]),
               3.0 * std::sqrt(filter.velocity_covariance()(i, i)));
   }
-  const Eigen::LLT<ConstantVelocityFilter::Covariance> llt(
-      filter.covariance());
+  const Eigen::LLT<ConstantVelocityFilter::Covariance> llt(filter.covariance());
   EXPECT_EQ(llt.info(), Eigen::Success);
 }
 
 TEST(ConstantVelocityFilterTest, PredictionGrowsTheCovariance) {
-  ConstantVelocityFilter filter(Vec<3>::Zero(), Mat<3>::Identity() * 1e-4,
-                                0.5, 0.1);
+  ConstantVelocityFilter filter(Vec<3>::Zero(), Mat<3>::Identity() * 1e-4, 0.5,
+                                0.1);
   filter.Update(Vec<3>(0.01, 0.0, 0.0), Mat<3>::Identity() * 1e-4);
   const double before = filter.position_covariance()(0, 0);
   filter.Predict(0.1);

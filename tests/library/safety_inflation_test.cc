@@ -35,8 +35,7 @@ void ExpectMonotone(const std::function<void(double, InflationInput*)>& grow,
     ASSERT_TRUE((out.safety_factor.array() >= previous.array() - 1e-15).all())
         << "step " << step << ": " << out.safety_factor.transpose();
     ASSERT_TRUE((out.safety_factor.array() >= 1.0).all());
-    ASSERT_TRUE(
-        (out.safety_factor.array() <= options.max_safety_factor).all());
+    ASSERT_TRUE((out.safety_factor.array() <= options.max_safety_factor).all());
     if (step == 0) first = out.safety_factor;
     previous = out.safety_factor;
   }

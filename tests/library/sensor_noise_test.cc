@@ -5,8 +5,8 @@
 #include <cmath>
 #include <string>
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 namespace dsavoid {
 namespace {
@@ -43,8 +43,8 @@ TEST(SensorNoiseTest, CovarianceIsAxialAlongTheRayAndLateralAcross) {
   EXPECT_NEAR(sigma(0, 0), lateral * lateral, 1e-15);
   EXPECT_NEAR(sigma(2, 2), lateral * lateral, 1e-15);
   EXPECT_NEAR(sigma(0, 1), 0.0, 1e-15);
-  EXPECT_TRUE(PointCovariance(kinect, sensor, sensor).isApprox(
-      Mat<3>::Identity() * 0.0012 * 0.0012));
+  EXPECT_TRUE(PointCovariance(kinect, sensor, sensor)
+                  .isApprox(Mat<3>::Identity() * 0.0012 * 0.0012));
 }
 
 TEST(SensorNoiseTest, IsValidExplains) {

@@ -84,8 +84,7 @@ TEST(TrackerTest, IdsSurviveACrossingAndAMissedFrame) {
     const double t = k * kDt;
     std::vector<ObservedObject> observations;
     if (k != 29) {
-      observations = {Observe(b, t, kNoise, &rng),
-                      Observe(a, t, kNoise, &rng)};
+      observations = {Observe(b, t, kNoise, &rng), Observe(a, t, kNoise, &rng)};
     }
     const TrackerUpdate update = tracker.Update(observations, t);
     if (k == 29) {

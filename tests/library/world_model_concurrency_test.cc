@@ -59,8 +59,8 @@ TEST(WorldModelConcurrencyTest, ControlAt1kHzWhilePerceptionAt30Hz) {
       model.Update(observations, t);
       frames.fetch_add(1, std::memory_order_relaxed);
       std::this_thread::sleep_until(
-          start + std::chrono::microseconds(
-                      static_cast<long>((k + 1) * 1e6 / 30.0)));
+          start +
+          std::chrono::microseconds(static_cast<long>((k + 1) * 1e6 / 30.0)));
     }
   });
 

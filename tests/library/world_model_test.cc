@@ -24,8 +24,9 @@ constexpr double kNoise = 0.002;
 
 // Runs `frames` frames of the given spheres through the model; returns the
 // last update.
-WorldUpdate RunFrames(WorldModel* model, const std::vector<MovingSphere>& spheres,
-                int frames, std::mt19937* rng, int first_frame = 0) {
+WorldUpdate RunFrames(WorldModel* model,
+                      const std::vector<MovingSphere>& spheres, int frames,
+                      std::mt19937* rng, int first_frame = 0) {
   WorldUpdate update;
   for (int k = first_frame; k < first_frame + frames; ++k) {
     std::vector<ObservedObject> observations;
@@ -39,7 +40,7 @@ WorldUpdate RunFrames(WorldModel* model, const std::vector<MovingSphere>& sphere
 
 TEST(WorldModelTest, PublishesConfirmedTracksInflatedWithCullingOn) {
   WorldModel model;
-  EXPECT_EQ(model.options().modulation.relevance_threshold, 1e-3);
+  EXPECT_EQ(model.options().modulation.relevance_threshold, 1e-2);
   std::mt19937 rng(1);
   const std::vector<MovingSphere> spheres = {
       {Vec<3>(1.0, 0.0, 0.5), Vec<3>::Zero(), 0.1},
@@ -72,9 +73,9 @@ TEST(WorldModelTest, InflationGrowsWithSpeedAndRange) {
   WorldModel model;
   std::mt19937 rng(2);
   const std::vector<MovingSphere> spheres = {
-      {Vec<3>(1.0, 0.0, 0.0), Vec<3>::Zero(), 0.1},            // near, still
-      {Vec<3>(1.0, 1.0, 0.0), Vec<3>(0.0, 0.0, 0.8), 0.1},     // near, fast
-      {Vec<3>(3.5, 0.0, 0.0), Vec<3>::Zero(), 0.1}};           // far, still
+      {Vec<3>(1.0, 0.0, 0.0), Vec<3>::Zero(), 0.1},         // near, still
+      {Vec<3>(1.0, 1.0, 0.0), Vec<3>(0.0, 0.0, 0.8), 0.1},  // near, fast
+      {Vec<3>(3.5, 0.0, 0.0), Vec<3>::Zero(), 0.1}};        // far, still
   const WorldUpdate update = RunFrames(&model, spheres, 30, &rng);
   ASSERT_EQ(update.obstacles.size(), 3u);
   const Inflation& still = update.obstacles[0].inflation;

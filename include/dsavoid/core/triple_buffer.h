@@ -32,8 +32,7 @@ template <typename T>
 class TripleBuffer {
  public:
   /// All three slots start as copies of `initial`.
-  explicit TripleBuffer(const T& initial)
-      : slots_{initial, initial, initial} {}
+  explicit TripleBuffer(const T& initial) : slots_{initial, initial, initial} {}
 
   TripleBuffer(const TripleBuffer&) = delete;
   TripleBuffer& operator=(const TripleBuffer&) = delete;

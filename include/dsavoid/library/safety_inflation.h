@@ -76,8 +76,8 @@ struct Inflation {
   Vec<3> safety_factor = Vec<3>::Ones();  ///< eta_i (Eq. 21)
   double reactivity = 1.0;                ///< rho (Eq. 22)
   double speed = 0.0;                     ///< |v| (m/s)
-  bool margin_bounded = false;  ///< some m_i was cut to max_margin
-  bool eta_bounded = false;     ///< some eta_i was cut to max_safety_factor
+  bool margin_bounded = false;            ///< some m_i was cut to max_margin
+  bool eta_bounded = false;  ///< some eta_i was cut to max_safety_factor
   bool manual_safety_factor = false;  ///< eta is a manual value
   bool manual_reactivity = false;     ///< rho is a manual value
 };

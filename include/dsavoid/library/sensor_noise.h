@@ -26,9 +26,9 @@ enum class DepthNoiseModel {
 /// Noise of one range sensor, with its defaults (a Kinect v1).
 struct SensorNoiseOptions {
   DepthNoiseModel model = DepthNoiseModel::kKinect;
-  double kinect_a = 0.0012;  ///< m
-  double kinect_b = 0.0019;  ///< 1/m
-  double kinect_z0 = 0.4;    ///< m
+  double kinect_a = 0.0012;     ///< m
+  double kinect_b = 0.0019;     ///< 1/m
+  double kinect_z0 = 0.4;       ///< m
   double quadratic_k = 1.5e-3;  ///< 1/m, for kQuadratic
   /// Lateral noise sigma_L = lateral_pixels * z / focal_length_pixels (m).
   double lateral_pixels = 0.8;

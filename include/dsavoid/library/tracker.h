@@ -60,7 +60,7 @@ struct TrackerOptions {
   /// Gate 2 (metric): the centroid at most max_speed dt + gate_distance (m)
   /// from the prediction, which bounds the statistical gate of young tracks
   /// (large velocity covariance).
-  double max_speed = 3.0;      ///< m/s
+  double max_speed = 3.0;       ///< m/s
   double gate_distance = 0.05;  ///< m
   /// Gate 3 (extent): every half-size within a factor max_extent_ratio of
   /// the track's (below extent_floor (m) both count as extent_floor).
@@ -109,8 +109,8 @@ struct Track {
   std::optional<Vec<3>> safety_factor;    ///< of the last observation
   std::optional<double> reactivity;       ///< of the last observation
   int consecutive_hits = 0;
-  int missed_frames = 0;  ///< consecutive
-  int age_frames = 0;     ///< frames since birth, this one included
+  int missed_frames = 0;        ///< consecutive
+  int age_frames = 0;           ///< frames since birth, this one included
   double last_seen_time = 0.0;  ///< s
   /// Index of this frame's observation associated with the track, -1 if
   /// none.
@@ -128,8 +128,8 @@ struct TrackerUpdate {
   /// observation_track[j]: id of the track observation j was assigned to
   /// (an existing track, or a tentative track born from it).
   std::vector<int> observation_track;
-  int num_associated = 0;  ///< observations assigned to existing tracks
-  int num_started = 0;     ///< new tentative tracks
+  int num_associated = 0;     ///< observations assigned to existing tracks
+  int num_started = 0;        ///< new tentative tracks
   int num_confirmed_now = 0;  ///< tracks confirmed in this frame (births)
   int num_deleted = 0;
   int num_confirmed = 0;  ///< confirmed tracks (kConfirmed + kCoasting)

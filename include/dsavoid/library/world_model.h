@@ -25,9 +25,12 @@ struct WorldModelOptions {
   TrackerOptions tracker;
   InflationOptions inflation;
   QuasiStaticOptions quasi_static;
-  /// Culling of far obstacles (footnote 7) is on: sigma = 1e-3, so
-  /// hundreds of far objects cost about as much per step as a few.
-  ModulationOptions modulation = {1e-3, InteriorPolicy::kEscapeNormal};
+  /// Culling of far obstacles (footnote 7) is on: sigma = 1e-2, so an
+  /// obstacle with Gamma^(-1/rho) <= 1e-2 (farther than about 10 inflated
+  /// radii for rho = 1) costs one Gamma evaluation and no weights; the
+  /// price is a velocity step of at most 1 % of |f| when an obstacle enters
+  /// or leaves the relevant set (docs/world_model.md).
+  ModulationOptions modulation = {1e-2, InteriorPolicy::kEscapeNormal};
   /// If true, every obstacle carries its tracked velocity v_o and the
   /// modulation is xdot = M (f - v_o) + v_o (Eq. 27 with moving obstacles,
   /// see Modulator); if false (the paper's quasi-static case) v_o = 0 and

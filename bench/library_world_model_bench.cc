@@ -1,0 +1,137 @@
+// The world model's two sides: one control step (modulated velocity and
+// the quasi-static check) with 10 and 500 obstacles, most of them far away,
+// culling (footnote 7) on and off; and one perception frame of 50 clusters
+// (tracker alone, and tracker + inflation + publish).
+//
+//   build/bin/library_world_model_bench --benchmark_repetitions=5 \
+//       --benchmark_report_aggregates_only=true
+//
+// docs/performance.md ("World model") keeps the table.
+
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "dsavoid/core/sphere.h"
+#include "dsavoid/library/world_model.h"
+
+namespace dsavoid {
+namespace {
+
+// K balls: 5 within 0.5-1 m of the robot's path, the rest 3-20 m away.
+std::vector<ObservedObject> Scene(int K, double t, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> radius(0.05, 0.15);
+  std::vector<ObservedObject> observations;
+  for (int k = 0; k < K; ++k) {
+    const bool near = k < 5;
+    Vec<3> direction(unit(rng), unit(rng), unit(rng));
+    direction.normalize();
+    const double distance =
+        near ? 0.5 + 0.1 * k : 3.0 + 17.0 * (unit(rng) + 1.0) / 2.0;
+    const Vec<3> velocity(0.1 * unit(rng), 0.1 * unit(rng), 0.0);
+    ObservedObject o;
+    o.centroid_W = distance * direction + t * velocity;
+    const double r = radius(rng);
+    o.half_extent_W = Vec<3>::Constant(r);
+    Obstacle<3> envelope(std::make_unique<Sphere>(3, r));
+    envelope.SetPose(o.centroid_W, Mat<3>::Identity());
+    o.envelope = std::move(envelope);
+    o.fit_residual = 0.002;
+    o.sensor_W = Vec<3>(0.0, 0.0, 1.5);
+    observations.push_back(std::move(o));
+  }
+  return observations;
+}
+
+// culling: 0 = off, 1 = sigma 1e-3, 2 = sigma 1e-2 (the default).
+WorldModelOptions Options(int culling) {
+  WorldModelOptions options;
+  options.tracker.frames_to_confirm = 1;
+  options.tracker.max_speed = 100.0;  // the far balls are placed at random
+  const double sigma[] = {0.0, 1e-3, 1e-2};
+  options.modulation.relevance_threshold = sigma[culling];
+  return options;
+}
+
+void BM_ControlStep(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0));
+  WorldModel model(Options(static_cast<int>(state.range(1))));
+  model.Update(Scene(K, 0.0, 1), 0.0);
+  std::vector<Vec<3>> points;
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> unit(-0.2, 0.2);
+  while (points.size() < 64) {
+    const Vec<3> x(unit(rng), unit(rng), unit(rng));
+    if (model.Query(x).gamma_min > 1.0) points.push_back(x);
+  }
+  const Vec<3> attractor(2.0, 0.0, 0.0);
+  size_t i = 0;
+  double t = 0.0;
+  for (auto _ : state) {
+    const Vec<3>& x = points[i++ & 63];
+    const ControlStep step = model.ModulatedVelocity(x, attractor - x, t);
+    benchmark::DoNotOptimize(step);
+    t += 1e-3;
+  }
+  state.counters["obstacles"] = K;
+}
+BENCHMARK(BM_ControlStep)
+    ->ArgNames({"K", "culling"})
+    ->Args({10, 0})
+    ->Args({10, 1})
+    ->Args({10, 2})
+    ->Args({500, 0})
+    ->Args({500, 1})
+    ->Args({500, 2});
+
+// One 30 Hz frame of K moving clusters through the tracker.
+void BM_TrackerUpdate(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0));
+  Tracker tracker(Options(2).tracker);
+  std::vector<std::vector<ObservedObject>> frames;
+  for (int f = 0; f < 32; ++f) frames.push_back(Scene(K, f / 30.0, 3));
+  int frame = 0;
+  for (auto _ : state) {
+    const TrackerUpdate update =
+        tracker.Update(frames[frame % 32], frame / 30.0);
+    benchmark::DoNotOptimize(update);
+    ++frame;
+    if (frame % 32 == 0) {  // the scene jumps back: restart the tracker
+      state.PauseTiming();
+      tracker = Tracker(Options(2).tracker);
+      frame = 0;
+      state.ResumeTiming();
+    }
+  }
+}
+BENCHMARK(BM_TrackerUpdate)->ArgName("clusters")->Arg(50);
+
+// The same frame through the whole perception side of the world model.
+void BM_WorldModelUpdate(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0));
+  std::vector<std::vector<ObservedObject>> frames;
+  for (int f = 0; f < 32; ++f) frames.push_back(Scene(K, f / 30.0, 3));
+  auto model = std::make_unique<WorldModel>(Options(2));
+  int frame = 0;
+  for (auto _ : state) {
+    const WorldUpdate update = model->Update(frames[frame % 32], frame / 30.0);
+    benchmark::DoNotOptimize(update);
+    ++frame;
+    if (frame % 32 == 0) {
+      state.PauseTiming();
+      model = std::make_unique<WorldModel>(Options(2));
+      frame = 0;
+      state.ResumeTiming();
+    }
+  }
+}
+BENCHMARK(BM_WorldModelUpdate)->ArgName("clusters")->Arg(50);
+
+}  // namespace
+}  // namespace dsavoid
+
+BENCHMARK_MAIN();
