@@ -40,9 +40,9 @@ inline bool DataRequired() {
 
 /// Skips the test (fails it under DSAVOID_REQUIRE_DATA=1) when `path` does
 /// not exist. Use at the top of a test body.
-#define DSAVOID_REQUIRE_SHARED(path)                               \
+#define DSAVOID_REQUIRE_SHARED(required)                           \
   do {                                                             \
-    const std::filesystem::path dsavoid_required_path_(path);      \
+    const std::filesystem::path dsavoid_required_path_(required);  \
     if (!std::filesystem::exists(dsavoid_required_path_)) {        \
       if (::dsavoid::testing_data::DataRequired()) {               \
         FAIL() << "shared data missing (DSAVOID_REQUIRE_DATA=1): " \
