@@ -14,6 +14,12 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(DSAVOID_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(DSAVOID_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(DSAVOID_BUILD_TESTS "Build the tests" ON)
+option(DSAVOID_TSAN_TESTS
+       "Build the world model's concurrency test with ThreadSanitizer" ON)
+if(DSAVOID_SANITIZE)
+  # ASan and TSan cannot be combined in one program.
+  set(DSAVOID_TSAN_TESTS OFF)
+endif()
 
 if(DSAVOID_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
@@ -68,6 +74,10 @@ if(DSAVOID_BUILD_BENCH)
     # bench/perception_*_bench.cc measure the perception stage.
     if(name MATCHES "^perception_" AND TARGET dsavoid_perception)
       target_link_libraries(${name} PRIVATE dsavoid_perception)
+    endif()
+    # bench/library_*_bench.cc measure the library stage (the world model).
+    if(name MATCHES "^library_" AND TARGET dsavoid_library)
+      target_link_libraries(${name} PRIVATE dsavoid_library)
     endif()
   endforeach()
 endif()
