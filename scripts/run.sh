@@ -43,7 +43,7 @@ cp "$root/configs/templates/tabletop_perceived.yaml" "$out/"
   --summary "$out/tabletop_summary.json" --plot "$out/tabletop.png"
 total=$(grep -o '"reached": *[a-z]*' "$out/tabletop_summary.json" | wc -l)
 reached=$(grep -o '"reached": *true' "$out/tabletop_summary.json" | wc -l)
-fitted_gamma=$(grep -o '"min_gamma": *[0-9.e+-]*' \
+fitted_gamma=$(grep -o '"gamma_min": *[0-9.e+-]*' \
   "$out/tabletop_summary.json" | awk -F: 'NR == 1 || $2 + 0 < g { g = $2 + 0 }
   END { print g }')
 echo "run: tabletop simulated around the fitted envelopes ->" \

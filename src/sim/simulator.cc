@@ -249,7 +249,7 @@ TrajectorySummary Simulator<D>::Run(const Vector& start,
   Reset(start);
   TrajectorySummary summary;
   summary.start = start;
-  summary.min_gamma = std::numeric_limits<double>::infinity();
+  summary.gamma_min = std::numeric_limits<double>::infinity();
   const long max_steps = options_.MaxSteps();
   bool finite = true;
   while (!Reached() && steps_ < max_steps) {
@@ -258,13 +258,13 @@ TrajectorySummary Simulator<D>::Run(const Vector& start,
       finite = false;
       break;
     }
-    summary.min_gamma = std::min(summary.min_gamma, info.gamma_min);
+    summary.gamma_min = std::min(summary.gamma_min, info.gamma_min);
     if (observer != nullptr) observer->OnStep(info);
   }
   // The final state (or the last finite one).
   const StepInfo<D> last = Probe();
   if (!last.finite) finite = false;
-  summary.min_gamma = std::min(summary.min_gamma, last.gamma_min);
+  summary.gamma_min = std::min(summary.gamma_min, last.gamma_min);
   if (observer != nullptr) observer->OnFinish(last);
   summary.final_state = x_;
   summary.time = t_;

@@ -57,8 +57,8 @@ std::string FormatSummaryJson(const std::vector<TrajectorySummary>& summaries) {
     entry["stalled"] = s.stalled;
     entry["time"] = s.time;
     entry["steps"] = s.steps;
-    entry["min_gamma"] = std::isfinite(s.min_gamma)
-                             ? nlohmann::ordered_json(s.min_gamma)
+    entry["gamma_min"] = std::isfinite(s.gamma_min)
+                             ? nlohmann::ordered_json(s.gamma_min)
                              : nlohmann::ordered_json(nullptr);
     entry["escapes"] = s.escapes;
     entry["clips"] = s.clips;

@@ -219,7 +219,7 @@ TEST(SampleCommandTest, TabletopChainClearsTheTrueObstacles) {
   ASSERT_EQ(sum.at("trajectories").size(), 4u);
   for (const auto& t : sum.at("trajectories")) {
     EXPECT_TRUE(t.at("reached").get<bool>()) << t.dump();
-    EXPECT_GE(t.at("min_gamma").get<double>(), 1.0) << t.dump();
+    EXPECT_GE(t.at("gamma_min").get<double>(), 1.0) << t.dump();
   }
 
   // Every state against the true scene.
@@ -244,14 +244,14 @@ TEST(SampleCommandTest, TabletopChainClearsTheTrueObstacles) {
   const std::vector<std::string> field =
       Lines(testing::ReadAll(dir.File("true_field.csv")));
   ASSERT_EQ(field.size(), rows.size());
-  double min_gamma = std::numeric_limits<double>::infinity();
+  double gamma_min = std::numeric_limits<double>::infinity();
   for (std::size_t i = 1; i < field.size(); ++i) {
-    min_gamma = std::min(min_gamma, Numbers(field[i]).back());
+    gamma_min = std::min(gamma_min, Numbers(field[i]).back());
   }
-  EXPECT_GE(min_gamma, 1.0);
+  EXPECT_GE(gamma_min, 1.0);
   EXPECT_GT(min_z, 0.0);  // above the true table top
-  RecordProperty("true_min_gamma", std::to_string(min_gamma));
-  std::cout << "tabletop chain: true min Gamma " << min_gamma
+  RecordProperty("true_gamma_min", std::to_string(gamma_min));
+  std::cout << "tabletop chain: true min Gamma " << gamma_min
             << ", lowest state z " << min_z << " m\n";
 }
 

@@ -60,7 +60,7 @@ TEST(SimulateCommandTest, WritesTrajectoriesAndSummary) {
   for (const auto& t : list) {
     EXPECT_TRUE(t.at("reached").get<bool>());
     EXPECT_FALSE(t.at("stalled").get<bool>());
-    EXPECT_GE(t.at("min_gamma").get<double>(), 1.0);
+    EXPECT_GE(t.at("gamma_min").get<double>(), 1.0);
     rows += t.at("steps").get<long>() + 1;
   }
   EXPECT_EQ(list[0].at("escapes").get<int>(), 1);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "common/temp_dir.h"
 #include "dsavoid/core/polytope.h"
 #include "dsavoid/core/rotation.h"
 #include "dsavoid/core/sphere.h"
@@ -16,7 +17,6 @@
 #include "dsavoid/core/superquadric.h"
 #include "dsavoid/io/scene.h"
 #include "dsavoid/io/yaml_field.h"
-#include "temp_dir.h"
 
 namespace dsavoid {
 namespace {

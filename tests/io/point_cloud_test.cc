@@ -59,7 +59,7 @@ TEST(PointCloudTest, ReadOptionsRejectANegativeMaxPoints) {
   EXPECT_EQ(why, "max_points must be >= 0, got -1");
   EXPECT_FALSE(options.IsValid(nullptr));
   // Every reader refuses them, before reading the file.
-  ScratchDir dir;
+  TempDir dir;
   const std::string pcd = dir.Write("a.pcd", kPcd);
   const std::string ply = dir.Write("b.ply", kPly);
   const std::string problem = ": options: max_points must be >= 0, got -1";

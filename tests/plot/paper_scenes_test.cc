@@ -39,7 +39,7 @@ TEST_P(PaperSceneTest, LoadsAndStaysOutsideEveryObstacle) {
     const TrajectorySummary& summary = run.summaries[k];
     EXPECT_NE(summary.status, TrajectoryStatus::kNonFinite)
         << GetParam() << ", start " << k;
-    EXPECT_GE(summary.min_gamma, 1.0) << GetParam() << ", start " << k;
+    EXPECT_GE(summary.gamma_min, 1.0) << GetParam() << ", start " << k;
     for (const TrajectorySample& sample : run.trajectories[k]) {
       ASSERT_TRUE(sample.x.allFinite()) << GetParam() << ", start " << k;
       ASSERT_GE(sample.gamma_min, 1.0)
@@ -57,7 +57,7 @@ TEST_P(PaperSceneTest, StaysOutsideAtFiveTimesTheStep) {
   spec.options.dt = 0.05;
   const SceneSimulation run = SimulateScene(scene, spec);
   for (size_t k = 0; k < run.summaries.size(); ++k) {
-    EXPECT_GE(run.summaries[k].min_gamma, 1.0) << GetParam() << ", start " << k;
+    EXPECT_GE(run.summaries[k].gamma_min, 1.0) << GetParam() << ", start " << k;
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/shared_data.h"
 #include "sim_test_utils.h"
 
 namespace dsavoid {
@@ -50,7 +51,7 @@ TEST(SceneSimulationTest, Fig4aSceneWithAndWithoutAlgorithm1) {
   EXPECT_EQ(on.dimension, 2);
   for (const TrajectorySummary& s : on.summaries) {
     EXPECT_TRUE(s.reached);
-    EXPECT_GE(s.min_gamma, 1.0);
+    EXPECT_GE(s.gamma_min, 1.0);
   }
   EXPECT_EQ(on.summaries[0].escapes, 1);
   EXPECT_EQ(on.trajectories[0].front().x, on.summaries[0].start);
@@ -73,7 +74,7 @@ TEST(SceneSimulationTest, Fig8dCreasesAreStallsNotRuns) {
   int stalled = 0;
   for (size_t k = 0; k < run.summaries.size(); ++k) {
     const TrajectorySummary& s = run.summaries[k];
-    EXPECT_GE(s.min_gamma, 1.0);
+    EXPECT_GE(s.gamma_min, 1.0);
     const bool outer = k == 7 || k == 8;
     EXPECT_EQ(s.escapes > 0, !outer) << k;
     if (s.stalled) {
@@ -99,7 +100,7 @@ simulation: {dt: 0.05, duration: 30, starts: [[0.5, -1.3, 0, 0, 0, 0, 0]]}
   const SceneSimulation result = SimulateScene(scene);
   EXPECT_EQ(result.dimension, 7);
   EXPECT_TRUE(result.summaries[0].reached);
-  EXPECT_GE(result.summaries[0].min_gamma, 1.0);
+  EXPECT_GE(result.summaries[0].gamma_min, 1.0);
 }
 
 TEST(SceneSimulationTest, YamlErrorsNameFileAndField) {
@@ -136,26 +137,13 @@ ds: {type: linear, target: [3, 0], gain: 1}
             "f.yaml: simulation.dt: must be finite and > 0, got -1");
 }
 
-// The scenes of ../shared/regressions (where `dsavoid simulate` once froze
-// or failed to escape): skipped when absent, failed under
-// DSAVOID_REQUIRE_DATA=1.
-std::string RegressionScene(const std::string& name) {
-  return std::string(DSAVOID_SOURCE_DIR) + "/../shared/regressions/" + name;
-}
-
-bool DataRequired() {
-  const char* value = std::getenv("DSAVOID_REQUIRE_DATA");
-  return value != nullptr && std::string(value) == "1";
-}
-
-// Every start of the scene reaches its target with both integrators (the
-// scene's own RK4 at dt 0.05, and Euler), never entering an obstacle.
+// Every start of a scene of ../shared/regressions (where `dsavoid simulate`
+// once froze or failed to escape) reaches its target with both integrators
+// (the scene's own RK4 at dt 0.05, and Euler), never entering an obstacle.
+// Skipped when absent, failed under DSAVOID_REQUIRE_DATA=1.
 void ExpectEveryStartReaches(const std::string& name, int max_escapes) {
-  const std::string path = RegressionScene(name);
-  if (!std::filesystem::exists(path)) {
-    if (DataRequired()) FAIL() << "missing " << path;
-    GTEST_SKIP() << "no " << path;
-  }
+  const std::string path = testing_data::Regression(name).string();
+  DSAVOID_REQUIRE_SHARED(path);
   const Scene scene = LoadScene(path);
   for (Integrator integrator : {Integrator::kRk4, Integrator::kEuler}) {
     SimulationSpec spec = *scene.simulation;
@@ -169,7 +157,7 @@ void ExpectEveryStartReaches(const std::string& name, int max_escapes) {
           << s.final_state.transpose() << ", " << s.escapes << " escapes, "
           << s.substeps << " substeps";
       EXPECT_LE(s.escapes, max_escapes) << name << " start " << i;
-      EXPECT_GE(s.min_gamma, 1.0) << name << " start " << i;
+      EXPECT_GE(s.gamma_min, 1.0) << name << " start " << i;
     }
   }
 }

@@ -59,7 +59,7 @@ TEST_P(Fig4Test, StallsWithoutAlgorithm1AndReachesTargetWithIt) {
   EXPECT_EQ(stuck.stall_reason, StallReason::kBoundary);
   // Stopped at the spurious equilibrium (-3, 0) on the boundary.
   EXPECT_LT((stuck.final_state - V({-3, 0})).norm(), 0.02);
-  EXPECT_GE(stuck.min_gamma, 1.0);
+  EXPECT_GE(stuck.gamma_min, 1.0);
   EXPECT_EQ(stuck.escapes, 0);
   EXPECT_NEAR(stuck.time, 30.0, 1e-9);
   EXPECT_EQ(static_cast<long>(samples.size()), stuck.steps + 1);
@@ -72,7 +72,7 @@ TEST_P(Fig4Test, StallsWithoutAlgorithm1AndReachesTargetWithIt) {
   EXPECT_EQ(escaped.stall_reason, StallReason::kNone);
   EXPECT_LT((escaped.final_state - V({3, 0})).norm(), options.tolerance);
   EXPECT_GE(escaped.escapes, 1);
-  EXPECT_GE(escaped.min_gamma, 1.0);
+  EXPECT_GE(escaped.gamma_min, 1.0);
   for (const TrajectorySample& s : samples) {
     ASSERT_GE(s.gamma_min, 1.0) << "t = " << s.t;
   }
@@ -184,7 +184,7 @@ void RandomScenes(int d, Integrator integrator, int scenes, int starts,
   std::uniform_int_distribution<int> pick(0, starts - 1);
   long trajectories = 0, reached = 0, clips = 0, escapes = 0, steps = 0,
        substeps = 0;
-  double min_gamma = INFINITY;
+  double gamma_min = INFINITY;
   for (int scene = 0; scene < scenes; ++scene) {
     Vec<D> target(d);
     for (int i = 0; i < d; ++i) target[i] = box(rng);
@@ -230,7 +230,7 @@ void RandomScenes(int d, Integrator integrator, int scenes, int starts,
       substeps += result.substeps;
       escapes += result.escapes;
       steps += result.steps;
-      min_gamma = std::min(min_gamma, result.min_gamma);
+      gamma_min = std::min(gamma_min, result.gamma_min);
       for (const TrajectorySample& sample : samples) {
         ASSERT_GE(sample.gamma_min, 1.0)
             << "scene " << scene << " start " << start.transpose()
@@ -246,7 +246,7 @@ void RandomScenes(int d, Integrator integrator, int scenes, int starts,
   std::cout << "d = " << d << ", "
             << (integrator == Integrator::kEuler ? "euler" : "rk4")
             << ", dt = " << dt << ": " << reached << "/" << trajectories
-            << " reached, min Gamma " << min_gamma << ", " << steps
+            << " reached, min Gamma " << gamma_min << ", " << steps
             << " steps, " << clips << " clips, " << escapes << " escapes, "
             << substeps << " substeps\n";
 }
@@ -352,7 +352,7 @@ TEST(SimulatorTest, RandomConvexScenesReachOrStallWhereObstaclesTouch) {
         ++counts[static_cast<int>(r.status)];
         escapes += r.escapes;
         substeps += r.substeps;
-        EXPECT_GE(r.min_gamma, 1.0);
+        EXPECT_GE(r.gamma_min, 1.0);
         const bool ok =
             r.reached || (may_touch && r.status == TrajectoryStatus::kStalled);
         EXPECT_TRUE(ok) << "scene " << scene
@@ -427,8 +427,8 @@ TEST(SimulatorTest, LargeEulerStepsAreClippedAtTheBoundary) {
   std::vector<TrajectorySample> samples;
   const TrajectorySummary result = sim.Run(Vec<2>(-3, 0), &samples);
   EXPECT_GE(result.clips, 1);
-  EXPECT_GE(result.min_gamma, 1.0);
-  EXPECT_LT(result.min_gamma, 1.0 + 1e-9);  // clipped onto the boundary
+  EXPECT_GE(result.gamma_min, 1.0);
+  EXPECT_LT(result.gamma_min, 1.0 + 1e-9);  // clipped onto the boundary
   EXPECT_TRUE(result.stalled);              // the saddle (-1, 0)
 }
 
@@ -437,7 +437,7 @@ TEST(SimulatorTest, NoObstaclesReachesTheTarget) {
                    Modulator<3>({}), {});
   const TrajectorySummary result = sim.Run(Vec<3>(4, -2, 0));
   EXPECT_TRUE(result.reached);
-  EXPECT_TRUE(std::isinf(result.min_gamma));
+  EXPECT_TRUE(std::isinf(result.gamma_min));
   EXPECT_EQ(result.clips, 0);
   EXPECT_LT((result.final_state - V({1, 1, 1})).norm(), 0.01);
 }
@@ -466,7 +466,7 @@ TEST(SimulatorTest, LimitCycleKeepsRunning) {
   EXPECT_FALSE(result.reached);
   EXPECT_FALSE(result.stalled);
   EXPECT_NEAR(result.final_state.norm(), 2.0, 1e-3);
-  EXPECT_GE(result.min_gamma, 1.0);
+  EXPECT_GE(result.gamma_min, 1.0);
 }
 
 // Obstacles moving between steps (the Modulator's Table 1 with v_o): a
@@ -485,7 +485,7 @@ TEST(SimulatorTest, ObstacleMovingBetweenStepsIsAvoided) {
     const Vec<2> center0(0.0, -1.5);
     sim.mutable_modulator().mutable_obstacle(0).set_velocity(velocity);
     sim.Reset(Vec<2>(-6.0, 0.0));
-    double min_gamma = INFINITY;
+    double gamma_min = INFINITY;
     double closest = INFINITY;
     for (int i = 0; i < 3000 && !sim.Reached(); ++i) {
       const Vec<2> center = center0 + velocity * sim.time();
@@ -493,11 +493,11 @@ TEST(SimulatorTest, ObstacleMovingBetweenStepsIsAvoided) {
                                                           Mat<2>::Identity());
       const StepInfo<2> info = sim.Step();
       ASSERT_TRUE(info.finite);
-      min_gamma = std::min(min_gamma, info.gamma_min);
+      gamma_min = std::min(gamma_min, info.gamma_min);
       closest = std::min(closest, (info.x - center).norm());
     }
     EXPECT_TRUE(sim.Reached()) << sim.state().transpose();
-    EXPECT_GE(min_gamma, 1.0 - 1e-3);
+    EXPECT_GE(gamma_min, 1.0 - 1e-3);
     EXPECT_LT(closest, 1.5);  // it did pass close by: the test tests
   }
 }
@@ -560,7 +560,7 @@ TEST(SimulatorTest, StartInsideLeavesAndStaysOut) {
       1.0, options, LinearDynamics::FromGain(V({1, 1}), V({0, 5})));
   std::vector<TrajectorySample> samples;
   const TrajectorySummary result = sim.Run(Vec<2>(0.2, 0.5), &samples);
-  EXPECT_LT(result.min_gamma, 1.0);
+  EXPECT_LT(result.gamma_min, 1.0);
   bool out = false;
   for (const TrajectorySample& sample : samples) {
     if (sample.gamma_min >= 1.0) out = true;
@@ -593,7 +593,7 @@ TEST(SimulatorTest, ChatterInACreaseIsAStall) {
   std::vector<TrajectorySample> samples;
   const TrajectorySummary stuck = off.Run(Vec<2>(-7, 0.7), &samples);
   EXPECT_TRUE(stuck.stalled);
-  EXPECT_GE(stuck.min_gamma, 1.0);
+  EXPECT_GE(stuck.gamma_min, 1.0);
   // In the crease of the first two discs, yet moving at full speed.
   EXPECT_LT(std::abs(stuck.final_state.norm() - 1.4), 0.01);
   EXPECT_GT(samples.back().v.norm(), 0.3);
@@ -705,7 +705,7 @@ TEST(SimulatorTest, SteepSuperquadricIsIntegratedBySubsteps) {
               << TrajectoryStatusName(result.status)
               << " at t = " << result.time << " s, " << result.substeps
               << " substeps, " << result.clips << " clips, " << result.escapes
-              << " escapes, min Gamma " << result.min_gamma << "\n";
+              << " escapes, min Gamma " << result.gamma_min << "\n";
   }
   EXPECT_GT(substeps, 0);
 }

@@ -30,14 +30,14 @@ SceneSimulation TwoTrajectories() {
   a.reached = true;
   a.time = 9.75;
   a.steps = 195;
-  a.min_gamma = 1.0000000001;
+  a.gamma_min = 1.0000000001;
   a.escapes = 1;
   a.clips = 2;
   a.substeps = 16;
   TrajectorySummary b;
   b.start = V({1, 2});
   b.final_state = V({1, 2});
-  b.min_gamma = std::numeric_limits<double>::infinity();
+  b.gamma_min = std::numeric_limits<double>::infinity();
   b.status = TrajectoryStatus::kStalled;
   b.stalled = true;
   b.stall_reason = StallReason::kUnresolved;
@@ -74,7 +74,7 @@ TEST(TrajectoryIoTest, SummaryJsonHasTheIssueKeysInOrder) {
   }
   EXPECT_EQ(keys, (std::vector<std::string>{
                       "start", "final", "status", "reached", "stalled", "time",
-                      "steps", "min_gamma", "escapes", "clips", "substeps",
+                      "steps", "gamma_min", "escapes", "clips", "substeps",
                       "stall_reason"}));
   EXPECT_EQ(list[0]["status"], "reached");
   EXPECT_EQ(list[1]["status"], "stalled");
@@ -84,14 +84,14 @@ TEST(TrajectoryIoTest, SummaryJsonHasTheIssueKeysInOrder) {
   EXPECT_EQ(list[0]["stalled"], false);
   EXPECT_EQ(list[0]["time"].get<double>(), 9.75);
   EXPECT_EQ(list[0]["steps"].get<long>(), 195);
-  EXPECT_EQ(list[0]["min_gamma"].get<double>(), 1.0000000001);  // exact
+  EXPECT_EQ(list[0]["gamma_min"].get<double>(), 1.0000000001);  // exact
   EXPECT_EQ(list[0]["escapes"].get<int>(), 1);
   EXPECT_EQ(list[0]["clips"].get<long>(), 2);
   EXPECT_EQ(list[0]["substeps"].get<long>(), 16);
   EXPECT_TRUE(list[0]["stall_reason"].is_null());
   EXPECT_EQ(list[1]["stalled"], true);
   EXPECT_EQ(list[1]["stall_reason"], "unresolved");
-  EXPECT_TRUE(list[1]["min_gamma"].is_null());
+  EXPECT_TRUE(list[1]["gamma_min"].is_null());
   EXPECT_EQ(list[1]["reached"], false);
   EXPECT_EQ(text.back(), '\n');
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 4);  // one per entry

@@ -104,7 +104,7 @@ struct TrajectorySummary {
   bool stalled = false;    ///< status == kStalled.
   double time = 0.0;       ///< Time of the final state, s.
   long steps = 0;          ///< Integration steps taken.
-  double min_gamma = 0.0;  ///< Smallest Gamma_min over all states.
+  double gamma_min = 0.0;  ///< Smallest Gamma_min over all states.
   int escapes = 0;         ///< Algorithm 1 episodes.
   long clips = 0;          ///< Steps shortened by the boundary-safe stepping.
   /// Substeps taken by the steps that were split (RK4 subdivision).

@@ -22,7 +22,7 @@ std::string FormatTrajectoriesCsv(const SceneSimulation& simulation);
 ///
 ///     {"trajectories": [
 ///       {"start":[..],"final":[..],"status":"reached","reached":true,
-///        "stalled":false,"time":s,"steps":n,"min_gamma":g,"escapes":n,
+///        "stalled":false,"time":s,"steps":n,"gamma_min":g,"escapes":n,
 ///        "clips":n,"substeps":n,"stall_reason":null},
 ///       ...
 ///     ]}
@@ -34,7 +34,7 @@ std::string FormatTrajectoriesCsv(const SceneSimulation& simulation);
 ///   finite state) or "running" (still moving when `duration` ran out);
 /// - `reached`, `stalled`: status == "reached", status == "stalled";
 /// - `time`: the time of the final state in s; `steps`: control steps;
-/// - `min_gamma`: the smallest Gamma_min over all states, null when the
+/// - `gamma_min`: the smallest Gamma_min over all states, null when the
 ///   scene has no obstacles (+inf has no JSON form);
 /// - `escapes`: Algorithm 1 episodes; `clips`: steps shortened by the
 ///   boundary-safe stepping; `substeps`: substeps of split RK4 steps;
