@@ -38,7 +38,10 @@ file(GLOB _sim_sources ${CMAKE_SOURCE_DIR}/src/sim/*.cc)
 if(_sim_sources)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
+  # TBB spreads batch field evaluations over threads (batch_field.cc).
+  find_package(TBB REQUIRED)
   dsavoid_stage(sim DEPS dsavoid_io dsavoid_core PkgConfig::MUPARSER)
+  target_link_libraries(dsavoid_sim PRIVATE TBB::tbb)
 endif()
 
 # Plot: figures rendered with OpenCV (kept out of the public headers).

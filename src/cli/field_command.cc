@@ -6,12 +6,11 @@
 #include <vector>
 
 #include "cli/output.h"
-#include "dsavoid/core/modulator.h"
-#include "dsavoid/core/obstacle.h"
 #include "dsavoid/io/csv.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/scene.h"
 #include "dsavoid/io/yaml_field.h"
+#include "dsavoid/sim/batch_field.h"
 #include "dsavoid/sim/dynamics.h"
 #include "dsavoid/sim/scene_simulation.h"
 
@@ -25,48 +24,12 @@ struct FieldOptions {
   std::string out_path;
 };
 
-struct FieldResult {
-  Eigen::MatrixXd nominal;    // d x N
-  Eigen::MatrixXd modulated;  // d x N
-  Eigen::VectorXd gamma_min;  // N
-};
-
 std::string PointLabel(const Eigen::MatrixXd& points, Eigen::Index j) {
   std::string label = "point " + std::to_string(j + 1) + " (";
   for (Eigen::Index i = 0; i < points.rows(); ++i) {
     label += (i == 0 ? "" : ", ") + FormatNumber(points(i, j));
   }
   return label + ")";
-}
-
-// Modulates the nominal field at every point with the fixed-size Modulator
-// of dimension D.
-template <int D>
-FieldResult ComputeField(const Scene& scene, const Dynamics& dynamics,
-                         const Eigen::MatrixXd& points, double t,
-                         const std::string& points_path) {
-  const Modulator<D> modulator(ConvertObstacles<D>(scene.obstacles),
-                               scene.modulation);
-  const Eigen::Index n = points.cols();
-  const Eigen::Index d = points.rows();
-  FieldResult result{Eigen::MatrixXd(d, n), Eigen::MatrixXd(d, n),
-                     Eigen::VectorXd(n)};
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const Eigen::VectorXd x = points.col(j);
-    Eigen::VectorXd f(d);
-    dynamics.Evaluate(t, x, f);
-    if (!f.allFinite()) {
-      throw InputError(points_path, PointLabel(points, j),
-                       "the nominal velocity is not finite there");
-    }
-    const Vec<D> x_fixed = x;
-    const Vec<D> f_fixed = f;
-    const Modulated<D> m = modulator.Modulate(x_fixed, f_fixed);
-    result.nominal.col(j) = f;
-    result.modulated.col(j) = Eigen::VectorXd(m.velocity);
-    result.gamma_min[j] = m.gamma_min;
-  }
-  return result;
 }
 
 void RunField(const FieldOptions& options) {
@@ -79,24 +42,20 @@ void RunField(const FieldOptions& options) {
   const std::unique_ptr<Dynamics> dynamics = MakeSceneDynamics(scene);
   const Eigen::MatrixXd points =
       ReadPointsCsv(options.points_path, scene.dimension);
-  FieldResult field;
-  switch (scene.dimension) {
-    case 2:
-      field = ComputeField<2>(scene, *dynamics, points, options.time,
-                              options.points_path);
-      break;
-    case 3:
-      field = ComputeField<3>(scene, *dynamics, points, options.time,
-                              options.points_path);
-      break;
-    default:
-      field = ComputeField<Eigen::Dynamic>(scene, *dynamics, points,
-                                           options.time, options.points_path);
-      break;
+  const Eigen::Index n = points.cols();
+  Eigen::MatrixXd nominal(scene.dimension, n);
+  Eigen::MatrixXd modulated(scene.dimension, n);
+  Eigen::VectorXd gamma_min(n);
+  const FieldBatchResult batch =
+      EvaluateSceneField(scene, *dynamics, options.time, points,
+                         {modulated.data(), nominal.data(), gamma_min.data()});
+  if (!batch.ok()) {
+    throw InputError(options.points_path,
+                     PointLabel(points, batch.first_nonfinite_nominal),
+                     "the nominal velocity is not finite there");
   }
-  WriteOutput(
-      options.out_path,
-      FormatFieldCsv(points, field.nominal, field.modulated, field.gamma_min));
+  WriteOutput(options.out_path,
+              FormatFieldCsv(points, nominal, modulated, gamma_min));
 }
 
 }  // namespace
