@@ -16,7 +16,11 @@ endfunction()
 
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# TBB: CSV parsing and formatting spread over threads (io), batch field
+# evaluation (sim).
+find_package(TBB REQUIRED)
 dsavoid_stage(io DEPS dsavoid_core yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(dsavoid_io PRIVATE TBB::tbb)
 
 # Perception: PCL (its VTK needs MPI::MPI_C declared first), Ceres, CGAL.
 file(GLOB _perception_sources ${CMAKE_SOURCE_DIR}/src/perception/*.cc)
@@ -38,9 +42,8 @@ file(GLOB _sim_sources ${CMAKE_SOURCE_DIR}/src/sim/*.cc)
 if(_sim_sources)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
-  # TBB spreads batch field evaluations over threads (batch_field.cc).
-  find_package(TBB REQUIRED)
   dsavoid_stage(sim DEPS dsavoid_io dsavoid_core PkgConfig::MUPARSER)
+  # TBB spreads batch field evaluations over threads (batch_field.cc).
   target_link_libraries(dsavoid_sim PRIVATE TBB::tbb)
 endif()
 

@@ -1,7 +1,14 @@
 #include "dsavoid/io/csv.h"
 
-#include <cstdio>
+#include <algorithm>
+#include <charconv>
+#include <cstring>
+#include <memory>
+#include <optional>
 #include <stdexcept>
+#include <string_view>
+
+#include <tbb/parallel_for.h>
 
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/text_file.h"
@@ -10,19 +17,19 @@
 namespace dsavoid {
 namespace {
 
-std::string Trim(const std::string& text) {
+std::string_view Trim(std::string_view text) {
   const size_t begin = text.find_first_not_of(" \t");
-  if (begin == std::string::npos) return "";
+  if (begin == std::string_view::npos) return {};
   const size_t end = text.find_last_not_of(" \t");
   return text.substr(begin, end - begin + 1);
 }
 
-std::vector<std::string> SplitCommas(const std::string& line) {
+std::vector<std::string> SplitCommas(std::string_view line) {
   std::vector<std::string> cells;
   size_t start = 0;
   while (true) {
     const size_t comma = line.find(',', start);
-    cells.push_back(Trim(line.substr(start, comma - start)));
+    cells.emplace_back(Trim(line.substr(start, comma - start)));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -37,14 +44,168 @@ std::string Join(const std::vector<std::string>& cells) {
   return joined;
 }
 
-std::string Shown(const std::string& text) {
+std::string Shown(std::string_view text) {
   constexpr size_t kMaxShown = 40;
   return "'" +
-         (text.size() <= kMaxShown ? text : text.substr(0, kMaxShown) + "...") +
+         (text.size() <= kMaxShown
+              ? std::string(text)
+              : std::string(text.substr(0, kMaxShown)) + "...") +
          "'";
 }
 
-std::string Where(int line) { return "line " + std::to_string(line); }
+std::string Where(Eigen::Index line) { return "line " + std::to_string(line); }
+
+// The next line of text[*pos, end) without its '\n' (and '\r'); moves *pos
+// past it.
+std::string_view NextLine(const char* end, const char** pos) {
+  const char* begin = *pos;
+  const void* newline = std::memchr(begin, '\n', end - begin);
+  const char* line_end =
+      newline == nullptr ? end : static_cast<const char*>(newline);
+  *pos = newline == nullptr ? end : line_end + 1;
+  std::string_view line(begin, line_end - begin);
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return line;
+}
+
+constexpr std::string_view kNulProblem =
+    "contains a NUL byte (not a text CSV file)";
+
+// The first bad data line of a chunk: its index in the chunk (0-based) and
+// the message without the line number.
+struct LineError {
+  Eigen::Index line = 0;
+  std::string column;  // ", column C" or empty
+  std::string problem;
+};
+
+// Data lines of a points CSV, parsed independently of the other chunks:
+// the text [begin, end) starts at a line start and ends after a '\n' (or at
+// the end of the file).
+struct PointsChunk {
+  const char* begin = nullptr;
+  const char* end = nullptr;
+  std::vector<double> values;
+  Eigen::Index lines = 0;
+  std::optional<LineError> error;
+};
+
+// Parses the chunk until its end or its first bad line.
+void ParseChunk(int dimension, const std::vector<std::string>& expected,
+                const std::string& expected_header, PointsChunk* chunk) {
+  chunk->values.reserve((chunk->end - chunk->begin) / 8);
+  const char* pos = chunk->begin;
+  for (Eigen::Index index = 0; pos < chunk->end; ++index) {
+    const std::string_view line = NextLine(chunk->end, &pos);
+    chunk->lines = index + 1;
+    if (Trim(line).empty()) continue;
+    if (line.find('\0') != std::string_view::npos) {
+      chunk->error = LineError{index, "", std::string(kNulProblem)};
+      return;
+    }
+    const long cells = 1 + std::count(line.begin(), line.end(), ',');
+    if (cells != dimension) {
+      chunk->error =
+          LineError{index, "",
+                    "expected " + std::to_string(dimension) + " values (" +
+                        expected_header + "), got " + std::to_string(cells)};
+      return;
+    }
+    size_t start = 0;
+    for (int c = 0; c < dimension; ++c) {
+      const size_t comma = line.find(',', start);
+      const std::string_view cell = Trim(line.substr(start, comma - start));
+      start = comma + 1;
+      double value = 0.0;
+      if (!ParseFiniteNumber(cell, &value)) {
+        chunk->error = LineError{
+            index, ", column " + std::to_string(c + 1),
+            expected[c] + " must be a finite number, got " + Shown(cell)};
+        return;
+      }
+      chunk->values.push_back(value);
+    }
+  }
+}
+
+// Bytes of points text per parallel chunk.
+constexpr size_t kChunkBytes = size_t{1} << 18;
+
+// Splits [begin, end) into chunks of about kChunkBytes at line starts.
+std::vector<PointsChunk> SplitIntoChunks(const char* begin, const char* end) {
+  std::vector<PointsChunk> chunks;
+  while (begin < end) {
+    const char* stop = end;
+    if (static_cast<size_t>(end - begin) > kChunkBytes) {
+      const void* newline =
+          std::memchr(begin + kChunkBytes, '\n', end - begin - kChunkBytes);
+      if (newline != nullptr) stop = static_cast<const char*>(newline) + 1;
+    }
+    PointsChunk chunk;
+    chunk.begin = begin;
+    chunk.end = stop;
+    chunks.push_back(std::move(chunk));
+    begin = stop;
+  }
+  return chunks;
+}
+
+// Longest number written by WriteNumber ("-2.2250738585072014e-308").
+constexpr int kMaxNumberChars = 32;
+
+// `value` with `precision` significant digits (as %.<precision>g), or the
+// shortest digits that read back exactly if precision is 0; -0 as 0.
+char* WriteNumber(char* out, double value, int precision) {
+  value += 0.0;
+  const std::to_chars_result result =
+      precision > 0 ? std::to_chars(out, out + kMaxNumberChars, value,
+                                    std::chars_format::general, precision)
+                    : std::to_chars(out, out + kMaxNumberChars, value);
+  return result.ptr;
+}
+
+// The header line, then rows r = 0..num_rows-1 of value(r, c),
+// c = 0..columns.size()-1, formatted in parallel chunks of rows.
+template <typename Value>
+std::string FormatRows(const std::vector<std::string>& columns,
+                       Eigen::Index num_rows, int precision,
+                       const Value& value) {
+  constexpr Eigen::Index kRowsPerChunk = 2048;
+  const Eigen::Index num_columns = static_cast<Eigen::Index>(columns.size());
+  const Eigen::Index num_chunks =
+      (num_rows + kRowsPerChunk - 1) / kRowsPerChunk;
+  // Uninitialised buffers (no zero fill of the worst-case size), copied
+  // once into the text.
+  std::vector<std::unique_ptr<char[]>> pieces(num_chunks);
+  std::vector<size_t> sizes(num_chunks);
+  tbb::parallel_for(Eigen::Index{0}, num_chunks, [&](Eigen::Index k) {
+    const Eigen::Index first = k * kRowsPerChunk;
+    const Eigen::Index last = std::min(num_rows, first + kRowsPerChunk);
+    pieces[k].reset(
+        new char[(last - first) * num_columns * (kMaxNumberChars + 1)]);
+    char* out = pieces[k].get();
+    for (Eigen::Index r = first; r < last; ++r) {
+      for (Eigen::Index c = 0; c < num_columns; ++c) {
+        if (c > 0) *out++ = ',';
+        out = WriteNumber(out, value(r, c), precision);
+      }
+      *out++ = '\n';
+    }
+    sizes[k] = out - pieces[k].get();
+  });
+  std::string text = Join(columns) + "\n";
+  std::vector<size_t> offsets(num_chunks);
+  size_t size = text.size();
+  for (Eigen::Index k = 0; k < num_chunks; ++k) {
+    offsets[k] = size;
+    size += sizes[k];
+  }
+  text.resize(size);
+  tbb::parallel_for(Eigen::Index{0}, num_chunks, [&](Eigen::Index k) {
+    std::memcpy(text.data() + offsets[k], pieces[k].get(), sizes[k]);
+  });
+  return text;
+}
 
 }  // namespace
 
@@ -60,62 +221,60 @@ Eigen::MatrixXd ParsePointsCsv(const std::string& text,
   }
   const std::vector<std::string> expected = NumberedColumns("x", dimension);
   const std::string expected_header = Join(expected);
-  size_t pos = 0;
-  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) pos = 3;  // UTF-8 BOM
+  const char* pos = text.data();
+  const char* const end = text.data() + text.size();
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) pos += 3;  // UTF-8 BOM
 
-  std::vector<double> values;
+  // The header: the first line that is not blank.
+  Eigen::Index line_number = 0;
   bool have_header = false;
-  int line_number = 0;
-  while (pos < text.size()) {
-    const size_t newline = text.find('\n', pos);
-    std::string line = text.substr(
-        pos, newline == std::string::npos ? std::string::npos : newline - pos);
-    pos = newline == std::string::npos ? text.size() : newline + 1;
+  while (pos < end && !have_header) {
+    const std::string_view line = NextLine(end, &pos);
     ++line_number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (Trim(line).empty()) continue;
-    if (line.find('\0') != std::string::npos) {
-      throw InputError(source, Where(line_number),
-                       "contains a NUL byte (not a text CSV file)");
+    if (line.find('\0') != std::string_view::npos) {
+      throw InputError(source, Where(line_number), std::string(kNulProblem));
     }
-    const std::vector<std::string> cells = SplitCommas(line);
-    if (!have_header) {
-      if (cells != expected) {
-        throw InputError(
-            source, Where(line_number),
-            "header must be '" + expected_header + "', got " + Shown(line));
-      }
-      have_header = true;
-      continue;
+    if (SplitCommas(line) != expected) {
+      throw InputError(
+          source, Where(line_number),
+          "header must be '" + expected_header + "', got " + Shown(line));
     }
-    if (static_cast<int>(cells.size()) != dimension) {
-      throw InputError(source, Where(line_number),
-                       "expected " + std::to_string(dimension) + " values (" +
-                           expected_header + "), got " +
-                           std::to_string(cells.size()));
-    }
-    for (int c = 0; c < dimension; ++c) {
-      double value = 0.0;
-      if (!ParseFiniteNumber(cells[c], &value)) {
-        throw InputError(
-            source, Where(line_number) + ", column " + std::to_string(c + 1),
-            expected[c] + " must be a finite number, got " + Shown(cells[c]));
-      }
-      values.push_back(value);
-    }
+    have_header = true;
   }
   if (!have_header) {
     throw InputError(source, kWholeFile,
                      "empty, expected the header '" + expected_header +
                          "' and one point per line");
   }
-  if (values.empty()) {
+
+  std::vector<PointsChunk> chunks = SplitIntoChunks(pos, end);
+  tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t k) {
+    ParseChunk(dimension, expected, expected_header, &chunks[k]);
+  });
+  size_t num_values = 0;
+  for (const PointsChunk& chunk : chunks) {
+    if (chunk.error) {
+      throw InputError(
+          source,
+          Where(line_number + chunk.error->line + 1) + chunk.error->column,
+          chunk.error->problem);
+    }
+    line_number += chunk.lines;
+    num_values += chunk.values.size();
+  }
+  if (num_values == 0) {
     throw InputError(source, kWholeFile,
                      "no points after the header '" + expected_header + "'");
   }
-  const Eigen::Index count =
-      static_cast<Eigen::Index>(values.size()) / dimension;
-  return Eigen::Map<const Eigen::MatrixXd>(values.data(), dimension, count);
+  Eigen::MatrixXd points(dimension,
+                         static_cast<Eigen::Index>(num_values) / dimension);
+  double* out = points.data();
+  for (const PointsChunk& chunk : chunks) {
+    std::copy(chunk.values.begin(), chunk.values.end(), out);
+    out += chunk.values.size();
+  }
+  return points;
 }
 
 std::vector<std::string> NumberedColumns(const std::string& prefix, int count) {
@@ -132,18 +291,8 @@ std::string FormatCsv(const std::vector<std::string>& columns,
                                 " values per row for " +
                                 std::to_string(columns.size()) + " columns");
   }
-  std::string out = Join(columns) + "\n";
-  char buffer[32];
-  for (Eigen::Index r = 0; r < rows.rows(); ++r) {
-    for (Eigen::Index c = 0; c < rows.cols(); ++c) {
-      // + 0.0 writes -0 as 0.
-      std::snprintf(buffer, sizeof(buffer), "%.17g", rows(r, c) + 0.0);
-      if (c > 0) out += ',';
-      out += buffer;
-    }
-    out += '\n';
-  }
-  return out;
+  return FormatRows(columns, rows.rows(), 17,
+                    [&](Eigen::Index r, Eigen::Index c) { return rows(r, c); });
 }
 
 std::string FormatFieldCsv(const Eigen::MatrixXd& points,
@@ -165,12 +314,20 @@ std::string FormatFieldCsv(const Eigen::MatrixXd& points,
     }
   }
   columns.push_back("gamma_min");
-  Eigen::MatrixXd rows(n, 3 * d + 1);
-  rows.leftCols(d) = points.transpose();
-  rows.middleCols(d, d) = nominal.transpose();
-  rows.middleCols(2 * d, d) = modulated.transpose();
-  rows.col(3 * d) = gamma_min;
-  return FormatCsv(columns, rows);
+  return FormatRows(columns, n, 0, [&](Eigen::Index r, Eigen::Index c) {
+    const Eigen::Index block = c / d;
+    const Eigen::Index i = c % d;
+    switch (block) {
+      case 0:
+        return points(i, r);
+      case 1:
+        return nominal(i, r);
+      case 2:
+        return modulated(i, r);
+      default:
+        return gamma_min[r];
+    }
+  });
 }
 
 }  // namespace dsavoid

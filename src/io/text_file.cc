@@ -40,10 +40,17 @@ std::string ReadTextFile(const std::string& path) {
     throw InputError(path, kWholeFile,
                      std::string("cannot read: ") + std::strerror(errno));
   }
-  std::ostringstream text;
-  text << in.rdbuf();
+  // One read of the size stat gave, then whatever the file grew by since.
+  std::string text(static_cast<size_t>(info.st_size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<size_t>(in.gcount()));
+  if (!in.bad() && in.gcount() == info.st_size) {
+    std::ostringstream rest;
+    rest << in.rdbuf();
+    text += rest.str();
+  }
   if (in.bad()) throw InputError(path, kWholeFile, "cannot read: I/O error");
-  return text.str();
+  return text;
 }
 
 }  // namespace dsavoid

@@ -62,7 +62,7 @@ std::string FormatNumber(double value) {
   return std::string(buffer, result.ptr);
 }
 
-bool ParseFiniteNumber(const std::string& text, double* value) {
+bool ParseFiniteNumber(std::string_view text, double* value) {
   const char* begin = text.data();
   const char* end = begin + text.size();
   if (begin != end && *begin == '+') ++begin;

@@ -143,18 +143,21 @@ TEST(FieldCommandTest, EvaluatesNonLinearAndTimeVaryingDs) {
   EXPECT_NE(cycle[3], 0.0);           // tangential
 }
 
-TEST(FieldCommandTest, SeventeenSignificantDigits) {
+TEST(FieldCommandTest, ShortestExactDigits) {
   TempDir dir;
   dir.Write("scene.yaml",
             "dimension: 2\nds: {type: linear, target: [0, 0], gain: 1}\n");
-  dir.Write("points.csv", "x1,x2\n0.1,0.3333333333333333\n");
+  dir.Write("points.csv",
+            "x1,x2\n0.1,0.3333333333333333\n0.10000000000000001,1e-7\n");
   const RunResult r = RunDsavoid(dir, kArgs);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  // No obstacles: v = f and gamma_min = inf.
+  // No obstacles: v = f and gamma_min = inf. The shortest digits that read
+  // back to the same double (0.10000000000000001 is 0.1).
   EXPECT_EQ(Lines(r.out).at(1),
-            "0.10000000000000001,0.33333333333333331,-0.10000000000000001,"
-            "-0.33333333333333331,-0.10000000000000001,-0.33333333333333331,"
-            "inf");
+            "0.1,0.3333333333333333,-0.1,-0.3333333333333333,-0.1,"
+            "-0.3333333333333333,inf");
+  EXPECT_EQ(Lines(r.out).at(2), "0.1,1e-07,-0.1,-1e-07,-0.1,-1e-07,inf");
+  EXPECT_EQ(Numbers(Lines(r.out).at(1))[1], 1.0 / 3.0);
 }
 
 TEST(FieldCommandTest, ThreeAndSevenDimensions) {

@@ -1,8 +1,15 @@
 #include "dsavoid/io/csv.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <limits>
+#include <random>
 #include <string>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "dsavoid/io/input_error.h"
@@ -74,6 +81,46 @@ TEST(PointsCsvTest, Errors) {
             "p.csv: line 2: contains a NUL byte (not a text CSV file)");
 }
 
+// A file of many chunks (1 << 18 bytes each): values in order, and the
+// line number of an error far into the file.
+TEST(PointsCsvTest, LargeFilesParseInOrderAndNameTheFirstBadLine) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-10.0, 10.0);
+  const int n = 60000;
+  Eigen::MatrixXd expected(3, n);
+  std::string text = "x1,x2,x3\n";
+  char buffer[32];
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < 3; ++i) {
+      expected(i, j) = u(rng);
+      std::snprintf(buffer, sizeof(buffer), "%.17g", expected(i, j));
+      text += (i == 0 ? "" : ",") + std::string(buffer);
+    }
+    text += j % 1000 == 0 ? "\r\n\n" : "\n";
+  }
+  ASSERT_GT(text.size(), size_t{4} << 18);
+  const Eigen::MatrixXd points = ParsePointsCsv(text, "p.csv", 3);
+  ASSERT_EQ(points.cols(), n);
+  EXPECT_TRUE(points == expected);
+  // Inserts `row` after the line that holds byte `near`; returns its line.
+  const auto insert_row = [](std::string* csv, size_t near,
+                             const std::string& row) {
+    const size_t at = csv->find('\n', near) + 1;
+    csv->insert(at, row);
+    return 1 +
+           static_cast<int>(std::count(csv->begin(), csv->begin() + at, '\n'));
+  };
+  std::string bad = text;
+  const int late = insert_row(&bad, bad.size() * 3 / 4, "1,2\n");
+  EXPECT_EQ(ErrorOf(bad, 3), "p.csv: line " + std::to_string(late) +
+                                 ": expected 3 values (x1,x2,x3), got 2");
+  // Two errors in different chunks: the first in the file is reported.
+  const int early = insert_row(&bad, bad.size() / 3, "1,2,x\n");
+  EXPECT_EQ(ErrorOf(bad, 3), "p.csv: line " + std::to_string(early) +
+                                 ", column 3: x3 must be a finite number, "
+                                 "got 'x'");
+}
+
 TEST(PointsCsvTest, ReadsFiles) {
   testing::TempDir dir;
   const std::string path = dir.Write("p.csv", "x1,x2\n1,2\n");
@@ -96,6 +143,55 @@ TEST(FormatCsvTest, SeventeenDigits) {
   EXPECT_THROW(FormatCsv({"a"}, rows), std::invalid_argument);
   EXPECT_EQ(NumberedColumns("v", 3),
             (std::vector<std::string>{"v1", "v2", "v3"}));
+}
+
+TEST(FormatFieldCsvTest, ShortestDigitsReadBackExactly) {
+  Eigen::MatrixXd x(1, 4), f(1, 4), v(1, 4);
+  x << 0.1, 1.0 / 3.0, 1e-7, -0.0;
+  f << 1e21, 123456.789, -2.5, std::numeric_limits<double>::infinity();
+  v << 5e-324, std::numeric_limits<double>::max(), -1e300, 0.3;
+  Eigen::VectorXd gamma(4);
+  gamma << 1, 2, 3, std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(FormatFieldCsv(x, f, v, gamma),
+            "x1,f1,v1,gamma_min\n"
+            "0.1,1e+21,5e-324,1\n"
+            "0.3333333333333333,123456.789,1.7976931348623157e+308,2\n"
+            "1e-07,-2.5,-1e+300,3\n"
+            "0,inf,0.3,nan\n");
+  // Random doubles of every magnitude: written and read back bit for bit.
+  std::mt19937_64 rng(8);
+  const int n = 20000;
+  Eigen::MatrixXd points(2, n), nominal(2, n), modulated(2, n);
+  Eigen::VectorXd gamma_min(n);
+  for (Eigen::MatrixXd* m : {&points, &nominal, &modulated}) {
+    for (Eigen::Index i = 0; i < m->size(); ++i) {
+      double value;
+      do {
+        const uint64_t bits = rng();
+        std::memcpy(&value, &bits, sizeof(value));
+      } while (!std::isfinite(value));
+      m->data()[i] = value == 0.0 ? 0.0 : value;
+    }
+  }
+  gamma_min.setLinSpaced(n, 1.0, 1e6);
+  const std::string csv = FormatFieldCsv(points, nominal, modulated, gamma_min);
+  // Read back through the points reader: x1, x2 and f1, f2 as points.
+  std::string first_columns = "x1,x2\n";
+  std::string next_columns = "x1,x2\n";
+  size_t pos = csv.find('\n') + 1;
+  while (pos < csv.size()) {
+    const size_t end = csv.find('\n', pos);
+    const std::string row = csv.substr(pos, end - pos);
+    size_t c1 = row.find(',');
+    size_t c2 = row.find(',', c1 + 1);
+    size_t c3 = row.find(',', c2 + 1);
+    size_t c4 = row.find(',', c3 + 1);
+    first_columns += row.substr(0, c2) + "\n";
+    next_columns += row.substr(c2 + 1, c4 - c2 - 1) + "\n";
+    pos = end + 1;
+  }
+  EXPECT_TRUE(ParsePointsCsv(first_columns, "x", 2) == points);
+  EXPECT_TRUE(ParsePointsCsv(next_columns, "f", 2) == nominal);
 }
 
 TEST(FormatFieldCsvTest, HeaderAndRows) {

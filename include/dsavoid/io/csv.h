@@ -8,6 +8,9 @@
 /// Spaces around values, CRLF line ends, a UTF-8 byte-order mark and empty
 /// lines are tolerated; quotes, missing or extra columns, words, `nan` and
 /// `inf` are errors, as is a file with no points.
+///
+/// Parsing and formatting run on TBB threads in chunks of lines; results and
+/// error messages (the first bad line of the file) do not depend on it.
 
 #include <string>
 #include <vector>
@@ -39,7 +42,9 @@ std::string FormatCsv(const std::vector<std::string>& columns,
 
 /// The output of `dsavoid field`: header `x1..xd,f1..fd,v1..vd,gamma_min`,
 /// one row per point. `points`, `nominal`, `modulated` are d x N (one point
-/// per column); `gamma_min` has N entries.
+/// per column); `gamma_min` has N entries. Every number with the shortest
+/// digits that read back exactly (std::to_chars: 0.1 as `0.1`, 1/3 as
+/// `0.3333333333333333`, 1e-7 as `1e-07`; -0 as 0, `inf`, `-inf`, `nan`).
 /// @throws std::invalid_argument on inconsistent sizes.
 std::string FormatFieldCsv(const Eigen::MatrixXd& points,
                            const Eigen::MatrixXd& nominal,

@@ -12,6 +12,7 @@
 
 #include <initializer_list>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -88,7 +89,7 @@ std::string FormatNumber(double value);
 /// Parses `text` completely as a finite double: optional sign, digits, point,
 /// exponent (no hex, no nan/inf, no surrounding text).
 /// @return false if it is not such a number.
-bool ParseFiniteNumber(const std::string& text, double* value);
+bool ParseFiniteNumber(std::string_view text, double* value);
 
 /// Parses a YAML document.
 /// @throws SceneError `<file>: line L, column C: YAML syntax error: ...`.
