@@ -8,6 +8,7 @@
 #include "cli/output.h"
 #include "dsavoid/io/csv.h"
 #include "dsavoid/io/input_error.h"
+#include "dsavoid/io/npy.h"
 #include "dsavoid/io/scene.h"
 #include "dsavoid/io/yaml_field.h"
 #include "dsavoid/sim/batch_field.h"
@@ -22,6 +23,7 @@ struct FieldOptions {
   std::string points_path;
   double time = 0.0;
   std::string out_path;
+  std::string format = "csv";
 };
 
 std::string PointLabel(const Eigen::MatrixXd& points, Eigen::Index j) {
@@ -40,8 +42,10 @@ void RunField(const FieldOptions& options) {
   }
   const Scene scene = LoadScene(options.scene_path);
   const std::unique_ptr<Dynamics> dynamics = MakeSceneDynamics(scene);
+  const bool npy = options.format == "npy";
   const Eigen::MatrixXd points =
-      ReadPointsCsv(options.points_path, scene.dimension);
+      npy ? ReadPointsNpy(options.points_path, scene.dimension)
+          : ReadPointsCsv(options.points_path, scene.dimension);
   const Eigen::Index n = points.cols();
   Eigen::MatrixXd nominal(scene.dimension, n);
   Eigen::MatrixXd modulated(scene.dimension, n);
@@ -55,7 +59,8 @@ void RunField(const FieldOptions& options) {
                      "the nominal velocity is not finite there");
   }
   WriteOutput(options.out_path,
-              FormatFieldCsv(points, nominal, modulated, gamma_min));
+              npy ? FormatFieldNpy(points, nominal, modulated, gamma_min)
+                  : FormatFieldCsv(points, nominal, modulated, gamma_min));
 }
 
 }  // namespace
@@ -83,6 +88,13 @@ void RegisterFieldCommand(CLI::App& app) {
                    "Output CSV x1..xd,f1..fd,v1..vd,gamma_min (default: "
                    "stdout)")
       ->type_name("V.csv");
+  field
+      ->add_option("--format", options->format,
+                   "Format of --points and --out: csv (default) or npy "
+                   "(NumPy .npy, float64: points (N, d), output (N, 3d+1) "
+                   "with the CSV's columns)")
+      ->check(CLI::IsMember({"csv", "npy"}))
+      ->type_name("csv|npy");
   field->callback([options] { RunField(*options); });
 }
 

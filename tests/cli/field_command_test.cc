@@ -1,6 +1,7 @@
 // `dsavoid field`, run as the real binary.
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -158,6 +159,47 @@ TEST(FieldCommandTest, ShortestExactDigits) {
             "-0.3333333333333333,inf");
   EXPECT_EQ(Lines(r.out).at(2), "0.1,1e-07,-0.1,-1e-07,-0.1,-1e-07,inf");
   EXPECT_EQ(Numbers(Lines(r.out).at(1))[1], 1.0 / 3.0);
+}
+
+// Points (N, 2) as .npy bytes, float64 C order.
+std::string PointsNpy(const std::vector<double>& values) {
+  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" +
+                       std::to_string(values.size() / 2) + ", 2), }";
+  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+  header += '\n';
+  std::string bytes("\x93NUMPY\x01\x00", 8);
+  bytes += static_cast<char>(header.size());
+  bytes += '\0';
+  bytes += header;
+  bytes.append(reinterpret_cast<const char*>(values.data()),
+               values.size() * sizeof(double));
+  return bytes;
+}
+
+TEST(FieldCommandTest, NpyInAndOut) {
+  TempDir dir;
+  dir.Write("scene.yaml", kSphereScene);
+  dir.Write("points.npy", PointsNpy({0, 2, 100, 0}));
+  const RunResult r =
+      RunDsavoid(dir,
+                 "field --scene scene.yaml --points points.npy --out out.npy "
+                 "--format npy");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string out = testing::ReadAll(dir.File("out.npy"));
+  ASSERT_EQ(out.size(), 128u + 2 * 7 * 8);
+  EXPECT_EQ(out.substr(10, 59),
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 7), }");
+  std::vector<double> row(7);
+  std::memcpy(row.data(), out.data() + 128, 7 * 8);
+  EXPECT_EQ(row, (std::vector<double>{0, 2, 3, -2, 3.75, -1.5, 4}));
+  // The CSV reader does not take .npy bytes, nor the .npy reader CSV.
+  ExpectFailure(kSphereScene, kPoints, std::string(kArgsOut) + " --format npy",
+                "dsavoid: points.csv: (file): not a NumPy .npy file (no "
+                "\\x93NUMPY magic)");
+  ExpectFailure(kSphereScene, PointsNpy({0, 2, std::nan(""), 0}),
+                std::string(kArgsOut) + " --format npy",
+                "dsavoid: points.csv: row 2, column 1: x1 must be a finite "
+                "number, got nan");
 }
 
 TEST(FieldCommandTest, ThreeAndSevenDimensions) {

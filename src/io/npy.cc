@@ -1,0 +1,269 @@
+#include "dsavoid/io/npy.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+#include <string_view>
+#include <vector>
+
+#include "dsavoid/io/input_error.h"
+#include "dsavoid/io/text_file.h"
+
+namespace dsavoid {
+namespace {
+
+constexpr char kMagic[] = "\x93NUMPY";
+constexpr size_t kMagicSize = 6;
+constexpr size_t kPreambleSize = kMagicSize + 2 + 2;  // magic, version, size
+
+// The header dictionary of a .npy file, e.g.
+// {'descr': '<f8', 'fortran_order': False, 'shape': (3, 2), }
+struct Header {
+  std::string descr;
+  bool fortran_order = false;
+  std::vector<long long> shape;
+};
+
+// A parser of the header's Python literal; `Fail` throws naming `header`.
+class HeaderParser {
+ public:
+  HeaderParser(std::string_view text, const std::string& source)
+      : text_(text), source_(source) {}
+
+  Header Parse() {
+    Header header;
+    bool have_descr = false, have_order = false, have_shape = false;
+    Expect('{');
+    while (!Accept('}')) {
+      const std::string key = String();
+      Expect(':');
+      if (key == "descr" && !have_descr) {
+        header.descr = String();
+        have_descr = true;
+      } else if (key == "fortran_order" && !have_order) {
+        header.fortran_order = Bool();
+        have_order = true;
+      } else if (key == "shape" && !have_shape) {
+        header.shape = Shape();
+        have_shape = true;
+      } else {
+        Fail("unexpected key '" + key + "'");
+      }
+      if (!Accept(',')) {
+        Expect('}');
+        break;
+      }
+    }
+    SkipSpace();
+    if (pos_ != text_.size()) Fail("text after the dictionary");
+    if (!have_descr || !have_order || !have_shape) {
+      Fail("needs the keys 'descr', 'fortran_order' and 'shape'");
+    }
+    return header;
+  }
+
+ private:
+  [[noreturn]] void Fail(const std::string& problem) const {
+    throw InputError(source_, "header", problem);
+  }
+  void SkipSpace() {
+    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\n'))
+      ++pos_;
+  }
+  bool Accept(char c) {
+    SkipSpace();
+    if (pos_ < text_.size() && text_[pos_] == c) {
+      ++pos_;
+      return true;
+    }
+    return false;
+  }
+  void Expect(char c) {
+    if (!Accept(c)) Fail(std::string("expected '") + c + "'");
+  }
+  std::string String() {
+    SkipSpace();
+    if (pos_ >= text_.size() || (text_[pos_] != '\'' && text_[pos_] != '"')) {
+      Fail("expected a quoted string");
+    }
+    const char quote = text_[pos_++];
+    const size_t end = text_.find(quote, pos_);
+    if (end == std::string_view::npos) Fail("unterminated string");
+    std::string value(text_.substr(pos_, end - pos_));
+    pos_ = end + 1;
+    return value;
+  }
+  bool Bool() {
+    SkipSpace();
+    for (const auto& [word, value] :
+         {std::pair<std::string_view, bool>{"True", true}, {"False", false}}) {
+      if (text_.substr(pos_, word.size()) == word) {
+        pos_ += word.size();
+        return value;
+      }
+    }
+    Fail("fortran_order must be True or False");
+  }
+  std::vector<long long> Shape() {
+    Expect('(');
+    std::vector<long long> shape;
+    while (!Accept(')')) {
+      SkipSpace();
+      long long n = 0;
+      size_t digits = 0;
+      while (pos_ < text_.size() &&
+             std::isdigit(static_cast<unsigned char>(text_[pos_]))) {
+        if (n > (1LL << 50)) Fail("shape entry too large");
+        n = n * 10 + (text_[pos_++] - '0');
+        ++digits;
+      }
+      if (digits == 0) Fail("shape must be a tuple of integers");
+      shape.push_back(n);
+      if (!Accept(',')) {
+        Expect(')');
+        break;
+      }
+    }
+    return shape;
+  }
+
+  std::string_view text_;
+  const std::string& source_;
+  size_t pos_ = 0;
+};
+
+std::string ShapeText(const std::vector<long long>& shape) {
+  std::string text = "(";
+  for (size_t i = 0; i < shape.size(); ++i) {
+    text += (i == 0 ? "" : ", ") + std::to_string(shape[i]);
+  }
+  return text + (shape.size() == 1 ? ",)" : ")");
+}
+
+}  // namespace
+
+Eigen::MatrixXd ReadPointsNpy(const std::string& path, int dimension) {
+  return ParsePointsNpy(ReadTextFile(path), path, dimension);
+}
+
+Eigen::MatrixXd ParsePointsNpy(const std::string& bytes,
+                               const std::string& source, int dimension) {
+  if (dimension < 1) {
+    throw std::invalid_argument("ParsePointsNpy: dimension must be >= 1, got " +
+                                std::to_string(dimension));
+  }
+  if (bytes.size() < kPreambleSize ||
+      bytes.compare(0, kMagicSize, kMagic, kMagicSize) != 0) {
+    throw InputError(source, kWholeFile,
+                     "not a NumPy .npy file (no \\x93NUMPY magic)");
+  }
+  const int major = static_cast<unsigned char>(bytes[6]);
+  const int minor = static_cast<unsigned char>(bytes[7]);
+  if (major != 1 || minor != 0) {
+    throw InputError(source, kWholeFile,
+                     "unsupported .npy version " + std::to_string(major) + "." +
+                         std::to_string(minor) + " (1.0 only)");
+  }
+  const size_t header_size =
+      static_cast<unsigned char>(bytes[8]) |
+      static_cast<size_t>(static_cast<unsigned char>(bytes[9])) << 8;
+  if (bytes.size() < kPreambleSize + header_size) {
+    throw InputError(source, kWholeFile, "truncated header");
+  }
+  const Header header =
+      HeaderParser(std::string_view(bytes).substr(kPreambleSize, header_size),
+                   source)
+          .Parse();
+  if (header.descr != "<f8") {
+    throw InputError(source, "header",
+                     "dtype must be '<f8' (little-endian float64), got '" +
+                         header.descr + "'");
+  }
+  if (header.fortran_order) {
+    throw InputError(source, "header", "fortran_order must be False (C order)");
+  }
+  if (header.shape.size() != 2 || header.shape[1] != dimension ||
+      header.shape[0] < 1) {
+    throw InputError(source, "header",
+                     "shape must be (N, " + std::to_string(dimension) +
+                         ") with N >= 1, got " + ShapeText(header.shape));
+  }
+  const size_t count = static_cast<size_t>(header.shape[0]) * dimension;
+  const size_t data_size = bytes.size() - kPreambleSize - header_size;
+  if (data_size != count * sizeof(double)) {
+    throw InputError(
+        source, kWholeFile,
+        std::string(data_size < count * sizeof(double) ? "truncated"
+                                                       : "trailing bytes") +
+            ": shape " + ShapeText(header.shape) + " needs " +
+            std::to_string(count * sizeof(double)) + " data bytes, got " +
+            std::to_string(data_size));
+  }
+  static_assert(sizeof(double) == 8, "float64");
+  Eigen::MatrixXd points(dimension, header.shape[0]);
+  std::memcpy(points.data(), bytes.data() + kPreambleSize + header_size,
+              count * sizeof(double));
+  if (!points.allFinite()) {
+    for (Eigen::Index j = 0; j < points.cols(); ++j) {
+      for (int i = 0; i < dimension; ++i) {
+        if (!std::isfinite(points(i, j))) {
+          throw InputError(
+              source,
+              "row " + std::to_string(j + 1) + ", column " +
+                  std::to_string(i + 1),
+              "x" + std::to_string(i + 1) + " must be a finite number, got " +
+                  (std::isnan(points(i, j))
+                       ? std::string("nan")
+                       : std::string(points(i, j) < 0 ? "-inf" : "inf")));
+        }
+      }
+    }
+  }
+  return points;
+}
+
+std::string FormatNpy(const Eigen::MatrixXd& rows) {
+  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" +
+                       std::to_string(rows.rows()) + ", " +
+                       std::to_string(rows.cols()) + "), }";
+  // Data aligned to 64 bytes; the header ends with '\n'.
+  const size_t padded = (kPreambleSize + header.size() + 1 + 63) / 64 * 64;
+  header.append(padded - kPreambleSize - header.size() - 1, ' ');
+  header += '\n';
+  std::string bytes(kMagic, kMagicSize);
+  bytes += '\x01';
+  bytes += '\x00';
+  bytes += static_cast<char>(header.size() & 0xff);
+  bytes += static_cast<char>(header.size() >> 8);
+  bytes += header;
+  // C order: the transpose's column-major memory.
+  const Eigen::MatrixXd c_order = rows.transpose();
+  const size_t offset = bytes.size();
+  bytes.resize(offset + c_order.size() * sizeof(double));
+  std::memcpy(&bytes[offset], c_order.data(), c_order.size() * sizeof(double));
+  return bytes;
+}
+
+std::string FormatFieldNpy(const Eigen::MatrixXd& points,
+                           const Eigen::MatrixXd& nominal,
+                           const Eigen::MatrixXd& modulated,
+                           const Eigen::VectorXd& gamma_min) {
+  const Eigen::Index d = points.rows();
+  const Eigen::Index n = points.cols();
+  if (nominal.rows() != d || nominal.cols() != n || modulated.rows() != d ||
+      modulated.cols() != n || gamma_min.size() != n) {
+    throw std::invalid_argument(
+        "FormatFieldNpy: points, nominal, modulated must be d x N and "
+        "gamma_min N");
+  }
+  Eigen::MatrixXd rows(n, 3 * d + 1);
+  rows.leftCols(d) = points.transpose();
+  rows.middleCols(d, d) = nominal.transpose();
+  rows.middleCols(2 * d, d) = modulated.transpose();
+  rows.col(3 * d) = gamma_min;
+  return FormatNpy(rows);
+}
+
+}  // namespace dsavoid
