@@ -13,6 +13,7 @@
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/text_file.h"
 #include "dsavoid/io/yaml_field.h"
+#include "io/field_table.h"
 
 namespace dsavoid {
 namespace {
@@ -301,12 +302,7 @@ std::string FormatFieldCsv(const Eigen::MatrixXd& points,
                            const Eigen::VectorXd& gamma_min) {
   const Eigen::Index d = points.rows();
   const Eigen::Index n = points.cols();
-  if (nominal.rows() != d || nominal.cols() != n || modulated.rows() != d ||
-      modulated.cols() != n || gamma_min.size() != n) {
-    throw std::invalid_argument(
-        "FormatFieldCsv: points, nominal, modulated must be d x N and "
-        "gamma_min N");
-  }
+  CheckFieldTable("FormatFieldCsv", points, nominal, modulated, gamma_min);
   std::vector<std::string> columns = NumberedColumns("x", d);
   for (const char* prefix : {"f", "v"}) {
     for (const std::string& name : NumberedColumns(prefix, d)) {

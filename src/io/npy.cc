@@ -10,6 +10,7 @@
 
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/text_file.h"
+#include "io/field_table.h"
 
 namespace dsavoid {
 namespace {
@@ -252,12 +253,7 @@ std::string FormatFieldNpy(const Eigen::MatrixXd& points,
                            const Eigen::VectorXd& gamma_min) {
   const Eigen::Index d = points.rows();
   const Eigen::Index n = points.cols();
-  if (nominal.rows() != d || nominal.cols() != n || modulated.rows() != d ||
-      modulated.cols() != n || gamma_min.size() != n) {
-    throw std::invalid_argument(
-        "FormatFieldNpy: points, nominal, modulated must be d x N and "
-        "gamma_min N");
-  }
+  CheckFieldTable("FormatFieldNpy", points, nominal, modulated, gamma_min);
   Eigen::MatrixXd rows(n, 3 * d + 1);
   rows.leftCols(d) = points.transpose();
   rows.middleCols(d, d) = nominal.transpose();
