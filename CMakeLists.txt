@@ -23,6 +23,22 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+# Python bindings (src/python): Debian's interpreter, which has NumPy (a
+# pyenv `python3` on PATH may not).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python COMPONENTS Interpreter Development.Module)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+if(Python_FOUND AND pybind11_FOUND)
+  set(_dsavoid_python_default ON)
+else()
+  set(_dsavoid_python_default OFF)
+endif()
+option(DSAVOID_BUILD_PYTHON "Build the Python module dsavoid (build/python)"
+       ${_dsavoid_python_default})
+
 # --- core: the avoidance core, Eigen only --------------------------------
 file(GLOB DSAVOID_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cc)
 add_library(dsavoid_core ${DSAVOID_CORE_SOURCES})
@@ -32,6 +48,20 @@ target_compile_options(dsavoid_core PRIVATE -Wall -Wextra)
 
 # Later stages add themselves here (io, perception, library, sim, cli).
 include(cmake/stages.cmake OPTIONAL)
+
+# Stage python/: the module `dsavoid`, over every stage (not yet in a stage
+# graph: cmake/stage_graph.cmake is not in this branch).
+if(DSAVOID_BUILD_PYTHON AND TARGET dsavoid_sim AND TARGET dsavoid_perception)
+  # The stage libraries it links go into a shared object.
+  set_target_properties(dsavoid_core dsavoid_io dsavoid_sim dsavoid_perception
+                        PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  pybind11_add_module(dsavoid_python src/python/dsavoid_module.cc)
+  set_target_properties(dsavoid_python PROPERTIES OUTPUT_NAME dsavoid
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_include_directories(dsavoid_python PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(dsavoid_python PRIVATE dsavoid_perception dsavoid_sim
+                        dsavoid_io dsavoid_core)
+endif()
 
 if(DSAVOID_BUILD_TESTS)
   enable_testing()
@@ -53,6 +83,13 @@ if(DSAVOID_BUILD_TESTS)
     endforeach()
   endfunction()
   dsavoid_add_tests(core dsavoid_core)
+  if(TARGET dsavoid_python)
+    # tests/python/*.py with pytest, on the built module.
+    add_test(NAME python_tests
+      COMMAND ${Python_EXECUTABLE} -m pytest -q ${CMAKE_SOURCE_DIR}/tests/python)
+    set_tests_properties(python_tests PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DSAVOID_SOURCE_DIR=${CMAKE_SOURCE_DIR};DSAVOID_BIN=${CMAKE_BINARY_DIR}/bin/dsavoid")
+  endif()
   if(COMMAND dsavoid_stage_tests)
     dsavoid_stage_tests()
   endif()
