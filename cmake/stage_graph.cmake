@@ -13,7 +13,7 @@
 # fixed; the build skips them.
 
 set(DSAVOID_STAGES core geometry io perception sensor sim plot library stream
-                   cli)
+                   cli python)
 set(DSAVOID_STAGE_DEPS_core "")
 set(DSAVOID_STAGE_DEPS_geometry core)
 set(DSAVOID_STAGE_DEPS_io core geometry)
@@ -26,6 +26,9 @@ set(DSAVOID_STAGE_DEPS_stream core geometry io perception sensor sim library
                               plot)
 set(DSAVOID_STAGE_DEPS_cli core geometry io perception sensor sim plot library
                            stream)
+# The Python module `dsavoid` (src/python, pybind11), like the CLI a leaf.
+set(DSAVOID_STAGE_DEPS_python core geometry io perception sensor sim plot
+                              library stream)
 
 # Third-party headers that no public header (include/dsavoid/) may include:
 # they are slow to compile and would leak into every user of the header.

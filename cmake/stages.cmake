@@ -36,10 +36,13 @@ endfunction()
 
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# TBB: CSV parsing and formatting spread over threads (io), batch field
+# evaluation (sim).
+find_package(TBB REQUIRED)
 
 # Third-party packages each stage needs, found only if the stage has sources.
 foreach(stage ${DSAVOID_STAGES})
-  if(stage STREQUAL "core" OR stage STREQUAL "cli")
+  if(stage STREQUAL "core" OR stage STREQUAL "cli" OR stage STREQUAL "python")
     continue()
   endif()
   dsavoid_stage_has_sources(${stage} _has)
@@ -64,6 +67,7 @@ endforeach()
 
 if(TARGET dsavoid_io)
   target_link_libraries(dsavoid_io PUBLIC yaml-cpp nlohmann_json::nlohmann_json)
+  target_link_libraries(dsavoid_io PRIVATE TBB::tbb)
 endif()
 if(TARGET dsavoid_perception)
   target_link_libraries(dsavoid_perception PRIVATE ${PCL_LIBRARIES}
@@ -73,6 +77,8 @@ if(TARGET dsavoid_perception)
 endif()
 if(TARGET dsavoid_sim)
   target_link_libraries(dsavoid_sim PUBLIC PkgConfig::MUPARSER)
+  # TBB spreads batch field evaluations over threads (batch_field.cc).
+  target_link_libraries(dsavoid_sim PRIVATE TBB::tbb)
 endif()
 if(TARGET dsavoid_plot)
   target_link_libraries(dsavoid_plot PRIVATE ${OpenCV_LIBS})
@@ -99,7 +105,7 @@ endif()
 function(dsavoid_stage_tests)
   foreach(stage ${DSAVOID_STAGES})
     if(NOT stage STREQUAL "core" AND NOT stage STREQUAL "cli"
-       AND TARGET dsavoid_${stage})
+       AND NOT stage STREQUAL "python" AND TARGET dsavoid_${stage})
       dsavoid_add_tests(${stage} dsavoid_${stage})
     endif()
   endforeach()
