@@ -21,6 +21,7 @@
 #include "dsavoid/core/superellipsoid.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/point_cloud.h"
+#include "dsavoid/io/obstacle_yaml.h"
 #include "dsavoid/io/scene.h"
 #include "dsavoid/io/yaml_field.h"
 #include "dsavoid/perception/envelope_fit.h"
@@ -175,8 +176,8 @@ py::dict Simulate(const PyScene& self, const py::object& starts_object,
     throw py::value_error(
         "the scene has no simulation key: give starts=(N, d) array");
   }
-  if (duration) spec.duration = *duration;
-  if (dt) spec.dt = *dt;
+  if (duration) spec.options.duration = *duration;
+  if (dt) spec.options.dt = *dt;
   SceneSimulation simulation;
   {
     py::gil_scoped_release release;
@@ -233,17 +234,18 @@ py::dict Fit(const py::handle& cloud_object,
   for (const PerceivedObject& o : r.objects) {
     py::dict object;
     object["id"] = o.id;
+    const EnvelopeResult& e = o.envelope;
     object["envelope"] = o.obstacle
-                             ? py::object(py::str(ToString(o.envelope_type)))
+                             ? py::object(py::str(ToString(e.type)))
                              : py::object(py::none());
-    object["coverage"] = o.coverage;
-    object["volume"] = o.volume;
-    object["hull_volume"] = o.hull_volume;
-    object["fit_ms"] = o.fit_ms;
-    object["fit_status"] = o.fit_status;
-    object["fallback_reason"] = o.fallback_reason
-                                    ? py::object(py::str(*o.fallback_reason))
-                                    : py::object(py::none());
+    object["coverage"] = e.coverage;
+    object["volume"] = e.volume;
+    object["hull_volume"] = e.hull_volume;
+    object["fit_ms"] = e.time_ms;
+    object["fit_status"] = ToString(e.fit.status);
+    object["fallback_reason"] = e.fallback_reason.empty()
+                                    ? py::object(py::none())
+                                    : py::object(py::str(e.fallback_reason));
     objects.append(object);
   }
   report["objects"] = objects;

@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/temp_dir.h"
 #include "dsavoid/io/input_error.h"
-#include "temp_dir.h"
 
 namespace dsavoid {
 namespace {
