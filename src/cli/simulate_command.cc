@@ -26,11 +26,34 @@ struct SimulateOptions {
   std::string plot_path;
 };
 
+// The file or stream an output path names ("-" is stdout).
+std::string OutputTarget(const std::string& path) {
+  return path == "-" ? "/dev/stdout" : path;
+}
+
+// --out and the summary (stdout without --summary) must not be one file or
+// one stream: the CSV and the JSON would be mixed.
 void CheckDistinct(const SimulateOptions& options) {
-  if (!options.out_path.empty() && options.out_path == options.summary_path) {
+  if (options.out_path.empty()) return;
+  const std::string out = OutputTarget(options.out_path);
+  if (options.summary_path.empty()) {
+    if (out == "/dev/stdout") {
+      throw InputError("command line", "--out",
+                       "'" + options.out_path +
+                           "' is stdout, where the summary goes without "
+                           "--summary: give --summary a file");
+    }
+    return;
+  }
+  if (options.out_path == options.summary_path) {
     throw InputError(
         "command line", "--summary",
         "must differ from --out, both are '" + options.out_path + "'");
+  }
+  if (out == OutputTarget(options.summary_path)) {
+    throw InputError("command line", "--summary",
+                     "must differ from --out: '" + options.summary_path +
+                         "' and '" + options.out_path + "' are both stdout");
   }
 }
 

@@ -156,6 +156,14 @@ TEST(SimulateCommandTest, BadInputExitsWithTwoAndWritesNothing) {
   ExpectFailure(Fig4aScene(),
                 "simulate --scene scene.yaml --out x.csv --summary x.csv",
                 "dsavoid: command line: --summary: must differ from --out");
+  // One stream for both (the CSV and the JSON would be mixed).
+  ExpectFailure(Fig4aScene(),
+                "simulate --scene scene.yaml --out - --summary /dev/stdout",
+                "dsavoid: command line: --summary: must differ from --out: "
+                "'/dev/stdout' and '-' are both stdout");
+  ExpectFailure(Fig4aScene(), "simulate --scene scene.yaml --out -",
+                "dsavoid: command line: --out: '-' is stdout, where the "
+                "summary goes without --summary: give --summary a file");
   ExpectFailure(Fig4aScene(), "simulate", "--scene is required");
 }
 
