@@ -71,6 +71,18 @@ double Rk4Stepper<D>::SafeFraction(const Modulator<D>& modulator,
 }
 
 template <int D>
+bool Rk4Stepper<D>::Advance(const Modulator<D>& modulator,
+                            BoundarySafeStep<D>* safe, StageCheck check,
+                            double h, Vector* y, Rk4StepResult* result) {
+  if (check == StageCheck::kInconsistent) result->unresolved = true;
+  if (check == StageCheck::kInside) delta_ = h * k1_;  // see the class
+  if (!delta_.allFinite() || !(*y + delta_).allFinite()) return false;
+  const double s = SafeFraction(modulator, safe, *y, h, &result->clipped);
+  *y += s * delta_;
+  return true;
+}
+
+template <int D>
 bool Rk4Stepper<D>::Split(const ModulatedField<D>& field,
                           BoundarySafeStep<D>* safe, double t0, double dt,
                           bool x_inside, Vector* x, Rk4StepResult* result) {
@@ -100,11 +112,7 @@ bool Rk4Stepper<D>::Split(const ModulatedField<D>& field,
       size /= 2;
       continue;
     }
-    if (check == StageCheck::kInconsistent) result->unresolved = true;
-    if (check == StageCheck::kInside) delta_ = h * k1_;  // see the class
-    const double s =
-        SafeFraction(field.modulator(), safe, y, h, &result->clipped);
-    y += s * delta_;
+    if (!Advance(field.modulator(), safe, check, h, &y, result)) return false;
     have_k1 = false;
     done += size;
     ++result->substeps;
@@ -132,15 +140,9 @@ Rk4StepResult Rk4Stepper<D>::Step(const ModulatedField<D>& field,
     result.finite = Split(field, safe, t, dt, x_inside, x, &result);
     return result;  // *x kept if not finite
   }
-  result.unresolved = check == StageCheck::kInconsistent;
-  if (check == StageCheck::kInside) delta_ = dt * k1_;  // see the class
-  if (!delta_.allFinite() || !(*x + delta_).allFinite()) {
-    result.finite = false;
-    return result;
-  }
-  const double s =
-      SafeFraction(field.modulator(), safe, *x, dt, &result.clipped);
-  *x += s * delta_;
+  Vector y = *x;  // *x kept if the step is not finite
+  result.finite = Advance(field.modulator(), safe, check, dt, &y, &result);
+  if (result.finite) *x = y;
   return result;
 }
 

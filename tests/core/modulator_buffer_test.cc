@@ -46,8 +46,9 @@ TEST(ModulatorBufferTest, StartsWithTheInitialSet) {
 TEST(ModulatorBufferTest, AcquireSwitchesOnceToTheNewestSet) {
   ModulatorBuffer<3> buffer{Modulator<3>({})};
   EXPECT_EQ(buffer.current().num_obstacles(), 0);
-  buffer.Publish(TaggedSet(1, 1));
-  buffer.Publish(TaggedSet(4, 2));  // published before the consumer looked
+  buffer.Publish(Modulator<3>(TaggedSet(1, 1)));
+  buffer.Publish(
+      Modulator<3>(TaggedSet(4, 2)));  // published before the consumer looked
   bool changed = false;
   EXPECT_EQ(TagOf(buffer.Acquire(&changed)), 2);
   EXPECT_TRUE(changed);
@@ -57,7 +58,7 @@ TEST(ModulatorBufferTest, AcquireSwitchesOnceToTheNewestSet) {
   EXPECT_EQ(buffer.acquired(), 1u);
   // Every slot is reused: many rounds of publish and acquire.
   for (int i = 3; i < 20; ++i) {
-    buffer.Publish(TaggedSet(1 + i % 5, i));
+    buffer.Publish(Modulator<3>(TaggedSet(1 + i % 5, i)));
     EXPECT_EQ(TagOf(buffer.Acquire(&changed)), i);
     EXPECT_TRUE(changed);
     EXPECT_EQ(buffer.current().num_obstacles(), 1 + i % 5);
@@ -68,7 +69,8 @@ TEST(ModulatorBufferTest, BadSetIsNotPublished) {
   ModulatorBuffer<3> buffer{Modulator<3>(TaggedSet(1, 3))};
   ModulationOptions bad;
   bad.relevance_threshold = -1.0;
-  EXPECT_THROW(buffer.Publish(TaggedSet(2, 4), bad), std::invalid_argument);
+  EXPECT_THROW(buffer.Publish(Modulator<3>(TaggedSet(2, 4), bad)),
+               std::invalid_argument);
   bool changed = true;
   EXPECT_EQ(TagOf(buffer.Acquire(&changed)), 3);
   EXPECT_FALSE(changed);
@@ -82,7 +84,8 @@ TEST(ModulatorBufferTest, ConsumerSeesWholeSetsAndAllocatesNothing) {
   ModulatorBuffer<3> buffer{Modulator<3>(TaggedSet(1, 0))};
   std::atomic<bool> done{false};
   std::thread producer([&] {
-    for (int i = 1; i <= kSets; ++i) buffer.Publish(TaggedSet(1 + i % 9, i));
+    for (int i = 1; i <= kSets; ++i)
+      buffer.Publish(Modulator<3>(TaggedSet(1 + i % 9, i)));
     done.store(true);
   });
 

@@ -81,6 +81,11 @@ class Rk4Stepper {
   bool Split(const ModulatedField<D>& field, BoundarySafeStep<D>* safe,
              double t, double dt, bool x_inside, Vector* x,
              Rk4StepResult* result);
+  // Moves *y by the step of h that `check` allows (the stages' increment,
+  // or the Euler step h k1 where stages landed inside), shortened to stay
+  // outside; records unresolved and clipped. False if it is not finite.
+  bool Advance(const Modulator<D>& modulator, BoundarySafeStep<D>* safe,
+               StageCheck check, double h, Vector* y, Rk4StepResult* result);
   // The safe fraction of delta_ (h seconds) from y; on a clip, delta_
   // becomes the Euler step h k1_ first.
   double SafeFraction(const Modulator<D>& modulator, BoundarySafeStep<D>* safe,
