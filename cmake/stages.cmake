@@ -85,8 +85,12 @@ if(TARGET dsavoid_plot)
   target_include_directories(dsavoid_plot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
 
-# Command-line tool build/bin/dsavoid: src/cli/*.cc, on every stage built.
+# Command-line tool: build/bin/dsavoid-full has every subcommand
+# (src/cli/*.cc but launcher.cc), on every stage built; build/bin/dsavoid
+# (launcher.cc) runs `field` itself, linked to core, io and sim only, and
+# execs dsavoid-full for everything else (see launcher.cc for why).
 file(GLOB _cli_sources ${CMAKE_SOURCE_DIR}/src/cli/*.cc)
+list(REMOVE_ITEM _cli_sources ${CMAKE_SOURCE_DIR}/src/cli/launcher.cc)
 if(_cli_sources)
   find_package(CLI11 REQUIRED)
   set(_cli_deps CLI11::CLI11)
@@ -95,10 +99,20 @@ if(_cli_sources)
       list(APPEND _cli_deps dsavoid_${dep})
     endif()
   endforeach()
-  add_executable(dsavoid ${_cli_sources})
+  add_executable(dsavoid-full ${_cli_sources})
+  target_include_directories(dsavoid-full PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(dsavoid-full PRIVATE ${_cli_deps})
+  target_compile_definitions(dsavoid-full
+                             PRIVATE DSAVOID_VERSION="${PROJECT_VERSION}")
+
+  add_executable(dsavoid ${CMAKE_SOURCE_DIR}/src/cli/launcher.cc
+                         ${CMAKE_SOURCE_DIR}/src/cli/app.cc
+                         ${CMAKE_SOURCE_DIR}/src/cli/field_command.cc)
   target_include_directories(dsavoid PRIVATE ${CMAKE_SOURCE_DIR}/src)
-  target_link_libraries(dsavoid PRIVATE ${_cli_deps})
+  target_link_libraries(dsavoid PRIVATE CLI11::CLI11 dsavoid_io dsavoid_sim)
   target_compile_definitions(dsavoid PRIVATE DSAVOID_VERSION="${PROJECT_VERSION}")
+  # Building dsavoid builds the tool it hands commands to.
+  add_dependencies(dsavoid dsavoid-full)
 endif()
 
 # Tests of each stage: tests/<stage>/*_test.cc, linked to that stage.

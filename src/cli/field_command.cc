@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/output.h"
+#include "dsavoid/io/atomic_file.h"
 #include "dsavoid/io/csv.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/npy.h"
@@ -42,25 +42,44 @@ void RunField(const FieldOptions& options) {
   }
   const Scene scene = LoadScene(options.scene_path);
   const std::unique_ptr<Dynamics> dynamics = MakeSceneDynamics(scene);
-  const bool npy = options.format == "npy";
   const Eigen::MatrixXd points =
-      npy ? ReadPointsNpy(options.points_path, scene.dimension)
+      options.format == "npy"
+          ? ReadPointsNpy(options.points_path, scene.dimension)
           : ReadPointsCsv(options.points_path, scene.dimension);
+  const Eigen::Index d = scene.dimension;
   const Eigen::Index n = points.cols();
-  Eigen::MatrixXd nominal(scene.dimension, n);
-  Eigen::MatrixXd modulated(scene.dimension, n);
-  Eigen::VectorXd gamma_min(n);
-  const FieldBatchResult batch =
-      EvaluateSceneField(scene, *dynamics, options.time, points,
-                         {modulated.data(), nominal.data(), gamma_min.data()});
-  if (!batch.ok()) {
-    throw InputError(options.points_path,
-                     PointLabel(points, batch.first_nonfinite_nominal),
-                     "the nominal velocity is not finite there");
+  const auto check = [&](const FieldBatchResult& batch) {
+    if (!batch.ok()) {
+      throw InputError(options.points_path,
+                       PointLabel(points, batch.first_nonfinite_nominal),
+                       "the nominal velocity is not finite there");
+    }
+  };
+  if (options.format == "npy") {
+    // The output table (N, 3d + 1) in C order is the memory of this
+    // (3d + 1) x N matrix: the batch writes into its columns and the file
+    // is the header and that memory, with no copy.
+    Eigen::MatrixXd table(3 * d + 1, n);
+    table.topRows(d) = points;
+    check(EvaluateSceneField(scene, *dynamics, options.time, points,
+                             {table.data() + 2 * d, table.data() + d,
+                              table.data() + 3 * d, 3 * d + 1}));
+    AtomicFile out(options.out_path.empty() ? "-" : options.out_path);
+    out.Write(NpyHeader(n, 3 * d + 1));
+    out.Write(reinterpret_cast<const char*>(table.data()),
+              static_cast<size_t>(table.size()) * sizeof(double));
+    out.Commit();
+    return;
   }
-  WriteOutput(options.out_path,
-              npy ? FormatFieldNpy(points, nominal, modulated, gamma_min)
-                  : FormatFieldCsv(points, nominal, modulated, gamma_min));
+  Eigen::MatrixXd nominal(d, n);
+  Eigen::MatrixXd modulated(d, n);
+  Eigen::VectorXd gamma_min(n);
+  check(
+      EvaluateSceneField(scene, *dynamics, options.time, points,
+                         {modulated.data(), nominal.data(), gamma_min.data()}));
+  AtomicFile out(options.out_path.empty() ? "-" : options.out_path);
+  WriteFieldCsv(out, points, nominal, modulated, gamma_min);
+  out.Commit();
 }
 
 }  // namespace

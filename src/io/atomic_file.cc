@@ -98,18 +98,22 @@ void AtomicFile::Discard() {
 }
 
 void AtomicFile::Write(const std::string& data) {
+  Write(data.data(), data.size());
+}
+
+void AtomicFile::Write(const char* data, size_t size) {
   if (stream_ != nullptr) {
     if (committed_) {
       throw InputError(path_, kWholeFile, "cannot write: already committed");
     }
-    stream_data_ += data;
+    stream_data_.append(data, size);
     return;
   }
   if (fd_ < 0) {
     throw InputError(path_, kWholeFile, "cannot write: file already closed");
   }
-  const char* cursor = data.data();
-  size_t left = data.size();
+  const char* cursor = data;
+  size_t left = size;
   while (left > 0) {
     const ssize_t written = ::write(fd_, cursor, left);
     if (written < 0) {

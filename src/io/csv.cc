@@ -166,17 +166,17 @@ char* WriteNumber(char* out, double value, int precision) {
 }
 
 // The header line, then rows r = 0..num_rows-1 of value(r, c),
-// c = 0..columns.size()-1, formatted in parallel chunks of rows.
-template <typename Value>
-std::string FormatRows(const std::vector<std::string>& columns,
-                       Eigen::Index num_rows, int precision,
-                       const Value& value) {
+// c = 0..columns.size()-1, formatted in parallel chunks of rows and handed
+// to sink(data, size) in order.
+template <typename Value, typename Sink>
+void FormatRowsTo(const std::vector<std::string>& columns,
+                  Eigen::Index num_rows, int precision, const Value& value,
+                  const Sink& sink) {
   constexpr Eigen::Index kRowsPerChunk = 2048;
   const Eigen::Index num_columns = static_cast<Eigen::Index>(columns.size());
   const Eigen::Index num_chunks =
       (num_rows + kRowsPerChunk - 1) / kRowsPerChunk;
-  // Uninitialised buffers (no zero fill of the worst-case size), copied
-  // once into the text.
+  // Uninitialised buffers (no zero fill of the worst-case size).
   std::vector<std::unique_ptr<char[]>> pieces(num_chunks);
   std::vector<size_t> sizes(num_chunks);
   tbb::parallel_for(Eigen::Index{0}, num_chunks, [&](Eigen::Index k) {
@@ -194,19 +194,56 @@ std::string FormatRows(const std::vector<std::string>& columns,
     }
     sizes[k] = out - pieces[k].get();
   });
-  std::string text = Join(columns) + "\n";
-  std::vector<size_t> offsets(num_chunks);
-  size_t size = text.size();
+  const std::string header = Join(columns) + "\n";
+  sink(header.data(), header.size());
   for (Eigen::Index k = 0; k < num_chunks; ++k) {
-    offsets[k] = size;
-    size += sizes[k];
+    sink(pieces[k].get(), sizes[k]);
   }
-  text.resize(size);
-  tbb::parallel_for(Eigen::Index{0}, num_chunks, [&](Eigen::Index k) {
-    std::memcpy(text.data() + offsets[k], pieces[k].get(), sizes[k]);
-  });
+}
+
+// FormatRowsTo into one string (appended piece by piece: no zero fill).
+template <typename Value>
+std::string FormatRows(const std::vector<std::string>& columns,
+                       Eigen::Index num_rows, int precision,
+                       const Value& value) {
+  std::string text;
+  FormatRowsTo(columns, num_rows, precision, value,
+               [&](const char* data, size_t size) { text.append(data, size); });
   return text;
 }
+
+// The columns and values of the `dsavoid field` table.
+std::vector<std::string> FieldColumns(Eigen::Index d) {
+  std::vector<std::string> columns = NumberedColumns("x", d);
+  for (const char* prefix : {"f", "v"}) {
+    for (const std::string& name : NumberedColumns(prefix, d)) {
+      columns.push_back(name);
+    }
+  }
+  columns.push_back("gamma_min");
+  return columns;
+}
+
+struct FieldValue {
+  const Eigen::MatrixXd& points;
+  const Eigen::MatrixXd& nominal;
+  const Eigen::MatrixXd& modulated;
+  const Eigen::VectorXd& gamma_min;
+  double operator()(Eigen::Index r, Eigen::Index c) const {
+    const Eigen::Index d = points.rows();
+    const Eigen::Index i = c % d;
+    switch (c / d) {
+      case 0:
+        return points(i, r);
+      case 1:
+        return nominal(i, r);
+      case 2:
+        return modulated(i, r);
+      default:
+        return gamma_min[r];
+    }
+  }
+};
 
 }  // namespace
 
@@ -300,30 +337,19 @@ std::string FormatFieldCsv(const Eigen::MatrixXd& points,
                            const Eigen::MatrixXd& nominal,
                            const Eigen::MatrixXd& modulated,
                            const Eigen::VectorXd& gamma_min) {
-  const Eigen::Index d = points.rows();
-  const Eigen::Index n = points.cols();
   CheckFieldTable("FormatFieldCsv", points, nominal, modulated, gamma_min);
-  std::vector<std::string> columns = NumberedColumns("x", d);
-  for (const char* prefix : {"f", "v"}) {
-    for (const std::string& name : NumberedColumns(prefix, d)) {
-      columns.push_back(name);
-    }
-  }
-  columns.push_back("gamma_min");
-  return FormatRows(columns, n, 0, [&](Eigen::Index r, Eigen::Index c) {
-    const Eigen::Index block = c / d;
-    const Eigen::Index i = c % d;
-    switch (block) {
-      case 0:
-        return points(i, r);
-      case 1:
-        return nominal(i, r);
-      case 2:
-        return modulated(i, r);
-      default:
-        return gamma_min[r];
-    }
-  });
+  return FormatRows(FieldColumns(points.rows()), points.cols(), 0,
+                    FieldValue{points, nominal, modulated, gamma_min});
+}
+
+void WriteFieldCsv(AtomicFile& out, const Eigen::MatrixXd& points,
+                   const Eigen::MatrixXd& nominal,
+                   const Eigen::MatrixXd& modulated,
+                   const Eigen::VectorXd& gamma_min) {
+  CheckFieldTable("WriteFieldCsv", points, nominal, modulated, gamma_min);
+  FormatRowsTo(FieldColumns(points.rows()), points.cols(), 0,
+               FieldValue{points, nominal, modulated, gamma_min},
+               [&](const char* data, size_t size) { out.Write(data, size); });
 }
 
 }  // namespace dsavoid

@@ -1,15 +1,20 @@
 #include "dsavoid/io/npy.h"
 
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <string_view>
 #include <vector>
 
 #include "dsavoid/io/input_error.h"
-#include "dsavoid/io/text_file.h"
 #include "io/field_table.h"
 
 namespace dsavoid {
@@ -143,40 +148,41 @@ std::string ShapeText(const std::vector<long long>& shape) {
   return text + (shape.size() == 1 ? ",)" : ")");
 }
 
-}  // namespace
+// Where the data of an (N, d) float64 file start, and N; checks the
+// preamble and header in `head` (the file's first bytes, at least the
+// preamble and header if the file has them) against a file of `file_size`
+// bytes.
+struct Layout {
+  Eigen::Index rows = 0;
+  size_t data_offset = 0;
+};
 
-Eigen::MatrixXd ReadPointsNpy(const std::string& path, int dimension) {
-  return ParsePointsNpy(ReadTextFile(path), path, dimension);
-}
-
-Eigen::MatrixXd ParsePointsNpy(const std::string& bytes,
-                               const std::string& source, int dimension) {
+Layout CheckLayout(std::string_view head, size_t file_size,
+                   const std::string& source, int dimension) {
   if (dimension < 1) {
     throw std::invalid_argument("ParsePointsNpy: dimension must be >= 1, got " +
                                 std::to_string(dimension));
   }
-  if (bytes.size() < kPreambleSize ||
-      bytes.compare(0, kMagicSize, kMagic, kMagicSize) != 0) {
+  if (head.size() < kPreambleSize ||
+      head.compare(0, kMagicSize, std::string_view(kMagic, kMagicSize)) != 0) {
     throw InputError(source, kWholeFile,
                      "not a NumPy .npy file (no \\x93NUMPY magic)");
   }
-  const int major = static_cast<unsigned char>(bytes[6]);
-  const int minor = static_cast<unsigned char>(bytes[7]);
+  const int major = static_cast<unsigned char>(head[6]);
+  const int minor = static_cast<unsigned char>(head[7]);
   if (major != 1 || minor != 0) {
     throw InputError(source, kWholeFile,
                      "unsupported .npy version " + std::to_string(major) + "." +
                          std::to_string(minor) + " (1.0 only)");
   }
   const size_t header_size =
-      static_cast<unsigned char>(bytes[8]) |
-      static_cast<size_t>(static_cast<unsigned char>(bytes[9])) << 8;
-  if (bytes.size() < kPreambleSize + header_size) {
+      static_cast<unsigned char>(head[8]) |
+      static_cast<size_t>(static_cast<unsigned char>(head[9])) << 8;
+  if (head.size() < kPreambleSize + header_size) {
     throw InputError(source, kWholeFile, "truncated header");
   }
   const Header header =
-      HeaderParser(std::string_view(bytes).substr(kPreambleSize, header_size),
-                   source)
-          .Parse();
+      HeaderParser(head.substr(kPreambleSize, header_size), source).Parse();
   if (header.descr != "<f8") {
     throw InputError(source, "header",
                      "dtype must be '<f8' (little-endian float64), got '" +
@@ -192,7 +198,7 @@ Eigen::MatrixXd ParsePointsNpy(const std::string& bytes,
                          ") with N >= 1, got " + ShapeText(header.shape));
   }
   const size_t count = static_cast<size_t>(header.shape[0]) * dimension;
-  const size_t data_size = bytes.size() - kPreambleSize - header_size;
+  const size_t data_size = file_size - kPreambleSize - header_size;
   if (data_size != count * sizeof(double)) {
     throw InputError(
         source, kWholeFile,
@@ -203,32 +209,92 @@ Eigen::MatrixXd ParsePointsNpy(const std::string& bytes,
             std::to_string(data_size));
   }
   static_assert(sizeof(double) == 8, "float64");
-  Eigen::MatrixXd points(dimension, header.shape[0]);
-  std::memcpy(points.data(), bytes.data() + kPreambleSize + header_size,
-              count * sizeof(double));
-  if (!points.allFinite()) {
-    for (Eigen::Index j = 0; j < points.cols(); ++j) {
-      for (int i = 0; i < dimension; ++i) {
-        if (!std::isfinite(points(i, j))) {
-          throw InputError(
-              source,
-              "row " + std::to_string(j + 1) + ", column " +
-                  std::to_string(i + 1),
-              "x" + std::to_string(i + 1) + " must be a finite number, got " +
-                  (std::isnan(points(i, j))
-                       ? std::string("nan")
-                       : std::string(points(i, j) < 0 ? "-inf" : "inf")));
-        }
+  return {static_cast<Eigen::Index>(header.shape[0]),
+          kPreambleSize + header_size};
+}
+
+void CheckFinitePoints(const Eigen::MatrixXd& points,
+                       const std::string& source) {
+  if (points.allFinite()) return;
+  for (Eigen::Index j = 0; j < points.cols(); ++j) {
+    for (Eigen::Index i = 0; i < points.rows(); ++i) {
+      if (!std::isfinite(points(i, j))) {
+        throw InputError(
+            source,
+            "row " + std::to_string(j + 1) + ", column " +
+                std::to_string(i + 1),
+            "x" + std::to_string(i + 1) + " must be a finite number, got " +
+                (std::isnan(points(i, j))
+                     ? std::string("nan")
+                     : std::string(points(i, j) < 0 ? "-inf" : "inf")));
       }
     }
   }
+}
+
+// Largest preamble + header of a version 1.0 file.
+constexpr size_t kMaxHead = kPreambleSize + 0xffff;
+
+}  // namespace
+
+Eigen::MatrixXd ReadPointsNpy(const std::string& path, int dimension) {
+  // The data go straight from the file into the matrix (one read, no
+  // copy): C order (N, d) is the column-major memory of d x N.
+  struct stat info;
+  if (::stat(path.c_str(), &info) != 0) {
+    throw InputError(path, kWholeFile,
+                     std::string("cannot read: ") + std::strerror(errno));
+  }
+  if (S_ISDIR(info.st_mode)) {
+    throw InputError(path, kWholeFile, "cannot read: is a directory");
+  }
+  if (!S_ISREG(info.st_mode)) {
+    throw InputError(path, kWholeFile, "cannot read: not a regular file");
+  }
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(
+      std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (file == nullptr) {
+    throw InputError(path, kWholeFile,
+                     std::string("cannot read: ") + std::strerror(errno));
+  }
+  const size_t file_size = static_cast<size_t>(info.st_size);
+  std::string head(std::min(file_size, kMaxHead), '\0');
+  head.resize(std::fread(head.data(), 1, head.size(), file.get()));
+  const Layout layout = CheckLayout(head, file_size, path, dimension);
+  Eigen::MatrixXd points(dimension, layout.rows);
+  char* data = reinterpret_cast<char*>(points.data());
+  const size_t data_size = static_cast<size_t>(points.size()) * sizeof(double);
+  // The part of the data already read with the head, then the rest.
+  const size_t have = std::min(data_size, head.size() - layout.data_offset);
+  std::memcpy(data, head.data() + layout.data_offset, have);
+  if (std::fread(data + have, 1, data_size - have, file.get()) !=
+      data_size - have) {
+    throw InputError(path, kWholeFile,
+                     "cannot read: file changed or I/O error while reading");
+  }
+  CheckFinitePoints(points, path);
   return points;
 }
 
-std::string FormatNpy(const Eigen::MatrixXd& rows) {
+Eigen::MatrixXd ParsePointsNpy(const std::string& bytes,
+                               const std::string& source, int dimension) {
+  const Layout layout = CheckLayout(bytes, bytes.size(), source, dimension);
+  Eigen::MatrixXd points(dimension, layout.rows);
+  std::memcpy(points.data(), bytes.data() + layout.data_offset,
+              static_cast<size_t>(points.size()) * sizeof(double));
+  CheckFinitePoints(points, source);
+  return points;
+}
+
+std::string NpyHeader(Eigen::Index rows, Eigen::Index cols) {
+  if (rows < 0 || cols < 0) {
+    throw std::invalid_argument("NpyHeader: negative shape (" +
+                                std::to_string(rows) + ", " +
+                                std::to_string(cols) + ")");
+  }
   std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': (" +
-                       std::to_string(rows.rows()) + ", " +
-                       std::to_string(rows.cols()) + "), }";
+                       std::to_string(rows) + ", " + std::to_string(cols) +
+                       "), }";
   // Data aligned to 64 bytes; the header ends with '\n'.
   const size_t padded = (kPreambleSize + header.size() + 1 + 63) / 64 * 64;
   header.append(padded - kPreambleSize - header.size() - 1, ' ');
@@ -238,7 +304,11 @@ std::string FormatNpy(const Eigen::MatrixXd& rows) {
   bytes += '\x00';
   bytes += static_cast<char>(header.size() & 0xff);
   bytes += static_cast<char>(header.size() >> 8);
-  bytes += header;
+  return bytes + header;
+}
+
+std::string FormatNpy(const Eigen::MatrixXd& rows) {
+  std::string bytes = NpyHeader(rows.rows(), rows.cols());
   // C order: the transpose's column-major memory.
   const Eigen::MatrixXd c_order = rows.transpose();
   const size_t offset = bytes.size();

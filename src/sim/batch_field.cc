@@ -44,6 +44,11 @@ void CheckBatchInput(int modulator_dimension, const Dynamics& dynamics,
   if (out.modulated == nullptr) {
     throw std::invalid_argument("EvaluateFieldBatch: no modulated output");
   }
+  if (out.stride != 0 && out.stride < d) {
+    throw std::invalid_argument(
+        "EvaluateFieldBatch: stride must be 0 or >= " + std::to_string(d) +
+        ", got " + std::to_string(out.stride));
+  }
   if (options.max_threads < 0) {
     throw std::invalid_argument(
         "EvaluateFieldBatch: max_threads must be >= 0, got " +
@@ -75,6 +80,8 @@ FieldBatchResult EvaluateFieldBatch(
   tbb::enumerable_thread_specific<Worker<D>> workers([&] {
     return Worker<D>{modulator, dynamics.Clone()};
   });
+  const Eigen::Index vector_stride = out.stride == 0 ? d : out.stride;
+  const Eigen::Index gamma_stride = out.stride == 0 ? 1 : out.stride;
   const auto run = [&](const tbb::blocked_range<Eigen::Index>& range) {
     Worker<D>& worker = workers.local();
     Vec<D> x;
@@ -84,13 +91,14 @@ FieldBatchResult EvaluateFieldBatch(
       f.resize(d);
       worker.dynamics->Evaluate(t, x, f);
       if (out.nominal != nullptr) {
-        Eigen::Map<Eigen::VectorXd>(out.nominal + j * d, d) = f;
+        Eigen::Map<Eigen::VectorXd>(out.nominal + j * vector_stride, d) = f;
       }
-      Eigen::Map<Eigen::VectorXd> v(out.modulated + j * d, d);
+      Eigen::Map<Eigen::VectorXd> v(out.modulated + j * vector_stride, d);
       if (!f.allFinite()) {
         v.setConstant(std::numeric_limits<double>::quiet_NaN());
         if (out.gamma_min != nullptr) {
-          out.gamma_min[j] = std::numeric_limits<double>::quiet_NaN();
+          out.gamma_min[j * gamma_stride] =
+              std::numeric_limits<double>::quiet_NaN();
         }
         Eigen::Index seen = first_bad.load();
         while (j < seen && !first_bad.compare_exchange_weak(seen, j)) {
@@ -99,7 +107,8 @@ FieldBatchResult EvaluateFieldBatch(
       }
       const Modulated<D> m = worker.modulator.Modulate(x, f);
       v = m.velocity;
-      if (out.gamma_min != nullptr) out.gamma_min[j] = m.gamma_min;
+      if (out.gamma_min != nullptr)
+        out.gamma_min[j * gamma_stride] = m.gamma_min;
     }
   };
   tbb::task_arena arena(options.max_threads == 0 ? tbb::task_arena::automatic

@@ -25,21 +25,25 @@ struct RunResult {
   std::string err;
 };
 
-// Runs `dsavoid <args>` (args as shell words) in `dir`, capturing stdout and
-// stderr in files outside `dir` so `dir` holds only what the tool writes.
-inline RunResult RunDsavoid(const TempDir& dir, const std::string& args) {
+// Runs the shell command `command` in `dir`, capturing stdout and stderr in
+// files outside `dir` so `dir` holds only what the command writes.
+inline RunResult RunCommand(const TempDir& dir, const std::string& command) {
   static TempDir capture;
   const std::string out = capture.File("stdout");
   const std::string err = capture.File("stderr");
-  const std::string command = "cd '" + dir.path() + "' && '" + DsavoidBinary() +
-                              "' " + args + " > '" + out + "' 2> '" + err +
-                              "' < /dev/null";
-  const int status = std::system(command.c_str());
+  const std::string line = "cd '" + dir.path() + "' && " + command + " > '" +
+                           out + "' 2> '" + err + "' < /dev/null";
+  const int status = std::system(line.c_str());
   RunResult result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + status;
   result.out = ReadAll(out);
   result.err = ReadAll(err);
   return result;
+}
+
+// Runs `dsavoid <args>` (args as shell words) in `dir`.
+inline RunResult RunDsavoid(const TempDir& dir, const std::string& args) {
+  return RunCommand(dir, "'" + DsavoidBinary() + "' " + args);
 }
 
 }  // namespace testing

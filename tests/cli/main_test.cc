@@ -45,6 +45,27 @@ TEST(MainTest, SubcommandHelp) {
   EXPECT_THAT(r.out, HasSubstr("--out"));
 }
 
+// `dsavoid` runs `field` itself and execs dsavoid-full for the rest; without
+// dsavoid-full next to it, the rest fails with one clear line.
+TEST(MainTest, LauncherNeedsTheFullToolBesideIt) {
+  TempDir dir;
+  const std::string copy = dir.File("dsavoid");
+  ASSERT_EQ(
+      std::system(
+          ("cp '" + testing::DsavoidBinary() + "' '" + copy + "'").c_str()),
+      0);
+  TempDir cwd;
+  const RunResult field =
+      testing::RunCommand(cwd, "'" + copy + "' field --help");
+  EXPECT_EQ(field.exit_code, 0);
+  EXPECT_THAT(field.out, HasSubstr("--scene"));
+  const RunResult fit = testing::RunCommand(cwd, "'" + copy + "' fit --help");
+  EXPECT_EQ(fit.exit_code, 2);
+  EXPECT_EQ(fit.err, "dsavoid: cannot run " + dir.File("dsavoid-full") +
+                         ": No such file or directory (dsavoid-full must sit "
+                         "next to dsavoid)\n");
+}
+
 TEST(MainTest, BadCommandLines) {
   TempDir dir;
   const RunResult none = RunDsavoid(dir, "");

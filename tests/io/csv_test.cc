@@ -213,5 +213,25 @@ TEST(FormatFieldCsvTest, HeaderAndRows) {
   }
 }
 
+// The streaming writer gives FormatFieldCsv's bytes, over many chunks of
+// rows (2048 rows each), to a file and to stdout's in-memory path.
+TEST(WriteFieldCsvTest, SameBytesAsFormatFieldCsv) {
+  const Eigen::Index n = 5000;
+  const Eigen::MatrixXd points = Eigen::MatrixXd::Random(3, n);
+  const Eigen::MatrixXd nominal = Eigen::MatrixXd::Random(3, n);
+  const Eigen::MatrixXd modulated = Eigen::MatrixXd::Random(3, n);
+  const Eigen::VectorXd gamma = Eigen::VectorXd::Random(n).cwiseAbs();
+  testing::TempDir dir;
+  AtomicFile out(dir.File("v.csv"));
+  WriteFieldCsv(out, points, nominal, modulated, gamma);
+  out.Commit();
+  EXPECT_EQ(testing::ReadAll(dir.File("v.csv")),
+            FormatFieldCsv(points, nominal, modulated, gamma));
+  AtomicFile bad(dir.File("w.csv"));
+  EXPECT_THROW(
+      WriteFieldCsv(bad, points, nominal, modulated, Eigen::VectorXd(2)),
+      std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace dsavoid

@@ -162,5 +162,47 @@ TEST(NpyTest, ReadsFiles) {
   }
 }
 
+// The file reader reads the data straight into the matrix, past a head
+// buffer of at most 64 KiB + 10 bytes: the same answers and errors as the
+// in-memory parser, for files smaller and larger than that buffer.
+TEST(NpyTest, FileReaderAgreesWithTheParser) {
+  testing::TempDir dir;
+  for (const Eigen::Index n : {Eigen::Index{3}, Eigen::Index{20000}}) {
+    const Eigen::MatrixXd rows = Eigen::MatrixXd::Random(n, 3);
+    const std::string bytes = FormatNpy(rows);
+    const std::string path = dir.Write("big.npy", bytes);
+    EXPECT_EQ(ReadPointsNpy(path, 3), rows.transpose()) << n;
+    for (const std::string& bad :
+         {bytes.substr(0, bytes.size() - 8), bytes + "x", bytes.substr(0, 9),
+          std::string()}) {
+      dir.Write("bad.npy", bad);
+      std::string parsed, read;
+      try {
+        ParsePointsNpy(bad, dir.File("bad.npy"), 3);
+      } catch (const InputError& e) {
+        parsed = e.what();
+      }
+      try {
+        ReadPointsNpy(dir.File("bad.npy"), 3);
+      } catch (const InputError& e) {
+        read = e.what();
+      }
+      EXPECT_FALSE(parsed.empty());
+      EXPECT_EQ(read, parsed);
+    }
+  }
+  EXPECT_THROW(ReadPointsNpy(dir.path(), 3), InputError);  // a directory
+}
+
+TEST(NpyTest, HeaderAlignsTheData) {
+  for (const Eigen::Index rows :
+       {Eigen::Index{0}, Eigen::Index{7}, Eigen::Index{123456789}}) {
+    const std::string header = NpyHeader(rows, 10);
+    EXPECT_EQ(header.size() % 64, 0u);
+    EXPECT_EQ(header.back(), '\n');
+  }
+  EXPECT_THROW(NpyHeader(-1, 2), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace dsavoid

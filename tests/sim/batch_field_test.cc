@@ -142,6 +142,30 @@ TEST(EvaluateFieldBatchTest, NullOptionalOutputsAndNoPoints) {
                   .ok());
 }
 
+// Strided outputs: the three arrays as columns of one (3d + 1) x N table
+// (the row layout of `dsavoid field`'s .npy output) hold the packed bits.
+TEST(EvaluateFieldBatchTest, StridedOutputsIntoOneTable) {
+  std::mt19937 rng(3);
+  const Modulator<3> modulator(RandomObstacles<3>(3, 4, &rng));
+  const LinearDynamics linear(Eigen::Matrix3d::Identity(),
+                              Eigen::Vector3d::Zero());
+  const Eigen::MatrixXd points = 4.0 * Eigen::MatrixXd::Random(3, 3000);
+  Eigen::MatrixXd v(3, 3000), f(3, 3000);
+  Eigen::VectorXd gamma(3000);
+  ASSERT_TRUE(EvaluateFieldBatch<3>(modulator, linear, 0.0, points,
+                                    {v.data(), f.data(), gamma.data()})
+                  .ok());
+  Eigen::MatrixXd table = Eigen::MatrixXd::Zero(10, 3000);
+  ASSERT_TRUE(EvaluateFieldBatch<3>(
+                  modulator, linear, 0.0, points,
+                  {table.data() + 6, table.data() + 3, table.data() + 9, 10})
+                  .ok());
+  EXPECT_EQ(table.middleRows(6, 3), v);
+  EXPECT_EQ(table.middleRows(3, 3), f);
+  EXPECT_EQ(table.row(9).transpose(), gamma);
+  EXPECT_TRUE(table.topRows(3).isZero());  // untouched
+}
+
 std::string ErrorOf(const Eigen::MatrixXd& points, double* modulated,
                     int threads = 0) {
   const Modulator<2> modulator({});
@@ -163,6 +187,15 @@ TEST(EvaluateFieldBatchTest, Throws) {
             "EvaluateFieldBatch: points have 3 coordinates, the scene 2");
   EXPECT_EQ(ErrorOf(Eigen::MatrixXd::Zero(2, 2), nullptr),
             "EvaluateFieldBatch: no modulated output");
+  {
+    const Modulator<2> modulator({});
+    const LinearDynamics linear(Eigen::Matrix2d::Identity(),
+                                Eigen::Vector2d::Zero());
+    EXPECT_THROW(EvaluateFieldBatch<2>(modulator, linear, 0.0,
+                                       Eigen::MatrixXd::Zero(2, 2),
+                                       {v.data(), nullptr, nullptr, 1}),
+                 std::invalid_argument);
+  }
   EXPECT_EQ(ErrorOf(Eigen::MatrixXd::Zero(2, 2), v.data(), -1),
             "EvaluateFieldBatch: max_threads must be >= 0, got -1");
   Eigen::MatrixXd bad = Eigen::MatrixXd::Zero(2, 4);

@@ -44,6 +44,8 @@ class AtomicFile {
   /// Appends `data`.
   /// @throws InputError if the write fails (e.g. disk full).
   void Write(const std::string& data);
+  /// Write of `size` bytes at `data`.
+  void Write(const char* data, size_t size);
 
   /// Makes the file appear at `path` with everything written so far.
   /// @throws InputError if flushing or renaming fails (the temporary file is

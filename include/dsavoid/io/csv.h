@@ -17,6 +17,8 @@
 
 #include <Eigen/Core>
 
+#include "dsavoid/io/atomic_file.h"
+
 namespace dsavoid {
 
 /// Reads a points CSV of dimension `dimension`.
@@ -50,5 +52,14 @@ std::string FormatFieldCsv(const Eigen::MatrixXd& points,
                            const Eigen::MatrixXd& nominal,
                            const Eigen::MatrixXd& modulated,
                            const Eigen::VectorXd& gamma_min);
+
+/// FormatFieldCsv's text written to `out` piece by piece (parallel chunks
+/// of rows, in order), without building the whole text in memory.
+/// @throws std::invalid_argument on inconsistent sizes; InputError if a
+///   write fails (`out` is then discarded).
+void WriteFieldCsv(AtomicFile& out, const Eigen::MatrixXd& points,
+                   const Eigen::MatrixXd& nominal,
+                   const Eigen::MatrixXd& modulated,
+                   const Eigen::VectorXd& gamma_min);
 
 }  // namespace dsavoid

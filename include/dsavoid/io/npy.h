@@ -27,11 +27,20 @@ Eigen::MatrixXd ReadPointsNpy(const std::string& path, int dimension);
 Eigen::MatrixXd ParsePointsNpy(const std::string& bytes,
                                const std::string& source, int dimension);
 
+/// The preamble and header of a .npy file of shape (rows, cols), padded so
+/// that the data start at a multiple of 64 bytes: write this, then
+/// rows x cols doubles in C order (for a column-major Eigen matrix M of
+/// cols x rows, its memory M.data()).
+/// @throws std::invalid_argument on a negative size.
+std::string NpyHeader(Eigen::Index rows, Eigen::Index cols);
+
 /// A .npy file of shape (rows.rows(), rows.cols()), values in C order.
 std::string FormatNpy(const Eigen::MatrixXd& rows);
 
-/// The `dsavoid field` table as .npy: shape (N, 3d + 1), columns as the CSV
-/// (x1..xd, f1..fd, v1..vd, gamma_min). Arguments as FormatFieldCsv.
+/// The `dsavoid field` table as .npy (`dsavoid field` itself writes
+/// NpyHeader and its table's memory, without this copy): shape (N, 3d + 1),
+/// columns as the CSV (x1..xd, f1..fd, v1..vd, gamma_min). Arguments as
+/// FormatFieldCsv.
 /// @throws std::invalid_argument on inconsistent sizes.
 std::string FormatFieldNpy(const Eigen::MatrixXd& points,
                            const Eigen::MatrixXd& nominal,

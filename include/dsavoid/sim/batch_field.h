@@ -20,6 +20,11 @@ struct FieldBatchOutput {
   double* modulated = nullptr;  ///< xdot of Table 1 in W, d x N.
   double* nominal = nullptr;    ///< f(t, x) in W, d x N, or null.
   double* gamma_min = nullptr;  ///< min_k Gamma_k(x), N, or null.
+  /// Doubles from one point's entries to the next's in all three arrays;
+  /// 0 = packed (d for the velocities, 1 for gamma_min). E.g. 3d + 1 with
+  /// the three pointers into the columns of one (3d + 1) x N table whose
+  /// column j is point j's row of `dsavoid field`'s output.
+  Eigen::Index stride = 0;
 };
 
 /// Options of a batch.
