@@ -1,0 +1,142 @@
+#pragma once
+/// @file
+/// The envelope of a cloud of one object (issue 11; `dsavoid fit --single`,
+/// `dsavoid library add`): no plane, no clustering, one envelope that
+/// contains the object's points whatever their sampling, with the outliers
+/// left out by a stated rule and the view mode decided from the cloud.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dsavoid/perception/envelope_fit.h"
+#include "dsavoid/perception/view_mode.h"
+
+namespace dsavoid {
+
+/// Outliers of one object (FindObjectOutliers). The rule: a point is an
+/// outlier if it is *off the object's surface* and *isolated*:
+/// 1. Off the surface: a robust superquadric (FitSuperquadric: Cauchy loss,
+///    every point) gives each point its signed radial distance
+///    r_i = |x_i| (1 - 1 / Phi(x_i)) to the fitted surface (x_i in the fit
+///    frame, Phi the radial gauge; r > 0 outside). The point is off the
+///    surface if |r_i| > tau = max(residual_ratio * sigma, min_residual *
+///    L), sigma = 1.4826 median_i |r_i| (the robust scale of the
+///    residuals), L the largest half extent of the points' principal-axes
+///    box.
+/// 2. Isolated: among the off-surface points only, a density clustering
+///    (DBSCAN) with radius e = link_ratio * s, s the median over all points
+///    of the distance to the nearest other point (the sample spacing), and
+///    core points those with at least `min_neighbours` off-surface
+///    neighbours within e. Off-surface points in a group of fewer than
+///    `min_group_points` are isolated: outliers. Larger groups are parts
+///    of the object the superquadric does not model (a handle, a spout), as
+///    densely sampled as the rest of the surface, and are kept.
+/// Uniform outliers are about (n_outliers / V)^(-1/3) apart in the volume
+/// V, much sparser than a sampled surface, so they form no group; an
+/// outlier within tau of the surface is kept (it costs at most tau of
+/// envelope). With fewer than `min_points` points, or when the robust fit
+/// fails, nothing is removed (and the reason says so).
+struct ObjectOutlierOptions {
+  bool enabled = true;
+  double residual_ratio = 4.0;  ///< > 0.
+  double min_residual = 0.03;   ///< Fraction of L, >= 0.
+  double link_ratio = 3.0;      ///< > 0.
+  int min_neighbours = 4;       ///< >= 1.
+  int min_group_points = 10;    ///< >= 1.
+  int min_points = 50;          ///< >= 1.
+  /// The robust fit (its noise margin does not matter here).
+  SuperquadricFitOptions fit;
+
+  /// True if usable; otherwise `why` (if non-null) says which field.
+  bool IsValid(std::string* why) const;
+};
+
+/// What FindObjectOutliers left out, and why.
+struct ObjectOutliers {
+  /// mask[i] is true for an outlier (one entry per input point).
+  std::vector<bool> mask;
+  /// The outliers' indices, ascending.
+  std::vector<int> indices;
+  int count = 0;
+  /// The rule with its numbers ("off the surface by more than 0.0041 m and
+  /// isolated (fewer than 10 in a group within 0.0087 m)"), or why nothing
+  /// was removed ("disabled", "too few points: 12 < 50", "robust fit
+  /// failed: ...").
+  std::string rule;
+  double residual_threshold = 0.0;  ///< tau, point units (0 if not run).
+  double link_radius = 0.0;         ///< e, point units (0 if not run).
+  double time_ms = 0.0;
+};
+
+/// The outliers of the object cloud `points_C` (3 x n, finite, frame C)
+/// by the rule of ObjectOutlierOptions. Deterministic, never prints.
+/// @throws std::invalid_argument on invalid options, no points or a point
+///   that is not finite.
+ObjectOutliers FindObjectOutliers(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const ObjectOutlierOptions& options = {});
+
+/// How FitSingleObject decides the view mode.
+enum class ViewModeChoice {
+  kAuto,    ///< DecideViewMode on the kept points.
+  kSingle,  ///< Always a single view (completed from the viewpoint).
+  kFull,    ///< Always a full view (never completed).
+};
+
+/// Options of FitSingleObject, with their defaults.
+struct SingleObjectOptions {
+  /// The sensor origin in C (a PCD's VIEWPOINT; the origin for PLY files
+  /// and meshes). Only a single view uses it (and the decision).
+  Eigen::Vector3d viewpoint_C = Eigen::Vector3d::Zero();
+  ViewModeChoice view = ViewModeChoice::kAuto;
+  ViewModeOptions view_mode;
+  ObjectOutlierOptions outliers;
+  /// The envelope; partial_view.enabled and partial_view.viewpoint_C are
+  /// set from the view decision and viewpoint_C, and a support plane is
+  /// never used (there is none).
+  EnvelopeOptions envelope;
+
+  /// True if usable; otherwise `why` (if non-null) says which field.
+  bool IsValid(std::string* why) const;
+};
+
+/// Outcome of FitSingleObject.
+enum class SingleObjectStatus {
+  kOk,  ///< The envelope contains every kept point.
+};
+
+/// Wall times, ms.
+struct SingleObjectTiming {
+  double outliers_ms = 0.0;
+  double view_ms = 0.0;
+  double fit_ms = 0.0;
+  double total_ms = 0.0;
+};
+
+/// The envelope of one object.
+struct SingleObjectResult {
+  SingleObjectStatus status = SingleObjectStatus::kOk;
+  /// The envelope of the kept points (coverage 1.0 of them; virtual points
+  /// of a single view included).
+  EnvelopeResult envelope;
+  ViewDecision view;
+  ObjectOutliers outliers;
+  int num_points = 0;  ///< Input points.
+  int num_kept = 0;    ///< Input points minus outliers.
+  SingleObjectTiming timing;
+};
+
+/// The envelope of the cloud `points_C` (3 x n, frame C, metres) of one
+/// object: outliers left out (FindObjectOutliers, if enabled), the view
+/// mode decided on the kept points (DecideViewMode, unless forced), and
+/// FitEnvelope on the kept points, completed behind the visible side only
+/// for a single view. Every kept point has Gamma <= 1. Never prints.
+/// @throws std::invalid_argument on invalid options, no points or a point
+///   that is not finite.
+SingleObjectResult FitSingleObject(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const SingleObjectOptions& options = {});
+
+}  // namespace dsavoid

@@ -1,0 +1,92 @@
+#pragma once
+/// @file
+/// Full view or single view, decided from the cloud (issue 11). A cloud
+/// taken from one viewpoint shows the front of an object and is completed
+/// behind it (CompletePartialView, envelope_fit.h); a cloud sampled all
+/// around the object (a merged scan, mesh samples, a PCD whose VIEWPOINT is
+/// the default origin inside or behind the points) must not be: mirroring
+/// its back side again inflates the envelope and rounds its shape.
+///
+/// The rule (DecideViewMode), for the points p_i and the viewpoint o:
+/// 1. Full view if o lies inside the convex hull of the points (a sensor
+///    is never inside the object it sees: the visible points of an object
+///    lie on it, so their hull is inside it), or if some point is not in
+///    front of o along the mean viewing direction d = (centroid - o) /
+///    |centroid - o|, i.e. (p_i - o) . d <= 0 (points on both sides of the
+///    sensor).
+/// 2. Otherwise, every point gets its viewing direction from o (gnomonic
+///    coordinates u = (p - o) . e1 / t, v = (p - o) . e2 / t, t = (p - o)
+///    . d) and its range r = |p - o|. The (u, v) plane is cut into square
+///    cells holding about `points_per_cell` points on average. A point is
+///    *occluded* if its range exceeds the smallest range in its cell by more
+///    than the margin m = max(occlusion_margin_ratio * D, cell width at the
+///    cloud's distance), D the smallest extent of the points (twice the
+///    smallest half extent of their principal-axes box): the point lies
+///    behind another one on nearly the same ray. A single view has no
+///    occluded points but for noise and grazing rims; a cloud all around
+///    an object has its back half behind its front.
+///    Full view if the occluded fraction is >= `full_view_fraction`, single
+///    view otherwise.
+///
+/// Limits: a thin object seen face-on from all around (a plate) has its
+/// back within the margin of its front and is taken as a single view (its
+/// completion is then a cube-like envelope around it, conservative); a
+/// single view whose VIEWPOINT is on the wrong side of the points (a cloud
+/// moved after capture without updating it) cannot be told from a correct
+/// one and is completed on the wrong side.
+
+#include <string>
+
+#include <Eigen/Core>
+
+namespace dsavoid {
+
+/// How a cloud was taken.
+enum class ViewMode {
+  kSingleView,  ///< From one viewpoint: completed behind the visible side.
+  kFullView,    ///< All around the object: fitted as it is.
+};
+
+/// "single_view" or "full_view" (the report's names).
+const char* ToString(ViewMode mode);
+
+/// Options of DecideViewMode, with their defaults.
+struct ViewModeOptions {
+  /// Occluded fraction from which a cloud is a full view, in (0, 1).
+  double full_view_fraction = 0.2;
+  /// Occlusion margin over the smallest extent of the points, >= 0.
+  double occlusion_margin_ratio = 0.1;
+  /// Mean points per occupied cell of the direction grid, >= 1.
+  int points_per_cell = 6;
+
+  /// True if usable; otherwise `why` (if non-null) says which field.
+  bool IsValid(std::string* why) const;
+};
+
+/// The decision and the numbers behind it.
+struct ViewDecision {
+  ViewMode mode = ViewMode::kSingleView;
+  /// Why, with the numbers: "viewpoint inside the points' convex hull",
+  /// "points on both sides of the viewpoint", "occluded fraction 0.46 >=
+  /// 0.2", "occluded fraction 0.01 < 0.2", or what the caller forced.
+  std::string reason;
+  bool viewpoint_inside = false;
+  /// Fraction of the points behind another point on nearly the same ray
+  /// (rule 2; 0 when rule 1 decided).
+  double occluded_fraction = 0.0;
+  /// The occlusion margin used, in point units (0 when rule 1 decided).
+  double margin = 0.0;
+};
+
+/// Decides whether `points_C` (3 x n, frame C, metres) were seen from the
+/// single viewpoint `viewpoint_C` (the PCD VIEWPOINT origin) or all around
+/// (the rule above). Deterministic, never prints. Fewer than 4 points, or
+/// points that are all (nearly) coplanar, are a single view unless rule 1
+/// applies (there is no back to see).
+/// @throws std::invalid_argument on invalid options, no points, or a point
+///   or viewpoint that is not finite.
+ViewDecision DecideViewMode(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                            const Eigen::Vector3d& viewpoint_C,
+                            const ViewModeOptions& options = {});
+
+}  // namespace dsavoid

@@ -1,0 +1,264 @@
+#include "dsavoid/perception/single_object.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include <pcl/kdtree/kdtree_flann.h>
+
+#include "dsavoid/core/finite_points.h"
+#include "dsavoid/core/timer.h"
+#include "perception/pcl_util.h"
+
+namespace dsavoid {
+namespace {
+
+std::string Format(double value) {
+  std::ostringstream out;
+  out.precision(3);
+  out << value;
+  return out.str();
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const std::size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + mid, values.end());
+  return values[mid];
+}
+
+void CheckPoints(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
+                 const char* function) {
+  if (points.cols() == 0) {
+    throw std::invalid_argument(std::string(function) + ": no points");
+  }
+  CheckFinitePoints(points, function);
+}
+
+// Median distance of each point to its nearest other point.
+double SampleSpacing(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud) {
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  std::vector<int> index(2);
+  std::vector<float> squared(2);
+  std::vector<double> nearest;
+  nearest.reserve(cloud->size());
+  for (std::size_t i = 0; i < cloud->size(); ++i) {
+    if (tree.nearestKSearch((*cloud)[i], 2, index, squared) == 2) {
+      nearest.push_back(std::sqrt(static_cast<double>(squared[1])));
+    }
+  }
+  return Median(std::move(nearest));
+}
+
+// DBSCAN of `points` with radius `radius` and `min_neighbours` (other
+// points) for a core point: the size of each point's group (0: noise).
+std::vector<int> GroupSizes(const Eigen::Matrix3Xd& points, double radius,
+                            int min_neighbours) {
+  const std::size_t n = static_cast<std::size_t>(points.cols());
+  std::vector<int> sizes(n, 0);
+  if (n == 0) return sizes;
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = internal::ToPcl(points);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  std::vector<std::vector<int>> neighbours(n);
+  std::vector<float> squared;
+  for (std::size_t i = 0; i < n; ++i) {
+    tree.radiusSearch((*cloud)[i], radius, neighbours[i], squared);
+  }
+  const auto is_core = [&](std::size_t i) {
+    return static_cast<int>(neighbours[i].size()) - 1 >= min_neighbours;
+  };
+  std::vector<int> group(n, -1);
+  std::vector<int> group_size;
+  for (std::size_t seed = 0; seed < n; ++seed) {
+    if (group[seed] >= 0 || !is_core(seed)) continue;
+    const int g = static_cast<int>(group_size.size());
+    group_size.push_back(0);
+    std::vector<std::size_t> stack = {seed};
+    group[seed] = g;
+    while (!stack.empty()) {
+      const std::size_t i = stack.back();
+      stack.pop_back();
+      ++group_size[g];
+      if (!is_core(i)) continue;  // border points do not extend the group
+      for (int j : neighbours[i]) {
+        if (group[j] >= 0) continue;
+        group[j] = g;
+        stack.push_back(static_cast<std::size_t>(j));
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (group[i] >= 0) sizes[i] = group_size[group[i]];
+  }
+  return sizes;
+}
+
+}  // namespace
+
+bool ObjectOutlierOptions::IsValid(std::string* why) const {
+  std::ostringstream out;
+  std::string inner;
+  if (!(std::isfinite(residual_ratio) && residual_ratio > 0)) {
+    out << "residual_ratio must be finite and > 0, got " << residual_ratio;
+  } else if (!(std::isfinite(min_residual) && min_residual >= 0)) {
+    out << "min_residual must be finite and >= 0, got " << min_residual;
+  } else if (!(std::isfinite(link_ratio) && link_ratio > 0)) {
+    out << "link_ratio must be finite and > 0, got " << link_ratio;
+  } else if (min_neighbours < 1) {
+    out << "min_neighbours must be >= 1, got " << min_neighbours;
+  } else if (min_group_points < 1) {
+    out << "min_group_points must be >= 1, got " << min_group_points;
+  } else if (min_points < 1) {
+    out << "min_points must be >= 1, got " << min_points;
+  } else if (!fit.IsValid(&inner)) {
+    out << "fit: " << inner;
+  } else {
+    return true;
+  }
+  if (why != nullptr) *why = out.str();
+  return false;
+}
+
+ObjectOutliers FindObjectOutliers(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const ObjectOutlierOptions& options) {
+  const Timer timer;
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("FindObjectOutliers: options: " + why);
+  }
+  CheckPoints(points_C, "FindObjectOutliers");
+  const Eigen::Index n = points_C.cols();
+  ObjectOutliers result;
+  result.mask.assign(static_cast<std::size_t>(n), false);
+  const auto finish = [&](std::string rule) {
+    result.rule = std::move(rule);
+    result.time_ms = timer.ElapsedMs();
+    return result;
+  };
+  if (!options.enabled) return finish("disabled");
+  if (n < options.min_points) {
+    return finish("too few points: " + std::to_string(n) + " < " +
+                  std::to_string(options.min_points));
+  }
+  const SuperquadricFitResult fit = FitSuperquadric(points_C, options.fit);
+  if (!fit.surface.has_value() ||
+      fit.status == SuperquadricFitStatus::kFailed) {
+    return finish("robust fit failed: " + fit.message);
+  }
+  // 1. Signed radial distances to the robust surface.
+  const Superquadric& surface = *fit.surface;
+  const double L = ComputePrincipalAxes(points_C).box_half_extents.maxCoeff();
+  Eigen::VectorXd r(n);
+  std::vector<double> magnitude(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d x =
+        fit.R_CS.transpose() * (points_C.col(i) - fit.center_C);
+    const double phi = surface.RadialGauge(x);
+    r[i] = phi > 0 ? x.norm() * (1.0 - 1.0 / phi) : -L;
+    magnitude[static_cast<std::size_t>(i)] = std::abs(r[i]);
+  }
+  const double sigma = 1.4826 * Median(magnitude);
+  const double tau =
+      std::max(options.residual_ratio * sigma, options.min_residual * L);
+  result.residual_threshold = tau;
+  std::vector<int> off;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (std::abs(r[i]) > tau) off.push_back(static_cast<int>(i));
+  }
+  // 2. Isolated among the off-surface points.
+  internal::SilencePcl();
+  const double spacing = SampleSpacing(internal::ToPcl(points_C));
+  const double radius = options.link_ratio * spacing;
+  result.link_radius = radius;
+  Eigen::Matrix3Xd off_points(3, static_cast<Eigen::Index>(off.size()));
+  for (std::size_t k = 0; k < off.size(); ++k) {
+    off_points.col(static_cast<Eigen::Index>(k)) = points_C.col(off[k]);
+  }
+  const std::vector<int> sizes =
+      radius > 0 ? GroupSizes(off_points, radius, options.min_neighbours)
+                 : std::vector<int>(off.size(), 0);
+  for (std::size_t k = 0; k < off.size(); ++k) {
+    if (sizes[k] < options.min_group_points) {
+      result.mask[static_cast<std::size_t>(off[k])] = true;
+      result.indices.push_back(off[k]);
+    }
+  }
+  result.count = static_cast<int>(result.indices.size());
+  return finish("off the surface by more than " + Format(tau) +
+                " m and isolated (in a group of fewer than " +
+                std::to_string(options.min_group_points) + " within " +
+                Format(radius) + " m)");
+}
+
+bool SingleObjectOptions::IsValid(std::string* why) const {
+  std::ostringstream out;
+  std::string inner;
+  if (!viewpoint_C.allFinite()) {
+    out << "viewpoint must be finite";
+  } else if (!view_mode.IsValid(&inner)) {
+    out << "view_mode: " << inner;
+  } else if (!outliers.IsValid(&inner)) {
+    out << "outliers: " << inner;
+  } else if (!envelope.IsValid(&inner)) {
+    out << "envelope: " << inner;
+  } else {
+    return true;
+  }
+  if (why != nullptr) *why = out.str();
+  return false;
+}
+
+SingleObjectResult FitSingleObject(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const SingleObjectOptions& options) {
+  const Timer timer;
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("FitSingleObject: options: " + why);
+  }
+  CheckPoints(points_C, "FitSingleObject");
+  SingleObjectResult result;
+  result.num_points = static_cast<int>(points_C.cols());
+  result.outliers = FindObjectOutliers(points_C, options.outliers);
+  result.timing.outliers_ms = result.outliers.time_ms;
+  result.num_kept = result.num_points - result.outliers.count;
+  Eigen::Matrix3Xd kept(3, result.num_kept);
+  for (Eigen::Index i = 0, k = 0; i < points_C.cols(); ++i) {
+    if (!result.outliers.mask[static_cast<std::size_t>(i)]) {
+      kept.col(k++) = points_C.col(i);
+    }
+  }
+
+  const Timer view_timer;
+  switch (options.view) {
+    case ViewModeChoice::kAuto:
+      result.view =
+          DecideViewMode(kept, options.viewpoint_C, options.view_mode);
+      break;
+    case ViewModeChoice::kSingle:
+      result.view.mode = ViewMode::kSingleView;
+      result.view.reason = "forced: single view";
+      break;
+    case ViewModeChoice::kFull:
+      result.view.mode = ViewMode::kFullView;
+      result.view.reason = "forced: full view";
+      break;
+  }
+  result.timing.view_ms = view_timer.ElapsedMs();
+
+  EnvelopeOptions envelope = options.envelope;
+  envelope.partial_view.enabled = result.view.mode == ViewMode::kSingleView;
+  envelope.partial_view.viewpoint_C = options.viewpoint_C;
+  envelope.partial_view.extend_to_support_plane = false;
+  result.envelope = FitEnvelope(kept, envelope);
+  result.timing.fit_ms = result.envelope.time_ms;
+  result.timing.total_ms = timer.ElapsedMs();
+  return result;
+}
+
+}  // namespace dsavoid
