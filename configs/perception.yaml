@@ -66,6 +66,14 @@ clustering:
   min_points: 100      # >= 1: smaller clusters are dropped (noise)
   max_points: 200000   # >= min_points: larger clusters are dropped
   max_clusters: 50     # >= 1: only the largest this many are fitted
+  # Clusters below min_points are reported (report: small_clusters, with
+  # their points and extent) and enclosed by a small ellipsoid unless they
+  # are noise: fewer than noise_points points AND an extent (largest side
+  # of their principal-axes box) below noise_extent.
+  small:
+    enclose: true       # false: report them only
+    noise_points: 10    # >= 1
+    noise_extent: 0.05  # m, >= 0
 
 # Steps 4-7: the envelope of each cluster (envelope_fit.h): single-view
 # completion, a superquadric fitted with Ceres and scaled to contain every
@@ -95,6 +103,25 @@ fit:
     size_weight: 0.0      # >= 0: the superquadric fit's size prior for
                           # partial views (fit.superquadric.size_weight);
                           # 0: off
+    # Decide per cluster whether it was seen from the viewpoint or all
+    # around (viewpoint inside its hull, or >= 20 % of its points behind
+    # others on the same ray: docs/perception.md); complete single views
+    # only.
+    detect_full_view: true
+  # Per-object outliers (single_object.h): a point off the robust
+  # superquadric by more than max(residual_ratio x robust scale,
+  # min_residual x size) and isolated (in a group of fewer than
+  # min_group_points within link_ratio x the sample spacing) is left out.
+  # Off in scene mode (the filter's outlier removal runs first); on in
+  # `dsavoid fit --single` (unless --keep-outliers).
+  outliers:
+    enabled: false
+    residual_ratio: 4     # > 0
+    min_residual: 0.03    # >= 0, fraction of the largest half extent
+    link_ratio: 3         # > 0
+    min_neighbours: 4     # >= 1: neighbours of a core point of a group
+    min_group_points: 10  # >= 1
+    min_points: 50        # >= 1: smaller clouds are left as they are
   hull:
     merge_angle_deg: 5    # [0, 30]: hull facets closer than this in angle
                           # merge into one plane

@@ -51,6 +51,10 @@ ClusteringResult ExtractClusters(
     if (size < config.min_points) {
       ++result.small_clusters;
       result.small_points += size;
+      std::vector<int> indices(component.indices.begin(),
+                               component.indices.end());
+      std::sort(indices.begin(), indices.end());
+      result.small_components.push_back(std::move(indices));
     } else if (size > config.max_points) {
       ++result.large_clusters;
       result.large_points += size;

@@ -616,4 +616,41 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   return result;
 }
 
+EnvelopeResult EnclosingEllipsoid(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C, double noise_margin,
+    double min_thickness) {
+  const Timer timer;
+  CheckPoints(points_C, "EnclosingEllipsoid");
+  DSAVOID_THROW_UNLESS(std::isfinite(noise_margin) && noise_margin >= 0,
+                       noise_margin);
+  DSAVOID_THROW_UNLESS(std::isfinite(min_thickness) && min_thickness > 0,
+                       min_thickness);
+  const PrincipalAxes pa = ComputePrincipalAxes(points_C);
+  SuperquadricFitResult fit;
+  fit.status = SuperquadricFitStatus::kConverged;
+  fit.message = "enclosing ellipsoid of a small cluster";
+  fit.center_C = pa.box_center_C;
+  fit.R_CS = pa.axes_C;
+  fit.surface.emplace(pa.box_half_extents.cwiseMax(min_thickness), 1.0, 1.0);
+  // The scale is finite (every semi-axis is at least min_thickness); it is
+  // 0 only for points all at the centre without a margin, which the
+  // unscaled surface contains.
+  if (!EncloseSuperquadric(points_C, noise_margin, &fit)) {
+    fit.envelope = fit.surface;
+    fit.enclosing_scale = 1.0;
+    fit.coverage = 1.0;
+  }
+  EnvelopeResult result;
+  result.type = EnvelopeType::kSuperquadric;
+  result.center_C = fit.center_C;
+  result.R_CE = fit.R_CS;
+  result.superquadric = fit.envelope;
+  result.coverage = fit.coverage;
+  result.volume = fit.envelope->Volume();
+  result.num_points = static_cast<int>(points_C.cols());
+  result.fit = std::move(fit);
+  result.time_ms = timer.ElapsedMs();
+  return result;
+}
+
 }  // namespace dsavoid

@@ -201,7 +201,18 @@ void ReadPlane(const YamlField& field, PlaneConfig* config) {
 }
 
 void ReadClustering(const YamlField& field, ClusteringConfig* config) {
-  field.ExpectMap({"tolerance", "min_points", "max_points", "max_clusters"});
+  field.ExpectMap(
+      {"tolerance", "min_points", "max_points", "max_clusters", "small"});
+  const YamlField small = field.Child("small");
+  if (small.IsDefined()) {
+    small.ExpectMap({"enclose", "noise_points", "noise_extent"});
+    const YamlField enclose = small.Child("enclose");
+    if (enclose.IsDefined()) config->enclose_small = enclose.Boolean();
+    const YamlField points = small.Child("noise_points");
+    if (points.IsDefined()) config->noise_points = IntegerAtLeast(points, 1);
+    const YamlField extent = small.Child("noise_extent");
+    if (extent.IsDefined()) config->noise_extent = extent.NumberAtLeast(0.0);
+  }
   const YamlField tolerance = field.Child("tolerance");
   if (tolerance.IsDefined()) config->tolerance = tolerance.NumberAbove(0.0);
   const YamlField min_points = field.Child("min_points");
@@ -268,11 +279,36 @@ void ReadSuperquadric(const YamlField& field, SuperquadricFitOptions* o) {
   if (axis_ratio.IsDefined()) o->max_axis_ratio = axis_ratio.NumberAbove(1.0);
 }
 
+void ReadObjectOutliers(const YamlField& field, ObjectOutlierOptions* o) {
+  field.ExpectMap({"enabled", "residual_ratio", "min_residual", "link_ratio",
+                   "min_neighbours", "min_group_points", "min_points"});
+  const YamlField enabled = field.Child("enabled");
+  if (enabled.IsDefined()) o->enabled = enabled.Boolean();
+  const YamlField residual = field.Child("residual_ratio");
+  if (residual.IsDefined()) o->residual_ratio = residual.NumberAbove(0.0);
+  const YamlField min_residual = field.Child("min_residual");
+  if (min_residual.IsDefined()) {
+    o->min_residual = min_residual.NumberAtLeast(0.0);
+  }
+  const YamlField link = field.Child("link_ratio");
+  if (link.IsDefined()) o->link_ratio = link.NumberAbove(0.0);
+  const YamlField neighbours = field.Child("min_neighbours");
+  if (neighbours.IsDefined()) {
+    o->min_neighbours = IntegerAtLeast(neighbours, 1);
+  }
+  const YamlField group = field.Child("min_group_points");
+  if (group.IsDefined()) o->min_group_points = IntegerAtLeast(group, 1);
+  const YamlField points = field.Child("min_points");
+  if (points.IsDefined()) o->min_points = IntegerAtLeast(points, 1);
+}
+
 void ReadFit(const YamlField& field, FitConfig* config) {
   field.ExpectMap({"noise_margin", "max_volume_ratio", "flat_ratio",
                    "collinear_ratio", "min_thickness", "min_points",
                    "polytope_smoothing", "partial_view", "hull",
-                   "superquadric"});
+                   "superquadric", "outliers"});
+  const YamlField outliers = field.Child("outliers");
+  if (outliers.IsDefined()) ReadObjectOutliers(outliers, &config->outliers);
   EnvelopeOptions& e = config->envelope;
   const YamlField margin = field.Child("noise_margin");
   if (margin.IsDefined()) e.noise_margin = margin.NumberAtLeast(0.0);
@@ -295,7 +331,9 @@ void ReadFit(const YamlField& field, FitConfig* config) {
   const YamlField partial = field.Child("partial_view");
   if (partial.IsDefined()) {
     partial.ExpectMap({"enabled", "min_depth_ratio", "extend_to_support_plane",
-                       "size_weight"});
+                       "size_weight", "detect_full_view"});
+    const YamlField detect = partial.Child("detect_full_view");
+    if (detect.IsDefined()) config->detect_full_view = detect.Boolean();
     const YamlField partial_size = partial.Child("size_weight");
     if (partial_size.IsDefined()) {
       e.partial_view_size_weight = partial_size.NumberAtLeast(0.0);
@@ -394,6 +432,8 @@ bool ClusteringConfig::IsValid(std::string* why) const {
       "must be >= clustering.min_points = " + std::to_string(min_points) +
           ", got " + std::to_string(max_points));
   check.AtLeast(max_clusters, 1, "clustering.max_clusters");
+  check.AtLeast(noise_points, 1, "clustering.small.noise_points");
+  check.AtLeast(noise_extent, 0.0, "clustering.small.noise_extent");
   return check.ok();
 }
 
@@ -401,6 +441,8 @@ bool FitConfig::IsValid(std::string* why) const {
   Checker check(why);
   std::string problem;
   check.Require(envelope.IsValid(&problem), "fit", problem);
+  check.Require(view_mode.IsValid(&problem), "fit.view_mode", problem);
+  check.Require(outliers.IsValid(&problem), "fit.outliers", problem);
   return check.ok();
 }
 

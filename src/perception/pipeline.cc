@@ -1,5 +1,6 @@
 #include "dsavoid/perception/pipeline.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <unordered_map>
@@ -23,13 +24,38 @@ Eigen::Matrix3Xd Gather(const Eigen::Matrix3Xd& points,
   return out;
 }
 
-// Steps 4-7 for one cluster.
+// Steps 4-7 for one cluster: its outliers (if enabled), the view mode
+// (if detected), the envelope.
 PerceivedObject FitObject(int id, Eigen::Matrix3Xd points_C,
+                          const FitConfig& config,
                           const EnvelopeOptions& options) {
   PerceivedObject object;
   object.id = id;
+  object.outliers = FindObjectOutliers(points_C, config.outliers);
+  if (object.outliers.count > 0) {
+    Eigen::Matrix3Xd kept(3, points_C.cols() - object.outliers.count);
+    for (Eigen::Index i = 0, k = 0; i < points_C.cols(); ++i) {
+      if (!object.outliers.mask[static_cast<std::size_t>(i)]) {
+        kept.col(k++) = points_C.col(i);
+      }
+    }
+    points_C = std::move(kept);
+  }
   object.points_C = std::move(points_C);
-  object.envelope = FitEnvelope(object.points_C, options);
+  EnvelopeOptions cluster_options = options;
+  if (!options.partial_view.enabled) {
+    object.view.mode = ViewMode::kFullView;
+    object.view.reason = "single-view completion disabled";
+  } else if (config.detect_full_view) {
+    object.view = DecideViewMode(
+        object.points_C, options.partial_view.viewpoint_C, config.view_mode);
+    cluster_options.partial_view.enabled =
+        object.view.mode == ViewMode::kSingleView;
+  } else {
+    object.view.mode = ViewMode::kSingleView;
+    object.view.reason = "full-view detection disabled";
+  }
+  object.envelope = FitEnvelope(object.points_C, cluster_options);
   Obstacle<Eigen::Dynamic> obstacle =
       ConvertObstacle<Eigen::Dynamic>(object.envelope.MakeObstacle());
   obstacle.set_name("object" + std::to_string(id));
@@ -44,6 +70,9 @@ std::vector<Obstacle<Eigen::Dynamic>> PerceptionResult::Obstacles() const {
   if (plane) obstacles.push_back(plane->envelope.ToObstacle("table"));
   for (const PerceivedObject& object : objects) {
     if (object.obstacle) obstacles.push_back(*object.obstacle);
+  }
+  for (const SmallCluster& small : small_clusters) {
+    if (small.obstacle) obstacles.push_back(*small.obstacle);
   }
   return obstacles;
 }
@@ -151,11 +180,46 @@ PerceptionResult RunPerception(const PointCloud& cloud,
       result.labels[i] = id;
     }
     result.counts.clustered_points += static_cast<int>(indices.size());
-    result.objects.push_back(
-        FitObject(id, Gather(points, indices), envelope_options));
+    result.objects.push_back(FitObject(id, Gather(points, indices), config.fit,
+                                       envelope_options));
+    for (int i : result.objects.back().outliers.indices) {
+      result.labels[indices[i]] = kLabelUnassigned;
+    }
+    result.counts.object_outliers += result.objects.back().outliers.count;
+  }
+  // Small clusters: reported, and enclosed unless noise.
+  const ClusteringConfig& cc = config.clustering;
+  for (const std::vector<int>& component : clusters.small_components) {
+    std::vector<int> indices;
+    indices.reserve(component.size());
+    for (int j : component) indices.push_back(segmented.object_indices[j]);
+    SmallCluster small;
+    small.points_C = Gather(points, indices);
+    small.num_points = static_cast<int>(indices.size());
+    const PrincipalAxes pa = ComputePrincipalAxes(small.points_C);
+    small.center_C = pa.box_center_C;
+    small.extent = 2.0 * pa.box_half_extents;
+    small.noise = small.num_points < cc.noise_points &&
+                  small.extent.maxCoeff() < cc.noise_extent;
+    if (small.noise) {
+      ++result.counts.small_noise;
+    } else if (cc.enclose_small) {
+      small.envelope = EnclosingEllipsoid(
+          small.points_C, envelope_options.noise_margin,
+          std::max(envelope_options.noise_margin,
+                   envelope_options.min_thickness));
+      Obstacle<Eigen::Dynamic> obstacle =
+          ConvertObstacle<Eigen::Dynamic>(small.envelope->MakeObstacle());
+      obstacle.set_name("small" +
+                        std::to_string(result.small_clusters.size()));
+      small.obstacle = std::move(obstacle);
+      ++result.counts.small_enclosed;
+    }
+    result.small_clusters.push_back(std::move(small));
   }
   result.timing.fit_ms = fit_timer.ElapsedMs();
   clusters.clusters.clear();
+  clusters.small_components.clear();
   result.clustering = std::move(clusters);
   return finish();
 }

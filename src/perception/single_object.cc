@@ -15,6 +15,9 @@
 namespace dsavoid {
 namespace {
 
+// Fit-and-classify rounds of FindObjectOutliers (at most).
+constexpr int kOutlierRounds = 3;
+
 std::string Format(double value) {
   std::ostringstream out;
   out.precision(3);
@@ -145,51 +148,70 @@ ObjectOutliers FindObjectOutliers(
     return finish("too few points: " + std::to_string(n) + " < " +
                   std::to_string(options.min_points));
   }
-  const SuperquadricFitResult fit = FitSuperquadric(points_C, options.fit);
-  if (!fit.surface.has_value() ||
-      fit.status == SuperquadricFitStatus::kFailed) {
-    return finish("robust fit failed: " + fit.message);
-  }
-  // 1. Signed radial distances to the robust surface.
-  const Superquadric& surface = *fit.surface;
   const double L = ComputePrincipalAxes(points_C).box_half_extents.maxCoeff();
-  Eigen::VectorXd r(n);
-  std::vector<double> magnitude(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d x =
-        fit.R_CS.transpose() * (points_C.col(i) - fit.center_C);
-    const double phi = surface.RadialGauge(x);
-    r[i] = phi > 0 ? x.norm() * (1.0 - 1.0 / phi) : -L;
-    magnitude[static_cast<std::size_t>(i)] = std::abs(r[i]);
-  }
-  const double sigma = 1.4826 * Median(magnitude);
-  const double tau =
-      std::max(options.residual_ratio * sigma, options.min_residual * L);
-  result.residual_threshold = tau;
-  std::vector<int> off;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (std::abs(r[i]) > tau) off.push_back(static_cast<int>(i));
-  }
-  // 2. Isolated among the off-surface points.
   internal::SilencePcl();
   const double spacing = SampleSpacing(internal::ToPcl(points_C));
   const double radius = options.link_ratio * spacing;
   result.link_radius = radius;
-  Eigen::Matrix3Xd off_points(3, static_cast<Eigen::Index>(off.size()));
-  for (std::size_t k = 0; k < off.size(); ++k) {
-    off_points.col(static_cast<Eigen::Index>(k)) = points_C.col(off[k]);
-  }
-  const std::vector<int> sizes =
-      radius > 0 ? GroupSizes(off_points, radius, options.min_neighbours)
-                 : std::vector<int>(off.size(), 0);
-  for (std::size_t k = 0; k < off.size(); ++k) {
-    if (sizes[k] < options.min_group_points) {
-      result.mask[static_cast<std::size_t>(off[k])] = true;
-      result.indices.push_back(off[k]);
+  // Rounds: the surface fitted to the points kept so far, the rule applied
+  // to every point, until the outliers no longer change.
+  Eigen::Matrix3Xd kept = points_C;
+  for (int round = 0; round < kOutlierRounds; ++round) {
+    const SuperquadricFitResult fit = FitSuperquadric(kept, options.fit);
+    if (!fit.surface.has_value() ||
+        fit.status == SuperquadricFitStatus::kFailed) {
+      if (round == 0) return finish("robust fit failed: " + fit.message);
+      break;
+    }
+    // 1. Signed radial distances to the robust surface.
+    const Superquadric& surface = *fit.surface;
+    Eigen::VectorXd r(n);
+    std::vector<double> magnitude(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d x =
+          fit.R_CS.transpose() * (points_C.col(i) - fit.center_C);
+      const double phi = surface.RadialGauge(x);
+      r[i] = phi > 0 ? x.norm() * (1.0 - 1.0 / phi) : -L;
+      magnitude[static_cast<std::size_t>(i)] = std::abs(r[i]);
+    }
+    const double sigma = 1.4826 * Median(magnitude);
+    const double tau =
+        std::max(options.residual_ratio * sigma, options.min_residual * L);
+    result.residual_threshold = tau;
+    std::vector<int> off;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (std::abs(r[i]) > tau) off.push_back(static_cast<int>(i));
+    }
+    // 2. Isolated among the off-surface points.
+    Eigen::Matrix3Xd off_points(3, static_cast<Eigen::Index>(off.size()));
+    for (std::size_t k = 0; k < off.size(); ++k) {
+      off_points.col(static_cast<Eigen::Index>(k)) = points_C.col(off[k]);
+    }
+    const std::vector<int> sizes =
+        radius > 0 ? GroupSizes(off_points, radius, options.min_neighbours)
+                   : std::vector<int>(off.size(), 0);
+    std::vector<bool> mask(static_cast<std::size_t>(n), false);
+    std::vector<int> indices;
+    for (std::size_t k = 0; k < off.size(); ++k) {
+      if (sizes[k] < options.min_group_points) {
+        mask[static_cast<std::size_t>(off[k])] = true;
+        indices.push_back(off[k]);
+      }
+    }
+    const bool same = mask == result.mask;
+    result.mask = std::move(mask);
+    result.indices = std::move(indices);
+    if (same || static_cast<Eigen::Index>(result.indices.size()) > n - 20) {
+      break;
+    }
+    kept.resize(3, n - static_cast<Eigen::Index>(result.indices.size()));
+    for (Eigen::Index i = 0, k = 0; i < n; ++i) {
+      if (!result.mask[static_cast<std::size_t>(i)]) kept.col(k++) = points_C.col(i);
     }
   }
   result.count = static_cast<int>(result.indices.size());
-  return finish("off the surface by more than " + Format(tau) +
+  return finish("off the surface by more than " +
+                Format(result.residual_threshold) +
                 " m and isolated (in a group of fewer than " +
                 std::to_string(options.min_group_points) + " within " +
                 Format(radius) + " m)");

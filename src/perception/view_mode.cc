@@ -5,7 +5,8 @@
 #include <cstdint>
 #include <sstream>
 #include <stdexcept>
-#include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -119,28 +120,34 @@ ViewDecision DecideViewMode(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
       std::max(size.prod(), 1e-12 * std::max(1e-300, size.squaredNorm()));
   double h = std::sqrt(area / cells);
   if (!(h > 0)) h = std::max(size.maxCoeff(), 1e-12);
-  std::unordered_map<std::uint64_t, double> nearest;  // cell -> min range
-  std::vector<std::uint64_t> keys(static_cast<std::size_t>(n));
+  std::vector<std::pair<std::uint64_t, double>> keyed(
+      static_cast<std::size_t>(n));  // (cell, range)
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector2d c = ((uv.col(i) - lo) / h).array().floor();
     const std::uint64_t key =
         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[0])) << 32) |
         static_cast<std::uint32_t>(c[1]);
-    keys[static_cast<std::size_t>(i)] = key;
-    const auto [it, inserted] = nearest.emplace(key, range[i]);
-    if (!inserted) it->second = std::min(it->second, range[i]);
+    keyed[static_cast<std::size_t>(i)] = {key, range[i]};
   }
+  std::sort(keyed.begin(), keyed.end());
   const PrincipalAxes pa = ComputePrincipalAxes(points_C);
   const double smallest_extent = 2.0 * pa.box_half_extents.minCoeff();
-  // The cell's width at the cloud's distance: within one cell a sloped
-  // surface spans up to about this much range.
+  // The cell's width at the cloud's distance: a surface sloped at 63
+  // degrees spans twice this much range within one cell.
   const double cell_width = h * distance;
-  decision.margin =
-      std::max(options.occlusion_margin_ratio * smallest_extent, cell_width);
+  decision.margin = std::max(options.occlusion_margin_ratio * smallest_extent,
+                             2.0 * cell_width);
+  // In each cell, the points beyond the first gap in range wider than the
+  // margin are behind a surface in front of them.
   Eigen::Index occluded = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    occluded += range[i] > nearest.at(keys[static_cast<std::size_t>(i)]) +
-                               decision.margin;
+  for (std::size_t i = 0; i < keyed.size();) {
+    std::size_t j = i + 1;
+    bool behind = false;
+    for (; j < keyed.size() && keyed[j].first == keyed[i].first; ++j) {
+      behind = behind || keyed[j].second - keyed[j - 1].second > decision.margin;
+      occluded += behind;
+    }
+    i = j;
   }
   decision.occluded_fraction = double(occluded) / n;
   const bool full = decision.occluded_fraction >= options.full_view_fraction;

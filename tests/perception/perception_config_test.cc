@@ -92,6 +92,64 @@ TEST(PerceptionConfigTest, ShippedFileEqualsTheDefaults) {
   EXPECT_EQ(f.size_weight, g.size_weight);
   EXPECT_EQ(f.tighten_evaluations, g.tighten_evaluations);
   EXPECT_EQ(e.partial_view_size_weight, h.partial_view_size_weight);
+  EXPECT_EQ(file.clustering.enclose_small, d.clustering.enclose_small);
+  EXPECT_EQ(file.clustering.noise_points, d.clustering.noise_points);
+  EXPECT_EQ(file.clustering.noise_extent, d.clustering.noise_extent);
+  EXPECT_EQ(file.fit.detect_full_view, d.fit.detect_full_view);
+  const ObjectOutlierOptions& o = file.fit.outliers;
+  const ObjectOutlierOptions& p = d.fit.outliers;
+  EXPECT_FALSE(o.enabled);
+  EXPECT_EQ(o.enabled, p.enabled);
+  EXPECT_EQ(o.residual_ratio, p.residual_ratio);
+  EXPECT_EQ(o.min_residual, p.min_residual);
+  EXPECT_EQ(o.link_ratio, p.link_ratio);
+  EXPECT_EQ(o.min_neighbours, p.min_neighbours);
+  EXPECT_EQ(o.min_group_points, p.min_group_points);
+  EXPECT_EQ(o.min_points, p.min_points);
+}
+
+TEST(PerceptionConfigTest, ReadsTheSingleObjectFields) {
+  const PerceptionConfig c = ParsePerceptionConfig(R"(
+clustering:
+  small: {enclose: false, noise_points: 3, noise_extent: 0.01}
+fit:
+  partial_view: {detect_full_view: false}
+  outliers: {enabled: true, residual_ratio: 5, min_residual: 0.05,
+             link_ratio: 2, min_neighbours: 3, min_group_points: 7,
+             min_points: 30}
+)",
+                                                   "p.yaml");
+  EXPECT_FALSE(c.clustering.enclose_small);
+  EXPECT_EQ(c.clustering.noise_points, 3);
+  EXPECT_EQ(c.clustering.noise_extent, 0.01);
+  EXPECT_FALSE(c.fit.detect_full_view);
+  EXPECT_TRUE(c.fit.outliers.enabled);
+  EXPECT_EQ(c.fit.outliers.residual_ratio, 5.0);
+  EXPECT_EQ(c.fit.outliers.min_residual, 0.05);
+  EXPECT_EQ(c.fit.outliers.link_ratio, 2.0);
+  EXPECT_EQ(c.fit.outliers.min_neighbours, 3);
+  EXPECT_EQ(c.fit.outliers.min_group_points, 7);
+  EXPECT_EQ(c.fit.outliers.min_points, 30);
+  const auto fails = [](const std::string& text) {
+    try {
+      ParsePerceptionConfig(text, "p.yaml");
+    } catch (const YamlError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(fails("clustering: {small: {noise_points: 0}}"),
+              ::testing::HasSubstr("clustering.small.noise_points"));
+  EXPECT_THAT(fails("clustering: {small: {noise_extent: -1}}"),
+              ::testing::HasSubstr("clustering.small.noise_extent"));
+  EXPECT_THAT(fails("clustering: {small: {typo: 1}}"),
+              ::testing::HasSubstr("typo"));
+  EXPECT_THAT(fails("fit: {outliers: {link_ratio: 0}}"),
+              ::testing::HasSubstr("fit.outliers.link_ratio"));
+  EXPECT_THAT(fails("fit: {outliers: {min_residual: .nan}}"),
+              ::testing::HasSubstr("fit.outliers.min_residual"));
+  EXPECT_THAT(fails("fit: {partial_view: {detect_full_view: 3}}"),
+              ::testing::HasSubstr("fit.partial_view.detect_full_view"));
 }
 
 TEST(PerceptionConfigTest, ReadsEveryField) {
@@ -264,7 +322,7 @@ TEST(PerceptionConfigTest, ErrorsNameTheFileAndTheField) {
   EXPECT_EQ(ErrorOf("fit: {partial_view: {mirror: true}}"),
             "p.yaml: fit.partial_view.mirror: unknown key (expected one of: "
             "enabled, min_depth_ratio, extend_to_support_plane, "
-            "size_weight)");
+            "size_weight, detect_full_view)");
   EXPECT_EQ(ErrorOf("fit: {superquadric: {noise_margin: 0.1}}"),
             "p.yaml: fit.superquadric.noise_margin: unknown key (expected "
             "one of: max_iterations, function_tolerance, "

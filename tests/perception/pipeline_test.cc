@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <numeric>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -20,6 +22,7 @@
 #include "dsavoid/io/pcd_reader.h"
 #include "dsavoid/io/pcd_writer.h"
 #include "synthetic_scene.h"
+#include "synthetic_shapes.h"
 
 namespace dsavoid {
 namespace {
@@ -51,7 +54,7 @@ void ExpectConsistent(const PerceptionResult& r) {
           << "object " << k << " point " << i;
     }
     EXPECT_GT(object.envelope.volume, 0.0);
-    clustered += static_cast<int>(object.points_C.cols());
+    clustered += static_cast<int>(object.points_C.cols()) + object.outliers.count;
   }
   EXPECT_EQ(clustered, r.counts.clustered_points);
   ASSERT_EQ(r.labels.size(),
@@ -70,10 +73,16 @@ void ExpectConsistent(const PerceptionResult& r) {
   EXPECT_GT(t.total_ms, 0.0);
   EXPECT_NEAR(t.segment_ms, t.plane_ms + t.cluster_ms, 1e-9);
   EXPECT_GE(t.total_ms, t.filter_ms + t.segment_ms + t.fit_ms - 1e-6);
-  // The obstacles: table first, then the objects.
+  // The obstacles: table first, then the objects, then the enclosed small
+  // clusters.
   const std::vector<Obstacle<Eigen::Dynamic>> obstacles = r.Obstacles();
-  ASSERT_EQ(obstacles.size(), r.objects.size() + (r.plane ? 1 : 0));
+  ASSERT_EQ(obstacles.size(), r.objects.size() + (r.plane ? 1 : 0) +
+                                  r.counts.small_enclosed);
   if (r.plane) EXPECT_EQ(obstacles.front().name(), "table");
+  ASSERT_EQ(r.small_clusters.size(),
+            static_cast<std::size_t>(r.clustering.small_clusters));
+  EXPECT_EQ(r.counts.small_enclosed + r.counts.small_noise,
+            r.clustering.small_clusters);
 }
 
 // The scene goes through a PCD file (binary, as written by our writer and
@@ -151,6 +160,132 @@ TEST(PipelineTest, SingleObjectWithoutPlane) {
   EXPECT_EQ(r.counts.plane_inliers, 0);
 }
 
+// An ellipsoid sampled all around (a merged scan), its PCD VIEWPOINT the
+// default origin 1 m away: a full view, fitted without mirroring. Before
+// the view decision it was completed as a single view and came out with
+// eps (0.91, 0.83) and 3.5 times its volume. The plane search is off: with
+// it, the flattish back of this ellipsoid (750 points within 1 cm of a
+// plane, nothing behind it) passes as a support, a wall the object stands
+// against, and only the front is left (`fit --single` has no plane).
+TEST(PipelineTest, CloudAllAroundAnObjectIsNotCompleted) {
+  std::mt19937 rng(1111);
+  testing::ClusterSpec spec;
+  spec.shape.kind = testing::TrueShape::kSuperquadric;
+  spec.shape.half = Eigen::Vector3d(0.05, 0.06, 0.07);
+  spec.num_points = 3000;
+  const testing::Cluster c = testing::MakeCluster(
+      spec, Eigen::Vector3d(0.1, 0.0, 1.0), testing::RandomRotation3(&rng),
+      &rng);
+  PointCloud cloud;
+  cloud.points = c.points_C;
+  PerceptionConfig config;
+  config.filter.voxel_size = 0.0;
+  config.plane.enabled = false;
+  const PerceptionResult r = RunPerception(ThroughPcd(cloud), config);
+  ExpectConsistent(r);
+  ASSERT_EQ(r.objects.size(), 1u);
+  const PerceivedObject& o = r.objects[0];
+  EXPECT_EQ(o.view.mode, ViewMode::kFullView) << o.view.reason;
+  EXPECT_EQ(o.envelope.num_virtual_points, 0);
+  ASSERT_TRUE(o.envelope.superquadric.has_value()) << o.envelope.fallback_reason;
+  EXPECT_NEAR(o.envelope.superquadric->eps1(), 1.0, 0.05);
+  EXPECT_NEAR(o.envelope.superquadric->eps2(), 1.0, 0.05);
+  EXPECT_LT(o.envelope.volume / spec.shape.Volume(), 1.3);
+  // Disabling the detection gives the old completion.
+  config.fit.detect_full_view = false;
+  const PerceptionResult old = RunPerception(ThroughPcd(cloud), config);
+  ASSERT_EQ(old.objects.size(), 1u);
+  EXPECT_EQ(old.objects[0].view.mode, ViewMode::kSingleView);
+  EXPECT_GT(old.objects[0].envelope.num_virtual_points, 0);
+  EXPECT_GT(old.objects[0].envelope.volume / spec.shape.Volume(), 2.0);
+}
+
+// Clusters below min_points: reported; a sparse object gets a small
+// enclosing ellipsoid, a speck of noise does not.
+TEST(PipelineTest, SmallClustersAreReportedAndEnclosedUnlessNoise) {
+  std::mt19937 rng(1113);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  PointCloud cloud;
+  cloud.points.resize(3, 64 + 3);
+  // A sparse 6 cm object of 64 points (below min_points = 100).
+  for (int i = 0; i < 64; ++i) {
+    cloud.points.col(i) = Eigen::Vector3d(0.3, 0.0, 1.0) +
+                          0.03 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+  }
+  // A speck: 3 points within 1 cm, far from it.
+  for (int i = 64; i < 67; ++i) {
+    cloud.points.col(i) = Eigen::Vector3d(-0.3, 0.0, 1.0) +
+                          0.005 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+  }
+  PerceptionConfig config;
+  config.filter.voxel_size = 0.0;
+  config.filter.outlier_removal = false;
+  const PerceptionResult r = RunPerception(cloud, config);
+  ExpectConsistent(r);
+  EXPECT_TRUE(r.objects.empty());
+  ASSERT_EQ(r.small_clusters.size(), 2u);
+  EXPECT_EQ(r.counts.small_enclosed, 1);
+  EXPECT_EQ(r.counts.small_noise, 1);
+  for (const SmallCluster& s : r.small_clusters) {
+    if (s.num_points == 64) {
+      EXPECT_FALSE(s.noise);
+      EXPECT_GT(s.extent.maxCoeff(), 0.05);
+      ASSERT_TRUE(s.envelope.has_value());
+      ASSERT_TRUE(s.obstacle.has_value());
+      EXPECT_EQ(s.envelope->coverage, 1.0);
+      for (Eigen::Index i = 0; i < s.points_C.cols(); ++i) {
+        EXPECT_LE(s.obstacle->Gamma(Vec<Eigen::Dynamic>(s.points_C.col(i))),
+                  1.0);
+      }
+    } else {
+      EXPECT_EQ(s.num_points, 3);
+      EXPECT_TRUE(s.noise);
+      EXPECT_FALSE(s.envelope.has_value());
+      EXPECT_LT(s.extent.maxCoeff(), 0.02);
+    }
+  }
+  ASSERT_EQ(r.Obstacles().size(), 1u);
+  EXPECT_THAT(r.Obstacles()[0].name(), ::testing::StartsWith("small"));
+  // Without enclosing they are still reported.
+  config.clustering.enclose_small = false;
+  const PerceptionResult reported = RunPerception(cloud, config);
+  EXPECT_EQ(reported.small_clusters.size(), 2u);
+  EXPECT_TRUE(reported.Obstacles().empty());
+}
+
+// Scene-mode outliers (off by default): on, a cluster's isolated
+// off-surface points are left out and labelled unassigned.
+TEST(PipelineTest, ObjectOutliersInSceneModeWhenEnabled) {
+  std::mt19937 rng(1115);
+  testing::ClusterSpec spec;
+  spec.shape.kind = testing::TrueShape::kSuperquadric;
+  spec.shape.half = Eigen::Vector3d(0.08, 0.06, 0.07);
+  spec.num_points = 2500;
+  spec.outlier_fraction = 0.1;
+  const testing::Cluster c = testing::MakeCluster(
+      spec, Eigen::Vector3d(0.0, 0.1, 1.0), testing::RandomRotation3(&rng),
+      &rng);
+  PointCloud cloud;
+  cloud.points = c.points_C;
+  PerceptionConfig config;
+  config.filter.voxel_size = 0.0;
+  config.filter.outlier_removal = false;
+  const PerceptionResult off = RunPerception(cloud, config);
+  ASSERT_EQ(off.objects.size(), 1u);
+  EXPECT_EQ(off.objects[0].outliers.count, 0);
+  EXPECT_EQ(off.objects[0].outliers.rule, "disabled");
+  config.fit.outliers.enabled = true;
+  const PerceptionResult on = RunPerception(cloud, config);
+  ExpectConsistent(on);
+  ASSERT_EQ(on.objects.size(), 1u);
+  const PerceivedObject& o = on.objects[0];
+  EXPECT_GT(o.outliers.count, c.num_outliers / 3);
+  EXPECT_EQ(on.counts.object_outliers, o.outliers.count);
+  EXPECT_EQ(o.points_C.cols() + o.outliers.count,
+            on.counts.clustered_points);
+  EXPECT_LT(o.envelope.volume, off.objects[0].envelope.volume);
+}
+
 TEST(PipelineTest, EmptyCloud) {
   PointCloud cloud;
   cloud.points.resize(3, 0);
@@ -216,6 +351,7 @@ TEST(PipelineRealScanTest, TableSceneGivesTheTableAndTheMug) {
     if (GammaAt(object, foot + 0.05 * up) < 1.0) mug = &object;
   }
   ASSERT_NE(mug, nullptr) << "no envelope around the mug";
+  EXPECT_EQ(mug->view.mode, ViewMode::kSingleView) << mug->view.reason;
   double top = 0.0;
   for (Eigen::Index i = 0; i < mug->points_C.cols(); ++i) {
     top = std::max(top, plane.Height(mug->points_C.col(i)));
@@ -240,6 +376,8 @@ TEST(PipelineRealScanTest, MilkCartonGivesOneBoxLikeEnvelope) {
   EXPECT_FALSE(r.plane.has_value());
   ASSERT_EQ(r.objects.size(), 1u);
   const PerceivedObject& carton = r.objects[0];
+  EXPECT_EQ(carton.view.mode, ViewMode::kSingleView) << carton.view.reason;
+  std::printf("[ view ] milk: %s\n", carton.view.reason.c_str());
   EXPECT_EQ(carton.envelope.type, EnvelopeType::kSuperquadric)
       << carton.envelope.fallback_reason;
   if (carton.envelope.type == EnvelopeType::kSuperquadric) {

@@ -22,6 +22,10 @@ struct ClusteringResult {
   /// points.
   int small_clusters = 0;
   int small_points = 0;
+  /// Point indices of each small component (ascending within one), in
+  /// PCL's order: the pipeline reports them and encloses those that are not
+  /// noise.
+  std::vector<std::vector<int>> small_components;
   /// Components dropped for having more than max_points points.
   int large_clusters = 0;
   int large_points = 0;

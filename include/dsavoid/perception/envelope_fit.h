@@ -200,4 +200,18 @@ struct EnvelopeResult {
 EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                            const EnvelopeOptions& options = {});
 
+/// A small enclosing envelope for a cluster too small to fit (issue 11: no
+/// object vanishes): the ellipsoid (superquadric e1 = e2 = 1) on the
+/// principal axes of `points_C` with semi-axes the half extents of their
+/// principal-axes box (at least `min_thickness`), scaled by the exact
+/// enclosing factor of EncloseSuperquadric so that every point lies at
+/// least `noise_margin` inside it along the ray from its centre. Type
+/// superquadric, coverage 1.0, hull_volume and volume_ratio 0 (no hull);
+/// fit.message says "enclosing ellipsoid of a small cluster". Never prints.
+/// @throws std::invalid_argument if there are no points, a point is not
+///   finite, noise_margin < 0 or min_thickness <= 0 (or not finite).
+EnvelopeResult EnclosingEllipsoid(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C, double noise_margin,
+    double min_thickness);
+
 }  // namespace dsavoid

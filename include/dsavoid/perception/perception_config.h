@@ -31,7 +31,8 @@
 ///   envelope: {thickness: 0.04, in_plane_power: 3, across_power: 2,
 ///              margin: 0.005}
 /// clustering: {tolerance: 0.02, min_points: 100, max_points: 200000,
-///              max_clusters: 50}
+///              max_clusters: 50,
+///              small: {enclose: true, noise_points: 10, noise_extent: 0.05}}
 /// fit:
 ///   noise_margin: 0.002        # m
 ///   max_volume_ratio: 1.6
@@ -41,7 +42,10 @@
 ///   min_points: 20
 ///   polytope_smoothing: 0.05
 ///   partial_view: {enabled: true, min_depth_ratio: 1.0,
-///                  extend_to_support_plane: true}
+///                  extend_to_support_plane: true, detect_full_view: true}
+///   outliers: {enabled: false, residual_ratio: 4, min_residual: 0.03,
+///              link_ratio: 3, min_neighbours: 4, min_group_points: 10,
+///              min_points: 50}
 ///   hull: {merge_angle_deg: 5, max_planes: 100}
 ///   superquadric: {max_iterations: 100, function_tolerance: 1e-5,
 ///                  parameter_tolerance: 1e-5, max_fit_points: 256,
@@ -57,6 +61,8 @@
 
 #include "dsavoid/io/yaml_error.h"
 #include "dsavoid/perception/envelope_fit.h"
+#include "dsavoid/perception/single_object.h"
+#include "dsavoid/perception/view_mode.h"
 
 namespace dsavoid {
 
@@ -162,6 +168,18 @@ struct ClusteringConfig {
   /// Only the largest this many clusters are fitted (>= 1); the rest are
   /// dropped (counted).
   int max_clusters = 50;
+  /// Clusters below min_points are reported (PerceptionResult::
+  /// small_clusters: points, extent) and, if `enclose_small`, each gets a
+  /// small enclosing ellipsoid (EnclosingEllipsoid) unless it is noise:
+  /// fewer than `noise_points` points (>= 1) AND an extent (the largest
+  /// side of its principal-axes box) below `noise_extent` (metres, >= 0).
+  /// So no object vanishes for being sampled sparsely, while isolated
+  /// outlier points and specks stay dropped. A chain of k isolated points
+  /// spans up to (k - 1) tolerances: 3 of the 5 % outliers of the
+  /// synthetic table scene spanned 2.6 cm, hence 5 cm.
+  bool enclose_small = true;
+  int noise_points = 10;
+  double noise_extent = 0.05;
 
   /// As FilterConfig::IsValid (fields `clustering.*`).
   bool IsValid(std::string* why) const;
@@ -184,6 +202,25 @@ struct FitConfig {
   /// the sensor); extend_to_support_plane only applies when a plane was
   /// found.
   EnvelopeOptions envelope = DefaultEnvelopeOptions();
+  /// With envelope.partial_view enabled, decide per cluster whether it was
+  /// seen from the viewpoint or all around (DecideViewMode, view_mode.h)
+  /// and complete only single views. True single views are completed as
+  /// before; a cluster sampled all around (a merged scan) is not mirrored.
+  bool detect_full_view = true;
+  ViewModeOptions view_mode;
+  /// Per-cluster outliers (FindObjectOutliers, single_object.h): off by
+  /// default in scene mode (the filter's statistical outlier removal runs
+  /// first, and scene results stay as they were); on in `fit --single`.
+  /// When on, a cluster's outliers are left out of its envelope and
+  /// labelled unassigned.
+  ObjectOutlierOptions outliers = SceneOutlierOptions();
+
+  /// The defaults of `outliers`: disabled.
+  static ObjectOutlierOptions SceneOutlierOptions() {
+    ObjectOutlierOptions options;
+    options.enabled = false;
+    return options;
+  }
 
   /// As FilterConfig::IsValid (fields `fit.*`).
   bool IsValid(std::string* why) const;

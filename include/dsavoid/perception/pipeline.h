@@ -34,6 +34,8 @@
 #include "dsavoid/perception/envelope_fit.h"
 #include "dsavoid/perception/perception_config.h"
 #include "dsavoid/perception/plane_segmentation.h"
+#include "dsavoid/perception/single_object.h"
+#include "dsavoid/perception/view_mode.h"
 
 namespace dsavoid {
 
@@ -45,8 +47,16 @@ struct PerceivedObject {
   /// supplies its own with AssignObjectIds; PerceptionResult::labels and
   /// the obstacle name `object<id>` always follow this id.
   int id = 0;
-  /// The cluster's points p_C (3 x n).
+  /// The cluster's points p_C (3 x n) that the envelope contains: all of
+  /// them, or those left once `outliers` are taken out.
   Eigen::Matrix3Xd points_C;
+  /// Single view (completed behind its visible side) or full view, and
+  /// why: DecideViewMode when fit.detect_full_view and single-view
+  /// completion are on; otherwise the configured mode.
+  ViewDecision view;
+  /// The cluster's outliers left out of its envelope (fit.outliers; by
+  /// default disabled: count 0).
+  ObjectOutliers outliers;
   /// The envelope fit of the cluster: type, pose of the envelope frame E
   /// in C (x_C = center_C + R_CE x_E), shape, coverage, volumes, the
   /// superquadric fit (status, iterations), the hull, the fallback reason
@@ -54,6 +64,25 @@ struct PerceivedObject {
   EnvelopeResult envelope;
   /// The envelope as an obstacle (shape in E, pose in C), named
   /// `object<id>`.
+  std::optional<Obstacle<Eigen::Dynamic>> obstacle;
+};
+
+/// A cluster dropped for having fewer than clustering.min_points points:
+/// reported, and enclosed by a small ellipsoid unless it is noise (the rule
+/// at ClusteringConfig::noise_points), so that no object vanishes.
+struct SmallCluster {
+  Eigen::Matrix3Xd points_C;
+  int num_points = 0;
+  /// Centre and full side lengths of the points' principal-axes box, m.
+  Eigen::Vector3d center_C = Eigen::Vector3d::Zero();
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();
+  /// Classified as noise: no envelope.
+  bool noise = false;
+  /// EnclosingEllipsoid of the points (unless noise or
+  /// clustering.enclose_small is false).
+  std::optional<EnvelopeResult> envelope;
+  /// The envelope as an obstacle named `small<k>` (k: its index in
+  /// PerceptionResult::small_clusters).
   std::optional<Obstacle<Eigen::Dynamic>> obstacle;
 };
 
@@ -69,7 +98,11 @@ struct PerceptionCounts {
   FilterCounts filter;       ///< After each filter.
   int plane_inliers = 0;     ///< 0 without a plane.
   int object_points = 0;     ///< Points left for clustering.
-  int clustered_points = 0;  ///< Points in kept clusters.
+  /// Points in kept clusters (their object outliers included).
+  int clustered_points = 0;
+  int object_outliers = 0;   ///< Left out of kept clusters (fit.outliers).
+  int small_enclosed = 0;    ///< Small clusters with an envelope.
+  int small_noise = 0;       ///< Small clusters classified as noise.
 };
 
 /// Wall time of each stage, ms.
@@ -108,6 +141,8 @@ struct PerceptionResult {
   std::optional<PerceivedPlane> plane;
   /// One per kept cluster, in order of decreasing cluster size.
   std::vector<PerceivedObject> objects;
+  /// Every cluster dropped for being below clustering.min_points.
+  std::vector<SmallCluster> small_clusters;
   /// The filtered cloud p_C (3 x m) and, per point, its object id, or
   /// kLabelPlane, or kLabelUnassigned (dropped region or cluster).
   Eigen::Matrix3Xd filtered_points_C;
@@ -117,7 +152,8 @@ struct PerceptionResult {
   PerceptionTiming timing;
 
   /// The obstacles, in scene-file order: the plane's envelope first (named
-  /// "table"), then every object with an envelope ("object<id>").
+  /// "table"), then every object with an envelope ("object<id>"), then
+  /// every enclosed small cluster ("small<k>").
   std::vector<Obstacle<Eigen::Dynamic>> Obstacles() const;
 };
 

@@ -39,6 +39,13 @@ namespace dsavoid {
 /// envelope). With fewer than `min_points` points, or when the robust fit
 /// fails, nothing is removed (and the reason says so).
 struct ObjectOutlierOptions {
+  /// The defaults of `fit`: FitSuperquadric's with try_all_axes.
+  static SuperquadricFitOptions RobustFitOptions() {
+    SuperquadricFitOptions fit;
+    fit.try_all_axes = true;
+    return fit;
+  }
+
   bool enabled = true;
   double residual_ratio = 4.0;  ///< > 0.
   double min_residual = 0.03;   ///< Fraction of L, >= 0.
@@ -46,8 +53,12 @@ struct ObjectOutlierOptions {
   int min_neighbours = 4;       ///< >= 1.
   int min_group_points = 10;    ///< >= 1.
   int min_points = 50;          ///< >= 1.
-  /// The robust fit (its noise margin does not matter here).
-  SuperquadricFitOptions fit;
+  /// The robust fit (its noise margin does not matter here). Every
+  /// principal axis is tried as the z axis (try_all_axes): with outliers
+  /// the short probes pick the wrong one for some shapes (measured: a
+  /// parametric e = (1.5, 0.6) cloud with 20 % outliers lost 18 of its
+  /// points and got a polytope 1.56 times its volume; 1.21 with all axes).
+  SuperquadricFitOptions fit = RobustFitOptions();
 
   /// True if usable; otherwise `why` (if non-null) says which field.
   bool IsValid(std::string* why) const;
