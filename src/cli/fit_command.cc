@@ -28,6 +28,7 @@
 #include "dsavoid/io/point_cloud.h"
 #include "dsavoid/perception/perception_config.h"
 #include "dsavoid/perception/pipeline.h"
+#include "dsavoid/perception/single_object.h"
 #include "dsavoid/plot/fit_figure.h"
 #include "dsavoid/plot/image.h"
 
@@ -50,6 +51,10 @@ struct FitOptions {
   std::string shard;
   int jobs = 1;
   bool mesh_ascii = false;
+  // --single: the cloud is one object (FitSingleObject).
+  bool single = false;
+  std::string view = "auto";
+  bool keep_outliers = false;
 };
 
 // Where one input's outputs go (empty: not written; out empty in single
@@ -222,7 +227,49 @@ Json ObjectJson(const PerceivedObject& o) {
   object["fit_status"] = ToString(e.fit.status);
   object["fallback_reason"] =
       e.fallback_reason.empty() ? Json(nullptr) : Json(e.fallback_reason);
+  object["view"] = {{"mode", ToString(o.view.mode)},
+                    {"reason", o.view.reason},
+                    {"occluded_fraction", o.view.occluded_fraction},
+                    {"viewpoint_inside", o.view.viewpoint_inside}};
+  object["outliers"] = {{"count", o.outliers.count},
+                        {"rule", o.outliers.rule}};
   return object;
+}
+
+// The clusters dropped for their size: the enclosed ones one by one, the
+// noise in totals.
+Json SmallClustersJson(const PerceptionResult& r) {
+  Json enclosed = Json::array();
+  int noise_points = 0;
+  double noise_extent = 0.0;
+  for (std::size_t k = 0; k < r.small_clusters.size(); ++k) {
+    const SmallCluster& s = r.small_clusters[k];
+    if (s.noise) {
+      noise_points += s.num_points;
+      noise_extent = std::max(noise_extent, s.extent.maxCoeff());
+      continue;
+    }
+    Json cluster;
+    cluster["index"] = k;
+    cluster["points"] = s.num_points;
+    cluster["center"] = Numbers(s.center_C);
+    cluster["extent"] = Numbers(s.extent);
+    cluster["envelope"] = s.obstacle ? Json("superquadric") : Json(nullptr);
+    if (s.envelope) {
+      cluster["axes"] = Numbers(s.envelope->Axes());
+      cluster["orientation"] = Quaternion(s.envelope->R_CE);
+      cluster["ellipsoid_center"] = Numbers(s.envelope->center_C);
+      cluster["volume"] = s.envelope->volume;
+    }
+    cluster["name"] = s.obstacle ? Json(s.obstacle->name()) : Json(nullptr);
+    enclosed.push_back(cluster);
+  }
+  return {{"count", r.small_clusters.size()},
+          {"enclosed", r.counts.small_enclosed},
+          {"noise", r.counts.small_noise},
+          {"noise_points", noise_points},
+          {"noise_largest_extent", noise_extent},
+          {"clusters", enclosed}};
 }
 
 Json ReportJson(const std::string& input, const std::string& config_path,
@@ -258,7 +305,11 @@ Json ReportJson(const std::string& input, const std::string& config_path,
       {"components", r.clustering.num_components},
       {"small_clusters", r.clustering.small_clusters},
       {"large_clusters", r.clustering.large_clusters},
-      {"extra_clusters", r.clustering.extra_clusters}};
+      {"extra_clusters", r.clustering.extra_clusters},
+      {"object_outliers", r.counts.object_outliers},
+      {"small_enclosed", r.counts.small_enclosed},
+      {"small_noise", r.counts.small_noise}};
+  report["small_clusters"] = SmallClustersJson(r);
   return report;
 }
 
@@ -327,15 +378,95 @@ void CommitOutputs(
   for (const std::unique_ptr<AtomicFile>& file : pending) file->Commit();
 }
 
+// --single: the cloud is one object. What FitSingleObject found, in the
+// form of a scene result (one object, no plane, no clusters) for the
+// outputs, with the extras of the report (`single`).
+struct SingleRun {
+  PerceptionResult result;
+  Json report;
+};
+
+SingleRun RunSingle(const std::string& input, const PointCloud& cloud,
+                    const PerceptionConfig& config,
+                    const FitOptions& options) {
+  if (cloud.size() == 0) throw std::runtime_error(input + ": no points");
+  SingleObjectOptions single;
+  single.viewpoint_C = cloud.viewpoint_origin;
+  single.view = options.view == "single" ? ViewModeChoice::kSingle
+                : options.view == "full" ? ViewModeChoice::kFull
+                                         : ViewModeChoice::kAuto;
+  single.view_mode = config.fit.view_mode;
+  single.outliers = config.fit.outliers;
+  single.outliers.enabled = !options.keep_outliers;
+  single.envelope = config.fit.envelope;
+  SingleObjectResult fitted = FitSingleObject(cloud.points, single);
+
+  SingleRun run;
+  PerceptionResult& r = run.result;
+  r.plane_status = PlaneStatus::kDisabled;
+  r.plane_message = "--single: no plane";
+  r.filtered_points_C = cloud.points;
+  r.labels.assign(static_cast<std::size_t>(cloud.size()), 0);
+  for (int i : fitted.outliers.indices) r.labels[i] = kLabelUnassigned;
+  r.counts.input = static_cast<int>(cloud.size());
+  r.counts.object_points = r.counts.input;
+  r.counts.clustered_points = r.counts.input;
+  r.counts.object_outliers = fitted.outliers.count;
+  r.timing.fit_ms = fitted.timing.total_ms;
+  r.timing.total_ms = fitted.timing.total_ms;
+  PerceivedObject object;
+  object.id = 0;
+  object.points_C.resize(3, fitted.num_kept);
+  for (Eigen::Index i = 0, k = 0; i < cloud.points.cols(); ++i) {
+    if (r.labels[static_cast<std::size_t>(i)] == 0) {
+      object.points_C.col(k++) = cloud.points.col(i);
+    }
+  }
+  Obstacle<Eigen::Dynamic> obstacle =
+      ConvertObstacle<Eigen::Dynamic>(fitted.envelope.MakeObstacle());
+  obstacle.set_name("object0");
+  object.obstacle = std::move(obstacle);
+  object.envelope = std::move(fitted.envelope);
+  object.view = fitted.view;
+  object.outliers = fitted.outliers;
+  r.objects.push_back(std::move(object));
+
+  Json& report = run.report;
+  report["viewpoint"] = Numbers(single.viewpoint_C);
+  report["view"] = {{"mode", ToString(fitted.view.mode)},
+                    {"choice", options.view},
+                    {"reason", fitted.view.reason},
+                    {"occluded_fraction", fitted.view.occluded_fraction},
+                    {"occlusion_margin", fitted.view.margin},
+                    {"viewpoint_inside", fitted.view.viewpoint_inside}};
+  report["outliers"] = {
+      {"enabled", single.outliers.enabled},
+      {"count", fitted.outliers.count},
+      {"rule", fitted.outliers.rule},
+      {"residual_threshold", fitted.outliers.residual_threshold},
+      {"link_radius", fitted.outliers.link_radius},
+      {"indices", fitted.outliers.indices}};
+  report["points_kept"] = fitted.num_kept;
+  report["timing_ms"] = {{"outliers", fitted.timing.outliers_ms},
+                         {"view", fitted.timing.view_ms},
+                         {"fit", fitted.timing.fit_ms},
+                         {"total", fitted.timing.total_ms}};
+  return run;
+}
+
 // Processes one input; throws on any failure (nothing written then).
 Outcome ProcessInput(const std::string& input, const OutputSet& outputs,
                      const PerceptionConfig& config,
-                     const std::string& config_path, bool stdout_obstacles,
-                     bool mesh_ascii) {
+                     const FitOptions& options, bool stdout_obstacles) {
+  const std::string& config_path = options.config_path;
+  const bool mesh_ascii = options.mesh_ascii;
   const Timer timer;
   const PointCloud cloud = ReadPointCloud(input);
   const double load_ms = timer.ElapsedMs();
-  const PerceptionResult result = RunPerception(cloud, config);
+  std::optional<SingleRun> single;
+  if (options.single) single = RunSingle(input, cloud, config, options);
+  const PerceptionResult result =
+      single ? std::move(single->result) : RunPerception(cloud, config);
   if (result.status != PerceptionStatus::kOk) {
     throw std::runtime_error(input + ": " + result.message);
   }
@@ -368,9 +499,16 @@ Outcome ProcessInput(const std::string& input, const OutputSet& outputs,
     files.emplace_back(outputs.plot, std::string(png.begin(), png.end()));
   }
   if (!outputs.report.empty()) {
-    files.emplace_back(
-        outputs.report,
-        ReportJson(input, config_path, cloud, result, load_ms).dump(2) + "\n");
+    Json report = ReportJson(input, config_path, cloud, result, load_ms);
+    report["mode"] = single ? "single" : "scene";
+    if (single) {
+      report["timing_ms"]["filter"] = 0.0;
+      report["timing_ms"]["segment"] = 0.0;
+      single->report["timing_ms"]["load"] = load_ms;
+      single->report["timing_ms"]["total"] = load_ms + result.timing.total_ms;
+      report["single"] = single->report;
+    }
+    files.emplace_back(outputs.report, report.dump(2) + "\n");
   }
   CommitOutputs(files);
   if (stdout_obstacles) WriteOutput("", obstacles_yaml);
@@ -473,8 +611,7 @@ void RunBatch(const FitOptions& options, const std::vector<std::string>& all,
                         Join(options.plot_path, stem + ".png")};
       std::string message;
       try {
-        outcomes[k] = ProcessInput(input, outputs, config, options.config_path,
-                                   false, options.mesh_ascii);
+        outcomes[k] = ProcessInput(input, outputs, config, options, false);
       } catch (const std::exception& e) {
         outcomes[k].input = input;
         outcomes[k].outputs = outputs;
@@ -528,6 +665,17 @@ void RunFit(const FitOptions& options) {
     throw InputError(kCommandLine, "--jobs",
                      "must be >= 1, got " + std::to_string(options.jobs));
   }
+  if (options.view != "auto" && options.view != "single" &&
+      options.view != "full") {
+    throw InputError(kCommandLine, "--view",
+                     "expected auto, single or full, got '" + options.view +
+                         "'");
+  }
+  if (!options.single && (options.view != "auto" || options.keep_outliers)) {
+    throw InputError(kCommandLine,
+                     options.keep_outliers ? "--keep-outliers" : "--view",
+                     "only with --single");
+  }
   const Shard shard =
       options.shard.empty() ? Shard{} : ParseShard(options.shard);
   PerceptionConfig config;
@@ -547,8 +695,8 @@ void RunFit(const FitOptions& options) {
   if (shard.index != 0 && !inputs.empty()) return;  // not this shard's file
   const OutputSet outputs{options.out_path, options.mesh_path,
                           options.report_path, options.plot_path};
-  ProcessInput(inputs.front(), outputs, config, options.config_path,
-               options.out_path.empty(), options.mesh_ascii);
+  ProcessInput(inputs.front(), outputs, config, options,
+               options.out_path.empty());
 }
 
 }  // namespace
@@ -594,6 +742,17 @@ void RegisterFitCommand(CLI::App& app) {
       ->type_name("S.json");
   fit->add_flag("--mesh-ascii", options->mesh_ascii,
                 "Write the PLY as ascii instead of binary");
+  fit->add_flag("--single", options->single,
+                "Each cloud is one object: no filters, no plane, no "
+                "clustering; one envelope containing every point but the "
+                "outliers, completed behind its visible side only if the "
+                "cloud is a single view (docs/perception.md)");
+  fit->add_option("--view", options->view,
+                  "With --single: auto (decided from the cloud, default), "
+                  "single or full")
+      ->type_name("auto|single|full");
+  fit->add_flag("--keep-outliers", options->keep_outliers,
+                "With --single: no outlier removal (every point enclosed)");
   fit->callback([options] { RunFit(*options); });
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -108,48 +109,101 @@ ViewDecision DecideViewMode(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     return decision;
   }
 
-  // Rule 2: occlusion in a grid of viewing directions.
-  const Eigen::Vector2d lo = uv.rowwise().minCoeff();
-  const Eigen::Vector2d hi = uv.rowwise().maxCoeff();
-  const Eigen::Vector2d size = hi - lo;
-  const double cells = std::max(1.0, double(n) / options.points_per_cell);
-  // The occupied cells cover about the silhouette: the area of the
-  // directions' bounding box, or their spread for a (nearly) straight
-  // silhouette.
-  const double area =
-      std::max(size.prod(), 1e-12 * std::max(1e-300, size.squaredNorm()));
-  double h = std::sqrt(area / cells);
-  if (!(h > 0)) h = std::max(size.maxCoeff(), 1e-12);
-  std::vector<std::pair<std::uint64_t, double>> keyed(
-      static_cast<std::size_t>(n));  // (cell, range)
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector2d c = ((uv.col(i) - lo) / h).array().floor();
-    const std::uint64_t key =
-        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[0])) << 32) |
-        static_cast<std::uint32_t>(c[1]);
-    keyed[static_cast<std::size_t>(i)] = {key, range[i]};
+  // Rule 2: occlusion in a grid of viewing directions. The cell size h
+  // (gnomonic units) gives about points_per_cell points per cell.
+  const auto cell_size = [&](const Eigen::Matrix2Xd& dirs) {
+    const Eigen::Vector2d size =
+        dirs.rowwise().maxCoeff() - dirs.rowwise().minCoeff();
+    const double cells =
+        std::max(1.0, double(dirs.cols()) / options.points_per_cell);
+    // The occupied cells cover about the silhouette: the area of the
+    // directions' bounding box, or their spread for a (nearly) straight
+    // silhouette.
+    const double area =
+        std::max(size.prod(), 1e-12 * std::max(1e-300, size.squaredNorm()));
+    const double cell = std::sqrt(area / cells);
+    return cell > 0 ? cell : std::max(size.maxCoeff(), 1e-12);
+  };
+  // Even out the sampling first: one point per cube of the cell's width at
+  // the cloud's distance (the first in index order). Parametric sampling
+  // crowds edges and corners and leaves faces sparse, so that the front
+  // faces of many cells would hold no point at all.
+  {
+    const double voxel = cell_size(uv) * distance;
+    const Eigen::Vector3d corner = points_C.rowwise().minCoeff();
+    std::unordered_set<std::uint64_t> taken;
+    std::vector<Eigen::Index> keep;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d c =
+          ((points_C.col(i) - corner) / voxel).array().floor();
+      const std::uint64_t key =
+          (static_cast<std::uint64_t>(c[0]) & 0x1fffff) |
+          ((static_cast<std::uint64_t>(c[1]) & 0x1fffff) << 21) |
+          ((static_cast<std::uint64_t>(c[2]) & 0x1fffff) << 42);
+      if (taken.insert(key).second) keep.push_back(i);
+    }
+    if (keep.size() >= 4) {
+      Eigen::Matrix2Xd uv_kept(2, static_cast<Eigen::Index>(keep.size()));
+      Eigen::VectorXd range_kept(static_cast<Eigen::Index>(keep.size()));
+      for (std::size_t k = 0; k < keep.size(); ++k) {
+        uv_kept.col(static_cast<Eigen::Index>(k)) = uv.col(keep[k]);
+        range_kept[static_cast<Eigen::Index>(k)] = range[keep[k]];
+      }
+      uv = std::move(uv_kept);
+      range = std::move(range_kept);
+    }
   }
-  std::sort(keyed.begin(), keyed.end());
+  const Eigen::Index m = uv.cols();
+  const Eigen::Vector2d lo = uv.rowwise().minCoeff();
+  const double h = cell_size(uv);
   const PrincipalAxes pa = ComputePrincipalAxes(points_C);
   const double smallest_extent = 2.0 * pa.box_half_extents.minCoeff();
-  // The cell's width at the cloud's distance: a surface sloped at 63
-  // degrees spans twice this much range within one cell.
-  const double cell_width = h * distance;
-  decision.margin = std::max(options.occlusion_margin_ratio * smallest_extent,
-                             2.0 * cell_width);
-  // In each cell, the points beyond the first gap in range wider than the
-  // margin are behind a surface in front of them.
-  Eigen::Index occluded = 0;
-  for (std::size_t i = 0; i < keyed.size();) {
-    std::size_t j = i + 1;
-    bool behind = false;
-    for (; j < keyed.size() && keyed[j].first == keyed[i].first; ++j) {
-      behind = behind || keyed[j].second - keyed[j - 1].second > decision.margin;
-      occluded += behind;
+  // Points behind another one by more than `margin` in cells of width
+  // `cell` (in gnomonic units): in each cell, the points beyond the first
+  // gap in range wider than the margin are behind a surface in front of
+  // them.
+  std::vector<std::pair<std::uint64_t, double>> keyed(
+      static_cast<std::size_t>(m));  // (cell, range)
+  const auto occluded_at = [&](double cell, double margin) {
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const Eigen::Vector2d c = ((uv.col(i) - lo) / cell).array().floor();
+      const std::uint64_t key =
+          (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[0]))
+           << 32) |
+          static_cast<std::uint32_t>(c[1]);
+      keyed[static_cast<std::size_t>(i)] = {key, range[i]};
     }
-    i = j;
+    std::sort(keyed.begin(), keyed.end());
+    Eigen::Index occluded = 0;
+    for (std::size_t i = 0; i < keyed.size();) {
+      std::size_t j = i + 1;
+      bool behind = false;
+      for (; j < keyed.size() && keyed[j].first == keyed[i].first; ++j) {
+        behind = behind || keyed[j].second - keyed[j - 1].second > margin;
+        occluded += behind;
+      }
+      i = j;
+    }
+    return occluded;
+  };
+  // Three scales, h, 2h and 4h, the largest fraction counting: unevenly
+  // sampled clouds (dense edges, sparse faces) leave the front face of
+  // many fine cells empty. The margin grows with the cell (a surface
+  // sloped at 63 degrees spans twice the cell's width at the cloud's
+  // distance in range within one cell), so grazing rims of single views
+  // stay below it at every scale.
+  Eigen::Index occluded = 0;
+  for (const double scale : {1.0, 2.0, 4.0}) {
+    const double margin =
+        std::max(options.occlusion_margin_ratio * smallest_extent,
+                 2.0 * scale * h * distance);
+    const Eigen::Index here = occluded_at(scale * h, margin);
+    if (scale == 1.0 || here > occluded) {
+      occluded = here;
+      decision.margin = margin;
+    }
   }
-  decision.occluded_fraction = double(occluded) / n;
+  decision.occluded_fraction = double(occluded) / m;
   const bool full = decision.occluded_fraction >= options.full_view_fraction;
   decision.mode = full ? ViewMode::kFullView : ViewMode::kSingleView;
   decision.reason = "occluded fraction " + Format(decision.occluded_fraction) +

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -11,7 +12,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../perception/superquadric_sampling.h"
 #include "../perception/synthetic_scene.h"
+#include "../perception/synthetic_shapes.h"
 #include "cli_test_util.h"
 #include "dsavoid/io/obstacle_yaml.h"
 #include "dsavoid/io/pcd_writer.h"
@@ -429,6 +432,162 @@ TEST(FitCommandTest, BatchRejectsCollidingNamesAndEmptyFolders) {
       RunDsavoid(dir, "fit --cloud x --summary /dev/stdout");
   EXPECT_EQ(summary.exit_code, 0) << summary.err;
   EXPECT_EQ(Json::parse(summary.out)["succeeded"], 1);
+}
+
+}  // namespace
+}  // namespace dsavoid
+
+// --- fit --single (issue 11) ------------------------------------------------
+
+namespace dsavoid {
+namespace {
+
+// A rotated superquadric sampled parametrically (dense along its edges),
+// with `outliers` uniform points in its bounding box; the PCD keeps the
+// default VIEWPOINT (the origin, 1 m away).
+PointCloud SuperquadricCloud(int outliers, unsigned seed,
+                             Eigen::Matrix3Xd* inliers = nullptr) {
+  std::mt19937 rng(seed);
+  const Superquadric truth(Eigen::Vector3d(0.08, 0.05, 0.11), 0.3, 0.6);
+  const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
+  const Eigen::Vector3d center(0.1, 0.0, 1.0);
+  const int n = 1600;
+  PointCloud cloud;
+  cloud.points.resize(3, n + outliers);
+  cloud.points.leftCols(n) =
+      (R * testing::SampleSuperquadric(truth, n, testing::Sampling::kParametric,
+                                       &rng))
+          .colwise() +
+      center;
+  const Eigen::Vector3d lo = cloud.points.leftCols(n).rowwise().minCoeff();
+  const Eigen::Vector3d hi = cloud.points.leftCols(n).rowwise().maxCoeff();
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = n; i < n + outliers; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      cloud.points(k, i) = lo[k] + (hi[k] - lo[k]) * u(rng);
+    }
+  }
+  if (inliers != nullptr) *inliers = cloud.points.leftCols(n);
+  cloud.width = cloud.points.cols();
+  cloud.height = 1;
+  return cloud;
+}
+
+TEST(FitCommandTest, SingleObjectGetsOneEnvelopeWithTheViewAndOutliers) {
+  TempDir dir;
+  Eigen::Matrix3Xd inliers;
+  const PointCloud cloud = SuperquadricCloud(400, 21, &inliers);
+  WritePcd(cloud, dir.File("object.pcd"));
+  const RunResult r = RunDsavoid(
+      dir,
+      "fit --single --cloud object.pcd --out o.yaml --report r.json "
+      "--mesh m.ply --plot p.png");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const Json report = ReadJson(dir.File("r.json"));
+  EXPECT_EQ(report["mode"], "single");
+  EXPECT_TRUE(report["plane"].is_null());
+  ASSERT_EQ(report["objects"].size(), 1u);
+  const Json& single = report["single"];
+  EXPECT_EQ(single["view"]["mode"], "full_view");
+  EXPECT_EQ(report["objects"][0]["view"]["mode"], "full_view");
+  const int removed = single["outliers"]["count"].get<int>();
+  EXPECT_GT(removed, 200);
+  EXPECT_LE(removed, 400);
+  EXPECT_EQ(single["outliers"]["indices"].size(),
+            static_cast<std::size_t>(removed));
+  for (const Json& i : single["outliers"]["indices"]) {
+    EXPECT_GE(i.get<int>(), 1600);  // only outliers are left out
+  }
+  EXPECT_EQ(single["points_kept"].get<int>() + removed, cloud.size());
+  EXPECT_THAT(single["outliers"]["rule"].get<std::string>(),
+              HasSubstr("off the surface"));
+  for (const char* key : {"load", "outliers", "view", "fit", "total"}) {
+    EXPECT_GE(single["timing_ms"][key].get<double>(), 0.0) << key;
+  }
+  const std::vector<Obstacle<Eigen::Dynamic>> obstacles =
+      LoadObstacles(dir.File("o.yaml"), 3);
+  ASSERT_EQ(obstacles.size(), 1u);
+  EXPECT_EQ(obstacles[0].name(), "object0");
+  for (Eigen::Index i = 0; i < inliers.cols(); ++i) {
+    // Float in the PCD: the point as read.
+    const Eigen::Vector3d p = inliers.col(i).cast<float>().cast<double>();
+    ASSERT_LE(obstacles[0].Gamma(Vec<Eigen::Dynamic>(p)), 1.0) << i;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir.File("m.ply")));
+  EXPECT_TRUE(std::filesystem::exists(dir.File("p.png")));
+
+  // --keep-outliers: every point inside, none reported.
+  const RunResult all = RunDsavoid(
+      dir, "fit --single --keep-outliers --cloud object.pcd --report a.json");
+  ASSERT_EQ(all.exit_code, 0) << all.err;
+  const Json kept = ReadJson(dir.File("a.json"));
+  EXPECT_EQ(kept["single"]["outliers"]["count"], 0);
+  EXPECT_EQ(kept["single"]["outliers"]["rule"], "disabled");
+  EXPECT_GT(kept["objects"][0]["volume"].get<double>(),
+            report["objects"][0]["volume"].get<double>());
+}
+
+// A single view (the points facing the VIEWPOINT) is still completed;
+// --view full turns that off.
+TEST(FitCommandTest, SingleViewIsCompletedUnlessForcedFull) {
+  TempDir dir;
+  std::mt19937 rng(23);
+  testing::ClusterSpec spec;
+  spec.shape.kind = testing::TrueShape::kSuperquadric;
+  spec.shape.half = Eigen::Vector3d(0.06, 0.05, 0.07);
+  spec.partial = true;
+  spec.num_points = 1500;
+  PointCloud cloud;
+  cloud.points = testing::MakeCluster(spec, Eigen::Vector3d(0.0, 0.0, 0.8),
+                                      testing::RandomRotation3(&rng), &rng)
+                     .points_C;
+  cloud.width = cloud.points.cols();
+  cloud.height = 1;
+  WritePcd(cloud, dir.File("view.pcd"));
+  const RunResult r =
+      RunDsavoid(dir, "fit --single --cloud view.pcd --report r.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json report = ReadJson(dir.File("r.json"));
+  EXPECT_EQ(report["single"]["view"]["mode"], "single_view");
+  EXPECT_EQ(report["single"]["outliers"]["count"], 0);
+  const RunResult full = RunDsavoid(
+      dir, "fit --single --view full --cloud view.pcd --report f.json");
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  const Json forced = ReadJson(dir.File("f.json"));
+  EXPECT_EQ(forced["single"]["view"]["mode"], "full_view");
+  EXPECT_EQ(forced["single"]["view"]["reason"], "forced: full view");
+  EXPECT_LT(forced["objects"][0]["volume"].get<double>(),
+            0.7 * report["objects"][0]["volume"].get<double>());
+}
+
+TEST(FitCommandTest, SingleBadInputFails) {
+  const std::string outs = " --out o.yaml --report old.json";
+  ExpectFailure("fit --single --view sideways --cloud good.pcd" + outs,
+                "dsavoid: command line: --view: expected auto, single or "
+                "full, got 'sideways'",
+                true);
+  ExpectFailure("fit --view full --cloud good.pcd" + outs,
+                "dsavoid: command line: --view: only with --single", true);
+  ExpectFailure("fit --keep-outliers --cloud good.pcd" + outs,
+                "dsavoid: command line: --keep-outliers: only with --single",
+                true);
+  ExpectFailure("fit --single --cloud bad.pcd" + outs, "dsavoid: bad.pcd: ");
+  ExpectFailure("fit --single --cloud good.pcd --config bad.yaml" + outs,
+                "dsavoid: bad.yaml: plane.distance_threshold: must be > 0, "
+                "got -1",
+                true);
+  // A cloud with no finite point.
+  TempDir dir;
+  dir.Write("nan.pcd",
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+            "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\nnan nan nan\n"
+            "nan nan nan\n");
+  const RunResult r =
+      RunDsavoid(dir, "fit --single --cloud nan.pcd --out o.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "dsavoid: nan.pcd: no points\n");
+  EXPECT_FALSE(std::filesystem::exists(dir.File("o.yaml")));
 }
 
 }  // namespace

@@ -156,3 +156,17 @@ TEST(FitSingleObjectTest, ExploreMakeCluster) {
   printf("%s %s margin %g\n", ToString(d.mode), d.reason.c_str(), d.margin);
 }
 }}
+namespace dsavoid { namespace {
+TEST(FitSingleObjectTest, ExploreCli) {
+  for (double e1 : {0.3, 0.6, 1.0}) for (double e2 : {0.3, 0.6, 1.0}) {
+  std::mt19937 rng(21);
+  const Superquadric truth(Eigen::Vector3d(0.08, 0.05, 0.11), e1, e2);
+  const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
+  const Eigen::Vector3d center(0.1, 0.0, 1.0);
+  for (Sampling s : {Sampling::kParametric, Sampling::kAreaUniform}) {
+  const Eigen::Matrix3Xd p = (R * testing::SampleSuperquadric(truth, 1600, s, &rng)).colwise() + center;
+  const ViewDecision d = DecideViewMode(p, Eigen::Vector3d::Zero());
+  printf("e %.1f %.1f %s: %s %s margin %g\n", e1, e2, ToString(s), ToString(d.mode), d.reason.c_str(), d.margin);
+  }}
+}
+}}

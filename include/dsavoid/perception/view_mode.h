@@ -53,11 +53,11 @@ const char* ToString(ViewMode mode);
 /// Options of DecideViewMode, with their defaults.
 struct ViewModeOptions {
   /// Occluded fraction from which a cloud is a full view, in (0, 1).
-  double full_view_fraction = 0.2;
+  double full_view_fraction = 0.12;
   /// Occlusion margin over the smallest extent of the points, >= 0.
   double occlusion_margin_ratio = 0.1;
   /// Mean points per occupied cell of the direction grid, >= 1.
-  int points_per_cell = 6;
+  int points_per_cell = 3;
 
   /// True if usable; otherwise `why` (if non-null) says which field.
   bool IsValid(std::string* why) const;
