@@ -51,6 +51,8 @@ TEST(ClusteringTest, SplitsSortsAndCountsWhatIsDropped) {
   EXPECT_TRUE(std::is_sorted(r.clusters[1].begin(), r.clusters[1].end()));
   EXPECT_EQ(r.small_clusters, 1);
   EXPECT_EQ(r.small_points, 40);
+  ASSERT_EQ(r.small_components.size(), 1u);
+  EXPECT_EQ(r.small_components[0].size(), 40u);
   EXPECT_EQ(r.large_clusters, 1);
   EXPECT_EQ(r.large_points, 2000);
   EXPECT_EQ(r.extra_clusters, 1);

@@ -1,6 +1,9 @@
 #include "dsavoid/perception/single_object.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -41,132 +44,235 @@ std::vector<Case> Cases() {
           {{0.11, 0.09, 0.06}, 0.6, 0.3}, {{0.08, 0.12, 0.10}, 1.5, 1.5}};
 }
 
-TEST(FitSingleObjectTest, Explore) {
+// A posed cloud: the true shape sampled, rotated and moved.
+Eigen::Matrix3Xd Posed(const Superquadric& truth, int n, Sampling sampling,
+                       const Eigen::Matrix3d& R, const Eigen::Vector3d& c,
+                       std::mt19937* rng) {
+  return (R * testing::SampleSuperquadric(truth, n, sampling, rng)).colwise() +
+         c;
+}
+
+// Acceptance of issue 11: clean clouds, any sampling: eps within 0.05,
+// volume within 15 %, one envelope with every point inside.
+TEST(FitSingleObjectTest, RecoversEpsAndVolumeWithAnySampling) {
   std::mt19937 rng(1101);
+  double worst_eps = 0.0, worst_volume = 0.0, total_ms = 0.0;
+  int fits = 0;
   for (Sampling sampling : {Sampling::kAreaUniform, Sampling::kParametric}) {
     for (const Case& c : Cases()) {
       const Superquadric truth(c.axes, c.eps1, c.eps2);
-      const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
-      const Eigen::Vector3d center(0.3, -0.2, 1.0);
       const Eigen::Matrix3Xd points =
-          (R * testing::SampleSuperquadric(truth, 2000, sampling, &rng))
-              .colwise() + center;
+          Posed(truth, 2000, sampling, testing::RandomRotation3(&rng),
+                Eigen::Vector3d(0.3, -0.2, 1.0), &rng);
       const SingleObjectResult r = FitSingleObject(points);
       const EnvelopeResult& e = r.envelope;
-      std::printf("%-12s e=(%.1f,%.1f) -> %s eps (%.3f, %.3f) vol/true %.3f "
-                  "view %s (%s) outliers %d time %.1f ms cov %.3f %s\n",
-                  ToString(sampling), c.eps1, c.eps2, ToString(e.type),
-                  e.superquadric ? e.superquadric->eps1() : -1.0,
-                  e.superquadric ? e.superquadric->eps2() : -1.0,
-                  e.volume / truth.Volume(), ToString(r.view.mode),
-                  r.view.reason.c_str(), r.outliers.count, r.timing.total_ms,
-                  Coverage(e, points), e.fallback_reason.c_str());
+      const std::string name = std::string(ToString(sampling)) + " e = (" +
+                               std::to_string(c.eps1) + ", " +
+                               std::to_string(c.eps2) + ")";
+      EXPECT_EQ(r.status, SingleObjectStatus::kOk);
+      EXPECT_EQ(r.view.mode, ViewMode::kFullView) << name << r.view.reason;
+      EXPECT_EQ(r.outliers.count, 0) << name;
+      EXPECT_EQ(r.num_kept, 2000);
+      ASSERT_TRUE(e.superquadric.has_value()) << name << e.fallback_reason;
+      EXPECT_NEAR(e.superquadric->eps1(), c.eps1, 0.05) << name;
+      EXPECT_NEAR(e.superquadric->eps2(), c.eps2, 0.05) << name;
+      const double ratio = e.volume / truth.Volume();
+      EXPECT_NEAR(ratio, 1.0, 0.15) << name;
+      EXPECT_EQ(Coverage(e, points), 1.0) << name;
+      worst_eps = std::max({worst_eps, std::abs(e.superquadric->eps1() - c.eps1),
+                            std::abs(e.superquadric->eps2() - c.eps2)});
+      worst_volume = std::max(worst_volume, std::abs(ratio - 1.0));
+      total_ms += r.timing.total_ms;
+      ++fits;
     }
+  }
+  std::printf(
+      "[ single ] clean: %d clouds, worst |eps error| %.4f, worst |volume "
+      "error| %.3f, mean %.1f ms per fit\n",
+      fits, worst_eps, worst_volume, total_ms / fits);
+}
+
+// Clouds denser along edges and corners than on faces (parametric
+// sampling of box-like superquadrics) split into clusters in scene mode;
+// here each is one envelope with every point inside.
+TEST(FitSingleObjectTest, EdgeDenseCloudsGiveOneEnvelopeCoveringEveryPoint) {
+  std::mt19937 rng(1107);
+  std::uniform_real_distribution<double> axis(0.04, 0.15);
+  const double eps[] = {0.2, 0.3, 0.5, 1.0};
+  for (int k = 0; k < 12; ++k) {
+    const Superquadric truth(Eigen::Vector3d(axis(rng), axis(rng), axis(rng)),
+                             eps[k % 4], eps[(k / 4 + k) % 4]);
+    const int n = 1000 + 250 * k;
+    const Eigen::Matrix3Xd points =
+        Posed(truth, n, Sampling::kParametric, testing::RandomRotation3(&rng),
+              Eigen::Vector3d(0.0, 0.1, 0.9), &rng);
+    const SingleObjectResult r = FitSingleObject(points);
+    EXPECT_EQ(r.outliers.count, 0) << k;
+    EXPECT_EQ(Coverage(r.envelope, points), 1.0) << k;
+    EXPECT_EQ(r.view.mode, ViewMode::kFullView) << k << r.view.reason;
+    EXPECT_LT(r.envelope.volume / truth.Volume(), 1.3) << k;
   }
 }
 
-}  // namespace
-}  // namespace dsavoid
-namespace dsavoid {
-namespace {
-TEST(FitSingleObjectTest, ExploreOutliers) {
+// 20 % outliers uniform in the object's bounding box (axis-aligned, in C):
+// the envelope stays near the object and every inlier is inside.
+TEST(FitSingleObjectTest, OutliersAreLeftOutAndInliersKept) {
   std::mt19937 rng(1103);
+  double worst = 0.0, worst_without = 1e300;
+  int removed = 0, total = 0, inliers_removed = 0;
   for (Sampling sampling : {Sampling::kAreaUniform, Sampling::kParametric}) {
     for (const Case& c : Cases()) {
       const Superquadric truth(c.axes, c.eps1, c.eps2);
-      const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
-      const Eigen::Vector3d center(0.3, -0.2, 1.0);
       const int n_in = 1600, n_out = 400;
       Eigen::Matrix3Xd points(3, n_in + n_out);
       points.leftCols(n_in) =
-          (R * testing::SampleSuperquadric(truth, n_in, sampling, &rng))
-              .colwise() + center;
+          Posed(truth, n_in, sampling, testing::RandomRotation3(&rng),
+                Eigen::Vector3d(0.3, -0.2, 1.0), &rng);
       const Eigen::Vector3d lo = points.leftCols(n_in).rowwise().minCoeff();
       const Eigen::Vector3d hi = points.leftCols(n_in).rowwise().maxCoeff();
       std::uniform_real_distribution<double> u(0, 1);
       for (int i = n_in; i < n_in + n_out; ++i) {
-        for (int k = 0; k < 3; ++k) points(k, i) = lo[k] + (hi[k] - lo[k]) * u(rng);
-      }
-      int outside_truth = 0;
-      for (int i = n_in; i < n_in + n_out; ++i) {
-        outside_truth += truth.Gamma(R.transpose() * (points.col(i) - center)) > 1;
+        for (int k = 0; k < 3; ++k) {
+          points(k, i) = lo[k] + (hi[k] - lo[k]) * u(rng);
+        }
       }
       const SingleObjectResult r = FitSingleObject(points);
-      const EnvelopeResult& e = r.envelope;
-      int removed_inliers = 0;
-      for (int i : r.outliers.indices) removed_inliers += i < n_in;
-      SingleObjectOptions off;
-      off.outliers.enabled = false;
-      const SingleObjectResult r0 = FitSingleObject(points, off);
-      std::printf("%-12s e=(%.1f,%.1f) -> %s eps (%.3f, %.3f) vol/true %.3f (without removal %.2f) "
-                  "view %s outliers %d (inliers among them %d, outliers outside the truth %d) time %.1f ms cov inliers %.3f\n",
-                  ToString(sampling), c.eps1, c.eps2, ToString(e.type),
-                  e.superquadric ? e.superquadric->eps1() : -1.0,
-                  e.superquadric ? e.superquadric->eps2() : -1.0,
-                  e.volume / truth.Volume(), r0.envelope.volume / truth.Volume(), ToString(r.view.mode),
-                  r.outliers.count, removed_inliers, outside_truth, r.timing.total_ms,
-                  Coverage(e, points.leftCols(n_in)));
+      const double ratio = r.envelope.volume / truth.Volume();
+      EXPECT_LT(ratio, 1.3) << ToString(sampling) << " " << c.eps1 << " "
+                            << c.eps2;
+      EXPECT_EQ(Coverage(r.envelope, points.leftCols(n_in)), 1.0);
+      EXPECT_EQ(r.outliers.count, static_cast<int>(r.outliers.indices.size()));
+      EXPECT_EQ(r.num_kept + r.outliers.count, n_in + n_out);
+      EXPECT_THAT(r.outliers.rule, ::testing::HasSubstr("off the surface"));
+      for (int i : r.outliers.indices) inliers_removed += i < n_in;
+      SingleObjectOptions keep;
+      keep.outliers.enabled = false;
+      const SingleObjectResult all = FitSingleObject(points, keep);
+      EXPECT_EQ(all.outliers.rule, "disabled");
+      worst = std::max(worst, ratio);
+      worst_without = std::min(worst_without, all.envelope.volume / truth.Volume());
+      removed += r.outliers.count;
+      total += n_out;
     }
   }
+  std::printf(
+      "[ single ] 20 %% outliers: left out %d of %d (%.0f %%), inliers left "
+      "out %d, worst volume / true %.2f (without removal: at least %.2f)\n",
+      removed, total, 100.0 * removed / total, inliers_removed, worst,
+      worst_without);
 }
-TEST(FitSingleObjectTest, ExploreViews) {
+
+// An ellipsoid sampled all around, the viewpoint the default origin 1 m
+// away (a PCD written without VIEWPOINT): a full view. Completed as a
+// single view (the behaviour before the decision) its eps came out
+// (0.91, 0.83) and its volume 3.5 times the true one.
+TEST(FitSingleObjectTest, CloudAllAroundIsAFullView) {
   std::mt19937 rng(1105);
   const Superquadric truth(Eigen::Vector3d(0.05, 0.06, 0.07), 1.0, 1.0);
+  const Eigen::Matrix3Xd all =
+      Posed(truth, 3000, Sampling::kAreaUniform, testing::RandomRotation3(&rng),
+            Eigen::Vector3d(0.1, 0.0, 0.8), &rng);
+  SingleObjectOptions forced;
+  forced.view = ViewModeChoice::kSingle;
+  const SingleObjectResult before = FitSingleObject(all, forced);
+  EXPECT_EQ(before.view.reason, "forced: single view");
+  ASSERT_TRUE(before.envelope.superquadric.has_value());
+  EXPECT_GT(std::abs(before.envelope.superquadric->eps2() - 1.0), 0.1);
+  EXPECT_GT(before.envelope.volume / truth.Volume(), 2.0);
+  for (const Eigen::Vector3d& o :
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, 0.0, 0.8),
+        Eigen::Vector3d(0.1, 0.5, 2.0)}) {
+    SingleObjectOptions options;
+    options.viewpoint_C = o;
+    const SingleObjectResult r = FitSingleObject(all, options);
+    EXPECT_EQ(r.view.mode, ViewMode::kFullView) << r.view.reason;
+    EXPECT_EQ(r.envelope.num_virtual_points, 0);
+    ASSERT_TRUE(r.envelope.superquadric.has_value());
+    EXPECT_NEAR(r.envelope.superquadric->eps1(), 1.0, 0.05);
+    EXPECT_NEAR(r.envelope.superquadric->eps2(), 1.0, 0.05);
+    EXPECT_NEAR(r.envelope.volume / truth.Volume(), 1.0, 0.15);
+  }
+  SingleObjectOptions inside;
+  inside.viewpoint_C = Eigen::Vector3d(0.1, 0.0, 0.8);
+  EXPECT_TRUE(FitSingleObject(all, inside).view.viewpoint_inside);
+}
+
+// The points an outside viewpoint sees (outward normal towards it): a
+// single view, still completed behind its visible side.
+TEST(FitSingleObjectTest, TrueSingleViewIsStillCompleted) {
+  std::mt19937 rng(1109);
+  const Superquadric truth(Eigen::Vector3d(0.05, 0.06, 0.07), 0.6, 1.0);
   const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
   const Eigen::Vector3d center(0.1, 0.0, 0.8);
-  Eigen::Matrix3Xd all = (R * testing::SampleSuperquadric(truth, 3000, Sampling::kAreaUniform, &rng)).colwise() + center;
-  EnvelopeOptions old = DefaultEnvelopeOptions();
-  old.partial_view.extend_to_support_plane = false;
-  const EnvelopeResult before = FitEnvelope(all, old);
-  std::printf("old partial fit of full view: eps (%.3f %.3f) vol/true %.2f\n", before.superquadric ? before.superquadric->eps1() : -1, before.superquadric ? before.superquadric->eps2() : -1, before.volume / truth.Volume());
-  for (const Eigen::Vector3d o : {Eigen::Vector3d(0,0,0), Eigen::Vector3d(0.1, 0, 0.8), Eigen::Vector3d(0.1, 0, 2.0)}) {
-    // single view: points facing o
-    std::vector<int> vis;
+  const Eigen::Matrix3Xd all =
+      Posed(truth, 4000, Sampling::kAreaUniform, R, center, &rng);
+  for (const Eigen::Vector3d& o :
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, 0.6, 1.6)}) {
+    std::vector<Eigen::Index> visible;
     Eigen::VectorXd g(3);
-    for (int i = 0; i < all.cols(); ++i) {
-      const Eigen::Vector3d x = R.transpose() * (all.col(i) - center);
-      truth.GammaAndGradient(x, g);
-      if ((R * g).dot(o - all.col(i)) > 0) vis.push_back(i);
+    for (Eigen::Index i = 0; i < all.cols(); ++i) {
+      truth.GammaAndGradient(R.transpose() * (all.col(i) - center), g);
+      if ((R * g).dot(o - all.col(i)) > 0) visible.push_back(i);
     }
-    Eigen::Matrix3Xd single(3, vis.size());
-    for (size_t k = 0; k < vis.size(); ++k) single.col(k) = all.col(vis[k]);
-    SingleObjectOptions opt;
-    opt.viewpoint_C = o;
-    const SingleObjectResult full = FitSingleObject(all, opt);
-    std::printf("o=(%g %g %g): full cloud -> %s (%s) eps (%.3f %.3f)\n", o[0], o[1], o[2], ToString(full.view.mode), full.view.reason.c_str(), full.envelope.superquadric ? full.envelope.superquadric->eps1() : -1, full.envelope.superquadric ? full.envelope.superquadric->eps2() : -1);
-    if (vis.size() > 10 && (o - center).norm() > 0.2) {
-      const SingleObjectResult sv = FitSingleObject(single, opt);
-      std::printf("   single view (%zu pts) -> %s (%s), virtual %d, outliers %d\n", vis.size(), ToString(sv.view.mode), sv.view.reason.c_str(), sv.envelope.num_virtual_points, sv.outliers.count);
+    Eigen::Matrix3Xd view(3, static_cast<Eigen::Index>(visible.size()));
+    for (std::size_t k = 0; k < visible.size(); ++k) {
+      view.col(static_cast<Eigen::Index>(k)) = all.col(visible[k]);
     }
+    SingleObjectOptions options;
+    options.viewpoint_C = o;
+    const SingleObjectResult r = FitSingleObject(view, options);
+    EXPECT_EQ(r.view.mode, ViewMode::kSingleView) << r.view.reason;
+    EXPECT_LT(r.view.occluded_fraction, 0.05);
+    EXPECT_EQ(r.outliers.count, 0);
+    EXPECT_GT(r.envelope.num_virtual_points, view.cols() / 2);
+    EXPECT_EQ(Coverage(r.envelope, view), 1.0);
+    EXPECT_GE(Coverage(r.envelope, all), 0.99);  // the hidden side too
   }
 }
+
+TEST(FitSingleObjectTest, RejectsBadOptionsAndPoints) {
+  const Eigen::Matrix3Xd points = Eigen::Matrix3Xd::Random(3, 100);
+  EXPECT_THAT([&] { FitSingleObject(Eigen::Matrix3Xd(3, 0)); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("FitSingleObject: no points")));
+  Eigen::Matrix3Xd bad = points;
+  bad(1, 7) = std::nan("");
+  EXPECT_THAT([&] { FitSingleObject(bad); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("FitSingleObject")));
+  const auto fails = [&](const SingleObjectOptions& o) {
+    try {
+      FitSingleObject(points, o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  SingleObjectOptions o;
+  o.viewpoint_C.x() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(fails(o), "FitSingleObject: options: viewpoint must be finite");
+  o = {};
+  o.outliers.link_ratio = 0;
+  EXPECT_EQ(fails(o),
+            "FitSingleObject: options: outliers: link_ratio must be finite "
+            "and > 0, got 0");
+  o = {};
+  o.outliers.min_group_points = 0;
+  EXPECT_THAT(fails(o), ::testing::HasSubstr("min_group_points"));
+  o = {};
+  o.view_mode.full_view_fraction = 1.0;
+  EXPECT_THAT(fails(o), ::testing::HasSubstr("view_mode: full_view_fraction"));
+  o = {};
+  o.envelope.noise_margin = -1;
+  EXPECT_THAT(fails(o), ::testing::HasSubstr("envelope: noise_margin"));
+  EXPECT_THAT([&] { FindObjectOutliers(Eigen::Matrix3Xd(3, 0)); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("FindObjectOutliers: no points")));
+  // Few points: nothing removed, and the reason.
+  const ObjectOutliers few = FindObjectOutliers(points.leftCols(10));
+  EXPECT_EQ(few.count, 0);
+  EXPECT_EQ(few.rule, "too few points: 10 < 50");
+}
+
 }  // namespace
 }  // namespace dsavoid
-namespace dsavoid { namespace {
-TEST(FitSingleObjectTest, ExploreMakeCluster) {
-  std::mt19937 rng(1111);
-  testing::ClusterSpec spec;
-  spec.shape.kind = testing::TrueShape::kSuperquadric;
-  spec.shape.half = Eigen::Vector3d(0.05, 0.06, 0.07);
-  spec.num_points = 3000;
-  const testing::Cluster c = testing::MakeCluster(
-      spec, Eigen::Vector3d(0.1, 0.0, 1.0), testing::RandomRotation3(&rng),
-      &rng);
-  const ViewDecision d = DecideViewMode(c.points_C, Eigen::Vector3d::Zero());
-  printf("%s %s margin %g\n", ToString(d.mode), d.reason.c_str(), d.margin);
-}
-}}
-namespace dsavoid { namespace {
-TEST(FitSingleObjectTest, ExploreCli) {
-  for (double e1 : {0.3, 0.6, 1.0}) for (double e2 : {0.3, 0.6, 1.0}) {
-  std::mt19937 rng(21);
-  const Superquadric truth(Eigen::Vector3d(0.08, 0.05, 0.11), e1, e2);
-  const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
-  const Eigen::Vector3d center(0.1, 0.0, 1.0);
-  for (Sampling s : {Sampling::kParametric, Sampling::kAreaUniform}) {
-  const Eigen::Matrix3Xd p = (R * testing::SampleSuperquadric(truth, 1600, s, &rng)).colwise() + center;
-  const ViewDecision d = DecideViewMode(p, Eigen::Vector3d::Zero());
-  printf("e %.1f %.1f %s: %s %s margin %g\n", e1, e2, ToString(s), ToString(d.mode), d.reason.c_str(), d.margin);
-  }}
-}
-}}
