@@ -231,8 +231,7 @@ Json ObjectJson(const PerceivedObject& o) {
                     {"reason", o.view.reason},
                     {"occluded_fraction", o.view.occluded_fraction},
                     {"viewpoint_inside", o.view.viewpoint_inside}};
-  object["outliers"] = {{"count", o.outliers.count},
-                        {"rule", o.outliers.rule}};
+  object["outliers"] = {{"count", o.outliers.count}, {"rule", o.outliers.rule}};
   return object;
 }
 
@@ -387,8 +386,7 @@ struct SingleRun {
 };
 
 SingleRun RunSingle(const std::string& input, const PointCloud& cloud,
-                    const PerceptionConfig& config,
-                    const FitOptions& options) {
+                    const PerceptionConfig& config, const FitOptions& options) {
   if (cloud.size() == 0) throw std::runtime_error(input + ": no points");
   SingleObjectOptions single;
   single.viewpoint_C = cloud.viewpoint_origin;
@@ -456,8 +454,8 @@ SingleRun RunSingle(const std::string& input, const PointCloud& cloud,
 
 // Processes one input; throws on any failure (nothing written then).
 Outcome ProcessInput(const std::string& input, const OutputSet& outputs,
-                     const PerceptionConfig& config,
-                     const FitOptions& options, bool stdout_obstacles) {
+                     const PerceptionConfig& config, const FitOptions& options,
+                     bool stdout_obstacles) {
   const std::string& config_path = options.config_path;
   const bool mesh_ascii = options.mesh_ascii;
   const Timer timer;
@@ -667,9 +665,9 @@ void RunFit(const FitOptions& options) {
   }
   if (options.view != "auto" && options.view != "single" &&
       options.view != "full") {
-    throw InputError(kCommandLine, "--view",
-                     "expected auto, single or full, got '" + options.view +
-                         "'");
+    throw InputError(
+        kCommandLine, "--view",
+        "expected auto, single or full, got '" + options.view + "'");
   }
   if (!options.single && (options.view != "auto" || options.keep_outliers)) {
     throw InputError(kCommandLine,

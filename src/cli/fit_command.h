@@ -10,6 +10,14 @@ namespace dsavoid {
 ///   dsavoid fit --cloud IN... [--config C.yaml] [--out obstacles.yaml]
 ///       [--mesh envelopes.ply] [--report report.json] [--plot fit.png]
 ///       [--jobs J] [--shard I/N] [--summary S.json] [--mesh-ascii]
+///       [--single [--view auto|single|full] [--keep-outliers]]
+///
+/// --single: each cloud is one object (FitSingleObject, single_object.h):
+/// no filters, no plane, no clustering; its outliers are left out (unless
+/// --keep-outliers) and the view mode is decided from the cloud (unless
+/// --view forces it). The outputs are those of a scene with one object
+/// `object0`; the report adds `mode: single` and a `single` section (view
+/// decision, outliers with their indices, timing).
 ///
 /// One input (a single .pcd or .ply file): the outputs are the files named
 /// by the flags; without --out the obstacles YAML goes to stdout. A failure

@@ -305,8 +305,8 @@ void ReadObjectOutliers(const YamlField& field, ObjectOutlierOptions* o) {
 void ReadFit(const YamlField& field, FitConfig* config) {
   field.ExpectMap({"noise_margin", "max_volume_ratio", "flat_ratio",
                    "collinear_ratio", "min_thickness", "min_points",
-                   "polytope_smoothing", "partial_view", "hull",
-                   "superquadric", "outliers"});
+                   "polytope_smoothing", "partial_view", "hull", "superquadric",
+                   "outliers"});
   const YamlField outliers = field.Child("outliers");
   if (outliers.IsDefined()) ReadObjectOutliers(outliers, &config->outliers);
   EnvelopeOptions& e = config->envelope;

@@ -180,8 +180,8 @@ PerceptionResult RunPerception(const PointCloud& cloud,
       result.labels[i] = id;
     }
     result.counts.clustered_points += static_cast<int>(indices.size());
-    result.objects.push_back(FitObject(id, Gather(points, indices), config.fit,
-                                       envelope_options));
+    result.objects.push_back(
+        FitObject(id, Gather(points, indices), config.fit, envelope_options));
     for (int i : result.objects.back().outliers.indices) {
       result.labels[indices[i]] = kLabelUnassigned;
     }
@@ -204,14 +204,13 @@ PerceptionResult RunPerception(const PointCloud& cloud,
     if (small.noise) {
       ++result.counts.small_noise;
     } else if (cc.enclose_small) {
-      small.envelope = EnclosingEllipsoid(
-          small.points_C, envelope_options.noise_margin,
-          std::max(envelope_options.noise_margin,
-                   envelope_options.min_thickness));
+      small.envelope =
+          EnclosingEllipsoid(small.points_C, envelope_options.noise_margin,
+                             std::max(envelope_options.noise_margin,
+                                      envelope_options.min_thickness));
       Obstacle<Eigen::Dynamic> obstacle =
           ConvertObstacle<Eigen::Dynamic>(small.envelope->MakeObstacle());
-      obstacle.set_name("small" +
-                        std::to_string(result.small_clusters.size()));
+      obstacle.set_name("small" + std::to_string(result.small_clusters.size()));
       small.obstacle = std::move(obstacle);
       ++result.counts.small_enclosed;
     }

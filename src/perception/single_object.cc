@@ -206,7 +206,8 @@ ObjectOutliers FindObjectOutliers(
     }
     kept.resize(3, n - static_cast<Eigen::Index>(result.indices.size()));
     for (Eigen::Index i = 0, k = 0; i < n; ++i) {
-      if (!result.mask[static_cast<std::size_t>(i)]) kept.col(k++) = points_C.col(i);
+      if (!result.mask[static_cast<std::size_t>(i)])
+        kept.col(k++) = points_C.col(i);
     }
   }
   result.count = static_cast<int>(result.indices.size());

@@ -168,8 +168,7 @@ ViewDecision DecideViewMode(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     for (Eigen::Index i = 0; i < m; ++i) {
       const Eigen::Vector2d c = ((uv.col(i) - lo) / cell).array().floor();
       const std::uint64_t key =
-          (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[0]))
-           << 32) |
+          (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[0])) << 32) |
           static_cast<std::uint32_t>(c[1]);
       keyed[static_cast<std::size_t>(i)] = {key, range[i]};
     }

@@ -478,10 +478,10 @@ TEST(FitCommandTest, SingleObjectGetsOneEnvelopeWithTheViewAndOutliers) {
   Eigen::Matrix3Xd inliers;
   const PointCloud cloud = SuperquadricCloud(400, 21, &inliers);
   WritePcd(cloud, dir.File("object.pcd"));
-  const RunResult r = RunDsavoid(
-      dir,
-      "fit --single --cloud object.pcd --out o.yaml --report r.json "
-      "--mesh m.ply --plot p.png");
+  const RunResult r =
+      RunDsavoid(dir,
+                 "fit --single --cloud object.pcd --out o.yaml --report r.json "
+                 "--mesh m.ply --plot p.png");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   const Json report = ReadJson(dir.File("r.json"));

@@ -54,7 +54,8 @@ void ExpectConsistent(const PerceptionResult& r) {
           << "object " << k << " point " << i;
     }
     EXPECT_GT(object.envelope.volume, 0.0);
-    clustered += static_cast<int>(object.points_C.cols()) + object.outliers.count;
+    clustered +=
+        static_cast<int>(object.points_C.cols()) + object.outliers.count;
   }
   EXPECT_EQ(clustered, r.counts.clustered_points);
   ASSERT_EQ(r.labels.size(),
@@ -76,8 +77,8 @@ void ExpectConsistent(const PerceptionResult& r) {
   // The obstacles: table first, then the objects, then the enclosed small
   // clusters.
   const std::vector<Obstacle<Eigen::Dynamic>> obstacles = r.Obstacles();
-  ASSERT_EQ(obstacles.size(), r.objects.size() + (r.plane ? 1 : 0) +
-                                  r.counts.small_enclosed);
+  ASSERT_EQ(obstacles.size(),
+            r.objects.size() + (r.plane ? 1 : 0) + r.counts.small_enclosed);
   if (r.plane) EXPECT_EQ(obstacles.front().name(), "table");
   ASSERT_EQ(r.small_clusters.size(),
             static_cast<std::size_t>(r.clustering.small_clusters));
@@ -173,9 +174,9 @@ TEST(PipelineTest, CloudAllAroundAnObjectIsNotCompleted) {
   spec.shape.kind = testing::TrueShape::kSuperquadric;
   spec.shape.half = Eigen::Vector3d(0.05, 0.06, 0.07);
   spec.num_points = 3000;
-  const testing::Cluster c = testing::MakeCluster(
-      spec, Eigen::Vector3d(0.1, 0.0, 1.0), testing::RandomRotation3(&rng),
-      &rng);
+  const testing::Cluster c =
+      testing::MakeCluster(spec, Eigen::Vector3d(0.1, 0.0, 1.0),
+                           testing::RandomRotation3(&rng), &rng);
   PointCloud cloud;
   cloud.points = c.points_C;
   PerceptionConfig config;
@@ -187,7 +188,8 @@ TEST(PipelineTest, CloudAllAroundAnObjectIsNotCompleted) {
   const PerceivedObject& o = r.objects[0];
   EXPECT_EQ(o.view.mode, ViewMode::kFullView) << o.view.reason;
   EXPECT_EQ(o.envelope.num_virtual_points, 0);
-  ASSERT_TRUE(o.envelope.superquadric.has_value()) << o.envelope.fallback_reason;
+  ASSERT_TRUE(o.envelope.superquadric.has_value())
+      << o.envelope.fallback_reason;
   EXPECT_NEAR(o.envelope.superquadric->eps1(), 1.0, 0.05);
   EXPECT_NEAR(o.envelope.superquadric->eps2(), 1.0, 0.05);
   EXPECT_LT(o.envelope.volume / spec.shape.Volume(), 1.3);
@@ -262,9 +264,9 @@ TEST(PipelineTest, ObjectOutliersInSceneModeWhenEnabled) {
   spec.shape.half = Eigen::Vector3d(0.08, 0.06, 0.07);
   spec.num_points = 2500;
   spec.outlier_fraction = 0.1;
-  const testing::Cluster c = testing::MakeCluster(
-      spec, Eigen::Vector3d(0.0, 0.1, 1.0), testing::RandomRotation3(&rng),
-      &rng);
+  const testing::Cluster c =
+      testing::MakeCluster(spec, Eigen::Vector3d(0.0, 0.1, 1.0),
+                           testing::RandomRotation3(&rng), &rng);
   PointCloud cloud;
   cloud.points = c.points_C;
   PerceptionConfig config;
@@ -281,8 +283,7 @@ TEST(PipelineTest, ObjectOutliersInSceneModeWhenEnabled) {
   const PerceivedObject& o = on.objects[0];
   EXPECT_GT(o.outliers.count, c.num_outliers / 3);
   EXPECT_EQ(on.counts.object_outliers, o.outliers.count);
-  EXPECT_EQ(o.points_C.cols() + o.outliers.count,
-            on.counts.clustered_points);
+  EXPECT_EQ(o.points_C.cols() + o.outliers.count, on.counts.clustered_points);
   EXPECT_LT(o.envelope.volume, off.objects[0].envelope.volume);
 }
 

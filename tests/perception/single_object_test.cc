@@ -2,18 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <stdexcept>
 #include <cstdio>
+#include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "superquadric_sampling.h"
 #include "dsavoid/perception/perception_config.h"
+#include "superquadric_sampling.h"
 #include "synthetic_shapes.h"
 
 namespace dsavoid {
@@ -79,8 +79,9 @@ TEST(FitSingleObjectTest, RecoversEpsAndVolumeWithAnySampling) {
       const double ratio = e.volume / truth.Volume();
       EXPECT_NEAR(ratio, 1.0, 0.15) << name;
       EXPECT_EQ(Coverage(e, points), 1.0) << name;
-      worst_eps = std::max({worst_eps, std::abs(e.superquadric->eps1() - c.eps1),
-                            std::abs(e.superquadric->eps2() - c.eps2)});
+      worst_eps =
+          std::max({worst_eps, std::abs(e.superquadric->eps1() - c.eps1),
+                    std::abs(e.superquadric->eps2() - c.eps2)});
       worst_volume = std::max(worst_volume, std::abs(ratio - 1.0));
       total_ms += r.timing.total_ms;
       ++fits;
@@ -138,8 +139,8 @@ TEST(FitSingleObjectTest, OutliersAreLeftOutAndInliersKept) {
       }
       const SingleObjectResult r = FitSingleObject(points);
       const double ratio = r.envelope.volume / truth.Volume();
-      EXPECT_LT(ratio, 1.3) << ToString(sampling) << " " << c.eps1 << " "
-                            << c.eps2;
+      EXPECT_LT(ratio, 1.3)
+          << ToString(sampling) << " " << c.eps1 << " " << c.eps2;
       EXPECT_EQ(Coverage(r.envelope, points.leftCols(n_in)), 1.0);
       EXPECT_EQ(r.outliers.count, static_cast<int>(r.outliers.indices.size()));
       EXPECT_EQ(r.num_kept + r.outliers.count, n_in + n_out);
@@ -150,7 +151,8 @@ TEST(FitSingleObjectTest, OutliersAreLeftOutAndInliersKept) {
       const SingleObjectResult all = FitSingleObject(points, keep);
       EXPECT_EQ(all.outliers.rule, "disabled");
       worst = std::max(worst, ratio);
-      worst_without = std::min(worst_without, all.envelope.volume / truth.Volume());
+      worst_without =
+          std::min(worst_without, all.envelope.volume / truth.Volume());
       removed += r.outliers.count;
       total += n_out;
     }

@@ -78,9 +78,12 @@ TEST(DecideViewModeTest, RuleTwoOccludedFraction) {
 
 TEST(DecideViewModeTest, RejectsBadInput) {
   const Eigen::Matrix3Xd points = Eigen::Matrix3Xd::Random(3, 20);
-  EXPECT_THAT([&] { DecideViewMode(Eigen::Matrix3Xd(3, 0), {0, 0, 0}); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("DecideViewMode: no points")));
+  EXPECT_THAT(
+      [&] {
+        DecideViewMode(Eigen::Matrix3Xd(3, 0), {0, 0, 0});
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("DecideViewMode: no points")));
   EXPECT_THAT(
       [&] {
         DecideViewMode(points,
@@ -90,19 +93,28 @@ TEST(DecideViewModeTest, RejectsBadInput) {
           HasSubstr("DecideViewMode: the viewpoint is not finite")));
   ViewModeOptions o;
   o.points_per_cell = 0;
-  EXPECT_THAT([&] { DecideViewMode(points, {0, 0, 0}, o); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr(
-                  "DecideViewMode: options: points_per_cell must be >= 1")));
+  EXPECT_THAT(
+      [&] {
+        DecideViewMode(points, {0, 0, 0}, o);
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("DecideViewMode: options: points_per_cell must be >= 1")));
   o = {};
   o.occlusion_margin_ratio = -1;
-  EXPECT_THAT([&] { DecideViewMode(points, {0, 0, 0}, o); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("occlusion_margin_ratio")));
+  EXPECT_THAT(
+      [&] {
+        DecideViewMode(points, {0, 0, 0}, o);
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("occlusion_margin_ratio")));
   o = {};
   o.full_view_fraction = 0.0;
-  EXPECT_THAT([&] { DecideViewMode(points, {0, 0, 0}, o); },
-              ThrowsMessage<std::invalid_argument>(
-                  HasSubstr("full_view_fraction must be in (0, 1)")));
+  EXPECT_THAT(
+      [&] {
+        DecideViewMode(points, {0, 0, 0}, o);
+      },
+      ThrowsMessage<std::invalid_argument>(
+          HasSubstr("full_view_fraction must be in (0, 1)")));
 }
 
 }  // namespace

@@ -94,15 +94,15 @@ struct PerceivedPlane {
 
 /// Point counts along the pipeline.
 struct PerceptionCounts {
-  int input = 0;             ///< Valid points of the cloud.
-  FilterCounts filter;       ///< After each filter.
-  int plane_inliers = 0;     ///< 0 without a plane.
-  int object_points = 0;     ///< Points left for clustering.
+  int input = 0;          ///< Valid points of the cloud.
+  FilterCounts filter;    ///< After each filter.
+  int plane_inliers = 0;  ///< 0 without a plane.
+  int object_points = 0;  ///< Points left for clustering.
   /// Points in kept clusters (their object outliers included).
   int clustered_points = 0;
-  int object_outliers = 0;   ///< Left out of kept clusters (fit.outliers).
-  int small_enclosed = 0;    ///< Small clusters with an envelope.
-  int small_noise = 0;       ///< Small clusters classified as noise.
+  int object_outliers = 0;  ///< Left out of kept clusters (fit.outliers).
+  int small_enclosed = 0;   ///< Small clusters with an envelope.
+  int small_noise = 0;      ///< Small clusters classified as noise.
 };
 
 /// Wall time of each stage, ms.

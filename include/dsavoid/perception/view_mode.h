@@ -17,16 +17,24 @@
 /// 2. Otherwise, every point gets its viewing direction from o (gnomonic
 ///    coordinates u = (p - o) . e1 / t, v = (p - o) . e2 / t, t = (p - o)
 ///    . d) and its range r = |p - o|. The (u, v) plane is cut into square
-///    cells holding about `points_per_cell` points on average. A point is
-///    *occluded* if its range exceeds the smallest range in its cell by more
-///    than the margin m = max(occlusion_margin_ratio * D, cell width at the
-///    cloud's distance), D the smallest extent of the points (twice the
-///    smallest half extent of their principal-axes box): the point lies
-///    behind another one on nearly the same ray. A single view has no
-///    occluded points but for noise and grazing rims; a cloud all around
-///    an object has its back half behind its front.
-///    Full view if the occluded fraction is >= `full_view_fraction`, single
-///    view otherwise.
+///    cells of width h holding about `points_per_cell` points on average;
+///    the cloud is first thinned to one point per cube of side h D (D =
+///    |centroid - o|: the cell's width at the cloud), so that sampling
+///    crowded along edges (parametric superquadric sampling) does not leave
+///    the front faces of most cells empty. In each cell the points are
+///    sorted by range; those beyond the first gap wider than the margin
+///    m = max(occlusion_margin_ratio * E, 2 w) are *occluded* (behind a
+///    surface in front of them), E the smallest extent of the points
+///    (twice the smallest half extent of their principal-axes box), w the
+///    cell's width at the cloud (a surface sloped at up to 63 degrees spans
+///    less than 2 w of range in one cell). This runs at cell widths h, 2h
+///    and 4h and the largest occluded fraction counts. Full view if it is
+///    >= `full_view_fraction`, single view otherwise.
+///    Measured (docs/perception.md): true single views 0 to 0.05 (the
+///    table-scene mug, whose inside shows through its opening, 0.048; the
+///    milk carton 0.001; synthetic views 0 to 0.005), clouds all around
+///    an object 0.2 to 0.45 (the lowest: parametric, edge-dense sampling of
+///    box-like superquadrics), hence the default 0.12.
 ///
 /// Limits: a thin object seen face-on from all around (a plate) has its
 /// back within the margin of its front and is taken as a single view (its
