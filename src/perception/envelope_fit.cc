@@ -322,6 +322,17 @@ Obstacle<3> EnvelopeResult::MakeObstacle() const {
 
 namespace {
 
+// The fit's envelope as the result's shape (pose, coverage, volume).
+void SetSuperquadricEnvelope(const SuperquadricFitResult& fit,
+                             EnvelopeResult* result) {
+  result->type = EnvelopeType::kSuperquadric;
+  result->center_C = fit.center_C;
+  result->R_CE = fit.R_CS;
+  result->superquadric = fit.envelope;
+  result->coverage = fit.coverage;
+  result->volume = fit.envelope->Volume();
+}
+
 // Why a cluster is degenerate ("" if it is not), and the axes to thicken.
 std::string Degeneracy(const PrincipalAxes& pa, const EnvelopeOptions& options,
                        std::vector<Eigen::Vector3d>* thin_axes) {
@@ -544,12 +555,7 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
         reason = "loose: volume ratio " + Format(ratio) + " > " +
                  Format(options.max_volume_ratio);
       } else {
-        result.type = EnvelopeType::kSuperquadric;
-        result.center_C = fit.center_C;
-        result.R_CE = fit.R_CS;
-        result.superquadric = fit.envelope;
-        result.coverage = fit.coverage;
-        result.volume = fit.envelope->Volume();
+        SetSuperquadricEnvelope(fit, &result);
         result.volume_ratio = ratio;
         result.time_ms = timer.ElapsedMs();
         return result;
@@ -641,12 +647,7 @@ EnvelopeResult EnclosingEllipsoid(
     fit.coverage = 1.0;
   }
   EnvelopeResult result;
-  result.type = EnvelopeType::kSuperquadric;
-  result.center_C = fit.center_C;
-  result.R_CE = fit.R_CS;
-  result.superquadric = fit.envelope;
-  result.coverage = fit.coverage;
-  result.volume = fit.envelope->Volume();
+  SetSuperquadricEnvelope(fit, &result);
   result.num_points = static_cast<int>(points_C.cols());
   result.fit = std::move(fit);
   result.time_ms = timer.ElapsedMs();

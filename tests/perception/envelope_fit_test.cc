@@ -12,6 +12,7 @@
 #include "common/shared_data.h"
 #include "dsavoid/io/pcd_reader.h"
 #include "dsavoid/perception/pipeline.h"
+#include "envelope_coverage.h"
 #include "synthetic_shapes.h"
 
 namespace dsavoid {
@@ -23,16 +24,7 @@ using ::testing::StartsWith;
 using ::testing::ThrowsMessage;
 using testing::TrueShape;
 
-// Fraction of points (frame C) inside the envelope.
-double Coverage(const EnvelopeResult& r, const Eigen::Matrix3Xd& points_C) {
-  int inside = 0;
-  for (int i = 0; i < points_C.cols(); ++i) {
-    const Eigen::Vector3d x_E =
-        r.R_CE.transpose() * (points_C.col(i) - r.center_C);
-    inside += r.shape().Gamma(x_E) <= 1.0;
-  }
-  return double(inside) / points_C.cols();
-}
+using testing::Coverage;
 
 // Points on the whole true surface, posed.
 Eigen::Matrix3Xd TrueSurface(const TrueShape& shape, const Eigen::Vector3d& c,

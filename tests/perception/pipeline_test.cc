@@ -161,6 +161,18 @@ TEST(PipelineTest, SingleObjectWithoutPlane) {
   EXPECT_EQ(r.counts.plane_inliers, 0);
 }
 
+// One object sampled all around (MakeCluster), randomly turned, as the
+// only content of a cloud whose viewpoint is the origin.
+PointCloud OneObject(const testing::ClusterSpec& spec,
+                     const Eigen::Vector3d& center_C, unsigned seed) {
+  std::mt19937 rng(seed);
+  PointCloud cloud;
+  cloud.points =
+      testing::MakeCluster(spec, center_C, testing::RandomRotation3(&rng), &rng)
+          .points_C;
+  return cloud;
+}
+
 // An ellipsoid sampled all around (a merged scan), its PCD VIEWPOINT the
 // default origin 1 m away: a full view, fitted without mirroring. Before
 // the view decision it was completed as a single view and came out with
@@ -169,16 +181,12 @@ TEST(PipelineTest, SingleObjectWithoutPlane) {
 // plane, nothing behind it) passes as a support, a wall the object stands
 // against, and only the front is left (`fit --single` has no plane).
 TEST(PipelineTest, CloudAllAroundAnObjectIsNotCompleted) {
-  std::mt19937 rng(1111);
   testing::ClusterSpec spec;
   spec.shape.kind = testing::TrueShape::kSuperquadric;
   spec.shape.half = Eigen::Vector3d(0.05, 0.06, 0.07);
   spec.num_points = 3000;
-  const testing::Cluster c =
-      testing::MakeCluster(spec, Eigen::Vector3d(0.1, 0.0, 1.0),
-                           testing::RandomRotation3(&rng), &rng);
-  PointCloud cloud;
-  cloud.points = c.points_C;
+  const PointCloud cloud =
+      OneObject(spec, Eigen::Vector3d(0.1, 0.0, 1.0), 1111);
   PerceptionConfig config;
   config.filter.voxel_size = 0.0;
   config.plane.enabled = false;
@@ -258,17 +266,14 @@ TEST(PipelineTest, SmallClustersAreReportedAndEnclosedUnlessNoise) {
 // Scene-mode outliers (off by default): on, a cluster's isolated
 // off-surface points are left out and labelled unassigned.
 TEST(PipelineTest, ObjectOutliersInSceneModeWhenEnabled) {
-  std::mt19937 rng(1115);
   testing::ClusterSpec spec;
   spec.shape.kind = testing::TrueShape::kSuperquadric;
   spec.shape.half = Eigen::Vector3d(0.08, 0.06, 0.07);
   spec.num_points = 2500;
   spec.outlier_fraction = 0.1;
-  const testing::Cluster c =
-      testing::MakeCluster(spec, Eigen::Vector3d(0.0, 0.1, 1.0),
-                           testing::RandomRotation3(&rng), &rng);
-  PointCloud cloud;
-  cloud.points = c.points_C;
+  const PointCloud cloud =
+      OneObject(spec, Eigen::Vector3d(0.0, 0.1, 1.0), 1115);
+  const int num_outliers = 250;  // 10 % of 2500 (MakeCluster)
   PerceptionConfig config;
   config.filter.voxel_size = 0.0;
   config.filter.outlier_removal = false;
@@ -281,7 +286,7 @@ TEST(PipelineTest, ObjectOutliersInSceneModeWhenEnabled) {
   ExpectConsistent(on);
   ASSERT_EQ(on.objects.size(), 1u);
   const PerceivedObject& o = on.objects[0];
-  EXPECT_GT(o.outliers.count, c.num_outliers / 3);
+  EXPECT_GT(o.outliers.count, num_outliers / 3);
   EXPECT_EQ(on.counts.object_outliers, o.outliers.count);
   EXPECT_EQ(o.points_C.cols() + o.outliers.count, on.counts.clustered_points);
   EXPECT_LT(o.envelope.volume, off.objects[0].envelope.volume);

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "dsavoid/perception/perception_config.h"
+#include "envelope_coverage.h"
 #include "superquadric_sampling.h"
 #include "synthetic_shapes.h"
 
@@ -21,16 +22,7 @@ namespace {
 
 using testing::Sampling;
 
-// Fraction of points (frame C) inside the envelope.
-double Coverage(const EnvelopeResult& r, const Eigen::Matrix3Xd& points_C) {
-  int inside = 0;
-  for (int i = 0; i < points_C.cols(); ++i) {
-    const Eigen::Vector3d x_E =
-        r.R_CE.transpose() * (points_C.col(i) - r.center_C);
-    inside += r.shape().Gamma(x_E) <= 1.0;
-  }
-  return double(inside) / points_C.cols();
-}
+using testing::Coverage;
 
 struct Case {
   Eigen::Vector3d axes;
