@@ -20,14 +20,16 @@
 namespace dsavoid {
 namespace {
 
-// K balls: 5 within 0.5-1 m of the robot's path, the rest 3-20 m away.
-std::vector<ObservedObject> Scene(int K, double t, unsigned seed) {
+// K balls: `num_near` within 0.5-1 m of the robot's path, the rest 3-20 m
+// away.
+std::vector<ObservedObject> Scene(int K, double t, unsigned seed,
+                                  int num_near = 5) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::uniform_real_distribution<double> radius(0.05, 0.15);
   std::vector<ObservedObject> observations;
   for (int k = 0; k < K; ++k) {
-    const bool near = k < 5;
+    const bool near = k < num_near;
     Vec<3> direction(unit(rng), unit(rng), unit(rng));
     direction.normalize();
     const double distance =
@@ -47,20 +49,22 @@ std::vector<ObservedObject> Scene(int K, double t, unsigned seed) {
   return observations;
 }
 
-// culling: 0 = off, 1 = sigma 1e-3, 2 = sigma 1e-2 (the default).
+// culling: 0 = off, 1 = sigma 1e-3, 2 = sigma 1e-2, both without the
+// pre-filter, 3 = sigma 1e-2 with the pre-filter (the default).
 WorldModelOptions Options(int culling) {
   WorldModelOptions options;
   options.tracker.frames_to_confirm = 1;
   options.tracker.max_speed = 100.0;  // the far balls are placed at random
-  const double sigma[] = {0.0, 1e-3, 1e-2};
+  const double sigma[] = {0.0, 1e-3, 1e-2, 1e-2};
   options.modulation.relevance_threshold = sigma[culling];
+  options.modulation.prefilter = culling == 3;
   return options;
 }
 
 void BM_ControlStep(benchmark::State& state) {
   const int K = static_cast<int>(state.range(0));
   WorldModel model(Options(static_cast<int>(state.range(1))));
-  model.Update(Scene(K, 0.0, 1), 0.0);
+  model.Update(Scene(K, 0.0, 1, static_cast<int>(state.range(2))), 0.0);
   std::vector<Vec<3>> points;
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> unit(-0.2, 0.2);
@@ -79,19 +83,15 @@ void BM_ControlStep(benchmark::State& state) {
   }
   state.counters["obstacles"] = K;
 }
+// near: 5 balls near the robot (relevant), or 0 (every ball far).
 BENCHMARK(BM_ControlStep)
-    ->ArgNames({"K", "culling"})
-    ->Args({10, 0})
-    ->Args({10, 1})
-    ->Args({10, 2})
-    ->Args({500, 0})
-    ->Args({500, 1})
-    ->Args({500, 2});
+    ->ArgNames({"K", "culling", "near"})
+    ->ArgsProduct({{10, 500}, {0, 1, 2, 3}, {5, 0}});
 
 // One 30 Hz frame of K moving clusters through the tracker.
 void BM_TrackerUpdate(benchmark::State& state) {
   const int K = static_cast<int>(state.range(0));
-  Tracker tracker(Options(2).tracker);
+  Tracker tracker(Options(3).tracker);
   std::vector<std::vector<ObservedObject>> frames;
   for (int f = 0; f < 32; ++f) frames.push_back(Scene(K, f / 30.0, 3));
   int frame = 0;
@@ -102,7 +102,7 @@ void BM_TrackerUpdate(benchmark::State& state) {
     ++frame;
     if (frame % 32 == 0) {  // the scene jumps back: restart the tracker
       state.PauseTiming();
-      tracker = Tracker(Options(2).tracker);
+      tracker = Tracker(Options(3).tracker);
       frame = 0;
       state.ResumeTiming();
     }
@@ -115,7 +115,7 @@ void BM_WorldModelUpdate(benchmark::State& state) {
   const int K = static_cast<int>(state.range(0));
   std::vector<std::vector<ObservedObject>> frames;
   for (int f = 0; f < 32; ++f) frames.push_back(Scene(K, f / 30.0, 3));
-  auto model = std::make_unique<WorldModel>(Options(2));
+  auto model = std::make_unique<WorldModel>(Options(3));
   int frame = 0;
   for (auto _ : state) {
     const WorldUpdate update = model->Update(frames[frame % 32], frame / 30.0);
@@ -123,7 +123,7 @@ void BM_WorldModelUpdate(benchmark::State& state) {
     ++frame;
     if (frame % 32 == 0) {
       state.PauseTiming();
-      model = std::make_unique<WorldModel>(Options(2));
+      model = std::make_unique<WorldModel>(Options(3));
       frame = 0;
       state.ResumeTiming();
     }

@@ -25,6 +25,9 @@ bool ModulationOptions::IsValid(std::string* why) const {
 
 namespace {
 
+// Relative margin of the pre-filter over rounding (Gamma, |x - c|^2, pow).
+constexpr double kPrefilterMargin = 1e-6;
+
 // 1 / Gamma^(1/rho) for Gamma = 1 + gap in [1, kGammaMax]; in log form for
 // rho != 1, so that no rho overflows.
 double GammaPowerTerm(double gap, double rho) {
@@ -54,12 +57,21 @@ Modulator<D>::Modulator(std::vector<Obstacle<D>> obstacles,
   omega_.assign(K, 0.0);
   inverse_gap_.assign(K, 0.0);
   normal_.assign(K, Vector::Zero(dimension_));
+  prefilter_.assign(K, Prefilter{});
+  distance_sq_.assign(K, 0.0);
+  far_.assign(K, 0);
 }
 
 template <int D>
 const Obstacle<D>& Modulator<D>::obstacle(int k) const {
   DSAVOID_THROW_UNLESS(k >= 0 && k < num_obstacles(), k, num_obstacles());
   return obstacles_[k];
+}
+
+template <int D>
+bool Modulator<D>::prefiltered(int k) const {
+  DSAVOID_THROW_UNLESS(k >= 0 && k < num_obstacles(), k, num_obstacles());
+  return far_[k] != 0;
 }
 
 template <int D>
@@ -125,6 +137,131 @@ double Modulator<D>::Prepare(const Vector& x_W, int* closest) const {
 }
 
 template <int D>
+const typename Modulator<D>::Prefilter& Modulator<D>::PrefilterOf(
+    int k) const {
+  const Obstacle<D>& obstacle = obstacles_[k];
+  Prefilter& p = prefilter_[k];
+  const double eta_max = obstacle.safety_factor().maxCoeff();
+  if (p.shape == &obstacle.shape() && p.rho == obstacle.reactivity() &&
+      p.eta_max == eta_max) {
+    return p;
+  }
+  p.shape = &obstacle.shape();
+  p.rho = obstacle.reactivity();
+  p.eta_max = eta_max;
+  p.cull_distance_sq = std::numeric_limits<double>::infinity();
+  p.inv_radius_sq = 0.0;
+  p.half_degree = 1.0;
+  double radius = 0.0;
+  double degree = 0.0;
+  if (!obstacle.shape().RadialLowerBound(&radius, &degree) ||
+      !(std::isfinite(radius) && radius > 0.0 && std::isfinite(degree) &&
+        degree > 0.0)) {
+    return p;
+  }
+  // Gamma >= threshold proves Gamma^(-1/rho) <= sigma (1 - margin), and
+  // Gamma >= 2 keeps the point off the interior and contact cases.
+  const double sigma = options_.relevance_threshold;
+  const double threshold = std::max(
+      2.0, std::exp(-p.rho * std::log(sigma * (1.0 - kPrefilterMargin))));
+  if (!(threshold < 1e290)) return p;  // too far to matter; never culled
+  // |x~| >= |x - c| / eta_max, and Gamma >= (|x~| / R)^q for |x~| >= R.
+  const double scaled_radius = eta_max * radius;
+  const double distance = scaled_radius * std::pow(threshold, 1.0 / degree) *
+                          (1.0 + kPrefilterMargin);
+  if (!(std::isfinite(distance * distance) &&
+        std::isfinite(1.0 / (scaled_radius * scaled_radius)))) {
+    return p;
+  }
+  p.cull_distance_sq = distance * distance;
+  p.inv_radius_sq = 1.0 / (scaled_radius * scaled_radius);
+  p.half_degree = 0.5 * degree;
+  return p;
+}
+
+template <int D>
+double Modulator<D>::GammaLowerBound(int k, double d2) const {
+  const Prefilter& p = prefilter_[k];
+  const double t2 = d2 * p.inv_radius_sq;  // >= 1 for a far obstacle
+  const double bound = p.half_degree == 1.0 ? t2 : std::pow(t2, p.half_degree);
+  return std::min(bound, kGammaMax) * (1.0 - kPrefilterMargin);
+}
+
+template <int D>
+double Modulator<D>::PrepareFiltered(const Vector& x_W, int* closest,
+                                     bool* relevant) const {
+  const double sigma = options_.relevance_threshold;
+  double gamma_min = std::numeric_limits<double>::infinity();
+  *closest = -1;
+  *relevant = false;
+  int num_far = 0;
+  const int K = num_obstacles();
+  for (int k = 0; k < K; ++k) {
+    const Obstacle<D>& obstacle = obstacles_[k];
+    const double d2 = (x_W - obstacle.center()).squaredNorm();
+    if (d2 >= PrefilterOf(k).cull_distance_sq) {
+      far_[k] = 1;
+      distance_sq_[k] = d2;
+      ++num_far;
+      continue;
+    }
+    far_[k] = 0;
+    Vector& n = normal_[k];
+    const double gamma = obstacle.GammaAndNormal(x_W, &n);
+    const double norm = n.norm();
+    if (norm > 0.0 && std::isfinite(norm)) {
+      n /= norm;
+    } else {
+      n = obstacle.rotation().col(0);
+    }
+    gamma_[k] = gamma;
+    gm1_[k] = std::max(gamma, 1.0) - 1.0;
+    if (gamma < gamma_min) {
+      gamma_min = gamma;
+      *closest = k;
+    }
+    *relevant = *relevant ||
+                GammaPowerTerm(gm1_[k], obstacle.reactivity()) > sigma;
+  }
+  if (num_far == 0) return gamma_min;
+  // The smallest Gamma over (gamma, index), as Prepare's first strict
+  // minimum in index order.
+  const auto take = [&](int k, double gamma) {
+    gamma_[k] = gamma;
+    gm1_[k] = std::max(gamma, 1.0) - 1.0;
+    if (gamma < gamma_min || (gamma == gamma_min && k < *closest)) {
+      gamma_min = gamma;
+      *closest = k;
+    }
+  };
+  if (*relevant) {
+    // Eq. (25) weighs every relevant obstacle by the gaps of all others.
+    for (int k = 0; k < K; ++k) {
+      if (far_[k]) take(k, obstacles_[k].Gamma(x_W));
+    }
+    return gamma_min;
+  }
+  // Nothing relevant: the velocity is f; only gamma_min needs Gamma, and
+  // only of far obstacles whose lower bound does not exceed it.
+  int best = -1;
+  for (int k = 0; k < K; ++k) {
+    if (!far_[k]) continue;
+    gm1_[k] = kGammaMax;  // placeholder: never a contact
+    distance_sq_[k] = GammaLowerBound(k, distance_sq_[k]);
+    if (best < 0 || distance_sq_[k] < distance_sq_[best]) best = k;
+  }
+  if (!(distance_sq_[best] > gamma_min)) {
+    take(best, obstacles_[best].Gamma(x_W));
+  }
+  for (int k = 0; k < K; ++k) {
+    if (far_[k] && k != best && !(distance_sq_[k] > gamma_min)) {
+      take(k, obstacles_[k].Gamma(x_W));
+    }
+  }
+  return gamma_min;
+}
+
+template <int D>
 bool Modulator<D>::HandleSpecial(const Vector& f_W, Modulated<D>* out) const {
   if (out->gamma_min < 1.0 - kBoundaryTolerance) {
     out->status = PointStatus::kInside;
@@ -176,17 +313,31 @@ Modulated<D> Modulator<D>::Run(const Vector& x_W, const Vector& f_W,
     out.gamma_min = std::numeric_limits<double>::infinity();
     return out;
   }
-  out.gamma_min = Prepare(x_W, &out.closest);
+  const double sigma = options_.relevance_threshold;
+  // The pre-filter runs whenever culling is on (see the class comment).
+  const bool filtered = sigma > 0.0 && options_.prefilter;
+  bool relevant = true;
+  out.gamma_min = filtered ? PrepareFiltered(x_W, &out.closest, &relevant)
+                           : Prepare(x_W, &out.closest);
   if (HandleSpecial(f_W, &out)) return out;
 
-  const double sigma = options_.relevance_threshold;
+  if (!relevant) {
+    // Every omega_k = 0: v_o = +0 and M = I, exactly as the loops below
+    // would compute them.
+    const Vector v_o = Vector::Zero(x_W.size());
+    const Vector v = f_W - v_o;
+    out.velocity = v + v_o;
+    return out;
+  }
   InverseGaps(gm1_.data(), K, inverse_gap_.data());
   Vector v_o = Vector::Zero(x_W.size());
   for (int k = 0; k < K; ++k) {
     const Obstacle<D>& obstacle = obstacles_[k];
-    // Culling: omega_k <= 1, so Gamma^(-1/rho) <= sigma means irrelevant.
+    // Culling: omega_k <= 1, so Gamma^(-1/rho) <= sigma means irrelevant;
+    // a far obstacle of the pre-filter is proved so.
     const bool candidate =
-        sigma == 0.0 || GammaPowerTerm(gm1_[k], obstacle.reactivity()) > sigma;
+        sigma == 0.0 ||
+        (!far_[k] && GammaPowerTerm(gm1_[k], obstacle.reactivity()) > sigma);
     omega_[k] =
         candidate ? Weight(gm1_.data(), inverse_gap_.data(), K, k) : 0.0;
     v_o += omega_[k] * obstacle.velocity();

@@ -16,6 +16,8 @@ bool Shape::QuadraticWeights(Eigen::Ref<Eigen::VectorXd>) const {
   return false;
 }
 
+bool Shape::RadialLowerBound(double*, double*) const { return false; }
+
 Eigen::VectorXd Shape::SurfacePoint(
     const Eigen::Ref<const Eigen::VectorXd>& u_S) const {
   DSAVOID_THROW_UNLESS(u_S.size() == dimension(), u_S.size(), dimension());

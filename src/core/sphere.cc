@@ -27,6 +27,13 @@ double Sphere::GammaAndGradient(const Eigen::Ref<const Eigen::VectorXd>& x_S,
   return Gamma(x_S);
 }
 
+// Gamma = (|x| / r)^2 exactly.
+bool Sphere::RadialLowerBound(double* radius, double* degree) const {
+  *radius = radius_;
+  *degree = 2.0;
+  return true;
+}
+
 bool Sphere::QuadraticWeights(Eigen::Ref<Eigen::VectorXd> weights) const {
   weights.setConstant(inv_r2_);
   return true;

@@ -118,6 +118,24 @@ double Superellipsoid::GammaAndGradient(
   return std::min(sum, kGammaMax);
 }
 
+// On the surface every term is <= 1, so |x_i| <= a_i(x_i) and |x| <= R =
+// |(max(a_i, a_i-))_i|. A point x with |x| >= R is x = t y with y on the
+// surface along the same ray and t = |x| / |y| >= |x| / R >= 1; term i of
+// Gamma(x) is t^(2 p_i) times term i of Gamma(y) >= t^q times it, q the
+// smallest 2 p_i of either side, so Gamma(x) >= t^q Gamma(y) = t^q.
+bool Superellipsoid::RadialLowerBound(double* radius, double* degree) const {
+  double r2 = 0.0;
+  double q = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < dimension(); ++i) {
+    const double a = std::max(axes_[0][i], axes_[1][i]);
+    r2 += a * a;
+    q = std::min({q, 2.0 * powers_[0][i], 2.0 * powers_[1][i]});
+  }
+  *radius = std::sqrt(r2);
+  *degree = q;
+  return std::isfinite(*radius) && *radius > 0.0;
+}
+
 bool Superellipsoid::QuadraticWeights(
     Eigen::Ref<Eigen::VectorXd> weights) const {
   if (is_asymmetric()) return false;

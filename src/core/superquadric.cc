@@ -156,6 +156,16 @@ double Superquadric::GammaAndGradient(
   return gamma;
 }
 
+// F is positively homogeneous of degree q = 2 / e1, and on the surface
+// |x| <= a1, |y| <= a2, |z| <= a3 (each of the three terms bounds one of
+// them by F = 1), so with y the surface point on the ray of x,
+// F(x) = (|x| / |y|)^q >= (|x| / |a|)^q.
+bool Superquadric::RadialLowerBound(double* radius, double* degree) const {
+  *radius = axes_.norm();
+  *degree = q_;
+  return true;
+}
+
 std::unique_ptr<Shape> Superquadric::Clone() const {
   return std::make_unique<Superquadric>(*this);
 }

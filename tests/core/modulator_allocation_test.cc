@@ -42,6 +42,9 @@ TEST(ModulatorAllocationTest, ModulateAllocatesNothing) {
   ModulationOptions culling;
   culling.relevance_threshold = 1e-3;
   CheckNoAllocation<3>(3, 10, culling);
+  culling.relevance_threshold = 0.3;  // the pre-filter culls far points
+  CheckNoAllocation<3>(3, 10, culling);
+  CheckNoAllocation<Eigen::Dynamic>(7, 3, culling);
   ModulationOptions clamp;
   clamp.interior_policy = InteriorPolicy::kClamp;
   CheckNoAllocation<Eigen::Dynamic>(7, 3, clamp);

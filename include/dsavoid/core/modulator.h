@@ -44,6 +44,10 @@ struct ModulationOptions {
   /// (exact). Must be finite and >= 0.
   double relevance_threshold = 0.0;
   InteriorPolicy interior_policy = InteriorPolicy::kEscapeNormal;
+  /// With relevance_threshold > 0: skip obstacles proved irrelevant by a
+  /// distance bound before evaluating their Gamma (see Modulator). Results
+  /// are the same bit for bit either way; false only to measure it.
+  bool prefilter = true;
 
   /// True if the options are usable; otherwise `why` says what is wrong.
   bool IsValid(std::string* why) const;
@@ -83,6 +87,20 @@ struct Modulated {
 /// Gamma_k^(-1/rho_k) <= sigma cannot be relevant (omega_k <= 1), so its
 /// weight is never computed: the cost falls to O(K_near K + K d).
 ///
+/// Pre-filter (with sigma > 0): a shape with a radial lower bound
+/// (Shape::RadialLowerBound: Gamma >= (|x~| / R)^q) gives, since
+/// |x~| >= |x - c| / max_i eta_i, a distance r_cull per obstacle beyond
+/// which Gamma^(-1/rho) <= sigma is proved without evaluating Gamma (with a
+/// 1e-6 relative margin over rounding, and only where that proves Gamma >=
+/// 2). Such an obstacle gets omega = 0 directly; its Gamma alone (no
+/// gradient) is still evaluated when some other obstacle is relevant,
+/// because Eq. (25) weighs every obstacle by every other one; when none is,
+/// nothing of it is evaluated (gamma_min stays exact through the same lower
+/// bound). The velocity, gamma_min, closest and status are bit-for-bit
+/// those without the pre-filter (tests/core/modulator_prefilter_test.cc).
+/// r_cull is computed once per obstacle and recomputed only when its
+/// shape, eta or rho changed.
+///
 /// Edge cases, each with a status and never a NaN: inside an obstacle (see
 /// InteriorPolicy); on two boundaries at once, where Eq. (25) is 0/0, the
 /// velocity relative to the touching obstacles is zero (the paper, Sec. 6,
@@ -110,6 +128,10 @@ class Modulator {
   /// For pose, velocity and parameter updates between evaluations.
   Obstacle<D>& mutable_obstacle(int k);
   const ModulationOptions& options() const { return options_; }
+  /// Whether obstacle k was culled by the pre-filter (without its Gamma
+  /// being needed for the culling test) in the last evaluation on this
+  /// object; false before any. For tests and diagnostics.
+  bool prefiltered(int k) const;
 
   /// xdot at `x_W` for the nominal velocity `f_W` (Table 1).
   /// @throws std::invalid_argument if x or f has a wrong size or a
@@ -147,6 +169,27 @@ class Modulator {
   Modulated<D> Run(const Vector& x_W, const Vector& f_W,
                    const Apply& apply) const;
 
+  // The pre-filter of one obstacle (see the class comment), valid for the
+  // shape, rho and max eta it was computed for.
+  struct Prefilter {
+    const Shape* shape = nullptr;
+    double rho = 0.0;
+    double eta_max = 0.0;
+    double cull_distance_sq = 0.0;  // |x - c|^2 >= this: culled (may be inf)
+    double inv_radius_sq = 0.0;     // 1 / (eta_max R)^2, 0 without a bound
+    double half_degree = 1.0;       // q / 2
+  };
+  // Refreshes prefilter_[k] if obstacle k changed since it was computed.
+  const Prefilter& PrefilterOf(int k) const;
+  // Prepare with the pre-filter: far obstacles are marked in far_, and
+  // `relevant` says whether any other obstacle passes the culling test
+  // (then the far ones' Gamma is evaluated too, for the weights).
+  double PrepareFiltered(const Vector& x_W, int* closest,
+                         bool* relevant) const;
+  // A lower bound of Gamma_k at squared distance d2 from its centre (far
+  // obstacles only).
+  double GammaLowerBound(int k, double d2) const;
+
   std::vector<Obstacle<D>> obstacles_;
   ModulationOptions options_;
   int dimension_ = 0;
@@ -156,6 +199,9 @@ class Modulator {
   mutable std::vector<double> omega_;
   mutable std::vector<double> inverse_gap_;
   mutable std::vector<Vector> normal_;  // unit normals in W
+  mutable std::vector<Prefilter> prefilter_;
+  mutable std::vector<double> distance_sq_;  // |x - c_k|^2 of far obstacles
+  mutable std::vector<char> far_;            // culled by the pre-filter
 };
 
 extern template class Modulator<2>;

@@ -55,6 +55,18 @@ class Shape {
   /// quadratic form in world coordinates. Default: false.
   virtual bool QuadraticWeights(Eigen::Ref<Eigen::VectorXd> weights) const;
 
+  /// A radial lower bound of Gamma, which lets the Modulator cull a far
+  /// obstacle without evaluating it (docs/world_model.md, "Pre-filter"). If
+  /// true, `radius` R > 0 bounds |x_S| on the surface Gamma = 1 and every
+  /// x_S with |x_S| >= R has
+  ///
+  ///   Gamma(x_S) >= (|x_S| / R)^degree,   degree > 0.
+  ///
+  /// (For a shape positively homogeneous of degree q about its reference
+  /// point, degree = q and the bound holds with R = max |x_S| on the
+  /// surface.) Default: false, no bound known (never pre-filtered).
+  virtual bool RadialLowerBound(double* radius, double* degree) const;
+
   /// The point t u on the surface Gamma = 1 along the ray through the unit
   /// direction `u_S`, found by bisection on t (exact to ~1e-12 relative).
   /// Used to draw and mesh envelopes; not a hot path.

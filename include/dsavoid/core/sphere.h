@@ -26,6 +26,7 @@ class Sphere final : public Shape {
   double GammaAndGradient(const Eigen::Ref<const Eigen::VectorXd>& x_S,
                           Eigen::Ref<Eigen::VectorXd> grad_S) const override;
   std::unique_ptr<Shape> Clone() const override;
+  bool RadialLowerBound(double* radius, double* degree) const override;
   bool QuadraticWeights(Eigen::Ref<Eigen::VectorXd> weights) const override;
 
  private:

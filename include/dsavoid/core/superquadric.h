@@ -96,6 +96,7 @@ class Superquadric final : public Shape {
   double GammaAndGradient(const Eigen::Ref<const Eigen::VectorXd>& x_S,
                           Eigen::Ref<Eigen::VectorXd> grad_S) const override;
   std::unique_ptr<Shape> Clone() const override;
+  bool RadialLowerBound(double* radius, double* degree) const override;
 
  private:
   // Gamma, and the gradient if `grad` is non-null (size 3).
