@@ -137,8 +137,7 @@ double Modulator<D>::Prepare(const Vector& x_W, int* closest) const {
 }
 
 template <int D>
-const typename Modulator<D>::Prefilter& Modulator<D>::PrefilterOf(
-    int k) const {
+const typename Modulator<D>::Prefilter& Modulator<D>::PrefilterOf(int k) const {
   const Obstacle<D>& obstacle = obstacles_[k];
   Prefilter& p = prefilter_[k];
   const double eta_max = obstacle.safety_factor().maxCoeff();
@@ -220,8 +219,8 @@ double Modulator<D>::PrepareFiltered(const Vector& x_W, int* closest,
       gamma_min = gamma;
       *closest = k;
     }
-    *relevant = *relevant ||
-                GammaPowerTerm(gm1_[k], obstacle.reactivity()) > sigma;
+    *relevant =
+        *relevant || GammaPowerTerm(gm1_[k], obstacle.reactivity()) > sigma;
   }
   if (num_far == 0) return gamma_min;
   // The smallest Gamma over (gamma, index), as Prepare's first strict

@@ -126,25 +126,26 @@ Mat<3> Tracker::MeasurementCovariance(const ObservedObject& o) const {
              (options_.centroid_sigma * options_.centroid_sigma);
 }
 
-double Tracker::Cost(const Track& track, const ObservedObject& o,
+double Tracker::Cost(const ConstantVelocityFilter& predicted,
+                     const Vec<3>& track_extent_W, const ObservedObject& o,
                      double dt) const {
-  const Vec<3> step = o.centroid_W - track.filter.position();
+  const Vec<3> step = o.centroid_W - predicted.position();
   if (step.norm() > options_.max_speed * dt + options_.gate_distance) {
     return kInf;
   }
   const double d2 =
-      track.filter.MahalanobisSquared(o.centroid_W, MeasurementCovariance(o));
+      predicted.MahalanobisSquared(o.centroid_W, MeasurementCovariance(o));
   if (!(d2 <= options_.gate_mahalanobis_squared)) return kInf;
   double extent = 0.0;
   for (int a = 0; a < 3; ++a) {
-    const double mine = std::max(track.half_extent_W[a], options_.extent_floor);
+    const double mine = std::max(track_extent_W[a], options_.extent_floor);
     const double theirs = std::max(o.half_extent_W[a], options_.extent_floor);
     if (std::max(mine, theirs) >
         options_.max_extent_ratio * std::min(mine, theirs)) {
       return kInf;
     }
     const double change =
-        (o.half_extent_W[a] - track.half_extent_W[a]) / options_.extent_sigma;
+        (o.half_extent_W[a] - track_extent_W[a]) / options_.extent_sigma;
     extent += change * change;
   }
   return d2 + extent;
@@ -168,16 +169,44 @@ void Tracker::Absorb(const ObservedObject& o, double time_s,
   track->last_seen_time = time_s;
 }
 
-TrackerUpdate Tracker::Update(const std::vector<ObservedObject>& observations,
-                              double time_s) {
+double Tracker::CheckFrame(const std::vector<ObservedObject>& observations,
+                           double time_s) const {
   DSAVOID_THROW_UNLESS(std::isfinite(time_s), time_s);
   DSAVOID_THROW_UNLESS(frames_ == 0 || time_s > last_time_, time_s, last_time_);
   for (size_t j = 0; j < observations.size(); ++j) {
     CheckObservation(observations[j], static_cast<int>(j));
   }
+  return frames_ == 0 ? 0.0 : time_s - last_time_;
+}
+
+std::vector<int> Tracker::Associate(
+    const std::vector<ObservedObject>& observations, double time_s) const {
+  const double dt = CheckFrame(observations, time_s);
+  const int n = static_cast<int>(tracks_.size());
+  const int m = static_cast<int>(observations.size());
+  Eigen::MatrixXd cost(n, m);
+  for (int i = 0; i < n; ++i) {
+    ConstantVelocityFilter predicted = tracks_[i].filter;
+    predicted.Predict(dt);
+    for (int j = 0; j < m; ++j) {
+      cost(i, j) =
+          Cost(predicted, tracks_[i].half_extent_W, observations[j], dt);
+    }
+  }
+  const Assignment assignment = SolveAssignment(cost);
+  std::vector<int> ids(m, -1);
+  for (int j = 0; j < m; ++j) {
+    const int i = assignment.col_to_row[j];
+    if (i >= 0) ids[j] = tracks_[i].id;
+  }
+  return ids;
+}
+
+TrackerUpdate Tracker::Update(const std::vector<ObservedObject>& observations,
+                              double time_s) {
   TrackerUpdate update;
   update.time = time_s;
-  update.dt = frames_ == 0 ? 0.0 : time_s - last_time_;
+  update.dt = CheckFrame(observations, time_s);
   const double dt = update.dt;
 
   // Predict every track (the envelope follows the predicted centroid).
@@ -194,7 +223,8 @@ TrackerUpdate Tracker::Update(const std::vector<ObservedObject>& observations,
   Eigen::MatrixXd cost(n, m);
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < m; ++j)
-      cost(i, j) = Cost(tracks_[i], observations[j], dt);
+      cost(i, j) = Cost(tracks_[i].filter, tracks_[i].half_extent_W,
+                        observations[j], dt);
   }
   const Assignment assignment = SolveAssignment(cost);
   update.observation_track.assign(m, -1);

@@ -106,6 +106,39 @@ TEST(TrackerTest, IdsSurviveACrossingAndAMissedFrame) {
   EXPECT_EQ(tracker.tracks().size(), 2u);
 }
 
+TEST(TrackerTest, AssociateIsTheUpdatesPairingWithoutChangingAnything) {
+  Tracker tracker;
+  std::mt19937 rng(8);
+  const MovingSphere a{Vec<3>(1.0, -0.5, 0.50), Vec<3>(0.0, 0.5, 0.0), 0.05};
+  const MovingSphere b{Vec<3>(1.0, 0.5, 0.54), Vec<3>(0.0, -0.5, 0.0), 0.05};
+  const MovingSphere c{Vec<3>(0.0, 0.0, 0.5), Vec<3>(0.0, 0.0, 0.0), 0.08};
+  for (int k = 0; k <= 40; ++k) {
+    const double t = k * kDt;
+    std::vector<ObservedObject> observations = {Observe(a, t, kNoise, &rng),
+                                                Observe(b, t, kNoise, &rng)};
+    if (k >= 20) observations.push_back(Observe(c, t, kNoise, &rng));
+    if (k % 7 == 3) observations.erase(observations.begin());
+    const std::vector<Track> before = tracker.tracks();
+    const std::vector<int> ids = tracker.Associate(observations, t);
+    ASSERT_EQ(tracker.tracks().size(), before.size());
+    for (size_t i = 0; i < before.size(); ++i) {
+      EXPECT_EQ(tracker.tracks()[i].filter.state(), before[i].filter.state());
+    }
+    const TrackerUpdate update = tracker.Update(observations, t);
+    for (size_t j = 0; j < observations.size(); ++j) {
+      if (ids[j] >= 0) {
+        EXPECT_EQ(update.observation_track[j], ids[j]) << k;
+      } else {
+        // A new track: its id did not exist before.
+        for (const Track& track : before) {
+          EXPECT_NE(track.id, update.observation_track[j]);
+        }
+      }
+    }
+  }
+  EXPECT_THROW(tracker.Associate({}, 0.0), std::invalid_argument);
+}
+
 TEST(TrackerTest, CoastsWithTheLastEnvelopeThenDies) {
   TrackerOptions options;
   options.max_missed_frames = 3;

@@ -184,8 +184,7 @@ class Modulator {
   // Prepare with the pre-filter: far obstacles are marked in far_, and
   // `relevant` says whether any other obstacle passes the culling test
   // (then the far ones' Gamma is evaluated too, for the weights).
-  double PrepareFiltered(const Vector& x_W, int* closest,
-                         bool* relevant) const;
+  double PrepareFiltered(const Vector& x_W, int* closest, bool* relevant) const;
   // A lower bound of Gamma_k at squared distance d2 from its centre (far
   // obstacles only).
   double GammaLowerBound(int k, double d2) const;

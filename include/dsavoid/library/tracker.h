@@ -156,6 +156,16 @@ class Tracker {
   TrackerUpdate Update(const std::vector<ObservedObject>& observations,
                        double time_s);
 
+  /// The association Update(observations, time_s) would make, without
+  /// changing the tracker: entry j is the id of the existing track
+  /// observation j would be paired with, or -1 if it would start a new
+  /// track. Only the centroids, extents and sensor origins matter, so a
+  /// caller can associate first and choose the envelopes after (the refit
+  /// cache, ObjectPipeline); Update then pairs the same way.
+  /// @throws std::invalid_argument as Update.
+  std::vector<int> Associate(const std::vector<ObservedObject>& observations,
+                             double time_s) const;
+
   /// Every live track (tentative ones included), oldest first.
   const std::vector<Track>& tracks() const { return tracks_; }
   /// The track of `id`, or nullptr.
@@ -164,8 +174,14 @@ class Tracker {
 
  private:
   Mat<3> MeasurementCovariance(const ObservedObject& observation) const;
-  double Cost(const Track& track, const ObservedObject& observation,
+  // Cost of pairing a track (its filter predicted to this frame, its last
+  // extent) with an observation; +infinity outside the gates.
+  double Cost(const ConstantVelocityFilter& predicted,
+              const Vec<3>& track_extent_W, const ObservedObject& observation,
               double dt) const;
+  // Checks the frame; returns its dt.
+  double CheckFrame(const std::vector<ObservedObject>& observations,
+                    double time_s) const;
   void Absorb(const ObservedObject& observation, double time_s,
               Track* track) const;
 
