@@ -15,6 +15,7 @@
 #include <benchmark/benchmark.h>
 
 #include "dsavoid/core/sphere.h"
+#include "dsavoid/library/object_pipeline.h"
 #include "dsavoid/library/world_model.h"
 
 namespace dsavoid {
@@ -130,6 +131,86 @@ void BM_WorldModelUpdate(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_WorldModelUpdate)->ArgName("clusters")->Arg(50);
+
+// One 30 Hz frame of `K` clusters (ellipsoids of 300 surface points, 1 mm
+// noise, on a 0.4 m grid, moving at 0.1 m/s) through the ObjectPipeline.
+std::vector<std::vector<Cluster>> ClusterFrames(int K, int frames) {
+  std::mt19937 rng(4);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> size(0.03, 0.08);
+  std::vector<Vec<3>> centers, axes;
+  for (int k = 0; k < K; ++k) {
+    centers.emplace_back(0.4 * (k % 10), 0.4 * (k / 10), 0.8);
+    axes.emplace_back(size(rng), size(rng), size(rng));
+  }
+  std::vector<std::vector<Cluster>> out(frames);
+  for (int f = 0; f < frames; ++f) {
+    for (int k = 0; k < K; ++k) {
+      Cluster cluster;
+      cluster.points_W.resize(3, 300);
+      const Vec<3> c = centers[k] + Vec<3>(0.1, 0.0, 0.0) * (f / 30.0);
+      for (int j = 0; j < 300; ++j) {
+        const Vec<3> u =
+            Vec<3>(normal(rng), normal(rng), normal(rng)).normalized();
+        cluster.points_W.col(j) =
+            c + axes[k].cwiseProduct(u) +
+            0.001 * Vec<3>(normal(rng), normal(rng), normal(rng));
+      }
+      cluster.sensor_W = Vec<3>(2.0, -1.0, 1.5);
+      out[f].push_back(std::move(cluster));
+    }
+  }
+  return out;
+}
+
+// cache: 1 = the refit cache as configured (hits after the first frame),
+// 0 = every frame refits every cluster (tolerances 0: misses, FitEnvelope).
+void BM_ObjectPipelineFrame(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0));
+  const bool cache = state.range(1) != 0;
+  const std::vector<std::vector<Cluster>> frames = ClusterFrames(K, 16);
+  ObjectPipelineOptions options;
+  options.world = Options(3);
+  if (!cache) {
+    options.coverage_tolerance = 0.0;
+    options.extent_tolerance = 0.0;
+    options.extent_tolerance_ratio = 0.0;
+  }
+  auto pipeline = std::make_unique<ObjectPipeline>(options);
+  pipeline->Process(frames[0], 0.0);
+  int frame = 1;
+  int fitted = 0;
+  int steps = 0;
+  double associate_ms = 0.0, cache_ms = 0.0, fit_ms = 0.0, update_ms = 0.0;
+  for (auto _ : state) {
+    const ObjectFrame result = pipeline->Process(frames[frame], frame / 30.0);
+    fitted += result.num_fitted;
+    associate_ms += result.associate_ms;
+    cache_ms += result.cache_ms;
+    fit_ms += result.fit_ms;
+    update_ms += result.update_ms;
+    ++steps;
+    benchmark::DoNotOptimize(result);
+    if (++frame == 16) {
+      state.PauseTiming();
+      pipeline = std::make_unique<ObjectPipeline>(options);
+      pipeline->Process(frames[0], 0.0);
+      frame = 1;
+      state.ResumeTiming();
+    }
+  }
+  state.counters["fits_per_frame"] = static_cast<double>(fitted) / steps;
+  // Wall time of the steps (ms per frame).
+  state.counters["associate_ms"] = associate_ms / steps;
+  state.counters["cache_ms"] = cache_ms / steps;
+  state.counters["fit_ms"] = fit_ms / steps;
+  state.counters["update_ms"] = update_ms / steps;
+}
+BENCHMARK(BM_ObjectPipelineFrame)
+    ->ArgNames({"clusters", "cache"})
+    ->Args({50, 1})
+    ->Args({50, 0})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace dsavoid

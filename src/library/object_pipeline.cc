@@ -127,6 +127,7 @@ void ObjectPipeline::Store(const Obstacle<3>& envelope_W,
   Obstacle<3> relative = envelope_W;
   relative.SetPose(envelope_W.center() - observation.centroid_W,
                    envelope_W.rotation());
+  entry->envelope_half_sizes = EnvelopeHalfSizes(relative.shape());
   entry->envelope = std::move(relative);
   entry->half_extent_W = observation.half_extent_W;
 }
@@ -150,9 +151,10 @@ RefitReason ObjectPipeline::Test(const CacheEntry& entry,
   const Eigen::Index n = points.cols();
   double margin = 0.0;
   const auto test = [&](Eigen::Index j) {
+    // Gamma alone for the (many) points inside; the distance for the others.
+    if (envelope.Gamma(points.col(j)) <= 1.0) return;
     Vec<3> n_W;
     const double gamma = envelope.GammaAndNormal(points.col(j), &n_W);
-    if (gamma <= 1.0) return;
     const double slope = n_W.norm();
     margin = std::max(margin, slope > 0.0 ? (gamma - 1.0) / slope : 0.0);
   };
@@ -288,6 +290,9 @@ ObjectFrame ObjectPipeline::Process(const std::vector<Cluster>& clusters,
       out.coverage_margin = coverage.max_outside;
       o.fit_residual = coverage.rms_distance;
       entry.fit_residual = coverage.rms_distance;
+    }
+    if (envelope && entry.envelope) {
+      o.envelope_half_sizes = entry.envelope_half_sizes;
     }
     o.envelope = std::move(envelope);
     o.coverage_margin = out.coverage_margin;

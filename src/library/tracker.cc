@@ -41,6 +41,11 @@ void CheckObservation(const ObservedObject& o, int j) {
   if (o.reactivity) {
     DSAVOID_THROW_UNLESS(Positive(*o.reactivity), j, *o.reactivity);
   }
+  if (o.envelope_half_sizes) {
+    DSAVOID_THROW_UNLESS(o.envelope_half_sizes->allFinite() &&
+                             (o.envelope_half_sizes->array() > 0.0).all(),
+                         j, o.envelope_half_sizes->transpose());
+  }
 }
 
 Obstacle<3> EnvelopeOf(const ObservedObject& o) {
@@ -156,7 +161,9 @@ void Tracker::Absorb(const ObservedObject& o, double time_s,
   Obstacle<3> envelope = EnvelopeOf(o);
   // The reference point keeps its offset from the measured centroid.
   const Vec<3> offset = envelope.center() - o.centroid_W;
-  track->envelope_half_sizes = EnvelopeHalfSizes(envelope.shape());
+  track->envelope_half_sizes = o.envelope && o.envelope_half_sizes
+                                   ? *o.envelope_half_sizes
+                                   : EnvelopeHalfSizes(envelope.shape());
   track->envelope = std::move(envelope);
   track->envelope.SetPose(track->filter.position() + offset,
                           track->envelope.rotation());

@@ -232,6 +232,25 @@ TEST(TrackerTest, RejectsBadInput) {
   ObservedObject manual;
   manual.safety_factor = Vec<3>(1.0, 0.5, 1.0);
   EXPECT_THROW(tracker.Update({manual}, 3.0), std::invalid_argument);
+  ObservedObject sizes;
+  sizes.envelope_half_sizes = Vec<3>(0.1, 0.0, 0.1);
+  EXPECT_THAT([&] { tracker.Update({sizes}, 4.0); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("envelope_half_sizes")));
+}
+
+TEST(TrackerTest, GivenEnvelopeHalfSizesAreUsed) {
+  Tracker tracker;
+  std::mt19937 rng(9);
+  const MovingSphere a{Vec<3>(1.0, 0.0, 0.5), Vec<3>(0.0, 0.0, 0.0), 0.05};
+  ObservedObject o = Observe(a, 0.0, 0.0, &rng);
+  tracker.Update({o}, 0.0);
+  EXPECT_LT(
+      (tracker.tracks()[0].envelope_half_sizes - Vec<3>::Constant(0.05)).norm(),
+      1e-12);
+  o.envelope_half_sizes = Vec<3>(0.05, 0.05, 0.05 + 1e-9);
+  tracker.Update({o}, kDt);
+  EXPECT_EQ(tracker.tracks()[0].envelope_half_sizes, *o.envelope_half_sizes);
 }
 
 }  // namespace

@@ -186,6 +186,7 @@ class ObjectPipeline {
     std::optional<double> reactivity;
     double fitness = 0.0;
     double fit_residual = 0.0;  // RMS distance of the points at the fit
+    Vec<3> envelope_half_sizes = Vec<3>::Zero();  // EnvelopeHalfSizes
     int refits = 0;
   };
   // The entry's envelope placed at `centroid_W`.

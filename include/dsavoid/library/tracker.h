@@ -29,6 +29,11 @@ struct ObservedObject {
   /// by the world model). Absent: an axis-aligned ellipsoid of semi-axes
   /// sqrt(3) half_extent_W about the centroid (it encloses the box).
   std::optional<Obstacle<3>> envelope;
+  /// EnvelopeHalfSizes of the envelope's shape, if the caller knows them
+  /// (the refit cache does: a reused envelope keeps its shape); computed
+  /// otherwise (a bisection per axis for most shapes). Ignored without an
+  /// envelope.
+  std::optional<Vec<3>> envelope_half_sizes;
   /// RMS distance of the cluster's points to the envelope surface (m).
   double fit_residual = 0.0;
   /// Largest distance of a point outside the envelope (m, 0 if covered).
