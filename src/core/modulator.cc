@@ -112,22 +112,28 @@ double Modulator<D>::MinGamma(const Vector& x_W, int* closest) const {
 }
 
 template <int D>
+double Modulator<D>::Evaluate(int k, const Vector& x_W) const {
+  const Obstacle<D>& obstacle = obstacles_[k];
+  Vector& n = normal_[k];
+  const double gamma = obstacle.GammaAndNormal(x_W, &n);
+  const double norm = n.norm();
+  if (norm > 0.0 && std::isfinite(norm)) {
+    n /= norm;
+  } else {
+    // Only at the reference point (inside): any direction is as good.
+    n = obstacle.rotation().col(0);
+  }
+  gamma_[k] = gamma;
+  gm1_[k] = std::max(gamma, 1.0) - 1.0;
+  return gamma;
+}
+
+template <int D>
 double Modulator<D>::Prepare(const Vector& x_W, int* closest) const {
   double gamma_min = std::numeric_limits<double>::infinity();
   *closest = -1;
   for (int k = 0; k < num_obstacles(); ++k) {
-    const Obstacle<D>& obstacle = obstacles_[k];
-    Vector& n = normal_[k];
-    const double gamma = obstacle.GammaAndNormal(x_W, &n);
-    const double norm = n.norm();
-    if (norm > 0.0 && std::isfinite(norm)) {
-      n /= norm;
-    } else {
-      // Only at the reference point (inside): any direction is as good.
-      n = obstacle.rotation().col(0);
-    }
-    gamma_[k] = gamma;
-    gm1_[k] = std::max(gamma, 1.0) - 1.0;
+    const double gamma = Evaluate(k, x_W);
     if (gamma < gamma_min) {
       gamma_min = gamma;
       *closest = k;
@@ -205,16 +211,7 @@ double Modulator<D>::PrepareFiltered(const Vector& x_W, int* closest,
       continue;
     }
     far_[k] = 0;
-    Vector& n = normal_[k];
-    const double gamma = obstacle.GammaAndNormal(x_W, &n);
-    const double norm = n.norm();
-    if (norm > 0.0 && std::isfinite(norm)) {
-      n /= norm;
-    } else {
-      n = obstacle.rotation().col(0);
-    }
-    gamma_[k] = gamma;
-    gm1_[k] = std::max(gamma, 1.0) - 1.0;
+    const double gamma = Evaluate(k, x_W);
     if (gamma < gamma_min) {
       gamma_min = gamma;
       *closest = k;

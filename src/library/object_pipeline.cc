@@ -200,6 +200,25 @@ ObjectFrame ObjectPipeline::Process(const std::vector<Cluster>& clusters,
       world_->tracker().Associate(observations, time_s);
   frame.associate_ms = step.ElapsedMs();
 
+  // Runs the recognizer (if any); if it recognises the cluster, the entry
+  // and the envelope become the library object's.
+  const auto recognise = [&](const Cluster& cluster, const ObservedObject& o,
+                             CacheEntry* entry,
+                             std::optional<Obstacle<3>>* envelope) {
+    if (!recognize_) return false;
+    const Timer clock;
+    std::optional<RecognisedObject> recognised = recognize_(cluster);
+    frame.recognise_ms += clock.ElapsedMs();
+    if (!recognised) return false;
+    Store(recognised->envelope_W, o, entry);
+    entry->recognised_name = recognised->name;
+    entry->safety_factor = recognised->safety_factor;
+    entry->reactivity = recognised->reactivity;
+    entry->fitness = recognised->fitness;
+    *envelope = std::move(recognised->envelope_W);
+    return true;
+  };
+
   // (3) Envelopes; the cache changes only after the update succeeded.
   std::vector<CacheEntry> pending(m);
   frame.clusters.resize(m);
@@ -230,20 +249,7 @@ ObjectFrame ObjectPipeline::Process(const std::vector<Cluster>& clusters,
       } else if (!entry.recognised_name.empty()) {
         // A library object is re-posed, never fitted.
         out.reason = reason;
-        std::optional<RecognisedObject> again;
-        if (recognize_) {
-          step = Timer();
-          again = recognize_(cluster);
-          frame.recognise_ms += step.ElapsedMs();
-        }
-        if (again) {
-          Store(again->envelope_W, o, &entry);
-          entry.recognised_name = again->name;
-          entry.safety_factor = again->safety_factor;
-          entry.reactivity = again->reactivity;
-          entry.fitness = again->fitness;
-          envelope = again->envelope_W;
-        } else {
+        if (!recognise(cluster, o, &entry, &envelope)) {
           envelope = Placed(entry, o.centroid_W);
         }
         out.source = EnvelopeSource::kRecognised;
@@ -252,19 +258,7 @@ ObjectFrame ObjectPipeline::Process(const std::vector<Cluster>& clusters,
         want_fit = true;
       }
     } else {
-      std::optional<RecognisedObject> recognised;
-      if (recognize_) {
-        step = Timer();
-        recognised = recognize_(cluster);
-        frame.recognise_ms += step.ElapsedMs();
-      }
-      if (recognised) {
-        Store(recognised->envelope_W, o, &entry);
-        entry.recognised_name = recognised->name;
-        entry.safety_factor = recognised->safety_factor;
-        entry.reactivity = recognised->reactivity;
-        entry.fitness = recognised->fitness;
-        envelope = std::move(recognised->envelope_W);
+      if (recognise(cluster, o, &entry, &envelope)) {
         out.source = EnvelopeSource::kRecognised;
       } else {
         out.reason = RefitReason::kNewTrack;

@@ -156,6 +156,8 @@ class Modulator {
   double MinGamma(const Vector& x_W, int* closest = nullptr) const;
 
  private:
+  // Gamma, unit normal and gap of obstacle k into gamma_, normal_, gm1_.
+  double Evaluate(int k, const Vector& x_W) const;
   // Fills gamma_, normal_ and gm1_ for every obstacle; returns gamma_min.
   double Prepare(const Vector& x_W, int* closest) const;
   void CheckInput(const Vector& x_W, const Vector& f_W) const;
