@@ -89,6 +89,37 @@ BENCHMARK(BM_ControlStep)
     ->ArgNames({"K", "culling", "near"})
     ->ArgsProduct({{10, 500}, {0, 1, 2, 3}, {5, 0}});
 
+// The Modulator alone (no quasi-static check, no buffer) on the same
+// balls, eta 1.3 and rho 1: what culling and the pre-filter change.
+void BM_Modulate(benchmark::State& state) {
+  const int K = static_cast<int>(state.range(0));
+  const WorldModelOptions options = Options(static_cast<int>(state.range(1)));
+  std::vector<Obstacle<3>> obstacles;
+  for (const ObservedObject& o :
+       Scene(K, 0.0, 1, static_cast<int>(state.range(2)))) {
+    Obstacle<3> obstacle = *o.envelope;
+    obstacle.set_safety_factor(1.3);
+    obstacles.push_back(std::move(obstacle));
+  }
+  const Modulator<3> modulator(std::move(obstacles), options.modulation);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> unit(-0.2, 0.2);
+  std::vector<Vec<3>> points;
+  while (points.size() < 64) {
+    const Vec<3> x(unit(rng), unit(rng), unit(rng));
+    if (modulator.MinGamma(x) > 1.0) points.push_back(x);
+  }
+  const Vec<3> attractor(2.0, 0.0, 0.0);
+  size_t i = 0;
+  for (auto _ : state) {
+    const Vec<3>& x = points[i++ & 63];
+    benchmark::DoNotOptimize(modulator.Modulate(x, attractor - x));
+  }
+}
+BENCHMARK(BM_Modulate)
+    ->ArgNames({"K", "culling", "near"})
+    ->ArgsProduct({{10, 500}, {0, 2, 3}, {5, 0}});
+
 // One 30 Hz frame of K moving clusters through the tracker.
 void BM_TrackerUpdate(benchmark::State& state) {
   const int K = static_cast<int>(state.range(0));

@@ -334,6 +334,13 @@ Modulated<D> Modulator<D>::Run(const Vector& x_W, const Vector& f_W,
     const bool candidate =
         sigma == 0.0 ||
         (!far_[k] && GammaPowerTerm(gm1_[k], obstacle.reactivity()) > sigma);
+    if (!candidate && filtered) {
+      // 0 v_k would add +-0 to v_o, which is never -0: nothing changes
+      // (without the pre-filter the loop stays as it was: the reference of
+      // tests/core/modulator_prefilter_test.cc).
+      omega_[k] = 0.0;
+      continue;
+    }
     omega_[k] =
         candidate ? Weight(gm1_.data(), inverse_gap_.data(), K, k) : 0.0;
     v_o += omega_[k] * obstacle.velocity();
