@@ -146,14 +146,10 @@ template <int D>
 const typename Modulator<D>::Prefilter& Modulator<D>::PrefilterOf(int k) const {
   const Obstacle<D>& obstacle = obstacles_[k];
   Prefilter& p = prefilter_[k];
+  if (p.revision == obstacle.revision()) return p;
+  p.revision = obstacle.revision();
   const double eta_max = obstacle.safety_factor().maxCoeff();
-  if (p.shape == &obstacle.shape() && p.rho == obstacle.reactivity() &&
-      p.eta_max == eta_max) {
-    return p;
-  }
-  p.shape = &obstacle.shape();
-  p.rho = obstacle.reactivity();
-  p.eta_max = eta_max;
+  const double rho = obstacle.reactivity();
   p.cull_distance_sq = std::numeric_limits<double>::infinity();
   p.inv_radius_sq = 0.0;
   p.half_degree = 1.0;
@@ -168,7 +164,7 @@ const typename Modulator<D>::Prefilter& Modulator<D>::PrefilterOf(int k) const {
   // Gamma >= 2 keeps the point off the interior and contact cases.
   const double sigma = options_.relevance_threshold;
   const double threshold = std::max(
-      2.0, std::exp(-p.rho * std::log(sigma * (1.0 - kPrefilterMargin))));
+      2.0, std::exp(-rho * std::log(sigma * (1.0 - kPrefilterMargin))));
   if (!(threshold < 1e290)) return p;  // too far to matter; never culled
   // |x~| >= |x - c| / eta_max, and Gamma >= (|x~| / R)^q for |x~| >= R.
   const double scaled_radius = eta_max * radius;

@@ -1,6 +1,7 @@
 #include "dsavoid/core/obstacle.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <utility>
 
@@ -8,9 +9,20 @@
 #include "dsavoid/core/rotation.h"
 
 namespace dsavoid {
+namespace {
+
+// Revisions of obstacles, never reused (atomic: obstacles are built on
+// several threads).
+std::uint64_t NextRevision() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+
+}  // namespace
 
 template <int D>
-Obstacle<D>::Obstacle(std::unique_ptr<Shape> shape) : shape_(std::move(shape)) {
+Obstacle<D>::Obstacle(std::unique_ptr<Shape> shape)
+    : shape_(std::move(shape)), revision_(NextRevision()) {
   DSAVOID_THROW_UNLESS(shape_ != nullptr);
   const int d = shape_->dimension();
   DSAVOID_THROW_UNLESS(IsSupportedDimension<D>(d), d, D);
@@ -40,6 +52,7 @@ Obstacle<D>::Obstacle(const Obstacle& other)
       eta_(other.eta_),
       inv_eta_(other.inv_eta_),
       rho_(other.rho_),
+      revision_(other.revision_),
       tail_effect_(other.tail_effect_),
       velocity_(other.velocity_),
       quadratic_(other.quadratic_),
@@ -75,6 +88,7 @@ void Obstacle<D>::set_safety_factor(const Vector& eta) {
   }
   eta_ = eta;
   inv_eta_ = eta.cwiseInverse();
+  revision_ = NextRevision();
   UpdateQuadraticForm();
 }
 
@@ -88,6 +102,7 @@ template <int D>
 void Obstacle<D>::set_reactivity(double rho) {
   DSAVOID_THROW_UNLESS(std::isfinite(rho) && rho > 0, rho);
   rho_ = rho;
+  revision_ = NextRevision();
 }
 
 template <int D>

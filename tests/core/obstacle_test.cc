@@ -1,6 +1,7 @@
 #include "dsavoid/core/obstacle.h"
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 #include <gmock/gmock.h>
@@ -118,6 +119,25 @@ TEST(ObstacleTest, RejectsBadParameters) {
   Obstacle<Eigen::Dynamic> dynamic(std::make_unique<Sphere>(7, 1.0));
   EXPECT_THAT([&] { dynamic.set_velocity(Vec<Eigen::Dynamic>::Zero(6)); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("6, 7")));
+}
+
+TEST(ObstacleTest, RevisionFollowsShapeEtaAndRho) {
+  Obstacle<3> a(std::make_unique<Sphere>(3, 1.0));
+  const Obstacle<3> b(std::make_unique<Sphere>(3, 1.0));
+  EXPECT_NE(a.revision(), b.revision());
+  Obstacle<3> copy = a;
+  EXPECT_EQ(copy.revision(), a.revision());
+  const std::uint64_t before = a.revision();
+  a.SetPose(Vec<3>(1.0, 2.0, 3.0), Mat<3>::Identity());  // pose: not part
+  EXPECT_EQ(a.revision(), before);
+  a.set_safety_factor(1.5);
+  EXPECT_NE(a.revision(), before);
+  const std::uint64_t eta_changed = a.revision();
+  a.set_reactivity(2.0);
+  EXPECT_NE(a.revision(), eta_changed);
+  EXPECT_NE(a.revision(), before);
+  copy = b;
+  EXPECT_EQ(copy.revision(), b.revision());
 }
 
 }  // namespace

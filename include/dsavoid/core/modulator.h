@@ -3,6 +3,7 @@
 /// The dynamic modulation of a nominal velocity around K obstacles: the
 /// complete formulation of paper Table 1 (Eqs. 21-27).
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -99,7 +100,7 @@ struct Modulated {
 /// bound). The velocity, gamma_min, closest and status are bit-for-bit
 /// those without the pre-filter (tests/core/modulator_prefilter_test.cc).
 /// r_cull is computed once per obstacle and recomputed only when its
-/// shape, eta or rho changed.
+/// shape, eta or rho changed (Obstacle::revision).
 ///
 /// Edge cases, each with a status and never a NaN: inside an obstacle (see
 /// InteriorPolicy); on two boundaries at once, where Eq. (25) is 0/0, the
@@ -172,11 +173,9 @@ class Modulator {
                    const Apply& apply) const;
 
   // The pre-filter of one obstacle (see the class comment), valid for the
-  // shape, rho and max eta it was computed for.
+  // obstacle revision (shape, eta, rho) it was computed for.
   struct Prefilter {
-    const Shape* shape = nullptr;
-    double rho = 0.0;
-    double eta_max = 0.0;
+    std::uint64_t revision = 0;     // 0: never computed (revisions start at 1)
     double cull_distance_sq = 0.0;  // |x - c|^2 >= this: culled (may be inf)
     double inv_radius_sq = 0.0;     // 1 / (eta_max R)^2, 0 without a bound
     double half_degree = 1.0;       // q / 2

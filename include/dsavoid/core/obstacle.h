@@ -4,6 +4,7 @@
 /// paper Sec. 5 (safety factor eta, reactivity rho, tail effect kappa) and an
 /// optional velocity.
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -84,6 +85,12 @@ class Obstacle {
   /// @throws std::invalid_argument on a wrong size or non-finite entry.
   void set_velocity(const Vector& v_W);
 
+  /// Identifies the obstacle's shape, eta and rho: equal revisions mean
+  /// the same three (a copy keeps its original's; construction and every
+  /// set_safety_factor or set_reactivity draw a new, never reused value).
+  /// Lets the Modulator keep per-obstacle data derived from them.
+  std::uint64_t revision() const { return revision_; }
+
   /// x~ = R^T (x - c) ./ eta, the scaled position in O (Table 1, a.1).
   Vector ScaledLocal(const Vector& x_W) const;
 
@@ -102,6 +109,7 @@ class Obstacle {
   Vector eta_;
   Vector inv_eta_;
   double rho_ = 1.0;
+  std::uint64_t revision_ = 0;
   bool tail_effect_ = true;
   Vector velocity_;
   // Quadratic-form fast path (see the class comment).
