@@ -134,9 +134,14 @@ function(dsavoid_stage_tests)
   endif()
   if(TARGET dsavoid_library AND DSAVOID_TSAN_TESTS)
     # The world model's two-thread test again under ThreadSanitizer: the
-    # test, the library and the core (the library's sources include only
-    # core headers) compiled with -fsanitize=thread into one executable.
+    # test, the world model's sources of the library (they include only
+    # core headers) and the core compiled with -fsanitize=thread into one
+    # executable.
     file(GLOB _library_sources ${CMAKE_SOURCE_DIR}/src/library/*.cc)
+    # Not the world model: the frame composition and the adapter call
+    # perception (FitEnvelope), which is not rebuilt under TSan.
+    list(FILTER _library_sources EXCLUDE REGEX
+         "/(object_pipeline|observation)\\.cc$")
     add_executable(world_model_concurrency_tsan_test
       ${CMAKE_SOURCE_DIR}/tests/library/world_model_concurrency_test.cc
       ${_library_sources} ${DSAVOID_CORE_SOURCES})
