@@ -291,6 +291,32 @@ TEST(ObjectPipelineTest, RejectsBadInputAndChangesNothing) {
   options = Options();
   options.extent_tolerance_ratio = std::nan("");
   EXPECT_THROW(ObjectPipeline{options}, std::invalid_argument);
+  EnvelopeOptions fit;
+  fit.noise_margin = -1.0;
+  EXPECT_THROW(EnvelopeFitFunction(fit), std::invalid_argument);
+  Eigen::Isometry3d T_WC = Eigen::Isometry3d::Identity();
+  T_WC.translation().y() = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(ObjectPipeline::ClustersOf(PerceptionResult{}, T_WC),
+               std::invalid_argument);
+}
+
+TEST(ObjectPipelineTest, BadRecognizerPreferencesChangeNothing) {
+  int fits = 0;
+  const RecognizeFunction bad =
+      [](const Cluster& cluster) -> std::optional<RecognisedObject> {
+    Obstacle<3> ball(std::make_unique<Sphere>(3, 0.1));
+    ball.SetPose(cluster.points_W.rowwise().mean(), Mat<3>::Identity());
+    return RecognisedObject{"bad", std::move(ball), Vec<3>(1.0, 0.5, 1.0),
+                            std::nullopt, 0.5};
+  };
+  ObjectPipeline pipeline(Options(), CountingSphereFit{&fits}, bad);
+  std::mt19937 rng(8);
+  EXPECT_THROW(
+      pipeline.Process(
+          {EllipsoidCluster(Vec<3>(0.5, 0, 0.8), Vec<3>::Constant(0.05), &rng)},
+          0.0),
+      std::invalid_argument);
+  EXPECT_TRUE(pipeline.world().tracker().tracks().empty());
 }
 
 }  // namespace

@@ -122,6 +122,9 @@ TEST(ObservationTest, RejectsBadInput) {
   EXPECT_THROW(
       ObserveCluster(Eigen::Matrix3Xd(3, 0), std::nullopt, Vec<3>::Zero()),
       std::invalid_argument);
+  Obstacle<3> ball(std::make_unique<Sphere>(3, 0.1));
+  EXPECT_THROW(MeasureCoverage(ball, Eigen::Matrix3Xd::Constant(3, 2, NAN)),
+               std::invalid_argument);
   EXPECT_THROW(ObserveCluster(Eigen::Matrix3Xd::Zero(3, 2), std::nullopt,
                               Vec<3>::Constant(std::nan(""))),
                std::invalid_argument);
