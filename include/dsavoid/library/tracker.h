@@ -29,6 +29,11 @@ struct ObservedObject {
   /// by the world model). Absent: an axis-aligned ellipsoid of semi-axes
   /// sqrt(3) half_extent_W about the centroid (it encloses the box).
   std::optional<Obstacle<3>> envelope;
+  /// EnvelopeHalfSizes of the envelope's shape, if the caller knows them
+  /// (the refit cache does: a reused envelope keeps its shape); computed
+  /// otherwise (a bisection per axis for most shapes). Ignored without an
+  /// envelope.
+  std::optional<Vec<3>> envelope_half_sizes;
   /// RMS distance of the cluster's points to the envelope surface (m).
   double fit_residual = 0.0;
   /// Largest distance of a point outside the envelope (m, 0 if covered).
@@ -156,6 +161,16 @@ class Tracker {
   TrackerUpdate Update(const std::vector<ObservedObject>& observations,
                        double time_s);
 
+  /// The association Update(observations, time_s) would make, without
+  /// changing the tracker: entry j is the id of the existing track
+  /// observation j would be paired with, or -1 if it would start a new
+  /// track. Only the centroids, extents and sensor origins matter, so a
+  /// caller can associate first and choose the envelopes after (the refit
+  /// cache, ObjectPipeline); Update then pairs the same way.
+  /// @throws std::invalid_argument as Update.
+  std::vector<int> Associate(const std::vector<ObservedObject>& observations,
+                             double time_s) const;
+
   /// Every live track (tentative ones included), oldest first.
   const std::vector<Track>& tracks() const { return tracks_; }
   /// The track of `id`, or nullptr.
@@ -164,8 +179,14 @@ class Tracker {
 
  private:
   Mat<3> MeasurementCovariance(const ObservedObject& observation) const;
-  double Cost(const Track& track, const ObservedObject& observation,
+  // Cost of pairing a track (its filter predicted to this frame, its last
+  // extent) with an observation; +infinity outside the gates.
+  double Cost(const ConstantVelocityFilter& predicted,
+              const Vec<3>& track_extent_W, const ObservedObject& observation,
               double dt) const;
+  // Checks the frame; returns its dt.
+  double CheckFrame(const std::vector<ObservedObject>& observations,
+                    double time_s) const;
   void Absorb(const ObservedObject& observation, double time_s,
               Track* track) const;
 
