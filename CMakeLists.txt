@@ -115,6 +115,10 @@ if(DSAVOID_BUILD_BENCH)
     if(name MATCHES "^perception_" AND TARGET dsavoid_perception)
       target_link_libraries(${name} PRIVATE dsavoid_perception)
     endif()
+    # bench/sensor_*_bench.cc measure the sensor stage (depth rendering).
+    if(name MATCHES "^sensor_" AND TARGET dsavoid_sensor)
+      target_link_libraries(${name} PRIVATE dsavoid_sensor)
+    endif()
     # bench/library_*_bench.cc measure the library stage (the world model).
     if(name MATCHES "^library_" AND TARGET dsavoid_library)
       target_link_libraries(${name} PRIVATE dsavoid_library)

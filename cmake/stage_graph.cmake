@@ -21,7 +21,7 @@ set(DSAVOID_STAGE_DEPS_perception core geometry io)
 set(DSAVOID_STAGE_DEPS_sensor core geometry io)
 set(DSAVOID_STAGE_DEPS_sim core geometry io)
 set(DSAVOID_STAGE_DEPS_plot core geometry io)
-set(DSAVOID_STAGE_DEPS_library core geometry io perception)
+set(DSAVOID_STAGE_DEPS_library core geometry io perception sensor)
 set(DSAVOID_STAGE_DEPS_stream core geometry io perception sensor sim library
                               plot)
 set(DSAVOID_STAGE_DEPS_cli core geometry io perception sensor sim plot library

@@ -61,6 +61,12 @@ foreach(stage ${DSAVOID_STAGES})
     pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
   elseif(stage STREQUAL "plot")
     find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  elseif(stage STREQUAL "sensor")
+    # Depth rendering (Embree 3, Debian libembree-dev), ground-truth
+    # distances (CGAL AABB trees), depth PNGs (OpenCV imgcodecs).
+    find_package(embree 3 REQUIRED)
+    find_package(CGAL REQUIRED)
+    find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
   endif()
   dsavoid_stage(${stage})
 endforeach()
@@ -79,6 +85,12 @@ if(TARGET dsavoid_sim)
   target_link_libraries(dsavoid_sim PUBLIC PkgConfig::MUPARSER)
   # TBB spreads batch field evaluations over threads (batch_field.cc).
   target_link_libraries(dsavoid_sim PRIVATE TBB::tbb)
+endif()
+if(TARGET dsavoid_sensor)
+  target_link_libraries(dsavoid_sensor PRIVATE embree TBB::tbb CGAL::CGAL
+                        ${OpenCV_LIBS})
+  target_include_directories(dsavoid_sensor SYSTEM PRIVATE
+                             ${OpenCV_INCLUDE_DIRS})
 endif()
 if(TARGET dsavoid_plot)
   target_link_libraries(dsavoid_plot PRIVATE ${OpenCV_LIBS})
@@ -136,10 +148,13 @@ function(dsavoid_stage_tests)
     # The world model's two-thread test again under ThreadSanitizer: the
     # test, the library and the core (the library's sources include only
     # core headers) compiled with -fsanitize=thread into one executable.
+    # The sensor noise model (src/sensor/sensor_noise.cc) is the one
+    # sensor-stage source the library's sources call.
     file(GLOB _library_sources ${CMAKE_SOURCE_DIR}/src/library/*.cc)
     add_executable(world_model_concurrency_tsan_test
       ${CMAKE_SOURCE_DIR}/tests/library/world_model_concurrency_test.cc
-      ${_library_sources} ${DSAVOID_CORE_SOURCES})
+      ${_library_sources} ${CMAKE_SOURCE_DIR}/src/sensor/sensor_noise.cc
+      ${DSAVOID_CORE_SOURCES})
     target_include_directories(world_model_concurrency_tsan_test PRIVATE
       ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/tests)
     target_compile_options(world_model_concurrency_tsan_test PRIVATE

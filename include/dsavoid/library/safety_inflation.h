@@ -9,7 +9,7 @@
 #include <string>
 
 #include "dsavoid/core/types.h"
-#include "dsavoid/library/sensor_noise.h"
+#include "dsavoid/sensor/sensor_noise.h"
 
 namespace dsavoid {
 

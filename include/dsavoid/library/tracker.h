@@ -13,7 +13,7 @@
 #include "dsavoid/core/obstacle.h"
 #include "dsavoid/core/types.h"
 #include "dsavoid/library/kalman_filter.h"
-#include "dsavoid/library/sensor_noise.h"
+#include "dsavoid/sensor/sensor_noise.h"
 
 namespace dsavoid {
 

@@ -1,6 +1,6 @@
 // The range-sensor noise models.
 
-#include "dsavoid/library/sensor_noise.h"
+#include "dsavoid/sensor/sensor_noise.h"
 
 #include <cmath>
 #include <string>

@@ -1,4 +1,4 @@
-#include "dsavoid/library/sensor_noise.h"
+#include "dsavoid/sensor/sensor_noise.h"
 
 #include <algorithm>
 #include <cmath>
