@@ -10,6 +10,7 @@
 
 #include "dsavoid/io/atomic_file.h"
 #include "dsavoid/io/input_error.h"
+#include "dsavoid/io/text_file.h"
 
 namespace dsavoid {
 
@@ -48,7 +49,13 @@ void WriteDepthPng(const DepthImage& image, const std::string& path) {
 }
 
 DepthImage ReadDepthPng(const std::string& path) {
-  const cv::Mat png = cv::imread(path, cv::IMREAD_UNCHANGED);
+  // Read here, decoded from memory: cv::imread would print on a missing
+  // file.
+  const std::string bytes = ReadTextFile(path);
+  const cv::Mat png = cv::imdecode(
+      cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
+              const_cast<char*>(bytes.data())),
+      cv::IMREAD_UNCHANGED);
   if (png.empty()) {
     throw InputError(path, "(file)", "cannot read it as a PNG image");
   }
