@@ -15,6 +15,7 @@
 #include "cli/field_command.h"
 #include "cli/fit_command.h"
 #include "cli/plot_command.h"
+#include "cli/render_command.h"
 #include "cli/sample_command.h"
 #include "cli/simulate_command.h"
 
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
   dsavoid::RegisterSimulateCommand(app);
   dsavoid::RegisterPlotCommand(app);
   dsavoid::RegisterSampleCommand(app);
+  dsavoid::RegisterRenderCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -499,12 +499,24 @@ void StreamSceneRenderer::RenderFrame(int frame, DepthImage* image) {
     throw std::invalid_argument("StreamSceneRenderer::RenderFrame: frame must "
                                 "be >= 0, got " + std::to_string(frame));
   }
-  SetTime(FrameTime(frame));
+  Render(FrameTime(frame), FrameSeed(frame), image);
+}
+
+void StreamSceneRenderer::Render(double t, std::uint64_t noise_seed,
+                                 DepthImage* image) {
+  if (!std::isfinite(t)) {
+    throw std::invalid_argument(
+        "StreamSceneRenderer::Render: t must be finite, got " +
+        std::to_string(t));
+  }
+  SetTime(t);
   RenderExact(image);
-  ApplyDepthNoise(camera_,
-                  RandomStream::Mix(scene_.seed * 0x9E3779B97F4A7C15ull +
-                                    static_cast<std::uint64_t>(frame)),
-                  image);
+  ApplyDepthNoise(camera_, noise_seed, image);
+}
+
+std::uint64_t StreamSceneRenderer::FrameSeed(int frame) const {
+  return RandomStream::Mix(scene_.seed * 0x9E3779B97F4A7C15ull +
+                           static_cast<std::uint64_t>(frame));
 }
 
 DepthImage StreamSceneRenderer::RenderFrame(int frame) {

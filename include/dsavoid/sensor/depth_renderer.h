@@ -121,11 +121,18 @@ class StreamSceneRenderer {
   /// The exact depth at the time last set.
   void RenderExact(DepthImage* image);
 
-  /// Frame k of the camera: t = k / rate, rendered and passed through the
-  /// sensor model with the seed of (scene seed, k).
+  /// The scene at time t (s), passed through the sensor model with the
+  /// random draws of `noise_seed`.
+  /// @throws std::invalid_argument for a non-finite t.
+  void Render(double t, std::uint64_t noise_seed, DepthImage* image);
+
+  /// Frame k of the camera: Render(FrameTime(k), FrameSeed(k)).
   /// @throws std::invalid_argument if frame < 0.
   void RenderFrame(int frame, DepthImage* image);
   DepthImage RenderFrame(int frame);
+
+  /// The noise seed of frame k: a mix of the scene's seed and k.
+  std::uint64_t FrameSeed(int frame) const;
 
   /// Exposure time of frame k, s: k / camera rate.
   double FrameTime(int frame) const;
