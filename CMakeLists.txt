@@ -118,6 +118,9 @@ if(DSAVOID_BUILD_BENCH)
     # bench/sensor_*_bench.cc measure the sensor stage (depth rendering).
     if(name MATCHES "^sensor_" AND TARGET dsavoid_sensor)
       target_link_libraries(${name} PRIVATE dsavoid_sensor)
+      # configs/streams/default.yaml is the benchmark's scene.
+      target_compile_definitions(${name} PRIVATE
+        DSAVOID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     endif()
     # bench/library_*_bench.cc measure the library stage (the world model).
     if(name MATCHES "^library_" AND TARGET dsavoid_library)

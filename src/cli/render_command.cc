@@ -36,7 +36,7 @@ struct RenderFlags {
   std::string frames;
   bool pcd = false;
   bool exact = false;
-  std::string mode = "packet8";
+  std::string mode = "packet16";
   std::string threads = "0";
 };
 
@@ -62,8 +62,10 @@ RayMode ParseMode(const std::string& text) {
                        RayMode::kPacket16, RayMode::kStream}) {
     if (text == RayModeName(mode)) return mode;
   }
-  BadFlag("--mode", "expected single, packet4, packet8, packet16 or stream, "
-                    "got '" + text + "'");
+  BadFlag("--mode",
+          "expected single, packet4, packet8, packet16 or stream, "
+          "got '" +
+              text + "'");
 }
 
 std::string FrameName(const char* stem, int frame, bool single,
@@ -83,12 +85,12 @@ void RunRender(const RenderFlags& flags) {
   double time = 0.0;
   const bool single = !flags.time.empty();
   if (single && (!ParseFiniteNumber(flags.time, &time) || time < 0.0)) {
-    BadFlag("--time", "expected a finite time >= 0 (s), got '" + flags.time +
-                          "'");
+    BadFlag("--time",
+            "expected a finite time >= 0 (s), got '" + flags.time + "'");
   }
-  const int frames =
-      flags.frames.empty() ? 1 : ParseInt(flags.frames, "--frames", 1,
-                                          kMaxFrames);
+  const int frames = flags.frames.empty()
+                         ? 1
+                         : ParseInt(flags.frames, "--frames", 1, kMaxFrames);
   DepthRenderOptions options;
   options.mode = ParseMode(flags.mode);
   options.threads = ParseInt(flags.threads, "--threads", 0, kMaxThreads);
@@ -104,8 +106,8 @@ void RunRender(const RenderFlags& flags) {
   }
   std::filesystem::create_directories(dir, error);
   if (error) {
-    BadFlag("--out", "cannot create '" + flags.out_dir + "': " +
-                         error.message());
+    BadFlag("--out",
+            "cannot create '" + flags.out_dir + "': " + error.message());
   }
 
   StreamSceneRenderer renderer(scene, options);
@@ -121,15 +123,13 @@ void RunRender(const RenderFlags& flags) {
   DepthImage image;
   for (int k = 0; k < frames; ++k) {
     const double t = single ? time : renderer.FrameTime(k);
-    const std::uint64_t seed =
-        renderer.FrameSeed(single ? static_cast<int>(std::min(
-                                        time * scene.camera.rate, 1e9))
-                                  : k);
+    const std::uint64_t seed = renderer.FrameSeed(
+        single ? static_cast<int>(std::min(time * scene.camera.rate, 1e9)) : k);
     const Timer timer;
     renderer.Render(t, seed, &image);
     render_ms.push_back(timer.ElapsedMs());
-    const std::string png = (dir / FrameName("depth", k, single, ".png"))
-                                .string();
+    const std::string png =
+        (dir / FrameName("depth", k, single, ".png")).string();
     WriteDepthPng(image, png);
     Json entry;
     entry["time"] = t;
@@ -179,7 +179,7 @@ void RegisterRenderCommand(CLI::App& app) {
   cmd->add_flag("--exact", flags->exact,
                 "No sensor noise (the depth range still applies)");
   cmd->add_option("--mode", flags->mode,
-                  "Ray mode: single, packet4, packet8 (default), packet16, "
+                  "Ray mode: single, packet4, packet8, packet16 (default), "
                   "stream")
       ->type_name("MODE");
   cmd->add_option("--threads", flags->threads,

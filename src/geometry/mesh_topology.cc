@@ -65,8 +65,8 @@ std::vector<Mesh> SplitComponents(const Mesh& mesh) {
   std::vector<std::vector<int>> triangles_of;
   for (int t = 0; t < nt; ++t) {
     const int root = Find(&parent, mesh.triangles(0, t));
-    const auto [it, inserted] = component_of_root.emplace(
-        root, static_cast<int>(triangles_of.size()));
+    const auto [it, inserted] =
+        component_of_root.emplace(root, static_cast<int>(triangles_of.size()));
     if (inserted) triangles_of.emplace_back();
     triangles_of[it->second].push_back(t);
   }

@@ -41,8 +41,7 @@ void OrientOutward(Mesh* part) {
 // The solid of revolution about z of the profile (r_i, z_i), i = 0..n-1,
 // which starts and ends on the axis (r = 0) and has r > 0 in between: the
 // end points become single pole vertices.
-Mesh RevolveProfile(const std::vector<Eigen::Vector2d>& profile,
-                    int segments) {
+Mesh RevolveProfile(const std::vector<Eigen::Vector2d>& profile, int segments) {
   const int n = static_cast<int>(profile.size());
   const int rings = n - 2;
   Mesh mesh;
@@ -130,8 +129,7 @@ Mesh Frustum(double r0, double r1, double h, int segments) {
   return RevolveProfile({{0.0, 0.0}, {r0, 0.0}, {r1, h}, {0.0, h}}, segments);
 }
 
-void Transform(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-               Mesh* mesh) {
+void Transform(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, Mesh* mesh) {
   mesh->vertices = (R * mesh->vertices).colwise() + t;
 }
 
@@ -145,9 +143,10 @@ Mesh BoxMesh(const Eigen::Vector3d& size) {
   mesh.vertices.resize(3, 8);
   // Vertex i = x + 2 y + 4 z (bits: which side of each axis).
   for (int i = 0; i < 8; ++i) {
-    mesh.vertices.col(i) = 0.5 * Eigen::Vector3d((i & 1) ? size.x() : -size.x(),
-                                                 (i & 2) ? size.y() : -size.y(),
-                                                 (i & 4) ? size.z() : -size.z());
+    mesh.vertices.col(i) =
+        0.5 * Eigen::Vector3d((i & 1) ? size.x() : -size.x(),
+                              (i & 2) ? size.y() : -size.y(),
+                              (i & 4) ? size.z() : -size.z());
   }
   // Faces -z, +z, -y, +y, -x, +x, each counter-clockwise seen from outside.
   const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
@@ -239,12 +238,10 @@ Mesh MugMesh(const MugSize& size) {
   if (size.handle) {
     // The arc is centred on the outer wall; its ends go on past +-90
     // degrees until they sit in the middle of the wall.
-    const double reach =
-        std::asin(std::min(1.0, 0.5 * w / size.handle_radius));
-    AppendMesh(TubeArc(Eigen::Vector3d(r, 0.0, 0.5 * h),
-                       size.handle_radius, size.handle_thickness,
-                       -0.5 * kPi - reach, 0.5 * kPi + reach, 24,
-                       std::max(8, size.segments / 2)),
+    const double reach = std::asin(std::min(1.0, 0.5 * w / size.handle_radius));
+    AppendMesh(TubeArc(Eigen::Vector3d(r, 0.0, 0.5 * h), size.handle_radius,
+                       size.handle_thickness, -0.5 * kPi - reach,
+                       0.5 * kPi + reach, 24, std::max(8, size.segments / 2)),
                &mesh);
   }
   return mesh;

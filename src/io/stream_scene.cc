@@ -32,9 +32,7 @@ std::string Resolve(const std::string& base_file, const std::string& path) {
   return Folder(base_file) + path;
 }
 
-Eigen::Vector3d Vector3(const YamlField& field) {
-  return field.Vector(3);
-}
+Eigen::Vector3d Vector3(const YamlField& field) { return field.Vector(3); }
 
 // A unit quaternion [w, x, y, z] (within 1e-3 of unit, then normalised).
 Eigen::Quaterniond ReadQuaternion(const YamlField& field) {
@@ -57,8 +55,7 @@ void OptionalNumber(const YamlField& parent, const char* key, double min,
   *value = strict ? f.NumberAbove(min) : f.NumberAtLeast(min);
 }
 
-void OptionalFraction(const YamlField& parent, const char* key,
-                      double* value) {
+void OptionalFraction(const YamlField& parent, const char* key, double* value) {
   const YamlField f = parent.Child(key);
   if (!f.IsDefined()) return;
   const double x = f.Number();
@@ -76,9 +73,9 @@ CameraNoiseSpec ReadNoise(const YamlField& field) {
   if (model.IsDefined()) {
     const std::string name = model.String();
     bool known = false;
-    for (CameraNoiseModel m : {CameraNoiseModel::kKinect,
-                               CameraNoiseModel::kStereo,
-                               CameraNoiseModel::kNone}) {
+    for (CameraNoiseModel m :
+         {CameraNoiseModel::kKinect, CameraNoiseModel::kStereo,
+          CameraNoiseModel::kNone}) {
       if (name == CameraNoiseModelName(m)) {
         noise.model = m;
         known = true;
@@ -146,8 +143,7 @@ CameraSpec ReadCamera(const YamlField& field) {
   }
   const Eigen::Vector3d z = forward.normalized();
   const Eigen::Vector3d x_raw = z.cross(camera.up);
-  if (camera.up.norm() == 0.0 ||
-      x_raw.norm() < kMinUpSine * camera.up.norm()) {
+  if (camera.up.norm() == 0.0 || x_raw.norm() < kMinUpSine * camera.up.norm()) {
     (up.IsDefined() ? up : field)
         .Fail("up must be non-zero and not parallel to look_at - position");
   }
@@ -165,8 +161,10 @@ ObjectMotion ReadMotion(const YamlField& field, bool* position_from_waypoints) {
   if (field.IsScalar()) {
     const std::string name = field.String();
     if (name != "static") {
-      field.Fail("must be static, {velocity: [..]} or {waypoints: [..]}, "
-                 "got '" + name + "'");
+      field.Fail(
+          "must be static, {velocity: [..]} or {waypoints: [..]}, "
+          "got '" +
+          name + "'");
     }
     return motion;
   }
@@ -225,9 +223,9 @@ ObjectMotion ReadMotion(const YamlField& field, bool* position_from_waypoints) {
 Mesh ReadPrimitive(const YamlField& object, ObjectShapeKind kind) {
   // Keys every object takes.
   const auto expect = [&](std::initializer_list<const char*> size_keys) {
-    std::vector<const char*> keys = {"name", "primitive", "scale", "position",
-                                     "orientation", "motion", "appear",
-                                     "disappear"};
+    std::vector<const char*> keys = {"name",     "primitive",   "scale",
+                                     "position", "orientation", "motion",
+                                     "appear",   "disappear"};
     keys.insert(keys.end(), size_keys.begin(), size_keys.end());
     // ExpectMap takes an initializer list: check the unknown key here.
     for (const auto& entry : object.node()) {
@@ -309,8 +307,9 @@ Mesh ReadPrimitive(const YamlField& object, ObjectShapeKind kind) {
 StreamObject ReadObject(const YamlField& field, int index,
                         const std::string& scene_file) {
   if (!field.node().IsMap()) {
-    field.Fail("must be a mapping, e.g. {name: box, primitive: box, "
-               "size: [0.1, 0.1, 0.1], position: [0, 0, 0.05]}");
+    field.Fail(
+        "must be a mapping, e.g. {name: box, primitive: box, "
+        "size: [0.1, 0.1, 0.1], position: [0, 0, 0.05]}");
   }
   StreamObject object;
   object.name = "object" + std::to_string(index);
@@ -322,8 +321,9 @@ StreamObject ReadObject(const YamlField& field, int index,
   const YamlField primitive = field.Child("primitive");
   const YamlField mesh = field.Child("mesh");
   if (primitive.IsDefined() == mesh.IsDefined()) {
-    field.Fail("needs exactly one of primitive (box, cylinder, sphere, mug, "
-               "lamp) or mesh (an OFF/OBJ/PLY file)");
+    field.Fail(
+        "needs exactly one of primitive (box, cylinder, sphere, mug, "
+        "lamp) or mesh (an OFF/OBJ/PLY file)");
   }
   if (mesh.IsDefined()) {
     field.ExpectMap({"name", "mesh", "scale", "position", "orientation",
@@ -343,10 +343,9 @@ StreamObject ReadObject(const YamlField& field, int index,
   } else {
     const std::string kind = primitive.String();
     bool known = false;
-    for (ObjectShapeKind k :
-         {ObjectShapeKind::kBox, ObjectShapeKind::kCylinder,
-          ObjectShapeKind::kSphere, ObjectShapeKind::kMug,
-          ObjectShapeKind::kLamp}) {
+    for (ObjectShapeKind k : {ObjectShapeKind::kBox, ObjectShapeKind::kCylinder,
+                              ObjectShapeKind::kSphere, ObjectShapeKind::kMug,
+                              ObjectShapeKind::kLamp}) {
       if (kind == ObjectShapeKindName(k)) {
         object.kind = k;
         known = true;
@@ -357,12 +356,28 @@ StreamObject ReadObject(const YamlField& field, int index,
                      "' (expected one of: box, cylinder, sphere, mug, lamp)");
     }
     // Unique keys first (ExpectMap reports repeated ones).
-    field.ExpectMap({"name", "primitive", "scale", "position", "orientation",
-                     "motion", "appear", "disappear", "size", "radius",
-                     "height", "wall", "handle", "handle_radius",
-                     "handle_thickness", "base_radius", "base_height",
-                     "arm_radius", "arm_length", "arm_tilt",
-                     "shade_top_radius", "shade_bottom_radius",
+    field.ExpectMap({"name",
+                     "primitive",
+                     "scale",
+                     "position",
+                     "orientation",
+                     "motion",
+                     "appear",
+                     "disappear",
+                     "size",
+                     "radius",
+                     "height",
+                     "wall",
+                     "handle",
+                     "handle_radius",
+                     "handle_thickness",
+                     "base_radius",
+                     "base_height",
+                     "arm_radius",
+                     "arm_length",
+                     "arm_tilt",
+                     "shade_top_radius",
+                     "shade_bottom_radius",
                      "shade_height"});
     object.mesh = ReadPrimitive(field, object.kind);
   }
@@ -400,8 +415,8 @@ StreamObject ReadObject(const YamlField& field, int index,
 }
 
 RobotSpec ReadRobot(const YamlField& field) {
-  field.ExpectMap({"start", "target", "target_waypoints", "ds", "rate",
-                   "max_speed"});
+  field.ExpectMap(
+      {"start", "target", "target_waypoints", "ds", "rate", "max_speed"});
   RobotSpec robot;
   robot.start = Vector3(field.Required("start"));
   const YamlField target = field.Child("target");
@@ -433,8 +448,9 @@ RobotSpec ReadRobot(const YamlField& field) {
   } else if (robot.ds.target_given) {
     robot.target = robot.ds.target;
   } else {
-    target.Fail("required key is missing (or give target_waypoints, or "
-                "ds.target)");
+    target.Fail(
+        "required key is missing (or give target_waypoints, or "
+        "ds.target)");
   }
   if (robot.ds.target_given && (target.IsDefined() || waypoints.IsDefined()) &&
       (robot.ds.target - robot.target).norm() != 0.0) {
@@ -499,8 +515,8 @@ StreamScene ParseStreamScene(const std::string& yaml_text,
     scene.camera = ReadCamera(camera);
   } else {
     // The defaults, with their pose.
-    scene.camera = ReadCamera(YamlField(YAML::Node(YAML::NodeType::Map),
-                                        source_name, "camera"));
+    scene.camera = ReadCamera(
+        YamlField(YAML::Node(YAML::NodeType::Map), source_name, "camera"));
   }
   const YamlField objects = root.Required("objects");
   const int n = objects.SequenceSize();
@@ -572,9 +588,8 @@ Eigen::Isometry3d ObjectPose(const StreamObject& object, double t) {
         break;
       }
       const double s = (t - w[k].t) / (w[k + 1].t - w[k].t);
-      X_WO.linear() = orientation(w[k])
-                          .slerp(s, orientation(w[k + 1]))
-                          .toRotationMatrix();
+      X_WO.linear() =
+          orientation(w[k]).slerp(s, orientation(w[k + 1])).toRotationMatrix();
       X_WO.translation() = (1.0 - s) * w[k].position + s * w[k + 1].position;
       break;
     }

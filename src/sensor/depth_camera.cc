@@ -23,8 +23,8 @@ bool Fail(std::string* why, const std::string& text) {
 void CheckImage(const DepthImage& image, const CameraIntrinsics& intrinsics,
                 const char* function) {
   if (image.width != intrinsics.width || image.height != intrinsics.height ||
-      image.depth_m.size() !=
-          static_cast<size_t>(image.width) * static_cast<size_t>(image.height)) {
+      image.depth_m.size() != static_cast<size_t>(image.width) *
+                                  static_cast<size_t>(image.height)) {
     throw std::invalid_argument(
         std::string(function) + ": the image is " +
         std::to_string(image.width) + "x" + std::to_string(image.height) +
@@ -48,8 +48,8 @@ bool CameraIntrinsics::IsValid(std::string* why) const {
     return Fail(why, "fy must be finite and > 0, got " + Str(fy));
   }
   if (!std::isfinite(cx) || !std::isfinite(cy)) {
-    return Fail(why, "cx and cy must be finite, got " + Str(cx) + ", " +
-                         Str(cy));
+    return Fail(why,
+                "cx and cy must be finite, got " + Str(cx) + ", " + Str(cy));
   }
   return true;
 }
@@ -179,71 +179,73 @@ void ApplyDepthNoise(const DepthCamera& camera, std::uint64_t seed,
   const std::vector<float> clean = image->depth_m;
   const double fb = camera.intrinsics.fx * o.baseline;
   const double lateral = o.sensor.lateral_pixels;
-  tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](
-                                                       const tbb::blocked_range<int>& rows) {
-    for (int row = rows.begin(); row < rows.end(); ++row) {
-      for (int col = 0; col < w; ++col) {
-        const int index = row * w + col;
-        float& out = image->depth_m[index];
-        if (!o.enabled) {
-          out = clean[index];
-        } else {
-          RandomStream random(seed, static_cast<std::uint64_t>(index));
-          // 1. lateral: the depth of a jittered pixel position.
-          int src_row = row;
-          int src_col = col;
-          if (lateral > 0.0) {
-            src_col = std::clamp(
-                static_cast<int>(std::lround(col + lateral * random.Normal())),
-                0, w - 1);
-            src_row = std::clamp(
-                static_cast<int>(std::lround(row + lateral * random.Normal())),
-                0, h - 1);
-          }
-          double z = clean[src_row * w + src_col];
-          // 2. flying pixels between the two sides of an edge.
-          if (std::isfinite(z) && o.flying_pixel_probability > 0.0) {
-            double far = z;
-            double near = z;
-            const int dr[4] = {-1, 1, 0, 0};
-            const int dc[4] = {0, 0, -1, 1};
-            for (int k = 0; k < 4; ++k) {
-              const int r = src_row + dr[k];
-              const int c = src_col + dc[k];
-              if (r < 0 || r >= h || c < 0 || c >= w) continue;
-              const double zn = clean[r * w + c];
-              if (!std::isfinite(zn)) continue;
-              far = std::max(far, zn);
-              near = std::min(near, zn);
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+        for (int row = rows.begin(); row < rows.end(); ++row) {
+          for (int col = 0; col < w; ++col) {
+            const int index = row * w + col;
+            float& out = image->depth_m[index];
+            if (!o.enabled) {
+              out = clean[index];
+            } else {
+              RandomStream random(seed, static_cast<std::uint64_t>(index));
+              // 1. lateral: the depth of a jittered pixel position.
+              int src_row = row;
+              int src_col = col;
+              if (lateral > 0.0) {
+                src_col = std::clamp(static_cast<int>(std::lround(
+                                         col + lateral * random.Normal())),
+                                     0, w - 1);
+                src_row = std::clamp(static_cast<int>(std::lround(
+                                         row + lateral * random.Normal())),
+                                     0, h - 1);
+              }
+              double z = clean[src_row * w + src_col];
+              // 2. flying pixels between the two sides of an edge.
+              if (std::isfinite(z) && o.flying_pixel_probability > 0.0) {
+                double far = z;
+                double near = z;
+                const int dr[4] = {-1, 1, 0, 0};
+                const int dc[4] = {0, 0, -1, 1};
+                for (int k = 0; k < 4; ++k) {
+                  const int r = src_row + dr[k];
+                  const int c = src_col + dc[k];
+                  if (r < 0 || r >= h || c < 0 || c >= w) continue;
+                  const double zn = clean[r * w + c];
+                  if (!std::isfinite(zn)) continue;
+                  far = std::max(far, zn);
+                  near = std::min(near, zn);
+                }
+                const bool edge = far - near > o.edge_threshold;
+                const double u = random.Uniform();
+                const double s = random.Uniform();
+                if (edge && u < o.flying_pixel_probability) {
+                  z = near + s * (far - near);
+                }
+              }
+              if (std::isfinite(z)) {
+                // 3. axial noise.
+                z += AxialSigma(o.sensor, z) * random.Normal();
+                // 4. disparity quantisation.
+                if (o.disparity_step > 0.0) {
+                  const double d =
+                      std::round(fb / z / o.disparity_step) * o.disparity_step;
+                  z = d > 0.0 ? fb / d
+                              : std::numeric_limits<double>::quiet_NaN();
+                }
+              }
+              // 6. dropout (drawn for every pixel: the stream stays aligned).
+              if (random.Uniform() < o.dropout) {
+                z = std::numeric_limits<double>::quiet_NaN();
+              }
+              out = static_cast<float>(z);
             }
-            const bool edge = far - near > o.edge_threshold;
-            const double u = random.Uniform();
-            const double s = random.Uniform();
-            if (edge && u < o.flying_pixel_probability) {
-              z = near + s * (far - near);
-            }
+            // 5. the range (also without noise).
+            if (!(out >= camera.range_min && out <= camera.range_max))
+              out = kNaN;
           }
-          if (std::isfinite(z)) {
-            // 3. axial noise.
-            z += AxialSigma(o.sensor, z) * random.Normal();
-            // 4. disparity quantisation.
-            if (o.disparity_step > 0.0) {
-              const double d =
-                  std::round(fb / z / o.disparity_step) * o.disparity_step;
-              z = d > 0.0 ? fb / d : std::numeric_limits<double>::quiet_NaN();
-            }
-          }
-          // 6. dropout (drawn for every pixel: the stream stays aligned).
-          if (random.Uniform() < o.dropout) {
-            z = std::numeric_limits<double>::quiet_NaN();
-          }
-          out = static_cast<float>(z);
         }
-        // 5. the range (also without noise).
-        if (!(out >= camera.range_min && out <= camera.range_max)) out = kNaN;
-      }
-    }
-  });
+      });
 }
 
 }  // namespace dsavoid

@@ -16,23 +16,22 @@ namespace dsavoid {
 
 std::vector<std::uint8_t> EncodeDepthPng(const DepthImage& image) {
   if (image.width <= 0 || image.height <= 0 ||
-      image.depth_m.size() !=
-          static_cast<size_t>(image.width) * static_cast<size_t>(image.height)) {
+      image.depth_m.size() != static_cast<size_t>(image.width) *
+                                  static_cast<size_t>(image.height)) {
     throw std::invalid_argument(
         "EncodeDepthPng: the image must be non-empty with width * height "
-        "depths, got " + std::to_string(image.width) + "x" +
-        std::to_string(image.height) + " with " +
-        std::to_string(image.depth_m.size()));
+        "depths, got " +
+        std::to_string(image.width) + "x" + std::to_string(image.height) +
+        " with " + std::to_string(image.depth_m.size()));
   }
   cv::Mat millimetres(image.height, image.width, CV_16UC1);
   for (int row = 0; row < image.height; ++row) {
     std::uint16_t* out = millimetres.ptr<std::uint16_t>(row);
     for (int col = 0; col < image.width; ++col) {
       const double mm = 1000.0 * image.at(row, col);
-      out[col] = !(mm >= 0.5) ? 0
-                 : mm >= 65535.0
-                     ? 65535
-                     : static_cast<std::uint16_t>(std::lround(mm));
+      out[col] = !(mm >= 0.5)    ? 0
+                 : mm >= 65535.0 ? 65535
+                                 : static_cast<std::uint16_t>(std::lround(mm));
     }
   }
   std::vector<std::uint8_t> bytes;
@@ -52,10 +51,10 @@ DepthImage ReadDepthPng(const std::string& path) {
   // Read here, decoded from memory: cv::imread would print on a missing
   // file.
   const std::string bytes = ReadTextFile(path);
-  const cv::Mat png = cv::imdecode(
-      cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
-              const_cast<char*>(bytes.data())),
-      cv::IMREAD_UNCHANGED);
+  const cv::Mat png =
+      cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1,
+                           const_cast<char*>(bytes.data())),
+                   cv::IMREAD_UNCHANGED);
   if (png.empty()) {
     throw InputError(path, "(file)", "cannot read it as a PNG image");
   }

@@ -44,8 +44,8 @@ void ToEmbree(const Eigen::Isometry3d& X, float out[12]) {
 // Mesh equality (same vertices and triangles, exactly).
 bool SameMesh(const Mesh& a, const Mesh& b) {
   return a.vertices.cols() == b.vertices.cols() &&
-         a.triangles.cols() == b.triangles.cols() &&
-         a.vertices == b.vertices && a.triangles == b.triangles;
+         a.triangles.cols() == b.triangles.cols() && a.vertices == b.vertices &&
+         a.triangles == b.triangles;
 }
 
 }  // namespace
@@ -116,8 +116,8 @@ struct DepthRenderer::Impl {
     return R_WC * d_C;
   }
 
-  void Store(DepthImage* image, int col, int row, unsigned geom_id,
-             float tfar, unsigned inst_id) const {
+  void Store(DepthImage* image, int col, int row, unsigned geom_id, float tfar,
+             unsigned inst_id) const {
     const int index = row * intrinsics.width + col;
     const bool hit = geom_id != RTC_INVALID_GEOMETRY_ID;
     image->depth_m[index] = hit ? tfar : kNaN;
@@ -241,12 +241,10 @@ struct DepthRenderer::Impl {
         TileSingle(c0, r0, c1, r1, image);
         break;
       case RayMode::kPacket4:
-        TilePackets<4, 2, 2, RTCRayHit4>(c0, r0, c1, r1, image,
-                                         &rtcIntersect4);
+        TilePackets<4, 2, 2, RTCRayHit4>(c0, r0, c1, r1, image, &rtcIntersect4);
         break;
       case RayMode::kPacket8:
-        TilePackets<8, 4, 2, RTCRayHit8>(c0, r0, c1, r1, image,
-                                         &rtcIntersect8);
+        TilePackets<8, 4, 2, RTCRayHit8>(c0, r0, c1, r1, image, &rtcIntersect8);
         break;
       case RayMode::kPacket16:
         TilePackets<16, 4, 4, RTCRayHit16>(c0, r0, c1, r1, image,
@@ -258,12 +256,19 @@ struct DepthRenderer::Impl {
     }
   }
 
+  void CommitIfDirty() {
+    if (!dirty) return;
+    ScopedFlushToZero ftz;
+    rtcCommitScene(top);
+    dirty = false;
+  }
+
   void CheckInstance(int instance, const char* function) const {
     if (instance < 0 || instance >= static_cast<int>(instances.size())) {
-      throw std::invalid_argument(
-          std::string("DepthRenderer::") + function + ": no instance " +
-          std::to_string(instance) + " (there are " +
-          std::to_string(instances.size()) + ")");
+      throw std::invalid_argument(std::string("DepthRenderer::") + function +
+                                  ": no instance " + std::to_string(instance) +
+                                  " (there are " +
+                                  std::to_string(instances.size()) + ")");
     }
   }
 };
@@ -296,7 +301,8 @@ DepthRenderer::~DepthRenderer() = default;
 int DepthRenderer::AddMesh(const Mesh& mesh_O) {
   const int nv = static_cast<int>(mesh_O.vertices.cols());
   const int nt = static_cast<int>(mesh_O.triangles.cols());
-  if (nt == 0) throw std::invalid_argument("DepthRenderer::AddMesh: no triangles");
+  if (nt == 0)
+    throw std::invalid_argument("DepthRenderer::AddMesh: no triangles");
   if (!mesh_O.vertices.allFinite()) {
     throw std::invalid_argument(
         "DepthRenderer::AddMesh: vertices must be finite");
@@ -308,12 +314,12 @@ int DepthRenderer::AddMesh(const Mesh& mesh_O) {
   }
   RTCGeometry geometry =
       rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  float* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-      geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-      3 * sizeof(float), nv));
-  unsigned* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-      geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-      3 * sizeof(unsigned), nt));
+  float* vertices = static_cast<float*>(
+      rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
+                              RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
+  unsigned* indices = static_cast<unsigned*>(
+      rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0,
+                              RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
   for (int i = 0; i < nv; ++i) {
     for (int k = 0; k < 3; ++k) {
       vertices[3 * i + k] = static_cast<float>(mesh_O.vertices(k, i));
@@ -405,27 +411,30 @@ void DepthRenderer::Render(const Eigen::Isometry3d& X_WC, DepthImage* image) {
   const int tiles_x = (w + tile - 1) / tile;
   const int tiles_y = (h + tile - 1) / tile;
   const auto run = [&] {
-    if (impl.dirty) {
-      ScopedFlushToZero ftz;
-      rtcCommitScene(impl.top);
-      impl.dirty = false;
-    }
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
-        [&](const tbb::blocked_range<int>& range) {
-          ScopedFlushToZero ftz;
-          for (int t = range.begin(); t < range.end(); ++t) {
-            const int c0 = (t % tiles_x) * tile;
-            const int r0 = (t / tiles_x) * tile;
-            impl.RenderTile(c0, r0, std::min(c0 + tile, w),
-                            std::min(r0 + tile, h), image);
-          }
-        });
+    impl.CommitIfDirty();
+    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
+                      [&](const tbb::blocked_range<int>& range) {
+                        ScopedFlushToZero ftz;
+                        for (int t = range.begin(); t < range.end(); ++t) {
+                          const int c0 = (t % tiles_x) * tile;
+                          const int r0 = (t / tiles_x) * tile;
+                          impl.RenderTile(c0, r0, std::min(c0 + tile, w),
+                                          std::min(r0 + tile, h), image);
+                        }
+                      });
   };
   if (impl.options.threads > 0) {
     impl.arena.execute(run);
   } else {
     run();
+  }
+}
+
+void DepthRenderer::Commit() {
+  if (impl_->options.threads > 0) {
+    impl_->arena.execute([&] { impl_->CommitIfDirty(); });
+  } else {
+    impl_->CommitIfDirty();
   }
 }
 
@@ -488,6 +497,7 @@ void StreamSceneRenderer::SetTime(double t) {
     renderer_.SetInstanceVisible(id, present);
     if (present) renderer_.SetInstancePose(id, ObjectPose(object, t));
   }
+  renderer_.Commit();
 }
 
 void StreamSceneRenderer::RenderExact(DepthImage* image) {
@@ -496,8 +506,10 @@ void StreamSceneRenderer::RenderExact(DepthImage* image) {
 
 void StreamSceneRenderer::RenderFrame(int frame, DepthImage* image) {
   if (frame < 0) {
-    throw std::invalid_argument("StreamSceneRenderer::RenderFrame: frame must "
-                                "be >= 0, got " + std::to_string(frame));
+    throw std::invalid_argument(
+        "StreamSceneRenderer::RenderFrame: frame must "
+        "be >= 0, got " +
+        std::to_string(frame));
   }
   Render(FrameTime(frame), FrameSeed(frame), image);
 }
@@ -530,8 +542,7 @@ double StreamSceneRenderer::FrameTime(int frame) const {
 }
 
 int StreamSceneRenderer::FrameCount() const {
-  return static_cast<int>(std::floor(scene_.duration * scene_.camera.rate)) +
-         1;
+  return static_cast<int>(std::floor(scene_.duration * scene_.camera.rate)) + 1;
 }
 
 }  // namespace dsavoid

@@ -99,8 +99,8 @@ GroundTruth::GroundTruth(const StreamScene& scene)
             ToPoint(mesh.vertices.col(mesh.triangles(1, t))),
             ToPoint(mesh.vertices.col(mesh.triangles(2, t))));
       }
-      part.tree = std::make_unique<Tree>(part.triangles.begin(),
-                                         part.triangles.end());
+      part.tree =
+          std::make_unique<Tree>(part.triangles.begin(), part.triangles.end());
       part.tree->accelerate_distance_queries();
       object.parts.push_back(std::move(part));
     }

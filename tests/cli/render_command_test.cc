@@ -70,22 +70,21 @@ TEST(RenderCommandTest, WritesDepthPngsCloudsAndASummary) {
   EXPECT_DOUBLE_EQ(json["frames"][2]["time"].get<double>(), 0.2);
   EXPECT_GT(json["frames"][0]["valid_pixels"].get<int>(), 1000);
   for (int k = 0; k < 3; ++k) {
-    const std::string png = dir.File("out/depth_00000" + std::to_string(k) +
-                                     ".png");
+    const std::string png =
+        dir.File("out/depth_00000" + std::to_string(k) + ".png");
     const PngHeader header = ReadPngHeader(png);
     EXPECT_EQ(header.width, 80);
     EXPECT_EQ(header.height, 60);
     EXPECT_EQ(header.bits, 16);
     EXPECT_EQ(header.colour, 0);  // grey
   }
-  const PointCloud cloud =
-      ReadPointCloud(dir.File("out/cloud_000000.pcd"));
+  const PointCloud cloud = ReadPointCloud(dir.File("out/cloud_000000.pcd"));
   EXPECT_TRUE(cloud.organized);
   EXPECT_EQ(cloud.width, 80);
   EXPECT_EQ(cloud.height, 60);
   EXPECT_EQ(cloud.size(), json["frames"][0]["valid_pixels"].get<int>());
-  EXPECT_TRUE(cloud.viewpoint_origin.isApprox(Eigen::Vector3d(0, -1, 0.8),
-                                              1e-6));
+  EXPECT_TRUE(
+      cloud.viewpoint_origin.isApprox(Eigen::Vector3d(0, -1, 0.8), 1e-6));
   // World frame: from the table's sides (z >= -0.04) to the ball's top
   // (0.25), give or take the noise (at f = 70 px one 1/8 px disparity step
   // is 4 cm at 1.3 m).
@@ -96,13 +95,15 @@ TEST(RenderCommandTest, WritesDepthPngsCloudsAndASummary) {
 TEST(RenderCommandTest, OneTimeExactIsTheSameForAnyModeAndThreads) {
   TempDir dir;
   dir.Write("scene.yaml", kScene);
-  const RunResult a = RunDsavoid(
-      dir, "render scene.yaml --out a --time 0.5 --exact --mode single "
-           "--threads 1");
+  const RunResult a =
+      RunDsavoid(dir,
+                 "render scene.yaml --out a --time 0.5 --exact --mode single "
+                 "--threads 1");
   ASSERT_EQ(a.exit_code, 0) << a.err;
-  const RunResult b = RunDsavoid(
-      dir, "render scene.yaml --out b --time 0.5 --exact --mode stream "
-           "--threads 2");
+  const RunResult b =
+      RunDsavoid(dir,
+                 "render scene.yaml --out b --time 0.5 --exact --mode stream "
+                 "--threads 2");
   ASSERT_EQ(b.exit_code, 0) << b.err;
   EXPECT_EQ(ReadAll(dir.File("a/depth.png")), ReadAll(dir.File("b/depth.png")));
   EXPECT_FALSE(std::filesystem::exists(dir.File("a/cloud.pcd")));

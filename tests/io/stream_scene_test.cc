@@ -16,8 +16,9 @@ using ::testing::HasSubstr;
 
 constexpr double kTol = 1e-12;
 
-const char kMeshOff[] = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
-                        "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+const char kMeshOff[] =
+    "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+    "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
 
 // The issue's example, verbatim but for the mesh path.
 const char kExample[] = R"(
@@ -109,8 +110,7 @@ TEST(StreamSceneTest, CameraDefaultsAndLookAtFrame) {
   const Eigen::Matrix3d R = c.X_WC.linear();
   EXPECT_TRUE((R.transpose() * R).isIdentity(1e-12));
   EXPECT_NEAR(R.determinant(), 1.0, kTol);
-  const Eigen::Vector3d z =
-      (c.look_at - c.position).normalized();
+  const Eigen::Vector3d z = (c.look_at - c.position).normalized();
   EXPECT_TRUE(R.col(2).isApprox(z, 1e-12));
   EXPECT_GT(R.col(0).x(), 0.99);
   EXPECT_LT(R.col(1).z(), 0.0);
@@ -202,15 +202,15 @@ TEST(StreamSceneTest, WaypointsInterpolateAndHold) {
   const StreamObject& box = scene.objects[0];
   EXPECT_TRUE(box.position.isZero());  // from the first waypoint
   EXPECT_TRUE(ObjectPose(box, 0.0).translation().isZero());
-  EXPECT_TRUE(ObjectPose(box, 2.0).translation().isApprox(
-      Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE(
+      ObjectPose(box, 2.0).translation().isApprox(Eigen::Vector3d(1, 0, 0)));
   // Halfway: 45 degrees about z.
-  const Eigen::Vector3d x = ObjectPose(box, 2.0).linear() *
-                            Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d x =
+      ObjectPose(box, 2.0).linear() * Eigen::Vector3d::UnitX();
   EXPECT_NEAR(x.x(), std::sqrt(0.5), 1e-12);
   EXPECT_NEAR(x.y(), std::sqrt(0.5), 1e-12);
-  EXPECT_TRUE(ObjectPose(box, 9.0).translation().isApprox(
-      Eigen::Vector3d(2, 0, 0)));
+  EXPECT_TRUE(
+      ObjectPose(box, 9.0).translation().isApprox(Eigen::Vector3d(2, 0, 0)));
   EXPECT_TRUE(ObjectVelocity(box, 2.0).isApprox(Eigen::Vector3d(1, 0, 0)));
   EXPECT_TRUE(ObjectVelocity(box, 0.5).isZero());
   EXPECT_TRUE(ObjectVelocity(box, 3.5).isZero());
@@ -224,8 +224,8 @@ TEST(StreamSceneTest, StaticMotionAndDefaults) {
   const StreamObject& o = scene.objects[0];
   EXPECT_EQ(o.motion.type, ObjectMotion::Type::kStatic);
   EXPECT_TRUE(IsPresent(o, 1e9));
-  EXPECT_TRUE(ObjectPose(o, 5.0).translation().isApprox(
-      Eigen::Vector3d(1, 2, 3)));
+  EXPECT_TRUE(
+      ObjectPose(o, 5.0).translation().isApprox(Eigen::Vector3d(1, 2, 3)));
   EXPECT_DOUBLE_EQ(scene.duration, 10.0);
   EXPECT_EQ(scene.seed, 1u);
 }
@@ -246,15 +246,16 @@ TEST(StreamSceneTest, RobotTargetWaypointsAndDsTarget) {
       WithRobot("start: [0, 0, 0], ds: {type: linear, target: [1, 1, 1]}"),
       "s.yaml");
   EXPECT_TRUE(from_ds.robot->target.isApprox(Eigen::Vector3d(1, 1, 1)));
-  EXPECT_TRUE(RobotTarget(*from_ds.robot, 3.0).isApprox(
-      Eigen::Vector3d(1, 1, 1)));
+  EXPECT_TRUE(
+      RobotTarget(*from_ds.robot, 3.0).isApprox(Eigen::Vector3d(1, 1, 1)));
 }
 
 TEST(StreamSceneTest, BadTopLevel) {
   EXPECT_THAT(ErrorOf("camera: {}\n"),
               HasSubstr("s.yaml: objects: required key is missing"));
-  EXPECT_THAT(ErrorOf("objects: []\nextra: 1\n"),
-              HasSubstr("s.yaml: extra: unknown key (expected one of: version"));
+  EXPECT_THAT(
+      ErrorOf("objects: []\nextra: 1\n"),
+      HasSubstr("s.yaml: extra: unknown key (expected one of: version"));
   EXPECT_THAT(ErrorOf("objects: {}\n"), HasSubstr("objects: must be a list"));
   EXPECT_THAT(ErrorOf("objects: []\nduration: 0\n"),
               HasSubstr("duration: must be > 0, got 0"));
@@ -440,8 +441,7 @@ TEST(StreamSceneTest, BadMeshFiles) {
   dir.Write("empty.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n");
   dir.Write("ok.off", kMeshOff);
   const auto load = [&](const std::string& object) {
-    const std::string path =
-        dir.Write("scene.yaml", WithObject(object));
+    const std::string path = dir.Write("scene.yaml", WithObject(object));
     try {
       LoadStreamScene(path);
     } catch (const YamlError& e) {
@@ -462,8 +462,8 @@ TEST(StreamSceneTest, BadMeshFiles) {
   EXPECT_THAT(load("mesh: ok.off, radius: 1"),
               HasSubstr("objects[0].radius: unknown key"));
   EXPECT_EQ(load("mesh: ok.off, scale: 2"), "");
-  const StreamScene scene = LoadStreamScene(dir.Write(
-      "scene.yaml", WithObject("mesh: ok.off, scale: 2")));
+  const StreamScene scene = LoadStreamScene(
+      dir.Write("scene.yaml", WithObject("mesh: ok.off, scale: 2")));
   EXPECT_NEAR(scene.objects[0].mesh.vertices.maxCoeff(), 2.0, kTol);
 }
 

@@ -68,8 +68,8 @@ TEST(DepthCameraTest, CloudIsOrganizedInCOrW) {
   const PointCloud in_W = DepthImageToCloud(image, k, X_WC);
   EXPECT_TRUE(in_W.points.col(7).isApprox(X_WC * in_C.points.col(7)));
   EXPECT_TRUE(in_W.viewpoint_origin.isApprox(Eigen::Vector3d(1, 2, 3)));
-  EXPECT_TRUE(in_W.viewpoint_orientation.toRotationMatrix().isApprox(
-      X_WC.linear()));
+  EXPECT_TRUE(
+      in_W.viewpoint_orientation.toRotationMatrix().isApprox(X_WC.linear()));
 }
 
 TEST(DepthCameraTest, CloudRejectsAMismatchedImage) {

@@ -21,8 +21,9 @@ TEST(DepthPngTest, RoundTripInMillimetres) {
   DepthImage image;
   image.width = 3;
   image.height = 2;
-  image.depth_m = {1.2344f, std::numeric_limits<float>::quiet_NaN(), 0.0001f,
-                   70.0f,   0.5f,                                  -1.0f};
+  image.depth_m = {1.2344f, std::numeric_limits<float>::quiet_NaN(),
+                   0.0001f, 70.0f,
+                   0.5f,    -1.0f};
   const std::string path = dir.File("d.png");
   WriteDepthPng(image, path);
   const DepthImage back = ReadDepthPng(path);
@@ -30,7 +31,7 @@ TEST(DepthPngTest, RoundTripInMillimetres) {
   ASSERT_EQ(back.height, 2);
   EXPECT_FLOAT_EQ(back.depth_m[0], 1.234f);
   EXPECT_TRUE(std::isnan(back.depth_m[1]));
-  EXPECT_TRUE(std::isnan(back.depth_m[2]));  // below 0.5 mm
+  EXPECT_TRUE(std::isnan(back.depth_m[2]));   // below 0.5 mm
   EXPECT_FLOAT_EQ(back.depth_m[3], 65.535f);  // clamped
   EXPECT_FLOAT_EQ(back.depth_m[4], 0.5f);
   EXPECT_TRUE(std::isnan(back.depth_m[5]));  // negative: no return

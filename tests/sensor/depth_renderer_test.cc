@@ -39,18 +39,18 @@ TEST(DepthRendererTest, WallAtTwoMetresEverywhere) {
   ASSERT_EQ(image.width, 64);
   ASSERT_EQ(image.height, 48);
   for (float z : image.depth_m) ASSERT_NEAR(z, 2.0f, 1e-5f);
-  const PointCloud cloud = DepthImageToCloud(image, renderer.camera().intrinsics,
-                                             renderer.camera().X_WC);
+  const PointCloud cloud = DepthImageToCloud(
+      image, renderer.camera().intrinsics, renderer.camera().X_WC);
   EXPECT_EQ(cloud.size(), 64 * 48);
   EXPECT_NEAR(cloud.points.row(2).minCoeff(), 2.0, 1e-5);
   EXPECT_NEAR(cloud.points.row(2).maxCoeff(), 2.0, 1e-5);
 }
 
 TEST(DepthRendererTest, SphereSilhouetteAndNearestPoint) {
-  const StreamScene scene = Scene(
-      std::string(kWall) +
-      "  - {name: ball, primitive: sphere, radius: 0.5, position: [0, 0, "
-      "1]}\n");
+  const StreamScene scene =
+      Scene(std::string(kWall) +
+            "  - {name: ball, primitive: sphere, radius: 0.5, position: [0, 0, "
+            "1]}\n");
   DepthRenderOptions options;
   options.labels = true;
   // cx, cy = 31.5, 23.5: shift the ball onto a pixel centre.
@@ -74,12 +74,12 @@ TEST(DepthRendererTest, SphereSilhouetteAndNearestPoint) {
 }
 
 TEST(DepthRendererTest, EveryRayModeAndThreadCountAgree) {
-  const StreamScene scene = Scene(
-      std::string(kWall) +
-      "  - {primitive: mug, position: [0.1, 0.05, 0.8], "
-      "orientation: [0.7071067811865476, -0.7071067811865476, 0, 0]}\n"
-      "  - {primitive: lamp, position: [-0.3, 0.2, 1.2], orientation: "
-      "[0.7071067811865476, -0.7071067811865476, 0, 0]}\n");
+  const StreamScene scene =
+      Scene(std::string(kWall) +
+            "  - {primitive: mug, position: [0.1, 0.05, 0.8], "
+            "orientation: [0.7071067811865476, -0.7071067811865476, 0, 0]}\n"
+            "  - {primitive: lamp, position: [-0.3, 0.2, 1.2], orientation: "
+            "[0.7071067811865476, -0.7071067811865476, 0, 0]}\n");
   DepthRenderOptions reference_options;
   reference_options.mode = RayMode::kSingle;
   reference_options.threads = 1;
@@ -106,19 +106,19 @@ TEST(DepthRendererTest, EveryRayModeAndThreadCountAgree) {
           const float b = expected.depth_m[i];
           if (!(std::abs(a - b) <= 1e-5f)) ++differ;
         }
-        EXPECT_EQ(differ, 0) << RayModeName(mode) << " threads " << threads
-                             << " tile " << tile;
+        EXPECT_EQ(differ, 0)
+            << RayModeName(mode) << " threads " << threads << " tile " << tile;
       }
     }
   }
 }
 
 TEST(DepthRendererTest, InstancesMoveAppearAndDisappear) {
-  const StreamScene scene = Scene(
-      std::string(kWall) +
-      "  - {name: ball, primitive: sphere, radius: 0.2, position: "
-      "[-1, 0, 1], motion: {velocity: [1, 0, 0]}, appear: 0.5, "
-      "disappear: 1.5}\n");
+  const StreamScene scene =
+      Scene(std::string(kWall) +
+            "  - {name: ball, primitive: sphere, radius: 0.2, position: "
+            "[-1, 0, 1], motion: {velocity: [1, 0, 0]}, appear: 0.5, "
+            "disappear: 1.5}\n");
   DepthRenderOptions options;
   options.labels = true;
   StreamSceneRenderer renderer(scene, options);
@@ -169,7 +169,9 @@ TEST(DepthRendererTest, FramesAreNoisyDeterministicAndTimed) {
   // 13 cm at 2 m and swallow the axial noise).
   StreamScene scene = ParseStreamScene(
       std::string("camera: {position: [0, 0, 0], look_at: [0, 0, 1], "
-                  "up: [0, -1, 0]}\nobjects:\n") + kWall, "test.yaml");
+                  "up: [0, -1, 0]}\nobjects:\n") +
+          kWall,
+      "test.yaml");
   scene.camera.rate = 10.0;
   scene.duration = 2.0;
   StreamSceneRenderer renderer(scene);

@@ -38,10 +38,10 @@ TEST(GroundTruthTest, BoxDistancesAreExactAndSigned) {
 }
 
 TEST(GroundTruthTest, RotatedSphereAtItsPoseAndTime) {
-  const GroundTruth truth(Scene(
-      "  - {primitive: sphere, radius: 0.1, position: [0, 0, 0], "
-      "orientation: [0.9238795325112867, 0.3826834323650898, 0, 0], "
-      "motion: {velocity: [1, 0, 0]}, appear: 1, disappear: 3}\n"));
+  const GroundTruth truth(
+      Scene("  - {primitive: sphere, radius: 0.1, position: [0, 0, 0], "
+            "orientation: [0.9238795325112867, 0.3826834323650898, 0, 0], "
+            "motion: {velocity: [1, 0, 0]}, appear: 1, disappear: 3}\n"));
   // Not yet there, then at x = 1 at t = 2.
   EXPECT_TRUE(truth.Distances(Eigen::Vector3d(0.5, 0, 0), 0.5).empty());
   EXPECT_EQ(truth.Nearest(Eigen::Vector3d(0.5, 0, 0), 0.5).object, -1);
@@ -60,8 +60,7 @@ TEST(GroundTruthTest, MugHollowIsOutsideItsWallInside) {
   EXPECT_TRUE(truth.IsClosed(0));
   // In the hollow, on the axis: outside, 3.5 cm from the inner wall
   // (the inscribed 32-gon: 0.035 cos(pi / 32)).
-  const ObjectDistance hollow =
-      truth.Nearest(Eigen::Vector3d(0, 0, 0.06), 0.0);
+  const ObjectDistance hollow = truth.Nearest(Eigen::Vector3d(0, 0, 0.06), 0.0);
   EXPECT_FALSE(hollow.inside);
   EXPECT_NEAR(hollow.distance, 0.035 * std::cos(3.14159265358979 / 32), 1e-9);
   // In the middle of the wall, on the -x side (away from the handle).
@@ -80,11 +79,11 @@ TEST(GroundTruthTest, MugHollowIsOutsideItsWallInside) {
 }
 
 TEST(GroundTruthTest, DistancesToEveryPresentObjectInOrder) {
-  const GroundTruth truth(Scene(
-      "  - {primitive: box, size: [1, 1, 1], position: [-2, 0, 0]}\n"
-      "  - {primitive: box, size: [1, 1, 1], position: [2, 0, 0], "
-      "appear: 5}\n"
-      "  - {primitive: box, size: [1, 1, 1], position: [0, 3, 0]}\n"));
+  const GroundTruth truth(
+      Scene("  - {primitive: box, size: [1, 1, 1], position: [-2, 0, 0]}\n"
+            "  - {primitive: box, size: [1, 1, 1], position: [2, 0, 0], "
+            "appear: 5}\n"
+            "  - {primitive: box, size: [1, 1, 1], position: [0, 3, 0]}\n"));
   const std::vector<ObjectDistance> all =
       truth.Distances(Eigen::Vector3d::Zero(), 0.0);
   ASSERT_EQ(all.size(), 2u);
@@ -98,8 +97,8 @@ TEST(GroundTruthTest, DistancesToEveryPresentObjectInOrder) {
 TEST(GroundTruthTest, OpenMeshIsUnsigned) {
   testing::TempDir dir;
   dir.Write("tri.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
-  const StreamScene scene = LoadStreamScene(
-      dir.Write("s.yaml", "objects:\n  - {mesh: tri.off}\n"));
+  const StreamScene scene =
+      LoadStreamScene(dir.Write("s.yaml", "objects:\n  - {mesh: tri.off}\n"));
   const GroundTruth truth(scene);
   EXPECT_FALSE(truth.IsClosed(0));
   const ObjectDistance below =
@@ -109,8 +108,7 @@ TEST(GroundTruthTest, OpenMeshIsUnsigned) {
 }
 
 TEST(GroundTruthTest, BadInputThrows) {
-  const GroundTruth truth(
-      Scene("  - {primitive: sphere, radius: 1}\n"));
+  const GroundTruth truth(Scene("  - {primitive: sphere, radius: 1}\n"));
   EXPECT_THROW(truth.Nearest(Eigen::Vector3d(NAN, 0, 0), 0.0),
                std::invalid_argument);
   try {

@@ -41,13 +41,13 @@ Mesh SphereMesh(double radius, int rings = 16, int segments = 32);
 /// a handle (a torus segment on the +x side, in the xz plane). Without the
 /// handle it is a glass.
 struct MugSize {
-  double radius = 0.04;   ///< Outer radius of the cup.
-  double height = 0.10;   ///< Height of the cup (z from 0 to height).
-  double wall = 0.005;    ///< Wall and bottom thickness, < radius, < height.
-  bool handle = true;     ///< Whether the mug has its handle.
-  double handle_radius = 0.03;       ///< Major radius of the torus segment.
-  double handle_thickness = 0.008;   ///< Tube radius of the handle.
-  int segments = 32;                 ///< Around the axis, >= 3.
+  double radius = 0.04;  ///< Outer radius of the cup.
+  double height = 0.10;  ///< Height of the cup (z from 0 to height).
+  double wall = 0.005;   ///< Wall and bottom thickness, < radius, < height.
+  bool handle = true;    ///< Whether the mug has its handle.
+  double handle_radius = 0.03;      ///< Major radius of the torus segment.
+  double handle_thickness = 0.008;  ///< Tube radius of the handle.
+  int segments = 32;                ///< Around the axis, >= 3.
 
   /// True if the sizes make a mug (all finite and > 0, wall < radius,
   /// wall < height, handle_thickness < handle_radius, 2 (handle_radius +

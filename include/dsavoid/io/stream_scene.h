@@ -80,16 +80,16 @@ struct CameraNoiseSpec {
 /// `camera`: a pinhole depth camera. Its optical frame C has z along the
 /// viewing direction, x to the right and y down in the image (OpenCV).
 struct CameraSpec {
-  int width = 640;   ///< pixels, >= 1
-  int height = 480;  ///< pixels, >= 1
-  double fx = 525.0;  ///< focal length in pixels, > 0
-  double fy = 525.0;  ///< focal length in pixels, > 0
-  double cx = 319.5;  ///< principal point, pixels
-  double cy = 239.5;  ///< principal point, pixels
+  int width = 640;     ///< pixels, >= 1
+  int height = 480;    ///< pixels, >= 1
+  double fx = 525.0;   ///< focal length in pixels, > 0
+  double fy = 525.0;   ///< focal length in pixels, > 0
+  double cx = 319.5;   ///< principal point, pixels
+  double cy = 239.5;   ///< principal point, pixels
   double rate = 30.0;  ///< frames per second, > 0
   Eigen::Vector3d position = Eigen::Vector3d(0.0, -1.2, 0.9);  ///< W, m
   Eigen::Vector3d look_at = Eigen::Vector3d(0.0, 0.0, 0.1);    ///< W, m
-  Eigen::Vector3d up = Eigen::Vector3d(0.0, 0.0, 1.0);  ///< W, image up
+  Eigen::Vector3d up = Eigen::Vector3d(0.0, 0.0, 1.0);         ///< W, image up
   /// Depths returned, [range_min, range_max] along the optical axis, m
   /// (0 <= min < max).
   double range_min = 0.3;

@@ -81,8 +81,8 @@ struct DepthNoiseOptions {
   /// The axial and lateral model (its focal_length_pixels is ignored here:
   /// the camera's fx is used).
   SensorNoiseOptions sensor;
-  double disparity_step = 0.125;  ///< pixels, >= 0 (0: no quantisation)
-  double baseline = 0.075;        ///< metres, > 0
+  double disparity_step = 0.125;          ///< pixels, >= 0 (0: no quantisation)
+  double baseline = 0.075;                ///< metres, > 0
   double flying_pixel_probability = 0.0;  ///< in [0, 1]
   double edge_threshold = 0.05;           ///< metres, > 0
   double dropout = 0.0;                   ///< in [0, 1]

@@ -43,7 +43,7 @@ const char* RayModeName(RayMode mode);
 
 /// How DepthRenderer works.
 struct DepthRenderOptions {
-  RayMode mode = RayMode::kPacket8;
+  RayMode mode = RayMode::kPacket16;
   /// Threads (>= 0): 0 uses TBB's default (every core), else at most this
   /// many.
   int threads = 0;
@@ -88,6 +88,10 @@ class DepthRenderer {
   /// @throws std::invalid_argument for an unknown instance.
   void SetInstanceVisible(int instance, bool visible);
 
+  /// Rebuilds the top level of the scene if an instance changed (Render
+  /// does it too); separate so that the update can be timed.
+  void Commit();
+
   /// Renders the exact depth seen from X_WC (NaN where nothing is hit) into
   /// `image` (resized if needed, so a reused image allocates nothing).
   /// @throws std::invalid_argument for a non-finite pose.
@@ -115,7 +119,7 @@ class StreamSceneRenderer {
                                const DepthRenderOptions& options = {});
   ~StreamSceneRenderer();
 
-  /// Poses the objects at time t (s) and hides those not present.
+  /// Poses the objects at time t (s), hides those not present and commits.
   void SetTime(double t);
 
   /// The exact depth at the time last set.
