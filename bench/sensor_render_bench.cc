@@ -9,6 +9,7 @@
 #include <string>
 
 #include <benchmark/benchmark.h>
+#include <tbb/task_arena.h>
 
 #include "dsavoid/io/stream_scene.h"
 #include "dsavoid/sensor/depth_camera.h"
@@ -64,7 +65,8 @@ void BM_InstanceUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_InstanceUpdate)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
-// The sensor model on an exact frame (Kinect, dropout, flying pixels).
+// The sensor model on an exact frame (Kinect, dropout, flying pixels), in
+// an arena of 1 or 2 threads.
 void BM_DepthNoise(benchmark::State& state) {
   StreamSceneRenderer renderer(DefaultScene());
   renderer.SetTime(2.0);
@@ -72,15 +74,21 @@ void BM_DepthNoise(benchmark::State& state) {
   renderer.RenderExact(&exact);
   DepthImage image = exact;
   std::uint64_t seed = 1;
+  tbb::task_arena arena(static_cast<int>(state.range(0)));
   for (auto _ : state) {
     state.PauseTiming();
     image.depth_m = exact.depth_m;
     state.ResumeTiming();
-    ApplyDepthNoise(renderer.camera(), seed++, &image);
+    arena.execute([&] { ApplyDepthNoise(renderer.camera(), seed++, &image); });
     benchmark::DoNotOptimize(image.depth_m.data());
   }
 }
-BENCHMARK(BM_DepthNoise)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DepthNoise)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // A whole frame as `dsavoid render` makes it: update, render, noise.
 void BM_Frame(benchmark::State& state) {

@@ -15,16 +15,6 @@ namespace {
 
 using DynamicObstacle = Obstacle<Eigen::Dynamic>;
 
-std::string Folder(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? "" : path.substr(0, slash + 1);
-}
-
-std::string Resolve(const std::string& base_file, const std::string& path) {
-  if (!path.empty() && path[0] == '/') return path;
-  return Folder(base_file) + path;
-}
-
 std::vector<DynamicObstacle> LoadObstaclesFrom(const YamlField& reference,
                                                const std::string& path, int d) {
   std::string text;
@@ -179,7 +169,7 @@ Scene ParseScene(const std::string& yaml_text, const std::string& source_name) {
       const std::string path = entry.String();
       if (path.empty()) entry.Fail("must not be empty");
       for (DynamicObstacle& obstacle :
-           LoadObstaclesFrom(entry, Resolve(source_name, path), d)) {
+           LoadObstaclesFrom(entry, ResolveRelativeTo(source_name, path), d)) {
         scene.obstacles.push_back(std::move(obstacle));
       }
     }
@@ -203,13 +193,7 @@ Scene ParseScene(const std::string& yaml_text, const std::string& source_name) {
 }
 
 Scene LoadScene(const std::string& path) {
-  std::string text;
-  try {
-    text = ReadTextFile(path);
-  } catch (const InputError& e) {
-    throw YamlError(e.file(), e.field(), e.problem());
-  }
-  return ParseScene(text, path);
+  return ParseScene(ReadYamlFile(path), path);
 }
 
 }  // namespace dsavoid

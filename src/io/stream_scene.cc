@@ -12,7 +12,6 @@
 #include "dsavoid/geometry/primitive_mesh.h"
 #include "dsavoid/io/ds_yaml.h"
 #include "dsavoid/io/mesh_reader.h"
-#include "dsavoid/io/text_file.h"
 #include "dsavoid/io/yaml_field.h"
 
 namespace dsavoid {
@@ -21,16 +20,6 @@ namespace {
 // How far from parallel the viewing direction and `up` must be (sine of the
 // angle between them).
 constexpr double kMinUpSine = 1e-6;
-
-std::string Folder(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? "" : path.substr(0, slash + 1);
-}
-
-std::string Resolve(const std::string& base_file, const std::string& path) {
-  if (!path.empty() && path[0] == '/') return path;
-  return Folder(base_file) + path;
-}
 
 Eigen::Vector3d Vector3(const YamlField& field) { return field.Vector(3); }
 
@@ -331,7 +320,7 @@ StreamObject ReadObject(const YamlField& field, int index,
     object.kind = ObjectShapeKind::kMesh;
     const std::string path = mesh.String();
     if (path.empty()) mesh.Fail("must not be empty");
-    object.mesh_path = Resolve(scene_file, path);
+    object.mesh_path = ResolveRelativeTo(scene_file, path);
     try {
       object.mesh = ReadMesh(object.mesh_path);
     } catch (const InputError& e) {
@@ -541,13 +530,7 @@ StreamScene ParseStreamScene(const std::string& yaml_text,
 }
 
 StreamScene LoadStreamScene(const std::string& path) {
-  std::string text;
-  try {
-    text = ReadTextFile(path);
-  } catch (const InputError& e) {
-    throw YamlError(e.file(), e.field(), e.problem());
-  }
-  return ParseStreamScene(text, path);
+  return ParseStreamScene(ReadYamlFile(path), path);
 }
 
 bool IsPresent(const StreamObject& object, double t) {

@@ -6,6 +6,8 @@
 #include <set>
 #include <system_error>
 
+#include "dsavoid/io/text_file.h"
+
 namespace dsavoid {
 namespace {
 
@@ -268,6 +270,26 @@ YAML::Node ParseYamlDocument(const std::string& text, const std::string& file) {
                         std::to_string(e.mark.column + 1),
                     "YAML syntax error: " + e.msg);
   }
+}
+
+}  // namespace dsavoid
+
+namespace dsavoid {
+
+std::string ReadYamlFile(const std::string& path) {
+  try {
+    return ReadTextFile(path);
+  } catch (const InputError& e) {
+    throw YamlError(e.file(), e.field(), e.problem());
+  }
+}
+
+std::string ResolveRelativeTo(const std::string& base_file,
+                              const std::string& path) {
+  if (!path.empty() && path[0] == '/') return path;
+  const size_t slash = base_file.find_last_of('/');
+  return slash == std::string::npos ? path
+                                    : base_file.substr(0, slash + 1) + path;
 }
 
 }  // namespace dsavoid

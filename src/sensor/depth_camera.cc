@@ -34,6 +34,71 @@ void CheckImage(const DepthImage& image, const CameraIntrinsics& intrinsics,
   }
 }
 
+// The sensor model at pixel (row, col) of the exact image `clean` (w x h);
+// the steps of depth_camera.h in order.
+float NoisyDepth(const DepthCamera& camera, const std::vector<float>& clean,
+                 int w, int h, int row, int col, std::uint64_t seed) {
+  const DepthNoiseOptions& o = camera.noise;
+  double z = clean[row * w + col];
+  if (o.enabled) {
+    RandomStream random(seed, static_cast<std::uint64_t>(row) * w + col);
+    // 1. lateral: the depth at a jittered pixel position.
+    int src_row = row;
+    int src_col = col;
+    const double lateral = o.sensor.lateral_pixels;
+    if (lateral > 0.0) {
+      src_col = std::clamp(
+          static_cast<int>(std::lround(col + lateral * random.Normal())), 0,
+          w - 1);
+      src_row = std::clamp(
+          static_cast<int>(std::lround(row + lateral * random.Normal())), 0,
+          h - 1);
+      z = clean[src_row * w + src_col];
+    }
+    // 2. flying pixels between the two sides of an edge. Drawn only at
+    // edges: each pixel has its own stream, so no other pixel changes.
+    if (std::isfinite(z) && o.flying_pixel_probability > 0.0) {
+      double far = z;
+      double near = z;
+      const int dr[4] = {-1, 1, 0, 0};
+      const int dc[4] = {0, 0, -1, 1};
+      for (int k = 0; k < 4; ++k) {
+        const int r = src_row + dr[k];
+        const int c = src_col + dc[k];
+        if (r < 0 || r >= h || c < 0 || c >= w) continue;
+        const double zn = clean[r * w + c];
+        if (!std::isfinite(zn)) continue;
+        far = std::max(far, zn);
+        near = std::min(near, zn);
+      }
+      if (far - near > o.edge_threshold &&
+          random.Uniform() < o.flying_pixel_probability) {
+        z = near + random.Uniform() * (far - near);
+      }
+    }
+    if (std::isfinite(z)) {
+      // 3. axial noise.
+      z += AxialSigma(o.sensor, z) * random.Normal();
+      // 4. disparity quantisation.
+      if (o.disparity_step > 0.0) {
+        const double fb = camera.intrinsics.fx * o.baseline;
+        const double d =
+            std::round(fb / z / o.disparity_step) * o.disparity_step;
+        z = d > 0.0 ? fb / d : std::numeric_limits<double>::quiet_NaN();
+      }
+      // 6. dropout.
+      if (o.dropout > 0.0 && random.Uniform() < o.dropout) {
+        z = std::numeric_limits<double>::quiet_NaN();
+      }
+    }
+  }
+  // 5. the range (also without noise).
+  if (!(z >= camera.range_min && z <= camera.range_max)) {
+    return std::numeric_limits<float>::quiet_NaN();
+  }
+  return static_cast<float>(z);
+}
+
 }  // namespace
 
 bool CameraIntrinsics::IsValid(std::string* why) const {
@@ -172,80 +237,17 @@ void ApplyDepthNoise(const DepthCamera& camera, std::uint64_t seed,
     throw std::invalid_argument("ApplyDepthNoise: camera: " + why);
   }
   CheckImage(*image, camera.intrinsics, "ApplyDepthNoise");
-  const int w = image->width;
-  const int h = image->height;
-  const DepthNoiseOptions& o = camera.noise;
-  const float kNaN = std::numeric_limits<float>::quiet_NaN();
   const std::vector<float> clean = image->depth_m;
-  const double fb = camera.intrinsics.fx * o.baseline;
-  const double lateral = o.sensor.lateral_pixels;
-  tbb::parallel_for(
-      tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
-        for (int row = rows.begin(); row < rows.end(); ++row) {
-          for (int col = 0; col < w; ++col) {
-            const int index = row * w + col;
-            float& out = image->depth_m[index];
-            if (!o.enabled) {
-              out = clean[index];
-            } else {
-              RandomStream random(seed, static_cast<std::uint64_t>(index));
-              // 1. lateral: the depth of a jittered pixel position.
-              int src_row = row;
-              int src_col = col;
-              if (lateral > 0.0) {
-                src_col = std::clamp(static_cast<int>(std::lround(
-                                         col + lateral * random.Normal())),
-                                     0, w - 1);
-                src_row = std::clamp(static_cast<int>(std::lround(
-                                         row + lateral * random.Normal())),
-                                     0, h - 1);
-              }
-              double z = clean[src_row * w + src_col];
-              // 2. flying pixels between the two sides of an edge.
-              if (std::isfinite(z) && o.flying_pixel_probability > 0.0) {
-                double far = z;
-                double near = z;
-                const int dr[4] = {-1, 1, 0, 0};
-                const int dc[4] = {0, 0, -1, 1};
-                for (int k = 0; k < 4; ++k) {
-                  const int r = src_row + dr[k];
-                  const int c = src_col + dc[k];
-                  if (r < 0 || r >= h || c < 0 || c >= w) continue;
-                  const double zn = clean[r * w + c];
-                  if (!std::isfinite(zn)) continue;
-                  far = std::max(far, zn);
-                  near = std::min(near, zn);
-                }
-                const bool edge = far - near > o.edge_threshold;
-                const double u = random.Uniform();
-                const double s = random.Uniform();
-                if (edge && u < o.flying_pixel_probability) {
-                  z = near + s * (far - near);
-                }
-              }
-              if (std::isfinite(z)) {
-                // 3. axial noise.
-                z += AxialSigma(o.sensor, z) * random.Normal();
-                // 4. disparity quantisation.
-                if (o.disparity_step > 0.0) {
-                  const double d =
-                      std::round(fb / z / o.disparity_step) * o.disparity_step;
-                  z = d > 0.0 ? fb / d
-                              : std::numeric_limits<double>::quiet_NaN();
-                }
-              }
-              // 6. dropout (drawn for every pixel: the stream stays aligned).
-              if (random.Uniform() < o.dropout) {
-                z = std::numeric_limits<double>::quiet_NaN();
-              }
-              out = static_cast<float>(z);
-            }
-            // 5. the range (also without noise).
-            if (!(out >= camera.range_min && out <= camera.range_max))
-              out = kNaN;
-          }
-        }
-      });
+  tbb::parallel_for(tbb::blocked_range<int>(0, image->height),
+                    [&](const tbb::blocked_range<int>& rows) {
+                      for (int row = rows.begin(); row < rows.end(); ++row) {
+                        for (int col = 0; col < image->width; ++col) {
+                          image->depth_m[row * image->width + col] =
+                              NoisyDepth(camera, clean, image->width,
+                                         image->height, row, col, seed);
+                        }
+                      }
+                    });
 }
 
 }  // namespace dsavoid

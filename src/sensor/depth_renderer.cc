@@ -116,6 +116,25 @@ struct DepthRenderer::Impl {
     return R_WC * d_C;
   }
 
+  // The primary ray of pixel (col, row), with no hit yet.
+  void SetRay(int col, int row, unsigned id, RTCRayHit* rh) const {
+    const Eigen::Vector3f d = Direction(col, row);
+    rh->ray.org_x = origin_W.x();
+    rh->ray.org_y = origin_W.y();
+    rh->ray.org_z = origin_W.z();
+    rh->ray.tnear = 0.0f;
+    rh->ray.dir_x = d.x();
+    rh->ray.dir_y = d.y();
+    rh->ray.dir_z = d.z();
+    rh->ray.time = 0.0f;
+    rh->ray.tfar = kInf;
+    rh->ray.mask = 0xFFFFFFFFu;
+    rh->ray.id = id;
+    rh->ray.flags = 0;
+    rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  }
+
   void Store(DepthImage* image, int col, int row, unsigned geom_id, float tfar,
              unsigned inst_id) const {
     const int index = row * intrinsics.width + col;
@@ -133,21 +152,7 @@ struct DepthRenderer::Impl {
     for (int row = r0; row < r1; ++row) {
       for (int col = c0; col < c1; ++col) {
         RTCRayHit rh;
-        const Eigen::Vector3f d = Direction(col, row);
-        rh.ray.org_x = origin_W.x();
-        rh.ray.org_y = origin_W.y();
-        rh.ray.org_z = origin_W.z();
-        rh.ray.tnear = 0.0f;
-        rh.ray.dir_x = d.x();
-        rh.ray.dir_y = d.y();
-        rh.ray.dir_z = d.z();
-        rh.ray.time = 0.0f;
-        rh.ray.tfar = kInf;
-        rh.ray.mask = 0xFFFFFFFFu;
-        rh.ray.id = 0;
-        rh.ray.flags = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        SetRay(col, row, 0, &rh);
         rtcIntersect1(top, &context, &rh);
         Store(image, col, row, rh.hit.geomID, rh.ray.tfar, rh.hit.instID[0]);
       }
@@ -203,22 +208,7 @@ struct DepthRenderer::Impl {
     int k = 0;
     for (int row = r0; row < r1; ++row) {
       for (int col = c0; col < c1; ++col, ++k) {
-        RTCRayHit& rh = rays[k];
-        const Eigen::Vector3f d = Direction(col, row);
-        rh.ray.org_x = origin_W.x();
-        rh.ray.org_y = origin_W.y();
-        rh.ray.org_z = origin_W.z();
-        rh.ray.tnear = 0.0f;
-        rh.ray.dir_x = d.x();
-        rh.ray.dir_y = d.y();
-        rh.ray.dir_z = d.z();
-        rh.ray.time = 0.0f;
-        rh.ray.tfar = kInf;
-        rh.ray.mask = 0xFFFFFFFFu;
-        rh.ray.id = static_cast<unsigned>(k);
-        rh.ray.flags = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        SetRay(col, row, static_cast<unsigned>(k), &rays[k]);
       }
     }
     RTCIntersectContext context;

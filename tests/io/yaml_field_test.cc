@@ -168,5 +168,24 @@ TEST(ParseYamlDocumentTest, SyntaxErrorNamesLineAndColumn) {
       << message;
 }
 
+TEST(YamlFieldTest, ResolveRelativeToTheFilesFolder) {
+  EXPECT_EQ(ResolveRelativeTo("configs/s.yaml", "m.off"), "configs/m.off");
+  EXPECT_EQ(ResolveRelativeTo("s.yaml", "m.off"), "m.off");
+  EXPECT_EQ(ResolveRelativeTo("/a/b/s.yaml", "c/m.off"), "/a/b/c/m.off");
+  EXPECT_EQ(ResolveRelativeTo("configs/s.yaml", "/abs/m.off"), "/abs/m.off");
+}
+
+TEST(YamlFieldTest, ReadYamlFileThrowsYamlError) {
+  try {
+    ReadYamlFile("/nonexistent/x.yaml");
+    ADD_FAILURE() << "no throw";
+  } catch (const YamlError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml: (file): "
+                                         "cannot read"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace dsavoid

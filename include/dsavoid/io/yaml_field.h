@@ -97,6 +97,15 @@ std::string FormatNumber(double value);
 /// @return false if it is not such a number.
 bool ParseFiniteNumber(std::string_view text, double* value);
 
+/// The text of the YAML file `path`.
+/// @throws YamlError `<path>: (file): cannot read: <reason>`.
+std::string ReadYamlFile(const std::string& path);
+
+/// `path` as named from inside the file `base_file`: unchanged if absolute,
+/// else relative to the folder of `base_file`.
+std::string ResolveRelativeTo(const std::string& base_file,
+                              const std::string& path);
+
 /// Parses a YAML document.
 /// @throws YamlError `<file>: line L, column C: YAML syntax error: ...`.
 YAML::Node ParseYamlDocument(const std::string& text, const std::string& file);
