@@ -14,6 +14,7 @@
 #include "cli/field_command.h"
 #include "cli/fit_command.h"
 #include "cli/plot_command.h"
+#include "cli/render_command.h"
 #include "cli/sample_command.h"
 #include "cli/simulate_command.h"
 
@@ -25,5 +26,6 @@ int main(int argc, char** argv) {
   dsavoid::RegisterSimulateCommand(app);
   dsavoid::RegisterPlotCommand(app);
   dsavoid::RegisterSampleCommand(app);
+  dsavoid::RegisterRenderCommand(app);
   return dsavoid::RunApp(app, argc, argv);
 }
