@@ -56,6 +56,9 @@ foreach(stage ${DSAVOID_STAGES})
                  sample_consensus kdtree search features)
     find_package(Ceres REQUIRED)
     find_package(CGAL REQUIRED)
+    # Recognition (recognition.cc): Drost PPF voting of OpenCV's contrib
+    # module surface_matching (libopencv-contrib-dev).
+    find_package(OpenCV REQUIRED COMPONENTS core surface_matching)
   elseif(stage STREQUAL "sim")
     find_package(PkgConfig REQUIRED)
     pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
@@ -71,7 +74,8 @@ if(TARGET dsavoid_io)
 endif()
 if(TARGET dsavoid_perception)
   target_link_libraries(dsavoid_perception PRIVATE ${PCL_LIBRARIES}
-                        Ceres::ceres CGAL::CGAL)
+                        Ceres::ceres CGAL::CGAL opencv_core
+                        opencv_surface_matching)
   target_include_directories(dsavoid_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_compile_definitions(dsavoid_perception PRIVATE ${PCL_DEFINITIONS})
 endif()

@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 
+#include "dsavoid/geometry/surface_sampling.h"
+
 namespace dsavoid {
 namespace {
 
@@ -44,18 +46,6 @@ struct Body {
   }
 };
 
-// Area-rejection weight r^2 / (u . n) of the surface point p_O (see the
-// file comment of the header); `normal_O` receives the unit normal.
-double AreaWeight(const Shape& shape, const Eigen::Vector3d& p_O,
-                  Eigen::Vector3d* normal_O) {
-  Eigen::VectorXd grad(3);
-  shape.GammaAndGradient(p_O, grad);
-  *normal_O = Eigen::Vector3d(grad).normalized();
-  const double r = p_O.norm();
-  const double cosine = std::max(p_O.dot(*normal_O) / r, 1e-6);
-  return r * r / cosine;
-}
-
 Body MakeBody(const Obstacle<3>& obstacle, std::mt19937_64* rng) {
   Body body;
   body.obstacle = &obstacle;
@@ -66,7 +56,7 @@ Body MakeBody(const Obstacle<3>& obstacle, std::mt19937_64* rng) {
     const Eigen::Vector3d p = obstacle.shape().SurfacePoint(u);
     body.bound_radius = std::max(body.bound_radius, p.norm());
     body.weight_max =
-        std::max(body.weight_max, AreaWeight(obstacle.shape(), p, &normal));
+        std::max(body.weight_max, SurfaceAreaWeight(obstacle.shape(), p, &normal));
   };
   for (int axis = 0; axis < 3; ++axis) {
     visit(Eigen::Vector3d::Unit(axis));
@@ -219,7 +209,7 @@ SceneCloud SampleSceneCloud(const std::vector<Obstacle<3>>& obstacles,
     while (stats.kept < stats.requested && stats.draws < max_draws) {
       const Eigen::Vector3d p_O =
           body.obstacle->shape().SurfacePoint(RandomUnit(&rng));
-      const double w = AreaWeight(body.obstacle->shape(), p_O, &normal_O);
+      const double w = SurfaceAreaWeight(body.obstacle->shape(), p_O, &normal_O);
       if (unit01(rng) * body.weight_max > w) continue;  // area rejection
       ++stats.draws;
       const Eigen::Vector3d p = body.center + body.R * p_O;
