@@ -115,6 +115,13 @@ if(DSAVOID_BUILD_BENCH)
     if(name MATCHES "^perception_" AND TARGET dsavoid_perception)
       target_link_libraries(${name} PRIVATE dsavoid_perception)
     endif()
+    # The recognition bench's baseline is PCL's ICP.
+    if(name STREQUAL "perception_recognition_bench" AND TARGET dsavoid_perception)
+      find_package(PCL 1.10 REQUIRED COMPONENTS common registration)
+      target_link_libraries(${name} PRIVATE ${PCL_LIBRARIES})
+      target_include_directories(${name} SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+      target_compile_definitions(${name} PRIVATE ${PCL_DEFINITIONS})
+    endif()
     # bench/library_*_bench.cc measure the library stage (the world model).
     if(name MATCHES "^library_" AND TARGET dsavoid_library)
       target_link_libraries(${name} PRIVATE dsavoid_library)

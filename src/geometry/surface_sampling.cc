@@ -17,7 +17,9 @@ namespace {
 // Random pilot directions that bound the area rejection weight.
 constexpr int kPilotDraws = 512;
 
-Eigen::Vector3d RandomUnit(std::mt19937_64* rng) {
+}  // namespace
+
+Eigen::Vector3d RandomUnitVector(std::mt19937_64* rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
   Eigen::Vector3d u;
   do {
@@ -25,8 +27,6 @@ Eigen::Vector3d RandomUnit(std::mt19937_64* rng) {
   } while (u.squaredNorm() < 1e-12);
   return u.normalized();
 }
-
-}  // namespace
 
 double SurfaceAreaWeight(const Shape& shape, const Eigen::Vector3d& p_S,
                          Eigen::Vector3d* normal_S) {
@@ -41,9 +41,8 @@ double SurfaceAreaWeight(const Shape& shape, const Eigen::Vector3d& p_S,
 SurfaceSamples SampleShapeSurface(const Shape& shape, int num_points,
                                   std::uint64_t seed) {
   if (shape.dimension() != 3) {
-    throw std::invalid_argument(
-        "SampleShapeSurface: needs a 3-D shape, got " +
-        std::to_string(shape.dimension()) + "-D");
+    throw std::invalid_argument("SampleShapeSurface: needs a 3-D shape, got " +
+                                std::to_string(shape.dimension()) + "-D");
   }
   DSAVOID_THROW_UNLESS(num_points >= 0, num_points);
   std::mt19937_64 rng(seed);
@@ -57,7 +56,7 @@ SurfaceSamples SampleShapeSurface(const Shape& shape, int num_points,
     visit(Eigen::Vector3d::Unit(axis));
     visit(-Eigen::Vector3d::Unit(axis));
   }
-  for (int i = 0; i < kPilotDraws; ++i) visit(RandomUnit(&rng));
+  for (int i = 0; i < kPilotDraws; ++i) visit(RandomUnitVector(&rng));
   weight_max *= 1.5;  // the pilot sees most of the surface, not all of it
 
   SurfaceSamples samples;
@@ -65,7 +64,7 @@ SurfaceSamples SampleShapeSurface(const Shape& shape, int num_points,
   samples.normals.resize(3, num_points);
   std::uniform_real_distribution<double> unit01(0.0, 1.0);
   for (int kept = 0; kept < num_points;) {
-    const Eigen::Vector3d p = shape.SurfacePoint(RandomUnit(&rng));
+    const Eigen::Vector3d p = shape.SurfacePoint(RandomUnitVector(&rng));
     const double w = SurfaceAreaWeight(shape, p, &normal);
     if (unit01(rng) * weight_max > w) continue;
     samples.points.col(kept) = p;
@@ -93,10 +92,10 @@ SurfaceSamples SampleMeshSurface(const Mesh& mesh, int num_points,
     for (int k = 0; k < 3; ++k) {
       const int v = mesh.triangles(k, t);
       if (v < 0 || v >= nv) {
-        throw std::invalid_argument(
-            "SampleMeshSurface: triangle " + std::to_string(t) +
-            " has vertex index " + std::to_string(v) + " outside [0, " +
-            std::to_string(nv) + ")");
+        throw std::invalid_argument("SampleMeshSurface: triangle " +
+                                    std::to_string(t) + " has vertex index " +
+                                    std::to_string(v) + " outside [0, " +
+                                    std::to_string(nv) + ")");
       }
     }
     const Eigen::Vector3d a = mesh.vertices.col(mesh.triangles(0, t));

@@ -8,9 +8,9 @@
 #include <stdexcept>
 #include <utility>
 
+#include <Eigen/Dense>
 #include <opencv2/core.hpp>
 #include <opencv2/surface_matching.hpp>
-#include <Eigen/Dense>
 
 #include "dsavoid/core/check.h"
 #include "dsavoid/core/finite_points.h"
@@ -60,7 +60,8 @@ int Nearest(const CellGrid& grid, const std::vector<Eigen::Vector3f>& points,
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dz = -1; dz <= 1; ++dz) {
         grid.ForEachIn(c + Eigen::Vector3i(dx, dy, dz), [&](int i) {
-          const float d2 = (points[static_cast<std::size_t>(i)] - q).squaredNorm();
+          const float d2 =
+              (points[static_cast<std::size_t>(i)] - q).squaredNorm();
           if (d2 <= best) {
             best = d2;
             best_index = i;
@@ -91,23 +92,23 @@ void VoxelCentroids(const CellGrid& grid,
     out_normals->resize(3, static_cast<Eigen::Index>(grid.occupied()));
   }
   Eigen::Index k = 0;
-  grid.ForEachCell([&](const Eigen::Vector3i&, const int* first,
-                       const int* last) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
-    for (const int* i = first; i != last; ++i) {
-      sum += points[static_cast<std::size_t>(*i)].cast<double>();
-      if (normals != nullptr) normal_sum += normals->col(*i);
-    }
-    out->col(k) = sum / static_cast<double>(last - first);
-    if (normals != nullptr) {
-      // Opposite normals in one voxel (a thin wall) cancel: keep the first.
-      out_normals->col(k) = normal_sum.norm() > 1e-6
-                                ? Eigen::Vector3d(normal_sum.normalized())
-                                : normals->col(*first);
-    }
-    ++k;
-  });
+  grid.ForEachCell(
+      [&](const Eigen::Vector3i&, const int* first, const int* last) {
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
+        for (const int* i = first; i != last; ++i) {
+          sum += points[static_cast<std::size_t>(*i)].cast<double>();
+          if (normals != nullptr) normal_sum += normals->col(*i);
+        }
+        out->col(k) = sum / static_cast<double>(last - first);
+        if (normals != nullptr) {
+          // Opposite normals in one voxel (a thin wall) cancel: keep the first.
+          out_normals->col(k) = normal_sum.norm() > 1e-6
+                                    ? Eigen::Vector3d(normal_sum.normalized())
+                                    : normals->col(*first);
+        }
+        ++k;
+      });
 }
 
 // Unit normals at `at` from the PCA of the points of `grid` within its cell
@@ -187,14 +188,14 @@ Eigen::Isometry3d FromCv(const cv::Matx44d& m) {
 
 // One model, prepared for recognition.
 struct ModelData {
-  RecognitionModel model;     // normals filled
-  Eigen::Vector3d extents;    // principal extents, decreasing
-  double diagonal = 0.0;      // |extents|
-  double step = 0.0;          // sampling_step_relative x diagonal
+  RecognitionModel model;               // normals filled
+  Eigen::Vector3d extents;              // principal extents, decreasing
+  double diagonal = 0.0;                // |extents|
+  double step = 0.0;                    // sampling_step_relative x diagonal
   std::vector<Eigen::Vector3f> points;  // float copy of points_O
   std::unique_ptr<CellGrid> grid;       // cell edge = correspondence radius
   double spacing = 0.0;  // mean distance of a sample to its nearest other
-  Eigen::Matrix3Xd coverage_points_O;   // voxel centroids (edge `step`)
+  Eigen::Matrix3Xd coverage_points_O;  // voxel centroids (edge `step`)
   Eigen::Matrix3Xd coverage_normals_O;
   std::unique_ptr<cv::ppf_match_3d::PPF3DDetector> detector;
   std::unique_ptr<std::mutex> mutex;  // PPF3DDetector::match is not const
@@ -283,8 +284,8 @@ Eigen::Isometry3d Recognizer::Impl::Icp(const ModelData& m,
     // x_O' = step * x_O for cluster points: pose_OC' = step * pose_OC.
     pose_CO = (step * pose_OC).inverse();
     const double rms = std::sqrt(sum2 / used);
-    threshold = std::max(2.0 * options.inlier_distance,
-                         std::min(radius, 3.0 * rms));
+    threshold =
+        std::max(2.0 * options.inlier_distance, std::min(radius, 3.0 * rms));
     if (delta.tail<3>().norm() + angle * m.diagonal < stop) break;
   }
   return pose_CO;
@@ -384,7 +385,8 @@ double Recognizer::Impl::PlacedDistance(int a, const Eigen::Isometry3d& pose_a,
     double sum = 0.0;
     for (Eigen::Index i = 0; i < from.coverage_points_O.cols(); ++i) {
       float d2 = 0.0f;
-      const Eigen::Vector3d x = to_from * Eigen::Vector3d(from.coverage_points_O.col(i));
+      const Eigen::Vector3d x =
+          to_from * Eigen::Vector3d(from.coverage_points_O.col(i));
       const int j = Nearest(*to.grid, to.points, x.cast<float>(), &d2);
       sum += j < 0 ? to.grid->h() : std::sqrt(static_cast<double>(d2));
     }
@@ -392,7 +394,8 @@ double Recognizer::Impl::PlacedDistance(int a, const Eigen::Isometry3d& pose_a,
   };
   const ModelData& ma = *models[static_cast<std::size_t>(a)];
   const ModelData& mb = *models[static_cast<std::size_t>(b)];
-  return 0.5 * (one_way(ma, pose_a, mb, pose_b) + one_way(mb, pose_b, ma, pose_a));
+  return 0.5 *
+         (one_way(ma, pose_a, mb, pose_b) + one_way(mb, pose_b, ma, pose_a));
 }
 
 bool RecognitionOptions::IsValid(std::string* why) const {
@@ -487,15 +490,15 @@ Recognizer::Recognizer(std::vector<RecognitionModel> models,
         "Recognizer: model " + std::to_string(k) + " '" + model.name + "': ";
     const Eigen::Index n = model.points_O.cols();
     if (n < kMinModelPoints) {
-      throw std::invalid_argument(where + "needs >= " +
-                                  std::to_string(kMinModelPoints) +
-                                  " points, got " + std::to_string(n));
+      throw std::invalid_argument(
+          where + "needs >= " + std::to_string(kMinModelPoints) +
+          " points, got " + std::to_string(n));
     }
     CheckFinitePoints(model.points_O, (where + "points_O").c_str());
     if (model.normals_O.cols() != 0 && model.normals_O.cols() != n) {
-      throw std::invalid_argument(
-          where + "normals_O has " + std::to_string(model.normals_O.cols()) +
-          " columns, points_O " + std::to_string(n));
+      throw std::invalid_argument(where + "normals_O has " +
+                                  std::to_string(model.normals_O.cols()) +
+                                  " columns, points_O " + std::to_string(n));
     }
     if (model.normals_O.cols() == n) {
       CheckFinitePoints(model.normals_O, (where + "normals_O").c_str());
@@ -538,9 +541,9 @@ Recognizer::Recognizer(std::vector<RecognitionModel> models,
           for (int dz = -1; dz <= 1; ++dz) {
             m->grid->ForEachIn(c + Eigen::Vector3i(dx, dy, dz), [&](int j) {
               if (static_cast<std::size_t>(j) == i) return;
-              best = std::min(best, (m->points[static_cast<std::size_t>(j)] -
-                                     m->points[i])
-                                        .squaredNorm());
+              best = std::min(
+                  best, (m->points[static_cast<std::size_t>(j)] - m->points[i])
+                            .squaredNorm());
             });
           }
         }
@@ -560,8 +563,7 @@ Recognizer::Recognizer(std::vector<RecognitionModel> models,
     m->detector = std::make_unique<cv::ppf_match_3d::PPF3DDetector>(
         options.ppf_sampling_step_relative, options.ppf_sampling_step_relative,
         options.ppf_angles);
-    m->detector->trainModel(
-        ToPpfCloud(m->model.points_O, m->model.normals_O));
+    m->detector->trainModel(ToPpfCloud(m->model.points_O, m->model.normals_O));
     m->mutex = std::make_unique<std::mutex>();
     impl_->models.push_back(std::move(m));
   }
@@ -584,9 +586,7 @@ const RecognitionModel& Recognizer::model(int i) const {
   return impl_->models[static_cast<std::size_t>(i)]->model;
 }
 
-const RecognitionOptions& Recognizer::options() const {
-  return impl_->options;
-}
+const RecognitionOptions& Recognizer::options() const { return impl_->options; }
 
 RecognitionResult Recognizer::Recognize(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
@@ -595,9 +595,8 @@ RecognitionResult Recognizer::Recognize(
   CheckFinitePoints(points_C, "Recognizer::Recognize");
   if (!viewpoint_C.allFinite()) {
     std::ostringstream out;
-    out << "Recognizer::Recognize: viewpoint is not finite ("
-        << viewpoint_C.x() << ", " << viewpoint_C.y() << ", "
-        << viewpoint_C.z() << ")";
+    out << "Recognizer::Recognize: viewpoint is not finite (" << viewpoint_C.x()
+        << ", " << viewpoint_C.y() << ", " << viewpoint_C.z() << ")";
     throw std::invalid_argument(out.str());
   }
   const RecognitionOptions& o = impl_->options;
@@ -661,8 +660,8 @@ RecognitionResult Recognizer::Recognize(
     Eigen::Matrix3Xd coarse_C;
     VoxelCentroids(voxels, cluster_f, nullptr, &coarse_C, nullptr);
     const CellGrid neighbours(cluster_f, 2.0 * step);
-    scene = ToPpfCloud(coarse_C, EstimateNormals(neighbours, cluster_f, coarse_C,
-                                                 viewpoint_C, false));
+    scene = ToPpfCloud(coarse_C, EstimateNormals(neighbours, cluster_f,
+                                                 coarse_C, viewpoint_C, false));
   }
   const std::vector<Eigen::Vector3f> down_f = ToFloat(down_C);
   const double coverage_radius =
@@ -685,7 +684,8 @@ RecognitionResult Recognizer::Recognize(
   // 3. Pose and score per candidate.
   std::vector<Score> scores(candidates.size());
   for (std::size_t c = 0; c < candidates.size(); ++c) {
-    const ModelData& m = *impl_->models[static_cast<std::size_t>(candidates[c])];
+    const ModelData& m =
+        *impl_->models[static_cast<std::size_t>(candidates[c])];
     std::vector<cv::ppf_match_3d::Pose3DPtr> poses;
     {
       const std::lock_guard<std::mutex> lock(*m.mutex);
@@ -700,10 +700,10 @@ RecognitionResult Recognizer::Recognize(
     const int tries =
         std::min<int>(o.pose_hypotheses, static_cast<int>(poses.size()));
     for (int h = 0; h < tries; ++h) {
-      const Eigen::Isometry3d pose =
-          impl_->Icp(m, icp_C, FromCv(poses[static_cast<std::size_t>(h)]->pose));
-      const Score s = impl_->Evaluate(m, score_C, cluster_grid, down_f,
-                                      viewpoint_C, pose);
+      const Eigen::Isometry3d pose = impl_->Icp(
+          m, icp_C, FromCv(poses[static_cast<std::size_t>(h)]->pose));
+      const Score s =
+          impl_->Evaluate(m, score_C, cluster_grid, down_f, viewpoint_C, pose);
       if (h == 0 || s.fitness > scores[c].fitness) scores[c] = s;
     }
   }
@@ -724,7 +724,8 @@ RecognitionResult Recognizer::Recognize(
   result.coverage = sb.coverage;
   result.rms = sb.rms;
   const std::string best_name =
-      "'" + impl_->models[static_cast<std::size_t>(candidates[best])]->model.name +
+      "'" +
+      impl_->models[static_cast<std::size_t>(candidates[best])]->model.name +
       "'";
   if (!accepted(sb)) {
     std::ostringstream out;
@@ -780,7 +781,8 @@ double SurfaceDistance(const RecognitionModel& model,
   if (a.cols() == 0) return 0.0;
   double sum = 0.0;
   for (Eigen::Index i = 0; i < a.cols(); ++i) {
-    sum += std::sqrt((b.colwise() - a.col(i)).colwise().squaredNorm().minCoeff());
+    sum +=
+        std::sqrt((b.colwise() - a.col(i)).colwise().squaredNorm().minCoeff());
   }
   return sum / static_cast<double>(a.cols());
 }

@@ -23,15 +23,6 @@ constexpr int kGoldenIterations = 40;
 // the surface point, so a point never occludes itself.
 constexpr double kSegmentStart = 1e-9;
 
-Eigen::Vector3d RandomUnit(std::mt19937_64* rng) {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::Vector3d u;
-  do {
-    u = Eigen::Vector3d(normal(*rng), normal(*rng), normal(*rng));
-  } while (u.squaredNorm() < 1e-12);
-  return u.normalized();
-}
-
 // An obstacle's physical surface (no safety factor) in W.
 struct Body {
   const Obstacle<3>* obstacle = nullptr;
@@ -55,14 +46,14 @@ Body MakeBody(const Obstacle<3>& obstacle, std::mt19937_64* rng) {
   const auto visit = [&](const Eigen::Vector3d& u) {
     const Eigen::Vector3d p = obstacle.shape().SurfacePoint(u);
     body.bound_radius = std::max(body.bound_radius, p.norm());
-    body.weight_max =
-        std::max(body.weight_max, SurfaceAreaWeight(obstacle.shape(), p, &normal));
+    body.weight_max = std::max(body.weight_max,
+                               SurfaceAreaWeight(obstacle.shape(), p, &normal));
   };
   for (int axis = 0; axis < 3; ++axis) {
     visit(Eigen::Vector3d::Unit(axis));
     visit(-Eigen::Vector3d::Unit(axis));
   }
-  for (int i = 0; i < kPilotDraws; ++i) visit(RandomUnit(rng));
+  for (int i = 0; i < kPilotDraws; ++i) visit(RandomUnitVector(rng));
   // The pilot sees most of the surface, not all of it: margins.
   body.bound_radius *= 1.25;
   body.weight_max *= 1.5;
@@ -208,8 +199,9 @@ SceneCloud SampleSceneCloud(const std::vector<Obstacle<3>>& obstacles,
     Eigen::Vector3d normal_O;
     while (stats.kept < stats.requested && stats.draws < max_draws) {
       const Eigen::Vector3d p_O =
-          body.obstacle->shape().SurfacePoint(RandomUnit(&rng));
-      const double w = SurfaceAreaWeight(body.obstacle->shape(), p_O, &normal_O);
+          body.obstacle->shape().SurfacePoint(RandomUnitVector(&rng));
+      const double w =
+          SurfaceAreaWeight(body.obstacle->shape(), p_O, &normal_O);
       if (unit01(rng) * body.weight_max > w) continue;  // area rejection
       ++stats.draws;
       const Eigen::Vector3d p = body.center + body.R * p_O;

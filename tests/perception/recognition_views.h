@@ -192,6 +192,11 @@ inline std::vector<TestObject> UnknownObjects() {
                           std::vector<double>{0.06, 0.06, 0.06},
                           std::vector<double>{1, 1, 1}),
                       0.24),
+          ShapeObject("sphere_r0.09",
+                      std::make_shared<Superellipsoid>(
+                          std::vector<double>{0.09, 0.09, 0.09},
+                          std::vector<double>{1, 1, 1}),
+                      0.36),
           BoxObject("small_box", Eigen::Vector3d(0.05, 0.04, 0.03)),
           BoxObject("big_box", Eigen::Vector3d(0.25, 0.2, 0.15)),
           CylinderObject("thin_tube", 0.02, 0.12)};
@@ -210,8 +215,8 @@ inline RecognitionModel ModelOf(const TestObject& object, int n,
 // surface points with depth noise sigma (metres) along the viewing ray.
 inline Eigen::Matrix3Xd View(const TestObject& object,
                              const Eigen::Isometry3d& pose_CO,
-                             const Eigen::Vector3d& viewpoint_C,
-                             int num_points, double sigma, std::mt19937* rng) {
+                             const Eigen::Vector3d& viewpoint_C, int num_points,
+                             double sigma, std::mt19937* rng) {
   const Eigen::Vector3d v_O = pose_CO.inverse() * viewpoint_C;
   std::vector<Eigen::Vector3d> kept;
   for (int round = 0; round < 50 && static_cast<int>(kept.size()) < num_points;

@@ -5,6 +5,7 @@
 /// surfaces of object recognition and the surfaces a sensor sees.
 
 #include <cstdint>
+#include <random>
 
 #include <Eigen/Core>
 
@@ -19,6 +20,10 @@ struct SurfaceSamples {
   Eigen::Matrix3Xd points;
   Eigen::Matrix3Xd normals;
 };
+
+/// A uniform random unit vector (a normalised standard normal triple,
+/// redrawn when shorter than 1e-6).
+Eigen::Vector3d RandomUnitVector(std::mt19937_64* rng);
 
 /// The radial projection p = Shape::SurfacePoint(u) of a uniform direction u
 /// has density proportional to (u . n) / r^2 per unit area (r = |p|, n the
