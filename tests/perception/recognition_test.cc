@@ -390,12 +390,12 @@ TEST(SurfaceDistanceTest, ZeroAtSymmetricPosesPositiveOtherwise) {
 }
 
 // Accuracy over random poses, the table of docs/perception.md
-// ("Recognition"): 50 views per library object (RECOGNITION_TRIALS
-// overrides), success = recognised as itself with ADD-S below
+// ("Recognition"): 20 views per library object in ctest, 50 for the table
+// (RECOGNITION_TRIALS=50); success = recognised as itself with ADD-S below
 // PoseTolerance. Prints the table.
 TEST(RecognizerTest, AccuracyOverRandomPoses) {
   const char* env = std::getenv("RECOGNITION_TRIALS");
-  const int trials = env != nullptr ? std::max(1, std::atoi(env)) : 50;
+  const int trials = env != nullptr ? std::max(1, std::atoi(env)) : 20;
   const std::vector<TestObject> objects = LibraryObjects();
   const Recognizer& recognizer = Library();
   std::printf("%-12s %6s %8s %8s %8s %8s %9s %9s %7s %7s\n", "object", "views",

@@ -12,12 +12,13 @@
 ///    it cannot be much smaller:
 ///      |e| <= gate_max_size_ratio |E| + 4 noise_sigma   (diagonals) and
 ///      e_1 >= gate_min_extent_ratio E_2.
-/// 2. Pose (per model that passed): the cluster is voxel-downsampled
-///    (sampling_step_relative x its diagonal), normals are estimated and
-///    oriented to the viewpoint, Drost et al.'s point pair feature voting
-///    (OpenCV surface_matching, PPF3DDetector, trained once per model) gives
-///    pose hypotheses, the best `pose_hypotheses` are refined by
-///    point-to-plane ICP against the dense model samples.
+/// 2. Pose (per model that passed): normals of the cluster by PCA of the
+///    neighbours, oriented to the viewpoint; Drost et al.'s point pair
+///    feature voting (OpenCV surface_matching, PPF3DDetector, trained once
+///    per model) on a coarse voxel copy of the cluster
+///    (ppf_sampling_step_relative x its diagonal) gives pose hypotheses; the
+///    best `pose_hypotheses` by votes are refined by point-to-plane ICP
+///    against the dense model samples.
 /// 3. Score, on the downsampled cluster at the refined pose:
 ///    - inlier fraction: the share of cluster points (a fixed-stride subset
 ///      of at most score_max_points) whose distance to the model surface,
