@@ -14,6 +14,7 @@
 
 #include "cli/field_command.h"
 #include "cli/fit_command.h"
+#include "cli/library_command.h"
 #include "cli/plot_command.h"
 #include "cli/sample_command.h"
 #include "cli/simulate_command.h"
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
 
   dsavoid::RegisterFieldCommand(app);
   dsavoid::RegisterFitCommand(app);
+  dsavoid::RegisterLibraryCommand(app);
   dsavoid::RegisterSimulateCommand(app);
   dsavoid::RegisterPlotCommand(app);
   dsavoid::RegisterSampleCommand(app);
