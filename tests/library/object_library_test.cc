@@ -4,8 +4,10 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -280,6 +282,113 @@ TEST(ObjectLibraryTest, SavesAtomicallyAndRefusesToOverwrite) {
   EXPECT_EQ(files, 2);
   e.name = "bad name";
   EXPECT_THROW(SaveLibraryEntry(out.path(), e, true), std::invalid_argument);
+}
+
+
+// --- the shipped library (configs/library) -------------------------------
+
+std::string ShippedLibrary() {
+  return std::string(DSAVOID_SOURCE_DIR) + "/configs/library";
+}
+
+// Gamma of the paper's equations, in O.
+double PaperDrawer(const Eigen::Vector3d& x) {  // Fig. 9
+  return std::pow(x[0] / 0.4, 4) + std::pow(x[1] / 0.4, 8) +
+         std::pow(x[2] / 0.6, 4);
+}
+double PaperMug(const Eigen::Vector3d& x) {  // Fig. 9
+  return x[1] > 0 ? std::pow(x[0] / 0.05, 4) + std::pow(x[1] / 0.05, 8) +
+                        std::pow(x[2] / 0.05, 4)
+                  : std::pow(x[0] / 0.05, 4) + std::pow(x[1] / 0.08, 2) +
+                        std::pow(x[2] / 0.05, 4);
+}
+double PaperBox(const Eigen::Vector3d& x) {  // Sec. 8.3.1
+  return std::pow(x[0] / 0.092, 4) + std::pow(x[1] / 0.23, 4) +
+         std::pow(x[2] / 0.27, 4);
+}
+double PaperTable(const Eigen::Vector3d& x) {  // Sec. 8.3.1, about z_o
+  return std::pow(x[0] / 3, 6) + std::pow(x[1] / 3, 6) +
+         std::pow(x[2] / 0.01, 4);
+}
+
+TEST(ShippedLibraryTest, EveryEntryLoadsAndIsUsable) {
+  const ObjectLibrary library = ObjectLibrary::Load(ShippedLibrary());
+  for (const char* name : {"box", "can", "carton", "drawer", "mug", "table"}) {
+    EXPECT_GE(library.Find(name), 0) << name;
+  }
+  for (const LibraryEntry& e : library.entries()) {
+    SCOPED_TRACE(e.name);
+    EXPECT_FALSE(e.source.empty());
+    EXPECT_EQ(e.envelope_O.dimension(), 3);
+    // The reference point is inside.
+    EXPECT_LT(e.envelope_O.Gamma(e.envelope_O.center()), 1.0);
+    const SurfaceSamples s = DescriptorSamples(e);
+    ASSERT_GE(s.points_O.cols(), kMinDescriptorSamples);
+    ASSERT_EQ(s.normals_O.cols(), s.points_O.cols());
+    // Every sample is inside or on the envelope (the envelope encloses
+    // the object) and has a unit normal.
+    for (Eigen::Index k = 0; k < s.points_O.cols(); ++k) {
+      EXPECT_LE(e.envelope_O.Gamma(s.points_O.col(k)), 1.0 + 1e-9) << k;
+      EXPECT_NEAR(s.normals_O.col(k).norm(), 1.0, 1e-12);
+    }
+    // Written and read back, the entry is the same.
+    TempDir dir;
+    if (e.descriptor.from == DescriptorSource::kEnvelope) {
+      EXPECT_EQ(LibraryEntryToYaml(ParseLibraryEntry(LibraryEntryToYaml(e),
+                                                     "x.yaml", dir.path())),
+                LibraryEntryToYaml(e));
+    }
+  }
+}
+
+TEST(ShippedLibraryTest, PaperEntriesHaveThePapersGamma) {
+  const ObjectLibrary library = ObjectLibrary::Load(ShippedLibrary());
+  struct Case {
+    const char* name;
+    double (*gamma)(const Eigen::Vector3d&);
+    Eigen::Vector3d scale;  // half extents, for the random points
+    std::vector<Eigen::Vector3d> on_surface;
+  };
+  const double h = std::pow(0.5, 0.25);  // (h)^4 = 1/2
+  const std::vector<Case> cases = {
+      {"drawer", &PaperDrawer, Eigen::Vector3d(0.4, 0.4, 0.6),
+       {{0.4, 0, 0}, {0, -0.4, 0}, {0, 0, 0.6}, {0.4 * h, 0, -0.6 * h},
+        {0, 0.4 * std::pow(0.5, 0.125), 0.6 * h}}},
+      {"mug", &PaperMug, Eigen::Vector3d(0.05, 0.08, 0.05),
+       {{0.05, 0, 0}, {0, 0.05, 0}, {0, -0.08, 0}, {0, 0, -0.05},
+        {0.05 * h, -0.08 * std::sqrt(0.5), 0},
+        {0, 0.05 * std::pow(0.5, 0.125), 0.05 * h}}},
+      {"box", &PaperBox, Eigen::Vector3d(0.092, 0.23, 0.27),
+       {{0.092, 0, 0}, {0, -0.23, 0}, {0, 0, 0.27}}},
+      {"table", &PaperTable, Eigen::Vector3d(3, 3, 0.01),
+       {{3, 0, 0}, {0, -3, 0}, {0, 0, 0.01}}},
+  };
+  std::mt19937_64 random(5);
+  std::uniform_real_distribution<double> uniform(-1.5, 1.5);
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const int index = library.Find(c.name);
+    ASSERT_GE(index, 0);
+    const Obstacle<Eigen::Dynamic>& envelope = library.entry(index).envelope_O;
+    for (const Eigen::Vector3d& x : c.on_surface) {
+      EXPECT_NEAR(c.gamma(x), 1.0, 1e-12) << x.transpose();
+      EXPECT_NEAR(envelope.Gamma(x), 1.0, 1e-12) << x.transpose();
+    }
+    // The same function everywhere, not only at those points.
+    for (int k = 0; k < 1000; ++k) {
+      const Eigen::Vector3d x(uniform(random) * c.scale[0],
+                              uniform(random) * c.scale[1],
+                              uniform(random) * c.scale[2]);
+      const double paper = c.gamma(x);
+      EXPECT_NEAR(envelope.Gamma(x), paper, 1e-12 * std::max(1.0, paper))
+          << x.transpose();
+    }
+  }
+  // The paper's preferences (Sec. 8.3.1).
+  EXPECT_EQ(*library.entry(library.Find("box")).preferences.safety_factor,
+            Eigen::Vector3d(2.5, 1.5, 1.2));
+  EXPECT_EQ(*library.entry(library.Find("table")).preferences.safety_factor,
+            Eigen::Vector3d::Constant(1.3));
 }
 
 }  // namespace
