@@ -111,11 +111,11 @@ LibraryFitResult FitLibraryEntryToCloud(
   const Eigen::Index n = points_C.cols();
   DSAVOID_THROW_UNLESS(n >= kMinDescriptorSamples, n);
   DSAVOID_THROW_UNLESS(points_C.allFinite());
-  const Eigen::Index stride = (n + options.samples - 1) / options.samples;
-  const Eigen::Index count = (n + stride - 1) / stride;
+  // Point floor(k n / count) for k < count: evenly spread, exactly count.
+  const Eigen::Index count = std::min<Eigen::Index>(n, options.samples);
   Eigen::Matrix3Xd samples(3, count);
   for (Eigen::Index k = 0; k < count; ++k) {
-    samples.col(k) = points_C.col(k * stride);
+    samples.col(k) = points_C.col(k * n / count);
   }
   const Eigen::Matrix3Xd normals =
       EstimateNormals(samples, options.normal_neighbours);

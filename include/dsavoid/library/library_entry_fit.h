@@ -60,8 +60,9 @@ Eigen::Matrix3Xd EstimateNormals(const Eigen::Ref<const Eigen::Matrix3Xd>& point
                                  int neighbours);
 
 /// The entry of the object seen in the full-view cloud `points_C`: the
-/// envelope of all the points; as samples, every ceil(n / samples)-th point
-/// (evenly spread over the file order, deterministic) with EstimateNormals.
+/// envelope of all the points; as samples, min(n, samples) points evenly
+/// spread over the input order (point floor(k n / count), deterministic)
+/// with EstimateNormals.
 /// @throws std::invalid_argument on invalid options or name, fewer than
 ///   kMinDescriptorSamples points or a point that is not finite.
 LibraryFitResult FitLibraryEntryToCloud(
