@@ -134,9 +134,13 @@ function(dsavoid_stage_tests)
   endif()
   if(TARGET dsavoid_library AND DSAVOID_TSAN_TESTS)
     # The world model's two-thread test again under ThreadSanitizer: the
-    # test, the library and the core (the library's sources include only
+    # test, the library and the core (the world model's sources include only
     # core headers) compiled with -fsanitize=thread into one executable.
     file(GLOB _library_sources ${CMAKE_SOURCE_DIR}/src/library/*.cc)
+    # The object library's sources read files and call perception: not
+    # part of the world model, left out.
+    list(FILTER _library_sources EXCLUDE REGEX
+         "/(object_library|library_entry_fit|library_perception)\\.cc$")
     add_executable(world_model_concurrency_tsan_test
       ${CMAKE_SOURCE_DIR}/tests/library/world_model_concurrency_test.cc
       ${_library_sources} ${DSAVOID_CORE_SOURCES})
