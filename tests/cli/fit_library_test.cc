@@ -1,0 +1,192 @@
+// `dsavoid fit --library`, run as the real binary: a scene sampled with
+// `dsavoid sample` holds a library object (the paper's mug) at a known pose
+// and an unknown box; the mug is recognised at its place, the box fitted.
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <Eigen/Geometry>
+
+#include "cli_test_util.h"
+
+namespace dsavoid {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+using testing::RunDsavoid;
+using testing::RunResult;
+using testing::TempDir;
+using Json = nlohmann::ordered_json;
+
+std::string SourceFile(const std::string& path) {
+  return std::string(DSAVOID_SOURCE_DIR) + "/" + path;
+}
+
+std::string Numbers(const Eigen::VectorXd& v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out << (i ? ", " : "") << v[i];
+  out << "]";
+  return out.str();
+}
+
+// The mug of Fig. 9 stands on the table (its O axis y, the asymmetric
+// one, up: the 0.08 m side below), yawed by 0.6 rad; a 8 x 8 x 20 cm box
+// stands next to it.
+struct MugScene {
+  Eigen::Vector3d mug_center = Eigen::Vector3d(0.1, 0.05, 0.08);
+  Eigen::Quaterniond mug_q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ())) *
+      Eigen::Quaterniond(
+          Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+  Eigen::Vector3d box_center = Eigen::Vector3d(-0.15, -0.05, 0.1);
+
+  std::string Yaml() const {
+    const Eigen::Vector4d q(mug_q.w(), mug_q.x(), mug_q.y(), mug_q.z());
+    return "dimension: 3\n"
+           "ds: {type: linear, target: [0.4, 0, 0.1], gain: 1}\n"
+           "obstacles:\n"
+           "  - name: mug\n"
+           "    center: " + Numbers(mug_center) + "\n"
+           "    orientation: " + Numbers(q) + "\n"
+           "    shape: {type: superellipsoid, axes: [0.05, 0.05, 0.05], "
+           "powers: [2, 4, 2], axes_negative: [0.05, 0.08, 0.05], "
+           "powers_negative: [2, 1, 2]}\n"
+           "  - name: box\n"
+           "    center: " + Numbers(box_center) + "\n"
+           "    shape: {type: superellipsoid, axes: [0.04, 0.04, 0.1], "
+           "powers: [4, 4, 4]}\n";
+  }
+};
+
+class FitLibraryTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_.Write("scene.yaml", scene_.Yaml());
+    const RunResult sample = RunDsavoid(
+        dir_, "sample --scene scene.yaml --out scene.pcd --viewpoint 0,-0.8,0.6 "
+              "--points 3000 --table -0.4,-0.3,0.4,0.3 --table-points 15000 "
+              "--noise 0.001 --seed 3 --summary sample.json");
+    ASSERT_EQ(sample.exit_code, 0) << sample.err;
+    std::filesystem::create_directory(dir_.File("lib"));
+    for (const char* name : {"mug", "drawer", "can"}) {
+      std::filesystem::copy_file(SourceFile("configs/library/") + name + ".yaml",
+                                 dir_.File("lib/") + name + ".yaml");
+    }
+    std::filesystem::copy_file(SourceFile("configs/library/can_points.csv"),
+                               dir_.File("lib/can_points.csv"));
+  }
+
+  TempDir dir_;
+  MugScene scene_;
+};
+
+TEST_F(FitLibraryTest, RecognisesTheMugAndFitsTheBox) {
+  const RunResult fit = RunDsavoid(
+      dir_, "fit --cloud scene.pcd --library lib --out obstacles.yaml "
+            "--report report.json");
+  ASSERT_EQ(fit.exit_code, 0) << fit.err;
+  const Json report = Json::parse(testing::ReadAll(dir_.File("report.json")));
+  ASSERT_EQ(report["objects"].size(), 2u) << report.dump(2);
+  EXPECT_EQ(report["library"]["entries"], 3);
+  EXPECT_EQ(report["library"]["recognised"], 1);
+  EXPECT_TRUE(report["timing_ms"].contains("recognition"));
+  int mugs = 0;
+  int fitted = 0;
+  for (const Json& object : report["objects"]) {
+    ASSERT_TRUE(object.contains("recognised")) << object.dump(2);
+    ASSERT_TRUE(object.contains("recognition"));
+    EXPECT_GE(object["recognition"]["time_ms"].get<double>(), 0.0);
+    if (object["recognised"].is_null()) {
+      // The box: fitted as without a library.
+      ++fitted;
+      EXPECT_TRUE(object["pose"].is_null());
+      EXPECT_THAT(object["envelope"].get<std::string>(),
+                  ::testing::AnyOf("superquadric", "polytope"));
+      EXPECT_FALSE(object["fit_status"].is_null());
+      const Eigen::Vector3d c(object["center"][0], object["center"][1],
+                              object["center"][2]);
+      EXPECT_LT((c - scene_.box_center).head<2>().norm(), 0.02)
+          << c.transpose();
+      continue;
+    }
+    ++mugs;
+    EXPECT_EQ(object["recognised"], "mug");
+    EXPECT_EQ(object["envelope"], "superellipsoid");
+    EXPECT_TRUE(object["fit_status"].is_null());
+    EXPECT_EQ(object["recognition"]["status"], "recognised");
+    EXPECT_GE(object["recognition"]["fitness"].get<double>(), 0.75);
+    EXPECT_LE(object["recognition"]["rms"].get<double>(), 0.006);
+    const Json& pose = object["pose"];
+    const Eigen::Vector3d p(pose["position"][0], pose["position"][1],
+                            pose["position"][2]);
+    EXPECT_LT((p - scene_.mug_center).norm(), 0.01) << p.transpose();
+    const Eigen::Quaterniond q(pose["orientation"][0], pose["orientation"][1],
+                               pose["orientation"][2], pose["orientation"][3]);
+    EXPECT_NEAR(q.norm(), 1.0, 1e-9);
+    // The mug is symmetric about its up axis O_y (by 90 degrees): compare
+    // that axis.
+    const Eigen::Vector3d up = q.toRotationMatrix().col(1);
+    const Eigen::Vector3d true_up = scene_.mug_q.toRotationMatrix().col(1);
+    EXPECT_GT(up.dot(true_up), std::cos(10 * M_PI / 180)) << up.transpose();
+  }
+  EXPECT_EQ(mugs, 1);
+  EXPECT_EQ(fitted, 1);
+  // The obstacles file has the mug's exact Gamma at the estimated pose.
+  const std::string obstacles = testing::ReadAll(dir_.File("obstacles.yaml"));
+  EXPECT_THAT(obstacles, HasSubstr("axes_negative: [0.05, 0.08, 0.05]"));
+}
+
+TEST_F(FitLibraryTest, WithoutLibraryTheReportIsUnchanged) {
+  const RunResult fit =
+      RunDsavoid(dir_, "fit --cloud scene.pcd --report report.json --out o.yaml");
+  ASSERT_EQ(fit.exit_code, 0) << fit.err;
+  const Json report = Json::parse(testing::ReadAll(dir_.File("report.json")));
+  EXPECT_FALSE(report.contains("library"));
+  for (const Json& object : report["objects"]) {
+    EXPECT_FALSE(object.contains("recognised"));
+  }
+}
+
+TEST_F(FitLibraryTest, BadLibraryFailsWithOneMessageAndNoFile) {
+  std::filesystem::create_directory(dir_.File("empty"));
+  std::filesystem::create_directory(dir_.File("broken"));
+  dir_.Write("broken/cup.yaml",
+             "name: cup\nenvelope: {center: [0, 0, .nan], shape: {type: "
+             "sphere, radius: 1}}\n");
+  std::filesystem::create_directory(dir_.File("nopoints"));
+  std::filesystem::copy_file(SourceFile("configs/library/can.yaml"),
+                             dir_.File("nopoints/can.yaml"));
+  const struct {
+    std::string library;
+    std::string message;
+  } cases[] = {
+      {"nope", "command line: --library: library folder 'nope' not found"},
+      {"empty", "empty: (file): the library has no entry (*.yaml)"},
+      {"broken", "broken/cup.yaml: envelope.center[2]:"},
+      {"nopoints", "nopoints/can.yaml: descriptor.points: points file"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.library);
+    const RunResult r = RunDsavoid(
+        dir_, "fit --cloud scene.pcd --library " + c.library +
+                  " --out out.yaml --report out.json");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_THAT(r.err, StartsWith("dsavoid: "));
+    EXPECT_THAT(r.err, HasSubstr(c.message));
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir_.File("out.yaml")));
+    EXPECT_FALSE(std::filesystem::exists(dir_.File("out.json")));
+  }
+}
+
+}  // namespace
+}  // namespace dsavoid
