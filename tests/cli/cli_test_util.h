@@ -3,8 +3,11 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include "common/temp_dir.h"
 
@@ -40,6 +43,21 @@ inline RunResult RunDsavoid(const TempDir& dir, const std::string& args) {
   result.out = ReadAll(out);
   result.err = ReadAll(err);
   return result;
+}
+
+// `path` (relative to the source tree) as an absolute path.
+inline std::string SourceFile(const std::string& path) {
+  return std::string(DSAVOID_SOURCE_DIR) + "/" + path;
+}
+
+// The names in a folder, sorted.
+inline std::vector<std::string> FolderEntries(const std::string& folder) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 }  // namespace testing

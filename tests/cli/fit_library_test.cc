@@ -22,12 +22,9 @@ using ::testing::HasSubstr;
 using ::testing::StartsWith;
 using testing::RunDsavoid;
 using testing::RunResult;
+using testing::SourceFile;
 using testing::TempDir;
 using Json = nlohmann::ordered_json;
-
-std::string SourceFile(const std::string& path) {
-  return std::string(DSAVOID_SOURCE_DIR) + "/" + path;
-}
 
 std::string Numbers(const Eigen::VectorXd& v) {
   std::ostringstream out;

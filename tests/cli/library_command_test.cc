@@ -21,22 +21,9 @@ using ::testing::HasSubstr;
 using ::testing::StartsWith;
 using testing::RunDsavoid;
 using testing::RunResult;
+using testing::SourceFile;
 using testing::TempDir;
 using Json = nlohmann::ordered_json;
-
-std::string SourceFile(const std::string& path) {
-  return std::string(DSAVOID_SOURCE_DIR) + "/" + path;
-}
-
-// The names in a folder, sorted.
-std::vector<std::string> Entries(const std::string& folder) {
-  std::vector<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
-    names.push_back(entry.path().filename().string());
-  }
-  std::sort(names.begin(), names.end());
-  return names;
-}
 
 // A full-view cloud: n points all round a ball of radius 0.05 at (1, 0, 0).
 PointCloud BallCloud(int n) {
@@ -81,7 +68,7 @@ TEST(LibraryCommandTest, AddFromAMeshListAndShow) {
                SourceFile("data/meshes/can.off") + "' --dir lib --points 500");
   ASSERT_EQ(add.exit_code, 0) << add.err;
   EXPECT_THAT(add.out, HasSubstr("name: can"));
-  EXPECT_EQ(Entries(dir.File("lib")),
+  EXPECT_EQ(testing::FolderEntries(dir.File("lib")),
             (std::vector<std::string>{"can.yaml", "can_points.csv"}));
   EXPECT_EQ(ReadPointsCsv(dir.File("lib/can_points.csv"), 6).cols(), 500);
   EXPECT_THAT(testing::ReadAll(dir.File("lib/can.yaml")),
