@@ -26,6 +26,8 @@
 #include "dsavoid/io/obstacle_yaml.h"
 #include "dsavoid/io/ply_writer.h"
 #include "dsavoid/io/point_cloud.h"
+#include "dsavoid/library/library_perception.h"
+#include "dsavoid/library/object_library.h"
 #include "dsavoid/perception/perception_config.h"
 #include "dsavoid/perception/pipeline.h"
 #include "dsavoid/plot/fit_figure.h"
@@ -48,6 +50,7 @@ struct FitOptions {
   std::string plot_path;
   std::string summary_path;
   std::string shard;
+  std::string library_dir;
   int jobs = 1;
   bool mesh_ascii = false;
 };
@@ -159,6 +162,33 @@ std::string Join(const std::string& folder, const std::string& name) {
   return folder.empty() ? std::string() : (fs::path(folder) / name).string();
 }
 
+// --- the object library (--library) ---------------------------------------
+
+// The library and its recognizer, shared by every input (Recognize is safe
+// to call from several threads).
+struct LibraryContext {
+  std::string dir;
+  ObjectLibrary library;
+  std::unique_ptr<Recognizer> recognizer;
+};
+
+std::unique_ptr<LibraryContext> LoadLibraryContext(const std::string& dir) {
+  auto context = std::make_unique<LibraryContext>();
+  context->dir = dir;
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) {
+    throw InputError(kCommandLine, "--library",
+                     "library folder '" + dir + "' not found");
+  }
+  context->library = ObjectLibrary::Load(dir);
+  if (context->library.size() == 0) {
+    throw InputError(dir, kWholeFile, "the library has no entry (*.yaml)");
+  }
+  context->recognizer = std::make_unique<Recognizer>(
+      MakeRecognitionModels(context->library));
+  return context;
+}
+
 // --- the report -----------------------------------------------------------
 
 template <typename Derived>
@@ -225,17 +255,56 @@ Json ObjectJson(const PerceivedObject& o) {
   return object;
 }
 
+// With --library: what recognition said of one object, and for a
+// recognised one the library envelope instead of the (skipped) fit.
+void AddRecognition(const LibraryObject& l, const PerceivedObject& o,
+                    Json* object) {
+  Json& j = *object;
+  const RecognitionResult& r = l.recognition;
+  const bool recognised = l.entry_index >= 0;
+  j["recognised"] = recognised ? Json(l.entry_name) : Json(nullptr);
+  if (recognised) {
+    j["envelope"] = o.obstacle->shape().type_name();
+    j["center"] = Numbers(o.obstacle->center());
+    j["orientation"] = Quaternion(o.obstacle->rotation());
+    for (const char* key : {"axes", "eps", "volume", "hull_volume",
+                            "volume_ratio", "fit_ms", "iterations",
+                            "fit_status", "fallback_reason"}) {
+      j[key] = nullptr;
+    }
+    j["coverage"] = l.coverage;
+    j["pose"] = {{"position", Numbers(l.pose_CO.translation())},
+                 {"orientation", Quaternion(l.pose_CO.linear())}};
+  } else {
+    j["pose"] = nullptr;
+  }
+  j["recognition"] = {{"status", ToString(r.status)},
+                      {"fitness", r.fitness},
+                      {"inlier_fraction", r.inlier_fraction},
+                      {"coverage", r.coverage},
+                      {"rms", r.rms},
+                      {"candidates", r.candidates},
+                      {"time_ms", r.time_ms},
+                      {"reason", r.reason.empty() ? Json(nullptr)
+                                                  : Json(r.reason)}};
+}
+
 Json ReportJson(const std::string& input, const std::string& config_path,
                 const PointCloud& cloud, const PerceptionResult& r,
-                double load_ms) {
+                double load_ms, const LibraryPerceptionResult* library,
+                const LibraryContext* context) {
   Json report;
   report["input"] = input;
   report["points_in"] = cloud.stats.points_declared;
   report["points_valid"] = cloud.stats.points_valid;
   report["plane"] = r.plane ? PlaneJson(*r.plane) : Json(nullptr);
   Json objects = Json::array();
-  for (const PerceivedObject& object : r.objects) {
-    objects.push_back(ObjectJson(object));
+  for (std::size_t k = 0; k < r.objects.size(); ++k) {
+    Json object = ObjectJson(r.objects[k]);
+    if (library != nullptr) {
+      AddRecognition(library->objects[k], r.objects[k], &object);
+    }
+    objects.push_back(object);
   }
   report["objects"] = objects;
   report["timing_ms"] = {{"load", load_ms},
@@ -243,6 +312,12 @@ Json ReportJson(const std::string& input, const std::string& config_path,
                          {"segment", r.timing.segment_ms},
                          {"fit", r.timing.fit_ms},
                          {"total", load_ms + r.timing.total_ms}};
+  if (library != nullptr) {
+    report["timing_ms"]["recognition"] = library->recognition_ms;
+    report["library"] = {{"dir", context->dir},
+                         {"entries", context->library.size()},
+                         {"recognised", library->recognised}};
+  }
   report["config"] = config_path.empty() ? Json(nullptr) : Json(config_path);
   report["plane_status"] = ToString(r.plane_status);
   report["plane_message"] = r.plane_message;
@@ -331,11 +406,18 @@ void CommitOutputs(
 Outcome ProcessInput(const std::string& input, const OutputSet& outputs,
                      const PerceptionConfig& config,
                      const std::string& config_path, bool stdout_obstacles,
-                     bool mesh_ascii) {
+                     bool mesh_ascii, const LibraryContext* library) {
   const Timer timer;
   const PointCloud cloud = ReadPointCloud(input);
   const double load_ms = timer.ElapsedMs();
-  const PerceptionResult result = RunPerception(cloud, config);
+  std::optional<LibraryPerceptionResult> with_library;
+  if (library != nullptr) {
+    with_library = RunPerceptionWithLibrary(cloud, config, library->library,
+                                            *library->recognizer);
+  }
+  const PerceptionResult result = with_library
+                                      ? std::move(with_library->perception)
+                                      : RunPerception(cloud, config);
   if (result.status != PerceptionStatus::kOk) {
     throw std::runtime_error(input + ": " + result.message);
   }
@@ -370,7 +452,10 @@ Outcome ProcessInput(const std::string& input, const OutputSet& outputs,
   if (!outputs.report.empty()) {
     files.emplace_back(
         outputs.report,
-        ReportJson(input, config_path, cloud, result, load_ms).dump(2) + "\n");
+        ReportJson(input, config_path, cloud, result, load_ms,
+                   with_library ? &*with_library : nullptr, library)
+                .dump(2) +
+            "\n");
   }
   CommitOutputs(files);
   if (stdout_obstacles) WriteOutput("", obstacles_yaml);
@@ -428,7 +513,8 @@ Json OutputsJson(const OutputSet& o) {
 }
 
 void RunBatch(const FitOptions& options, const std::vector<std::string>& all,
-              const Shard& shard, const PerceptionConfig& config) {
+              const Shard& shard, const PerceptionConfig& config,
+              const LibraryContext* library) {
   std::vector<std::string> inputs;
   for (std::size_t k = 0; k < all.size(); ++k) {
     if (static_cast<int>(k % static_cast<std::size_t>(shard.count)) ==
@@ -474,7 +560,7 @@ void RunBatch(const FitOptions& options, const std::vector<std::string>& all,
       std::string message;
       try {
         outcomes[k] = ProcessInput(input, outputs, config, options.config_path,
-                                   false, options.mesh_ascii);
+                                   false, options.mesh_ascii, library);
       } catch (const std::exception& e) {
         outcomes[k].input = input;
         outcomes[k].outputs = outputs;
@@ -534,10 +620,13 @@ void RunFit(const FitOptions& options) {
   if (!options.config_path.empty()) {
     config = LoadPerceptionConfig(options.config_path);
   }
+  const std::unique_ptr<LibraryContext> library =
+      options.library_dir.empty() ? nullptr
+                                  : LoadLibraryContext(options.library_dir);
   bool batch = false;
   const std::vector<std::string> inputs = ExpandInputs(options.clouds, &batch);
   if (batch) {
-    RunBatch(options, inputs, shard, config);
+    RunBatch(options, inputs, shard, config, library.get());
     return;
   }
   if (!options.summary_path.empty()) {
@@ -548,7 +637,7 @@ void RunFit(const FitOptions& options) {
   const OutputSet outputs{options.out_path, options.mesh_path,
                           options.report_path, options.plot_path};
   ProcessInput(inputs.front(), outputs, config, options.config_path,
-               options.out_path.empty(), options.mesh_ascii);
+               options.out_path.empty(), options.mesh_ascii, library.get());
 }
 
 }  // namespace
@@ -592,6 +681,11 @@ void RegisterFitCommand(CLI::App& app) {
   fit->add_option("--summary", options->summary_path,
                   "Batch summary (JSON); default: stdout")
       ->type_name("S.json");
+  fit->add_option("--library", options->library_dir,
+                  "Object library folder (configs/library): clusters "
+                  "recognised as an entry get its envelope and preferences "
+                  "at the estimated pose instead of a fit (docs/library.md)")
+      ->type_name("DIR");
   fit->add_flag("--mesh-ascii", options->mesh_ascii,
                 "Write the PLY as ascii instead of binary");
   fit->callback([options] { RunFit(*options); });

@@ -254,8 +254,8 @@ void RunShow(const LibraryFlags& flags) {
   if (!flags.figure.empty()) {
     const SurfaceSamples samples = DescriptorSamples(entry);
     plot::FitFigureData data;
-    data.points_C = samples.points_O;
-    data.labels.assign(static_cast<std::size_t>(samples.points_O.cols()), 0);
+    data.points_C = samples.points;
+    data.labels.assign(static_cast<std::size_t>(samples.points.cols()), 0);
     data.meshes_C.push_back(SurfaceMesh(entry.envelope_O));
     data.colours.push_back(plot::ObjectColour(0));
     data.title = entry.name + " (O frame; " +

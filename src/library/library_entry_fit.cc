@@ -9,7 +9,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "dsavoid/core/check.h"
-#include "dsavoid/geometry/mesh_sampling.h"
+#include "dsavoid/geometry/surface_sampling.h"
 
 namespace dsavoid {
 namespace {
@@ -126,7 +126,7 @@ LibraryFitResult FitLibraryEntryToMesh(const std::string& name,
                                        const Mesh& mesh_C,
                                        const LibraryFitOptions& options) {
   CheckInputs(name, options);
-  MeshSamples samples =
+  SurfaceSamples samples =
       SampleMeshSurface(mesh_C, options.samples, options.seed);
   const Eigen::Vector3d centroid = samples.points.rowwise().mean();
   Eigen::Index outward = 0;

@@ -12,7 +12,6 @@
 
 #include "dsavoid/core/check.h"
 #include "dsavoid/geometry/envelope_mesh.h"
-#include "dsavoid/geometry/mesh_sampling.h"
 #include "dsavoid/io/atomic_file.h"
 #include "dsavoid/io/csv.h"
 #include "dsavoid/io/input_error.h"
@@ -373,27 +372,28 @@ SurfaceSamples DescriptorSamples(const LibraryEntry& entry,
   if (d.from == DescriptorSource::kPoints) {
     return SurfaceSamples{d.points_O, d.normals_O};
   }
-  // Area-uniform samples of a fine surface mesh in S, moved radially onto
-  // Gamma = 1 (the mesh's chords lie inside) with the gradient as normal,
-  // then placed in O.
+  // Area-uniform samples of a fine surface mesh of the envelope (its
+  // vertices lie on Gamma = 1), moved radially onto Gamma = 1 (the
+  // triangles' chords lie just inside), with the gradient as the normal.
+  // SampleShapeSurface's rejection sampling would be exact, but its
+  // acceptance rate collapses for flat shapes (the paper's table, 300:1:
+  // ~15 s for 2000 samples against ~0.1 s here).
   const Shape& shape = entry.envelope_O.shape();
-  const MeshSamples on_mesh =
+  SurfaceSamples samples =
       SampleMeshSurface(ShapeSurfaceMesh(shape, 64, 128), d.samples, seed);
-  const Eigen::Vector3d center_O = entry.envelope_O.center();
   const Eigen::Matrix3d R_OS = entry.envelope_O.rotation();
-  SurfaceSamples samples;
-  samples.points_O.resize(3, d.samples);
-  samples.normals_O.resize(3, d.samples);
+  const Eigen::Vector3d center_O = entry.envelope_O.center();
   Eigen::VectorXd gradient(3);
   for (int k = 0; k < d.samples; ++k) {
-    const Eigen::VectorXd p_S = shape.SurfacePoint(on_mesh.points.col(k));
+    const Eigen::VectorXd p_S = shape.SurfacePoint(samples.points.col(k));
     shape.GammaAndGradient(p_S, gradient);
     const double length = gradient.norm();
-    const Eigen::Vector3d n_S = length > 0 && std::isfinite(length)
-                                    ? Eigen::Vector3d(gradient / length)
-                                    : Eigen::Vector3d(on_mesh.normals.col(k));
-    samples.points_O.col(k) = center_O + R_OS * Eigen::Vector3d(p_S);
-    samples.normals_O.col(k) = R_OS * n_S;
+    if (length > 0 && std::isfinite(length)) {
+      samples.normals.col(k) = gradient / length;
+    }  // else keep the triangle's normal
+    // Shape frame S to O: x_O = center + R_OS x_S.
+    samples.points.col(k) = center_O + R_OS * Eigen::Vector3d(p_S);
+    samples.normals.col(k) = R_OS * Eigen::Vector3d(samples.normals.col(k));
   }
   return samples;
 }

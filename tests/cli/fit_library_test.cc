@@ -1,6 +1,9 @@
 // `dsavoid fit --library`, run as the real binary: a scene sampled with
-// `dsavoid sample` holds a library object (the paper's mug) at a known pose
-// and an unknown box; the mug is recognised at its place, the box fitted.
+// `dsavoid sample` holds a library object (the shipped `can`, whose model
+// is sampled from its procedural mesh) at a known pose and an unknown box;
+// the can is recognised at its place, the box fitted. (The paper's mug is in
+// the library too and must not be forced onto either; as the recognised
+// object it is less reliable, see docs/library.md, "Measurements".)
 
 #include <algorithm>
 #include <cmath>
@@ -35,28 +38,25 @@ std::string Numbers(const Eigen::VectorXd& v) {
   return out.str();
 }
 
-// The mug of Fig. 9 stands on the table (its O axis y, the asymmetric
-// one, up: the 0.08 m side below), yawed by 0.6 rad; a 8 x 8 x 20 cm box
-// stands next to it.
-struct MugScene {
-  Eigen::Vector3d mug_center = Eigen::Vector3d(0.1, 0.05, 0.08);
-  Eigen::Quaterniond mug_q =
-      Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ())) *
-      Eigen::Quaterniond(
-          Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+// A can (a cylinder of radius 3.4 cm, 10.2 cm tall: the superquadric
+// closest to the mesh of data/meshes/can.off) stands on the table, yawed by
+// 0.6 rad; an 8 x 8 x 20 cm box stands next to it.
+struct CanScene {
+  Eigen::Vector3d can_center = Eigen::Vector3d(0.1, 0.05, 0.051);
+  Eigen::Quaterniond can_q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()));
   Eigen::Vector3d box_center = Eigen::Vector3d(-0.15, -0.05, 0.1);
 
   std::string Yaml() const {
-    const Eigen::Vector4d q(mug_q.w(), mug_q.x(), mug_q.y(), mug_q.z());
+    const Eigen::Vector4d q(can_q.w(), can_q.x(), can_q.y(), can_q.z());
     return "dimension: 3\n"
            "ds: {type: linear, target: [0.4, 0, 0.1], gain: 1}\n"
            "obstacles:\n"
-           "  - name: mug\n"
-           "    center: " + Numbers(mug_center) + "\n"
+           "  - name: can\n"
+           "    center: " + Numbers(can_center) + "\n"
            "    orientation: " + Numbers(q) + "\n"
-           "    shape: {type: superellipsoid, axes: [0.05, 0.05, 0.05], "
-           "powers: [2, 4, 2], axes_negative: [0.05, 0.08, 0.05], "
-           "powers_negative: [2, 1, 2]}\n"
+           "    shape: {type: superquadric, axes: [0.034, 0.034, 0.051], "
+           "eps: [0.1, 1]}\n"
            "  - name: box\n"
            "    center: " + Numbers(box_center) + "\n"
            "    shape: {type: superellipsoid, axes: [0.04, 0.04, 0.1], "
@@ -83,10 +83,10 @@ class FitLibraryTest : public ::testing::Test {
   }
 
   TempDir dir_;
-  MugScene scene_;
+  CanScene scene_;
 };
 
-TEST_F(FitLibraryTest, RecognisesTheMugAndFitsTheBox) {
+TEST_F(FitLibraryTest, RecognisesTheCanAndFitsTheBox) {
   const RunResult fit = RunDsavoid(
       dir_, "fit --cloud scene.pcd --library lib --out obstacles.yaml "
             "--report report.json");
@@ -96,7 +96,7 @@ TEST_F(FitLibraryTest, RecognisesTheMugAndFitsTheBox) {
   EXPECT_EQ(report["library"]["entries"], 3);
   EXPECT_EQ(report["library"]["recognised"], 1);
   EXPECT_TRUE(report["timing_ms"].contains("recognition"));
-  int mugs = 0;
+  int cans = 0;
   int fitted = 0;
   for (const Json& object : report["objects"]) {
     ASSERT_TRUE(object.contains("recognised")) << object.dump(2);
@@ -115,31 +115,43 @@ TEST_F(FitLibraryTest, RecognisesTheMugAndFitsTheBox) {
           << c.transpose();
       continue;
     }
-    ++mugs;
-    EXPECT_EQ(object["recognised"], "mug");
-    EXPECT_EQ(object["envelope"], "superellipsoid");
+    ++cans;
+    EXPECT_EQ(object["recognised"], "can");
+    EXPECT_EQ(object["envelope"], "superquadric");
     EXPECT_TRUE(object["fit_status"].is_null());
     EXPECT_EQ(object["recognition"]["status"], "recognised");
     EXPECT_GE(object["recognition"]["fitness"].get<double>(), 0.75);
     EXPECT_LE(object["recognition"]["rms"].get<double>(), 0.006);
+    EXPECT_GT(object["coverage"].get<double>(), 0.95);
     const Json& pose = object["pose"];
     const Eigen::Vector3d p(pose["position"][0], pose["position"][1],
                             pose["position"][2]);
-    EXPECT_LT((p - scene_.mug_center).norm(), 0.01) << p.transpose();
+    EXPECT_LT((p - scene_.can_center).norm(), 0.01) << p.transpose();
     const Eigen::Quaterniond q(pose["orientation"][0], pose["orientation"][1],
                                pose["orientation"][2], pose["orientation"][3]);
     EXPECT_NEAR(q.norm(), 1.0, 1e-9);
-    // The mug is symmetric about its up axis O_y (by 90 degrees): compare
-    // that axis.
-    const Eigen::Vector3d up = q.toRotationMatrix().col(1);
-    const Eigen::Vector3d true_up = scene_.mug_q.toRotationMatrix().col(1);
-    EXPECT_GT(up.dot(true_up), std::cos(10 * M_PI / 180)) << up.transpose();
+    // The can is symmetric about its axis (O's z: the mesh's axis) and
+    // under a flip of it: compare the axis up to sign.
+    const Eigen::Vector3d axis = q.toRotationMatrix().col(2);
+    EXPECT_GT(std::abs(axis.dot(Eigen::Vector3d::UnitZ())),
+              std::cos(10 * M_PI / 180))
+        << axis.transpose();
+    // The obstacle placed there is the can's entry envelope: its centre is
+    // the pose's position (the entry's envelope sits at the origin of O).
+    const Eigen::Vector3d c(object["center"][0], object["center"][1],
+                            object["center"][2]);
+    EXPECT_LT((c - p).norm(), 1e-9);
   }
-  EXPECT_EQ(mugs, 1);
+  EXPECT_EQ(cans, 1);
   EXPECT_EQ(fitted, 1);
-  // The obstacles file has the mug's exact Gamma at the estimated pose.
+  // The obstacles file has the can entry's envelope at the estimated pose.
   const std::string obstacles = testing::ReadAll(dir_.File("obstacles.yaml"));
-  EXPECT_THAT(obstacles, HasSubstr("axes_negative: [0.05, 0.08, 0.05]"));
+  const std::string entry =
+      testing::ReadAll(SourceFile("configs/library/can.yaml"));
+  const std::size_t at = entry.find("shape: ");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_THAT(obstacles,
+              HasSubstr(entry.substr(at, entry.find('\n', at) - at)));
 }
 
 TEST_F(FitLibraryTest, WithoutLibraryTheReportIsUnchanged) {

@@ -192,7 +192,7 @@ TEST(ObjectLibraryTest, ReadsAndChecksPointsFiles) {
   EXPECT_NEAR((e.descriptor.points_O - e.descriptor.normals_O).norm(), 0,
               1e-12);
   const SurfaceSamples s = DescriptorSamples(e);
-  EXPECT_EQ(s.points_O, e.descriptor.points_O);
+  EXPECT_EQ(s.points, e.descriptor.points_O);
   EXPECT_THAT(ParseError(env + "few.csv}\n", dir.path()),
               HasSubstr("has 50 points, at least 100 are needed"));
   EXPECT_THAT(ParseError(env + "zero.csv}\n", dir.path()),
@@ -208,15 +208,15 @@ TEST(ObjectLibraryTest, ReadsAndChecksPointsFiles) {
 TEST(ObjectLibraryTest, EnvelopeSamplesLieOnTheSurfaceWithOutwardNormals) {
   const LibraryEntry e = ParseLibraryEntry(kMug, "mug.yaml", ".");
   const SurfaceSamples s = DescriptorSamples(e, 4);
-  ASSERT_EQ(s.points_O.cols(), 500);
-  for (Eigen::Index k = 0; k < s.points_O.cols(); ++k) {
-    const Eigen::Vector3d p = s.points_O.col(k);
+  ASSERT_EQ(s.points.cols(), 500);
+  for (Eigen::Index k = 0; k < s.points.cols(); ++k) {
+    const Eigen::Vector3d p = s.points.col(k);
     EXPECT_NEAR(e.envelope_O.shape().Gamma(p), 1.0, 1e-9);
-    EXPECT_NEAR(s.normals_O.col(k).norm(), 1.0, 1e-12);
-    EXPECT_GT(s.normals_O.col(k).dot(p), 0.0);
+    EXPECT_NEAR(s.normals.col(k).norm(), 1.0, 1e-12);
+    EXPECT_GT(s.normals.col(k).dot(p), 0.0);
   }
   // Deterministic for one seed.
-  EXPECT_EQ(DescriptorSamples(e, 4).points_O, s.points_O);
+  EXPECT_EQ(DescriptorSamples(e, 4).points, s.points);
 }
 
 TEST(ObjectLibraryTest, LoadsAFolderSortedAndRejectsDuplicates) {
@@ -323,13 +323,13 @@ TEST(ShippedLibraryTest, EveryEntryLoadsAndIsUsable) {
     // The reference point is inside.
     EXPECT_LT(e.envelope_O.Gamma(e.envelope_O.center()), 1.0);
     const SurfaceSamples s = DescriptorSamples(e);
-    ASSERT_GE(s.points_O.cols(), kMinDescriptorSamples);
-    ASSERT_EQ(s.normals_O.cols(), s.points_O.cols());
+    ASSERT_GE(s.points.cols(), kMinDescriptorSamples);
+    ASSERT_EQ(s.normals.cols(), s.points.cols());
     // Every sample is inside or on the envelope (the envelope encloses
     // the object) and has a unit normal.
-    for (Eigen::Index k = 0; k < s.points_O.cols(); ++k) {
-      EXPECT_LE(e.envelope_O.Gamma(s.points_O.col(k)), 1.0 + 1e-9) << k;
-      EXPECT_NEAR(s.normals_O.col(k).norm(), 1.0, 1e-12);
+    for (Eigen::Index k = 0; k < s.points.cols(); ++k) {
+      EXPECT_LE(e.envelope_O.Gamma(s.points.col(k)), 1.0 + 1e-9) << k;
+      EXPECT_NEAR(s.normals.col(k).norm(), 1.0, 1e-12);
     }
     // Written and read back, the entry is the same.
     TempDir dir;

@@ -48,6 +48,7 @@
 #include <Eigen/Geometry>
 
 #include "dsavoid/core/obstacle.h"
+#include "dsavoid/geometry/surface_sampling.h"
 
 namespace dsavoid {
 
@@ -186,16 +187,12 @@ class ObjectLibrary {
   std::vector<LibraryEntry> entries_;
 };
 
-/// Surface samples with normals of an entry's descriptor, in O: the stored
+/// The model surface of `entry` for the recognizer, in O: the stored
 /// samples (kPoints), or `descriptor.samples` samples of the envelope
-/// surface (kEnvelope; deterministic for one seed), each with its outward
-/// unit normal.
-struct SurfaceSamples {
-  Eigen::Matrix3Xd points_O;
-  Eigen::Matrix3Xd normals_O;
-};
-
-/// The model surface of `entry` for the recognizer (see SurfaceSamples).
+/// surface (kEnvelope: area-uniform on its 64 x 128 surface mesh
+/// (ShapeSurfaceMesh, SampleMeshSurface), moved radially onto Gamma = 1,
+/// normals from the gradient of Gamma, placed in O by the envelope's pose;
+/// deterministic for one seed), each with its outward unit normal.
 /// @throws std::invalid_argument if the envelope cannot be sampled.
 SurfaceSamples DescriptorSamples(const LibraryEntry& entry,
                                  std::uint64_t seed = 1);
