@@ -3,7 +3,7 @@ source: "procedural mesh data/meshes/carton.off (scripts/library_fixtures.sh: bo
 envelope:
   center: [0, 0, 0]
   orientation: [1, 0, 0, 0]
-  shape: {type: superquadric, axes: [0.10497703493440028, 0.03770163104117914, 0.03767594030968923], eps: [0.1, 0.10000000000011802]}
+  shape: {type: superquadric, axes: [0.1049770349344693, 0.037701631041188136, 0.03767594030969444], eps: [0.1, 0.10000000000011802]}
 descriptor:
   from: points
   points: carton_points.csv
