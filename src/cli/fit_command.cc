@@ -184,8 +184,8 @@ std::unique_ptr<LibraryContext> LoadLibraryContext(const std::string& dir) {
   if (context->library.size() == 0) {
     throw InputError(dir, kWholeFile, "the library has no entry (*.yaml)");
   }
-  context->recognizer = std::make_unique<Recognizer>(
-      MakeRecognitionModels(context->library));
+  context->recognizer =
+      std::make_unique<Recognizer>(MakeRecognitionModels(context->library));
   return context;
 }
 
@@ -267,9 +267,9 @@ void AddRecognition(const LibraryObject& l, const PerceivedObject& o,
     j["envelope"] = o.obstacle->shape().type_name();
     j["center"] = Numbers(o.obstacle->center());
     j["orientation"] = Quaternion(o.obstacle->rotation());
-    for (const char* key : {"axes", "eps", "volume", "hull_volume",
-                            "volume_ratio", "fit_ms", "iterations",
-                            "fit_status", "fallback_reason"}) {
+    for (const char* key :
+         {"axes", "eps", "volume", "hull_volume", "volume_ratio", "fit_ms",
+          "iterations", "fit_status", "fallback_reason"}) {
       j[key] = nullptr;
     }
     j["coverage"] = l.coverage;
@@ -278,15 +278,15 @@ void AddRecognition(const LibraryObject& l, const PerceivedObject& o,
   } else {
     j["pose"] = nullptr;
   }
-  j["recognition"] = {{"status", ToString(r.status)},
-                      {"fitness", r.fitness},
-                      {"inlier_fraction", r.inlier_fraction},
-                      {"coverage", r.coverage},
-                      {"rms", r.rms},
-                      {"candidates", r.candidates},
-                      {"time_ms", r.time_ms},
-                      {"reason", r.reason.empty() ? Json(nullptr)
-                                                  : Json(r.reason)}};
+  j["recognition"] = {
+      {"status", ToString(r.status)},
+      {"fitness", r.fitness},
+      {"inlier_fraction", r.inlier_fraction},
+      {"coverage", r.coverage},
+      {"rms", r.rms},
+      {"candidates", r.candidates},
+      {"time_ms", r.time_ms},
+      {"reason", r.reason.empty() ? Json(nullptr) : Json(r.reason)}};
 }
 
 Json ReportJson(const std::string& input, const std::string& config_path,

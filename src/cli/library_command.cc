@@ -63,8 +63,8 @@ Json Numbers(const Eigen::VectorXd& v) {
 // from its surface mesh.
 Eigen::Vector3d EnvelopeSize(const LibraryEntry& entry) {
   const Mesh mesh = SurfaceMesh(entry.envelope_O, 32, 64);
-  const Eigen::Vector3d size = mesh.vertices.rowwise().maxCoeff() -
-                               mesh.vertices.rowwise().minCoeff();
+  const Eigen::Vector3d size =
+      mesh.vertices.rowwise().maxCoeff() - mesh.vertices.rowwise().minCoeff();
   // To the micrometre: the mesh's poles and equator give the extent to
   // rounding (~1e-14), which would only clutter the listing.
   return (size * 1e6).array().round() / 1e6;
@@ -160,18 +160,19 @@ void RunAdd(const LibraryFlags& flags) {
   if (!(flags.points >= kMinDescriptorSamples &&
         flags.points <= kMaxDescriptorSamples)) {
     throw InputError(kCommandLine, "--points",
-                     "must be between " + std::to_string(kMinDescriptorSamples) +
-                         " and " + std::to_string(kMaxDescriptorSamples) +
-                         ", got " + std::to_string(flags.points));
+                     "must be between " +
+                         std::to_string(kMinDescriptorSamples) + " and " +
+                         std::to_string(kMaxDescriptorSamples) + ", got " +
+                         std::to_string(flags.points));
   }
   RequireFolder(flags.dir);
   const std::string entry_path =
       (fs::path(flags.dir) / (flags.name + ".yaml")).string();
   std::error_code error;
   if (!flags.force && fs::exists(entry_path, error)) {
-    throw InputError(entry_path, kWholeFile,
-                     "library entry '" + flags.name +
-                         "' exists (--force replaces it)");
+    throw InputError(
+        entry_path, kWholeFile,
+        "library entry '" + flags.name + "' exists (--force replaces it)");
   }
   LibraryFitOptions options;
   options.samples = flags.points;
@@ -179,11 +180,10 @@ void RunAdd(const LibraryFlags& flags) {
     if (!flags.cloud.empty()) {
       const PointCloud cloud = ReadPointCloud(flags.cloud);
       if (cloud.size() < kMinDescriptorSamples) {
-        throw InputError(flags.cloud, kWholeFile,
-                         "has " + std::to_string(cloud.size()) +
-                             " valid points, at least " +
-                             std::to_string(kMinDescriptorSamples) +
-                             " are needed");
+        throw InputError(
+            flags.cloud, kWholeFile,
+            "has " + std::to_string(cloud.size()) + " valid points, at least " +
+                std::to_string(kMinDescriptorSamples) + " are needed");
       }
       return FitLibraryEntryToCloud(flags.name, cloud.points, options);
     }
@@ -194,8 +194,8 @@ void RunAdd(const LibraryFlags& flags) {
       flags.source.empty()
           ? "dsavoid library add --name " + flags.name +
                 (flags.cloud.empty() ? " --mesh " : " --cloud ") + input +
-                " --points " + std::to_string(flags.points) +
-                " (full-view " + ToString(fit.envelope.type) + " envelope" +
+                " --points " + std::to_string(flags.points) + " (full-view " +
+                ToString(fit.envelope.type) + " envelope" +
                 (fit.envelope.fallback_reason.empty()
                      ? ""
                      : ", " + fit.envelope.fallback_reason) +
@@ -216,8 +216,8 @@ void RunList(const LibraryFlags& flags) {
     for (const LibraryEntry& e : library.entries()) {
       entries.push_back(EntrySummaryJson(e));
     }
-    WriteOutput("", Json{{"library", flags.dir}, {"entries", entries}}.dump(2) +
-                        "\n");
+    WriteOutput(
+        "", Json{{"library", flags.dir}, {"entries", entries}}.dump(2) + "\n");
     return;
   }
   std::ostringstream out;
@@ -226,8 +226,8 @@ void RunList(const LibraryFlags& flags) {
     const Eigen::Vector3d size = EnvelopeSize(e);
     out << e.name << " " << e.envelope_O.shape().type_name() << " "
         << FormatNumber(size[0]) << "x" << FormatNumber(size[1]) << "x"
-        << FormatNumber(size[2]) << " " << PreferencesText(e.preferences)
-        << " " << ToString(e.descriptor.from) << "\n";
+        << FormatNumber(size[2]) << " " << PreferencesText(e.preferences) << " "
+        << ToString(e.descriptor.from) << "\n";
   }
   WriteOutput("", out.str());
 }
@@ -238,8 +238,9 @@ void RunShow(const LibraryFlags& flags) {
   const std::string format = CheckFormat(flags.format, {"yaml", "json"});
   RequireFolder(flags.dir);
   if (!flags.figure.empty() && IsStandardStream(flags.figure)) {
-    throw InputError(kCommandLine, "--figure",
-                     "must be a file (a PNG image), got '" + flags.figure + "'");
+    throw InputError(
+        kCommandLine, "--figure",
+        "must be a file (a PNG image), got '" + flags.figure + "'");
   }
   const ObjectLibrary library = ObjectLibrary::Load(flags.dir);
   const LibraryEntry& entry = FindEntry(library, flags.dir, flags.name);
@@ -258,8 +259,8 @@ void RunShow(const LibraryFlags& flags) {
     data.labels.assign(static_cast<std::size_t>(samples.points.cols()), 0);
     data.meshes_C.push_back(SurfaceMesh(entry.envelope_O));
     data.colours.push_back(plot::ObjectColour(0));
-    data.title = entry.name + " (O frame; " +
-                 ToString(entry.descriptor.from) + " samples)";
+    data.title = entry.name + " (O frame; " + ToString(entry.descriptor.from) +
+                 " samples)";
     const std::vector<std::uint8_t> png =
         plot::EncodePng(plot::RenderFitFigure(data));
     WriteFileAtomically(flags.figure, std::string(png.begin(), png.end()));

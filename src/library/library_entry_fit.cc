@@ -20,18 +20,18 @@ void CheckInputs(const std::string& name, const LibraryFitOptions& options) {
     throw std::invalid_argument("FitLibraryEntry: invalid options: " + why);
   }
   if (!IsValidEntryName(name)) {
-    throw std::invalid_argument("FitLibraryEntry: invalid entry name '" +
-                                name + "'");
+    throw std::invalid_argument("FitLibraryEntry: invalid entry name '" + name +
+                                "'");
   }
 }
 
 // Fits the full-view envelope of `fit_points_C` and makes the entry with
 // `samples_C` / `normals_C` moved into O = E.
-LibraryFitResult MakeEntry(const std::string& name,
-                           const Eigen::Ref<const Eigen::Matrix3Xd>& fit_points_C,
-                           const Eigen::Matrix3Xd& samples_C,
-                           const Eigen::Matrix3Xd& normals_C,
-                           const LibraryFitOptions& options) {
+LibraryFitResult MakeEntry(
+    const std::string& name,
+    const Eigen::Ref<const Eigen::Matrix3Xd>& fit_points_C,
+    const Eigen::Matrix3Xd& samples_C, const Eigen::Matrix3Xd& normals_C,
+    const LibraryFitOptions& options) {
   EnvelopeOptions envelope_options = options.envelope;
   envelope_options.partial_view.enabled = false;
   EnvelopeResult envelope = FitEnvelope(fit_points_C, envelope_options);
@@ -40,11 +40,10 @@ LibraryFitResult MakeEntry(const std::string& name,
   RecognitionDescriptor descriptor;
   descriptor.from = DescriptorSource::kPoints;
   descriptor.points_file = name + "_points.csv";
-  descriptor.points_O =
-      R_EC * (samples_C.colwise() - envelope.center_C);
+  descriptor.points_O = R_EC * (samples_C.colwise() - envelope.center_C);
   descriptor.normals_O = R_EC * normals_C;
-  LibraryEntry entry{name, std::move(envelope_O), {}, std::move(descriptor),
-                     {}, {}};
+  LibraryEntry entry{name, std::move(envelope_O), {}, std::move(descriptor), {},
+                     {}};
   return LibraryFitResult{std::move(entry), std::move(envelope)};
 }
 
@@ -68,8 +67,8 @@ bool LibraryFitOptions::IsValid(std::string* why) const {
   return false;
 }
 
-Eigen::Matrix3Xd EstimateNormals(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
-                                 int neighbours) {
+Eigen::Matrix3Xd EstimateNormals(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points, int neighbours) {
   const Eigen::Index n = points.cols();
   DSAVOID_THROW_UNLESS(neighbours >= 3, neighbours);
   DSAVOID_THROW_UNLESS(n > neighbours, n, neighbours);
@@ -137,7 +136,8 @@ LibraryFitResult FitLibraryEntryToMesh(const std::string& name,
   }
   if (2 * outward < samples.points.cols()) samples.normals = -samples.normals;
   // Vertices and samples: the envelope encloses the whole surface.
-  Eigen::Matrix3Xd fit_points(3, mesh_C.vertices.cols() + samples.points.cols());
+  Eigen::Matrix3Xd fit_points(3,
+                              mesh_C.vertices.cols() + samples.points.cols());
   fit_points << mesh_C.vertices, samples.points;
   return MakeEntry(name, fit_points, samples.points, samples.normals, options);
 }

@@ -10,8 +10,8 @@
 
 namespace dsavoid {
 
-std::vector<RecognitionModel> MakeRecognitionModels(const ObjectLibrary& library,
-                                                    std::uint64_t seed) {
+std::vector<RecognitionModel> MakeRecognitionModels(
+    const ObjectLibrary& library, std::uint64_t seed) {
   std::vector<RecognitionModel> models;
   for (const LibraryEntry& entry : library.entries()) {
     SurfaceSamples samples = DescriptorSamples(entry, seed);
@@ -66,7 +66,8 @@ LibraryPerceptionResult RunPerceptionWithLibrary(const PointCloud& cloud,
       const Eigen::Isometry3d pose_OC = item.pose_CO.inverse();
       Eigen::Index inside = 0;
       for (Eigen::Index k = 0; k < object.points_C.cols(); ++k) {
-        const Eigen::Vector3d p_O = pose_OC * Eigen::Vector3d(object.points_C.col(k));
+        const Eigen::Vector3d p_O =
+            pose_OC * Eigen::Vector3d(object.points_C.col(k));
         if (entry.envelope_O.Gamma(p_O) <= 1.0) ++inside;
       }
       item.coverage = object.points_C.cols() > 0

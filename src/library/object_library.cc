@@ -54,8 +54,7 @@ void ReadPointsFile(const YamlField& field, const std::string& folder,
                     RecognitionDescriptor* descriptor) {
   const std::string name = field.String();
   if (name.empty() || name.find('/') != std::string::npos) {
-    field.Fail("must be a file name in the entry's folder, got '" + name +
-               "'");
+    field.Fail("must be a file name in the entry's folder, got '" + name + "'");
   }
   const std::string path = (fs::path(folder) / name).string();
   std::error_code error;
@@ -108,8 +107,9 @@ RecognitionDescriptor ReadDescriptor(const YamlField& field,
   } else if (source == "points") {
     descriptor.from = DescriptorSource::kPoints;
     if (samples.IsDefined()) {
-      samples.Fail("only with 'from: envelope' (the points file sets the "
-                   "samples)");
+      samples.Fail(
+          "only with 'from: envelope' (the points file sets the "
+          "samples)");
     }
     ReadPointsFile(field.Required("points"), folder, &descriptor);
   } else {
@@ -120,8 +120,9 @@ RecognitionDescriptor ReadDescriptor(const YamlField& field,
 
 Obstacle<Eigen::Dynamic> ReadEnvelope(const YamlField& field) {
   if (!field.node().IsMap()) {
-    field.Fail("must be an obstacle mapping, e.g. {center: [0, 0, 0], "
-               "shape: {type: sphere, radius: 0.05}}");
+    field.Fail(
+        "must be an obstacle mapping, e.g. {center: [0, 0, 0], "
+        "shape: {type: sphere, radius: 0.05}}");
   }
   for (const char* key : kForbiddenEnvelopeKeys) {
     const YamlField child = field.Child(key);
@@ -219,9 +220,10 @@ LibraryEntry ParseLibraryEntry(const std::string& yaml_text,
   const YamlField name_field = root.Required("name");
   const std::string name = name_field.String();
   if (!IsValidEntryName(name)) {
-    name_field.Fail("must be 1 to 64 characters from A-Z a-z 0-9 _ - . (not "
-                    "starting with . or -), got '" +
-                    name + "'");
+    name_field.Fail(
+        "must be 1 to 64 characters from A-Z a-z 0-9 _ - . (not "
+        "starting with . or -), got '" +
+        name + "'");
   }
   Obstacle<Eigen::Dynamic> envelope = ReadEnvelope(root.Required("envelope"));
   LibraryEntry entry{name, std::move(envelope), {}, {}, {}, file};
@@ -283,18 +285,18 @@ void SaveLibraryEntry(const std::string& folder, const LibraryEntry& entry,
   const RecognitionDescriptor& d = entry.descriptor;
   const bool points = d.from == DescriptorSource::kPoints;
   if (points) {
-    DSAVOID_THROW_UNLESS(!d.points_file.empty() &&
-                             d.points_file.find('/') == std::string::npos,
-                         d.points_file);
+    DSAVOID_THROW_UNLESS(
+        !d.points_file.empty() && d.points_file.find('/') == std::string::npos,
+        d.points_file);
     DSAVOID_THROW_UNLESS(d.points_O.cols() == d.normals_O.cols(),
                          d.points_O.cols(), d.normals_O.cols());
   }
   const std::string path = (fs::path(folder) / (entry.name + ".yaml")).string();
   std::error_code error;
   if (!overwrite && fs::exists(path, error)) {
-    throw InputError(path, kWholeFile,
-                     "library entry '" + entry.name +
-                         "' exists (--force replaces it)");
+    throw InputError(
+        path, kWholeFile,
+        "library entry '" + entry.name + "' exists (--force replaces it)");
   }
   const std::string yaml = LibraryEntryToYaml(entry);
   std::unique_ptr<AtomicFile> points_file;
@@ -336,9 +338,9 @@ ObjectLibrary ObjectLibrary::Load(const std::string& folder) {
     LibraryEntry entry = LoadLibraryEntry(file);
     const auto [it, inserted] = file_of.emplace(entry.name, file);
     if (!inserted) {
-      throw YamlError(file, "name",
-                      "'" + entry.name + "' is already the name of " +
-                          it->second);
+      throw YamlError(
+          file, "name",
+          "'" + entry.name + "' is already the name of " + it->second);
     }
     library.entries_.push_back(std::move(entry));
   }

@@ -13,8 +13,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
 
 #include "cli_test_util.h"
 
@@ -22,10 +22,10 @@ namespace dsavoid {
 namespace {
 
 using ::testing::HasSubstr;
-using ::testing::StartsWith;
 using testing::RunDsavoid;
 using testing::RunResult;
 using testing::SourceFile;
+using ::testing::StartsWith;
 using testing::TempDir;
 using Json = nlohmann::ordered_json;
 
@@ -53,12 +53,18 @@ struct CanScene {
            "ds: {type: linear, target: [0.4, 0, 0.1], gain: 1}\n"
            "obstacles:\n"
            "  - name: can\n"
-           "    center: " + Numbers(can_center) + "\n"
-           "    orientation: " + Numbers(q) + "\n"
+           "    center: " +
+           Numbers(can_center) +
+           "\n"
+           "    orientation: " +
+           Numbers(q) +
+           "\n"
            "    shape: {type: superquadric, axes: [0.034, 0.034, 0.051], "
            "eps: [0.1, 1]}\n"
            "  - name: box\n"
-           "    center: " + Numbers(box_center) + "\n"
+           "    center: " +
+           Numbers(box_center) +
+           "\n"
            "    shape: {type: superellipsoid, axes: [0.04, 0.04, 0.1], "
            "powers: [4, 4, 4]}\n";
   }
@@ -69,14 +75,16 @@ class FitLibraryTest : public ::testing::Test {
   void SetUp() override {
     dir_.Write("scene.yaml", scene_.Yaml());
     const RunResult sample = RunDsavoid(
-        dir_, "sample --scene scene.yaml --out scene.pcd --viewpoint 0,-0.8,0.6 "
-              "--points 3000 --table -0.4,-0.3,0.4,0.3 --table-points 15000 "
-              "--noise 0.001 --seed 3 --summary sample.json");
+        dir_,
+        "sample --scene scene.yaml --out scene.pcd --viewpoint 0,-0.8,0.6 "
+        "--points 3000 --table -0.4,-0.3,0.4,0.3 --table-points 15000 "
+        "--noise 0.001 --seed 3 --summary sample.json");
     ASSERT_EQ(sample.exit_code, 0) << sample.err;
     std::filesystem::create_directory(dir_.File("lib"));
     for (const char* name : {"mug", "drawer", "can"}) {
-      std::filesystem::copy_file(SourceFile("configs/library/") + name + ".yaml",
-                                 dir_.File("lib/") + name + ".yaml");
+      std::filesystem::copy_file(
+          SourceFile("configs/library/") + name + ".yaml",
+          dir_.File("lib/") + name + ".yaml");
     }
     std::filesystem::copy_file(SourceFile("configs/library/can_points.csv"),
                                dir_.File("lib/can_points.csv"));
@@ -87,9 +95,10 @@ class FitLibraryTest : public ::testing::Test {
 };
 
 TEST_F(FitLibraryTest, RecognisesTheCanAndFitsTheBox) {
-  const RunResult fit = RunDsavoid(
-      dir_, "fit --cloud scene.pcd --library lib --out obstacles.yaml "
-            "--report report.json");
+  const RunResult fit =
+      RunDsavoid(dir_,
+                 "fit --cloud scene.pcd --library lib --out obstacles.yaml "
+                 "--report report.json");
   ASSERT_EQ(fit.exit_code, 0) << fit.err;
   const Json report = Json::parse(testing::ReadAll(dir_.File("report.json")));
   ASSERT_EQ(report["objects"].size(), 2u) << report.dump(2);
@@ -155,8 +164,8 @@ TEST_F(FitLibraryTest, RecognisesTheCanAndFitsTheBox) {
 }
 
 TEST_F(FitLibraryTest, WithoutLibraryTheReportIsUnchanged) {
-  const RunResult fit =
-      RunDsavoid(dir_, "fit --cloud scene.pcd --report report.json --out o.yaml");
+  const RunResult fit = RunDsavoid(
+      dir_, "fit --cloud scene.pcd --report report.json --out o.yaml");
   ASSERT_EQ(fit.exit_code, 0) << fit.err;
   const Json report = Json::parse(testing::ReadAll(dir_.File("report.json")));
   EXPECT_FALSE(report.contains("library"));
@@ -185,9 +194,9 @@ TEST_F(FitLibraryTest, BadLibraryFailsWithOneMessageAndNoFile) {
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.library);
-    const RunResult r = RunDsavoid(
-        dir_, "fit --cloud scene.pcd --library " + c.library +
-                  " --out out.yaml --report out.json");
+    const RunResult r =
+        RunDsavoid(dir_, "fit --cloud scene.pcd --library " + c.library +
+                             " --out out.yaml --report out.json");
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_THAT(r.err, StartsWith("dsavoid: "));
     EXPECT_THAT(r.err, HasSubstr(c.message));

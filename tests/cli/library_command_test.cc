@@ -11,17 +11,17 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.h"
-#include "dsavoid/io/pcd_writer.h"
 #include "dsavoid/io/csv.h"
+#include "dsavoid/io/pcd_writer.h"
 
 namespace dsavoid {
 namespace {
 
 using ::testing::HasSubstr;
-using ::testing::StartsWith;
 using testing::RunDsavoid;
 using testing::RunResult;
 using testing::SourceFile;
+using ::testing::StartsWith;
 using testing::TempDir;
 using Json = nlohmann::ordered_json;
 
@@ -33,9 +33,9 @@ PointCloud BallCloud(int n) {
     const double z = -1.0 + 2.0 * (k + 0.5) / n;
     const double phi = 2.399963229728653 * k;
     const double r = std::sqrt(1 - z * z);
-    cloud.points.col(k) = Eigen::Vector3d(1, 0, 0) +
-                          0.05 * Eigen::Vector3d(r * std::cos(phi),
-                                                 r * std::sin(phi), z);
+    cloud.points.col(k) =
+        Eigen::Vector3d(1, 0, 0) +
+        0.05 * Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z);
   }
   cloud.width = n;
   cloud.height = 1;
@@ -52,9 +52,9 @@ void ExpectFailure(const RunResult& r, const std::string& message) {
   EXPECT_THAT(r.err, StartsWith("dsavoid: "));
   EXPECT_THAT(r.err, HasSubstr(message));
   const std::string hint = "Run 'dsavoid --help' for usage.\n";
-  const bool with_hint = r.err.size() > hint.size() &&
-                         r.err.compare(r.err.size() - hint.size(),
-                                       hint.size(), hint) == 0;
+  const bool with_hint =
+      r.err.size() > hint.size() &&
+      r.err.compare(r.err.size() - hint.size(), hint.size(), hint) == 0;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), with_hint ? 2 : 1)
       << r.err;
   EXPECT_EQ(r.out, "");
@@ -63,9 +63,9 @@ void ExpectFailure(const RunResult& r, const std::string& message) {
 TEST(LibraryCommandTest, AddFromAMeshListAndShow) {
   TempDir dir;
   std::filesystem::create_directory(dir.File("lib"));
-  const RunResult add = RunDsavoid(
-      dir, "library add --name can --mesh '" +
-               SourceFile("data/meshes/can.off") + "' --dir lib --points 500");
+  const RunResult add = RunDsavoid(dir, "library add --name can --mesh '" +
+                                            SourceFile("data/meshes/can.off") +
+                                            "' --dir lib --points 500");
   ASSERT_EQ(add.exit_code, 0) << add.err;
   EXPECT_THAT(add.out, HasSubstr("name: can"));
   EXPECT_EQ(testing::FolderEntries(dir.File("lib")),
@@ -79,7 +79,8 @@ TEST(LibraryCommandTest, AddFromAMeshListAndShow) {
   EXPECT_THAT(list.out, HasSubstr("can superquadric 0.07"));
   EXPECT_THAT(list.out, HasSubstr(" - points\n"));
 
-  const RunResult json = RunDsavoid(dir, "library list --dir lib --format json");
+  const RunResult json =
+      RunDsavoid(dir, "library list --dir lib --format json");
   ASSERT_EQ(json.exit_code, 0) << json.err;
   const Json parsed = Json::parse(json.out);
   ASSERT_EQ(parsed["entries"].size(), 1u);
@@ -116,14 +117,16 @@ TEST(LibraryCommandTest, AddFromAFullViewCloud) {
   }
   // Existing: refused, untouched; --force replaces it.
   const std::string before = testing::ReadAll(dir.File("lib/ball.yaml"));
-  ExpectFailure(RunDsavoid(dir, "library add --name ball --cloud ball.pcd "
-                                "--dir lib --points 300"),
+  ExpectFailure(RunDsavoid(dir,
+                           "library add --name ball --cloud ball.pcd "
+                           "--dir lib --points 300"),
                 "lib/ball.yaml: (file): library entry 'ball' exists (--force "
                 "replaces it)");
   EXPECT_EQ(testing::ReadAll(dir.File("lib/ball.yaml")), before);
   const RunResult forced = RunDsavoid(
-      dir, "library add --name ball --cloud ball.pcd --dir lib --points 300 "
-           "--force");
+      dir,
+      "library add --name ball --cloud ball.pcd --dir lib --points 300 "
+      "--force");
   ASSERT_EQ(forced.exit_code, 0) << forced.err;
   EXPECT_EQ(ReadPointsCsv(dir.File("lib/ball_points.csv"), 6).cols(), 300);
 }
@@ -133,7 +136,8 @@ TEST(LibraryCommandTest, ShowsTheShippedLibrary) {
   const std::string lib = "--dir '" + SourceFile("configs/library") + "'";
   const RunResult list = RunDsavoid(dir, "library list " + lib);
   ASSERT_EQ(list.exit_code, 0) << list.err;
-  EXPECT_THAT(list.out, HasSubstr("mug superellipsoid 0.1x0.13x0.1 - envelope"));
+  EXPECT_THAT(list.out,
+              HasSubstr("mug superellipsoid 0.1x0.13x0.1 - envelope"));
   EXPECT_THAT(list.out,
               HasSubstr("box superellipsoid 0.184x0.46x0.54 eta=2.5,1.5,1.2"));
   const RunResult show = RunDsavoid(dir, "library show mug " + lib);
@@ -148,7 +152,8 @@ TEST(LibraryCommandTest, BadInputFailsWithOneMessageAndNoFile) {
   WritePcd(BallCloud(50), dir.File("few.pcd"));
   dir.Write("bad.pcd", "VERSION 0.7\nFIELDS x y z\n");
   dir.Write("bad.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
-  const std::string mesh = " --mesh '" + SourceFile("data/meshes/can.off") + "'";
+  const std::string mesh =
+      " --mesh '" + SourceFile("data/meshes/can.off") + "'";
   struct Case {
     std::string args;
     std::string message;
@@ -197,8 +202,9 @@ TEST(LibraryCommandTest, BadInputFailsWithOneMessageAndNoFile) {
     EXPECT_TRUE(std::filesystem::is_empty(dir.File("lib")));
   }
   // A broken entry in the folder: list and show name the file and field.
-  dir.Write("lib/cup.yaml", "name: cup\nenvelope: {center: [0, 0, 0], shape: "
-                            "{type: sphere, radius: -1}}\n");
+  dir.Write("lib/cup.yaml",
+            "name: cup\nenvelope: {center: [0, 0, 0], shape: "
+            "{type: sphere, radius: -1}}\n");
   ExpectFailure(RunDsavoid(dir, "library list --dir lib"),
                 "lib/cup.yaml: envelope.shape.radius: must be > 0, got -1");
   ExpectFailure(RunDsavoid(dir, "library show cup --dir lib"),

@@ -22,9 +22,8 @@ Eigen::Matrix3Xd EllipsoidCloud(int n, const Eigen::Vector3d& axes,
     const double z = -1.0 + 2.0 * (k + 0.5) / n;
     const double phi = 2.399963229728653 * k;
     const double r = std::sqrt(1 - z * z);
-    points.col(k) =
-        c + axes.cwiseProduct(Eigen::Vector3d(r * std::cos(phi),
-                                              r * std::sin(phi), z));
+    points.col(k) = c + axes.cwiseProduct(Eigen::Vector3d(
+                            r * std::cos(phi), r * std::sin(phi), z));
   }
   return points;
 }
@@ -50,8 +49,8 @@ Mesh BoxMesh(const Eigen::Vector3d& half, const Eigen::Vector3d& center,
 }
 
 TEST(EstimateNormalsTest, SphereNormalsPointOutward) {
-  const Eigen::Matrix3Xd points =
-      EllipsoidCloud(800, Eigen::Vector3d::Constant(0.1), Eigen::Vector3d(1, 2, 3));
+  const Eigen::Matrix3Xd points = EllipsoidCloud(
+      800, Eigen::Vector3d::Constant(0.1), Eigen::Vector3d(1, 2, 3));
   const Eigen::Matrix3Xd normals = EstimateNormals(points, 12);
   for (Eigen::Index k = 0; k < points.cols(); ++k) {
     const Eigen::Vector3d radial =
@@ -117,8 +116,8 @@ TEST(FitLibraryEntryTest, MeshNormalsAreOutwardWhateverTheWinding) {
 }
 
 TEST(FitLibraryEntryTest, RejectsBadInput) {
-  const Eigen::Matrix3Xd points =
-      EllipsoidCloud(300, Eigen::Vector3d::Constant(0.05), Eigen::Vector3d::Zero());
+  const Eigen::Matrix3Xd points = EllipsoidCloud(
+      300, Eigen::Vector3d::Constant(0.05), Eigen::Vector3d::Zero());
   EXPECT_THAT([&] { FitLibraryEntryToCloud("bad name", points); },
               ::testing::ThrowsMessage<std::invalid_argument>(
                   HasSubstr("invalid entry name 'bad name'")));

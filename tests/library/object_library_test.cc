@@ -34,7 +34,8 @@ descriptor: {from: envelope, samples: 500}
 )";
 
 // The message of the YamlError thrown by parsing `text` as entry "e.yaml".
-std::string ParseError(const std::string& text, const std::string& folder = ".") {
+std::string ParseError(const std::string& text,
+                       const std::string& folder = ".") {
   try {
     ParseLibraryEntry(text, "e.yaml", folder);
   } catch (const YamlError& e) {
@@ -101,8 +102,8 @@ TEST(ObjectLibraryTest, PlacedObstacleComposesPoseAndPreferences) {
       "radius: 0.1}}\npreferences: {safety_factor: 1.5, reactivity: 3}\n",
       "box.yaml", ".");
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX())
-                      .toRotationMatrix();
+  pose.linear() =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
   pose.translation() = Eigen::Vector3d(1, 2, 3);
   const Obstacle<Eigen::Dynamic> o = e.PlacedObstacle(pose, "box0");
   EXPECT_EQ(o.name(), "box0");
@@ -127,8 +128,10 @@ TEST(ObjectLibraryTest, RejectsBadEntries) {
               HasSubstr("e.yaml: name: required key is missing"));
   EXPECT_THAT(ParseError("name: a\n"),
               HasSubstr("e.yaml: envelope: required key is missing"));
-  EXPECT_THAT(ParseError("name: 'a b'\n" + env), HasSubstr("e.yaml: name: must be"));
-  EXPECT_THAT(ParseError("name: ../x\n" + env), HasSubstr("e.yaml: name: must be"));
+  EXPECT_THAT(ParseError("name: 'a b'\n" + env),
+              HasSubstr("e.yaml: name: must be"));
+  EXPECT_THAT(ParseError("name: ../x\n" + env),
+              HasSubstr("e.yaml: name: must be"));
   EXPECT_THAT(ParseError("name: a\ncolour: red\n" + env),
               HasSubstr("e.yaml: colour: unknown key"));
   EXPECT_THAT(ParseError("name: a\nenvelope: {center: [0, 0, .nan], shape: "
@@ -145,12 +148,14 @@ TEST(ObjectLibraryTest, RejectsBadEntries) {
               HasSubstr("e.yaml: envelope.center:"));
   EXPECT_THAT(ParseError("name: a\nenvelope: 3\n"),
               HasSubstr("e.yaml: envelope: must be an obstacle mapping"));
-  EXPECT_THAT(ParseError("name: a\nenvelope: {center: [0, 0, 0], "
-                         "safety_factor: 2, shape: {type: sphere, radius: 1}}\n"),
-              HasSubstr("e.yaml: envelope.safety_factor: not allowed in a "
-                        "library envelope (set it under 'preferences')"));
-  EXPECT_THAT(ParseError("name: a\n" + env + "preferences: {safety_factor: 0.5}\n"),
-              HasSubstr("e.yaml: preferences.safety_factor: must be >= 1"));
+  EXPECT_THAT(
+      ParseError("name: a\nenvelope: {center: [0, 0, 0], "
+                 "safety_factor: 2, shape: {type: sphere, radius: 1}}\n"),
+      HasSubstr("e.yaml: envelope.safety_factor: not allowed in a "
+                "library envelope (set it under 'preferences')"));
+  EXPECT_THAT(
+      ParseError("name: a\n" + env + "preferences: {safety_factor: 0.5}\n"),
+      HasSubstr("e.yaml: preferences.safety_factor: must be >= 1"));
   EXPECT_THAT(ParseError("name: a\n" + env +
                          "preferences: {safety_factor: [1, 2, .nan]}\n"),
               HasSubstr("e.yaml: preferences.safety_factor[2]:"));
@@ -284,7 +289,6 @@ TEST(ObjectLibraryTest, SavesAtomicallyAndRefusesToOverwrite) {
   EXPECT_THROW(SaveLibraryEntry(out.path(), e, true), std::invalid_argument);
 }
 
-
 // --- the shipped library (configs/library) -------------------------------
 
 std::string ShippedLibrary() {
@@ -351,16 +355,30 @@ TEST(ShippedLibraryTest, PaperEntriesHaveThePapersGamma) {
   };
   const double h = std::pow(0.5, 0.25);  // (h)^4 = 1/2
   const std::vector<Case> cases = {
-      {"drawer", &PaperDrawer, Eigen::Vector3d(0.4, 0.4, 0.6),
-       {{0.4, 0, 0}, {0, -0.4, 0}, {0, 0, 0.6}, {0.4 * h, 0, -0.6 * h},
+      {"drawer",
+       &PaperDrawer,
+       Eigen::Vector3d(0.4, 0.4, 0.6),
+       {{0.4, 0, 0},
+        {0, -0.4, 0},
+        {0, 0, 0.6},
+        {0.4 * h, 0, -0.6 * h},
         {0, 0.4 * std::pow(0.5, 0.125), 0.6 * h}}},
-      {"mug", &PaperMug, Eigen::Vector3d(0.05, 0.08, 0.05),
-       {{0.05, 0, 0}, {0, 0.05, 0}, {0, -0.08, 0}, {0, 0, -0.05},
+      {"mug",
+       &PaperMug,
+       Eigen::Vector3d(0.05, 0.08, 0.05),
+       {{0.05, 0, 0},
+        {0, 0.05, 0},
+        {0, -0.08, 0},
+        {0, 0, -0.05},
         {0.05 * h, -0.08 * std::sqrt(0.5), 0},
         {0, 0.05 * std::pow(0.5, 0.125), 0.05 * h}}},
-      {"box", &PaperBox, Eigen::Vector3d(0.092, 0.23, 0.27),
+      {"box",
+       &PaperBox,
+       Eigen::Vector3d(0.092, 0.23, 0.27),
        {{0.092, 0, 0}, {0, -0.23, 0}, {0, 0, 0.27}}},
-      {"table", &PaperTable, Eigen::Vector3d(3, 3, 0.01),
+      {"table",
+       &PaperTable,
+       Eigen::Vector3d(3, 3, 0.01),
        {{3, 0, 0}, {0, -3, 0}, {0, 0, 0.01}}},
   };
   std::mt19937_64 random(5);

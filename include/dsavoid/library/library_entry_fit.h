@@ -56,8 +56,8 @@ struct LibraryFitResult {
 /// convex, star-shaped objects).
 /// @throws std::invalid_argument if n <= neighbours, neighbours < 3 or a
 ///   point is not finite.
-Eigen::Matrix3Xd EstimateNormals(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
-                                 int neighbours);
+Eigen::Matrix3Xd EstimateNormals(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points, int neighbours);
 
 /// The entry of the object seen in the full-view cloud `points_C`: the
 /// envelope of all the points; as samples, min(n, samples) points evenly

@@ -42,8 +42,8 @@ namespace dsavoid {
 /// samples of a `from: points` entry, or `descriptor.samples` samples of
 /// the envelope surface of a `from: envelope` entry (DescriptorSamples).
 /// @throws std::invalid_argument if an envelope cannot be sampled.
-std::vector<RecognitionModel> MakeRecognitionModels(const ObjectLibrary& library,
-                                                    std::uint64_t seed = 1);
+std::vector<RecognitionModel> MakeRecognitionModels(
+    const ObjectLibrary& library, std::uint64_t seed = 1);
 
 /// What happened to one object.
 struct LibraryObject {

@@ -65,9 +65,7 @@ struct ObjectPreferences {
   std::optional<bool> tail_effect;
 
   /// True if no preference is set.
-  bool empty() const {
-    return !safety_factor && !reactivity && !tail_effect;
-  }
+  bool empty() const { return !safety_factor && !reactivity && !tail_effect; }
 };
 
 /// Where the recognizer's model surface comes from.
