@@ -13,6 +13,7 @@
 #include "cli/app.h"
 #include "cli/field_command.h"
 #include "cli/fit_command.h"
+#include "cli/library_command.h"
 #include "cli/plot_command.h"
 #include "cli/render_command.h"
 #include "cli/sample_command.h"
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   dsavoid::ConfigureApp(app);
   dsavoid::RegisterFieldCommand(app);
   dsavoid::RegisterFitCommand(app);
+  dsavoid::RegisterLibraryCommand(app);
   dsavoid::RegisterSimulateCommand(app);
   dsavoid::RegisterPlotCommand(app);
   dsavoid::RegisterSampleCommand(app);

@@ -3,8 +3,11 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include "common/temp_dir.h"
 
@@ -44,6 +47,21 @@ inline RunResult RunCommand(const TempDir& dir, const std::string& command) {
 // Runs `dsavoid <args>` (args as shell words) in `dir`.
 inline RunResult RunDsavoid(const TempDir& dir, const std::string& args) {
   return RunCommand(dir, "'" + DsavoidBinary() + "' " + args);
+}
+
+// `path` (relative to the source tree) as an absolute path.
+inline std::string SourceFile(const std::string& path) {
+  return std::string(DSAVOID_SOURCE_DIR) + "/" + path;
+}
+
+// The names in a folder, sorted.
+inline std::vector<std::string> FolderEntries(const std::string& folder) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 }  // namespace testing
