@@ -123,3 +123,22 @@ fit:
                              # views otherwise admit huge thin slabs)
     tighten_evaluations: 300 # >= 20: budget of the step that minimises the
                              # enclosed volume after the fit
+
+# Organized clouds (an image grid: PCD HEIGHT > 1, a depth camera) skip the
+# voxel grid, the k-d tree and RANSAC: steps 1-3 run on a decimated depth
+# image (organized_segmentation.h). filter.voxel_size, plane.distance_threshold,
+# plane.objects, plane.envelope and clustering.* keep their meaning.
+organized:
+  enabled: true           # false: organized clouds take the path above
+  block_size: 0           # >= 0: pixels per cell edge; 0: the smallest b
+                          # whose footprint b z_med / f at the median range
+                          # is at least filter.voxel_size
+  max_block_size: 4       # >= 1: cap of the automatic block size
+  normal_window: 0.015    # m, > 0: half width of the normal averaging window
+  normal_angle_deg: 12    # (0, 90): neighbours on one plane differ less
+  min_plane_extent: 0.4   # m, > 0: shorter footprint side of a plane (floor,
+                          # wall, table top); smaller planar patches are
+                          # object points
+  axial_noise: [0.0012, 0.0019]  # sigma(z) = a + b (z - 0.4)^2 (m): plane
+                          # threshold max(distance_threshold, 3 sigma / block)
+  threads: 2              # >= 1: grid passes and envelope fits

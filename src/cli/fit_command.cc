@@ -233,6 +233,13 @@ Json ReportJson(const std::string& input, const std::string& config_path,
   report["points_in"] = cloud.stats.points_declared;
   report["points_valid"] = cloud.stats.points_valid;
   report["plane"] = r.plane ? PlaneJson(*r.plane) : Json(nullptr);
+  Json other_planes = Json::array();
+  for (const PerceivedPlane& plane : r.other_planes) {
+    other_planes.push_back(PlaneJson(plane));
+  }
+  report["other_planes"] = other_planes;
+  report["segmentation"] = ToString(r.path);
+  report["block_size"] = r.block_size;
   Json objects = Json::array();
   for (const PerceivedObject& object : r.objects) {
     objects.push_back(ObjectJson(object));
@@ -273,6 +280,10 @@ std::vector<Mesh> EnvelopeMeshes(const PerceptionResult& result,
   colours->clear();
   if (result.plane) {
     meshes.push_back(SurfaceMesh(result.plane->envelope.ToObstacle("table")));
+    colours->push_back(plot::kTableColour);
+  }
+  for (const PerceivedPlane& plane : result.other_planes) {
+    meshes.push_back(SurfaceMesh(plane.envelope.ToObstacle("plane")));
     colours->push_back(plot::kTableColour);
   }
   for (const PerceivedObject& object : result.objects) {

@@ -329,6 +329,38 @@ void ReadFit(const YamlField& field, FitConfig* config) {
   if (superquadric.IsDefined()) ReadSuperquadric(superquadric, &e.superquadric);
 }
 
+void ReadOrganized(const YamlField& field, OrganizedConfig* config) {
+  field.ExpectMap({"enabled", "block_size", "max_block_size", "normal_window",
+                   "normal_angle_deg", "min_plane_extent", "axial_noise",
+                   "threads"});
+  const YamlField enabled = field.Child("enabled");
+  if (enabled.IsDefined()) config->enabled = enabled.Boolean();
+  const YamlField block = field.Child("block_size");
+  if (block.IsDefined()) config->block_size = IntegerAtLeast(block, 0);
+  const YamlField max_block = field.Child("max_block_size");
+  if (max_block.IsDefined()) {
+    config->max_block_size = IntegerAtLeast(max_block, 1);
+  }
+  const YamlField window = field.Child("normal_window");
+  if (window.IsDefined()) config->normal_window = window.NumberAbove(0.0);
+  const YamlField angle = field.Child("normal_angle_deg");
+  if (angle.IsDefined()) config->normal_angle_deg = NumberOpen(angle, 0, 90);
+  const YamlField extent = field.Child("min_plane_extent");
+  if (extent.IsDefined()) config->min_plane_extent = extent.NumberAbove(0.0);
+  const YamlField noise = field.Child("axial_noise");
+  if (noise.IsDefined()) {
+    const Eigen::VectorXd ab = noise.Vector(2);
+    for (int i = 0; i < 2; ++i) {
+      if (!(ab[i] >= 0.0)) {
+        noise.Element(i).Fail("must be >= 0, got " + FormatNumber(ab[i]));
+      }
+    }
+    config->axial_noise = ab;
+  }
+  const YamlField threads = field.Child("threads");
+  if (threads.IsDefined()) config->threads = IntegerAtLeast(threads, 1);
+}
+
 }  // namespace
 
 const char* ToString(ObjectRegion region) {
@@ -397,6 +429,22 @@ bool ClusteringConfig::IsValid(std::string* why) const {
   return check.ok();
 }
 
+bool OrganizedConfig::IsValid(std::string* why) const {
+  Checker check(why);
+  check.AtLeast(block_size, 0, "organized.block_size");
+  check.AtLeast(max_block_size, 1, "organized.max_block_size");
+  check.Above(normal_window, 0.0, "organized.normal_window");
+  check.Require(std::isfinite(normal_angle_deg) && normal_angle_deg > 0 &&
+                    normal_angle_deg < 90,
+                "organized.normal_angle_deg",
+                "must be in (0, 90), got " + FormatNumber(normal_angle_deg));
+  check.Above(min_plane_extent, 0.0, "organized.min_plane_extent");
+  check.AtLeast(axial_noise[0], 0.0, "organized.axial_noise[0]");
+  check.AtLeast(axial_noise[1], 0.0, "organized.axial_noise[1]");
+  check.AtLeast(threads, 1, "organized.threads");
+  return check.ok();
+}
+
 bool FitConfig::IsValid(std::string* why) const {
   Checker check(why);
   std::string problem;
@@ -406,7 +454,7 @@ bool FitConfig::IsValid(std::string* why) const {
 
 bool PerceptionConfig::IsValid(std::string* why) const {
   return filter.IsValid(why) && plane.IsValid(why) && clustering.IsValid(why) &&
-         fit.IsValid(why);
+         fit.IsValid(why) && organized.IsValid(why);
 }
 
 PerceptionConfig ParsePerceptionConfig(const std::string& yaml_text,
@@ -415,7 +463,8 @@ PerceptionConfig ParsePerceptionConfig(const std::string& yaml_text,
                        "");
   PerceptionConfig config;
   if (!root.IsDefined() || root.node().IsNull()) return config;  // empty
-  root.ExpectMap({"version", "filter", "plane", "clustering", "fit"});
+  root.ExpectMap(
+      {"version", "filter", "plane", "clustering", "fit", "organized"});
   const YamlField version = root.Child("version");
   if (version.IsDefined() && version.Integer() != 1) {
     version.Fail("unsupported version " + version.String() + " (expected 1)");
@@ -430,6 +479,8 @@ PerceptionConfig ParsePerceptionConfig(const std::string& yaml_text,
   }
   const YamlField fit = root.Child("fit");
   if (fit.IsDefined()) ReadFit(fit, &config.fit);
+  const YamlField organized = root.Child("organized");
+  if (organized.IsDefined()) ReadOrganized(organized, &config.organized);
   // Checks that involve several keys (e.g. eps_min < eps_max).
   std::string why;
   if (!config.IsValid(&why)) FailAt(root, why);

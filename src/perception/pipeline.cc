@@ -9,6 +9,7 @@
 #include "dsavoid/core/check.h"
 #include "dsavoid/core/timer.h"
 #include "dsavoid/perception/envelope_fit.h"
+#include "dsavoid/perception/organized_segmentation.h"
 #include "perception/pcl_util.h"
 
 namespace dsavoid {
@@ -39,9 +40,17 @@ PerceivedObject FitObject(int id, Eigen::Matrix3Xd points_C,
 
 }  // namespace
 
+const char* ToString(SegmentationPath path) {
+  return path == SegmentationPath::kOrganized ? "organized" : "unorganized";
+}
+
 std::vector<Obstacle<Eigen::Dynamic>> PerceptionResult::Obstacles() const {
   std::vector<Obstacle<Eigen::Dynamic>> obstacles;
   if (plane) obstacles.push_back(plane->envelope.ToObstacle("table"));
+  for (std::size_t k = 0; k < other_planes.size(); ++k) {
+    obstacles.push_back(
+        other_planes[k].envelope.ToObstacle("plane" + std::to_string(k + 1)));
+  }
   for (const PerceivedObject& object : objects) {
     if (object.obstacle) obstacles.push_back(*object.obstacle);
   }
@@ -80,6 +89,9 @@ PerceptionResult RunPerception(const PointCloud& cloud,
   std::string why;
   if (!config.IsValid(&why)) {
     throw std::invalid_argument("RunPerception: invalid config: " + why);
+  }
+  if (cloud.organized && config.organized.enabled) {
+    return RunOrganizedPerception(cloud, config);
   }
   PerceptionResult result;
   result.counts.input = static_cast<int>(cloud.size());

@@ -56,6 +56,14 @@ TEST(PerceptionConfigTest, ShippedFileEqualsTheDefaults) {
             d.plane.envelope.in_plane_power);
   EXPECT_EQ(file.plane.envelope.across_power, d.plane.envelope.across_power);
   EXPECT_EQ(file.plane.envelope.margin, d.plane.envelope.margin);
+  EXPECT_EQ(file.organized.enabled, d.organized.enabled);
+  EXPECT_EQ(file.organized.block_size, d.organized.block_size);
+  EXPECT_EQ(file.organized.max_block_size, d.organized.max_block_size);
+  EXPECT_EQ(file.organized.normal_window, d.organized.normal_window);
+  EXPECT_EQ(file.organized.normal_angle_deg, d.organized.normal_angle_deg);
+  EXPECT_EQ(file.organized.min_plane_extent, d.organized.min_plane_extent);
+  EXPECT_EQ(file.organized.axial_noise, d.organized.axial_noise);
+  EXPECT_EQ(file.organized.threads, d.organized.threads);
   EXPECT_EQ(file.clustering.tolerance, d.clustering.tolerance);
   EXPECT_EQ(file.clustering.min_points, d.clustering.min_points);
   EXPECT_EQ(file.clustering.max_points, d.clustering.max_points);
@@ -304,4 +312,42 @@ TEST(PerceptionConfigTest, IsValidNamesTheField) {
 }
 
 }  // namespace
+TEST(PerceptionConfigTest, OrganizedSectionIsReadAndChecked) {
+  const PerceptionConfig config = ParsePerceptionConfig(
+      "organized: {enabled: false, block_size: 2, max_block_size: 3, "
+      "normal_window: 0.02, normal_angle_deg: 10, min_plane_extent: 0.5, "
+      "axial_noise: [0.001, 0], threads: 1}",
+      "p.yaml");
+  EXPECT_FALSE(config.organized.enabled);
+  EXPECT_EQ(config.organized.block_size, 2);
+  EXPECT_EQ(config.organized.max_block_size, 3);
+  EXPECT_EQ(config.organized.normal_window, 0.02);
+  EXPECT_EQ(config.organized.normal_angle_deg, 10.0);
+  EXPECT_EQ(config.organized.min_plane_extent, 0.5);
+  EXPECT_EQ(config.organized.axial_noise, Eigen::Vector2d(0.001, 0.0));
+  EXPECT_EQ(config.organized.threads, 1);
+  EXPECT_THAT(ErrorOf("organized: {block_size: -1}"),
+              HasSubstr("organized.block_size"));
+  EXPECT_THAT(ErrorOf("organized: {max_block_size: 0}"),
+              HasSubstr("organized.max_block_size"));
+  EXPECT_THAT(ErrorOf("organized: {normal_window: 0}"),
+              HasSubstr("organized.normal_window"));
+  EXPECT_THAT(ErrorOf("organized: {normal_angle_deg: 90}"),
+              HasSubstr("organized.normal_angle_deg"));
+  EXPECT_THAT(ErrorOf("organized: {min_plane_extent: .nan}"),
+              HasSubstr("organized.min_plane_extent"));
+  EXPECT_THAT(ErrorOf("organized: {axial_noise: [0.001, -1]}"),
+              HasSubstr("organized.axial_noise"));
+  EXPECT_THAT(ErrorOf("organized: {axial_noise: [0.001]}"),
+              HasSubstr("organized.axial_noise"));
+  EXPECT_THAT(ErrorOf("organized: {threads: 0}"),
+              HasSubstr("organized.threads"));
+  EXPECT_THAT(ErrorOf("organized: {blocks: 2}"), HasSubstr("blocks"));
+  OrganizedConfig bad;
+  bad.normal_angle_deg = 0.0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("organized.normal_angle_deg"));
+}
+
 }  // namespace dsavoid

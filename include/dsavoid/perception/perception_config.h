@@ -48,6 +48,15 @@
 ///                  axis_probe_iterations: 3, axis_probe_points: 64,
 ///                  try_all_axes: false, loss_scale: 0.02, eps_min: 0.1,
 ///                  eps_max: 1.9, max_axis_ratio: 1.5}
+/// organized:                   # organized clouds (organized_segmentation.h)
+///   enabled: true
+///   block_size: 0              # pixels; 0 = from filter.voxel_size
+///   max_block_size: 4
+///   normal_window: 0.015       # m
+///   normal_angle_deg: 12
+///   min_plane_extent: 0.4      # m
+///   axial_noise: [0.0012, 0.0019]  # m, m^-1
+///   threads: 2
 /// ```
 
 #include <optional>
@@ -189,12 +198,49 @@ struct FitConfig {
   bool IsValid(std::string* why) const;
 };
 
+/// The image-grid path for organized clouds (organized_segmentation.h):
+/// steps 1-3 on a decimated depth image instead of a voxel grid, a k-d
+/// tree and RANSAC. The filter's voxel_size, the plane's distance
+/// threshold, object region and envelope and the clustering's tolerance
+/// and size limits keep their meaning.
+struct OrganizedConfig {
+  /// false: organized clouds take the unorganized path too.
+  bool enabled = true;
+  /// Edge of the square pixel blocks averaged into one grid cell; 0 picks
+  /// it per cloud: the smallest b whose footprint b z_med / f at the
+  /// median range is at least filter.voxel_size (the cell size the
+  /// unorganized path uses), at most max_block_size. >= 0.
+  int block_size = 0;
+  int max_block_size = 4;  ///< >= 1.
+  /// Normals: half width of the averaging window, metres at the median
+  /// depth (rounded to whole cells, at least 1 cell). > 0.
+  double normal_window = 0.015;
+  /// Two neighbouring cells lie on one plane when their normals differ by
+  /// less than this (degrees, in (0, 90)) and each lies within the
+  /// distance threshold of the other's tangent plane.
+  double normal_angle_deg = 12.0;
+  /// A plane region becomes a plane (a slab obstacle) when the shorter
+  /// side of its footprint is at least this, metres (> 0); smaller planar
+  /// patches (faces of boxes) stay object points.
+  double min_plane_extent = 0.4;
+  /// Axial depth noise sigma(z) = a + b (z - 0.4)^2 metres (a, b >= 0; the
+  /// Kinect model of Khoshelham and Elberink 2012): the plane threshold at
+  /// depth z is max(plane.distance_threshold, 3 sigma(z) / block_size).
+  Eigen::Vector2d axial_noise = Eigen::Vector2d(0.0012, 0.0019);
+  /// Threads for the grid passes and the envelope fits (>= 1).
+  int threads = 2;
+
+  /// As FilterConfig::IsValid (fields `organized.*`).
+  bool IsValid(std::string* why) const;
+};
+
 /// Everything the pipeline needs.
 struct PerceptionConfig {
   FilterConfig filter;
   PlaneConfig plane;
   ClusteringConfig clustering;
   FitConfig fit;
+  OrganizedConfig organized;
 
   /// True if every value is in range; otherwise `why` (if non-null) names
   /// the first bad field (`plane.distance_threshold: must be > 0, got 0`).

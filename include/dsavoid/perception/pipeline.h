@@ -96,6 +96,15 @@ enum class PerceptionStatus {
 inline constexpr int kLabelPlane = -1;
 inline constexpr int kLabelUnassigned = -2;
 
+/// Which implementation of steps 1-3 ran.
+enum class SegmentationPath {
+  kUnorganized,  ///< Voxel grid, outlier removal, RANSAC, k-d tree.
+  kOrganized,    ///< The image grid (organized_segmentation.h).
+};
+
+/// "unorganized" or "organized".
+const char* ToString(SegmentationPath path);
+
 /// Everything the pipeline found.
 struct PerceptionResult {
   PerceptionStatus status = PerceptionStatus::kOk;
@@ -106,6 +115,13 @@ struct PerceptionResult {
   std::string plane_message;
   /// The plane, if a supporting plane was found.
   std::optional<PerceivedPlane> plane;
+  /// The organized path's other planes (walls, a floor beside a table top),
+  /// each a thin slab, by decreasing inlier count; empty on the unorganized
+  /// path.
+  std::vector<PerceivedPlane> other_planes;
+  SegmentationPath path = SegmentationPath::kUnorganized;
+  /// Organized path: pixels per grid cell edge (0 otherwise).
+  int block_size = 0;
   /// One per kept cluster, in order of decreasing cluster size.
   std::vector<PerceivedObject> objects;
   /// The filtered cloud p_C (3 x m) and, per point, its object id, or
@@ -117,7 +133,8 @@ struct PerceptionResult {
   PerceptionTiming timing;
 
   /// The obstacles, in scene-file order: the plane's envelope first (named
-  /// "table"), then every object with an envelope ("object<id>").
+  /// "table"), then the other planes ("plane1", "plane2", ...), then every
+  /// object with an envelope ("object<id>").
   std::vector<Obstacle<Eigen::Dynamic>> Obstacles() const;
 };
 
