@@ -191,11 +191,17 @@ Grid Decimate(const PointCloud& cloud, const PerceptionConfig& config,
   const OrganizedConfig& oc = config.organized;
   int block = oc.block_size;
   if (block == 0) {
+    // Cells no finer than the voxel grid's (lateral), and the axial noise
+    // averaged over the b^2 pixels of a block, sigma / b, within the voxel
+    // size too (noise), both at the median range.
     const double pixel = grid.median_range / grid.focal;  // m per pixel
-    block = pixel > 0
-                ? static_cast<int>(std::ceil(config.filter.voxel_size / pixel))
-                : 1;
-    block = std::clamp(block, 1, oc.max_block_size);
+    const double voxel = config.filter.voxel_size;
+    const double d = grid.median_range - 0.4;
+    const double sigma = oc.axial_noise[0] + oc.axial_noise[1] * d * d;
+    const double lateral = pixel > 0 ? std::ceil(voxel / pixel) : 1.0;
+    const double noise = voxel > 0 ? std::ceil(sigma / voxel) : 1.0;
+    block = static_cast<int>(std::clamp(
+        std::max(lateral, noise), 1.0, static_cast<double>(oc.max_block_size)));
   }
   grid.block = block;
   grid.rows = height / block;
@@ -476,9 +482,8 @@ std::vector<OrganizedPlane> GrowPlanes(
     }
     if (region.cells.size() * pixels_per_cell <
         static_cast<double>(config.plane.min_inliers)) {
-      // Too small to be a plane: its cells may still seed or join others.
-      for (int k : region.cells) visited[k] = 0;
-      visited[seed] = 1;
+      // Too small to be a plane: its cells stay object cells (letting them
+      // seed again would regrow the same region from each of them).
       continue;
     }
     regions.push_back(std::move(region));

@@ -9,11 +9,11 @@
 ///      mean of the block's front-most surface (its pixels within the depth
 ///      tolerance of the nearest one; a block with fewer than b^2/4 of
 ///      them is empty). b = organized.block_size, or, when 0, the smallest
-///      b with b z_med / f >= filter.voxel_size, at most max_block_size
-///      (z_med the median range, f the focal length estimated from the
-///      pixel map): a cell at the median range is at least as coarse as
-///      the voxel the unorganized path averages into, so clusters have no
-///      more points than there. Cells with no 4-neighbour within the depth
+///      b that makes a cell at the median range z_med at least as coarse as
+///      the unorganized path's voxel (b z_med / f >= filter.voxel_size, f
+///      the focal length estimated from the pixel map) and averages the
+///      axial noise down to it (sigma(z_med) / b <= filter.voxel_size),
+///      at most max_block_size. Cells with no 4-neighbour within the depth
 ///      tolerance are outliers (flying pixels) and dropped.
 ///   2. Normals from the grid: window means over (2h+1)^2 cells from
 ///      integral images, n = (M(r, c+h) - M(r, c-h)) x (M(r+h, c) -
