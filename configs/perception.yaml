@@ -141,4 +141,4 @@ organized:
                           # object points
   axial_noise: [0.0012, 0.0019]  # sigma(z) = a + b (z - 0.4)^2 (m): plane
                           # threshold max(distance_threshold, 3 sigma / block)
-  threads: 2              # >= 1: grid passes and envelope fits
+  threads: 2              # >= 1: threads for the envelope fits

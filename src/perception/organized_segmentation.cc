@@ -28,25 +28,6 @@ constexpr double kSideFactor = 3.0;
 // The camera-up test of a horizontal plane without plane.up.
 constexpr double kCameraUpTiltDeg = 60.0;
 
-// Runs fn(begin, end) over [0, n) split into `threads` contiguous ranges.
-template <typename Fn>
-void ParallelRanges(int n, int threads, const Fn& fn) {
-  threads = std::max(1, std::min(threads, n / 64));
-  if (threads <= 1) {
-    fn(0, n);
-    return;
-  }
-  std::vector<std::thread> pool;
-  const int chunk = (n + threads - 1) / threads;
-  for (int t = 1; t < threads; ++t) {
-    const int begin = std::min(n, t * chunk);
-    const int end = std::min(n, begin + chunk);
-    pool.emplace_back([&fn, begin, end] { fn(begin, end); });
-  }
-  fn(0, std::min(n, chunk));
-  for (std::thread& thread : pool) thread.join();
-}
-
 // Union-find over grid cells.
 class DisjointSets {
  public:
@@ -213,10 +194,10 @@ Grid Decimate(const PointCloud& cloud, const PerceptionConfig& config,
   grid.range.assign(static_cast<std::size_t>(cells), 0.0f);
   const int min_pixels = std::max(1, block * block / 4);
 
-  ParallelRanges(grid.rows, oc.threads, [&](int row_begin, int row_end) {
+  {
     std::vector<int> members;
     members.reserve(static_cast<std::size_t>(block) * block);
-    for (int r = row_begin; r < row_end; ++r) {
+    for (int r = 0; r < grid.rows; ++r) {
       for (int c = 0; c < grid.cols; ++c) {
         members.clear();
         double nearest = HUGE_VAL;
@@ -252,7 +233,7 @@ Grid Decimate(const PointCloud& cloud, const PerceptionConfig& config,
         grid.range[k] = static_cast<float>((grid.p[k] - o).norm());
       }
     }
-  });
+  }
   counts->after_voxel = static_cast<int>(
       std::count(grid.valid.begin(), grid.valid.end(), std::uint8_t{1}));
 
@@ -323,8 +304,8 @@ std::vector<Eigen::Vector3d> GridNormals(const Grid& grid,
   };
   std::vector<Eigen::Vector3d> normals(static_cast<std::size_t>(grid.size()),
                                        Eigen::Vector3d::Zero());
-  ParallelRanges(rows, config.organized.threads, [&](int begin, int end) {
-    for (int r = begin; r < end; ++r) {
+  {
+    for (int r = 0; r < rows; ++r) {
       for (int c = 0; c < cols; ++c) {
         const int k = r * cols + c;
         if (!grid.valid[k]) continue;
@@ -341,7 +322,7 @@ std::vector<Eigen::Vector3d> GridNormals(const Grid& grid,
         normals[k] = n;
       }
     }
-  });
+  }
   return normals;
 }
 

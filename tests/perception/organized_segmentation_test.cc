@@ -133,7 +133,7 @@ TEST_F(OrganizedRoomTest, WallsAreThinSlabs) {
 }
 
 // Three boxes, each found once, its centre in exactly one envelope, and
-// every cell of every cluster inside its envelope (clusters over 1,000
+// every cell of every cluster inside its envelope (clusters over 500
 // cells are fitted on hull vertices and a subsample).
 TEST_F(OrganizedRoomTest, FindsEveryBoxAboveItsPlane) {
   const PerceptionResult& r = *result_;

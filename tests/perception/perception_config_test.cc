@@ -207,7 +207,7 @@ fit:
 TEST(PerceptionConfigTest, ErrorsNameTheFileAndTheField) {
   EXPECT_EQ(ErrorOf("filters: {}"),
             "p.yaml: filters: unknown key (expected one of: version, filter, "
-            "plane, clustering, fit)");
+            "plane, clustering, fit, organized)");
   EXPECT_EQ(ErrorOf("version: 2"),
             "p.yaml: version: unsupported version 2 (expected 1)");
   EXPECT_EQ(ErrorOf("filter: {voxel_size: -1}"),

@@ -115,7 +115,7 @@ OrganizedSegmentation SegmentOrganized(const PointCloud& cloud,
 
 /// The whole pipeline on the grid: SegmentOrganized, then the planes'
 /// envelopes and one envelope per object, fitted on organized.threads
-/// threads (a cluster of more than 1,000 cells is fitted on its convex
+/// threads (a cluster of more than 500 cells is fitted on its convex
 /// hull vertices and an even subsample: the envelope is convex, so it still
 /// contains every cell of the cluster). The largest horizontal plane is
 /// PerceptionResult::plane (its envelope as plane.envelope says, obstacle

@@ -227,7 +227,8 @@ struct OrganizedConfig {
   /// Kinect model of Khoshelham and Elberink 2012): the plane threshold at
   /// depth z is max(plane.distance_threshold, 3 sigma(z) / block_size).
   Eigen::Vector2d axial_noise = Eigen::Vector2d(0.0012, 0.0019);
-  /// Threads for the grid passes and the envelope fits (>= 1).
+  /// Threads for the envelope fits (>= 1; the grid passes run on one: a
+  /// second thread did not pay for them, docs/performance.md).
   int threads = 2;
 
   /// As FilterConfig::IsValid (fields `organized.*`).
