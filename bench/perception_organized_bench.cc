@@ -27,19 +27,10 @@
 #include "dsavoid/perception/organized_segmentation.h"
 #include "dsavoid/perception/pipeline.h"
 #include "dsavoid/perception/plane_segmentation.h"
+#include "shared_data_path.h"
 
 namespace dsavoid {
 namespace {
-
-std::string TableScenePath() {
-  const char* env = std::getenv("DSAVOID_DATA");
-  const std::filesystem::path data =
-      env != nullptr && *env != '\0'
-          ? std::filesystem::path(env)
-          : std::filesystem::path(__FILE__).parent_path() / ".." / ".." /
-                "shared" / "data";
-  return (data / "pcd" / "table_scene_mug_stereo_textured.pcd").string();
-}
 
 // 0: the table scene, 1: the synthetic room.
 const PointCloud* Scene(int which) {

@@ -20,19 +20,10 @@
 #include "dsavoid/core/timer.h"
 #include "dsavoid/io/pcd_reader.h"
 #include "dsavoid/perception/pipeline.h"
+#include "shared_data_path.h"
 
 namespace dsavoid {
 namespace {
-
-std::string TableScenePath() {
-  const char* env = std::getenv("DSAVOID_DATA");
-  const std::filesystem::path data =
-      env != nullptr && *env != '\0'
-          ? std::filesystem::path(env)
-          : std::filesystem::path(__FILE__).parent_path() / ".." / ".." /
-                "shared" / "data";
-  return (data / "pcd" / "table_scene_mug_stereo_textured.pcd").string();
-}
 
 // Load + pipeline, as `dsavoid fit` runs them (outputs excluded).
 void BM_TableSceneLoadAndPipeline(benchmark::State& state) {

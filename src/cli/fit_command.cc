@@ -233,13 +233,6 @@ Json ReportJson(const std::string& input, const std::string& config_path,
   report["points_in"] = cloud.stats.points_declared;
   report["points_valid"] = cloud.stats.points_valid;
   report["plane"] = r.plane ? PlaneJson(*r.plane) : Json(nullptr);
-  Json other_planes = Json::array();
-  for (const PerceivedPlane& plane : r.other_planes) {
-    other_planes.push_back(PlaneJson(plane));
-  }
-  report["other_planes"] = other_planes;
-  report["segmentation"] = ToString(r.path);
-  report["block_size"] = r.block_size;
   Json objects = Json::array();
   for (const PerceivedObject& object : r.objects) {
     objects.push_back(ObjectJson(object));
@@ -266,6 +259,13 @@ Json ReportJson(const std::string& input, const std::string& config_path,
       {"small_clusters", r.clustering.small_clusters},
       {"large_clusters", r.clustering.large_clusters},
       {"extra_clusters", r.clustering.extra_clusters}};
+  Json other_planes = Json::array();
+  for (const PerceivedPlane& plane : r.other_planes) {
+    other_planes.push_back(PlaneJson(plane));
+  }
+  report["other_planes"] = other_planes;
+  report["segmentation"] = ToString(r.path);
+  report["block_size"] = r.block_size;
   return report;
 }
 

@@ -17,6 +17,7 @@
 #include "dsavoid/core/timer.h"
 #include "dsavoid/perception/convex_hull.h"
 #include "dsavoid/perception/envelope_fit.h"
+#include "perception/plane_footprint.h"
 
 namespace dsavoid {
 namespace {
@@ -334,40 +335,11 @@ SupportingPlane MakePlane(const Grid& grid, const std::vector<int>& cells,
   SupportingPlane plane;
   plane.normal_C = normal;
   plane.offset = -normal.dot(centroid);
-  const Eigen::Vector3d seed = std::abs(normal.x()) < 0.9
-                                   ? Eigen::Vector3d::UnitX()
-                                   : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d e1 = (seed - seed.dot(normal) * normal).normalized();
-  const Eigen::Vector3d e2 = normal.cross(e1);
-  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
-  double sum_h2 = 0.0;
-  for (int k : cells) {
-    const Eigen::Vector3d d = grid.p[k] - centroid;
-    const Eigen::Vector2d q(d.dot(e1), d.dot(e2));
-    covariance += q * q.transpose();
-    const double h = d.dot(normal);
-    sum_h2 += h * h;
-  }
-  plane.rms_distance = std::sqrt(sum_h2 / static_cast<double>(cells.size()));
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(covariance);
-  const Eigen::Vector2d major = solver.eigenvectors().col(1);
-  const Eigen::Vector3d u = (major.x() * e1 + major.y() * e2).normalized();
-  const Eigen::Vector3d v = normal.cross(u);
-  plane.R_CP.col(0) = u;
-  plane.R_CP.col(1) = v;
-  plane.R_CP.col(2) = normal;
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(HUGE_VAL);
-  Eigen::Vector2d hi = Eigen::Vector2d::Constant(-HUGE_VAL);
-  for (int k : cells) {
-    const Eigen::Vector3d d = grid.p[k] - centroid;
-    const Eigen::Vector2d q(d.dot(u), d.dot(v));
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
-  }
-  const Eigen::Vector2d mid = 0.5 * (lo + hi);
-  plane.half_extents = 0.5 * (hi - lo);
-  plane.origin_C = centroid + mid.x() * u + mid.y() * v;
-  plane.num_inliers = static_cast<int>(cells.size());
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double),
+                "grid points are packed columns");
+  const Eigen::Map<const Eigen::Matrix3Xd> points(grid.p.data()->data(), 3,
+                                                  grid.size());
+  internal::SetPlaneFootprint(points, cells, centroid, &plane);
   return plane;
 }
 
@@ -787,11 +759,7 @@ Segmented Segment(const PointCloud& cloud, const PerceptionConfig& config) {
 
 Eigen::Matrix3Xd Gather(const Eigen::Matrix3Xd& points,
                         const std::vector<int>& indices) {
-  Eigen::Matrix3Xd out(3, static_cast<Eigen::Index>(indices.size()));
-  for (std::size_t k = 0; k < indices.size(); ++k) {
-    out.col(static_cast<Eigen::Index>(k)) = points.col(indices[k]);
-  }
-  return out;
+  return points(Eigen::all, indices);
 }
 
 // The points FitEnvelope is given for a cluster: all of them up to

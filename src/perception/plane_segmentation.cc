@@ -18,6 +18,7 @@
 #include "dsavoid/core/timer.h"
 #include "dsavoid/io/yaml_field.h"
 #include "perception/pcl_util.h"
+#include "perception/plane_footprint.h"
 
 namespace dsavoid {
 namespace {
@@ -143,41 +144,9 @@ std::optional<SupportingPlane> TryPlane(
   SupportingPlane plane;
   plane.normal_C = normal;
   plane.offset = offset;
-  const Eigen::Vector3d seed = std::abs(normal.x()) < 0.9
-                                   ? Eigen::Vector3d::UnitX()
-                                   : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d e1 = (seed - seed.dot(normal) * normal).normalized();
-  const Eigen::Vector3d e2 = normal.cross(e1);
-  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
-  double sum_h2 = 0.0;
-  for (int i : *inliers) {
-    const Eigen::Vector3d d = points_C.col(i) - centroid;
-    const Eigen::Vector2d q(d.dot(e1), d.dot(e2));
-    covariance += q * q.transpose();
-    const double h = plane.Height(points_C.col(i));
-    sum_h2 += h * h;
-  }
-  plane.rms_distance = std::sqrt(sum_h2 / static_cast<double>(inliers->size()));
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(covariance);
-  const Eigen::Vector2d major = solver.eigenvectors().col(1);
-  const Eigen::Vector3d u = (major.x() * e1 + major.y() * e2).normalized();
-  const Eigen::Vector3d v = normal.cross(u);
-  plane.R_CP.col(0) = u;
-  plane.R_CP.col(1) = v;
-  plane.R_CP.col(2) = normal;
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(HUGE_VAL);
-  Eigen::Vector2d hi = Eigen::Vector2d::Constant(-HUGE_VAL);
-  for (int i : *inliers) {
-    const Eigen::Vector3d d = points_C.col(i) - centroid;
-    const Eigen::Vector2d q(d.dot(u), d.dot(v));
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
-  }
-  const Eigen::Vector2d mid = 0.5 * (lo + hi);
-  plane.half_extents = 0.5 * (hi - lo);
-  // The centroid lies on the refined plane, so the origin does too.
-  plane.origin_C = centroid + mid.x() * u + mid.y() * v;
-  plane.num_inliers = static_cast<int>(inliers->size());
+  internal::SetPlaneFootprint(points_C, *inliers, centroid, &plane);
+  const Eigen::Vector3d u = plane.R_CP.col(0);
+  const Eigen::Vector3d v = plane.R_CP.col(1);
 
   // Support test over every point that is not an inlier.
   const Eigen::Vector2d reach =
@@ -353,6 +322,52 @@ PlaneSegmentationResult SegmentSupportingPlane(
     candidates = std::move(rest);
   }
 }
+
+namespace internal {
+
+void SetPlaneFootprint(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                       const std::vector<int>& inliers,
+                       const Eigen::Vector3d& centroid_C,
+                       SupportingPlane* plane) {
+  const Eigen::Vector3d& normal = plane->normal_C;
+  const Eigen::Vector3d seed = std::abs(normal.x()) < 0.9
+                                   ? Eigen::Vector3d::UnitX()
+                                   : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d e1 = (seed - seed.dot(normal) * normal).normalized();
+  const Eigen::Vector3d e2 = normal.cross(e1);
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
+  double sum_h2 = 0.0;
+  for (int i : inliers) {
+    const Eigen::Vector3d d = points_C.col(i) - centroid_C;
+    const Eigen::Vector2d q(d.dot(e1), d.dot(e2));
+    covariance += q * q.transpose();
+    const double h = plane->Height(points_C.col(i));
+    sum_h2 += h * h;
+  }
+  plane->rms_distance = std::sqrt(sum_h2 / static_cast<double>(inliers.size()));
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(covariance);
+  const Eigen::Vector2d major = solver.eigenvectors().col(1);
+  const Eigen::Vector3d u = (major.x() * e1 + major.y() * e2).normalized();
+  const Eigen::Vector3d v = normal.cross(u);
+  plane->R_CP.col(0) = u;
+  plane->R_CP.col(1) = v;
+  plane->R_CP.col(2) = normal;
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(HUGE_VAL);
+  Eigen::Vector2d hi = Eigen::Vector2d::Constant(-HUGE_VAL);
+  for (int i : inliers) {
+    const Eigen::Vector3d d = points_C.col(i) - centroid_C;
+    const Eigen::Vector2d q(d.dot(u), d.dot(v));
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const Eigen::Vector2d mid = 0.5 * (lo + hi);
+  plane->half_extents = 0.5 * (hi - lo);
+  // The centroid_C lies on the refined plane, so the origin does too.
+  plane->origin_C = centroid_C + mid.x() * u + mid.y() * v;
+  plane->num_inliers = static_cast<int>(inliers.size());
+}
+
+}  // namespace internal
 
 Obstacle<Eigen::Dynamic> PlaneEnvelope::ToObstacle(
     const std::string& name) const {

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../perception/synthetic_room.h"
 #include "../perception/synthetic_scene.h"
 #include "cli_test_util.h"
 #include "dsavoid/io/obstacle_yaml.h"
@@ -429,6 +430,34 @@ TEST(FitCommandTest, BatchRejectsCollidingNamesAndEmptyFolders) {
       RunDsavoid(dir, "fit --cloud x --summary /dev/stdout");
   EXPECT_EQ(summary.exit_code, 0) << summary.err;
   EXPECT_EQ(Json::parse(summary.out)["succeeded"], 1);
+}
+
+// An organized PCD (a depth image of a room) takes the grid path: the
+// floor as the table, the table top and both walls as thin slabs, the three
+// boxes as objects.
+TEST(FitCommandTest, OrganizedRoomGivesItsWallsAsSlabs) {
+  TempDir dir;
+  WritePcd(testing_room::MakeRoom(7).cloud, dir.File("room.pcd"));
+  const RunResult r = RunDsavoid(
+      dir, "fit --cloud room.pcd --out obstacles.yaml --report report.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json report = ReadJson(dir.File("report.json"));
+  EXPECT_EQ(report["segmentation"], "organized");
+  EXPECT_GE(report["block_size"].get<int>(), 1);
+  ASSERT_TRUE(report["plane"].is_object());
+  ASSERT_EQ(report["other_planes"].size(), 3u);
+  for (const Json& plane : report["other_planes"]) {
+    EXPECT_LT(plane["axes"][2].get<double>(), 0.06);  // half thickness
+    EXPECT_EQ(plane["coverage"], 1.0);
+  }
+  EXPECT_EQ(report["objects"].size(), 3u);
+  const std::vector<Obstacle<Eigen::Dynamic>> obstacles =
+      LoadObstacles(dir.File("obstacles.yaml"), 3);
+  ASSERT_EQ(obstacles.size(), 7u);
+  EXPECT_EQ(obstacles[0].name(), "table");
+  EXPECT_EQ(obstacles[1].name(), "plane1");
+  EXPECT_EQ(obstacles[3].name(), "plane3");
+  EXPECT_EQ(obstacles[4].name(), "object0");
 }
 
 }  // namespace
