@@ -218,11 +218,12 @@ TEST(OrganizedSegmentationTest, WithoutPlanesEverythingIsAnObject) {
 
 TEST(OrganizedSegmentationTest, UnorganizedCloudsKeepTheOldPath) {
   testing_room::Room room = testing_room::MakeRoom(5);
-  PointCloud cloud = room.cloud;
-  cloud.organized = false;
+  // Every 10th point, unorganized (the voxel path is slow on all of them).
+  PointCloud cloud;
+  cloud.points =
+      room.cloud.points(Eigen::all, Eigen::seq(0, room.cloud.size() - 1, 10));
   cloud.height = 1;
   cloud.width = cloud.size();
-  cloud.pixels.resize(2, 0);
   const PerceptionResult r = RunPerception(cloud, {});
   EXPECT_EQ(r.path, SegmentationPath::kUnorganized);
   EXPECT_TRUE(r.other_planes.empty());
