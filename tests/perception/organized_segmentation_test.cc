@@ -233,6 +233,20 @@ TEST(OrganizedSegmentationTest, UnorganizedCloudsKeepTheOldPath) {
             SegmentationPath::kUnorganized);
 }
 
+// A frame with every pixel missing: no plane, no object, no failure.
+TEST(OrganizedSegmentationTest, AnEmptyFrameGivesNothing) {
+  PointCloud empty = testing_room::MakeRoom(5).cloud;
+  empty.points.resize(3, 0);
+  empty.pixels.resize(2, 0);
+  const PerceptionResult r = RunPerception(empty, {});
+  EXPECT_EQ(r.status, PerceptionStatus::kOk);
+  EXPECT_EQ(r.path, SegmentationPath::kOrganized);
+  EXPECT_FALSE(r.plane.has_value());
+  EXPECT_TRUE(r.other_planes.empty());
+  EXPECT_TRUE(r.objects.empty());
+  EXPECT_EQ(r.filtered_points_C.cols(), 0);
+}
+
 TEST(OrganizedSegmentationTest, RejectsCloudsThatAreNotAGrid) {
   testing_room::Room room = testing_room::MakeRoom(5, 1.0, 0.5);
   PointCloud flat = room.cloud;
