@@ -384,6 +384,13 @@ Json ReportJson(const std::string& input, const std::string& config_path,
       {"small_enclosed", r.counts.small_enclosed},
       {"small_noise", r.counts.small_noise}};
   report["small_clusters"] = SmallClustersJson(r);
+  Json other_planes = Json::array();
+  for (const PerceivedPlane& plane : r.other_planes) {
+    other_planes.push_back(PlaneJson(plane));
+  }
+  report["other_planes"] = other_planes;
+  report["segmentation"] = ToString(r.path);
+  report["block_size"] = r.block_size;
   return report;
 }
 
@@ -398,6 +405,10 @@ std::vector<Mesh> EnvelopeMeshes(const PerceptionResult& result,
   colours->clear();
   if (result.plane) {
     meshes.push_back(SurfaceMesh(result.plane->envelope.ToObstacle("table")));
+    colours->push_back(plot::kTableColour);
+  }
+  for (const PerceivedPlane& plane : result.other_planes) {
+    meshes.push_back(SurfaceMesh(plane.envelope.ToObstacle("plane")));
     colours->push_back(plot::kTableColour);
   }
   for (const PerceivedObject& object : result.objects) {
