@@ -555,10 +555,10 @@ Outcome ProcessInput(const std::string& input, const OutputSet& outputs,
     with_library = RunPerceptionWithLibrary(cloud, config, library->library,
                                             *library->recognizer);
   }
-  const PerceptionResult result =
-      single         ? std::move(single->result)
-      : with_library ? std::move(with_library->perception)
-                     : RunPerception(cloud, config);
+  const PerceptionResult result = single ? std::move(single->result)
+                                  : with_library
+                                      ? std::move(with_library->perception)
+                                      : RunPerception(cloud, config);
   if (result.status != PerceptionStatus::kOk) {
     throw std::runtime_error(input + ": " + result.message);
   }

@@ -1,7 +1,5 @@
 #include "dsavoid/io/npy.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -15,6 +13,7 @@
 #include <vector>
 
 #include "dsavoid/io/input_error.h"
+#include "dsavoid/io/text_file.h"
 #include "io/field_table.h"
 
 namespace dsavoid {
@@ -240,24 +239,13 @@ constexpr size_t kMaxHead = kPreambleSize + 0xffff;
 Eigen::MatrixXd ReadPointsNpy(const std::string& path, int dimension) {
   // The data go straight from the file into the matrix (one read, no
   // copy): C order (N, d) is the column-major memory of d x N.
-  struct stat info;
-  if (::stat(path.c_str(), &info) != 0) {
-    throw InputError(path, kWholeFile,
-                     std::string("cannot read: ") + std::strerror(errno));
-  }
-  if (S_ISDIR(info.st_mode)) {
-    throw InputError(path, kWholeFile, "cannot read: is a directory");
-  }
-  if (!S_ISREG(info.st_mode)) {
-    throw InputError(path, kWholeFile, "cannot read: not a regular file");
-  }
+  const size_t file_size = static_cast<size_t>(RegularFileSize(path));
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(
       std::fopen(path.c_str(), "rb"), &std::fclose);
   if (file == nullptr) {
     throw InputError(path, kWholeFile,
                      std::string("cannot read: ") + std::strerror(errno));
   }
-  const size_t file_size = static_cast<size_t>(info.st_size);
   std::string head(std::min(file_size, kMaxHead), '\0');
   head.resize(std::fread(head.data(), 1, head.size(), file.get()));
   const Layout layout = CheckLayout(head, file_size, path, dimension);

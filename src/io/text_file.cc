@@ -18,7 +18,7 @@ constexpr off_t kMaxTextFileBytes = off_t{256} << 20;
 
 }  // namespace
 
-std::string ReadTextFile(const std::string& path) {
+std::uint64_t RegularFileSize(const std::string& path) {
   struct stat info;
   if (::stat(path.c_str(), &info) != 0) {
     throw InputError(path, kWholeFile,
@@ -30,7 +30,12 @@ std::string ReadTextFile(const std::string& path) {
   if (!S_ISREG(info.st_mode)) {
     throw InputError(path, kWholeFile, "cannot read: not a regular file");
   }
-  if (info.st_size > kMaxTextFileBytes) {
+  return static_cast<std::uint64_t>(info.st_size);
+}
+
+std::string ReadTextFile(const std::string& path) {
+  const off_t size = static_cast<off_t>(RegularFileSize(path));
+  if (size > kMaxTextFileBytes) {
     throw InputError(path, kWholeFile,
                      "cannot read: larger than " +
                          std::to_string(kMaxTextFileBytes >> 20) + " MiB");
@@ -41,10 +46,10 @@ std::string ReadTextFile(const std::string& path) {
                      std::string("cannot read: ") + std::strerror(errno));
   }
   // One read of the size stat gave, then whatever the file grew by since.
-  std::string text(static_cast<size_t>(info.st_size), '\0');
+  std::string text(static_cast<size_t>(size), '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
   text.resize(static_cast<size_t>(in.gcount()));
-  if (!in.bad() && in.gcount() == info.st_size) {
+  if (!in.bad() && in.gcount() == size) {
     std::ostringstream rest;
     rest << in.rdbuf();
     text += rest.str();

@@ -18,6 +18,7 @@
 #include "dsavoid/perception/convex_hull.h"
 #include "dsavoid/perception/envelope_fit.h"
 #include "perception/plane_footprint.h"
+#include "perception/small_clusters.h"
 
 namespace dsavoid {
 namespace {
@@ -670,6 +671,7 @@ Segmented Segment(const PointCloud& cloud, const PerceptionConfig& config) {
     if (size < cc.min_points) {
       ++objects.small_clusters;
       objects.small_points += size;
+      objects.small_components.push_back(component);
       continue;
     }
     if (size > cc.max_points) {
@@ -916,8 +918,12 @@ PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
   for (const std::exception_ptr& error : errors) {
     if (error) std::rethrow_exception(error);
   }
+  // Small components: reported, and enclosed unless noise (as on the
+  // unorganized path).
+  AppendSmallClusters(points, seg.objects.small_components, config, &result);
   result.timing.fit_ms = fit_timer.ElapsedMs();
   seg.objects.clusters.clear();
+  seg.objects.small_components.clear();
   result.clustering = std::move(seg.objects);
   result.timing.segment_ms = result.timing.plane_ms + result.timing.cluster_ms;
   result.timing.total_ms = timer.ElapsedMs();

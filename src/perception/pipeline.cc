@@ -12,6 +12,7 @@
 #include "dsavoid/perception/envelope_fit.h"
 #include "dsavoid/perception/organized_segmentation.h"
 #include "perception/pcl_util.h"
+#include "perception/small_clusters.h"
 
 namespace dsavoid {
 namespace {
@@ -112,6 +113,39 @@ void AssignObjectIds(const std::vector<int>& ids, PerceptionResult* result) {
   }
 }
 
+void AppendSmallClusters(const Eigen::Matrix3Xd& points,
+                         const std::vector<std::vector<int>>& components,
+                         const PerceptionConfig& config,
+                         PerceptionResult* result) {
+  const ClusteringConfig& cc = config.clustering;
+  const EnvelopeOptions& envelope_options = config.fit.envelope;
+  for (const std::vector<int>& indices : components) {
+    SmallCluster small;
+    small.points_C = Gather(points, indices);
+    small.num_points = static_cast<int>(indices.size());
+    const PrincipalAxes pa = ComputePrincipalAxes(small.points_C);
+    small.center_C = pa.box_center_C;
+    small.extent = 2.0 * pa.box_half_extents;
+    small.noise = small.num_points < cc.noise_points &&
+                  small.extent.maxCoeff() < cc.noise_extent;
+    if (small.noise) {
+      ++result->counts.small_noise;
+    } else if (cc.enclose_small) {
+      small.envelope =
+          EnclosingEllipsoid(small.points_C, envelope_options.noise_margin,
+                             std::max(envelope_options.noise_margin,
+                                      envelope_options.min_thickness));
+      Obstacle<Eigen::Dynamic> obstacle =
+          ConvertObstacle<Eigen::Dynamic>(small.envelope->MakeObstacle());
+      obstacle.set_name("small" +
+                        std::to_string(result->small_clusters.size()));
+      small.obstacle = std::move(obstacle);
+      ++result->counts.small_enclosed;
+    }
+    result->small_clusters.push_back(std::move(small));
+  }
+}
+
 PerceptionResult RunPerception(const PointCloud& cloud,
                                const PerceptionConfig& config) {
   const Timer timer;
@@ -200,34 +234,14 @@ PerceptionResult RunPerception(const PointCloud& cloud,
     result.counts.object_outliers += result.objects.back().outliers.count;
   }
   // Small clusters: reported, and enclosed unless noise.
-  const ClusteringConfig& cc = config.clustering;
+  std::vector<std::vector<int>> small_indices;
+  small_indices.reserve(clusters.small_components.size());
   for (const std::vector<int>& component : clusters.small_components) {
-    std::vector<int> indices;
+    std::vector<int>& indices = small_indices.emplace_back();
     indices.reserve(component.size());
     for (int j : component) indices.push_back(segmented.object_indices[j]);
-    SmallCluster small;
-    small.points_C = Gather(points, indices);
-    small.num_points = static_cast<int>(indices.size());
-    const PrincipalAxes pa = ComputePrincipalAxes(small.points_C);
-    small.center_C = pa.box_center_C;
-    small.extent = 2.0 * pa.box_half_extents;
-    small.noise = small.num_points < cc.noise_points &&
-                  small.extent.maxCoeff() < cc.noise_extent;
-    if (small.noise) {
-      ++result.counts.small_noise;
-    } else if (cc.enclose_small) {
-      small.envelope =
-          EnclosingEllipsoid(small.points_C, envelope_options.noise_margin,
-                             std::max(envelope_options.noise_margin,
-                                      envelope_options.min_thickness));
-      Obstacle<Eigen::Dynamic> obstacle =
-          ConvertObstacle<Eigen::Dynamic>(small.envelope->MakeObstacle());
-      obstacle.set_name("small" + std::to_string(result.small_clusters.size()));
-      small.obstacle = std::move(obstacle);
-      ++result.counts.small_enclosed;
-    }
-    result.small_clusters.push_back(std::move(small));
   }
+  AppendSmallClusters(points, small_indices, config, &result);
   result.timing.fit_ms = fit_timer.ElapsedMs();
   clusters.clusters.clear();
   clusters.small_components.clear();
