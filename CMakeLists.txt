@@ -68,7 +68,7 @@ if(DSAVOID_BUILD_PYTHON AND TARGET dsavoid_sim AND TARGET dsavoid_perception)
   set_target_properties(dsavoid_python PROPERTIES OUTPUT_NAME dsavoid
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
   target_include_directories(dsavoid_python PRIVATE ${CMAKE_SOURCE_DIR}/src)
-  target_link_libraries(dsavoid_python PRIVATE dsavoid_perception dsavoid_sim
+  target_link_libraries(dsavoid_python PRIVATE dsavoid_library dsavoid_perception dsavoid_sim
                         dsavoid_io dsavoid_core)
 endif()
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -20,14 +21,17 @@
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
 #include "dsavoid/io/input_error.h"
-#include "dsavoid/io/point_cloud.h"
 #include "dsavoid/io/obstacle_yaml.h"
+#include "dsavoid/io/point_cloud.h"
 #include "dsavoid/io/scene.h"
 #include "dsavoid/io/yaml_field.h"
+#include "dsavoid/library/library_perception.h"
+#include "dsavoid/library/object_library.h"
 #include "dsavoid/perception/envelope_fit.h"
 #include "dsavoid/perception/perception_config.h"
 #include "dsavoid/perception/pipeline.h"
 #include "dsavoid/perception/plane_segmentation.h"
+#include "dsavoid/perception/recognition.h"
 #include "dsavoid/sim/batch_field.h"
 #include "dsavoid/sim/dynamics.h"
 #include "dsavoid/sim/scene_simulation.h"
@@ -235,9 +239,8 @@ py::dict Fit(const py::handle& cloud_object,
     py::dict object;
     object["id"] = o.id;
     const EnvelopeResult& e = o.envelope;
-    object["envelope"] = o.obstacle
-                             ? py::object(py::str(ToString(e.type)))
-                             : py::object(py::none());
+    object["envelope"] = o.obstacle ? py::object(py::str(ToString(e.type)))
+                                    : py::object(py::none());
     object["coverage"] = e.coverage;
     object["volume"] = e.volume;
     object["hull_volume"] = e.hull_volume;
@@ -306,6 +309,82 @@ Scene BuildScene(std::vector<DynamicObstacle> obstacles,
   scene.modulation.relevance_threshold = relevance_threshold;
   scene.obstacles = std::move(obstacles);
   return scene;
+}
+
+// An object library and its recognizer. The recognizer (PPF training,
+// about 0.5-2 s per entry) is built at the first recognize().
+struct PyLibrary {
+  ObjectLibrary library;
+  std::string folder;
+  std::once_flag built;
+  std::unique_ptr<Recognizer> recognizer;
+
+  const Recognizer& Get() {
+    std::call_once(built, [&] {
+      recognizer = std::make_unique<Recognizer>(MakeRecognitionModels(library));
+    });
+    return *recognizer;
+  }
+};
+
+py::dict EntryDict(const LibraryEntry& entry) {
+  py::dict d;
+  d["name"] = entry.name;
+  d["envelope"] = entry.envelope_O;
+  d["source"] = entry.source;
+  d["file"] = entry.file;
+  d["descriptor"] = ToString(entry.descriptor.from);
+  py::dict preferences;
+  const ObjectPreferences& p = entry.preferences;
+  preferences["safety_factor"] =
+      p.safety_factor ? py::cast(Eigen::VectorXd(*p.safety_factor))
+                      : py::object(py::none());
+  preferences["reactivity"] =
+      p.reactivity ? py::cast(*p.reactivity) : py::object(py::none());
+  preferences["tail_effect"] =
+      p.tail_effect ? py::cast(*p.tail_effect) : py::object(py::none());
+  d["preferences"] = preferences;
+  return d;
+}
+
+// Recognizer::Recognize on an (N, 3) cluster seen from `viewpoint`.
+py::dict Recognize(PyLibrary& self, const py::handle& points_object,
+                   const std::vector<double>& viewpoint) {
+  const Array points = Table(points_object, 3, "points");
+  const Eigen::Matrix3Xd cluster =
+      Eigen::Map<const Eigen::Matrix3Xd>(points.data(), 3, points.shape(0));
+  if (!cluster.allFinite()) {
+    throw py::value_error("points has non-finite coordinates");
+  }
+  const Eigen::VectorXd o = FiniteVector(viewpoint, "viewpoint");
+  if (o.size() != 3) throw py::value_error("viewpoint must have 3 entries");
+  RecognitionResult r;
+  {
+    py::gil_scoped_release release;
+    r = self.Get().Recognize(cluster, o);
+  }
+  py::dict d;
+  const bool recognised = r.status == RecognitionStatus::kRecognised;
+  d["status"] = ToString(r.status);
+  d["name"] = recognised
+                  ? py::object(py::str(self.library.entry(r.model_index).name))
+                  : py::object(py::none());
+  d["pose"] = recognised ? py::cast(Eigen::Matrix4d(r.pose_CO.matrix()))
+                         : py::object(py::none());
+  d["obstacle"] =
+      recognised
+          ? py::cast(self.library.entry(r.model_index)
+                         .PlacedObstacle(
+                             r.pose_CO, self.library.entry(r.model_index).name))
+          : py::object(py::none());
+  d["fitness"] = r.fitness;
+  d["inlier_fraction"] = r.inlier_fraction;
+  d["coverage"] = r.coverage;
+  d["rms"] = r.rms;
+  d["candidates"] = r.candidates;
+  d["time_ms"] = r.time_ms;
+  d["reason"] = r.reason;
+  return d;
 }
 
 }  // namespace
@@ -434,6 +513,53 @@ PYBIND11_MODULE(dsavoid, m) {
       "load_scene",
       [](const std::string& path) { return PyScene(LoadScene(path)); },
       py::arg("path"), "Reads a scene YAML file (the CLI's format).");
+  py::class_<PyLibrary>(
+      m, "Library",
+      "An object library (a folder of entries, docs/library.md) "
+      "and its recognizer")
+      .def_property_readonly(
+          "names",
+          [](const PyLibrary& self) {
+            std::vector<std::string> names;
+            for (const LibraryEntry& e : self.library.entries()) {
+              names.push_back(e.name);
+            }
+            return names;
+          })
+      .def_readonly("folder", &PyLibrary::folder)
+      .def("__len__", [](const PyLibrary& self) { return self.library.size(); })
+      .def(
+          "entry",
+          [](const PyLibrary& self, const std::string& name) {
+            const int k = self.library.Find(name);
+            if (k < 0) {
+              throw py::key_error("no library entry '" + name + "' in " +
+                                  self.folder);
+            }
+            return EntryDict(self.library.entry(k));
+          },
+          py::arg("name"),
+          "The entry `name` as a dict: name, envelope (Obstacle in the "
+          "object frame O), preferences, descriptor, source, file")
+      .def("recognize", &Recognize, py::arg("points"),
+           py::arg("viewpoint") = std::vector<double>{0.0, 0.0, 0.0},
+           "Recognise one segmented cluster ((N, 3) array, frame C) seen "
+           "from `viewpoint`: a dict with status, name (None unless "
+           "recognised), pose (4 x 4 T_CO), obstacle (the entry's envelope "
+           "placed at the pose, with its preferences), fitness, "
+           "inlier_fraction, coverage, rms, candidates, time_ms, reason. "
+           "The first call builds the recognizer. Releases the GIL.");
+  m.def(
+      "load_library",
+      [](const std::string& folder) {
+        auto library = std::make_unique<PyLibrary>();
+        library->library = ObjectLibrary::Load(folder);
+        library->folder = folder;
+        return library;
+      },
+      py::arg("folder"),
+      "Load an object library folder (every *.yaml entry, e.g. "
+      "configs/library)");
   m.def("fit", &Fit, py::arg("cloud"), py::arg("config") = py::none(),
         "Runs the perception pipeline on an (N, 3) cloud (metres): "
         "{'obstacles': [Obstacle], 'obstacles_yaml': str, 'report': dict}. "

@@ -153,3 +153,67 @@ def test_bad_files_and_values(tmp_path):
         dsavoid.fit(np.full((4, 3), np.nan))
     with pytest.raises(OSError, match="cannot read"):
         dsavoid.fit(np.zeros((4, 3)), config=str(tmp_path / "none.yaml"))
+
+
+LIBRARY = os.path.join(SOURCE, "configs", "library")
+
+
+def can_view(rng, center, n=1500, noise=0.001):
+    """The side of a soup can (r 3.4 cm, h 10.2 cm, axis along y) a camera
+    at the origin sees, with Gaussian noise."""
+    r, h = 0.034, 0.102
+    points = []
+    while len(points) < n:
+        if rng.uniform() < 0.7:
+            theta = rng.uniform(0.0, 2.0 * np.pi)
+            normal = np.array([np.cos(theta), 0.0, np.sin(theta)])
+            p = center + r * normal + [0.0, rng.uniform(-h / 2, h / 2), 0.0]
+        else:  # the top cap (towards -y, the camera's side)
+            rho, theta = r * np.sqrt(rng.uniform()), rng.uniform(0, 2 * np.pi)
+            normal = np.array([0.0, -1.0, 0.0])
+            p = center + [rho * np.cos(theta), -h / 2, rho * np.sin(theta)]
+        if normal @ (-p) > 0:
+            points.append(p + rng.normal(0.0, noise, 3))
+    return np.array(points)
+
+
+def test_library_entries():
+    library = dsavoid.load_library(LIBRARY)
+    assert {"drawer", "mug", "box", "table", "can"} <= set(library.names)
+    assert len(library) == len(library.names)
+    mug = library.entry("mug")
+    assert mug["descriptor"] == "envelope"
+    assert mug["preferences"]["reactivity"] is None
+    box = library.entry("box")
+    np.testing.assert_allclose(box["preferences"]["safety_factor"],
+                               [2.5, 1.5, 1.2])
+    with pytest.raises(KeyError, match="no library entry 'lamp'"):
+        library.entry("lamp")
+
+
+def test_library_recognizes_a_can_and_places_its_envelope():
+    library = dsavoid.load_library(LIBRARY)
+    center = np.array([0.02, 0.1, 0.6])
+    cloud = can_view(np.random.default_rng(5), center)
+    result = library.recognize(cloud)
+    assert result["status"] == "recognised", result["reason"]
+    assert result["name"] == "can"
+    assert result["pose"].shape == (4, 4)
+    # The placed envelope contains the can's axis and most of its points.
+    scene = dsavoid.Scene([result["obstacle"]], target=[1.0, 0.0, 0.0])
+    gamma = scene.field(np.array([center]), gamma=True)[1]
+    assert gamma[0] < 1.0
+    inside = scene.field(cloud, gamma=True)[1] <= 1.0 + 1e-3
+    assert inside.mean() > 0.9
+
+
+def test_library_bad_input():
+    with pytest.raises((OSError, ValueError), match="nowhere"):
+        dsavoid.load_library("/nowhere")
+    library = dsavoid.load_library(LIBRARY)
+    with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
+        library.recognize(np.zeros((10, 2)))
+    with pytest.raises(ValueError, match="non-finite"):
+        library.recognize(np.full((10, 3), np.nan))
+    with pytest.raises(ValueError, match="viewpoint"):
+        library.recognize(np.zeros((10, 3)), viewpoint=[0.0, 0.0])
