@@ -199,12 +199,13 @@ def test_library_recognizes_a_can_and_places_its_envelope():
     assert result["status"] == "recognised", result["reason"]
     assert result["name"] == "can"
     assert result["pose"].shape == (4, 4)
-    # The placed envelope contains the can's axis and most of its points.
+    # The placed envelope contains the can's axis, and the view's points
+    # (on the surface, with 1 mm noise) lie on its boundary.
     scene = dsavoid.Scene([result["obstacle"]], target=[1.0, 0.0, 0.0])
     gamma = scene.field(np.array([center]), gamma=True)[1]
     assert gamma[0] < 1.0
-    inside = scene.field(cloud, gamma=True)[1] <= 1.0 + 1e-3
-    assert inside.mean() > 0.9
+    near = np.abs(scene.field(cloud, gamma=True)[1] - 1.0) < 0.1
+    assert near.mean() > 0.95
 
 
 def test_library_bad_input():
