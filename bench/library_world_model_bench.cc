@@ -51,14 +51,17 @@ std::vector<ObservedObject> Scene(int K, double t, unsigned seed,
 }
 
 // culling: 0 = off, 1 = sigma 1e-3, 2 = sigma 1e-2, both without the
-// pre-filter, 3 = sigma 1e-2 with the pre-filter (the default).
+// pre-filter, 3 = sigma 1e-2 with the pre-filter (exact weights), 4 = sigma
+// 1e-2 ignoring the irrelevant obstacles (footnote 7 literally: the
+// default).
 WorldModelOptions Options(int culling) {
   WorldModelOptions options;
   options.tracker.frames_to_confirm = 1;
   options.tracker.max_speed = 100.0;  // the far balls are placed at random
-  const double sigma[] = {0.0, 1e-3, 1e-2, 1e-2};
+  const double sigma[] = {0.0, 1e-3, 1e-2, 1e-2, 1e-2};
   options.modulation.relevance_threshold = sigma[culling];
-  options.modulation.prefilter = culling == 3;
+  options.modulation.prefilter = culling >= 3;
+  options.modulation.ignore_irrelevant = culling == 4;
   return options;
 }
 
@@ -87,7 +90,7 @@ void BM_ControlStep(benchmark::State& state) {
 // near: 5 balls near the robot (relevant), or 0 (every ball far).
 BENCHMARK(BM_ControlStep)
     ->ArgNames({"K", "culling", "near"})
-    ->ArgsProduct({{10, 500}, {0, 1, 2, 3}, {5, 0}});
+    ->ArgsProduct({{10, 500}, {0, 1, 2, 3, 4}, {5, 0}});
 
 // The Modulator alone (no quasi-static check, no buffer) on the same
 // balls, eta 1.3 and rho 1: what culling and the pre-filter change.
@@ -118,12 +121,12 @@ void BM_Modulate(benchmark::State& state) {
 }
 BENCHMARK(BM_Modulate)
     ->ArgNames({"K", "culling", "near"})
-    ->ArgsProduct({{10, 500}, {0, 2, 3}, {5, 0}});
+    ->ArgsProduct({{10, 500}, {0, 2, 3, 4}, {5, 0}});
 
 // One 30 Hz frame of K moving clusters through the tracker.
 void BM_TrackerUpdate(benchmark::State& state) {
   const int K = static_cast<int>(state.range(0));
-  Tracker tracker(Options(3).tracker);
+  Tracker tracker(Options(4).tracker);
   std::vector<std::vector<ObservedObject>> frames;
   for (int f = 0; f < 32; ++f) frames.push_back(Scene(K, f / 30.0, 3));
   int frame = 0;
@@ -134,7 +137,7 @@ void BM_TrackerUpdate(benchmark::State& state) {
     ++frame;
     if (frame % 32 == 0) {  // the scene jumps back: restart the tracker
       state.PauseTiming();
-      tracker = Tracker(Options(3).tracker);
+      tracker = Tracker(Options(4).tracker);
       frame = 0;
       state.ResumeTiming();
     }
@@ -147,7 +150,7 @@ void BM_WorldModelUpdate(benchmark::State& state) {
   const int K = static_cast<int>(state.range(0));
   std::vector<std::vector<ObservedObject>> frames;
   for (int f = 0; f < 32; ++f) frames.push_back(Scene(K, f / 30.0, 3));
-  auto model = std::make_unique<WorldModel>(Options(3));
+  auto model = std::make_unique<WorldModel>(Options(4));
   int frame = 0;
   for (auto _ : state) {
     const WorldUpdate update = model->Update(frames[frame % 32], frame / 30.0);
@@ -155,7 +158,7 @@ void BM_WorldModelUpdate(benchmark::State& state) {
     ++frame;
     if (frame % 32 == 0) {
       state.PauseTiming();
-      model = std::make_unique<WorldModel>(Options(3));
+      model = std::make_unique<WorldModel>(Options(4));
       frame = 0;
       state.ResumeTiming();
     }
@@ -201,7 +204,7 @@ void BM_ObjectPipelineFrame(benchmark::State& state) {
   const bool cache = state.range(1) != 0;
   const std::vector<std::vector<Cluster>> frames = ClusterFrames(K, 16);
   ObjectPipelineOptions options;
-  options.world = Options(3);
+  options.world = Options(4);
   if (!cache) {
     options.coverage_tolerance = 0.0;
     options.extent_tolerance = 0.0;

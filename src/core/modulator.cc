@@ -20,6 +20,12 @@ bool ModulationOptions::IsValid(std::string* why) const {
     }
     return false;
   }
+  if (ignore_irrelevant && !(relevance_threshold > 0.0)) {
+    if (why != nullptr) {
+      *why = "ignore_irrelevant needs relevance_threshold > 0";
+    }
+    return false;
+  }
   return true;
 }
 
@@ -27,6 +33,10 @@ namespace {
 
 // Relative margin of the pre-filter over rounding (Gamma, |x - c|^2, pow).
 constexpr double kPrefilterMargin = 1e-6;
+
+// Ignoring: obstacles within this many cull radii of the anchor stay
+// candidates; the others give the anchor ball its radius (>= 0.5 r_cull).
+constexpr double kCandidateBand = 1.5;
 
 // 1 / Gamma^(1/rho) for Gamma = 1 + gap in [1, kGammaMax]; in log form for
 // rho != 1, so that no rho overflows.
@@ -60,6 +70,12 @@ Modulator<D>::Modulator(std::vector<Obstacle<D>> obstacles,
   prefilter_.assign(K, Prefilter{});
   distance_sq_.assign(K, 0.0);
   far_.assign(K, 0);
+  candidate_.assign(K, 0);
+  evaluated_.assign(K, 0);
+  relevant_.assign(K, 0);
+  relevant_gap_.assign(K, 0.0);
+  relevant_inverse_gap_.assign(K, 0.0);
+  anchor_ = Vector::Zero(dimension_);
 }
 
 template <int D>
@@ -77,7 +93,14 @@ bool Modulator<D>::prefiltered(int k) const {
 template <int D>
 Obstacle<D>& Modulator<D>::mutable_obstacle(int k) {
   DSAVOID_THROW_UNLESS(k >= 0 && k < num_obstacles(), k, num_obstacles());
+  anchor_valid_ = false;  // the candidate list may no longer hold
   return obstacles_[k];
+}
+
+template <int D>
+int Modulator<D>::relevant(int j) const {
+  DSAVOID_THROW_UNLESS(j >= 0 && j < num_relevant_, j, num_relevant_);
+  return relevant_[j];
 }
 
 template <int D>
@@ -143,13 +166,15 @@ double Modulator<D>::Prepare(const Vector& x_W, int* closest) const {
 }
 
 template <int D>
-const typename Modulator<D>::Prefilter& Modulator<D>::PrefilterOf(int k) const {
+const typename Modulator<D>::Prefilter& Modulator<D>::PrefilterOf(
+    int k, double rho) const {
   const Obstacle<D>& obstacle = obstacles_[k];
   Prefilter& p = prefilter_[k];
-  if (p.revision == obstacle.revision()) return p;
+  if (rho <= 0.0) rho = obstacle.reactivity();
+  if (p.revision == obstacle.revision() && p.rho == rho) return p;
   p.revision = obstacle.revision();
+  p.rho = rho;
   const double eta_max = obstacle.safety_factor().maxCoeff();
-  const double rho = obstacle.reactivity();
   p.cull_distance_sq = std::numeric_limits<double>::infinity();
   p.inv_radius_sq = 0.0;
   p.half_degree = 1.0;
@@ -254,7 +279,134 @@ double Modulator<D>::PrepareFiltered(const Vector& x_W, int* closest,
 }
 
 template <int D>
-bool Modulator<D>::HandleSpecial(const Vector& f_W, Modulated<D>* out) const {
+void Modulator<D>::Rebuild(const Vector& x_W) const {
+  ++num_rebuilds_;
+  anchor_ = x_W;
+  num_candidates_ = 0;
+  double min_slack = std::numeric_limits<double>::infinity();
+  const int K = num_obstacles();
+  // The common exponent rho* = max(1, max_k rho_k) of the relevance test
+  // (see the class comment: it bounds the velocity step).
+  common_rho_ = 1.0;
+  for (int k = 0; k < K; ++k) {
+    common_rho_ = std::max(common_rho_, obstacles_[k].reactivity());
+  }
+  for (int k = 0; k < K; ++k) {
+    const Prefilter& p = PrefilterOf(k, common_rho_);
+    far_[k] = 0;
+    if (!(p.cull_distance_sq < std::numeric_limits<double>::infinity())) {
+      candidate_[num_candidates_++] = k;  // no radial bound: always a candidate
+      continue;
+    }
+    const double d2 = (x_W - obstacles_[k].center()).squaredNorm();
+    if (!(d2 > kCandidateBand * kCandidateBand * p.cull_distance_sq)) {
+      candidate_[num_candidates_++] = k;
+      continue;
+    }
+    far_[k] = 1;
+    const double distance = std::sqrt(d2);
+    distance_sq_[k] = distance;  // here: the distance itself
+    min_slack = std::min(min_slack, distance - std::sqrt(p.cull_distance_sq));
+  }
+  // Inside the ball |x - a| < radius, every non-candidate k is farther than
+  // |a - c_k| - radius >= r_cull,k from x: Gamma_k >= its bound there.
+  const double radius = min_slack * (1.0 - kPrefilterMargin);
+  anchor_radius_sq_ = radius * radius;
+  outside_lower_bound_ = std::numeric_limits<double>::infinity();
+  outside_closest_ = -1;
+  for (int k = 0; k < K; ++k) {
+    if (!far_[k]) continue;
+    const double nearest = distance_sq_[k] - radius;
+    const double bound = GammaLowerBound(k, nearest * nearest);
+    if (bound < outside_lower_bound_) {
+      outside_lower_bound_ = bound;
+      outside_closest_ = k;
+    }
+  }
+  anchor_valid_ = true;
+}
+
+template <int D>
+double Modulator<D>::PrepareIgnoring(const Vector& x_W, int* closest) const {
+  if (!anchor_valid_ || !((x_W - anchor_).squaredNorm() < anchor_radius_sq_)) {
+    Rebuild(x_W);
+  }
+  const double sigma = options_.relevance_threshold;
+  double gamma_min = outside_lower_bound_;
+  *closest = outside_closest_;
+  num_evaluated_ = 0;
+  num_relevant_ = 0;
+  for (int j = 0; j < num_candidates_; ++j) {
+    const int k = candidate_[j];
+    const Obstacle<D>& obstacle = obstacles_[k];
+    const Prefilter& p = prefilter_[k];
+    const double d2 = (x_W - obstacle.center()).squaredNorm();
+    if (d2 >= p.cull_distance_sq) {
+      // Proved irrelevant, and Gamma >= 2 >= its bound: never the contact
+      // or interior case.
+      const double bound = GammaLowerBound(k, d2);
+      if (bound < gamma_min) {
+        gamma_min = bound;
+        *closest = k;
+      }
+      continue;
+    }
+    const double gamma = Evaluate(k, x_W);
+    evaluated_[num_evaluated_++] = k;
+    if (gamma < gamma_min || (gamma == gamma_min && k < *closest)) {
+      gamma_min = gamma;
+      *closest = k;
+    }
+    if (GammaPowerTerm(gm1_[k], common_rho_) > sigma) {
+      relevant_[num_relevant_++] = k;
+    }
+  }
+  return gamma_min;
+}
+
+template <int D>
+template <typename Apply>
+Modulated<D> Modulator<D>::RunIgnoring(const Vector& x_W, const Vector& f_W,
+                                       const Apply& apply) const {
+  Modulated<D> out;
+  out.velocity = f_W;
+  out.gamma_min = PrepareIgnoring(x_W, &out.closest);
+  if (HandleSpecial(f_W, &out, evaluated_.data(), num_evaluated_)) return out;
+  const int R = num_relevant_;
+  if (R == 0) return out;  // M = I, v_o = 0
+  for (int j = 0; j < R; ++j) relevant_gap_[j] = gm1_[relevant_[j]];
+  InverseGaps(relevant_gap_.data(), R, relevant_inverse_gap_.data());
+  Vector v_o = Vector::Zero(x_W.size());
+  for (int j = 0; j < R; ++j) {
+    const int k = relevant_[j];
+    // As in Run: an obstacle whose own Gamma^(-1/rho) <= sigma is culled
+    // (omega = 0, not in v_o), yet its gap weighs the others.
+    if (!(GammaPowerTerm(gm1_[k], obstacles_[k].reactivity()) >
+          options_.relevance_threshold)) {
+      omega_[k] = 0.0;
+      continue;
+    }
+    omega_[k] =
+        Weight(relevant_gap_.data(), relevant_inverse_gap_.data(), R, j);
+    v_o += omega_[k] * obstacles_[k].velocity();
+  }
+  Vector v = f_W - v_o;
+  const Vector f_rel = v;
+  for (int j = 0; j < R; ++j) {
+    const int k = relevant_[j];
+    if (omega_[k] == 0.0) continue;  // M_k = I exactly
+    double lambda_1 = 1.0;
+    double lambda_t = 1.0;
+    if (!Eigenvalues(k, f_rel, &lambda_1, &lambda_t)) continue;
+    apply(k, lambda_1, lambda_t, &v);
+  }
+  out.velocity = v + v_o;
+  return out;
+}
+
+template <int D>
+bool Modulator<D>::HandleSpecial(const Vector& f_W, Modulated<D>* out,
+                                 const int* evaluated, int count) const {
   if (out->gamma_min < 1.0 - kBoundaryTolerance) {
     out->status = PointStatus::kInside;
     if (options_.interior_policy == InteriorPolicy::kEscapeNormal) {
@@ -265,12 +417,17 @@ bool Modulator<D>::HandleSpecial(const Vector& f_W, Modulated<D>* out) const {
       return true;
     }
   }
+  const int n = evaluated != nullptr ? count : num_obstacles();
+  const auto index = [evaluated](int j) {
+    return evaluated != nullptr ? evaluated[j] : j;
+  };
   int touching = 0;
-  for (int k = 0; k < num_obstacles(); ++k) touching += gm1_[k] == 0.0;
+  for (int j = 0; j < n; ++j) touching += gm1_[index(j)] == 0.0;
   if (touching < 2) return false;
   if (out->status == PointStatus::kFree) out->status = PointStatus::kContact;
   out->velocity.setZero();
-  for (int k = 0; k < num_obstacles(); ++k) {
+  for (int j = 0; j < n; ++j) {
+    const int k = index(j);
     if (gm1_[k] == 0.0) out->velocity += obstacles_[k].velocity();
   }
   out->velocity /= touching;
@@ -306,6 +463,7 @@ Modulated<D> Modulator<D>::Run(const Vector& x_W, const Vector& f_W,
     return out;
   }
   const double sigma = options_.relevance_threshold;
+  if (options_.ignore_irrelevant) return RunIgnoring(x_W, f_W, apply);
   // The pre-filter runs whenever culling is on (see the class comment).
   const bool filtered = sigma > 0.0 && options_.prefilter;
   bool relevant = true;

@@ -67,6 +67,7 @@ WorldUpdate WorldModel::Update(const std::vector<ObservedObject>& observations,
     result.obstacles.push_back(published);
   }
   snapshot.ratios.assign(obstacles.size(), 0.0);
+  snapshot.checked.assign(obstacles.size(), 0);
   snapshot.modulator = Modulator<3>(std::move(obstacles), options_.modulation);
   buffer_.Publish(std::move(snapshot));
   return result;
@@ -83,7 +84,20 @@ ControlStep WorldModel::ModulatedVelocity(const Vec<3>& x_W, const Vec<3>& f_W,
   step.num_obstacles = modulator.num_obstacles();
   const double max_ratio = options_.quasi_static.max_ratio;
   const double min_speed = options_.quasi_static.min_robot_speed;
-  for (int k = 0; k < step.num_obstacles; ++k) {
+  // Ignoring (footnote 7): only the relevant obstacles are checked; the
+  // entries the previous step wrote are reset to 0 first, so the cost does
+  // not grow with the far obstacles.
+  const bool ignoring = modulator.options().ignore_irrelevant;
+  if (ignoring) {
+    for (int j = 0; j < snapshot.num_checked; ++j) {
+      snapshot.ratios[snapshot.checked[j]] = 0.0;
+    }
+    snapshot.num_checked = 0;
+  }
+  const int n = ignoring ? modulator.num_relevant() : step.num_obstacles;
+  for (int j = 0; j < n; ++j) {
+    const int k = ignoring ? modulator.relevant(j) : j;
+    if (ignoring) snapshot.checked[snapshot.num_checked++] = k;
     const double ratio = QuasiStaticRatio(x_W, step.modulated.velocity,
                                           modulator.obstacle(k).center(),
                                           snapshot.velocities_W[k], min_speed);

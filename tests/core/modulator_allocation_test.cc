@@ -45,6 +45,9 @@ TEST(ModulatorAllocationTest, ModulateAllocatesNothing) {
   culling.relevance_threshold = 0.3;  // the pre-filter culls far points
   CheckNoAllocation<3>(3, 10, culling);
   CheckNoAllocation<Eigen::Dynamic>(7, 3, culling);
+  culling.ignore_irrelevant = true;  // the candidate list and its rebuilds
+  CheckNoAllocation<3>(3, 10, culling);
+  CheckNoAllocation<Eigen::Dynamic>(7, 3, culling);
   ModulationOptions clamp;
   clamp.interior_policy = InteriorPolicy::kClamp;
   CheckNoAllocation<Eigen::Dynamic>(7, 3, clamp);

@@ -21,62 +21,6 @@
 namespace dsavoid {
 namespace {
 
-std::unique_ptr<Shape> RandomShape(std::mt19937* rng) {
-  std::uniform_real_distribution<double> axis(0.05, 0.6);
-  std::uniform_int_distribution<int> kind(0, 4);
-  switch (kind(*rng)) {
-    case 0:
-      return std::make_unique<Sphere>(3, axis(*rng));
-    case 1:
-      return std::make_unique<Superellipsoid>(
-          std::vector<double>{axis(*rng), axis(*rng), axis(*rng)},
-          std::vector<double>{1.0, 1.0, 1.0});
-    case 2: {
-      std::uniform_real_distribution<double> power(0.6, 4.0);
-      return std::make_unique<Superellipsoid>(
-          std::vector<double>{axis(*rng), axis(*rng), axis(*rng)},
-          std::vector<double>{power(*rng), power(*rng), power(*rng)},
-          std::vector<double>{axis(*rng), axis(*rng), axis(*rng)},
-          std::vector<double>{power(*rng), power(*rng), power(*rng)});
-    }
-    case 3: {
-      std::uniform_real_distribution<double> eps(0.1, 1.9);
-      return std::make_unique<Superquadric>(
-          Eigen::Vector3d(axis(*rng), axis(*rng), axis(*rng)), eps(*rng),
-          eps(*rng));
-    }
-    default: {  // a box as a polytope: no radial bound, never pre-filtered
-      Eigen::MatrixXd normals(3, 6);
-      normals << 1, -1, 0, 0, 0, 0, 0, 0, 1, -1, 0, 0, 0, 0, 0, 0, 1, -1;
-      Eigen::VectorXd offsets(6);
-      for (int j = 0; j < 6; ++j) offsets[j] = axis(*rng);
-      return std::make_unique<Polytope>(normals, offsets);
-    }
-  }
-}
-
-std::vector<Obstacle<3>> RandomScene(int K, double extent, std::mt19937* rng) {
-  std::uniform_real_distribution<double> coordinate(-extent, extent);
-  std::uniform_real_distribution<double> eta(1.0, 2.0);
-  std::uniform_real_distribution<double> rho(0.5, 4.0);
-  std::uniform_real_distribution<double> speed(-0.3, 0.3);
-  std::vector<Obstacle<3>> obstacles;
-  for (int k = 0; k < K; ++k) {
-    Obstacle<3> obstacle(RandomShape(rng));
-    obstacle.SetPose(
-        Vec<3>(coordinate(*rng), coordinate(*rng), coordinate(*rng)),
-        Mat<3>(testing::RandomRotation(3, rng)));
-    obstacle.set_safety_factor(Vec<3>(eta(*rng), eta(*rng), eta(*rng)));
-    obstacle.set_reactivity(k % 3 == 0 ? 1.0 : rho(*rng));
-    obstacle.set_tail_effect(k % 2 == 0);
-    if (k % 4 == 0) {
-      obstacle.set_velocity(Vec<3>(speed(*rng), speed(*rng), speed(*rng)));
-    }
-    obstacles.push_back(std::move(obstacle));
-  }
-  return obstacles;
-}
-
 bool SameBits(const Vec<3>& a, const Vec<3>& b) {
   return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0;
 }
@@ -114,7 +58,8 @@ TEST(ModulatorPrefilterTest, SameResultsAsCullingOnRandomScenes) {
   for (int scene = 0; scene < 40; ++scene) {
     const int K = 1 + scene % 25;
     const double extent = scene % 2 == 0 ? 3.0 : 30.0;
-    const std::vector<Obstacle<3>> obstacles = RandomScene(K, extent, &rng);
+    const std::vector<Obstacle<3>> obstacles =
+        testing::RandomMixedScene(K, extent, &rng);
     for (double sigma : sigmas) {
       ModulationOptions on;
       on.relevance_threshold = sigma;
@@ -144,8 +89,8 @@ TEST(ModulatorPrefilterTest, NearAndFarTogether) {
   // A few obstacles around the robot and many far away: the far ones are
   // pre-filtered, yet enter the near ones' weights exactly.
   std::mt19937 rng(7);
-  std::vector<Obstacle<3>> obstacles = RandomScene(5, 1.0, &rng);
-  std::vector<Obstacle<3>> far = RandomScene(200, 40.0, &rng);
+  std::vector<Obstacle<3>> obstacles = testing::RandomMixedScene(5, 1.0, &rng);
+  std::vector<Obstacle<3>> far = testing::RandomMixedScene(200, 40.0, &rng);
   for (Obstacle<3>& o : far) {
     if (o.center().norm() > 12.0) obstacles.push_back(std::move(o));
   }
@@ -168,7 +113,8 @@ TEST(ModulatorPrefilterTest, FollowsChangedObstacles) {
   // mutable_obstacle: new pose, eta, rho and even a new shape are picked
   // up by the next evaluation.
   std::mt19937 rng(11);
-  const std::vector<Obstacle<3>> obstacles = RandomScene(20, 20.0, &rng);
+  const std::vector<Obstacle<3>> obstacles =
+      testing::RandomMixedScene(20, 20.0, &rng);
   ModulationOptions on;
   on.relevance_threshold = 1e-2;
   ModulationOptions off = on;
@@ -205,7 +151,7 @@ TEST(ModulatorPrefilterTest, RadialLowerBoundsHold) {
   std::uniform_real_distribution<double> scale(1.0, 50.0);
   int checked = 0;
   for (int s = 0; s < 200; ++s) {
-    const std::unique_ptr<Shape> shape = RandomShape(&rng);
+    const std::unique_ptr<Shape> shape = testing::RandomMixedShape(&rng);
     double R = 0.0;
     double q = 0.0;
     if (!shape->RadialLowerBound(&R, &q)) {

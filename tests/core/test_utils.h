@@ -8,7 +8,10 @@
 #include <Eigen/Dense>
 
 #include "dsavoid/core/obstacle.h"
+#include "dsavoid/core/polytope.h"
+#include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
+#include "dsavoid/core/superquadric.h"
 
 namespace dsavoid {
 namespace testing {
@@ -67,6 +70,66 @@ inline Eigen::VectorXd RandomDirection(int d, std::mt19937* rng) {
   Eigen::VectorXd u(d);
   for (int i = 0; i < d; ++i) u[i] = normal(*rng);
   return u.normalized();
+}
+
+// Mixed random scenes (of the culling and ignoring tests): shapes of every
+// kind the core has, random poses, anisotropic eta, rho, tail effects and
+// velocities.
+inline std::unique_ptr<Shape> RandomMixedShape(std::mt19937* rng) {
+  std::uniform_real_distribution<double> axis(0.05, 0.6);
+  std::uniform_int_distribution<int> kind(0, 4);
+  switch (kind(*rng)) {
+    case 0:
+      return std::make_unique<Sphere>(3, axis(*rng));
+    case 1:
+      return std::make_unique<Superellipsoid>(
+          std::vector<double>{axis(*rng), axis(*rng), axis(*rng)},
+          std::vector<double>{1.0, 1.0, 1.0});
+    case 2: {
+      std::uniform_real_distribution<double> power(0.6, 4.0);
+      return std::make_unique<Superellipsoid>(
+          std::vector<double>{axis(*rng), axis(*rng), axis(*rng)},
+          std::vector<double>{power(*rng), power(*rng), power(*rng)},
+          std::vector<double>{axis(*rng), axis(*rng), axis(*rng)},
+          std::vector<double>{power(*rng), power(*rng), power(*rng)});
+    }
+    case 3: {
+      std::uniform_real_distribution<double> eps(0.1, 1.9);
+      return std::make_unique<Superquadric>(
+          Eigen::Vector3d(axis(*rng), axis(*rng), axis(*rng)), eps(*rng),
+          eps(*rng));
+    }
+    default: {  // a box as a polytope: no radial bound, never pre-filtered
+      Eigen::MatrixXd normals(3, 6);
+      normals << 1, -1, 0, 0, 0, 0, 0, 0, 1, -1, 0, 0, 0, 0, 0, 0, 1, -1;
+      Eigen::VectorXd offsets(6);
+      for (int j = 0; j < 6; ++j) offsets[j] = axis(*rng);
+      return std::make_unique<Polytope>(normals, offsets);
+    }
+  }
+}
+
+inline std::vector<Obstacle<3>> RandomMixedScene(int K, double extent,
+                                                 std::mt19937* rng) {
+  std::uniform_real_distribution<double> coordinate(-extent, extent);
+  std::uniform_real_distribution<double> eta(1.0, 2.0);
+  std::uniform_real_distribution<double> rho(0.5, 4.0);
+  std::uniform_real_distribution<double> speed(-0.3, 0.3);
+  std::vector<Obstacle<3>> obstacles;
+  for (int k = 0; k < K; ++k) {
+    Obstacle<3> obstacle(RandomMixedShape(rng));
+    obstacle.SetPose(
+        Vec<3>(coordinate(*rng), coordinate(*rng), coordinate(*rng)),
+        Mat<3>(RandomRotation(3, rng)));
+    obstacle.set_safety_factor(Vec<3>(eta(*rng), eta(*rng), eta(*rng)));
+    obstacle.set_reactivity(k % 3 == 0 ? 1.0 : rho(*rng));
+    obstacle.set_tail_effect(k % 2 == 0);
+    if (k % 4 == 0) {
+      obstacle.set_velocity(Vec<3>(speed(*rng), speed(*rng), speed(*rng)));
+    }
+    obstacles.push_back(std::move(obstacle));
+  }
+  return obstacles;
 }
 
 }  // namespace testing

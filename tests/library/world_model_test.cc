@@ -157,6 +157,53 @@ TEST(WorldModelTest, GammaAndClearanceQueries) {
   EXPECT_LT(model.Query(center).clearance, 0.0);
 }
 
+TEST(WorldModelTest, FarObstaclesAreLeftOutAndCostNothing) {
+  // Two balls near the robot, and the same two with 300 far ones (20-40 m):
+  // the far ones are left out altogether (footnote 7), so the velocity is
+  // the same bit for bit and the quasi-static check covers the near ones
+  // only.
+  std::mt19937 rng(8);
+  std::vector<MovingSphere> near = {
+      {Vec<3>(0.6, 0.0, 0.0), Vec<3>::Zero(), 0.1},
+      {Vec<3>(0.0, 0.7, 0.1), Vec<3>::Zero(), 0.1}};
+  std::vector<MovingSphere> all = near;
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int k = 0; k < 300; ++k) {
+    Vec<3> direction(unit(rng), unit(rng), unit(rng));
+    all.push_back({(20.0 + 10.0 * (unit(rng) + 1.0)) * direction.normalized(),
+                   Vec<3>::Zero(), 0.1});
+  }
+  WorldModelOptions options;
+  options.tracker.max_speed = 100.0;
+  WorldModel small(options);
+  WorldModel large(options);
+  WorldUpdate update;
+  for (int k = 0; k < 3; ++k) {  // noise-free observations
+    std::vector<ObservedObject> a;
+    std::vector<ObservedObject> b;
+    for (const MovingSphere& s : near)
+      a.push_back(Observe(s, k * kDt, 0.0, &rng));
+    for (const MovingSphere& s : all)
+      b.push_back(Observe(s, k * kDt, 0.0, &rng));
+    small.Update(a, k * kDt);
+    update = large.Update(b, k * kDt);
+  }
+  ASSERT_EQ(update.obstacles.size(), all.size());
+  for (int i = 0; i < 50; ++i) {
+    const Vec<3> x(0.01 * i, 0.005 * i, 0.0);
+    const Vec<3> f(1.0, -0.2, 0.1);
+    const ControlStep a = small.ModulatedVelocity(x, f, 0.1);
+    const ControlStep b = large.ModulatedVelocity(x, f, 0.1);
+    EXPECT_EQ(a.modulated.velocity, b.modulated.velocity) << i;
+    EXPECT_EQ(a.max_quasi_static_ratio, b.max_quasi_static_ratio);
+    EXPECT_EQ(b.num_obstacles, static_cast<int>(all.size()));
+    EXPECT_EQ(b.quasi_static_violations, 0);
+  }
+  int nonzero = 0;
+  for (double ratio : large.quasi_static_ratios()) nonzero += ratio != 0.0;
+  EXPECT_LE(nonzero, 2);
+}
+
 TEST(WorldModelTest, ControlSideAllocatesNothing) {
   WorldModel model;
   std::mt19937 rng(6);

@@ -49,6 +49,16 @@ struct ModulationOptions {
   /// distance bound before evaluating their Gamma (see Modulator). Results
   /// are the same bit for bit either way; false only to measure it.
   bool prefilter = true;
+  /// Footnote 7 taken literally: with relevance_threshold sigma > 0, an
+  /// obstacle with Gamma_k^(-1/rho_k) <= sigma (so |lambda_i - 1| <= sigma
+  /// whatever its weight) is left out of the obstacle set at this point
+  /// altogether, also from the weights of Eq. (25) of the others, which are
+  /// then computed over the relevant set only. The cost of an evaluation no
+  /// longer grows with the far obstacles (see Modulator, "Ignoring"); the
+  /// price is a small velocity step when an obstacle enters or leaves the
+  /// relevant set (the paper's "small discontinuity", bounded in
+  /// docs/world_model.md). False (the default) keeps the exact weights.
+  bool ignore_irrelevant = false;
 
   /// True if the options are usable; otherwise `why` says what is wrong.
   bool IsValid(std::string* why) const;
@@ -102,6 +112,28 @@ struct Modulated {
 /// r_cull is computed once per obstacle and recomputed only when its
 /// shape, eta or rho changed (Obstacle::revision).
 ///
+/// Ignoring (ModulationOptions::ignore_irrelevant, sigma > 0): the weights
+/// are those of Eq. (25) over the relevant set R(x) = {k : Gamma_k^(-1/rho*)
+/// > sigma} only, as footnote 7 proposes, with one exponent rho* = max(1,
+/// max_k rho_k) for every obstacle: then, when one obstacle i enters or
+/// leaves R, each s_k = omega_k Gamma_k^(-1/rho_k) changes by at most sigma
+/// (s_k g_k / g_i <= u (u^-rho* - 1) / (sigma^-rho* - 1) <= sigma for
+/// u = Gamma_k^(-1/rho*) in (sigma, 1], rho* >= 1), and so the velocity by
+/// at most (|R| + 1) sigma |f| prod_j (1 + Gamma_j^(-1/rho_j)) (static
+/// obstacles; docs/world_model.md). An obstacle of R whose own s_k <= sigma
+/// is culled as usual. An evaluation then touches only
+/// the obstacles that may be relevant: a candidate list is kept around an
+/// anchor point a (every obstacle within 1.5 r_cull of a, and those without
+/// a radial bound); any other obstacle k stays farther than r_cull from x
+/// while |x - a| < min_k (|a - c_k| - r_cull,k), and the list is rebuilt
+/// (O(K)) only when x leaves that ball. Between rebuilds an evaluation costs
+/// O(candidates + |R|^2 + |R| d), however many far obstacles there are.
+/// gamma_min and closest are exact where gamma_min < 2 (every left-out
+/// obstacle has Gamma >= 2); elsewhere gamma_min is a lower bound of the
+/// true minimum (from the radial bounds), never an overestimate.
+/// mutable_obstacle() resets the candidate list: make changes through the
+/// returned reference before the next evaluation.
+///
 /// Edge cases, each with a status and never a NaN: inside an obstacle (see
 /// InteriorPolicy); on two boundaries at once, where Eq. (25) is 0/0, the
 /// velocity relative to the touching obstacles is zero (the paper, Sec. 6,
@@ -133,6 +165,15 @@ class Modulator {
   /// being needed for the culling test) in the last evaluation on this
   /// object; false before any. For tests and diagnostics.
   bool prefiltered(int k) const;
+  /// With ignore_irrelevant: the relevant set R of the last evaluation
+  /// (obstacle indices, ascending), num_relevant() of them; otherwise 0.
+  int num_relevant() const { return num_relevant_; }
+  /// @throws std::invalid_argument unless 0 <= j < num_relevant().
+  int relevant(int j) const;
+  /// With ignore_irrelevant: how often the candidate list was rebuilt, and
+  /// its size now (for tests and benchmarks).
+  std::int64_t num_rebuilds() const { return num_rebuilds_; }
+  int num_candidates() const { return num_candidates_; }
 
   /// xdot at `x_W` for the nominal velocity `f_W` (Table 1).
   /// @throws std::invalid_argument if x or f has a wrong size or a
@@ -163,7 +204,10 @@ class Modulator {
   double Prepare(const Vector& x_W, int* closest) const;
   void CheckInput(const Vector& x_W, const Vector& f_W) const;
   // Handles the inside and contact cases; returns true if `out` is final.
-  bool HandleSpecial(const Vector& f_W, Modulated<D>* out) const;
+  // Contacts are counted over `evaluated` (count entries) if non-null,
+  // else over every obstacle.
+  bool HandleSpecial(const Vector& f_W, Modulated<D>* out,
+                     const int* evaluated = nullptr, int count = 0) const;
   // Eigenvalue term s_k and lambdas; false if obstacle k is culled.
   bool Eigenvalues(int k, const Vector& f_rel, double* lambda_1,
                    double* lambda_t) const;
@@ -179,9 +223,11 @@ class Modulator {
     double cull_distance_sq = 0.0;  // |x - c|^2 >= this: culled (may be inf)
     double inv_radius_sq = 0.0;     // 1 / (eta_max R)^2, 0 without a bound
     double half_degree = 1.0;       // q / 2
+    double rho = 0.0;               // the reactivity it was computed for
   };
-  // Refreshes prefilter_[k] if obstacle k changed since it was computed.
-  const Prefilter& PrefilterOf(int k) const;
+  // Refreshes prefilter_[k] if obstacle k changed since it was computed or
+  // was computed for another reactivity; rho <= 0: the obstacle's own.
+  const Prefilter& PrefilterOf(int k, double rho = 0.0) const;
   // Prepare with the pre-filter: far obstacles are marked in far_, and
   // `relevant` says whether any other obstacle passes the culling test
   // (then the far ones' Gamma is evaluated too, for the weights).
@@ -189,6 +235,14 @@ class Modulator {
   // A lower bound of Gamma_k at squared distance d2 from its centre (far
   // obstacles only).
   double GammaLowerBound(int k, double d2) const;
+  // Ignoring: rebuilds the candidate list around `x_W`.
+  void Rebuild(const Vector& x_W) const;
+  // Ignoring: evaluates the candidates, fills evaluated_ and relevant_;
+  // returns gamma_min (a lower bound where >= 2).
+  double PrepareIgnoring(const Vector& x_W, int* closest) const;
+  template <typename Apply>
+  Modulated<D> RunIgnoring(const Vector& x_W, const Vector& f_W,
+                           const Apply& apply) const;
 
   std::vector<Obstacle<D>> obstacles_;
   ModulationOptions options_;
@@ -202,6 +256,26 @@ class Modulator {
   mutable std::vector<Prefilter> prefilter_;
   mutable std::vector<double> distance_sq_;  // |x - c_k|^2 of far obstacles
   mutable std::vector<char> far_;            // culled by the pre-filter
+  // Ignoring: the candidate list (ascending indices) around anchor_, valid
+  // while |x - anchor_|^2 < anchor_radius_sq_; a lower bound of Gamma of
+  // every non-candidate (and which one) inside that ball; the evaluated
+  // and the relevant obstacles of the last evaluation, and the relevant
+  // ones' gaps and inverse gaps for Eq. (25).
+  mutable std::vector<int> candidate_;
+  mutable int num_candidates_ = 0;
+  mutable bool anchor_valid_ = false;
+  mutable Vector anchor_;
+  mutable double anchor_radius_sq_ = 0.0;
+  mutable double outside_lower_bound_ = 0.0;
+  mutable int outside_closest_ = -1;
+  mutable std::int64_t num_rebuilds_ = 0;
+  mutable double common_rho_ = 1.0;  // rho* of the relevance test
+  mutable std::vector<int> evaluated_;
+  mutable int num_evaluated_ = 0;
+  mutable std::vector<int> relevant_;
+  mutable int num_relevant_ = 0;
+  mutable std::vector<double> relevant_gap_;
+  mutable std::vector<double> relevant_inverse_gap_;
 };
 
 extern template class Modulator<2>;

@@ -30,7 +30,16 @@ struct WorldModelOptions {
   /// radii for rho = 1) costs one Gamma evaluation and no weights; the
   /// price is a velocity step of at most 1 % of |f| when an obstacle enters
   /// or leaves the relevant set (docs/world_model.md).
-  ModulationOptions modulation = {1e-2, InteriorPolicy::kEscapeNormal};
+  ///
+  /// Far obstacles are left out altogether (ModulationOptions::
+  /// ignore_irrelevant, footnote 7 literally): also from the weights of the
+  /// relevant ones, so that hundreds of far obstacles cost about as much
+  /// per control step as none; the velocity step when an obstacle enters or
+  /// leaves is bounded in docs/world_model.md. The quasi-static check then
+  /// covers the relevant obstacles only.
+  ModulationOptions modulation = {1e-2, InteriorPolicy::kEscapeNormal,
+                                  /*prefilter=*/true,
+                                  /*ignore_irrelevant=*/true};
   /// If true, every obstacle carries its tracked velocity v_o and the
   /// modulation is xdot = M (f - v_o) + v_o (Eq. 27 with moving obstacles,
   /// see Modulator); if false (the paper's quasi-static case) v_o = 0 and
@@ -140,8 +149,9 @@ class WorldModel {
   WorldQuery Query(const Vec<3>& x_W);
 
   /// Control thread: the quasi-static ratio of each obstacle at the last
-  /// ModulatedVelocity (index k as in ControlStep::modulated.closest);
-  /// valid until the next control call.
+  /// ModulatedVelocity (index k as in ControlStep::modulated.closest; 0 for
+  /// an obstacle not checked: with ignore_irrelevant, those outside the
+  /// relevant set); valid until the next control call.
   const std::vector<double>& quasi_static_ratios() const {
     return buffer_.current().ratios;
   }
@@ -160,6 +170,8 @@ class WorldModel {
     std::vector<int> ids;
     std::vector<Vec<3>> velocities_W;
     std::vector<double> ratios;
+    std::vector<int> checked;  // ignoring: the entries of ratios written
+    int num_checked = 0;
     double time = -std::numeric_limits<double>::infinity();
   };
 
