@@ -11,6 +11,7 @@ DSAVOID_PACKAGES=(
   libpcl-dev libcgal-dev libceres-dev libopencv-dev libopencv-contrib-dev
   libembree-dev
   pybind11-dev python3-numpy python3-pytest
+  clang libclang-rt-14-dev
 )
 
 dsavoid_install_packages() {
@@ -48,4 +49,7 @@ dsavoid_build() {
 }
 
 dsavoid_install_packages
-dsavoid_configure
+# scripts/fuzz.sh needs the packages only.
+if [ "${DSAVOID_SETUP_NO_CONFIGURE:-0}" != 1 ]; then
+  dsavoid_configure
+fi
