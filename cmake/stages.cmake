@@ -63,7 +63,8 @@ foreach(stage ${DSAVOID_STAGES})
     find_package(PkgConfig REQUIRED)
     pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
   elseif(stage STREQUAL "plot")
-    find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+    # videoio: the depth video (plot/depth_video.h, OpenCV's own MJPEG).
+    find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
   elseif(stage STREQUAL "sensor")
     # Depth rendering (Embree 3, Debian libembree-dev), ground-truth
     # distances (CGAL AABB trees), depth PNGs (OpenCV imgcodecs).
@@ -97,7 +98,7 @@ if(TARGET dsavoid_sensor)
                              ${OpenCV_INCLUDE_DIRS})
 endif()
 if(TARGET dsavoid_plot)
-  target_link_libraries(dsavoid_plot PRIVATE ${OpenCV_LIBS})
+  target_link_libraries(dsavoid_plot PRIVATE ${OpenCV_LIBS} opencv_videoio)
   target_include_directories(dsavoid_plot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
 
@@ -142,6 +143,12 @@ function(dsavoid_stage_tests)
   # The paper's scenes are simulated by the plot stage's scene test.
   if(TARGET paper_scenes_test AND TARGET dsavoid_sim)
     target_link_libraries(paper_scenes_test PRIVATE dsavoid_sim)
+  endif()
+  # The depth video test reads the AVI back with cv::VideoCapture.
+  if(TARGET depth_video_test)
+    target_link_libraries(depth_video_test PRIVATE opencv_core opencv_videoio)
+    target_include_directories(depth_video_test SYSTEM PRIVATE
+                               ${OpenCV_INCLUDE_DIRS})
   endif()
   if(TARGET dsavoid_perception)
     # Perception tests check private Ceres cost functors

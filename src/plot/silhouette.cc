@@ -1,0 +1,82 @@
+#include "plot/silhouette.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "dsavoid/geometry/envelope_mesh.h"
+
+namespace dsavoid {
+namespace plot {
+namespace {
+
+// Sub-pixel bits of the rasterised polygons.
+constexpr int kShift = 4;
+// Far-away coordinates are clamped (keeps the fixed-point range).
+constexpr double kLimit = 1e6;
+
+}  // namespace
+
+Mesh InflatedSurfaceMesh(const Obstacle<3>& obstacle, int rings, int segments) {
+  Mesh mesh = ShapeSurfaceMesh(obstacle.shape(), rings, segments);
+  const Eigen::Matrix3d R = obstacle.rotation();
+  const Eigen::Vector3d c = obstacle.center();
+  const Eigen::Vector3d eta = obstacle.safety_factor();
+  for (Eigen::Index i = 0; i < mesh.vertices.cols(); ++i) {
+    mesh.vertices.col(i) = c + R * eta.cwiseProduct(mesh.vertices.col(i));
+  }
+  return mesh;
+}
+
+void Silhouette::AddConvex(const std::vector<Eigen::Vector2d>& polygon) {
+  if (polygon.size() < 3) return;
+  std::vector<cv::Point> fixed;
+  fixed.reserve(polygon.size());
+  for (const Eigen::Vector2d& p : polygon) {
+    if (!p.allFinite()) return;
+    const double x = std::clamp(p.x(), -kLimit, kLimit);
+    const double y = std::clamp(p.y(), -kLimit, kLimit);
+    x_min_ = std::min(x_min_, x);
+    x_max_ = std::max(x_max_, x);
+    y_min_ = std::min(y_min_, y);
+    y_max_ = std::max(y_max_, y);
+    fixed.emplace_back(static_cast<int>(std::lround(x * (1 << kShift))),
+                       static_cast<int>(std::lround(y * (1 << kShift))));
+  }
+  polygons_.push_back(std::move(fixed));
+}
+
+bool Silhouette::Rasterise() {
+  if (polygons_.empty()) return false;
+  const int x0 = std::max(0, static_cast<int>(std::floor(x_min_)) - 1);
+  const int y0 = std::max(0, static_cast<int>(std::floor(y_min_)) - 1);
+  const int x1 = std::min(size_.width, static_cast<int>(std::ceil(x_max_)) + 2);
+  const int y1 =
+      std::min(size_.height, static_cast<int>(std::ceil(y_max_)) + 2);
+  if (x1 <= x0 || y1 <= y0) return false;
+  roi_ = cv::Rect(x0, y0, x1 - x0, y1 - y0);
+  mask_ = cv::Mat::zeros(roi_.height, roi_.width, CV_8UC1);
+  const cv::Point offset(x0 << kShift, y0 << kShift);
+  std::vector<cv::Point> shifted;
+  for (const std::vector<cv::Point>& polygon : polygons_) {
+    shifted.resize(polygon.size());
+    for (std::size_t i = 0; i < polygon.size(); ++i) {
+      shifted[i] = polygon[i] - offset;
+    }
+    cv::fillConvexPoly(mask_, shifted, cv::Scalar(255), cv::LINE_8, kShift);
+  }
+  return cv::countNonZero(mask_) > 0;
+}
+
+std::vector<std::vector<cv::Point>> Silhouette::Outlines() const {
+  std::vector<std::vector<cv::Point>> contours;
+  if (mask_.empty()) return contours;
+  cv::Mat work = mask_.clone();  // findContours may modify its input
+  cv::findContours(work, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE,
+                   roi_.tl());
+  return contours;
+}
+
+}  // namespace plot
+}  // namespace dsavoid
