@@ -17,6 +17,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "dsavoid/core/check.h"
+#include "dsavoid/geometry/envelope_mesh.h"
 #include "dsavoid/plot/fit_figure.h"
 #include "plot/silhouette.h"
 
@@ -24,9 +25,10 @@ namespace dsavoid {
 namespace plot {
 namespace {
 
-// Envelope surfaces are meshed this finely for the outline.
-constexpr int kRings = 16;
-constexpr int kSegments = 32;
+// Envelope surfaces are meshed this finely for the outline (a chord of
+// 1/24 turn strays 0.9 % of the radius from a sphere).
+constexpr int kRings = 12;
+constexpr int kSegments = 24;
 // Triangles are clipped to z >= kNearClip (m) before projection.
 constexpr double kNearClip = 1e-3;
 constexpr int kShift = 4;
@@ -144,8 +146,9 @@ Image RenderDepthOverlay(const DepthOverlayFrame& frame) {
                            fy * p_C.y() / p_C.z() + cy);
   };
   for (std::size_t k = 0; k < frame.envelopes_W.size(); ++k) {
-    const Mesh mesh =
-        InflatedSurfaceMesh(frame.envelopes_W[k], kRings, kSegments);
+    const Obstacle<3>& envelope = frame.envelopes_W[k];
+    const Mesh mesh = InflatedSurfaceMesh(
+        envelope, ShapeSurfaceMesh(envelope.shape(), kRings, kSegments));
     Eigen::Matrix3Xd vertices_C(3, mesh.vertices.cols());
     for (Eigen::Index i = 0; i < mesh.vertices.cols(); ++i) {
       vertices_C.col(i) = X_CW * mesh.vertices.col(i);
@@ -156,6 +159,8 @@ Image RenderDepthOverlay(const DepthOverlayFrame& frame) {
       const Eigen::Vector3d a = vertices_C.col(mesh.triangles(0, t));
       const Eigen::Vector3d b = vertices_C.col(mesh.triangles(1, t));
       const Eigen::Vector3d c = vertices_C.col(mesh.triangles(2, t));
+      // The camera is at the origin of C.
+      if (!FacesViewer(a, b, c, -a)) continue;
       polygon.clear();
       if (a.z() >= kNearClip && b.z() >= kNearClip && c.z() >= kNearClip) {
         polygon = {project(a), project(b), project(c)};

@@ -284,6 +284,12 @@ struct Layout {
   int bottom;
 };
 
+// Margins around the plot area: tick labels and axis names left and below,
+// the title (if any) above.
+Layout LayoutFor(const std::string& title) {
+  return {82, 22, title.empty() ? 18 : 42, 64};
+}
+
 double TextScale() { return 0.5 * kSuper; }
 
 void PutText(cv::Mat* mat, const std::string& text, const cv::Point& origin,
@@ -496,6 +502,13 @@ void CheckDimension(const Eigen::Ref<const Eigen::VectorXd>& x, int d,
 
 }  // namespace
 
+PixelRect FigurePlotArea(const FigureOptions& options) {
+  const Layout layout = LayoutFor(options.title);
+  return {static_cast<double>(layout.left), static_cast<double>(layout.top),
+          static_cast<double>(options.width - layout.left - layout.right),
+          static_cast<double>(options.height - layout.top - layout.bottom)};
+}
+
 RenderedFigure RenderFigure(const Figure& figure,
                             const FigureOptions& options) {
   std::string why;
@@ -531,7 +544,7 @@ RenderedFigure RenderFigure(const Figure& figure,
     CheckDimension(marker.x, d, "marker");
   }
 
-  const Layout layout{82, 22, options.title.empty() ? 18 : 42, 64};
+  const Layout layout = LayoutFor(options.title);
   const int plot_w = options.width - layout.left - layout.right;
   const int plot_h = options.height - layout.top - layout.bottom;
   const double aspect = static_cast<double>(plot_w) / plot_h;
@@ -833,7 +846,7 @@ RenderedFigure RenderSeries(const SeriesFigure& figure,
       points.emplace_back(series.t[i], series.value[i]);
     }
   }
-  const Layout layout{82, 22, options.title.empty() ? 18 : 42, 64};
+  const Layout layout = LayoutFor(options.title);
   const int plot_w = options.width - layout.left - layout.right;
   const int plot_h = options.height - layout.top - layout.bottom;
   PlotRange range;

@@ -185,9 +185,8 @@ Image RenderFitFigure(const FitFigureData& data, int panel_width,
                               : std::string(panel == 0 ? "x1-x2" : "x1-x3") +
                                     " (cloud frame, no plane)") +
                     (title.empty() ? "" : ": " + title);
-    // Plot area as RenderFigure lays it out (margins 82 + 22, 42 + 64).
-    const double aspect =
-        static_cast<double>(panel_width - 104) / (panel_height - 106);
+    const PixelRect area = FigurePlotArea(options);
+    const double aspect = area.width / area.height;
     options.range = FitRange(anchors, 0.04, aspect);
     const RenderedFigure rendered = RenderFigure(Figure{}, options);
     Image panel_image = rendered.image;

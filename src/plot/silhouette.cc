@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
-
-#include "dsavoid/geometry/envelope_mesh.h"
 
 namespace dsavoid {
 namespace plot {
@@ -18,8 +17,8 @@ constexpr double kLimit = 1e6;
 
 }  // namespace
 
-Mesh InflatedSurfaceMesh(const Obstacle<3>& obstacle, int rings, int segments) {
-  Mesh mesh = ShapeSurfaceMesh(obstacle.shape(), rings, segments);
+Mesh InflatedSurfaceMesh(const Obstacle<3>& obstacle, const Mesh& surface_S) {
+  Mesh mesh = surface_S;
   const Eigen::Matrix3d R = obstacle.rotation();
   const Eigen::Vector3d c = obstacle.center();
   const Eigen::Vector3d eta = obstacle.safety_factor();
@@ -27,6 +26,12 @@ Mesh InflatedSurfaceMesh(const Obstacle<3>& obstacle, int rings, int segments) {
     mesh.vertices.col(i) = c + R * eta.cwiseProduct(mesh.vertices.col(i));
   }
   return mesh;
+}
+
+bool FacesViewer(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                 const Eigen::Vector3d& c,
+                 const Eigen::Vector3d& towards_viewer) {
+  return (b - a).cross(c - a).dot(towards_viewer) > 0.0;
 }
 
 void Silhouette::AddConvex(const std::vector<Eigen::Vector2d>& polygon) {

@@ -16,9 +16,19 @@ namespace dsavoid {
 namespace plot {
 
 // The boundary the controller keeps out of, Gamma(x~) = 1 with the safety
-// factor eta (Table 1): the shape's surface mesh (ShapeSurfaceMesh) with
-// each vertex p_S moved to c + R_WO (eta .* p_S), in W.
-Mesh InflatedSurfaceMesh(const Obstacle<3>& obstacle, int rings, int segments);
+// factor eta (Table 1): `surface_S`, the mesh of the obstacle's shape in its
+// frame S (ShapeSurfaceMesh), with each vertex p_S moved to
+// c + R_WO (eta .* p_S), in W.
+Mesh InflatedSurfaceMesh(const Obstacle<3>& obstacle, const Mesh& surface_S);
+
+// True if the triangle (a, b, c), counter-clockwise seen from outside,
+// faces the viewer: its normal n = (b - a) x (c - a) has
+// n . towards_viewer > 0. For a closed, consistently oriented mesh (seen
+// from outside), the projections of these triangles alone cover its
+// silhouette: every line of sight through it enters the mesh through one.
+bool FacesViewer(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                 const Eigen::Vector3d& c,
+                 const Eigen::Vector3d& towards_viewer);
 
 // The union of convex polygons given in pixel coordinates of an image of
 // `size` (OpenCV's: pixel (c, r) has its centre at (c, r)), rasterised into

@@ -280,6 +280,23 @@ TEST(RenderFigureTest, RejectsMismatchedData) {
       ThrowsMessage<std::invalid_argument>(HasSubstr("target is not finite")));
 }
 
+TEST(RenderFigureTest, PlotAreaIsWhereTheFigureDraws) {
+  for (const std::string title : {"", "with a title"}) {
+    FigureOptions options;
+    options.width = 640;
+    options.height = 420;
+    options.streamlines = false;
+    options.title = title;
+    options.range = PlotRange{-1.0, 1.0, -1.0, 1.0};
+    const PixelRect area = FigurePlotArea(options);
+    const PixelRect drawn = RenderFigure(Figure{}, options).frame.rect();
+    EXPECT_EQ(area.left, drawn.left) << title;
+    EXPECT_EQ(area.top, drawn.top) << title;
+    EXPECT_EQ(area.width, drawn.width) << title;
+    EXPECT_EQ(area.height, drawn.height) << title;
+  }
+}
+
 }  // namespace
 }  // namespace plot
 }  // namespace dsavoid

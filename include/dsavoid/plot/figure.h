@@ -129,6 +129,12 @@ struct RenderedFigure {
   int num_streamlines = 0;
 };
 
+/// The plot area (the axes box) RenderFigure draws for `options`, in
+/// output pixels: the figure less the margins for tick labels, axis names
+/// and the title (their sizes depend only on options.width, options.height
+/// and whether options.title is empty). Not checked for validity.
+PixelRect FigurePlotArea(const FigureOptions& options);
+
 /// Renders `figure` as `options` say.
 /// @throws std::invalid_argument if the options are invalid or a state,
 ///   obstacle or target does not have the view's dimension.
