@@ -6,9 +6,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <system_error>
+
+#include "dsavoid/io/yaml_field.h"
 
 namespace dsavoid {
 namespace {
@@ -113,20 +114,14 @@ std::optional<Stamp> FindStamp(const std::string& name) {
   return std::nullopt;
 }
 
-std::string Number(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
-
 }  // namespace
 
 std::vector<RecordedFrame> ListRecordedFrames(const std::string& dir,
                                               double rate_hz) {
   namespace fs = std::filesystem;
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0) {
-    Fail(dir, "the frame rate must be finite and > 0, got " + Number(rate_hz));
+    Fail(dir,
+         "the frame rate must be finite and > 0, got " + FormatNumber(rate_hz));
   }
   std::error_code error;
   const fs::file_status status = fs::status(dir, error);

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -18,6 +17,7 @@
 
 #include "dsavoid/core/check.h"
 #include "dsavoid/geometry/envelope_mesh.h"
+#include "dsavoid/io/yaml_field.h"
 #include "dsavoid/plot/fit_figure.h"
 #include "plot/silhouette.h"
 
@@ -32,13 +32,6 @@ constexpr int kSegments = 24;
 // Triangles are clipped to z >= kNearClip (m) before projection.
 constexpr double kNearClip = 1e-3;
 constexpr int kShift = 4;
-
-std::string Number(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
 
 [[noreturn]] void Bad(const std::string& problem) {
   throw std::invalid_argument("RenderDepthOverlay: " + problem);
@@ -94,16 +87,16 @@ Image RenderDepthOverlay(const DepthOverlayFrame& frame) {
   if (!(std::isfinite(frame.near_m) && std::isfinite(frame.far_m) &&
         frame.near_m >= 0.0 && frame.near_m < frame.far_m)) {
     Bad("colour scale needs finite 0 <= near_m < far_m, got " +
-        Number(frame.near_m) + ", " + Number(frame.far_m));
+        FormatNumber(frame.near_m) + ", " + FormatNumber(frame.far_m));
   }
   const Eigen::Matrix3d& K = frame.K;
   if (!K.allFinite() || !(K(0, 0) > 0.0) || !(K(1, 1) > 0.0)) {
     Bad("intrinsics need finite entries and fx, fy > 0, got fx = " +
-        Number(K(0, 0)) + ", fy = " + Number(K(1, 1)));
+        FormatNumber(K(0, 0)) + ", fy = " + FormatNumber(K(1, 1)));
   }
   if (!frame.X_WC.matrix().allFinite()) Bad("camera pose X_WC is not finite");
   if (!std::isfinite(frame.time_s)) {
-    Bad("time_s is not finite: " + Number(frame.time_s));
+    Bad("time_s is not finite: " + FormatNumber(frame.time_s));
   }
   for (std::size_t k = 0; k < frame.envelopes_W.size(); ++k) {
     if (frame.envelopes_W[k].dimension() != 3) {

@@ -5,13 +5,13 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "dsavoid/geometry/envelope_mesh.h"
+#include "dsavoid/io/yaml_field.h"
 #include "dsavoid/plot/figure.h"
 #include "plot/silhouette.h"
 
@@ -33,13 +33,6 @@ constexpr double kFont = 0.45;
 
 [[noreturn]] void Bad(const std::string& problem) {
   throw std::invalid_argument("DrawStreamOverview: " + problem);
-}
-
-std::string Number(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
 }
 
 cv::Scalar Colour(const Rgb& c) { return cv::Scalar(c.r, c.g, c.b); }
@@ -71,7 +64,7 @@ void CheckInput(const StreamOverviewInput& input, int width, int height) {
   if (!std::isfinite(input.clearance_scale_m) ||
       !(input.clearance_scale_m > 0.0)) {
     Bad("clearance_scale_m must be finite and > 0, got " +
-        Number(input.clearance_scale_m));
+        FormatNumber(input.clearance_scale_m));
   }
   if (input.robot_W.cols() == 0) Bad("empty robot path");
   if (!input.robot_W.allFinite()) Bad("robot path is not finite");
@@ -92,9 +85,9 @@ void CheckInput(const StreamOverviewInput& input, int width, int height) {
     const std::string where = "snapshot " + std::to_string(s);
     if (!std::isfinite(snapshot.time_s)) Bad(where + ": time_s is not finite");
     if (s > 0 && snapshot.time_s < input.snapshots[s - 1].time_s) {
-      Bad(where + ": time_s " + Number(snapshot.time_s) +
+      Bad(where + ": time_s " + FormatNumber(snapshot.time_s) +
           " is before the previous snapshot's " +
-          Number(input.snapshots[s - 1].time_s));
+          FormatNumber(input.snapshots[s - 1].time_s));
     }
     for (std::size_t k = 0; k < snapshot.true_meshes_W.size(); ++k) {
       const Mesh& mesh = snapshot.true_meshes_W[k];
@@ -519,7 +512,7 @@ Rgb ClearanceColour(double clearance_m, double scale_m) {
   if (!std::isfinite(scale_m) || !(scale_m > 0.0)) {
     throw std::invalid_argument(
         "ClearanceColour: scale must be finite and > 0, got " +
-        Number(scale_m));
+        FormatNumber(scale_m));
   }
   if (clearance_m < 0.0) return kPenetrationColour;
   static constexpr Rgb kRed{215, 25, 28};
