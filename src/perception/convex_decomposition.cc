@@ -1,0 +1,593 @@
+#include "dsavoid/perception/convex_decomposition.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/convex_hull_3.h>
+
+#include <Eigen/Dense>
+
+#include "dsavoid/core/check.h"
+#include "dsavoid/core/finite_points.h"
+#include "dsavoid/core/timer.h"
+#include "dsavoid/perception/superquadric_fit.h"
+
+namespace dsavoid {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using HullMesh = CGAL::Surface_mesh<Point>;
+
+// Hull faces whose normals are within this angle (either sign) count as
+// one candidate direction.
+constexpr double kSameDirectionCos = 0.985;  // 10 degrees
+// Offsets tried on each side of the best coarse offset, in quarters of the
+// coarse step.
+constexpr int kRefineSteps = 3;
+// Samples of the union volume.
+constexpr int kUnionSamples = 16384;
+
+std::string Percent(double fraction) {
+  std::ostringstream out;
+  out.precision(3);
+  out << 100.0 * fraction << " %";
+  return out.str();
+}
+
+std::string Format(double value) {
+  std::ostringstream out;
+  out.precision(3);
+  out << value;
+  return out.str();
+}
+
+// Volume and area of the convex hull of points.col(indices), and (if
+// `directions` is non-null) the unit normals of its largest faces, faces
+// within 10 degrees of each other merged, by decreasing area.
+struct HullMeasure {
+  double volume = 0.0;
+  double area = 0.0;
+};
+
+HullMeasure MeasureHull(const Eigen::Matrix3Xd& points,
+                        const std::vector<int>& indices, int max_directions,
+                        std::vector<Eigen::Vector3d>* directions) {
+  HullMeasure measure;
+  if (directions != nullptr) directions->clear();
+  if (indices.size() < 4) return measure;
+  const Eigen::Vector3d origin = points.col(indices[0]);
+  std::vector<Point> cgal_points;
+  cgal_points.reserve(indices.size());
+  for (int i : indices) {
+    const Eigen::Vector3d p = points.col(i) - origin;
+    cgal_points.emplace_back(p.x(), p.y(), p.z());
+  }
+  HullMesh mesh;
+  CGAL::convex_hull_3(cgal_points.begin(), cgal_points.end(), mesh);
+  if (mesh.number_of_faces() < 4) return measure;
+  std::vector<std::pair<double, Eigen::Vector3d>> faces;
+  faces.reserve(mesh.number_of_faces());
+  // Summed in sorted order: CGAL's face order depends on memory addresses,
+  // and the sums would differ in the last digits from run to run.
+  std::vector<double> volumes, areas;
+  volumes.reserve(mesh.number_of_faces());
+  areas.reserve(mesh.number_of_faces());
+  for (const HullMesh::Face_index f : mesh.faces()) {
+    Eigen::Vector3d v[3];
+    int k = 0;
+    for (const HullMesh::Vertex_index vi :
+         CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      if (k < 3) {
+        const Point& p = mesh.point(vi);
+        v[k] = Eigen::Vector3d(p.x(), p.y(), p.z());
+      }
+      ++k;
+    }
+    if (k != 3) continue;  // convex_hull_3 triangulates; be safe
+    const Eigen::Vector3d cross = (v[1] - v[0]).cross(v[2] - v[0]);
+    volumes.push_back(v[0].dot(v[1].cross(v[2])) / 6.0);
+    const double area = 0.5 * cross.norm();
+    areas.push_back(area);
+    if (directions != nullptr && area > 0) {
+      faces.emplace_back(area, cross.normalized());
+    }
+  }
+  std::sort(volumes.begin(), volumes.end());
+  std::sort(areas.begin(), areas.end());
+  for (double v : volumes) measure.volume += v;
+  for (double a : areas) measure.area += a;
+  measure.volume = std::abs(measure.volume);
+  if (directions == nullptr || max_directions <= 0) return measure;
+  // Canonical order (CGAL's face order depends on memory addresses).
+  std::sort(faces.begin(), faces.end(), [](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first > b.first;
+    return std::lexicographical_compare(a.second.data(), a.second.data() + 3,
+                                        b.second.data(), b.second.data() + 3);
+  });
+  std::vector<std::pair<double, Eigen::Vector3d>> groups;
+  for (const auto& [area, normal] : faces) {
+    bool merged = false;
+    for (auto& group : groups) {
+      if (std::abs(group.second.dot(normal)) > kSameDirectionCos) {
+        group.first += area;
+        merged = true;
+        break;
+      }
+    }
+    if (!merged) groups.emplace_back(area, normal);
+  }
+  std::stable_sort(groups.begin(), groups.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t g = 0;
+       g < groups.size() && static_cast<int>(g) < max_directions; ++g) {
+    directions->push_back(groups[g].second);
+  }
+  return measure;
+}
+
+// A part and the best split found for it.
+struct Part {
+  std::vector<int> indices;
+  double hull_volume = 0.0;
+  // The best split (gain on all the part's points; -inf if none).
+  double gain = -std::numeric_limits<double>::infinity();
+  std::vector<int> a, b;
+  double volume_a = 0.0, volume_b = 0.0;
+};
+
+// Splits `indices` by the plane d . x = c into a (d . x <= c) and b (the
+// rest); with h > 0, a point within h of the plane that has a point of the
+// other side within h goes to that side too (the overlap at the cut, and
+// only there: an L's inner face lies in its cutting plane but far from the
+// other arm). Both lists ascending.
+void SplitBy(const Eigen::Matrix3Xd& points, const std::vector<int>& indices,
+             const Eigen::Vector3d& d, double c, double h,
+             std::vector<int>* a, std::vector<int>* b) {
+  a->clear();
+  b->clear();
+  std::vector<int> band;
+  for (int i : indices) {
+    const double t = d.dot(points.col(i));
+    (t <= c ? a : b)->push_back(i);
+    if (h > 0 && std::abs(t - c) <= h) band.push_back(i);
+  }
+  if (band.empty()) return;
+  // The band points hashed into cells of edge h.
+  const auto cell = [&](int i) -> Eigen::Vector3i {
+    return (points.col(i) / h).array().floor().cast<int>();
+  };
+  const auto key = [](const Eigen::Vector3i& q) {
+    return (std::uint64_t(std::uint32_t(q.x()) & 0x1FFFFF) << 42) |
+           (std::uint64_t(std::uint32_t(q.y()) & 0x1FFFFF) << 21) |
+           std::uint64_t(std::uint32_t(q.z()) & 0x1FFFFF);
+  };
+  std::unordered_map<std::uint64_t, std::vector<int>> cells;
+  for (int i : band) cells[key(cell(i))].push_back(i);
+  const double h2 = h * h;
+  std::vector<int> to_a, to_b;
+  for (int i : band) {
+    const bool in_a = d.dot(points.col(i)) <= c;
+    const Eigen::Vector3i q = cell(i);
+    bool near_other = false;
+    for (int dx = -1; dx <= 1 && !near_other; ++dx) {
+      for (int dy = -1; dy <= 1 && !near_other; ++dy) {
+        for (int dz = -1; dz <= 1 && !near_other; ++dz) {
+          const auto found = cells.find(key(q + Eigen::Vector3i(dx, dy, dz)));
+          if (found == cells.end()) continue;
+          for (int j : found->second) {
+            if ((d.dot(points.col(j)) <= c) != in_a &&
+                (points.col(j) - points.col(i)).squaredNorm() <= h2) {
+              near_other = true;
+              break;
+            }
+          }
+        }
+      }
+    }
+    if (near_other) (in_a ? to_b : to_a).push_back(i);
+  }
+  const auto merge = [](std::vector<int>* list, const std::vector<int>& add) {
+    if (add.empty()) return;
+    const std::size_t middle = list->size();
+    list->insert(list->end(), add.begin(), add.end());
+    std::inplace_merge(list->begin(),
+                       list->begin() + static_cast<std::ptrdiff_t>(middle),
+                       list->end());
+  };
+  merge(a, to_a);
+  merge(b, to_b);
+}
+
+class Decomposer {
+ public:
+  Decomposer(const Eigen::Matrix3Xd& points, const DecompositionOptions& o,
+             double overlap)
+      : points_(points), options_(o), overlap_(overlap) {}
+
+  int evaluations() const { return evaluations_; }
+
+  // Finds the best split of `part` (its indices and hull_volume set).
+  void FindSplit(Part* part) {
+    const std::vector<int>& all = part->indices;
+    const int n = static_cast<int>(all.size());
+    part->gain = -std::numeric_limits<double>::infinity();
+    if (n < 2 * options_.min_part_points) return;
+    // The search subsample and its hull (with the face directions).
+    const int stride =
+        std::max(1, (n + options_.max_search_points - 1) /
+                        options_.max_search_points);
+    std::vector<int> search;
+    search.reserve(static_cast<std::size_t>(n / stride + 1));
+    for (int k = 0; k < n; k += stride) search.push_back(all[k]);
+    const double scale = double(n) / double(search.size());
+    std::vector<Eigen::Vector3d> directions;
+    const double search_volume =
+        MeasureHull(points_, search, options_.face_normals, &directions)
+            .volume;
+    ++evaluations_;
+    if (!(search_volume > 0)) return;
+    Eigen::Matrix3Xd gathered(3, static_cast<Eigen::Index>(all.size()));
+    for (int k = 0; k < n; ++k) gathered.col(k) = points_.col(all[k]);
+    const PrincipalAxes pa = ComputePrincipalAxes(gathered);
+    std::vector<Eigen::Vector3d> candidates;
+    for (int j = 0; j < 3; ++j) candidates.push_back(pa.axes_C.col(j));
+    for (const Eigen::Vector3d& d : directions) {
+      bool known = false;
+      for (const Eigen::Vector3d& c : candidates) {
+        known = known || std::abs(c.dot(d)) > kSameDirectionCos;
+      }
+      if (!known) candidates.push_back(d);
+    }
+
+    std::vector<int> a, b;
+    double best_gain = -std::numeric_limits<double>::infinity();
+    Eigen::Vector3d best_d = Eigen::Vector3d::Zero();
+    double best_c = 0.0, best_step = 0.0;
+    const auto try_plane = [&](const Eigen::Vector3d& d, double c) {
+      SplitBy(points_, search, d, c, 0.0, &a, &b);
+      if (a.size() * scale < options_.min_part_points ||
+          b.size() * scale < options_.min_part_points) {
+        return -std::numeric_limits<double>::infinity();
+      }
+      const double gain = search_volume -
+                          MeasureHull(points_, a, 0, nullptr).volume -
+                          MeasureHull(points_, b, 0, nullptr).volume;
+      evaluations_ += 2;
+      return gain;
+    };
+    for (const Eigen::Vector3d& d : candidates) {
+      double lo = HUGE_VAL, hi = -HUGE_VAL;
+      for (int i : search) {
+        const double t = d.dot(points_.col(i));
+        lo = std::min(lo, t);
+        hi = std::max(hi, t);
+      }
+      const double step = (hi - lo) / (options_.positions + 1);
+      for (int k = 1; k <= options_.positions; ++k) {
+        const double c = lo + k * step;
+        const double gain = try_plane(d, c);
+        if (gain > best_gain) {
+          best_gain = gain;
+          best_d = d;
+          best_c = c;
+          best_step = step;
+        }
+      }
+    }
+    if (!std::isfinite(best_gain)) return;
+    const Eigen::Vector3d d = best_d;
+    const double coarse_c = best_c;
+    for (int j = -kRefineSteps; j <= kRefineSteps; ++j) {
+      if (j == 0) continue;
+      const double c = coarse_c + j * best_step / (kRefineSteps + 1);
+      const double gain = try_plane(d, c);
+      if (gain > best_gain) {
+        best_gain = gain;
+        best_c = c;
+      }
+    }
+    // The chosen plane on all the part's points.
+    SplitBy(points_, all, d, best_c, overlap_, &part->a, &part->b);
+    if (static_cast<int>(part->a.size()) < options_.min_part_points ||
+        static_cast<int>(part->b.size()) < options_.min_part_points) {
+      return;
+    }
+    part->volume_a = MeasureHull(points_, part->a, 0, nullptr).volume;
+    part->volume_b = MeasureHull(points_, part->b, 0, nullptr).volume;
+    evaluations_ += 2;
+    part->gain = part->hull_volume - part->volume_a - part->volume_b;
+  }
+
+ private:
+  const Eigen::Matrix3Xd& points_;
+  const DecompositionOptions& options_;
+  double overlap_;
+  int evaluations_ = 0;
+};
+
+// An axis-aligned box in C that contains the envelope {Gamma <= 1}.
+void EnvelopeBox(const EnvelopeResult& e, Eigen::Vector3d* lo,
+                 Eigen::Vector3d* hi) {
+  Eigen::Vector3d half;
+  if (e.superquadric) {
+    half = e.R_CE.cwiseAbs() * e.superquadric->axes();
+  } else {
+    // The polytope lies within (1 + r) of its (margin-moved) planes; the
+    // planes within the hull's box grown by the margin. 10 % on top; the
+    // union volume checks the box surface anyway.
+    const Eigen::Vector3d axes = e.Axes();
+    half = 1.1 * (1.0 + e.polytope->smoothing()) *
+           (axes.array() + axes.maxCoeff() * 0.05).matrix();
+  }
+  *lo = e.center_C - half;
+  *hi = e.center_C + half;
+}
+
+bool InsideAny(const std::vector<EnvelopeResult>& parts,
+               const std::vector<Eigen::Vector3d>& lo,
+               const std::vector<Eigen::Vector3d>& hi,
+               const Eigen::Vector3d& x_C) {
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    if ((x_C.array() < lo[k].array()).any() ||
+        (x_C.array() > hi[k].array()).any()) {
+      continue;
+    }
+    const EnvelopeResult& e = parts[k];
+    if (e.shape().Gamma(e.R_CE.transpose() * (x_C - e.center_C)) <= 1.0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+double RadicalInverse(int i, int base) {
+  double inv = 1.0 / base, f = inv, r = 0.0;
+  while (i > 0) {
+    r += f * (i % base);
+    i /= base;
+    f *= inv;
+  }
+  return r;
+}
+
+// Volume of the union of the envelopes (Halton points in the bounding box
+// of their boxes; each box is grown until no envelope reaches its surface,
+// checked on a 17 x 17 grid per face).
+double UnionVolume(const std::vector<EnvelopeResult>& parts) {
+  std::vector<Eigen::Vector3d> lo(parts.size()), hi(parts.size());
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    EnvelopeBox(parts[k], &lo[k], &hi[k]);
+    for (int attempt = 0; attempt < 10; ++attempt) {
+      bool outside = true;
+      constexpr int kGrid = 16;
+      for (int axis = 0; axis < 3 && outside; ++axis) {
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        for (int side = 0; side < 2 && outside; ++side) {
+          for (int i = 0; i <= kGrid && outside; ++i) {
+            for (int j = 0; j <= kGrid && outside; ++j) {
+              Eigen::Vector3d x;
+              x[axis] = side == 0 ? lo[k][axis] : hi[k][axis];
+              x[u] = lo[k][u] + (hi[k][u] - lo[k][u]) * i / kGrid;
+              x[v] = lo[k][v] + (hi[k][v] - lo[k][v]) * j / kGrid;
+              const EnvelopeResult& e = parts[k];
+              outside =
+                  e.shape().Gamma(e.R_CE.transpose() * (x - e.center_C)) > 1.0;
+            }
+          }
+        }
+      }
+      if (outside) break;
+      const Eigen::Vector3d c = 0.5 * (lo[k] + hi[k]);
+      lo[k] = c + 1.25 * (lo[k] - c);
+      hi[k] = c + 1.25 * (hi[k] - c);
+    }
+  }
+  Eigen::Vector3d box_lo = lo[0], box_hi = hi[0];
+  for (std::size_t k = 1; k < parts.size(); ++k) {
+    box_lo = box_lo.cwiseMin(lo[k]);
+    box_hi = box_hi.cwiseMax(hi[k]);
+  }
+  const Eigen::Vector3d size = box_hi - box_lo;
+  int inside = 0;
+  for (int i = 1; i <= kUnionSamples; ++i) {
+    const Eigen::Vector3d u(RadicalInverse(i, 2), RadicalInverse(i, 3),
+                            RadicalInverse(i, 5));
+    inside += InsideAny(parts, lo, hi, box_lo + size.cwiseProduct(u));
+  }
+  return size.prod() * inside / kUnionSamples;
+}
+
+Eigen::Matrix3Xd Gather(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
+                        const std::vector<int>& indices) {
+  Eigen::Matrix3Xd out(3, static_cast<Eigen::Index>(indices.size()));
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    out.col(static_cast<Eigen::Index>(k)) = points.col(indices[k]);
+  }
+  return out;
+}
+
+}  // namespace
+
+bool DecompositionOptions::IsValid(std::string* why) const {
+  std::ostringstream out;
+  if (max_parts < 1 || max_parts > kMaxDecompositionParts) {
+    out << "max_parts must be in [1, " << kMaxDecompositionParts << "], got "
+        << max_parts;
+  } else if (!(std::isfinite(min_gain) && min_gain > 0 && min_gain < 1)) {
+    out << "min_gain must be in (0, 1), got " << min_gain;
+  } else if (!(std::isfinite(overlap_ratio) && overlap_ratio >= 0)) {
+    out << "overlap_ratio must be >= 0, got " << overlap_ratio;
+  } else if (min_part_points < 4) {
+    out << "min_part_points must be >= 4, got " << min_part_points;
+  } else if (positions < 1) {
+    out << "positions must be >= 1, got " << positions;
+  } else if (face_normals < 0) {
+    out << "face_normals must be >= 0, got " << face_normals;
+  } else if (max_search_points < 20) {
+    out << "max_search_points must be >= 20, got " << max_search_points;
+  } else {
+    return true;
+  }
+  if (why != nullptr) *why = out.str();
+  return false;
+}
+
+const char* ToString(DecompositionStatus status) {
+  return status == DecompositionStatus::kDecomposed ? "decomposed"
+                                                    : "single_part";
+}
+
+DecompositionResult DecomposeCluster(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const DecompositionOptions& options) {
+  const Timer timer;
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("DecomposeCluster: options: " + why);
+  }
+  if (points_C.cols() == 0) {
+    throw std::invalid_argument("DecomposeCluster: no points");
+  }
+  CheckFinitePoints(points_C, "DecomposeCluster");
+  const Eigen::Matrix3Xd points = points_C;
+  const int n = static_cast<int>(points.cols());
+  DecompositionResult result;
+  std::vector<int> all(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  const auto single = [&](std::string reason) {
+    result.status = DecompositionStatus::kSinglePart;
+    result.reason = std::move(reason);
+    result.parts.assign(1, all);
+    result.metrics.part_hull_volumes.assign(1, result.metrics.hull_volume);
+    result.metrics.part_hull_ratio = 1.0;
+    result.metrics.time_ms = timer.ElapsedMs();
+    return result;
+  };
+  if (options.max_parts == 1) return single("max_parts = 1");
+  const HullMeasure hull = MeasureHull(points, all, 0, nullptr);
+  result.metrics.hull_volume = hull.volume;
+  if (n < 2 * options.min_part_points) {
+    return single("too few points: " + std::to_string(n) + " < 2 x " +
+                  std::to_string(options.min_part_points));
+  }
+  if (!(hull.volume > 0)) {
+    return single("degenerate: the points are coplanar or collinear");
+  }
+  result.metrics.spacing = std::sqrt(hull.area / n);
+  result.metrics.overlap = options.overlap_ratio * result.metrics.spacing;
+
+  Decomposer decomposer(points, options, result.metrics.overlap);
+  std::vector<Part> parts(1);
+  parts[0].indices = all;
+  parts[0].hull_volume = hull.volume;
+  decomposer.FindSplit(&parts[0]);
+  result.metrics.first_gain =
+      std::isfinite(parts[0].gain) ? std::max(0.0, parts[0].gain) / hull.volume
+                                   : 0.0;
+  const double threshold = options.min_gain * hull.volume;
+  while (static_cast<int>(parts.size()) < options.max_parts) {
+    std::size_t best = parts.size();
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+      if (parts[k].gain >= threshold &&
+          (best == parts.size() || parts[k].gain > parts[best].gain)) {
+        best = k;
+      }
+    }
+    if (best == parts.size()) break;
+    Part a, b;
+    a.indices = std::move(parts[best].a);
+    a.hull_volume = parts[best].volume_a;
+    b.indices = std::move(parts[best].b);
+    b.hull_volume = parts[best].volume_b;
+    decomposer.FindSplit(&a);
+    decomposer.FindSplit(&b);
+    parts[best] = std::move(a);
+    parts.insert(parts.begin() + static_cast<std::ptrdiff_t>(best) + 1,
+                 std::move(b));
+  }
+  result.metrics.hull_evaluations = decomposer.evaluations();
+  if (parts.size() == 1) {
+    return single("not loose: the best split removes " +
+                  Percent(result.metrics.first_gain) +
+                  " of the hull volume < " + Percent(options.min_gain));
+  }
+  result.status = DecompositionStatus::kDecomposed;
+  double sum = 0.0;
+  for (Part& part : parts) {
+    result.metrics.part_hull_volumes.push_back(part.hull_volume);
+    sum += part.hull_volume;
+    result.parts.push_back(std::move(part.indices));
+  }
+  result.metrics.part_hull_ratio = sum / hull.volume;
+  result.metrics.time_ms = timer.ElapsedMs();
+  return result;
+}
+
+DecomposedEnvelope FitDecomposedEnvelope(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const DecompositionOptions& options,
+    const EnvelopeOptions& envelope_options) {
+  const Timer timer;
+  DecomposedEnvelope result;
+  result.decomposition = DecomposeCluster(points_C, options);
+  result.whole = FitEnvelope(points_C, envelope_options);
+  if (result.decomposition.status == DecompositionStatus::kDecomposed) {
+    for (const std::vector<int>& part : result.decomposition.parts) {
+      result.parts.push_back(
+          FitEnvelope(Gather(points_C, part), envelope_options));
+    }
+    result.union_volume = UnionVolume(result.parts);
+    const double ratio = result.union_volume / result.whole.volume;
+    if (ratio <= 1.0 - options.min_gain) {
+      result.decomposed = true;
+    } else {
+      result.reason = "union " + Format(ratio) +
+                      " of the single envelope > " +
+                      Format(1.0 - options.min_gain);
+    }
+  } else {
+    result.reason = result.decomposition.reason;
+  }
+  if (!result.decomposed) {
+    result.parts.assign(1, result.whole);
+    result.union_volume = result.whole.volume;
+  }
+  std::vector<Eigen::Vector3d> lo(result.parts.size()),
+      hi(result.parts.size());
+  for (std::size_t k = 0; k < result.parts.size(); ++k) {
+    lo[k] = Eigen::Vector3d::Constant(-HUGE_VAL);
+    hi[k] = Eigen::Vector3d::Constant(HUGE_VAL);
+  }
+  int inside = 0;
+  for (Eigen::Index i = 0; i < points_C.cols(); ++i) {
+    inside += InsideAny(result.parts, lo, hi, points_C.col(i));
+  }
+  result.coverage = double(inside) / double(points_C.cols());
+  result.time_ms = timer.ElapsedMs();
+  return result;
+}
+
+std::vector<Obstacle<3>> DecomposedObstacles(
+    const DecomposedEnvelope& envelope, const std::string& name) {
+  std::vector<Obstacle<3>> obstacles;
+  for (std::size_t k = 0; k < envelope.parts.size(); ++k) {
+    Obstacle<3> obstacle = envelope.parts[k].MakeObstacle();
+    obstacle.set_name(envelope.decomposed
+                          ? name + "_part" + std::to_string(k)
+                          : name);
+    obstacles.push_back(std::move(obstacle));
+  }
+  return obstacles;
+}
+
+}  // namespace dsavoid

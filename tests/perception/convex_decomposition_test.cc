@@ -1,0 +1,252 @@
+#include "dsavoid/perception/convex_decomposition.h"
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "concave_shapes.h"
+#include "dsavoid/geometry/primitive_mesh.h"
+#include "dsavoid/geometry/surface_sampling.h"
+
+namespace dsavoid {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+using ::testing::ThrowsMessage;
+
+DecompositionOptions Parts(int max_parts) {
+  DecompositionOptions options;
+  options.max_parts = max_parts;
+  return options;
+}
+
+// Fraction of the points inside at least one envelope.
+double UnionCoverage(const std::vector<EnvelopeResult>& parts,
+                     const Eigen::Matrix3Xd& points_C) {
+  int inside = 0;
+  for (Eigen::Index i = 0; i < points_C.cols(); ++i) {
+    for (const EnvelopeResult& e : parts) {
+      const Eigen::Vector3d x_E =
+          e.R_CE.transpose() * (points_C.col(i) - e.center_C);
+      if (e.shape().Gamma(x_E) <= 1.0) {
+        ++inside;
+        break;
+      }
+    }
+  }
+  return double(inside) / points_C.cols();
+}
+
+// Every index in [0, n) is in some part; the parts are ascending.
+void ExpectPartition(const DecompositionResult& r, int n) {
+  std::vector<int> seen(n, 0);
+  for (const std::vector<int>& part : r.parts) {
+    for (std::size_t k = 0; k < part.size(); ++k) {
+      ASSERT_GE(part[k], 0);
+      ASSERT_LT(part[k], n);
+      if (k > 0) EXPECT_LT(part[k - 1], part[k]);
+      ++seen[part[k]];
+    }
+  }
+  for (int i = 0; i < n; ++i) EXPECT_GE(seen[i], 1) << "point " << i;
+}
+
+TEST(DecompositionOptionsTest, RejectsBadValues) {
+  const auto why = [](const DecompositionOptions& o) {
+    std::string message;
+    EXPECT_FALSE(o.IsValid(&message));
+    return message;
+  };
+  DecompositionOptions o;
+  EXPECT_TRUE(o.IsValid(nullptr));
+  o.max_parts = 0;
+  EXPECT_EQ(why(o), "max_parts must be in [1, 64], got 0");
+  o.max_parts = kMaxDecompositionParts + 1;
+  EXPECT_EQ(why(o), "max_parts must be in [1, 64], got 65");
+  o = {};
+  o.min_gain = 0.0;
+  EXPECT_EQ(why(o), "min_gain must be in (0, 1), got 0");
+  o.min_gain = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT(why(o), StartsWith("min_gain must be in (0, 1)"));
+  o = {};
+  o.overlap_ratio = -1;
+  EXPECT_EQ(why(o), "overlap_ratio must be >= 0, got -1");
+  o = {};
+  o.min_part_points = 3;
+  EXPECT_EQ(why(o), "min_part_points must be >= 4, got 3");
+  o = {};
+  o.positions = 0;
+  EXPECT_EQ(why(o), "positions must be >= 1, got 0");
+  o = {};
+  o.face_normals = -1;
+  EXPECT_EQ(why(o), "face_normals must be >= 0, got -1");
+  o = {};
+  o.max_search_points = 19;
+  EXPECT_EQ(why(o), "max_search_points must be >= 20, got 19");
+}
+
+TEST(DecomposeClusterTest, ThrowsOnBadInput) {
+  const Eigen::Matrix3Xd points = testing::SampleBoxUnion(
+      testing::LShape(), 500, 1);
+  EXPECT_THAT([&] { DecomposeCluster(points, Parts(0)); },
+              ThrowsMessage<std::invalid_argument>(
+                  "DecomposeCluster: options: max_parts must be in [1, 64], "
+                  "got 0"));
+  EXPECT_THAT([&] { DecomposeCluster(Eigen::Matrix3Xd(3, 0), Parts(2)); },
+              ThrowsMessage<std::invalid_argument>(
+                  "DecomposeCluster: no points"));
+  Eigen::Matrix3Xd bad = points;
+  bad(1, 7) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT([&] { DecomposeCluster(bad, Parts(2)); },
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("DecomposeCluster: point 7 is not finite")));
+}
+
+TEST(DecomposeClusterTest, OnePartWhenOff) {
+  const Eigen::Matrix3Xd points =
+      testing::SampleBoxUnion(testing::LShape(), 1000, 2);
+  const DecompositionResult r = DecomposeCluster(points, Parts(1));
+  EXPECT_EQ(r.status, DecompositionStatus::kSinglePart);
+  EXPECT_EQ(r.reason, "max_parts = 1");
+  ASSERT_EQ(r.parts.size(), 1u);
+  EXPECT_EQ(r.parts[0].size(), static_cast<std::size_t>(points.cols()));
+}
+
+TEST(DecomposeClusterTest, SplitsAnLAtItsInnerCorner) {
+  const testing::BoxUnion l = testing::LShape();
+  const Eigen::Matrix3Xd points = testing::SampleBoxUnion(l, 3000, 3);
+  const DecompositionResult r = DecomposeCluster(points, Parts(2));
+  ASSERT_EQ(r.status, DecompositionStatus::kDecomposed) << r.reason;
+  ASSERT_EQ(r.parts.size(), 2u);
+  ExpectPartition(r, static_cast<int>(points.cols()));
+  // The hull of the L is 0.007 m^3, the L 0.005; two boxes (with the
+  // overlap band) get close to the L.
+  EXPECT_NEAR(r.metrics.hull_volume, 0.007, 2e-4);
+  EXPECT_LT(r.metrics.part_hull_ratio, 0.8);
+  EXPECT_GT(r.metrics.part_hull_ratio, 0.5 / 0.7 - 0.01);
+  EXPECT_GT(r.metrics.first_gain, 0.2);
+  EXPECT_GT(r.metrics.overlap, 0.0);
+  // Points in the band near the cut are in both parts.
+  EXPECT_GT(r.parts[0].size() + r.parts[1].size(),
+            static_cast<std::size_t>(points.cols()));
+}
+
+TEST(DecomposeClusterTest, ConvexBoxIsNotLoose) {
+  testing::BoxUnion box{"box", {{{0, 0, 0}, {0.3, 0.2, 0.1}}}};
+  const Eigen::Matrix3Xd points = testing::SampleBoxUnion(box, 2000, 4);
+  const DecompositionResult r = DecomposeCluster(points, Parts(8));
+  EXPECT_EQ(r.status, DecompositionStatus::kSinglePart);
+  EXPECT_THAT(r.reason, StartsWith("not loose: the best split removes "));
+  EXPECT_THAT(r.reason, HasSubstr("< 5 %"));
+  EXPECT_LT(r.metrics.first_gain, 0.05);
+  ASSERT_EQ(r.parts.size(), 1u);
+}
+
+TEST(DecomposeClusterTest, TooFewPoints) {
+  const Eigen::Matrix3Xd points =
+      testing::SampleBoxUnion(testing::LShape(), 40, 5);
+  const DecompositionResult r = DecomposeCluster(points, Parts(4));
+  EXPECT_EQ(r.status, DecompositionStatus::kSinglePart);
+  EXPECT_THAT(r.reason, StartsWith("too few points: "));
+}
+
+TEST(DecomposeClusterTest, TableSplitsIntoTopAndLegs) {
+  const testing::BoxUnion table = testing::TableShape();
+  const Eigen::Matrix3Xd points = testing::SampleBoxUnion(table, 6000, 6);
+  const DecompositionResult r = DecomposeCluster(points, Parts(8));
+  ASSERT_EQ(r.status, DecompositionStatus::kDecomposed) << r.reason;
+  EXPECT_GE(r.parts.size(), 5u);
+  EXPECT_LE(r.parts.size(), 8u);
+  ExpectPartition(r, static_cast<int>(points.cols()));
+  // The table is 0.1 of its hull; top and four legs get below 0.25.
+  EXPECT_LT(r.metrics.part_hull_ratio, 0.25);
+}
+
+TEST(DecomposeClusterTest, Deterministic) {
+  const Eigen::Matrix3Xd points = testing::SampleLamp(3000, 7);
+  const DecompositionResult a = DecomposeCluster(points, Parts(4));
+  const DecompositionResult b = DecomposeCluster(points, Parts(4));
+  EXPECT_EQ(a.parts, b.parts);
+  ASSERT_EQ(a.metrics.part_hull_volumes.size(),
+            b.metrics.part_hull_volumes.size());
+  for (std::size_t k = 0; k < a.metrics.part_hull_volumes.size(); ++k) {
+    EXPECT_NEAR(a.metrics.part_hull_volumes[k], b.metrics.part_hull_volumes[k],
+                1e-12 * a.metrics.hull_volume);
+  }
+}
+
+TEST(FitDecomposedEnvelopeTest, LUnionEnclosesEveryPointAndIsTighter) {
+  const testing::BoxUnion l = testing::LShape();
+  const Eigen::Matrix3Xd points = testing::SampleBoxUnion(l, 3000, 8);
+  const DecomposedEnvelope d = FitDecomposedEnvelope(points, Parts(4));
+  ASSERT_TRUE(d.decomposed) << d.reason;
+  EXPECT_GE(d.parts.size(), 2u);
+  EXPECT_EQ(d.coverage, 1.0);
+  EXPECT_EQ(UnionCoverage(d.parts, points), 1.0);
+  for (std::size_t k = 0; k < d.parts.size(); ++k) {
+    EXPECT_EQ(d.parts[k].coverage, 1.0) << "part " << k;
+  }
+  EXPECT_LT(d.union_volume, 0.9 * d.whole.volume);
+  // The union against the true L (0.005 m^3) and its hull (0.007): tighter
+  // than the hull (the part envelopes are superquadrics a little larger
+  // than their boxes).
+  EXPECT_LT(d.union_volume / d.decomposition.metrics.hull_volume, 1.0);
+  EXPECT_GT(d.union_volume, l.Volume());
+  // No gap at the crease: fresh samples of the surface (another seed) are
+  // covered as well as by the single envelope.
+  const Eigen::Matrix3Xd fresh = testing::SampleBoxUnion(l, 20000, 99);
+  EXPECT_GE(UnionCoverage(d.parts, fresh),
+            UnionCoverage({d.whole}, fresh) - 0.002);
+  EXPECT_GE(UnionCoverage(d.parts, fresh), 0.995);
+}
+
+TEST(FitDecomposedEnvelopeTest, ConvexObjectKeepsTheSingleEnvelope) {
+  const Eigen::Matrix3Xd points =
+      SampleMeshSurface(CylinderMesh(0.05, 0.2), 2000, 9).points;
+  const DecomposedEnvelope d = FitDecomposedEnvelope(points, Parts(4));
+  EXPECT_FALSE(d.decomposed);
+  EXPECT_FALSE(d.reason.empty());
+  ASSERT_EQ(d.parts.size(), 1u);
+  EXPECT_EQ(d.parts[0].volume, d.whole.volume);
+  EXPECT_EQ(d.union_volume, d.whole.volume);
+  EXPECT_EQ(d.coverage, 1.0);
+  const std::vector<Obstacle<3>> obstacles = DecomposedObstacles(d, "object2");
+  ASSERT_EQ(obstacles.size(), 1u);
+  EXPECT_EQ(obstacles[0].name(), "object2");
+}
+
+TEST(FitDecomposedEnvelopeTest, ObstaclesNamedByPart) {
+  const Eigen::Matrix3Xd points =
+      testing::SampleBoxUnion(testing::UShape(), 3000, 10);
+  const DecomposedEnvelope d = FitDecomposedEnvelope(points, Parts(3));
+  ASSERT_TRUE(d.decomposed) << d.reason;
+  ASSERT_EQ(d.parts.size(), 3u);
+  const std::vector<Obstacle<3>> obstacles = DecomposedObstacles(d, "object3");
+  ASSERT_EQ(obstacles.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(obstacles[k].name(), "object3_part" + std::to_string(k));
+    // The obstacle is the part envelope: its points are inside.
+    for (int i : d.decomposition.parts[k]) {
+      ASSERT_LE(obstacles[k].Gamma(points.col(i)), 1.0);
+    }
+  }
+}
+
+TEST(FitDecomposedEnvelopeTest, MugAndLampStayEnclosed) {
+  for (const Eigen::Matrix3Xd& points :
+       {testing::SampleMug(4000, 11), testing::SampleLamp(4000, 12)}) {
+    const DecomposedEnvelope d = FitDecomposedEnvelope(points, Parts(8));
+    EXPECT_EQ(d.coverage, 1.0);
+    EXPECT_EQ(UnionCoverage(d.parts, points), 1.0);
+    EXPECT_LE(d.union_volume, d.whole.volume * (1.0 + 1e-12));
+  }
+}
+
+}  // namespace
+}  // namespace dsavoid
