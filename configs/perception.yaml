@@ -128,6 +128,22 @@ fit:
     max_planes: 100       # 0 (no limit) or >= 4: if more planes remain, the
                           # merge angle widens (each plane costs a dot
                           # product per Gamma evaluation)
+  # Convex decomposition of concave clusters (convex_decomposition.h,
+  # docs/perception.md): with max_parts > 1 a cluster is split by planes
+  # into up to max_parts parts, one obstacle each (object<id>_part<k>),
+  # while a split removes at least min_gain of the cluster's hull volume.
+  # 1 = off (the default until validation says otherwise).
+  decomposition:
+    max_parts: 1          # [1, 64]
+    min_gain: 0.05        # (0, 1): fraction of the hull volume a split
+                          # must remove (and the union must save of the
+                          # single envelope)
+    overlap_ratio: 1.0    # >= 0: points this many sample spacings from a
+                          # cut, next to the other side, go to both parts
+    min_part_points: 30   # >= 4
+    positions: 12         # >= 1: plane offsets tried per normal
+    face_normals: 6       # >= 0: largest hull faces tried as normals
+    max_search_points: 600  # >= 20: points of the plane search per part
   # The Ceres superquadric fit (superquadric_fit.h).
   superquadric:
     max_iterations: 100          # Levenberg-Marquardt iterations, >= 1

@@ -28,6 +28,7 @@
 #include "dsavoid/io/point_cloud.h"
 #include "dsavoid/library/library_perception.h"
 #include "dsavoid/library/object_library.h"
+#include "dsavoid/perception/convex_decomposition.h"
 #include "dsavoid/perception/perception_config.h"
 #include "dsavoid/perception/pipeline.h"
 #include "dsavoid/perception/single_object.h"
@@ -58,6 +59,8 @@ struct FitOptions {
   bool single = false;
   std::string view = "auto";
   bool keep_outliers = false;
+  // --max-parts: fit.decomposition.max_parts (empty: the config's).
+  std::string max_parts;
 };
 
 // Where one input's outputs go (empty: not written; out empty in single
@@ -97,6 +100,22 @@ Shard ParseShard(const std::string& text) {
   shard.count = std::stoi(n);
   if (shard.count < 1 || shard.index >= shard.count) fail();
   return shard;
+}
+
+// --max-parts N: an integer in [1, kMaxDecompositionParts].
+int ParseMaxParts(const std::string& text) {
+  const bool digits =
+      !text.empty() && text.size() <= 9 &&
+      std::all_of(text.begin(), text.end(),
+                  [](char c) { return c >= '0' && c <= '9'; });
+  const int value = digits ? std::stoi(text) : 0;
+  if (!digits || value < 1 || value > kMaxDecompositionParts) {
+    throw InputError(kCommandLine, "--max-parts",
+                     "expected an integer in [1, " +
+                         std::to_string(kMaxDecompositionParts) + "], got '" +
+                         text + "'");
+  }
+  return value;
 }
 
 bool IsCloudFile(const fs::path& path) {
@@ -235,6 +254,52 @@ Json PlaneJson(const PerceivedPlane& p) {
   return plane;
 }
 
+// fit.decomposition.max_parts > 1: the parts of one object (object id,
+// part index, obstacle name, envelope) and the volumes they save.
+Json DecompositionJson(const PerceivedObject& o) {
+  const DecomposedEnvelope& d = *o.decomposition;
+  const DecompositionMetrics& m = d.decomposition.metrics;
+  Json parts = Json::array();
+  for (std::size_t k = 0; k < d.parts.size() && d.decomposed; ++k) {
+    const EnvelopeResult& e = d.parts[k];
+    Json part;
+    part["object"] = o.id;
+    part["part"] = k;
+    part["name"] = o.part_obstacles[k].name();
+    part["points"] = d.decomposition.parts[k].size();
+    part["envelope"] = ToString(e.type);
+    part["center"] = Numbers(e.center_C);
+    part["orientation"] = Quaternion(e.R_CE);
+    part["axes"] = Numbers(e.Axes());
+    part["eps"] = e.superquadric
+                      ? Numbers(Eigen::Vector2d(e.superquadric->eps1(),
+                                                e.superquadric->eps2()))
+                      : Json(nullptr);
+    part["coverage"] = e.coverage;
+    part["volume"] = e.volume;
+    part["hull_volume"] = e.hull_volume;
+    part["fallback_reason"] =
+        e.fallback_reason.empty() ? Json(nullptr) : Json(e.fallback_reason);
+    parts.push_back(part);
+  }
+  Json j;
+  j["decomposed"] = d.decomposed;
+  j["reason"] = d.reason.empty() ? Json(nullptr) : Json(d.reason);
+  j["status"] = ToString(d.decomposition.status);
+  j["parts"] = parts;
+  j["coverage"] = d.coverage;
+  j["union_volume"] = d.union_volume;
+  j["whole_volume"] = d.whole.volume;
+  j["hull_volume"] = m.hull_volume;
+  j["union_over_hull"] =
+      m.hull_volume > 0 ? Json(d.union_volume / m.hull_volume) : Json(nullptr);
+  j["part_hull_ratio"] = m.part_hull_ratio;
+  j["first_gain"] = m.first_gain;
+  j["overlap"] = m.overlap;
+  j["time_ms"] = d.time_ms;
+  return j;
+}
+
 Json ObjectJson(const PerceivedObject& o) {
   const EnvelopeResult& e = o.envelope;
   Json object;
@@ -262,6 +327,7 @@ Json ObjectJson(const PerceivedObject& o) {
                     {"occluded_fraction", o.view.occluded_fraction},
                     {"viewpoint_inside", o.view.viewpoint_inside}};
   object["outliers"] = {{"count", o.outliers.count}, {"rule", o.outliers.rule}};
+  if (o.decomposition) object["decomposition"] = DecompositionJson(o);
   return object;
 }
 
@@ -412,6 +478,13 @@ std::vector<Mesh> EnvelopeMeshes(const PerceptionResult& result,
     colours->push_back(plot::kTableColour);
   }
   for (const PerceivedObject& object : result.objects) {
+    if (!object.part_obstacles.empty()) {
+      for (const Obstacle<Eigen::Dynamic>& part : object.part_obstacles) {
+        meshes.push_back(SurfaceMesh(part));
+        colours->push_back(plot::ObjectColour(object.id));
+      }
+      continue;
+    }
     if (!object.obstacle) continue;
     meshes.push_back(SurfaceMesh(*object.obstacle));
     colours->push_back(plot::ObjectColour(object.id));
@@ -513,6 +586,21 @@ SingleRun RunSingle(const std::string& input, const PointCloud& cloud,
   object.envelope = std::move(fitted.envelope);
   object.view = fitted.view;
   object.outliers = fitted.outliers;
+  if (config.fit.decomposition.max_parts > 1) {
+    // The envelope options FitSingleObject used for the kept points.
+    EnvelopeOptions envelope = single.envelope;
+    envelope.partial_view.enabled = fitted.view.mode == ViewMode::kSingleView;
+    envelope.partial_view.viewpoint_C = single.viewpoint_C;
+    envelope.partial_view.extend_to_support_plane = false;
+    object.decomposition = FitDecomposedEnvelope(
+        object.points_C, config.fit.decomposition, envelope);
+    if (object.decomposition->decomposed) {
+      for (const Obstacle<3>& part :
+           DecomposedObstacles(*object.decomposition, "object0")) {
+        object.part_obstacles.push_back(ConvertObstacle<Eigen::Dynamic>(part));
+      }
+    }
+  }
   r.objects.push_back(std::move(object));
 
   Json& report = run.report;
@@ -782,6 +870,9 @@ void RunFit(const FitOptions& options) {
   if (!options.config_path.empty()) {
     config = LoadPerceptionConfig(options.config_path);
   }
+  if (!options.max_parts.empty()) {
+    config.fit.decomposition.max_parts = ParseMaxParts(options.max_parts);
+  }
   const std::unique_ptr<LibraryContext> library =
       options.library_dir.empty() ? nullptr
                                   : LoadLibraryContext(options.library_dir);
@@ -859,6 +950,11 @@ void RegisterFitCommand(CLI::App& app) {
                   "With --single: auto (decided from the cloud, default), "
                   "single or full")
       ->type_name("auto|single|full");
+  fit->add_option("--max-parts", options->max_parts,
+                  "Split concave objects into up to N convex parts, one "
+                  "obstacle each (object<id>_part<k>); overrides "
+                  "fit.decomposition.max_parts; 1: off (default)")
+      ->type_name("N");
   fit->add_flag("--keep-outliers", options->keep_outliers,
                 "With --single: no outlier removal (every point enclosed)");
   fit->callback([options] { RunFit(*options); });

@@ -17,6 +17,7 @@
 #include "dsavoid/core/timer.h"
 #include "dsavoid/perception/convex_hull.h"
 #include "dsavoid/perception/envelope_fit.h"
+#include "perception/decomposed_object.h"
 #include "perception/plane_footprint.h"
 #include "perception/small_clusters.h"
 
@@ -897,12 +898,19 @@ PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
     for (int k = next++; k < count; k = next++) {
       try {
         PerceivedObject& object = result.objects[k];
-        object.envelope =
-            FitEnvelope(EnvelopePoints(object.points_C), options[k]);
+        if (config.fit.decomposition.max_parts > 1) {
+          // The parts need all the points (each part's envelope contains
+          // its own points only).
+          AttachDecomposition(config.fit.decomposition, options[k], &object);
+        } else {
+          object.envelope =
+              FitEnvelope(EnvelopePoints(object.points_C), options[k]);
+        }
         Obstacle<Eigen::Dynamic> obstacle =
             ConvertObstacle<Eigen::Dynamic>(object.envelope.MakeObstacle());
         obstacle.set_name("object" + std::to_string(k));
         object.obstacle = std::move(obstacle);
+        NamePartObstacles(&object);
       } catch (...) {
         errors[k] = std::current_exception();
       }

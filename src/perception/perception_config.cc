@@ -302,11 +302,36 @@ void ReadObjectOutliers(const YamlField& field, ObjectOutlierOptions* o) {
   if (points.IsDefined()) o->min_points = IntegerAtLeast(points, 1);
 }
 
+void ReadDecomposition(const YamlField& field, DecompositionOptions* o) {
+  field.ExpectMap({"max_parts", "min_gain", "overlap_ratio", "min_part_points",
+                   "positions", "face_normals", "max_search_points"});
+  const YamlField parts = field.Child("max_parts");
+  if (parts.IsDefined()) {
+    o->max_parts = parts.IntegerIn(1, kMaxDecompositionParts);
+  }
+  const YamlField gain = field.Child("min_gain");
+  if (gain.IsDefined()) o->min_gain = NumberOpen(gain, 0.0, 1.0);
+  const YamlField overlap = field.Child("overlap_ratio");
+  if (overlap.IsDefined()) o->overlap_ratio = overlap.NumberAtLeast(0.0);
+  const YamlField points = field.Child("min_part_points");
+  if (points.IsDefined()) o->min_part_points = IntegerAtLeast(points, 4);
+  const YamlField positions = field.Child("positions");
+  if (positions.IsDefined()) o->positions = IntegerAtLeast(positions, 1);
+  const YamlField normals = field.Child("face_normals");
+  if (normals.IsDefined()) o->face_normals = IntegerAtLeast(normals, 0);
+  const YamlField search = field.Child("max_search_points");
+  if (search.IsDefined()) o->max_search_points = IntegerAtLeast(search, 20);
+}
+
 void ReadFit(const YamlField& field, FitConfig* config) {
   field.ExpectMap({"noise_margin", "max_volume_ratio", "flat_ratio",
                    "collinear_ratio", "min_thickness", "min_points",
                    "polytope_smoothing", "partial_view", "hull", "superquadric",
-                   "outliers"});
+                   "outliers", "decomposition"});
+  const YamlField decomposition = field.Child("decomposition");
+  if (decomposition.IsDefined()) {
+    ReadDecomposition(decomposition, &config->decomposition);
+  }
   const YamlField outliers = field.Child("outliers");
   if (outliers.IsDefined()) ReadObjectOutliers(outliers, &config->outliers);
   EnvelopeOptions& e = config->envelope;
@@ -491,6 +516,8 @@ bool FitConfig::IsValid(std::string* why) const {
   check.Require(envelope.IsValid(&problem), "fit", problem);
   check.Require(view_mode.IsValid(&problem), "fit.view_mode", problem);
   check.Require(outliers.IsValid(&problem), "fit.outliers", problem);
+  check.Require(decomposition.IsValid(&problem), "fit.decomposition",
+                problem);
   return check.ok();
 }
 

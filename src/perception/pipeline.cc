@@ -12,6 +12,7 @@
 #include "dsavoid/perception/envelope_fit.h"
 #include "dsavoid/perception/organized_segmentation.h"
 #include "perception/pcl_util.h"
+#include "perception/decomposed_object.h"
 #include "perception/small_clusters.h"
 
 namespace dsavoid {
@@ -57,15 +58,42 @@ PerceivedObject FitObject(int id, Eigen::Matrix3Xd points_C,
     object.view.mode = ViewMode::kSingleView;
     object.view.reason = "full-view detection disabled";
   }
-  object.envelope = FitEnvelope(object.points_C, cluster_options);
+  if (config.decomposition.max_parts > 1) {
+    AttachDecomposition(config.decomposition, cluster_options, &object);
+  } else {
+    object.envelope = FitEnvelope(object.points_C, cluster_options);
+  }
   Obstacle<Eigen::Dynamic> obstacle =
       ConvertObstacle<Eigen::Dynamic>(object.envelope.MakeObstacle());
   obstacle.set_name("object" + std::to_string(id));
   object.obstacle = std::move(obstacle);
+  NamePartObstacles(&object);
   return object;
 }
 
 }  // namespace
+
+void AttachDecomposition(const DecompositionOptions& options,
+                         const EnvelopeOptions& envelope_options,
+                         PerceivedObject* object) {
+  DecomposedEnvelope decomposition =
+      FitDecomposedEnvelope(object->points_C, options, envelope_options);
+  object->envelope = decomposition.whole;
+  object->part_obstacles.clear();
+  if (decomposition.decomposed) {
+    for (const Obstacle<3>& part : DecomposedObstacles(decomposition, "")) {
+      object->part_obstacles.push_back(ConvertObstacle<Eigen::Dynamic>(part));
+    }
+  }
+  object->decomposition = std::move(decomposition);
+}
+
+void NamePartObstacles(PerceivedObject* object) {
+  for (std::size_t k = 0; k < object->part_obstacles.size(); ++k) {
+    object->part_obstacles[k].set_name("object" + std::to_string(object->id) +
+                                       "_part" + std::to_string(k));
+  }
+}
 
 const char* ToString(SegmentationPath path) {
   return path == SegmentationPath::kOrganized ? "organized" : "unorganized";
@@ -79,7 +107,12 @@ std::vector<Obstacle<Eigen::Dynamic>> PerceptionResult::Obstacles() const {
         other_planes[k].envelope.ToObstacle("plane" + std::to_string(k + 1)));
   }
   for (const PerceivedObject& object : objects) {
-    if (object.obstacle) obstacles.push_back(*object.obstacle);
+    if (!object.part_obstacles.empty()) {
+      obstacles.insert(obstacles.end(), object.part_obstacles.begin(),
+                       object.part_obstacles.end());
+    } else if (object.obstacle) {
+      obstacles.push_back(*object.obstacle);
+    }
   }
   for (const SmallCluster& small : small_clusters) {
     if (small.obstacle) obstacles.push_back(*small.obstacle);
@@ -110,6 +143,7 @@ void AssignObjectIds(const std::vector<int>& ids, PerceptionResult* result) {
     if (objects[k].obstacle) {
       objects[k].obstacle->set_name("object" + std::to_string(ids[k]));
     }
+    NamePartObstacles(&objects[k]);
   }
 }
 

@@ -47,6 +47,9 @@
 ///              link_ratio: 3, min_neighbours: 4, min_group_points: 10,
 ///              min_points: 50}
 ///   hull: {merge_angle_deg: 5, max_planes: 100}
+///   decomposition: {max_parts: 1, min_gain: 0.05, overlap_ratio: 1.0,
+///                   min_part_points: 30, positions: 12, face_normals: 6,
+///                   max_search_points: 600}
 ///   superquadric: {max_iterations: 100, function_tolerance: 1e-5,
 ///                  parameter_tolerance: 1e-5, max_fit_points: 256,
 ///                  axis_probe_iterations: 3, axis_probe_points: 64,
@@ -69,6 +72,7 @@
 #include <Eigen/Core>
 
 #include "dsavoid/io/yaml_error.h"
+#include "dsavoid/perception/convex_decomposition.h"
 #include "dsavoid/perception/envelope_fit.h"
 #include "dsavoid/perception/single_object.h"
 #include "dsavoid/perception/view_mode.h"
@@ -223,6 +227,12 @@ struct FitConfig {
   /// When on, a cluster's outliers are left out of its envelope and
   /// labelled unassigned.
   ObjectOutlierOptions outliers = SceneOutlierOptions();
+  /// Convex decomposition of concave clusters (convex_decomposition.h): with
+  /// max_parts > 1 a cluster whose hull is loose is split into up to
+  /// max_parts parts, one obstacle each (PerceivedObject::part_obstacles).
+  /// Default 1 (off): whether to turn it on, and how many parts, is left to
+  /// the validation results (docs/perception.md, "Convex decomposition").
+  DecompositionOptions decomposition;
 
   /// The defaults of `outliers`: disabled.
   static ObjectOutlierOptions SceneOutlierOptions() {

@@ -31,6 +31,7 @@
 #include "dsavoid/io/point_cloud.h"
 #include "dsavoid/perception/cloud_filter.h"
 #include "dsavoid/perception/clustering.h"
+#include "dsavoid/perception/convex_decomposition.h"
 #include "dsavoid/perception/envelope_fit.h"
 #include "dsavoid/perception/perception_config.h"
 #include "dsavoid/perception/plane_segmentation.h"
@@ -65,6 +66,15 @@ struct PerceivedObject {
   /// The envelope as an obstacle (shape in E, pose in C), named
   /// `object<id>`.
   std::optional<Obstacle<Eigen::Dynamic>> obstacle;
+  /// With fit.decomposition.max_parts > 1: the cluster's decomposition and
+  /// part envelopes (FitDecomposedEnvelope on points_C; `envelope` is then
+  /// its whole-cluster envelope).
+  std::optional<DecomposedEnvelope> decomposition;
+  /// When decomposition->decomposed: one obstacle per part, named
+  /// `object<id>_part<k>` (k from 0), which replace `obstacle` in
+  /// PerceptionResult::Obstacles (`obstacle` stays the single envelope,
+  /// for tracking and recognition). Empty otherwise.
+  std::vector<Obstacle<Eigen::Dynamic>> part_obstacles;
 };
 
 /// A cluster dropped for having fewer than clustering.min_points points:
@@ -169,7 +179,8 @@ struct PerceptionResult {
 
   /// The obstacles, in scene-file order: the plane's envelope first (named
   /// "table"), then the other planes ("plane1", "plane2", ...), then every
-  /// object with an envelope ("object<id>"), then every enclosed small
+  /// object with an envelope ("object<id>", or its parts
+  /// "object<id>_part<k>" when decomposed), then every enclosed small
   /// cluster ("small<k>").
   std::vector<Obstacle<Eigen::Dynamic>> Obstacles() const;
 };
@@ -181,7 +192,8 @@ PerceptionResult RunPerception(const PointCloud& cloud,
                                const PerceptionConfig& config);
 
 /// Gives object k the id ids[k] (k in the order of result->objects): sets
-/// PerceivedObject::id, renames its obstacle `object<id>` and relabels its
+/// PerceivedObject::id, renames its obstacle `object<id>` (and its part
+/// obstacles `object<id>_part<k>`) and relabels its
 /// points in result->labels. For a tracker that keeps ids stable across
 /// frames.
 /// @throws std::invalid_argument unless ids has one entry per object and
