@@ -141,9 +141,9 @@ fit:
     overlap_ratio: 1.0    # >= 0: points this many sample spacings from a
                           # cut, next to the other side, go to both parts
     min_part_points: 30   # >= 4
-    positions: 12         # >= 1: plane offsets tried per normal
-    face_normals: 6       # >= 0: largest hull faces tried as normals
-    max_search_points: 600  # >= 20: points of the plane search per part
+    positions: 8          # >= 1: plane offsets tried per normal
+    face_normals: 4       # >= 0: largest hull faces tried as normals
+    max_search_points: 300  # >= 20: points of the plane search per part
   # The Ceres superquadric fit (superquadric_fit.h).
   superquadric:
     max_iterations: 100          # Levenberg-Marquardt iterations, >= 1

@@ -59,8 +59,9 @@ struct FitOptions {
   bool single = false;
   std::string view = "auto";
   bool keep_outliers = false;
-  // --max-parts: fit.decomposition.max_parts (empty: the config's).
+  // --max-parts: fit.decomposition.max_parts (if given).
   std::string max_parts;
+  bool max_parts_given = false;
 };
 
 // Where one input's outputs go (empty: not written; out empty in single
@@ -870,7 +871,7 @@ void RunFit(const FitOptions& options) {
   if (!options.config_path.empty()) {
     config = LoadPerceptionConfig(options.config_path);
   }
-  if (!options.max_parts.empty()) {
+  if (options.max_parts_given) {
     config.fit.decomposition.max_parts = ParseMaxParts(options.max_parts);
   }
   const std::unique_ptr<LibraryContext> library =
@@ -950,14 +951,17 @@ void RegisterFitCommand(CLI::App& app) {
                   "With --single: auto (decided from the cloud, default), "
                   "single or full")
       ->type_name("auto|single|full");
-  fit->add_option("--max-parts", options->max_parts,
+  CLI::Option* max_parts = fit->add_option("--max-parts", options->max_parts,
                   "Split concave objects into up to N convex parts, one "
                   "obstacle each (object<id>_part<k>); overrides "
                   "fit.decomposition.max_parts; 1: off (default)")
       ->type_name("N");
   fit->add_flag("--keep-outliers", options->keep_outliers,
                 "With --single: no outlier removal (every point enclosed)");
-  fit->callback([options] { RunFit(*options); });
+  fit->callback([options, max_parts] {
+    options->max_parts_given = max_parts->count() > 0;
+    RunFit(*options);
+  });
 }
 
 }  // namespace dsavoid

@@ -64,14 +64,14 @@ struct DecompositionOptions {
   /// Neither side of a split may have fewer points (>= 4).
   int min_part_points = 30;
   /// Evenly spaced plane offsets tried per normal (>= 1).
-  int positions = 12;
+  int positions = 8;
   /// Largest hull faces whose normals are tried besides the principal
   /// axes (>= 0).
-  int face_normals = 6;
+  int face_normals = 4;
   /// The plane search evaluates hull volumes on at most this many points
   /// of a part (an even subsample); the chosen split is then evaluated on
   /// all of them. >= 20.
-  int max_search_points = 600;
+  int max_search_points = 300;
 
   /// True if usable; otherwise `why` (if non-null) names the first bad
   /// field (`max_parts must be in [1, 64], got 0`).

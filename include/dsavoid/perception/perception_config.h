@@ -48,8 +48,8 @@
 ///              min_points: 50}
 ///   hull: {merge_angle_deg: 5, max_planes: 100}
 ///   decomposition: {max_parts: 1, min_gain: 0.05, overlap_ratio: 1.0,
-///                   min_part_points: 30, positions: 12, face_normals: 6,
-///                   max_search_points: 600}
+///                   min_part_points: 30, positions: 8, face_normals: 4,
+///                   max_search_points: 300}
 ///   superquadric: {max_iterations: 100, function_tolerance: 1e-5,
 ///                  parameter_tolerance: 1e-5, max_fit_points: 256,
 ///                  axis_probe_iterations: 3, axis_probe_points: 64,
