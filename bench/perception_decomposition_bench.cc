@@ -4,7 +4,8 @@
 // costs (time per cluster against the single FitEnvelope in the same run,
 // and the modulation's evaluation time per extra part obstacle).
 //
-//   build/bin/perception_decomposition_bench --benchmark_counters_tabular=true
+//   DSAVOID_DATA=../shared/data \
+//       build/bin/perception_decomposition_bench --benchmark_counters_tabular=true
 //
 // Shapes: an L block, a U, a table (unions of boxes), the mug and lamp of
 // geometry/primitive_mesh.h, and a few ../shared/data/psb meshes (skipped
@@ -96,7 +97,9 @@ void BM_Decomposed(benchmark::State& state, const std::string& name) {
   DecomposedEnvelope d;
   for (auto _ : state) {
     d = FitDecomposedEnvelope(points, options);
-    benchmark::DoNotOptimize(d.union_volume);
+    // A copy: DoNotOptimize on the member itself clobbered it (GCC 12).
+    const double volume = d.union_volume;
+    benchmark::DoNotOptimize(volume);
   }
   const double hull = d.decomposition.metrics.hull_volume;
   const double ratio = d.union_volume / hull;
