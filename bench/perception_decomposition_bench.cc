@@ -5,7 +5,8 @@
 // and the modulation's evaluation time per extra part obstacle).
 //
 //   DSAVOID_DATA=../shared/data \
-//       build/bin/perception_decomposition_bench --benchmark_counters_tabular=true
+//       build/bin/perception_decomposition_bench
+//       --benchmark_counters_tabular=true
 //
 // Shapes: an L block, a U, a table (unions of boxes), the mug and lamp of
 // geometry/primitive_mesh.h, and a few ../shared/data/psb meshes (skipped
@@ -48,8 +49,10 @@ Eigen::Matrix3Xd PsbPoints(const std::string& id) {
 }
 
 Eigen::Matrix3Xd ShapePoints(const std::string& name) {
-  if (name == "L") return testing::SampleBoxUnion(testing::LShape(), kPoints, 1);
-  if (name == "U") return testing::SampleBoxUnion(testing::UShape(), kPoints, 2);
+  if (name == "L")
+    return testing::SampleBoxUnion(testing::LShape(), kPoints, 1);
+  if (name == "U")
+    return testing::SampleBoxUnion(testing::UShape(), kPoints, 2);
   if (name == "table") {
     return testing::SampleBoxUnion(testing::TableShape(), kPoints, 3);
   }
@@ -153,8 +156,8 @@ void Register() {
     benchmark::RegisterBenchmark(("Whole/" + name).c_str(), BM_Whole, name)
         ->Unit(benchmark::kMillisecond)
         ->Iterations(3);
-    benchmark::RegisterBenchmark(("Decomposed/" + name).c_str(),
-                                 BM_Decomposed, name)
+    benchmark::RegisterBenchmark(("Decomposed/" + name).c_str(), BM_Decomposed,
+                                 name)
         ->Arg(2)
         ->Arg(4)
         ->Arg(8)

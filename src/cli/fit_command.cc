@@ -105,10 +105,9 @@ Shard ParseShard(const std::string& text) {
 
 // --max-parts N: an integer in [1, kMaxDecompositionParts].
 int ParseMaxParts(const std::string& text) {
-  const bool digits =
-      !text.empty() && text.size() <= 9 &&
-      std::all_of(text.begin(), text.end(),
-                  [](char c) { return c >= '0' && c <= '9'; });
+  const bool digits = !text.empty() && text.size() <= 9 &&
+                      std::all_of(text.begin(), text.end(),
+                                  [](char c) { return c >= '0' && c <= '9'; });
   const int value = digits ? std::stoi(text) : 0;
   if (!digits || value < 1 || value > kMaxDecompositionParts) {
     throw InputError(kCommandLine, "--max-parts",
@@ -951,11 +950,12 @@ void RegisterFitCommand(CLI::App& app) {
                   "With --single: auto (decided from the cloud, default), "
                   "single or full")
       ->type_name("auto|single|full");
-  CLI::Option* max_parts = fit->add_option("--max-parts", options->max_parts,
-                  "Split concave objects into up to N convex parts, one "
-                  "obstacle each (object<id>_part<k>); overrides "
-                  "fit.decomposition.max_parts; 1: off (default)")
-      ->type_name("N");
+  CLI::Option* max_parts =
+      fit->add_option("--max-parts", options->max_parts,
+                      "Split concave objects into up to N convex parts, one "
+                      "obstacle each (object<id>_part<k>); overrides "
+                      "fit.decomposition.max_parts; 1: off (default)")
+          ->type_name("N");
   fit->add_flag("--keep-outliers", options->keep_outliers,
                 "With --single: no outlier removal (every point enclosed)");
   fit->callback([options, max_parts] {

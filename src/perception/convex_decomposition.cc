@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <limits>
 #include <sstream>
-#include <unordered_map>
 #include <stdexcept>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -20,6 +20,7 @@
 #include "dsavoid/core/finite_points.h"
 #include "dsavoid/core/timer.h"
 #include "dsavoid/perception/superquadric_fit.h"
+#include "perception/halton.h"
 
 namespace dsavoid {
 namespace {
@@ -126,8 +127,9 @@ HullMeasure MeasureHull(const Eigen::Matrix3Xd& points,
     }
     if (!merged) groups.emplace_back(area, normal);
   }
-  std::stable_sort(groups.begin(), groups.end(),
-                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::stable_sort(
+      groups.begin(), groups.end(),
+      [](const auto& a, const auto& b) { return a.first > b.first; });
   for (std::size_t g = 0;
        g < groups.size() && static_cast<int>(g) < max_directions; ++g) {
     directions->push_back(groups[g].second);
@@ -151,8 +153,8 @@ struct Part {
 // only there: an L's inner face lies in its cutting plane but far from the
 // other arm). Both lists ascending.
 void SplitBy(const Eigen::Matrix3Xd& points, const std::vector<int>& indices,
-             const Eigen::Vector3d& d, double c, double h,
-             std::vector<int>* a, std::vector<int>* b) {
+             const Eigen::Vector3d& d, double c, double h, std::vector<int>* a,
+             std::vector<int>* b) {
   a->clear();
   b->clear();
   std::vector<int> band;
@@ -223,17 +225,15 @@ class Decomposer {
     part->gain = -std::numeric_limits<double>::infinity();
     if (n < 2 * options_.min_part_points) return;
     // The search subsample and its hull (with the face directions).
-    const int stride =
-        std::max(1, (n + options_.max_search_points - 1) /
-                        options_.max_search_points);
+    const int stride = std::max(
+        1, (n + options_.max_search_points - 1) / options_.max_search_points);
     std::vector<int> search;
     search.reserve(static_cast<std::size_t>(n / stride + 1));
     for (int k = 0; k < n; k += stride) search.push_back(all[k]);
     const double scale = double(n) / double(search.size());
     std::vector<Eigen::Vector3d> directions;
     const double search_volume =
-        MeasureHull(points_, search, options_.face_normals, &directions)
-            .volume;
+        MeasureHull(points_, search, options_.face_normals, &directions).volume;
     ++evaluations_;
     if (!(search_volume > 0)) return;
     Eigen::Matrix3Xd gathered(3, static_cast<Eigen::Index>(all.size()));
@@ -350,15 +350,7 @@ bool InsideAny(const std::vector<EnvelopeResult>& parts,
   return false;
 }
 
-double RadicalInverse(int i, int base) {
-  double inv = 1.0 / base, f = inv, r = 0.0;
-  while (i > 0) {
-    r += f * (i % base);
-    i /= base;
-    f *= inv;
-  }
-  return r;
-}
+using internal::RadicalInverse;
 
 // Volume of the union of the envelopes (Halton points in the bounding box
 // of their boxes; each box is grown until no envelope reaches its surface,
@@ -491,9 +483,9 @@ DecompositionResult DecomposeCluster(
   parts[0].indices = all;
   parts[0].hull_volume = hull.volume;
   decomposer.FindSplit(&parts[0]);
-  result.metrics.first_gain =
-      std::isfinite(parts[0].gain) ? std::max(0.0, parts[0].gain) / hull.volume
-                                   : 0.0;
+  result.metrics.first_gain = std::isfinite(parts[0].gain)
+                                  ? std::max(0.0, parts[0].gain) / hull.volume
+                                  : 0.0;
   const double threshold = options.min_gain * hull.volume;
   while (static_cast<int>(parts.size()) < options.max_parts) {
     std::size_t best = parts.size();
@@ -551,8 +543,7 @@ DecomposedEnvelope FitDecomposedEnvelope(
     if (ratio <= 1.0 - options.min_gain) {
       result.decomposed = true;
     } else {
-      result.reason = "union " + Format(ratio) +
-                      " of the single envelope > " +
+      result.reason = "union " + Format(ratio) + " of the single envelope > " +
                       Format(1.0 - options.min_gain);
     }
   } else {
@@ -562,8 +553,7 @@ DecomposedEnvelope FitDecomposedEnvelope(
     result.parts.assign(1, result.whole);
     result.union_volume = result.whole.volume;
   }
-  std::vector<Eigen::Vector3d> lo(result.parts.size()),
-      hi(result.parts.size());
+  std::vector<Eigen::Vector3d> lo(result.parts.size()), hi(result.parts.size());
   for (std::size_t k = 0; k < result.parts.size(); ++k) {
     lo[k] = Eigen::Vector3d::Constant(-HUGE_VAL);
     hi[k] = Eigen::Vector3d::Constant(HUGE_VAL);
@@ -577,14 +567,13 @@ DecomposedEnvelope FitDecomposedEnvelope(
   return result;
 }
 
-std::vector<Obstacle<3>> DecomposedObstacles(
-    const DecomposedEnvelope& envelope, const std::string& name) {
+std::vector<Obstacle<3>> DecomposedObstacles(const DecomposedEnvelope& envelope,
+                                             const std::string& name) {
   std::vector<Obstacle<3>> obstacles;
   for (std::size_t k = 0; k < envelope.parts.size(); ++k) {
     Obstacle<3> obstacle = envelope.parts[k].MakeObstacle();
-    obstacle.set_name(envelope.decomposed
-                          ? name + "_part" + std::to_string(k)
-                          : name);
+    obstacle.set_name(envelope.decomposed ? name + "_part" + std::to_string(k)
+                                          : name);
     obstacles.push_back(std::move(obstacle));
   }
   return obstacles;

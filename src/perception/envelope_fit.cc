@@ -14,6 +14,7 @@
 #include "dsavoid/core/constants.h"
 #include "dsavoid/core/finite_points.h"
 #include "dsavoid/core/timer.h"
+#include "perception/halton.h"
 
 namespace dsavoid {
 namespace {
@@ -41,15 +42,7 @@ void CheckPoints(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
   CheckFinitePoints(points, function);
 }
 
-double RadicalInverse(int i, int base) {
-  double inv = 1.0 / base, f = inv, r = 0.0;
-  while (i > 0) {
-    r += f * (i % base);
-    i /= base;
-    f *= inv;
-  }
-  return r;
-}
+using internal::RadicalInverse;
 
 // Volume of {Gamma <= 1} inside the box [lo, hi] (which must contain it).
 double HaltonVolume(const Shape& shape, const Eigen::Vector3d& lo,

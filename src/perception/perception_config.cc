@@ -516,8 +516,7 @@ bool FitConfig::IsValid(std::string* why) const {
   check.Require(envelope.IsValid(&problem), "fit", problem);
   check.Require(view_mode.IsValid(&problem), "fit.view_mode", problem);
   check.Require(outliers.IsValid(&problem), "fit.outliers", problem);
-  check.Require(decomposition.IsValid(&problem), "fit.decomposition",
-                problem);
+  check.Require(decomposition.IsValid(&problem), "fit.decomposition", problem);
   return check.ok();
 }
 

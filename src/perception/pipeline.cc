@@ -11,8 +11,8 @@
 #include "dsavoid/core/timer.h"
 #include "dsavoid/perception/envelope_fit.h"
 #include "dsavoid/perception/organized_segmentation.h"
-#include "perception/pcl_util.h"
 #include "perception/decomposed_object.h"
+#include "perception/pcl_util.h"
 #include "perception/small_clusters.h"
 
 namespace dsavoid {

@@ -56,10 +56,11 @@ class FitDecompositionTest : public ::testing::Test {
 };
 
 TEST_F(FitDecompositionTest, SingleObjectPartsAreObstaclesAndReported) {
-  const RunResult r = RunDsavoid(
-      dir_, "fit --cloud '" + dir_.File("l.pcd") +
-                "' --single --view full --max-parts 4 --out '" + dir_.File("o.yaml") +
-                "' --report '" + dir_.File("r.json") + "'");
+  const RunResult r =
+      RunDsavoid(dir_, "fit --cloud '" + dir_.File("l.pcd") +
+                           "' --single --view full --max-parts 4 --out '" +
+                           dir_.File("o.yaml") + "' --report '" +
+                           dir_.File("r.json") + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<Obstacle<Eigen::Dynamic>> obstacles =
       LoadObstacles(dir_.File("o.yaml"), 3);
@@ -85,12 +86,11 @@ TEST_F(FitDecompositionTest, SingleObjectPartsAreObstaclesAndReported) {
 
 TEST_F(FitDecompositionTest, SceneModeFromTheConfig) {
   WriteText(dir_.File("c.yaml"),
-                     "version: 1\nplane: {enabled: false}\n"
-                     "fit: {decomposition: {max_parts: 4}}\n");
-  const RunResult r =
-      RunDsavoid(dir_, "fit --cloud '" + dir_.File("l.pcd") + "' --config '" +
-                           dir_.File("c.yaml") + "' --out '" +
-                           dir_.File("o.yaml") + "'");
+            "version: 1\nplane: {enabled: false}\n"
+            "fit: {decomposition: {max_parts: 4}}\n");
+  const RunResult r = RunDsavoid(
+      dir_, "fit --cloud '" + dir_.File("l.pcd") + "' --config '" +
+                dir_.File("c.yaml") + "' --out '" + dir_.File("o.yaml") + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<Obstacle<Eigen::Dynamic>> obstacles =
       LoadObstacles(dir_.File("o.yaml"), 3);
@@ -106,11 +106,11 @@ TEST_F(FitDecompositionTest, OnePartIsByteIdenticalToNoFlag) {
                                    "' --report '" + dir_.File("a.json") + "'")
                   .exit_code,
               0);
-    ASSERT_EQ(RunDsavoid(dir_, base + " --max-parts 1 --out '" +
-                                   dir_.File("b.yaml") + "' --report '" +
-                                   dir_.File("b.json") + "'")
-                  .exit_code,
-              0);
+    ASSERT_EQ(
+        RunDsavoid(dir_, base + " --max-parts 1 --out '" + dir_.File("b.yaml") +
+                             "' --report '" + dir_.File("b.json") + "'")
+            .exit_code,
+        0);
     EXPECT_EQ(testing::ReadAll(dir_.File("a.yaml")),
               testing::ReadAll(dir_.File("b.yaml")));
     Json a = Json::parse(testing::ReadAll(dir_.File("a.json")));
@@ -154,11 +154,11 @@ TEST_F(FitDecompositionTest, RejectsBadConfig) {
   };
   for (const auto& [entry, message] : cases) {
     WriteText(dir_.File("c.yaml"),
-                       "version: 1\nfit: {decomposition: {" + entry + "}}\n");
-    const RunResult r = RunDsavoid(
-        dir_, "fit --cloud '" + dir_.File("l.pcd") + "' --config '" +
-                  dir_.File("c.yaml") + "' --out '" + dir_.File("bad.yaml") +
-                  "'");
+              "version: 1\nfit: {decomposition: {" + entry + "}}\n");
+    const RunResult r =
+        RunDsavoid(dir_, "fit --cloud '" + dir_.File("l.pcd") + "' --config '" +
+                             dir_.File("c.yaml") + "' --out '" +
+                             dir_.File("bad.yaml") + "'");
     EXPECT_EQ(r.exit_code, 2) << entry;
     EXPECT_THAT(r.err, HasSubstr("c.yaml: " + message)) << entry;
     EXPECT_FALSE(std::filesystem::exists(dir_.File("bad.yaml"))) << entry;

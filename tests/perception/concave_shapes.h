@@ -36,9 +36,9 @@ struct BoxUnion {
 
 // L: two 0.3 x 0.1 arms, 0.1 high (true volume 0.005 m^3, hull 0.007).
 inline BoxUnion LShape() {
-  return {"L",
-          {{{0.0, 0.0, 0.0}, {0.3, 0.1, 0.1}},
-           {{0.0, 0.1, 0.0}, {0.1, 0.3, 0.1}}}};
+  return {
+      "L",
+      {{{0.0, 0.0, 0.0}, {0.3, 0.1, 0.1}}, {{0.0, 0.1, 0.0}, {0.1, 0.3, 0.1}}}};
 }
 
 // U: a 0.4 x 0.1 x 0.1 base and two 0.1 x 0.1 x 0.3 uprights.

@@ -92,15 +92,15 @@ TEST(DecompositionOptionsTest, RejectsBadValues) {
 }
 
 TEST(DecomposeClusterTest, ThrowsOnBadInput) {
-  const Eigen::Matrix3Xd points = testing::SampleBoxUnion(
-      testing::LShape(), 500, 1);
+  const Eigen::Matrix3Xd points =
+      testing::SampleBoxUnion(testing::LShape(), 500, 1);
   EXPECT_THAT([&] { DecomposeCluster(points, Parts(0)); },
               ThrowsMessage<std::invalid_argument>(
                   "DecomposeCluster: options: max_parts must be in [1, 64], "
                   "got 0"));
-  EXPECT_THAT([&] { DecomposeCluster(Eigen::Matrix3Xd(3, 0), Parts(2)); },
-              ThrowsMessage<std::invalid_argument>(
-                  "DecomposeCluster: no points"));
+  EXPECT_THAT(
+      [&] { DecomposeCluster(Eigen::Matrix3Xd(3, 0), Parts(2)); },
+      ThrowsMessage<std::invalid_argument>("DecomposeCluster: no points"));
   Eigen::Matrix3Xd bad = points;
   bad(1, 7) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT([&] { DecomposeCluster(bad, Parts(2)); },

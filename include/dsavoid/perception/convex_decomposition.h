@@ -166,7 +166,7 @@ DecomposedEnvelope FitDecomposedEnvelope(
 
 /// One obstacle per envelope of `envelope.parts` (default eta, rho), named
 /// `<name>_part<k>` (k from 0) when decomposed, `<name>` otherwise.
-std::vector<Obstacle<3>> DecomposedObstacles(
-    const DecomposedEnvelope& envelope, const std::string& name);
+std::vector<Obstacle<3>> DecomposedObstacles(const DecomposedEnvelope& envelope,
+                                             const std::string& name);
 
 }  // namespace dsavoid
