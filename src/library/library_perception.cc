@@ -35,6 +35,8 @@ LibraryPerceptionResult RunPerceptionWithLibrary(const PointCloud& cloud,
   // Steps 1-3 with every fit skipped (see the file comment).
   PerceptionConfig segment_only = config;
   segment_only.fit.envelope.min_points = std::numeric_limits<int>::max();
+  // Unrecognised objects get one envelope (no convex decomposition yet).
+  segment_only.fit.decomposition.max_parts = 1;
   LibraryPerceptionResult result;
   result.perception = RunPerception(cloud, segment_only);
   PerceptionResult& perception = result.perception;
