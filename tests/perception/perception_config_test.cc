@@ -56,6 +56,17 @@ TEST(PerceptionConfigTest, ShippedFileEqualsTheDefaults) {
             d.plane.envelope.in_plane_power);
   EXPECT_EQ(file.plane.envelope.across_power, d.plane.envelope.across_power);
   EXPECT_EQ(file.plane.envelope.margin, d.plane.envelope.margin);
+  EXPECT_EQ(file.fit.decomposition.max_parts, d.fit.decomposition.max_parts);
+  EXPECT_EQ(file.fit.decomposition.min_gain, d.fit.decomposition.min_gain);
+  EXPECT_EQ(file.fit.decomposition.overlap_ratio,
+            d.fit.decomposition.overlap_ratio);
+  EXPECT_EQ(file.fit.decomposition.min_part_points,
+            d.fit.decomposition.min_part_points);
+  EXPECT_EQ(file.fit.decomposition.positions, d.fit.decomposition.positions);
+  EXPECT_EQ(file.fit.decomposition.face_normals,
+            d.fit.decomposition.face_normals);
+  EXPECT_EQ(file.fit.decomposition.max_search_points,
+            d.fit.decomposition.max_search_points);
   EXPECT_EQ(file.organized.enabled, d.organized.enabled);
   EXPECT_EQ(file.organized.block_size, d.organized.block_size);
   EXPECT_EQ(file.organized.max_block_size, d.organized.max_block_size);
@@ -341,6 +352,48 @@ TEST(PerceptionConfigTest, ErrorsNameTheFileAndTheField) {
               ::testing::StartsWith("p.yaml: line 1, column"));
   EXPECT_EQ(ErrorOf("plane: {enabled: true, enabled: false}"),
             "p.yaml: plane.enabled: key given twice");
+}
+
+TEST(PerceptionConfigTest, DecompositionIsReadAndChecked) {
+  EXPECT_EQ(PerceptionConfig{}.fit.decomposition.max_parts, 1);
+  const PerceptionConfig c = ParsePerceptionConfig(R"(
+fit:
+  decomposition: {max_parts: 8, min_gain: 0.1, overlap_ratio: 2,
+                  min_part_points: 40, positions: 10, face_normals: 2,
+                  max_search_points: 500}
+)",
+                                                   "p.yaml");
+  const DecompositionOptions& d = c.fit.decomposition;
+  EXPECT_EQ(d.max_parts, 8);
+  EXPECT_EQ(d.min_gain, 0.1);
+  EXPECT_EQ(d.overlap_ratio, 2.0);
+  EXPECT_EQ(d.min_part_points, 40);
+  EXPECT_EQ(d.positions, 10);
+  EXPECT_EQ(d.face_normals, 2);
+  EXPECT_EQ(d.max_search_points, 500);
+  EXPECT_THAT(ErrorOf("fit: {decomposition: {max_parts: 0}}"),
+              HasSubstr("p.yaml: fit.decomposition.max_parts: must be "
+                        "between 1 and 64, got 0"));
+  EXPECT_THAT(ErrorOf("fit: {decomposition: {max_parts: 65}}"),
+              HasSubstr("fit.decomposition.max_parts: must be between 1 and "
+                        "64, got 65"));
+  EXPECT_THAT(ErrorOf("fit: {decomposition: {max_parts: 2.5}}"),
+              HasSubstr("p.yaml: fit.decomposition.max_parts"));
+  EXPECT_THAT(ErrorOf("fit: {decomposition: {min_gain: 1}}"),
+              HasSubstr("p.yaml: fit.decomposition.min_gain"));
+  EXPECT_THAT(ErrorOf("fit: {decomposition: {overlap_ratio: .nan}}"),
+              HasSubstr("p.yaml: fit.decomposition.overlap_ratio"));
+  EXPECT_THAT(ErrorOf("fit: {decomposition: {min_part_points: 3}}"),
+              HasSubstr("p.yaml: fit.decomposition.min_part_points"));
+  EXPECT_THAT(ErrorOf("fit: {decomposition: {max_search_points: 19}}"),
+              HasSubstr("p.yaml: fit.decomposition.max_search_points"));
+  EXPECT_THAT(ErrorOf("fit: {decomposition: {parts: 2}}"),
+              HasSubstr("p.yaml: fit.decomposition.parts"));
+  PerceptionConfig bad;
+  bad.fit.decomposition.max_parts = 0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_EQ(why, "fit.decomposition: max_parts must be in [1, 64], got 0");
 }
 
 TEST(PerceptionConfigTest, MissingFile) {

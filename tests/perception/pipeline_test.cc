@@ -17,6 +17,7 @@
 
 #include "common/shared_data.h"
 #include "common/temp_dir.h"
+#include "concave_shapes.h"
 #include "dsavoid/core/constants.h"
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/io/pcd_reader.h"
@@ -290,6 +291,47 @@ TEST(PipelineTest, ObjectOutliersInSceneModeWhenEnabled) {
   EXPECT_EQ(on.counts.object_outliers, o.outliers.count);
   EXPECT_EQ(o.points_C.cols() + o.outliers.count, on.counts.clustered_points);
   EXPECT_LT(o.envelope.volume, off.objects[0].envelope.volume);
+}
+
+// fit.decomposition: an L block alone (no plane) is split into part
+// obstacles named object0_part<k> that replace object0 in Obstacles() and
+// together enclose every point; AssignObjectIds renames them.
+TEST(PipelineTest, ConvexDecompositionGivesPartObstacles) {
+  PointCloud cloud;
+  cloud.points = testing::SampleBoxUnion(testing::LShape(), 4000, 31);
+  cloud.viewpoint_origin = Eigen::Vector3d(0.15, 0.15, 1.0);
+  PerceptionConfig config;
+  config.plane.enabled = false;
+  config.fit.detect_full_view = false;
+  config.fit.envelope.partial_view.enabled = false;
+  const PerceptionResult off = RunPerception(cloud, config);
+  ASSERT_EQ(off.objects.size(), 1u);
+  EXPECT_FALSE(off.objects[0].decomposition.has_value());
+  ASSERT_EQ(off.Obstacles().size(), 1u);
+
+  config.fit.decomposition.max_parts = 4;
+  PerceptionResult r = RunPerception(cloud, config);
+  ExpectConsistent(r);
+  ASSERT_EQ(r.objects.size(), 1u);
+  const PerceivedObject& o = r.objects[0];
+  ASSERT_TRUE(o.decomposition.has_value());
+  ASSERT_TRUE(o.decomposition->decomposed) << o.decomposition->reason;
+  ASSERT_GE(o.part_obstacles.size(), 2u);
+  EXPECT_EQ(o.obstacle->name(), "object0");
+  const std::vector<Obstacle<Eigen::Dynamic>> obstacles = r.Obstacles();
+  ASSERT_EQ(obstacles.size(), o.part_obstacles.size());
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    EXPECT_EQ(obstacles[k].name(), "object0_part" + std::to_string(k));
+  }
+  for (Eigen::Index i = 0; i < o.points_C.cols(); ++i) {
+    double gamma = HUGE_VAL;
+    for (const Obstacle<Eigen::Dynamic>& part : obstacles) {
+      gamma = std::min(gamma, part.Gamma(Eigen::VectorXd(o.points_C.col(i))));
+    }
+    ASSERT_LE(gamma, 1.0) << "point " << i;
+  }
+  AssignObjectIds({7}, &r);
+  EXPECT_EQ(r.Obstacles()[1].name(), "object7_part1");
 }
 
 TEST(PipelineTest, EmptyCloud) {
