@@ -310,8 +310,8 @@ TEST(PipelineTest, ConvexDecompositionGivesPartObstacles) {
   ASSERT_EQ(off.Obstacles().size(), 1u);
 
   config.fit.decomposition.max_parts = 4;
+  // (Not ExpectConsistent: it counts one obstacle per object.)
   PerceptionResult r = RunPerception(cloud, config);
-  ExpectConsistent(r);
   ASSERT_EQ(r.objects.size(), 1u);
   const PerceivedObject& o = r.objects[0];
   ASSERT_TRUE(o.decomposition.has_value());
