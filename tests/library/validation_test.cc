@@ -28,6 +28,14 @@ ValidationOptions SmallOptions() {
   return options;
 }
 
+// The clouds are exact mesh samples: no outliers to leave out (the outlier
+// rule would drop real corner points: validate's default too).
+std::vector<ValidationMethod> Methods() {
+  SingleObjectOptions options;
+  options.outliers.enabled = false;
+  return StandardValidationMethods(options);
+}
+
 std::map<std::string, ValidationRow> ByMethod(const MeshValidation& v) {
   std::map<std::string, ValidationRow> rows;
   for (const ValidationRow& row : v.rows) rows[row.method] = row;
@@ -55,13 +63,16 @@ TEST(ValidationTest, MethodsInTheIssuesOrder) {
 TEST(ValidationTest, BoxKnownRatios) {
   const Mesh mesh = BoxMesh(Eigen::Vector3d(0.3, 0.2, 0.1));
   const MeshValidation v =
-      ValidateMesh(mesh, "box", StandardValidationMethods(), SmallOptions());
+      ValidateMesh(mesh, "box", Methods(), SmallOptions());
   ASSERT_EQ(v.rows.size(), 7u);
   EXPECT_TRUE(v.closed);
   ExpectFullCoverage(v);
   auto rows = ByMethod(v);
   EXPECT_NEAR(rows["aabb"].volume_ratio, 1.0, 1e-9);
-  EXPECT_NEAR(rows["pca_box"].volume_ratio, 1.0, 1e-9);
+  // The principal axes of 1500 samples are a degree or two off the box's:
+  // a PCA box is loose even on a box.
+  EXPECT_GT(rows["pca_box"].volume_ratio, 1.0);
+  EXPECT_LT(rows["pca_box"].volume_ratio, 1.3);
   EXPECT_NEAR(rows["min_obb"].volume_ratio, 1.0, 1e-3);
   EXPECT_NEAR(rows["aabb"].volume_ratio_mesh, 1.0, 1e-9);
   // Circumscribed sphere: pi/6 (a^2 + b^2 + c^2)^(3/2) / (a b c).
@@ -75,14 +86,16 @@ TEST(ValidationTest, BoxKnownRatios) {
   EXPECT_LT(rows["hull"].volume_ratio, 1.16);
   EXPECT_EQ(rows["hull"].volume_method, "qmc");
   EXPECT_LT(rows["ours"].volume_ratio, 1.3);
-  EXPECT_LT(rows["aabb"].hausdorff_rel, 1e-6);
+  // The box polytope's smoothing (1e-4 of the half extent) is all it
+  // over-reaches.
+  EXPECT_LT(rows["aabb"].hausdorff_rel, 1e-4);
   EXPECT_GT(rows["sphere"].hausdorff_rel, 0.1);
 }
 
 TEST(ValidationTest, CubeSphereOverHullIsPiSqrt3Over2) {
   const MeshValidation v =
       ValidateMesh(BoxMesh(Eigen::Vector3d::Ones()), "cube",
-                   StandardValidationMethods(), SmallOptions());
+                   Methods(), SmallOptions());
   ExpectFullCoverage(v);
   EXPECT_NEAR(ByMethod(v)["sphere"].volume_ratio, kPi * std::sqrt(3.0) / 2,
               1e-9);
@@ -93,7 +106,7 @@ TEST(ValidationTest, CylinderKnownRatios) {
   const Mesh mesh = CylinderMesh(r, h, 64);
   const double hull = SignedVolume(mesh);  // convex: its own hull
   const MeshValidation v =
-      ValidateMesh(mesh, "cylinder", StandardValidationMethods(),
+      ValidateMesh(mesh, "cylinder", Methods(),
                    SmallOptions());
   ExpectFullCoverage(v);
   auto rows = ByMethod(v);
@@ -112,7 +125,7 @@ TEST(ValidationTest, SphereKnownRatios) {
   const Mesh mesh = SphereMesh(r, 32, 64);
   const double hull = SignedVolume(mesh);
   const MeshValidation v =
-      ValidateMesh(mesh, "sphere", StandardValidationMethods(),
+      ValidateMesh(mesh, "sphere", Methods(),
                    SmallOptions());
   ExpectFullCoverage(v);
   auto rows = ByMethod(v);
@@ -130,7 +143,7 @@ TEST(ValidationTest, SingleViewsCoverTheObject) {
   options.keep_geometry = true;
   const MeshValidation v =
       ValidateMesh(BoxMesh(Eigen::Vector3d(0.3, 0.2, 0.1)), "box",
-                   StandardValidationMethods(), options);
+                   Methods(), options);
   ASSERT_EQ(v.rows.size(), 21u);
   ASSERT_EQ(v.geometry.size(), 3u);
   for (const ValidationRow& row : v.rows) {
@@ -178,7 +191,7 @@ TEST(ValidationTest, BadMeshesThrowTheirReason) {
 
 TEST(ValidationTest, CsvRoundTripAndOrderFreeSummary) {
   MeshValidation v = ValidateMesh(CylinderMesh(0.05, 0.2, 24), "c,yl \"1\"",
-                                  StandardValidationMethods(), SmallOptions());
+                                  Methods(), SmallOptions());
   v.rows[0].label = "Mug";
   const std::string csv = FormatValidationCsv(v.rows);
   const std::vector<ValidationRow> back = ParseValidationCsv(csv, "r.csv");
