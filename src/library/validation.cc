@@ -340,6 +340,7 @@ MeshValidation ValidateMesh(const Mesh& input, const std::string& name,
   used = (used.colwise() - 0.5 * (lo + hi)) * result.scale;
   result.diagonal = diagonal * result.scale;
   result.closed = IsClosed(mesh);
+  if (options.keep_geometry) result.measured_mesh = mesh;
 
   const ConvexHull mesh_hull = ComputeConvexHull(used);
   if (!mesh_hull.ok()) {

@@ -158,7 +158,10 @@ struct MeshValidation {
   double diagonal = 0.0;  ///< Bounding-box diagonal after scaling.
   double scale = 1.0;     ///< Factor applied to the file's coordinates.
   std::vector<ValidationRow> rows;
+  /// keep_geometry only: per view, the cloud and envelope meshes, and the
+  /// mesh as measured (centred and scaled).
   std::vector<ValidationViewGeometry> geometry;
+  Mesh measured_mesh;
 };
 
 /// Validates every method on `mesh` (any units; `name` names it in the

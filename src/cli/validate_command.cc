@@ -1,0 +1,730 @@
+#include "cli/validate_command.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/batch.h"
+#include "cli/output.h"
+#include "dsavoid/core/timer.h"
+#include "dsavoid/io/atomic_file.h"
+#include "dsavoid/io/input_error.h"
+#include "dsavoid/io/mesh_reader.h"
+#include "dsavoid/io/text_file.h"
+#include "dsavoid/io/yaml_field.h"
+#include "dsavoid/library/validation.h"
+#include "dsavoid/plot/fit_figure.h"
+#include "dsavoid/plot/validation_figure.h"
+
+namespace dsavoid {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+constexpr const char* kCommandLine = "command line";
+// The summary's methods, in the order ("ours_decomposed" is null
+// until a method of that name gives rows).
+const char* const kSummaryMethods[] = {"ours",    "ours_decomposed", "aabb",
+                                       "pca_box", "min_obb",         "mvee",
+                                       "sphere",  "hull"};
+
+struct ValidateFlags {
+  std::string meshes;
+  std::string classes;
+  std::string views = "full";
+  int points = 5000;
+  std::string out = "validation";
+  int jobs = 1;
+  std::string shard;
+  std::string size = "0.3";
+  int seed = 1;
+  bool outliers = false;
+  std::string max_volume_ratio;
+  std::string noise_margin;
+  std::vector<std::string> merge;
+};
+
+[[noreturn]] void BadFlag(const std::string& flag, const std::string& problem) {
+  throw InputError(kCommandLine, flag, problem);
+}
+
+struct Skipped {
+  std::string file;
+  std::string reason;
+};
+
+// What the outputs are made of (one run or merged shards).
+struct RunData {
+  std::vector<ValidationRow> rows;
+  std::vector<Skipped> skipped;
+  int meshes = 0;
+  // Evaluated meshes: name -> file relative to the meshes folder.
+  std::map<std::string, std::string> files;
+  Json run;
+};
+
+bool IsMeshFile(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext == ".off" || ext == ".obj" || ext == ".ply";
+}
+
+// Mesh files under `dir` (any depth), relative to it, sorted.
+std::vector<std::string> FindMeshes(const std::string& dir) {
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) {
+    BadFlag("--meshes", "'" + dir + "' is not a folder");
+  }
+  std::vector<std::string> files;
+  fs::recursive_directory_iterator it(dir, error), end;
+  if (error) BadFlag("--meshes", "cannot read '" + dir + "': " + error.message());
+  for (; it != end; it.increment(error)) {
+    if (error) break;
+    if (it->is_regular_file(error) && IsMeshFile(it->path())) {
+      files.push_back(fs::relative(it->path(), dir, error).generic_string());
+    }
+  }
+  if (error) BadFlag("--meshes", "cannot read '" + dir + "': " + error.message());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) {
+    BadFlag("--meshes", "no .off, .obj or .ply mesh in '" + dir + "'");
+  }
+  return files;
+}
+
+// Splits text into whitespace-separated words.
+std::vector<std::string> Words(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+
+// The benchmark's .cla: `PSB 1`, `numClasses numModels`, then per class
+// `name parent count` and its `count` model ids.
+std::map<std::string, std::string> ParseCla(const std::string& text,
+                                            const std::string& path) {
+  const std::vector<std::string> w = Words(text);
+  std::size_t at = 0;
+  const auto fail = [&](const std::string& problem) {
+    throw InputError(path, "(file)", problem);
+  };
+  const auto count = [&](const char* what) {
+    if (at >= w.size()) fail(std::string("expected ") + what + ", found the end");
+    const std::string& s = w[at++];
+    if (s.empty() || s.size() > 9 ||
+        !std::all_of(s.begin(), s.end(), ::isdigit)) {
+      fail(std::string("expected ") + what + ", found '" + s + "'");
+    }
+    return std::stoi(s);
+  };
+  if (w.size() < 2 || w[0] != "PSB" || w[1] != "1") {
+    fail("expected the header 'PSB 1'");
+  }
+  at = 2;
+  const int classes = count("the number of classes");
+  count("the number of models");
+  std::map<std::string, std::string> labels;
+  for (int c = 0; c < classes; ++c) {
+    if (at + 1 >= w.size()) fail("expected class " + std::to_string(c));
+    const std::string name = w[at++];
+    ++at;  // parent
+    const int n = count("a model count");
+    for (int k = 0; k < n; ++k) {
+      labels["m" + std::to_string(count("a model id"))] = name;
+    }
+  }
+  return labels;
+}
+
+// A CSV model,class[,...] with a header line.
+std::map<std::string, std::string> ParseClassesCsv(const std::string& text,
+                                                   const std::string& path) {
+  std::istringstream in(text);
+  std::string line;
+  int number = 0;
+  std::map<std::string, std::string> labels;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const std::size_t a = line.find(',');
+    if (a == std::string::npos) {
+      throw InputError(path, "line " + std::to_string(number),
+                       "expected model,class");
+    }
+    const std::size_t b = line.find(',', a + 1);
+    const std::string model = line.substr(0, a);
+    const std::string label =
+        line.substr(a + 1, b == std::string::npos ? std::string::npos : b - a - 1);
+    if (number == 1) {
+      if (model != "model" || label != "class") {
+        throw InputError(path, "line 1", "expected the header model,class");
+      }
+      continue;
+    }
+    if (model.empty()) {
+      throw InputError(path, "line " + std::to_string(number),
+                       "empty model name");
+    }
+    labels[model] = label;
+  }
+  if (number == 0) throw InputError(path, "(file)", "empty file");
+  return labels;
+}
+
+std::map<std::string, std::string> LoadClasses(const std::string& flag_path,
+                                               const std::string& meshes) {
+  std::string path = flag_path;
+  if (path.empty()) {
+    const fs::path guess = fs::path(meshes) / "classes.csv";
+    std::error_code error;
+    if (!fs::is_regular_file(guess, error)) return {};
+    path = guess.string();
+  }
+  const std::string text = ReadTextFile(path);
+  const std::string ext = fs::path(path).extension().string();
+  return ext == ".cla" ? ParseCla(text, path) : ParseClassesCsv(text, path);
+}
+
+double CpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+Json Finite(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+int ViewNumber(const std::string& view) {
+  if (view.rfind("view", 0) == 0) return std::atoi(view.c_str() + 4);
+  return -1;
+}
+
+int MethodRank(const std::string& method) {
+  const std::vector<std::string> order = {"ours", "ours_decomposed", "aabb",
+                                          "pca_box", "min_obb", "mvee",
+                                          "sphere", "hull"};
+  const auto it = std::find(order.begin(), order.end(), method);
+  return static_cast<int>(it - order.begin());
+}
+
+// The one order of the rows of a run or of merged shards.
+void SortRows(std::vector<ValidationRow>* rows) {
+  std::stable_sort(rows->begin(), rows->end(),
+                   [](const ValidationRow& a, const ValidationRow& b) {
+                     if (a.mesh != b.mesh) return a.mesh < b.mesh;
+                     if (a.view != b.view) {
+                       return ViewNumber(a.view) < ViewNumber(b.view);
+                     }
+                     return MethodRank(a.method) < MethodRank(b.method);
+                   });
+}
+
+ValidationOptions ToOptions(const Json& run) {
+  ValidationOptions o;
+  o.views = run.at("views").get<int>();
+  o.points = run.at("points").get<int>();
+  o.size = run.at("size").get<double>();
+  o.seed = run.at("seed").get<std::uint64_t>();
+  return o;
+}
+
+// Ours as the run's `run` object says (outlier stage, loose threshold,
+// noise margin).
+std::vector<ValidationMethod> Methods(const Json& run) {
+  SingleObjectOptions options;
+  options.outliers.enabled = run.at("outliers").get<bool>();
+  options.envelope.max_volume_ratio = run.at("max_volume_ratio").get<double>();
+  options.envelope.noise_margin = run.at("noise_margin").get<double>();
+  return StandardValidationMethods(options);
+}
+
+Json SummaryJson(const RunData& data) {
+  Json json;
+  json["meshes"] = data.meshes;
+  Json skipped = Json::array();
+  for (const Skipped& s : data.skipped) {
+    skipped.push_back({{"file", s.file}, {"reason", s.reason}});
+  }
+  json["skipped"] = skipped;
+  int closed = 0;
+  std::set<std::string> seen;
+  for (const ValidationRow& r : data.rows) {
+    if (seen.insert(r.mesh).second && r.closed) ++closed;
+  }
+  json["closed_meshes"] = closed;
+  Json methods;
+  for (const char* name : kSummaryMethods) {
+    const MethodSummary s = SummarizeMethod(data.rows, name);
+    if (s.rows == 0) {
+      methods[name] = nullptr;
+      continue;
+    }
+    methods[name] = {{"median_volume_ratio", Finite(s.median_volume_ratio)},
+                     {"p90_volume_ratio", Finite(s.p90_volume_ratio)},
+                     {"min_coverage", Finite(s.min_coverage)},
+                     {"median_hausdorff", Finite(s.median_hausdorff)},
+                     {"median_fit_ms", Finite(s.median_fit_ms)},
+                     {"median_volume_ratio_mesh",
+                      Finite(s.median_volume_ratio_mesh)},
+                     {"rows", s.rows}};
+  }
+  json["methods"] = methods;
+  Json files = Json::object();
+  for (const auto& [mesh, file] : data.files) files[mesh] = file;
+  json["files"] = files;
+  json["run"] = data.run;
+  return json;
+}
+
+std::string Fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "-";
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, v);
+  return buffer;
+}
+
+// The rows of `method` that are the worst for it: lowest coverage, then
+// largest volume ratio, one per mesh.
+std::vector<ValidationRow> Worst(const std::vector<ValidationRow>& rows,
+                                 const std::string& method, int count) {
+  std::vector<ValidationRow> mine;
+  for (const ValidationRow& r : rows) {
+    if (r.method == method) mine.push_back(r);
+  }
+  std::stable_sort(mine.begin(), mine.end(),
+                   [](const ValidationRow& a, const ValidationRow& b) {
+                     if (a.coverage != b.coverage) return a.coverage < b.coverage;
+                     const double ra =
+                         std::isfinite(a.volume_ratio) ? a.volume_ratio : 1e300;
+                     const double rb =
+                         std::isfinite(b.volume_ratio) ? b.volume_ratio : 1e300;
+                     return ra > rb;
+                   });
+  std::vector<ValidationRow> out;
+  std::set<std::string> seen;
+  for (const ValidationRow& r : mine) {
+    if (static_cast<int>(out.size()) == count) break;
+    if (seen.insert(r.mesh).second) out.push_back(r);
+  }
+  return out;
+}
+
+// worst_<k>.png: the fitted cloud, the mesh's outline (grey) and ours.
+// Returns a note if the picture cannot be made (the mesh file is gone).
+std::string WorstPicture(const RunData& data, const ValidationRow& row,
+                         const std::string& path) {
+  const auto file = data.files.find(row.mesh);
+  if (file == data.files.end()) return "no file recorded";
+  const std::string mesh_path =
+      (fs::path(data.run.at("meshes_dir").get<std::string>()) / file->second)
+          .string();
+  try {
+    ValidationOptions options = ToOptions(data.run);
+    options.keep_geometry = true;
+    std::vector<ValidationMethod> methods = Methods(data.run);
+    methods.resize(1);
+    const MeshValidation v =
+        ValidateMesh(ReadMesh(mesh_path), row.mesh, methods, options);
+    for (const ValidationViewGeometry& g : v.geometry) {
+      if (g.view != row.view) continue;
+      plot::FitFigureData figure;
+      figure.points_C = g.points;
+      figure.labels.assign(g.points.cols(), 0);
+      figure.meshes_C.push_back(v.measured_mesh);
+      figure.colours.push_back(plot::Rgb{150, 150, 150});
+      for (const Mesh& m : g.envelope_meshes) {
+        figure.meshes_C.push_back(m);
+        figure.colours.push_back(plot::ObjectColour(0));
+      }
+      figure.title = row.mesh + " " + row.view;
+      plot::WritePng(plot::RenderFitFigure(figure, 500, 400), path);
+      return "";
+    }
+    return "view not found";
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+std::string ReportMarkdown(const RunData& data, const Json& summary,
+                           const std::string& out_dir) {
+  std::ostringstream md;
+  const Json& run = data.run;
+  md << "# dsavoid validate\n\n";
+  md << "Meshes: " << run.value("meshes_dir", "") << ", views: "
+     << (run.value("views", 0) == 0 ? std::string("full")
+                                    : std::to_string(run.value("views", 0)))
+     << ", points: " << run.value("points", 0)
+     << ", size: " << run.value("size", 0.0) << " m, seed: "
+     << run.value("seed", 0) << ", outlier stage: "
+     << (run.value("outliers", false) ? "on" : "off")
+     << ", ours' loose threshold (max_volume_ratio): "
+     << run.value("max_volume_ratio", 0.0)
+     << ", noise margin: " << run.value("noise_margin", 0.0) << " m.\n\n";
+  md << data.meshes << " meshes measured (" << summary["closed_meshes"]
+     << " closed), " << data.skipped.size() << " skipped.\n\n";
+  md << "## Methods\n\n"
+        "Volume ratio: envelope volume / convex hull of the mesh; to mesh: "
+        "/ the mesh's own volume (closed meshes only). Coverage: fraction "
+        "of separate surface samples inside. Over-reach: one-sided "
+        "Hausdorff distance envelope -> mesh / bounding-box diagonal.\n\n";
+  md << "| method | rows | median ratio | p90 ratio | median ratio to mesh "
+        "| min coverage | median over-reach | median fit ms |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  for (const char* name : kSummaryMethods) {
+    const MethodSummary s = SummarizeMethod(data.rows, name);
+    if (s.rows == 0) continue;
+    md << "| " << name << " | " << s.rows << " | "
+       << Fixed(s.median_volume_ratio, 3) << " | "
+       << Fixed(s.p90_volume_ratio, 3) << " | "
+       << Fixed(s.median_volume_ratio_mesh, 3) << " | "
+       << Fixed(s.min_coverage, 4) << " | " << Fixed(s.median_hausdorff, 4)
+       << " | " << Fixed(s.median_fit_ms, 1) << " |\n";
+  }
+  md << "\n![volume ratios and coverage](report.png)\n\n";
+  // Per-class medians of the volume ratio.
+  std::map<std::string, std::vector<ValidationRow>> by_class;
+  for (const ValidationRow& r : data.rows) {
+    by_class[r.label.empty() ? "(none)" : r.label].push_back(r);
+  }
+  std::vector<std::string> present;
+  for (const char* name : kSummaryMethods) {
+    if (SummarizeMethod(data.rows, name).rows > 0) present.push_back(name);
+  }
+  md << "## Per-class median volume ratio\n\n| class | meshes |";
+  for (const std::string& m : present) md << " " << m << " |";
+  md << " ours min coverage |\n|---|---|";
+  for (std::size_t i = 0; i <= present.size(); ++i) md << "---|";
+  md << "\n";
+  for (const auto& [label, rows] : by_class) {
+    std::set<std::string> meshes;
+    for (const ValidationRow& r : rows) meshes.insert(r.mesh);
+    md << "| " << label << " | " << meshes.size() << " |";
+    for (const std::string& m : present) {
+      md << " " << Fixed(SummarizeMethod(rows, m).median_volume_ratio, 3)
+         << " |";
+    }
+    md << " " << Fixed(SummarizeMethod(rows, "ours").min_coverage, 4)
+       << " |\n";
+  }
+  md << "\n## Worst five meshes (ours: lowest coverage, then loosest)\n\n";
+  int k = 0;
+  for (const ValidationRow& r : Worst(data.rows, "ours", 5)) {
+    const std::string png = "worst_" + std::to_string(k++) + ".png";
+    md << "### " << r.mesh << " (" << (r.label.empty() ? "-" : r.label)
+       << "), " << r.view << "\n\ncoverage " << Fixed(r.coverage, 4)
+       << ", volume ratio " << Fixed(r.volume_ratio, 3) << ", over-reach "
+       << Fixed(r.hausdorff_rel, 4) << ", " << r.note << "\n\n";
+    const std::string problem =
+        WorstPicture(data, r, (fs::path(out_dir) / png).string());
+    if (problem.empty()) {
+      md << "![" << r.mesh << "](" << png << ")\n\n";
+    } else {
+      md << "(no picture: " << problem << ")\n\n";
+    }
+  }
+  if (!data.skipped.empty()) {
+    md << "## Skipped\n\n| file | reason |\n|---|---|\n";
+    for (const Skipped& s : data.skipped) {
+      md << "| " << s.file << " | " << s.reason << " |\n";
+    }
+    md << "\n";
+  }
+  if (run.contains("wall_s")) {
+    md << "Time: " << Fixed(run["wall_s"].get<double>(), 1) << " s wall, "
+       << Fixed(run["cpu_s"].get<double>(), 1) << " s CPU, "
+       << run.value("jobs", 1) << " jobs.\n";
+  }
+  return md.str();
+}
+
+void WriteOutputs(const RunData& data, const std::string& out_dir) {
+  const Json summary = SummaryJson(data);
+  std::vector<plot::ValidationSeries> series;
+  for (const char* name : kSummaryMethods) {
+    plot::ValidationSeries s;
+    s.name = name;
+    for (const ValidationRow& r : data.rows) {
+      if (r.method != name) continue;
+      s.volume_ratios.push_back(r.volume_ratio);
+      s.coverages.push_back(r.coverage);
+    }
+    if (!s.coverages.empty()) series.push_back(std::move(s));
+  }
+  const std::string report = ReportMarkdown(data, summary, out_dir);
+  WriteFileAtomically((fs::path(out_dir) / "results.csv").string(),
+                      FormatValidationCsv(data.rows));
+  WriteFileAtomically((fs::path(out_dir) / "summary.json").string(),
+                      summary.dump(2) + "\n");
+  WriteFileAtomically((fs::path(out_dir) / "report.md").string(), report);
+  if (!series.empty()) {
+    plot::WritePng(
+        plot::RenderValidationFigure(
+            series, std::to_string(data.meshes) + " meshes, " +
+                        std::to_string(data.rows.size()) + " rows"),
+        (fs::path(out_dir) / "report.png").string());
+  }
+}
+
+void PrepareOut(const std::string& out) {
+  if (out.empty()) BadFlag("--out", "must not be empty");
+  std::error_code error;
+  if (fs::exists(out, error) && !fs::is_directory(out, error)) {
+    BadFlag("--out", "'" + out + "' is not a folder");
+  }
+  fs::create_directories(out, error);
+  if (error) BadFlag("--out", "cannot create '" + out + "': " + error.message());
+}
+
+void RunValidate(const ValidateFlags& flags) {
+  ValidationOptions options;
+  if (flags.views != "full") {
+    int views = 0;
+    const std::string& v = flags.views;
+    if (v.empty() || v.size() > 4 ||
+        !std::all_of(v.begin(), v.end(), ::isdigit) ||
+        (views = std::stoi(v)) < 1 || views > 1000) {
+      BadFlag("--views", "expected full or a number of views in [1, 1000], "
+                         "got '" + v + "'");
+    }
+    options.views = views;
+  }
+  options.points = flags.points;
+  if (!ParseFiniteNumber(flags.size, &options.size) || options.size < 0.0) {
+    BadFlag("--size", "expected a finite size >= 0 (m; 0 keeps the file's "
+                      "units), got '" + flags.size + "'");
+  }
+  options.seed = static_cast<std::uint64_t>(flags.seed);
+  EnvelopeOptions envelope;
+  if (!flags.max_volume_ratio.empty() &&
+      (!ParseFiniteNumber(flags.max_volume_ratio, &envelope.max_volume_ratio) ||
+       envelope.max_volume_ratio <= 1.0)) {
+    BadFlag("--max-volume-ratio",
+            "expected a finite number > 1, got '" + flags.max_volume_ratio + "'");
+  }
+  if (!flags.noise_margin.empty() &&
+      (!ParseFiniteNumber(flags.noise_margin, &envelope.noise_margin) ||
+       envelope.noise_margin < 0.0)) {
+    BadFlag("--noise-margin", "expected a finite margin >= 0 (m), got '" +
+                                  flags.noise_margin + "'");
+  }
+  const Shard shard = flags.shard.empty() ? Shard{} : ParseShard(flags.shard);
+  const std::vector<std::string> all = FindMeshes(flags.meshes);
+  const std::map<std::string, std::string> classes =
+      LoadClasses(flags.classes, flags.meshes);
+  PrepareOut(flags.out);
+
+  std::vector<std::string> files;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    if (static_cast<int>(k % shard.count) == shard.index) files.push_back(all[k]);
+  }
+  Json run = {{"meshes_dir",
+               fs::absolute(flags.meshes).lexically_normal().string()},
+              {"views", options.views},
+              {"points", options.points},
+              {"size", options.size},
+              {"seed", options.seed},
+              {"outliers", flags.outliers},
+              {"max_volume_ratio", envelope.max_volume_ratio},
+              {"noise_margin", envelope.noise_margin},
+              {"shard", std::to_string(shard.index) + "/" +
+                            std::to_string(shard.count)}};
+  const std::vector<ValidationMethod> methods = Methods(run);
+  std::vector<MeshValidation> results(files.size());
+  std::vector<std::string> errors(files.size());
+  std::atomic<std::size_t> next{0}, done{0}, failed{0};
+  Progress progress(files.size(), ::isatty(STDERR_FILENO) == 1);
+  const Timer timer;
+  const double cpu0 = CpuSeconds();
+  const auto worker = [&]() {
+    for (std::size_t k = next++; k < files.size(); k = next++) {
+      const std::string name = fs::path(files[k]).stem().string();
+      try {
+        results[k] = ValidateMesh(
+            ReadMesh((fs::path(flags.meshes) / files[k]).string()), name,
+            methods, options);
+      } catch (const std::exception& e) {
+        errors[k] = e.what();
+        if (errors[k].empty()) errors[k] = "unknown error";
+        ++failed;
+      }
+      progress.Update(++done, failed, "");
+    }
+  };
+  const int jobs = std::max(
+      1, std::min<int>(flags.jobs, static_cast<int>(files.size())));
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+
+  RunData data;
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    if (!errors[k].empty()) {
+      data.skipped.push_back({files[k], errors[k]});
+      continue;
+    }
+    ++data.meshes;
+    const auto label = classes.find(results[k].mesh);
+    data.files[results[k].mesh] = files[k];
+    for (ValidationRow& row : results[k].rows) {
+      if (label != classes.end()) row.label = label->second;
+      data.rows.push_back(std::move(row));
+    }
+  }
+  SortRows(&data.rows);
+  data.run = run;
+  data.run["jobs"] = jobs;
+  data.run["meshes_total"] = all.size();
+  data.run["wall_s"] = timer.ElapsedMs() / 1000.0;
+  data.run["cpu_s"] = CpuSeconds() - cpu0;
+  WriteOutputs(data, flags.out);
+}
+
+void RunMerge(const ValidateFlags& flags) {
+  if (!flags.meshes.empty() || !flags.shard.empty()) {
+    BadFlag("--merge", "give --merge alone (with --out), not with --meshes "
+                       "or --shard");
+  }
+  RunData data;
+  std::set<int> shards;
+  int count = -1;
+  double wall = 0.0, cpu = 0.0;
+  for (const std::string& dir : flags.merge) {
+    const std::string summary_path = (fs::path(dir) / "summary.json").string();
+    const std::string csv_path = (fs::path(dir) / "results.csv").string();
+    Json summary;
+    try {
+      summary = Json::parse(ReadTextFile(summary_path));
+    } catch (const Json::exception& e) {
+      throw InputError(summary_path, "(file)", e.what());
+    }
+    const std::vector<ValidationRow> rows =
+        ParseValidationCsv(ReadTextFile(csv_path), csv_path);
+    try {
+      const Json& run = summary.at("run");
+      const std::string shard_text = run.at("shard").get<std::string>();
+      const Shard shard = ParseShard(shard_text);
+      if (count < 0) {
+        count = shard.count;
+        data.run = run;
+      }
+      for (const char* key :
+           {"meshes_dir", "views", "points", "size", "seed", "outliers",
+            "max_volume_ratio", "noise_margin"}) {
+        if (run.at(key) != data.run.at(key)) {
+          throw InputError(summary_path, std::string("run.") + key,
+                           "differs from the first shard's (" +
+                               data.run.at(key).dump() + " vs " +
+                               run.at(key).dump() + ")");
+        }
+      }
+      if (shard.count != count || !shards.insert(shard.index).second) {
+        throw InputError(summary_path, "run.shard",
+                         "shard " + shard_text + " repeated or of another "
+                         "split (first: N = " + std::to_string(count) + ")");
+      }
+      wall += run.at("wall_s").get<double>();
+      cpu += run.at("cpu_s").get<double>();
+      data.meshes += summary.at("meshes").get<int>();
+      for (const Json& s : summary.at("skipped")) {
+        data.skipped.push_back(
+            {s.at("file").get<std::string>(), s.at("reason").get<std::string>()});
+      }
+      for (const auto& [mesh, file] : summary.at("files").items()) {
+        data.files[mesh] = file.get<std::string>();
+      }
+    } catch (const Json::exception& e) {
+      throw InputError(summary_path, "run", e.what());
+    }
+    data.rows.insert(data.rows.end(), rows.begin(), rows.end());
+  }
+  if (static_cast<int>(shards.size()) != count) {
+    std::string missing;
+    for (int i = 0; i < count; ++i) {
+      if (!shards.count(i)) {
+        missing += (missing.empty() ? "" : ", ") + std::to_string(i) + "/" +
+                   std::to_string(count);
+      }
+    }
+    BadFlag("--merge", "missing shards: " + missing);
+  }
+  PrepareOut(flags.out);
+  SortRows(&data.rows);
+  std::sort(data.skipped.begin(), data.skipped.end(),
+            [](const Skipped& a, const Skipped& b) { return a.file < b.file; });
+  data.run["shard"] = "merged " + std::to_string(count);
+  data.run["wall_s"] = wall;
+  data.run["cpu_s"] = cpu;
+  WriteOutputs(data, flags.out);
+}
+
+}  // namespace
+
+void RegisterValidateCommand(CLI::App& app) {
+  auto flags = std::make_shared<ValidateFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "validate",
+      "Envelope tightness and coverage on meshes against the standard "
+      "bounding volumes (docs/validation.md)");
+  cmd->add_option("--meshes", flags->meshes,
+                  "Folder of .off/.obj/.ply meshes (any depth)");
+  cmd->add_option("--classes", flags->classes,
+                  "model,class CSV or benchmark .cla (default: "
+                  "MESHES/classes.csv if present)");
+  cmd->add_option("--views", flags->views,
+                  "full (mesh samples) or N single views")
+      ->capture_default_str();
+  cmd->add_option("--points", flags->points, "Points of each fitted cloud")
+      ->check(CLI::Range(100, 10000000))
+      ->capture_default_str();
+  cmd->add_option("--out", flags->out, "Output folder")->capture_default_str();
+  cmd->add_option("--jobs", flags->jobs, "Meshes validated at a time")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--shard", flags->shard, "I/N: this shard's meshes only");
+  cmd->add_option("--size", flags->size,
+                  "Bounding-box diagonal after scaling, m (0: file units)")
+      ->capture_default_str();
+  cmd->add_option("--seed", flags->seed, "Seed of the sampling")
+      ->check(CLI::Range(0, 1000000000))
+      ->capture_default_str();
+  cmd->add_flag("--outliers", flags->outliers,
+                "Run ours with its outlier stage (off: the clouds are exact)");
+  cmd->add_option("--max-volume-ratio", flags->max_volume_ratio,
+                  "Ours: hull fallback above this ratio (default: fit's 1.6)");
+  cmd->add_option("--noise-margin", flags->noise_margin,
+                  "Ours: clearance of every point, m (default: fit's 0.002)");
+  cmd->add_option("--merge", flags->merge,
+                  "Merge the outputs of shard folders into --out");
+  cmd->callback([flags]() {
+    if (!flags->merge.empty()) {
+      RunMerge(*flags);
+    } else {
+      if (flags->meshes.empty()) {
+        BadFlag("--meshes", "give --meshes DIR (or --merge DIR...)");
+      }
+      RunValidate(*flags);
+    }
+  });
+}
+
+}  // namespace dsavoid
