@@ -39,9 +39,9 @@ using Json = nlohmann::ordered_json;
 constexpr const char* kCommandLine = "command line";
 // The summary's methods, in the order ("ours_decomposed" is null
 // until a method of that name gives rows).
-const char* const kSummaryMethods[] = {"ours",    "ours_decomposed", "aabb",
-                                       "pca_box", "min_obb",         "mvee",
-                                       "sphere",  "hull"};
+const char* const kSummaryMethods[] = {
+    "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
+    "mvee", "sphere",          "hull"};
 
 struct ValidateFlags {
   std::string meshes;
@@ -93,14 +93,16 @@ std::vector<std::string> FindMeshes(const std::string& dir) {
   }
   std::vector<std::string> files;
   fs::recursive_directory_iterator it(dir, error), end;
-  if (error) BadFlag("--meshes", "cannot read '" + dir + "': " + error.message());
+  if (error)
+    BadFlag("--meshes", "cannot read '" + dir + "': " + error.message());
   for (; it != end; it.increment(error)) {
     if (error) break;
     if (it->is_regular_file(error) && IsMeshFile(it->path())) {
       files.push_back(fs::relative(it->path(), dir, error).generic_string());
     }
   }
-  if (error) BadFlag("--meshes", "cannot read '" + dir + "': " + error.message());
+  if (error)
+    BadFlag("--meshes", "cannot read '" + dir + "': " + error.message());
   std::sort(files.begin(), files.end());
   if (files.empty()) {
     BadFlag("--meshes", "no .off, .obj or .ply mesh in '" + dir + "'");
@@ -126,7 +128,8 @@ std::map<std::string, std::string> ParseCla(const std::string& text,
     throw InputError(path, "(file)", problem);
   };
   const auto count = [&](const char* what) {
-    if (at >= w.size()) fail(std::string("expected ") + what + ", found the end");
+    if (at >= w.size())
+      fail(std::string("expected ") + what + ", found the end");
     const std::string& s = w[at++];
     if (s.empty() || s.size() > 9 ||
         !std::all_of(s.begin(), s.end(), ::isdigit)) {
@@ -171,8 +174,8 @@ std::map<std::string, std::string> ParseClassesCsv(const std::string& text,
     }
     const std::size_t b = line.find(',', a + 1);
     const std::string model = line.substr(0, a);
-    const std::string label =
-        line.substr(a + 1, b == std::string::npos ? std::string::npos : b - a - 1);
+    const std::string label = line.substr(
+        a + 1, b == std::string::npos ? std::string::npos : b - a - 1);
     if (number == 1) {
       if (model != "model" || label != "class") {
         throw InputError(path, "line 1", "expected the header model,class");
@@ -218,9 +221,9 @@ int ViewNumber(const std::string& view) {
 }
 
 int MethodRank(const std::string& method) {
-  const std::vector<std::string> order = {"ours", "ours_decomposed", "aabb",
-                                          "pca_box", "min_obb", "mvee",
-                                          "sphere", "hull"};
+  const std::vector<std::string> order = {
+      "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
+      "mvee", "sphere",          "hull"};
   const auto it = std::find(order.begin(), order.end(), method);
   return static_cast<int>(it - order.begin());
 }
@@ -277,14 +280,14 @@ Json SummaryJson(const RunData& data) {
       methods[name] = nullptr;
       continue;
     }
-    methods[name] = {{"median_volume_ratio", Finite(s.median_volume_ratio)},
-                     {"p90_volume_ratio", Finite(s.p90_volume_ratio)},
-                     {"min_coverage", Finite(s.min_coverage)},
-                     {"median_hausdorff", Finite(s.median_hausdorff)},
-                     {"median_fit_ms", Finite(s.median_fit_ms)},
-                     {"median_volume_ratio_mesh",
-                      Finite(s.median_volume_ratio_mesh)},
-                     {"rows", s.rows}};
+    methods[name] = {
+        {"median_volume_ratio", Finite(s.median_volume_ratio)},
+        {"p90_volume_ratio", Finite(s.p90_volume_ratio)},
+        {"min_coverage", Finite(s.min_coverage)},
+        {"median_hausdorff", Finite(s.median_hausdorff)},
+        {"median_fit_ms", Finite(s.median_fit_ms)},
+        {"median_volume_ratio_mesh", Finite(s.median_volume_ratio_mesh)},
+        {"rows", s.rows}};
   }
   json["methods"] = methods;
   Json files = Json::object();
@@ -311,7 +314,8 @@ std::vector<ValidationRow> Worst(const std::vector<ValidationRow>& rows,
   }
   std::stable_sort(mine.begin(), mine.end(),
                    [](const ValidationRow& a, const ValidationRow& b) {
-                     if (a.coverage != b.coverage) return a.coverage < b.coverage;
+                     if (a.coverage != b.coverage)
+                       return a.coverage < b.coverage;
                      const double ra =
                          std::isfinite(a.volume_ratio) ? a.volume_ratio : 1e300;
                      const double rb =
@@ -373,9 +377,9 @@ std::string ReportMarkdown(const RunData& data, const Json& summary,
      << (run.value("views", 0) == 0 ? std::string("full")
                                     : std::to_string(run.value("views", 0)))
      << ", points: " << run.value("points", 0)
-     << ", size: " << run.value("size", 0.0) << " m, seed: "
-     << run.value("seed", 0) << ", outlier stage: "
-     << (run.value("outliers", false) ? "on" : "off")
+     << ", size: " << run.value("size", 0.0)
+     << " m, seed: " << run.value("seed", 0)
+     << ", outlier stage: " << (run.value("outliers", false) ? "on" : "off")
      << ", ours' loose threshold (max_volume_ratio): "
      << run.value("max_volume_ratio", 0.0)
      << ", noise margin: " << run.value("noise_margin", 0.0) << " m.\n\n";
@@ -422,16 +426,15 @@ std::string ReportMarkdown(const RunData& data, const Json& summary,
       md << " " << Fixed(SummarizeMethod(rows, m).median_volume_ratio, 3)
          << " |";
     }
-    md << " " << Fixed(SummarizeMethod(rows, "ours").min_coverage, 4)
-       << " |\n";
+    md << " " << Fixed(SummarizeMethod(rows, "ours").min_coverage, 4) << " |\n";
   }
   md << "\n## Worst five meshes (ours: lowest coverage, then loosest)\n\n";
   int k = 0;
   for (const ValidationRow& r : Worst(data.rows, "ours", 5)) {
     const std::string png = "worst_" + std::to_string(k++) + ".png";
-    md << "### " << r.mesh << " (" << (r.label.empty() ? "-" : r.label)
-       << "), " << r.view << "\n\ncoverage " << Fixed(r.coverage, 4)
-       << ", volume ratio " << Fixed(r.volume_ratio, 3) << ", over-reach "
+    md << "### " << r.mesh << " (" << (r.label.empty() ? "-" : r.label) << "), "
+       << r.view << "\n\ncoverage " << Fixed(r.coverage, 4) << ", volume ratio "
+       << Fixed(r.volume_ratio, 3) << ", over-reach "
        << Fixed(r.hausdorff_rel, 4) << ", " << r.note << "\n\n";
     const std::string problem =
         WorstPicture(data, r, (fs::path(out_dir) / png).string());
@@ -476,11 +479,10 @@ void WriteOutputs(const RunData& data, const std::string& out_dir) {
                       summary.dump(2) + "\n");
   WriteFileAtomically((fs::path(out_dir) / "report.md").string(), report);
   if (!series.empty()) {
-    plot::WritePng(
-        plot::RenderValidationFigure(
-            series, std::to_string(data.meshes) + " meshes, " +
-                        std::to_string(data.rows.size()) + " rows"),
-        (fs::path(out_dir) / "report.png").string());
+    plot::WritePng(plot::RenderValidationFigure(
+                       series, std::to_string(data.meshes) + " meshes, " +
+                                   std::to_string(data.rows.size()) + " rows"),
+                   (fs::path(out_dir) / "report.png").string());
   }
 }
 
@@ -491,7 +493,8 @@ void PrepareOut(const std::string& out) {
     BadFlag("--out", "'" + out + "' is not a folder");
   }
   fs::create_directories(out, error);
-  if (error) BadFlag("--out", "cannot create '" + out + "': " + error.message());
+  if (error)
+    BadFlag("--out", "cannot create '" + out + "': " + error.message());
 }
 
 void RunValidate(const ValidateFlags& flags) {
@@ -502,23 +505,27 @@ void RunValidate(const ValidateFlags& flags) {
     if (v.empty() || v.size() > 4 ||
         !std::all_of(v.begin(), v.end(), ::isdigit) ||
         (views = std::stoi(v)) < 1 || views > 1000) {
-      BadFlag("--views", "expected full or a number of views in [1, 1000], "
-                         "got '" + v + "'");
+      BadFlag("--views",
+              "expected full or a number of views in [1, 1000], "
+              "got '" +
+                  v + "'");
     }
     options.views = views;
   }
   options.points = flags.points;
   if (!ParseFiniteNumber(flags.size, &options.size) || options.size < 0.0) {
-    BadFlag("--size", "expected a finite size >= 0 (m; 0 keeps the file's "
-                      "units), got '" + flags.size + "'");
+    BadFlag("--size",
+            "expected a finite size >= 0 (m; 0 keeps the file's "
+            "units), got '" +
+                flags.size + "'");
   }
   options.seed = static_cast<std::uint64_t>(flags.seed);
   EnvelopeOptions envelope;
   if (!flags.max_volume_ratio.empty() &&
       (!ParseFiniteNumber(flags.max_volume_ratio, &envelope.max_volume_ratio) ||
        envelope.max_volume_ratio <= 1.0)) {
-    BadFlag("--max-volume-ratio",
-            "expected a finite number > 1, got '" + flags.max_volume_ratio + "'");
+    BadFlag("--max-volume-ratio", "expected a finite number > 1, got '" +
+                                      flags.max_volume_ratio + "'");
   }
   if (!flags.noise_margin.empty() &&
       (!ParseFiniteNumber(flags.noise_margin, &envelope.noise_margin) ||
@@ -534,19 +541,20 @@ void RunValidate(const ValidateFlags& flags) {
 
   std::vector<std::string> files;
   for (std::size_t k = 0; k < all.size(); ++k) {
-    if (static_cast<int>(k % shard.count) == shard.index) files.push_back(all[k]);
+    if (static_cast<int>(k % shard.count) == shard.index)
+      files.push_back(all[k]);
   }
-  Json run = {{"meshes_dir",
-               fs::absolute(flags.meshes).lexically_normal().string()},
-              {"views", options.views},
-              {"points", options.points},
-              {"size", options.size},
-              {"seed", options.seed},
-              {"outliers", flags.outliers},
-              {"max_volume_ratio", envelope.max_volume_ratio},
-              {"noise_margin", envelope.noise_margin},
-              {"shard", std::to_string(shard.index) + "/" +
-                            std::to_string(shard.count)}};
+  Json run = {
+      {"meshes_dir", fs::absolute(flags.meshes).lexically_normal().string()},
+      {"views", options.views},
+      {"points", options.points},
+      {"size", options.size},
+      {"seed", options.seed},
+      {"outliers", flags.outliers},
+      {"max_volume_ratio", envelope.max_volume_ratio},
+      {"noise_margin", envelope.noise_margin},
+      {"shard",
+       std::to_string(shard.index) + "/" + std::to_string(shard.count)}};
   const std::vector<ValidationMethod> methods = Methods(run);
   std::vector<MeshValidation> results(files.size());
   std::vector<std::string> errors(files.size());
@@ -558,9 +566,9 @@ void RunValidate(const ValidateFlags& flags) {
     for (std::size_t k = next++; k < files.size(); k = next++) {
       const std::string name = fs::path(files[k]).stem().string();
       try {
-        results[k] = ValidateMesh(
-            ReadMesh((fs::path(flags.meshes) / files[k]).string()), name,
-            methods, options);
+        results[k] =
+            ValidateMesh(ReadMesh((fs::path(flags.meshes) / files[k]).string()),
+                         name, methods, options);
       } catch (const std::exception& e) {
         errors[k] = e.what();
         if (errors[k].empty()) errors[k] = "unknown error";
@@ -569,8 +577,8 @@ void RunValidate(const ValidateFlags& flags) {
       progress.Update(++done, failed, "");
     }
   };
-  const int jobs = std::max(
-      1, std::min<int>(flags.jobs, static_cast<int>(files.size())));
+  const int jobs =
+      std::max(1, std::min<int>(flags.jobs, static_cast<int>(files.size())));
   std::vector<std::thread> threads;
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
@@ -601,8 +609,9 @@ void RunValidate(const ValidateFlags& flags) {
 
 void RunMerge(const ValidateFlags& flags) {
   if (!flags.meshes.empty() || !flags.shard.empty()) {
-    BadFlag("--merge", "give --merge alone (with --out), not with --meshes "
-                       "or --shard");
+    BadFlag("--merge",
+            "give --merge alone (with --out), not with --meshes "
+            "or --shard");
   }
   RunData data;
   std::set<int> shards;
@@ -627,9 +636,8 @@ void RunMerge(const ValidateFlags& flags) {
         count = shard.count;
         data.run = run;
       }
-      for (const char* key :
-           {"meshes_dir", "views", "points", "size", "seed", "outliers",
-            "max_volume_ratio", "noise_margin"}) {
+      for (const char* key : {"meshes_dir", "views", "points", "size", "seed",
+                              "outliers", "max_volume_ratio", "noise_margin"}) {
         if (run.at(key) != data.run.at(key)) {
           throw InputError(summary_path, std::string("run.") + key,
                            "differs from the first shard's (" +
@@ -639,15 +647,17 @@ void RunMerge(const ValidateFlags& flags) {
       }
       if (shard.count != count || !shards.insert(shard.index).second) {
         throw InputError(summary_path, "run.shard",
-                         "shard " + shard_text + " repeated or of another "
-                         "split (first: N = " + std::to_string(count) + ")");
+                         "shard " + shard_text +
+                             " repeated or of another "
+                             "split (first: N = " +
+                             std::to_string(count) + ")");
       }
       wall += run.at("wall_s").get<double>();
       cpu += run.at("cpu_s").get<double>();
       data.meshes += summary.at("meshes").get<int>();
       for (const Json& s : summary.at("skipped")) {
-        data.skipped.push_back(
-            {s.at("file").get<std::string>(), s.at("reason").get<std::string>()});
+        data.skipped.push_back({s.at("file").get<std::string>(),
+                                s.at("reason").get<std::string>()});
       }
       for (const auto& [mesh, file] : summary.at("files").items()) {
         data.files[mesh] = file.get<std::string>();

@@ -78,11 +78,12 @@ bool Covered(const std::vector<Obstacle<3>>& parts, const Eigen::Vector3d& p) {
 // Roberts' R3 low-discrepancy sequence: x_n = frac(1/2 + n alpha), alpha =
 // (1/g, 1/g^2, 1/g^3), g the real root of x^4 = x + 1.
 double UnionVolume(const std::vector<Obstacle<3>>& parts, int samples) {
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(
-      std::numeric_limits<double>::infinity());
+  Eigen::Vector3d lo =
+      Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d hi = -lo;
   for (const Obstacle<3>& part : parts) {
-    const Mesh mesh = SurfaceMesh(ConvertObstacle<Eigen::Dynamic>(part), 16, 32);
+    const Mesh mesh =
+        SurfaceMesh(ConvertObstacle<Eigen::Dynamic>(part), 16, 32);
     lo = lo.cwiseMin(mesh.vertices.rowwise().minCoeff());
     hi = hi.cwiseMax(mesh.vertices.rowwise().maxCoeff());
   }
@@ -147,8 +148,7 @@ Eigen::Vector3d FibonacciDirection(int k, int n) {
   const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
   const double z = 1.0 - 2.0 * (k + 0.5) / n;
   const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return Eigen::Vector3d(r * std::cos(golden * k), r * std::sin(golden * k),
-                         z);
+  return Eigen::Vector3d(r * std::cos(golden * k), r * std::sin(golden * k), z);
 }
 
 // At most `max_points` of the columns of `points`, chosen at random (in
@@ -194,10 +194,10 @@ std::string Quote(const std::string& text) {
 }
 
 const char* const kColumns[] = {
-    "mesh",        "class",         "view",        "method",
-    "points",      "parts",         "closed",      "volume",
-    "hull_volume", "mesh_volume",   "volume_ratio", "volume_ratio_mesh",
-    "coverage",    "hausdorff",     "hausdorff_rel", "fit_ms",
+    "mesh",          "class",       "view",          "method",
+    "points",        "parts",       "closed",        "volume",
+    "hull_volume",   "mesh_volume", "volume_ratio",  "volume_ratio_mesh",
+    "coverage",      "hausdorff",   "hausdorff_rel", "fit_ms",
     "volume_method", "note"};
 constexpr int kColumnCount = sizeof(kColumns) / sizeof(kColumns[0]);
 
@@ -287,8 +287,8 @@ std::vector<ValidationMethod> StandardValidationMethods(
                        return OneObstacle(ToObstacle(box), box.Volume(), "");
                      }});
   methods.push_back(
-      {"mvee", [](const Eigen::Matrix3Xd& points, const Eigen::Vector3d&,
-                  bool) {
+      {"mvee",
+       [](const Eigen::Matrix3Xd& points, const Eigen::Vector3d&, bool) {
          const BoundingEllipsoid e = MinimumVolumeEllipsoid(points);
          return OneObstacle(ToObstacle(e), e.Volume(),
                             std::to_string(e.iterations) + " iterations");
@@ -299,8 +299,8 @@ std::vector<ValidationMethod> StandardValidationMethods(
                        return OneObstacle(ToObstacle(s), s.Volume(), "");
                      }});
   methods.push_back(
-      {"hull", [](const Eigen::Matrix3Xd& points, const Eigen::Vector3d&,
-                  bool) {
+      {"hull",
+       [](const Eigen::Matrix3Xd& points, const Eigen::Vector3d&, bool) {
          const ConvexHull hull = ComputeConvexHull(points);
          if (!hull.ok()) throw std::invalid_argument(hull.message);
          Obstacle<3> obstacle(
@@ -335,8 +335,7 @@ MeshValidation ValidateMesh(const Mesh& input, const std::string& name,
   if (!(diagonal > 0.0)) throw std::invalid_argument("all vertices coincide");
   result.scale = options.size > 0.0 ? options.size / diagonal : 1.0;
   Mesh mesh = input;
-  mesh.vertices =
-      (mesh.vertices.colwise() - 0.5 * (lo + hi)) * result.scale;
+  mesh.vertices = (mesh.vertices.colwise() - 0.5 * (lo + hi)) * result.scale;
   used = (used.colwise() - 0.5 * (lo + hi)) * result.scale;
   result.diagonal = diagonal * result.scale;
   result.closed = IsClosed(mesh);
@@ -347,9 +346,9 @@ MeshValidation ValidateMesh(const Mesh& input, const std::string& name,
     throw std::invalid_argument("flat: its convex hull has no volume (" +
                                 mesh_hull.message + ")");
   }
-  const double mesh_volume =
-      result.closed ? std::abs(SignedVolume(mesh))
-                    : std::numeric_limits<double>::quiet_NaN();
+  const double mesh_volume = result.closed
+                                 ? std::abs(SignedVolume(mesh))
+                                 : std::numeric_limits<double>::quiet_NaN();
   const Eigen::Matrix3Xd check =
       SampleMeshSurface(mesh, options.coverage_samples,
                         options.seed ^ kCoverageStream)
@@ -359,9 +358,9 @@ MeshValidation ValidateMesh(const Mesh& input, const std::string& name,
   if (options.views == 0) {
     ViewCloud full;
     full.name = "full";
-    full.points = SampleMeshSurface(mesh, options.points,
-                                    options.seed ^ kCloudStream)
-                      .points;
+    full.points =
+        SampleMeshSurface(mesh, options.points, options.seed ^ kCloudStream)
+            .points;
     if (options.hull_vertices) {
       const Eigen::Index n = full.points.cols();
       full.points.conservativeResize(3, n + mesh_hull.vertices_C.cols());
@@ -518,15 +517,15 @@ std::string FormatValidationCsv(const std::vector<ValidationRow>& rows) {
   }
   out << '\n';
   for (const ValidationRow& r : rows) {
-    out << Quote(r.mesh) << ',' << Quote(r.label) << ',' << Quote(r.view)
-        << ',' << Quote(r.method) << ',' << r.points << ',' << r.parts << ','
+    out << Quote(r.mesh) << ',' << Quote(r.label) << ',' << Quote(r.view) << ','
+        << Quote(r.method) << ',' << r.points << ',' << r.parts << ','
         << (r.closed ? 1 : 0) << ',' << FormatNumber(r.volume) << ','
         << FormatNumber(r.hull_volume) << ',' << FormatNumber(r.mesh_volume)
         << ',' << FormatNumber(r.volume_ratio) << ','
-        << FormatNumber(r.volume_ratio_mesh) << ','
-        << FormatNumber(r.coverage) << ',' << FormatNumber(r.hausdorff) << ','
-        << FormatNumber(r.hausdorff_rel) << ',' << FormatNumber(r.fit_ms)
-        << ',' << Quote(r.volume_method) << ',' << Quote(r.note) << '\n';
+        << FormatNumber(r.volume_ratio_mesh) << ',' << FormatNumber(r.coverage)
+        << ',' << FormatNumber(r.hausdorff) << ','
+        << FormatNumber(r.hausdorff_rel) << ',' << FormatNumber(r.fit_ms) << ','
+        << Quote(r.volume_method) << ',' << Quote(r.note) << '\n';
   }
   return out.str();
 }
@@ -561,8 +560,8 @@ std::vector<ValidationRow> ParseValidationCsv(const std::string& text,
       char* end = nullptr;
       const double v = std::strtod(f[c].c_str(), &end);
       if (f[c].empty() || end != f[c].c_str() + f[c].size()) {
-        fail(std::string(kColumns[c]) + ": expected a number, found '" +
-             f[c] + "'");
+        fail(std::string(kColumns[c]) + ": expected a number, found '" + f[c] +
+             "'");
       }
       return v;
     };

@@ -56,9 +56,8 @@ Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M) {
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(
       M, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0
-                ? -1.0
-                : 1.0;
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0
+                                                                          : 1.0;
   return svd.matrixU() * D * svd.matrixV().transpose();
 }
 
@@ -105,8 +104,7 @@ BoundingBox MinimumVolumeBox(
   // linear part is R_BC = R_CB^T. A fixed seed keeps runs reproducible.
   Kernel::Aff_transformation_3 X_BC;
   CGAL::oriented_bounding_box(
-      points, X_BC,
-      CGAL::parameters::use_convex_hull(true).random_seed(12345));
+      points, X_BC, CGAL::parameters::use_convex_hull(true).random_seed(12345));
   Eigen::Matrix3d R_BC;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) R_BC(r, c) = CGAL::to_double(X_BC.m(r, c));
@@ -152,9 +150,11 @@ BoundingEllipsoid MinimumVolumeEllipsoid(
   }
   const Eigen::Matrix3Xd Y = Q.topRows<3>();
   const Eigen::Vector3d c = Y * u;
-  const Eigen::Matrix3d S = Y * u.asDiagonal() * Y.transpose() - c * c.transpose();
+  const Eigen::Matrix3d S =
+      Y * u.asDiagonal() * Y.transpose() - c * c.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(S);
-  if (eig.info() != Eigen::Success || !(eig.eigenvalues().array() > 1e-12).all()) {
+  if (eig.info() != Eigen::Success ||
+      !(eig.eigenvalues().array() > 1e-12).all()) {
     throw std::invalid_argument(
         "MinimumVolumeEllipsoid: the points are (nearly) coplanar");
   }
@@ -164,8 +164,8 @@ BoundingEllipsoid MinimumVolumeEllipsoid(
   if (R.determinant() < 0) R.col(2) = -R.col(2);
   // Containment of every input point (not only the reduced ones).
   const Eigen::Matrix3Xd local =
-      (R.transpose() * ((points_C.colwise() - mean) / scale - c *
-                            Eigen::RowVectorXd::Ones(points_C.cols())))
+      (R.transpose() * ((points_C.colwise() - mean) / scale -
+                        c * Eigen::RowVectorXd::Ones(points_C.cols())))
           .array()
           .colwise() /
       axes.array();
@@ -191,8 +191,10 @@ BoundingSphere MinimumEnclosingSphere(
   BoundingSphere sphere;
   auto it = ms.center_cartesian_begin();
   for (int k = 0; k < 3; ++k, ++it) sphere.center_C(k) = CGAL::to_double(*it);
-  sphere.radius = std::sqrt(
-      (points_C.colwise() - sphere.center_C).colwise().squaredNorm().maxCoeff());
+  sphere.radius = std::sqrt((points_C.colwise() - sphere.center_C)
+                                .colwise()
+                                .squaredNorm()
+                                .maxCoeff());
   return sphere;
 }
 

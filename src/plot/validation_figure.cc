@@ -44,8 +44,8 @@ std::string Format(double v, const char* format) {
   return buffer;
 }
 
-void BoxPanel(cv::Mat* mat, const std::vector<ValidationSeries>& series,
-              int x0, int w, int h) {
+void BoxPanel(cv::Mat* mat, const std::vector<ValidationSeries>& series, int x0,
+              int w, int h) {
   const int left = x0 + 70, right = x0 + w - 20, top = 50, bottom = h - 60;
   double lo = 1.0, hi = 1.0;
   for (const ValidationSeries& s : series) {
@@ -104,7 +104,8 @@ void BoxPanel(cv::Mat* mat, const std::vector<ValidationSeries>& series,
     cv::line(*mat, cv::Point(cx - bw, y50), cv::Point(cx + bw, y50), kBlack, 2);
     Text(mat, Format(Percentile(v, 0.5), "%.2f"), cx, bottom + 38, 0.38, true);
   }
-  Text(mat, "volume / convex hull of the mesh (log; box 25-75 %, whiskers 5-95 %)",
+  Text(mat,
+       "volume / convex hull of the mesh (log; box 25-75 %, whiskers 5-95 %)",
        x0 + w / 2, top - 15, 0.45, true);
 }
 
@@ -122,8 +123,8 @@ void HistogramPanel(cv::Mat* mat, const std::vector<ValidationSeries>& series,
   int most = 1;
   for (std::size_t i = 0; i < series.size(); ++i) {
     for (double c : series[i].coverages) {
-      const int b = std::clamp(
-          static_cast<int>((c - lo) / (1.0 - lo) * kBins), 0, kBins - 1);
+      const int b = std::clamp(static_cast<int>((c - lo) / (1.0 - lo) * kBins),
+                               0, kBins - 1);
       most = std::max(most, ++counts[i][b]);
     }
   }
@@ -140,9 +141,8 @@ void HistogramPanel(cv::Mat* mat, const std::vector<ValidationSeries>& series,
                     Bgr(ObjectColour(static_cast<int>(i))), cv::FILLED);
     }
     const int ly = top + 18 + 18 * static_cast<int>(i);
-    cv::rectangle(*mat, cv::Point(left + 10, ly - 10),
-                  cv::Point(left + 22, ly), Bgr(ObjectColour(static_cast<int>(i))),
-                  cv::FILLED);
+    cv::rectangle(*mat, cv::Point(left + 10, ly - 10), cv::Point(left + 22, ly),
+                  Bgr(ObjectColour(static_cast<int>(i))), cv::FILLED);
     Text(mat, series[i].name, left + 28, ly, 0.42);
   }
   for (int k = 0; k <= 4; ++k) {
@@ -153,8 +153,8 @@ void HistogramPanel(cv::Mat* mat, const std::vector<ValidationSeries>& series,
   }
   Text(mat, Format(most, "%.0f"), left - 40, top + 15, 0.42);
   Text(mat, "0", left - 20, bottom, 0.42);
-  Text(mat, "coverage of the mesh's surface samples (rows per bin)",
-       x0 + w / 2, top - 15, 0.45, true);
+  Text(mat, "coverage of the mesh's surface samples (rows per bin)", x0 + w / 2,
+       top - 15, 0.45, true);
 }
 
 }  // namespace

@@ -34,8 +34,8 @@ void WriteText(const std::string& path, const std::string& text) {
 std::string Off(const Mesh& mesh) {
   std::ostringstream out;
   out.precision(17);
-  out << "OFF\n" << mesh.vertices.cols() << " " << mesh.triangles.cols()
-      << " 0\n";
+  out << "OFF\n"
+      << mesh.vertices.cols() << " " << mesh.triangles.cols() << " 0\n";
   for (Eigen::Index i = 0; i < mesh.vertices.cols(); ++i) {
     out << mesh.vertices(0, i) << " " << mesh.vertices(1, i) << " "
         << mesh.vertices(2, i) << "\n";
@@ -51,9 +51,11 @@ std::string Off(const Mesh& mesh) {
 // one flat, and their classes.
 void MakeMeshes(const TempDir& dir) {
   WriteText(dir.File("meshes/m1.off"), Off(BoxMesh({0.3, 0.2, 0.1})));
-  WriteText(dir.File("meshes/db/0/m2/m2.off"), Off(CylinderMesh(0.05, 0.2, 24)));
+  WriteText(dir.File("meshes/db/0/m2/m2.off"),
+            Off(CylinderMesh(0.05, 0.2, 24)));
   WriteText(dir.File("meshes/m3.off"), Off(SphereMesh(0.1, 8, 16)));
-  WriteText(dir.File("meshes/bad.off"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  WriteText(dir.File("meshes/bad.off"),
+            "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
   WriteText(dir.File("meshes/flat.off"),
             "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n");
   WriteText(dir.File("meshes/classes.csv"),
@@ -94,8 +96,8 @@ std::string WithoutFitTimes(const std::string& csv) {
 TEST(ValidateCommandTest, WritesEveryOutputAndSkipsBadMeshes) {
   TempDir dir;
   MakeMeshes(dir);
-  const RunResult r =
-      RunDsavoid(dir, std::string("validate --meshes meshes --out out") + kFast);
+  const RunResult r = RunDsavoid(
+      dir, std::string("validate --meshes meshes --out out") + kFast);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");  // no progress bar off a terminal
   EXPECT_EQ(testing::FolderEntries(dir.File("out")),
@@ -110,8 +112,8 @@ TEST(ValidateCommandTest, WritesEveryOutputAndSkipsBadMeshes) {
   EXPECT_THAT(s["skipped"][0]["reason"].get<std::string>(), HasSubstr("7"));
   EXPECT_EQ(s["skipped"][1]["file"], "flat.off");
   EXPECT_THAT(s["skipped"][1]["reason"].get<std::string>(), HasSubstr("flat"));
-  for (const char* m : {"ours", "aabb", "pca_box", "min_obb", "mvee", "sphere",
-                        "hull"}) {
+  for (const char* m :
+       {"ours", "aabb", "pca_box", "min_obb", "mvee", "sphere", "hull"}) {
     ASSERT_TRUE(s["methods"][m].is_object()) << m;
     EXPECT_EQ(s["methods"][m]["min_coverage"], 1.0) << m;
     for (const char* key : {"median_volume_ratio", "p90_volume_ratio",
@@ -203,9 +205,10 @@ TEST(ValidateCommandTest, ReadsBenchmarkClaFiles) {
   MakeMeshes(dir);
   WriteText(dir.File("test.cla"),
             "PSB 1\n3 3\n\nBox 0 1\n1\n\nRound 0 0\n\nCan Round 2\n2\n3\n");
-  const RunResult r = RunDsavoid(
-      dir, std::string("validate --meshes meshes --classes test.cla "
-                       "--out out") + kFast);
+  const RunResult r =
+      RunDsavoid(dir, std::string("validate --meshes meshes --classes test.cla "
+                                  "--out out") +
+                          kFast);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string csv = ReadAll(dir.File("out/results.csv"));
   EXPECT_THAT(csv, HasSubstr("m1,Box,"));
@@ -220,7 +223,8 @@ TEST(ValidateCommandTest, BenchmarkMeshesAreCoveredInFullView) {
   TempDir dir;
   fs::create_directories(dir.File("meshes"));
   for (const char* name : {"m503.off", "m1113.off"}) {
-    if (fs::exists(psb / name)) fs::copy_file(psb / name, dir.File("meshes") + "/" + name);
+    if (fs::exists(psb / name))
+      fs::copy_file(psb / name, dir.File("meshes") + "/" + name);
   }
   fs::copy_file(psb / "classes.csv", dir.File("meshes/classes.csv"));
   const RunResult r = RunDsavoid(

@@ -55,15 +55,14 @@ TEST(ValidationTest, MethodsInTheIssuesOrder) {
   for (const ValidationMethod& m : StandardValidationMethods()) {
     names.push_back(m.name);
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"ours", "aabb", "pca_box",
-                                             "min_obb", "mvee", "sphere",
-                                             "hull"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"ours", "aabb", "pca_box", "min_obb",
+                                      "mvee", "sphere", "hull"}));
 }
 
 TEST(ValidationTest, BoxKnownRatios) {
   const Mesh mesh = BoxMesh(Eigen::Vector3d(0.3, 0.2, 0.1));
-  const MeshValidation v =
-      ValidateMesh(mesh, "box", Methods(), SmallOptions());
+  const MeshValidation v = ValidateMesh(mesh, "box", Methods(), SmallOptions());
   ASSERT_EQ(v.rows.size(), 7u);
   EXPECT_TRUE(v.closed);
   ExpectFullCoverage(v);
@@ -77,8 +76,8 @@ TEST(ValidationTest, BoxKnownRatios) {
   EXPECT_NEAR(rows["aabb"].volume_ratio_mesh, 1.0, 1e-9);
   // Circumscribed sphere: pi/6 (a^2 + b^2 + c^2)^(3/2) / (a b c).
   const double d2 = 0.09 + 0.04 + 0.01;
-  EXPECT_NEAR(rows["sphere"].volume_ratio,
-              kPi / 6 * std::pow(d2, 1.5) / 0.006, 1e-9);
+  EXPECT_NEAR(rows["sphere"].volume_ratio, kPi / 6 * std::pow(d2, 1.5) / 0.006,
+              1e-9);
   // MVEE of a box: sqrt(3) times its half extents, pi sqrt(3) / 2 of it.
   EXPECT_NEAR(rows["mvee"].volume_ratio, kPi * std::sqrt(3.0) / 2, 2e-3);
   // The smooth hull is within 1 + smoothing (5 %) of the box, radially.
@@ -93,9 +92,8 @@ TEST(ValidationTest, BoxKnownRatios) {
 }
 
 TEST(ValidationTest, CubeSphereOverHullIsPiSqrt3Over2) {
-  const MeshValidation v =
-      ValidateMesh(BoxMesh(Eigen::Vector3d::Ones()), "cube",
-                   Methods(), SmallOptions());
+  const MeshValidation v = ValidateMesh(BoxMesh(Eigen::Vector3d::Ones()),
+                                        "cube", Methods(), SmallOptions());
   ExpectFullCoverage(v);
   EXPECT_NEAR(ByMethod(v)["sphere"].volume_ratio, kPi * std::sqrt(3.0) / 2,
               1e-9);
@@ -106,8 +104,7 @@ TEST(ValidationTest, CylinderKnownRatios) {
   const Mesh mesh = CylinderMesh(r, h, 64);
   const double hull = SignedVolume(mesh);  // convex: its own hull
   const MeshValidation v =
-      ValidateMesh(mesh, "cylinder", Methods(),
-                   SmallOptions());
+      ValidateMesh(mesh, "cylinder", Methods(), SmallOptions());
   ExpectFullCoverage(v);
   auto rows = ByMethod(v);
   EXPECT_NEAR(rows["aabb"].volume_ratio, 4 * r * r * h / hull, 1e-9);
@@ -125,8 +122,7 @@ TEST(ValidationTest, SphereKnownRatios) {
   const Mesh mesh = SphereMesh(r, 32, 64);
   const double hull = SignedVolume(mesh);
   const MeshValidation v =
-      ValidateMesh(mesh, "sphere", Methods(),
-                   SmallOptions());
+      ValidateMesh(mesh, "sphere", Methods(), SmallOptions());
   ExpectFullCoverage(v);
   auto rows = ByMethod(v);
   EXPECT_NEAR(rows["aabb"].volume_ratio, 8 * r * r * r / hull, 1e-9);
@@ -141,9 +137,8 @@ TEST(ValidationTest, SingleViewsCoverTheObject) {
   ValidationOptions options = SmallOptions();
   options.views = 3;
   options.keep_geometry = true;
-  const MeshValidation v =
-      ValidateMesh(BoxMesh(Eigen::Vector3d(0.3, 0.2, 0.1)), "box",
-                   Methods(), options);
+  const MeshValidation v = ValidateMesh(BoxMesh(Eigen::Vector3d(0.3, 0.2, 0.1)),
+                                        "box", Methods(), options);
   ASSERT_EQ(v.rows.size(), 21u);
   ASSERT_EQ(v.geometry.size(), 3u);
   for (const ValidationRow& row : v.rows) {
@@ -184,9 +179,9 @@ TEST(ValidationTest, BadMeshesThrowTheirReason) {
                std::invalid_argument);
   ValidationOptions options;
   options.points = 3;
-  EXPECT_THROW(ValidateMesh(BoxMesh(Eigen::Vector3d::Ones()), "x", methods,
-                            options),
-               std::invalid_argument);
+  EXPECT_THROW(
+      ValidateMesh(BoxMesh(Eigen::Vector3d::Ones()), "x", methods, options),
+      std::invalid_argument);
 }
 
 TEST(ValidationTest, CsvRoundTripAndOrderFreeSummary) {

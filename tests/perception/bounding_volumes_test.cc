@@ -7,8 +7,8 @@
 #include <random>
 #include <stdexcept>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "dsavoid/core/constants.h"
 #include "dsavoid/geometry/primitive_mesh.h"
@@ -67,7 +67,8 @@ TEST(BoundingVolumesTest, EllipsoidOfACylinder) {
   // sqrt(3) h/2, volume sqrt(3) times the cylinder's (a 256-gon here).
   const double r = 0.1, h = 0.5;
   const Mesh mesh = CylinderMesh(r, h, 256);
-  const BoundingEllipsoid e = MinimumVolumeEllipsoid(mesh.vertices, {1e-7, 100000});
+  const BoundingEllipsoid e =
+      MinimumVolumeEllipsoid(mesh.vertices, {1e-7, 100000});
   EXPECT_NEAR(e.Volume() / (kPi * r * r * h * std::sqrt(3.0)), 1.0, 2e-3);
   ExpectAllInside(ToObstacle(e), mesh.vertices);
 }

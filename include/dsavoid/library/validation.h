@@ -121,14 +121,14 @@ struct ValidationOptions {
 
 /// One row of results.csv: a mesh x view x method.
 struct ValidationRow {
-  std::string mesh;    ///< The mesh's name (file stem).
-  std::string label;   ///< Its class ("" if unknown; set by the caller).
-  std::string view;    ///< "full" or "view<k>" (k from 0).
-  std::string method;  ///< ValidationMethod::name.
-  int points = 0;      ///< Points of the fitted cloud.
-  int parts = 0;       ///< Obstacles of the envelope (0 if the fit failed).
-  bool closed = false; ///< Whether the mesh is closed.
-  double volume = 0.0;       ///< Envelope volume, units^3 (after scaling).
+  std::string mesh;     ///< The mesh's name (file stem).
+  std::string label;    ///< Its class ("" if unknown; set by the caller).
+  std::string view;     ///< "full" or "view<k>" (k from 0).
+  std::string method;   ///< ValidationMethod::name.
+  int points = 0;       ///< Points of the fitted cloud.
+  int parts = 0;        ///< Obstacles of the envelope (0 if the fit failed).
+  bool closed = false;  ///< Whether the mesh is closed.
+  double volume = 0.0;  ///< Envelope volume, units^3 (after scaling).
   double hull_volume = 0.0;  ///< The mesh's convex hull, units^3.
   /// The closed mesh's volume, NaN if open.
   double mesh_volume = std::numeric_limits<double>::quiet_NaN();
@@ -146,7 +146,7 @@ struct ValidationRow {
 /// The geometry of one view (ValidationOptions::keep_geometry).
 struct ValidationViewGeometry {
   std::string view;
-  Eigen::Matrix3Xd points;         ///< The fitted cloud.
+  Eigen::Matrix3Xd points;  ///< The fitted cloud.
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
   std::vector<Mesh> envelope_meshes;  ///< The first method's parts.
 };
