@@ -271,21 +271,20 @@ std::vector<ValidationMethod> StandardValidationMethods(
              e.MakeObstacle(),
              e.type == EnvelopeType::kSuperquadric ? e.volume : 0.0, note);
        }});
-  methods.push_back({"aabb", [](const Eigen::Matrix3Xd& points,
-                                const Eigen::Vector3d&, bool) {
-                       const BoundingBox box = AxisAlignedBox(points);
-                       return OneObstacle(ToObstacle(box), box.Volume(), "");
-                     }});
-  methods.push_back({"pca_box", [](const Eigen::Matrix3Xd& points,
-                                   const Eigen::Vector3d&, bool) {
-                       const BoundingBox box = PcaBox(points);
-                       return OneObstacle(ToObstacle(box), box.Volume(), "");
-                     }});
-  methods.push_back({"min_obb", [](const Eigen::Matrix3Xd& points,
-                                   const Eigen::Vector3d&, bool) {
-                       const BoundingBox box = MinimumVolumeBox(points);
-                       return OneObstacle(ToObstacle(box), box.Volume(), "");
-                     }});
+  using BoxFunction =
+      BoundingBox (*)(const Eigen::Ref<const Eigen::Matrix3Xd>&);
+  const std::pair<const char*, BoxFunction> boxes[] = {
+      {"aabb", &AxisAlignedBox},
+      {"pca_box", &PcaBox},
+      {"min_obb", &MinimumVolumeBox}};
+  for (const auto& [name, function] : boxes) {
+    methods.push_back(
+        {name, [function = function](const Eigen::Matrix3Xd& points,
+                                     const Eigen::Vector3d&, bool) {
+           const BoundingBox box = function(points);
+           return OneObstacle(ToObstacle(box), box.Volume(), "");
+         }});
+  }
   methods.push_back(
       {"mvee",
        [](const Eigen::Matrix3Xd& points, const Eigen::Vector3d&, bool) {

@@ -119,7 +119,7 @@ TEST(ValidationTest, CylinderKnownRatios) {
 
 TEST(ValidationTest, SphereKnownRatios) {
   const double r = 0.1;
-  const Mesh mesh = SphereMesh(r, 32, 64);
+  const Mesh mesh = SphereMesh(r, 16, 32);
   const double hull = SignedVolume(mesh);
   const MeshValidation v =
       ValidateMesh(mesh, "sphere", Methods(), SmallOptions());
