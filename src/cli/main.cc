@@ -18,6 +18,7 @@
 #include "cli/render_command.h"
 #include "cli/sample_command.h"
 #include "cli/simulate_command.h"
+#include "cli/stream_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app;
@@ -29,5 +30,7 @@ int main(int argc, char** argv) {
   dsavoid::RegisterPlotCommand(app);
   dsavoid::RegisterSampleCommand(app);
   dsavoid::RegisterRenderCommand(app);
+  dsavoid::RegisterStreamCommand(app);
+  dsavoid::RegisterDemoCommand(app);
   return dsavoid::RunApp(app, argc, argv);
 }

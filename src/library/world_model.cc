@@ -61,6 +61,7 @@ WorldUpdate WorldModel::Update(const std::vector<ObservedObject>& observations,
     obstacle.set_tail_effect(options_.tail_effect);
     obstacle.set_velocity(options_.use_obstacle_velocity ? track.velocity_W()
                                                          : Vec<3>::Zero());
+    result.published.push_back(obstacle);
     obstacles.push_back(std::move(obstacle));
     snapshot.ids.push_back(track.id);
     snapshot.velocities_W.push_back(track.velocity_W());

@@ -764,22 +764,16 @@ Eigen::Matrix3Xd Gather(const Eigen::Matrix3Xd& points,
   return points(Eigen::all, indices);
 }
 
-// The points FitEnvelope is given for a cluster: all of them up to
-// kEnvelopePoints, else the vertices of their convex hull and an even
-// subsample. Every envelope is convex and contains the points it is given,
-// so it contains the hull of the vertices and with it every cluster point;
-// the subsample keeps the fit's surface and principal axes those of the
-// cluster.
-constexpr Eigen::Index kEnvelopePoints = 500;
+}  // namespace
 
-Eigen::Matrix3Xd EnvelopePoints(const Eigen::Matrix3Xd& cluster_C) {
+Eigen::Matrix3Xd EnvelopeFitPoints(const Eigen::Matrix3Xd& cluster_C) {
   const Eigen::Index n = cluster_C.cols();
-  if (n <= kEnvelopePoints) return cluster_C;
+  if (n <= kEnvelopeFitPoints) return cluster_C;
   const ConvexHull hull = ComputeConvexHull(cluster_C);
   if (!hull.ok()) return cluster_C;
   const Eigen::Index vertices = hull.vertices_C.cols();
-  const Eigen::Index wanted =
-      std::max<Eigen::Index>(kEnvelopePoints - vertices, kEnvelopePoints / 2);
+  const Eigen::Index wanted = std::max<Eigen::Index>(
+      kEnvelopeFitPoints - vertices, kEnvelopeFitPoints / 2);
   const Eigen::Index stride = std::max<Eigen::Index>(1, n / wanted);
   Eigen::Matrix3Xd out(3, vertices + (n + stride - 1) / stride);
   out.leftCols(vertices) = hull.vertices_C;
@@ -787,8 +781,6 @@ Eigen::Matrix3Xd EnvelopePoints(const Eigen::Matrix3Xd& cluster_C) {
   for (Eigen::Index i = 0; i < n; i += stride) out.col(m++) = cluster_C.col(i);
   return out;
 }
-
-}  // namespace
 
 OrganizedSegmentation SegmentOrganized(const PointCloud& cloud,
                                        const PerceptionConfig& config) {
@@ -894,11 +886,12 @@ PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
   std::atomic<int> next{0};
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(count));
   const auto work = [&]() {
+    if (!config.fit.envelopes) return;  // the caller fits (FitConfig)
     for (int k = next++; k < count; k = next++) {
       try {
         PerceivedObject& object = result.objects[k];
         object.envelope =
-            FitEnvelope(EnvelopePoints(object.points_C), options[k]);
+            FitEnvelope(EnvelopeFitPoints(object.points_C), options[k]);
         Obstacle<Eigen::Dynamic> obstacle =
             ConvertObstacle<Eigen::Dynamic>(object.envelope.MakeObstacle());
         obstacle.set_name("object" + std::to_string(k));
@@ -910,7 +903,8 @@ PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
   };
   {
     std::vector<std::thread> pool;
-    const int threads = std::min(config.organized.threads, count);
+    const int threads =
+        config.fit.envelopes ? std::min(config.organized.threads, count) : 1;
     for (int t = 1; t < threads; ++t) pool.emplace_back(work);
     work();
     for (std::thread& thread : pool) thread.join();

@@ -57,6 +57,7 @@ PerceivedObject FitObject(int id, Eigen::Matrix3Xd points_C,
     object.view.mode = ViewMode::kSingleView;
     object.view.reason = "full-view detection disabled";
   }
+  if (!config.envelopes) return object;  // the caller fits (FitConfig)
   object.envelope = FitEnvelope(object.points_C, cluster_options);
   Obstacle<Eigen::Dynamic> obstacle =
       ConvertObstacle<Eigen::Dynamic>(object.envelope.MakeObstacle());

@@ -61,6 +61,10 @@ struct WorldUpdate {
   /// The published obstacles, in the order of the control thread's
   /// obstacle indices.
   std::vector<WorldObstacle> obstacles;
+  /// The same obstacles as the control thread evaluates them (envelope,
+  /// inflated eta and rho, tail effect, velocity; named `track <id>`), for
+  /// figures and logs.
+  std::vector<Obstacle<3>> published;
 };
 
 /// The result of one control step.
@@ -147,6 +151,10 @@ class WorldModel {
   }
   /// Control thread: the id of obstacle k of the current set.
   int obstacle_id(int k) const { return buffer_.current().ids.at(k); }
+  /// Control thread: the obstacle set of the last control call (its
+  /// Modulator, e.g. for the normal of the closest obstacle or a
+  /// boundary-safe step); valid until the next control call.
+  const Modulator<3>& modulator() const { return buffer_.current().modulator; }
   /// Control thread: counters of the quasi-static check.
   const QuasiStaticSummary& quasi_static_summary() const { return summary_; }
 

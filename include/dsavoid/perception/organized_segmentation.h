@@ -106,6 +106,18 @@ struct OrganizedSegmentation {
   OrganizedTiming timing;
 };
 
+/// Clusters of more than this many points are fitted on a reduced set
+/// (EnvelopeFitPoints).
+inline constexpr Eigen::Index kEnvelopeFitPoints = 500;
+
+/// The points FitEnvelope is given for a cluster (3 x n): all of them up
+/// to kEnvelopeFitPoints, else the vertices of their convex hull and an
+/// even subsample. Every envelope is convex and contains the points it is
+/// given, so it contains the hull of the vertices and with it every
+/// cluster point; the subsample keeps the fit's surface and principal axes
+/// those of the cluster. The points unchanged if the hull fails.
+Eigen::Matrix3Xd EnvelopeFitPoints(const Eigen::Matrix3Xd& cluster_C);
+
 /// Runs steps 1-4 above on `cloud`.
 /// @throws std::invalid_argument if `config` is invalid or `cloud` is not
 ///   organized (organized, width x height >= 1 x 2, one pixel per point,

@@ -223,6 +223,11 @@ struct FitConfig {
   /// When on, a cluster's outliers are left out of its envelope and
   /// labelled unassigned.
   ObjectOutlierOptions outliers = SceneOutlierOptions();
+  /// false: objects are segmented but not enveloped (PerceivedObject's
+  /// envelope left default, no obstacle), for a caller that fits them
+  /// itself, e.g. the closed loop's refit cache (stream/stream_loop.h).
+  /// Planes and small clusters are still enveloped. Not a file key.
+  bool envelopes = true;
 
   /// The defaults of `outliers`: disabled.
   static ObjectOutlierOptions SceneOutlierOptions() {

@@ -1,0 +1,165 @@
+#include "dsavoid/stream/stream_controller.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "dsavoid/core/check.h"
+#include "dsavoid/sim/boundary_safe_step.h"
+#include "dsavoid/sim/dynamics.h"
+#include "dsavoid/sim/escape_controller.h"
+#include "dsavoid/sim/make_dynamics.h"
+#include "dsavoid/sim/stall_detector.h"
+
+namespace dsavoid {
+
+bool StreamControlOptions::IsValid(std::string* why) const {
+  const auto fail = [why](const std::string& text) {
+    if (why != nullptr) *why = text;
+    return false;
+  };
+  if (!(std::isfinite(tolerance) && tolerance > 0.0)) {
+    return fail("tolerance: must be finite and > 0");
+  }
+  if (!(std::isfinite(max_world_age) && max_world_age > 0.0)) {
+    return fail("max_world_age: must be finite and > 0");
+  }
+  if (max_obstacles < 1) return fail("max_obstacles: must be >= 1");
+  std::string inner;
+  if (!escape.IsValid(&inner)) return fail("escape." + inner);
+  return true;
+}
+
+namespace {
+
+SimulationOptions ControlSimulationOptions(const StreamControlOptions& options,
+                                           double dt) {
+  SimulationOptions sim;
+  sim.dt = dt;
+  sim.duration = std::max(dt, 1.0);
+  sim.integrator = Integrator::kEuler;
+  sim.tolerance = options.tolerance;
+  sim.escape = options.escape;
+  std::string why;
+  if (!sim.IsValid(&why)) {
+    throw std::invalid_argument("StreamController: escape options at dt = " +
+                                std::to_string(dt) + " s: " + why);
+  }
+  return sim;
+}
+
+}  // namespace
+
+StreamController::StreamController(const RobotSpec& robot,
+                                   const StreamControlOptions& options,
+                                   WorldModel* world)
+    : robot_(robot), options_(options), world_(world) {
+  std::string why;
+  if (!options_.IsValid(&why)) {
+    throw std::invalid_argument("StreamControlOptions: " + why);
+  }
+  DSAVOID_THROW_UNLESS(world_ != nullptr, "world");
+  DSAVOID_THROW_UNLESS(std::isfinite(robot.rate) && robot.rate > 0.0,
+                       robot.rate);
+  DSAVOID_THROW_UNLESS(std::isfinite(robot.max_speed) && robot.max_speed > 0.0,
+                       robot.max_speed);
+  DSAVOID_THROW_UNLESS(robot.start.allFinite(), robot.start.transpose());
+  dt_ = 1.0 / robot.rate;
+  x_ = robot.start;
+  dynamics_ = MakeDynamics(robot.ds, 3);
+  x_dyn_ = Eigen::VectorXd::Zero(3);
+  f_dyn_ = Eigen::VectorXd::Zero(3);
+  target_dyn_ = RobotTarget(robot_, 0.0);
+  dynamics_->SetTarget(target_dyn_);
+  const SimulationOptions sim = ControlSimulationOptions(options_, dt_);
+  stall_ = std::make_unique<StallDetector<3>>(sim, 3);
+  escape_ = std::make_unique<EscapeController<3>>(sim, 3);
+  safe_ = std::make_unique<BoundarySafeStep<3>>(options_.max_obstacles, 3);
+}
+
+StreamController::~StreamController() = default;
+
+double StreamController::t() const { return static_cast<double>(steps_) * dt_; }
+
+int StreamController::escapes() const { return escape_->escapes(); }
+
+const StreamControlStep& StreamController::Step() {
+  StreamControlStep& s = step_;
+  s = StreamControlStep();
+  s.t = t();
+  s.x = x_;
+  const Vec<3> target = RobotTarget(robot_, s.t);
+  s.target = target;
+  if (!robot_.target_waypoints.empty()) {
+    target_dyn_ = target;
+    dynamics_->SetTarget(target_dyn_);
+  }
+  x_dyn_ = x_;
+  dynamics_->Evaluate(s.t, x_dyn_, f_dyn_);
+  const Vec<3> f = f_dyn_;
+  const ControlStep control = world_->ModulatedVelocity(x_, f, s.t);
+  const Modulated<3>& m = control.modulated;
+  s.gamma_min = m.gamma_min;
+  s.world_time = control.world_time;
+  s.world_age = control.world_age;
+  s.num_obstacles = control.num_obstacles;
+  s.new_world = control.new_world;
+  s.quasi_static_violations = control.quasi_static_violations;
+  s.inside = m.gamma_min < 1.0;
+  s.finite = f.allFinite() && m.velocity.allFinite();
+  // No world yet, or a stale one: hold still (see the file comment).
+  s.waiting = !(control.world_age <= options_.max_world_age) || !s.finite;
+  const Modulator<3>& modulator = world_->modulator();
+  Vec<3> xdot = Vec<3>::Zero();
+  if (!s.waiting) {
+    xdot = m.velocity;
+    const bool has_closest =
+        m.closest >= 0 && m.closest < modulator.num_obstacles();
+    // Algorithm 1: end a running escape (line 7) or start one on a stall.
+    if (escape_->active() && has_closest) {
+      const Vec<3> n = UnitNormal(modulator.obstacle(m.closest), x_);
+      if (escape_->ShouldEnd(n, xdot, f.norm(), m.gamma_min)) {
+        escape_->End();
+        stall_->ForgetDsMotion();
+      }
+    } else if (escape_->active()) {
+      escape_->End();
+      stall_->ForgetDsMotion();
+    }
+    if (!escape_->active() && options_.escape.enabled && has_closest &&
+        !escape_->Suspended(steps_) && stall_->IsStall(x_, f, m, target)) {
+      escape_->Start(x_, UnitNormal(modulator.obstacle(m.closest), x_), target);
+      s.escape_started = true;
+    }
+    if (escape_->active()) {
+      s.escaping = true;
+      xdot = escape_->Velocity(UnitNormal(modulator.obstacle(m.closest), x_));
+    }
+    const double speed = xdot.norm();
+    if (speed > robot_.max_speed) xdot *= robot_.max_speed / speed;
+  } else if (escape_->active()) {
+    escape_->End();
+  }
+  s.xdot = xdot;
+  const Vec<3> delta = dt_ * xdot;
+  double fraction = 1.0;
+  if (modulator.num_obstacles() <= options_.max_obstacles) {
+    fraction = safe_->Fraction(modulator, x_, delta);
+  } else {
+    ++unguarded_steps_;
+  }
+  s.clipped = fraction < 1.0;
+  if (s.escaping && s.clipped) {
+    if (escape_->OnClipped(fraction, steps_, stall_->window())) {
+      stall_->ForgetDsMotion();
+    }
+  }
+  const Vec<3> from = x_;
+  x_ += fraction * delta;
+  stall_->Record(from, x_);
+  ++steps_;
+  return s;
+}
+
+}  // namespace dsavoid
