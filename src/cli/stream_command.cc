@@ -170,6 +170,7 @@ std::string DefaultScenePath() {
 
 void RegisterStreamCommand(CLI::App& app) {
   auto flags = std::make_shared<StreamFlags>();
+  flags->out_dir = "out/stream";
   CLI::App* cmd = app.add_subcommand(
       "stream",
       "Run the closed loop on a stream scene: depth camera -> perception -> "
@@ -179,15 +180,12 @@ void RegisterStreamCommand(CLI::App& app) {
       ->required()
       ->type_name("SCENE.yaml");
   AddStreamFlags(cmd, flags.get(), false);
-  cmd->callback([flags] {
-    StreamFlags f = *flags;
-    if (f.out_dir.empty()) f.out_dir = "out/stream";
-    RunStreamCommand(f);
-  });
+  cmd->callback([flags] { RunStreamCommand(*flags); });
 }
 
 void RegisterDemoCommand(CLI::App& app) {
   auto flags = std::make_shared<StreamFlags>();
+  flags->out_dir = "out/demo";
   CLI::App* cmd = app.add_subcommand(
       "demo",
       "The closed loop on the default scene (configs/streams/default.yaml, "
@@ -195,7 +193,6 @@ void RegisterDemoCommand(CLI::App& app) {
   AddStreamFlags(cmd, flags.get(), true);
   cmd->callback([flags] {
     StreamFlags f = *flags;
-    if (f.out_dir.empty()) f.out_dir = "out/demo";
     f.scene_path = DefaultScenePath();
     RunStreamCommand(f);
   });

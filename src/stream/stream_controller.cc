@@ -135,6 +135,12 @@ const StreamControlStep& StreamController::Step() {
     if (escape_->active()) {
       s.escaping = true;
       xdot = escape_->Velocity(UnitNormal(modulator.obstacle(m.closest), x_));
+    } else if (s.inside && has_closest) {
+      // Inside an inflated envelope (it appeared or grew around x): leave
+      // along its outward normal, whatever f says (f may be 0 at the
+      // target).
+      xdot =
+          options_.escape.alpha * UnitNormal(modulator.obstacle(m.closest), x_);
     }
     const double speed = xdot.norm();
     if (speed > robot_.max_speed) xdot *= robot_.max_speed / speed;

@@ -437,10 +437,10 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
       }
     };
     if (options.realtime) {
-      if (wall_s() > duration) break;
       sleep_until_s(slot.time);
-      // Behind by a whole frame: this one is skipped.
-      if (s + 1 < slots.size() && wall_s() > slots[s + 1].time) {
+      // Behind by a whole frame (or past the end): this one is skipped.
+      if (wall_s() > duration ||
+          (s + 1 < slots.size() && wall_s() > slots[s + 1].time)) {
         ++result.faults.dropped_frames;
         finish();
         continue;
@@ -501,8 +501,9 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
           // themselves instead of fitted.
           std::vector<std::pair<int, RecognisedObject>> known;
           const auto add_known = [&](Cluster cluster, Obstacle<3> envelope_W,
-                                     const std::string& name) {
-            RecognisedObject object{name, std::move(envelope_W), std::nullopt,
+                                     const std::string& name,
+                                     std::optional<Vec<3>> safety_factor) {
+            RecognisedObject object{name, std::move(envelope_W), safety_factor,
                                     std::nullopt, 1.0};
             known.emplace_back(static_cast<int>(clusters.size()),
                                std::move(object));
@@ -518,15 +519,19 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
             Obstacle<3> envelope = ConvertObstacle<3>(*small.obstacle);
             envelope.SetPose(X_WC * envelope.center(),
                              X_WC.linear() * envelope.rotation());
-            add_known(std::move(cluster), std::move(envelope), "small");
+            add_known(std::move(cluster), std::move(envelope), "small",
+                      std::nullopt);
           }
           const auto add_plane = [&](const PerceivedPlane& plane,
                                      const std::string& name) {
             Cluster cluster;
             cluster.points_W = X_WC * FootprintGrid(plane.plane);
             cluster.sensor_W = X_WC.translation();
+            // eta = 1: the slab already reaches plane.envelope's margin
+            // beyond the inliers, and the footprint grid is no measurement
+            // whose residual should inflate it.
             add_known(std::move(cluster), PlaneObstacleW(plane, X_WC, name),
-                      name);
+                      name, Vec<3>::Ones());
           };
           support_plane_W.reset();
           if (perceived.plane) {

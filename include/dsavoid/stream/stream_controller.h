@@ -14,6 +14,9 @@
 /// envelope the point is outside of). Rules beside the paper's Table 1:
 /// - no world yet (before the first frame is visible) or a world older
 ///   than `max_world_age`: the robot holds still (xdot = 0, "waiting");
+/// - inside an inflated envelope (one appeared or grew around x): leave
+///   along the outward normal of the closest one at escape.alpha, even where
+///   f = 0 (at the target);
 /// - saddle points: Algorithm 1 (sim/escape_controller.h, with the
 ///   stall test of sim/stall_detector.h) moves it along the tangent of the
 ///   closest inflated envelope while the modulated flow has stopped on a

@@ -82,9 +82,9 @@ struct StreamOptions {
   int frames = 0;
   /// Perception settings (configs/perception.yaml's defaults).
   PerceptionConfig perception;
-  /// Tracking, inflation, the refit cache; here tentative tracks are
-  /// published too (an object enters the controller at its first frame).
-  ObjectPipelineOptions objects = DefaultObjectOptions();
+  /// Tracking, inflation, the refit cache (an object enters the
+  /// controller once its track is confirmed, after 3 frames).
+  ObjectPipelineOptions objects;
   /// The control step.
   StreamControlOptions control;
   /// Recognition of known objects (e.g. the object library's); empty:
@@ -100,13 +100,6 @@ struct StreamOptions {
 
   /// True if usable; otherwise `why` (if non-null) names the bad field.
   bool IsValid(std::string* why) const;
-
-  /// The library's defaults with world.publish_tentative on.
-  static ObjectPipelineOptions DefaultObjectOptions() {
-    ObjectPipelineOptions options;
-    options.world.publish_tentative = true;
-    return options;
-  }
 };
 
 /// Median and 99th percentile of a latency.

@@ -1,0 +1,131 @@
+// `dsavoid stream` and `dsavoid demo`, run as the real binary: short runs of
+// two shipped scenes end to end, and bad input.
+
+#include <filesystem>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_test_util.h"
+
+namespace dsavoid {
+namespace {
+
+using testing::FolderEntries;
+using ::testing::HasSubstr;
+using testing::ReadAll;
+using testing::RunDsavoid;
+using testing::RunResult;
+using testing::SourceFile;
+using testing::TempDir;
+using Json = nlohmann::json;
+
+// The summary keys, each present.
+void ExpectSummaryKeys(const Json& s) {
+  for (const char* key :
+       {"scene", "frames", "control_steps", "reached", "time_to_target",
+        "min_clearance_m", "penetrations", "quasi_static_violations", "tracks",
+        "latency_ms", "perception_hz", "control_hz", "faults"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+  for (const char* key : {"render", "perception", "control_step_us"}) {
+    ASSERT_TRUE(s["latency_ms"].contains(key)) << key;
+    EXPECT_TRUE(s["latency_ms"][key].contains("median"));
+    EXPECT_TRUE(s["latency_ms"][key].contains("p99"));
+  }
+  for (const Json& track : s["tracks"]) {
+    for (const char* key : {"id", "label", "recognised", "refits", "max_eta"}) {
+      EXPECT_TRUE(track.contains(key)) << key;
+    }
+  }
+}
+
+TEST(StreamCommandTest, ShortDeskRunWritesSummaryTrajectoryAndDepth) {
+  TempDir dir;
+  const RunResult r =
+      RunDsavoid(dir, "stream '" + SourceFile("configs/streams/default.yaml") +
+                          "' --out out --frames 8");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // no progress line: stderr is not a terminal
+  const Json s = Json::parse(ReadAll(dir.File("out/summary.json")));
+  ExpectSummaryKeys(s);
+  EXPECT_EQ(s["frames"], 8);
+  EXPECT_EQ(s["control_steps"], 133);  // 8 / 30 s at 500 Hz
+  EXPECT_EQ(s["penetrations"], 0);
+  EXPECT_GT(s["min_clearance_m"].get<double>(), 0.0);
+  bool table = false;
+  for (const Json& track : s["tracks"]) table |= track["label"] == "table";
+  EXPECT_TRUE(table);
+  EXPECT_EQ(FolderEntries(dir.File("out/depth")).size(), 8u);
+  EXPECT_EQ(FolderEntries(dir.File("out/depth")).front(), "depth_000000.png");
+  const std::string csv = ReadAll(dir.File("out/trajectory.csv"));
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "t,x1,x2,x3,xdot1,xdot2,xdot3,target1,target2,target3,clearance,"
+            "gamma_min,world_age,waiting,escaping");
+}
+
+TEST(StreamCommandTest, ShortThrownBallRunWithoutDepth) {
+  TempDir dir;
+  const RunResult r = RunDsavoid(
+      dir, "stream '" + SourceFile("configs/streams/fig17_thrown_ball.yaml") +
+               "' --out out --frames 6 --no-depth");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json s = Json::parse(ReadAll(dir.File("out/summary.json")));
+  ExpectSummaryKeys(s);
+  EXPECT_EQ(s["frames"], 6);
+  EXPECT_EQ(s["penetrations"], 0);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out/depth")));
+  EXPECT_EQ(FolderEntries(dir.File("out")).size(), 2u);
+}
+
+TEST(StreamCommandTest, BadInputExitsWithTwoAndWritesNothing) {
+  TempDir dir;
+  dir.Write("render_only.yaml",
+            "objects:\n  - {name: ball, primitive: sphere, radius: 0.1}\n");
+  dir.Write("broken.yaml", "camera: [1, 2\n");
+  dir.Write("nan.yaml",
+            "objects: []\nrobot: {start: [0, 0, .nan], target: [1, 0, 0], "
+            "ds: {type: linear, gain: [1, 1, 1]}}\n");
+  const std::string scene =
+      "'" + SourceFile("configs/streams/default.yaml") + "'";
+  const struct {
+    std::string args;
+    std::string message;
+  } cases[] = {
+      {"stream missing.yaml --out out", "missing.yaml"},
+      {"stream broken.yaml --out out", "broken.yaml"},
+      {"stream render_only.yaml --out out", "render_only.yaml: robot"},
+      {"stream nan.yaml --out out", "nan.yaml: robot.start"},
+      {"stream " + scene + " --out out --frames 0", "--frames"},
+      {"stream " + scene + " --out out --frames x", "--frames"},
+      {"stream " + scene + " --out out --library nowhere", "--library"},
+      {"stream " + scene + " --out out --bogus", "bogus"},
+      {"stream " + scene + " --out ''", "--out"},
+  };
+  for (const auto& c : cases) {
+    const RunResult r = RunDsavoid(dir, c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
+    // One line (a parse error adds the app's usage hint).
+    if (c.args.find("--bogus") == std::string::npos) {
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1)
+          << c.args << ": " << r.err;
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir.File("out"))) << c.args;
+  }
+}
+
+TEST(StreamCommandTest, DemoHelpNamesTheDefaultScene) {
+  TempDir dir;
+  const RunResult r = RunDsavoid(dir, "demo --help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_THAT(r.out, HasSubstr("configs/streams/default.yaml"));
+  const RunResult bad = RunDsavoid(dir, "demo --frames 3");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out")));
+}
+
+}  // namespace
+}  // namespace dsavoid

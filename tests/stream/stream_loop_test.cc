@@ -1,0 +1,169 @@
+#include "dsavoid/stream/stream_loop.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "dsavoid/io/stream_scene.h"
+
+namespace dsavoid {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A small, fast scene: a 160 x 120 camera over a table with a ball; the
+// robot passes beside the ball. `extra_objects` are appended.
+StreamScene SmallScene(const std::string& extra_objects = "",
+                       double duration = 1.0,
+                       const std::string& robot =
+                           "{start: [-0.35, 0.05, 0.12], target: [0.35, 0.05, "
+                           "0.12], ds: {type: linear, gain: [2, 2, 2]}}") {
+  return ParseStreamScene(
+      "camera: {width: 160, height: 120, fx: 131.25, fy: 131.25, rate: 30,\n"
+      "         position: [0, -1.0, 0.8], look_at: [0, 0, 0.1], latency: "
+      "0.03,\n"
+      "         noise: {model: kinect, dropout: 0.01}}\n"
+      "objects:\n"
+      "  - {name: table, primitive: box, size: [1.0, 0.8, 0.04],\n"
+      "     position: [0, 0, -0.02]}\n"
+      "  - {name: ball, primitive: sphere, radius: 0.06, position: [0, 0.1, "
+      "0.06]}\n" +
+          extra_objects + "robot: " + robot +
+          "\n"
+          "duration: " +
+          std::to_string(duration) + "\nseed: 3\n",
+      "small.yaml");
+}
+
+TEST(StreamLoopTest, RunsTheSmallSceneSafely) {
+  const StreamScene scene = SmallScene();
+  int observed = 0;
+  const StreamResult r =
+      RunStream(scene, StreamOptions(), [&](const StreamFrameView& view) {
+        EXPECT_EQ(view.frame, observed);
+        EXPECT_EQ(view.depth->width, 160);
+        EXPECT_EQ(view.depth->height, 120);
+        EXPECT_NE(view.obstacles, nullptr);
+        ++observed;
+      });
+  // Frames 0..29 of 1 s; frame 30 would be visible after the end.
+  EXPECT_EQ(r.frames, 30);
+  EXPECT_EQ(observed, 30);
+  EXPECT_EQ(r.control_steps, 500);
+  EXPECT_EQ(r.penetrations, 0);
+  EXPECT_GT(r.min_clearance_m, 0.0);
+  EXPECT_EQ(r.snapshots.size(), 30u);
+  EXPECT_EQ(r.true_poses.size(), 30u);
+  EXPECT_EQ(r.trajectory.size(), 501u);  // every step and the final state
+  // The robot waits for the first world (frame 0, visible at 0.03 s).
+  EXPECT_EQ(r.faults.waiting_steps, 15);
+  bool table = false;
+  bool ball = false;
+  for (const StreamTrack& track : r.tracks) {
+    if (track.label == "table") table = true;
+    if (track.nearest_object == "ball" && track.frames >= 25) ball = true;
+  }
+  EXPECT_TRUE(table);
+  EXPECT_TRUE(ball);
+  EXPECT_FALSE(r.snapshots.back().obstacles.empty());
+  EXPECT_GT(r.perception_hz, 0.0);
+  EXPECT_GT(r.control_hz, 0.0);
+  EXPECT_EQ(r.control_step_us.count, 500);
+}
+
+TEST(StreamLoopTest, IsDeterministic) {
+  StreamOptions options;
+  options.frames = 12;
+  const StreamScene scene = SmallScene();
+  const StreamResult a = RunStream(scene, options);
+  const StreamResult b = RunStream(scene, options);
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (size_t i = 0; i < a.trajectory.size(); ++i) {
+    EXPECT_EQ(a.trajectory[i].x, b.trajectory[i].x) << i;
+    EXPECT_EQ(a.trajectory[i].world_age, b.trajectory[i].world_age) << i;
+  }
+  EXPECT_EQ(a.control_steps, 200);
+}
+
+TEST(StreamLoopTest, CountsFaultsAndStaysSafe) {
+  StreamOptions options;
+  options.faults = {{3, FrameFault::kDrop, 0.0},
+                    {5, FrameFault::kBlank, 0.0},
+                    {7, FrameFault::kNan, 0.0},
+                    {9, FrameFault::kDelay, 0.1}};
+  const StreamResult r = RunStream(SmallScene(), options);
+  EXPECT_EQ(r.faults.dropped_frames, 1);
+  EXPECT_EQ(r.faults.empty_frames, 1);
+  EXPECT_EQ(r.faults.corrupt_frames, 1);
+  EXPECT_GT(r.faults.invalid_pixels, 100);
+  EXPECT_EQ(r.faults.late_frames, 1);
+  EXPECT_EQ(r.faults.perception_failures, 0);
+  EXPECT_EQ(r.frames, 29);  // the dropped one is not delivered
+  EXPECT_EQ(r.penetrations, 0);
+  // The late frame 9 (0.3 + 0.03 + 0.1 s) holds frames 10-12 back: the
+  // world the controller sees ages meanwhile.
+  double max_age = 0.0;
+  for (const TrajectorySample& s : r.trajectory) {
+    if (s.t > 0.3 && s.t < 0.5) max_age = std::max(max_age, s.world_age);
+  }
+  EXPECT_GT(max_age, 0.1);
+  EXPECT_LT(max_age, 0.5);  // still within max_world_age: it kept moving
+}
+
+TEST(StreamLoopTest, ObjectAppearingInsideTheMarginIsCountedAndLeftSafely) {
+  // The robot is parked at its target; at t = 0.4 s a box appears with its
+  // face 1.5 cm from it.
+  const StreamScene scene = SmallScene(
+      "  - {name: intruder, primitive: box, size: [0.1, 0.1, 0.1],\n"
+      "     position: [0.065, -0.2, 0.15], appear: 0.4}\n",
+      1.2,
+      "{start: [0, -0.2, 0.15], target: [0, -0.2, 0.15], ds: {type: linear, "
+      "gain: [1, 1, 1]}}");
+  const StreamResult r = RunStream(scene, StreamOptions());
+  EXPECT_GE(r.faults.inside_margin, 1);
+  EXPECT_GT(r.faults.inside_steps, 0);
+  EXPECT_EQ(r.penetrations, 0);
+  // It left the inflated envelope again.
+  EXPECT_GE(r.trajectory.back().gamma_min, 1.0);
+}
+
+TEST(StreamLoopTest, RejectsASceneWithoutRobotAndBadOptions) {
+  const StreamScene no_robot = ParseStreamScene("objects: []\n", "r.yaml");
+  EXPECT_THAT([&] { RunStream(no_robot, StreamOptions()); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("r.yaml: robot")));
+  StreamOptions options;
+  options.frames = -1;
+  EXPECT_THAT(
+      [&] { RunStream(SmallScene(), options); },
+      ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("frames")));
+  options = StreamOptions();
+  options.faults = {{2, FrameFault::kDelay, 0.0}};
+  std::string why;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("faults[0].delay"));
+  options.faults = {{-1, FrameFault::kDrop, 0.0}};
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("faults[0].frame"));
+  options = StreamOptions();
+  options.trajectory_stride = 0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("trajectory_stride"));
+}
+
+TEST(StreamLoopTest, RealtimeRunsAtWallPace) {
+  StreamOptions options;
+  options.realtime = true;
+  options.frames = 6;  // 0.2 s
+  const StreamResult r = RunStream(SmallScene(), options);
+  EXPECT_GE(r.wall_s, 0.2 - 1e-3);
+  EXPECT_EQ(r.control_steps, 100);
+  EXPECT_EQ(r.penetrations, 0);
+  EXPECT_EQ(r.frames + r.faults.dropped_frames, 6);
+}
+
+}  // namespace
+}  // namespace dsavoid
