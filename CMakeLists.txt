@@ -129,6 +129,12 @@ if(DSAVOID_BUILD_BENCH)
       target_include_directories(${name} SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
       target_compile_definitions(${name} PRIVATE ${PCL_DEFINITIONS})
     endif()
+    # bench/stream_*_bench.cc measure the closed loop (its control step).
+    if(name MATCHES "^stream_" AND TARGET dsavoid_stream)
+      target_link_libraries(${name} PRIVATE dsavoid_stream)
+      target_compile_definitions(${name} PRIVATE
+        DSAVOID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    endif()
     # bench/library_*_bench.cc measure the library stage (the world model).
     if(name MATCHES "^library_" AND TARGET dsavoid_library)
       target_link_libraries(${name} PRIVATE dsavoid_library)
