@@ -66,3 +66,17 @@ if [ "$reached" -ne "$total" ] || ! awk -v f="$fitted_gamma" \
     "envelope or a true obstacle" >&2
   exit 1
 fi
+
+# The closed loop on the default stream scene (configs/streams/default.yaml,
+# the Fig. 18 desk): depth camera -> perception -> tracking -> world model
+# -> 500 Hz modulated DS, checked against the true meshes (docs/stream.md).
+"$bin" demo --out "$out/demo"
+summary="$out/demo/summary.json"
+field() { grep -o "\"$1\": *[^,}]*" "$summary" | head -1 | sed 's/.*: *//'; }
+echo "run: demo (closed loop, $(field frames) frames) -> $out/demo:" \
+  "reached $(field reached), min clearance $(field min_clearance_m) m," \
+  "penetrations $(field penetrations), perception $(field perception_hz) Hz"
+if [ "$(field penetrations)" != "0" ]; then
+  echo "run: demo FAILED: the robot entered a true object" >&2
+  exit 1
+fi
