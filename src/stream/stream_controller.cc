@@ -97,7 +97,9 @@ const StreamControlStep& StreamController::Step() {
   }
   x_dyn_ = x_;
   dynamics_->Evaluate(s.t, x_dyn_, f_dyn_);
-  const Vec<3> f = f_dyn_;
+  // A DS formula may give a non-finite value: the robot then holds still.
+  const bool f_finite = f_dyn_.allFinite();
+  const Vec<3> f = f_finite ? Vec<3>(f_dyn_) : Vec<3>::Zero();
   const ControlStep control = world_->ModulatedVelocity(x_, f, s.t);
   const Modulated<3>& m = control.modulated;
   s.gamma_min = m.gamma_min;
@@ -107,7 +109,7 @@ const StreamControlStep& StreamController::Step() {
   s.new_world = control.new_world;
   s.quasi_static_violations = control.quasi_static_violations;
   s.inside = m.gamma_min < 1.0;
-  s.finite = f.allFinite() && m.velocity.allFinite();
+  s.finite = f_finite && m.velocity.allFinite();
   // No world yet, or a stale one: hold still (see the file comment).
   s.waiting = !(control.world_age <= options_.max_world_age) || !s.finite;
   const Modulator<3>& modulator = world_->modulator();

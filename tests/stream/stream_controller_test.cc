@@ -170,6 +170,20 @@ TEST(StreamControllerTest, StepAllocatesNothing) {
   EXPECT_GE(controller.escapes(), 1);  // the escape path ran too
 }
 
+TEST(StreamControllerTest, HoldsStillWhereTheDsIsNotFinite) {
+  WorldModel world(Options());
+  const StreamScene scene = ParseStreamScene(
+      "objects: []\nrobot: {start: [0, 0, 0], target: [1, 0, 0], ds: {type: "
+      "expression, expressions: [\"sqrt(-1)\", \"0\", \"0\"]}}\n",
+      "robot.yaml");
+  StreamController controller(*scene.robot, {}, &world);
+  world.Update({}, 0.0);
+  const StreamControlStep& step = controller.Step();
+  EXPECT_FALSE(step.finite);
+  EXPECT_TRUE(step.waiting);
+  EXPECT_EQ(controller.x(), Vec<3>::Zero());
+}
+
 TEST(StreamControllerTest, RejectsBadOptions) {
   WorldModel world(Options());
   StreamControlOptions options;
