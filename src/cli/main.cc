@@ -19,6 +19,7 @@
 #include "cli/sample_command.h"
 #include "cli/simulate_command.h"
 #include "cli/validate_command.h"
+#include "cli/stream_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app;
@@ -31,5 +32,7 @@ int main(int argc, char** argv) {
   dsavoid::RegisterSampleCommand(app);
   dsavoid::RegisterRenderCommand(app);
   dsavoid::RegisterValidateCommand(app);
+  dsavoid::RegisterStreamCommand(app);
+  dsavoid::RegisterDemoCommand(app);
   return dsavoid::RunApp(app, argc, argv);
 }

@@ -58,6 +58,7 @@ PerceivedObject FitObject(int id, Eigen::Matrix3Xd points_C,
     object.view.mode = ViewMode::kSingleView;
     object.view.reason = "full-view detection disabled";
   }
+  if (!config.envelopes) return object;  // the caller fits (FitConfig)
   if (config.decomposition.max_parts > 1) {
     AttachDecomposition(config.decomposition, cluster_options, &object);
   } else {

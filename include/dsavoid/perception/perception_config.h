@@ -233,6 +233,11 @@ struct FitConfig {
   /// Default 1 (off): whether to turn it on, and how many parts, is left to
   /// the validation results (docs/perception.md, "Convex decomposition").
   DecompositionOptions decomposition;
+  /// false: objects are segmented but not enveloped (PerceivedObject's
+  /// envelope left default, no obstacle), for a caller that fits them
+  /// itself, e.g. the closed loop's refit cache (stream/stream_loop.h).
+  /// Planes and small clusters are still enveloped. Not a file key.
+  bool envelopes = true;
 
   /// The defaults of `outliers`: disabled.
   static ObjectOutlierOptions SceneOutlierOptions() {
