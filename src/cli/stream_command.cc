@@ -16,6 +16,10 @@
 #include "dsavoid/library/library_perception.h"
 #include "dsavoid/library/object_library.h"
 #include "dsavoid/perception/recognition.h"
+#include "dsavoid/plot/depth_video.h"
+#include "dsavoid/plot/image.h"
+#include "dsavoid/plot/stream_overview.h"
+#include "dsavoid/stream/stream_figures.h"
 #include "dsavoid/stream/stream_loop.h"
 #include "dsavoid/stream/stream_output.h"
 #include "dsavoid/stream/stream_recognition.h"
@@ -36,6 +40,7 @@ struct StreamFlags {
   std::string frames;
   std::string library_dir;
   bool no_depth = false;
+  bool video = false;
 };
 
 [[noreturn]] void BadFlag(const std::string& flag, const std::string& problem) {
@@ -125,9 +130,22 @@ void RunStreamCommand(const StreamFlags& flags) {
     MakeFolder(depth_dir, "--out");
     observer = DepthPngObserver(depth_dir, std::move(observer));
   }
+  std::unique_ptr<plot::DepthVideoWriter> video;
+  if (flags.video) {
+    // Written to a temporary file, renamed at Close(): no partial video.
+    video = std::make_unique<plot::DepthVideoWriter>(
+        (fs::path(flags.out_dir) / "depth.avi").string(), scene.camera.width,
+        scene.camera.height, scene.camera.rate);
+    observer = DepthVideoObserver(scene.camera, video.get(), std::move(observer));
+  }
   const StreamResult result = RunStream(scene, options, observer);
   if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
   WriteStreamOutputs(result, options.realtime, flags.out_dir);
+  if (!result.snapshots.empty() && !result.trajectory.empty()) {
+    plot::WritePng(plot::DrawStreamOverview(StreamOverviewOf(scene, result)),
+                   (fs::path(flags.out_dir) / "overview.png").string());
+  }
+  if (video) video->Close();
 }
 
 void AddStreamFlags(CLI::App* cmd, StreamFlags* flags, bool demo) {
@@ -147,6 +165,9 @@ void AddStreamFlags(CLI::App* cmd, StreamFlags* flags, bool demo) {
       ->type_name("DIR");
   cmd->add_flag("--no-depth", flags->no_depth,
                 "Do not write the depth frames (DIR/depth/*.png)");
+  cmd->add_flag("--video", flags->video,
+                "Also write DIR/depth.avi: the depth frames with the "
+                "envelopes' outlines (Motion-JPEG)");
 }
 
 // configs/streams/default.yaml: under the working folder, else under the

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.h"
+#include "dsavoid/plot/image.h"
 
 namespace dsavoid {
 namespace {
@@ -59,6 +60,10 @@ TEST(StreamCommandTest, ShortDeskRunWritesSummaryTrajectoryAndDepth) {
   for (const Json& track : s["tracks"]) table |= track["label"] == "table";
   EXPECT_TRUE(table);
   EXPECT_EQ(FolderEntries(dir.File("out/depth")).size(), 8u);
+  // The overview figure (top and side views of the run).
+  const plot::Image overview = plot::ReadPng(dir.File("out/overview.png"));
+  EXPECT_EQ(overview.width, 1600);
+  EXPECT_EQ(overview.height, 800);
   EXPECT_EQ(FolderEntries(dir.File("out/depth")).front(), "depth_000000.png");
   const std::string csv = ReadAll(dir.File("out/trajectory.csv"));
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
@@ -70,14 +75,18 @@ TEST(StreamCommandTest, ShortThrownBallRunWithoutDepth) {
   TempDir dir;
   const RunResult r = RunDsavoid(
       dir, "stream '" + SourceFile("configs/streams/fig17_thrown_ball.yaml") +
-               "' --out out --frames 6 --no-depth");
+               "' --out out --frames 6 --no-depth --video");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const Json s = Json::parse(ReadAll(dir.File("out/summary.json")));
   ExpectSummaryKeys(s);
   EXPECT_EQ(s["frames"], 6);
   EXPECT_EQ(s["penetrations"], 0);
   EXPECT_FALSE(std::filesystem::exists(dir.File("out/depth")));
-  EXPECT_EQ(FolderEntries(dir.File("out")).size(), 2u);
+  // summary, trajectory, overview and the video, no temporary file left.
+  const std::vector<std::string> entries = FolderEntries(dir.File("out"));
+  EXPECT_EQ(entries.size(), 4u);
+  EXPECT_GT(std::filesystem::file_size(dir.File("out/depth.avi")), 1000u);
+  EXPECT_TRUE(std::filesystem::exists(dir.File("out/overview.png")));
 }
 
 TEST(StreamCommandTest, BadInputExitsWithTwoAndWritesNothing) {
