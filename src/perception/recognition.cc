@@ -30,6 +30,21 @@ constexpr int kMinModelPoints = 50;
 constexpr int kMinVoxels = 10;
 // Neighbours a normal is estimated from (at least).
 constexpr int kMinNormalNeighbours = 4;
+// The short ICP every pose hypothesis gets before the best are refined:
+// cluster points, iterations.
+constexpr int kCoarsePoints = 60;
+constexpr int kCoarseIterations = 6;
+// ICP correspondences and surface distances look this far at least (m).
+constexpr double kMinCorrespondenceRadius = 0.024;
+// A model sample stands for the surface within the distance to its
+// kPatchNeighbours-th nearest other sample.
+constexpr int kPatchNeighbours = 6;
+
+// The sensor's depth noise at `range`: sigma_0 + k max(0, range - z_0)^2.
+double NoiseSigma(const RecognitionOptions& o, double range) {
+  const double beyond = std::max(0.0, range - o.noise_reference_range);
+  return o.noise_sigma + o.noise_quadratic * beyond * beyond;
+}
 
 std::vector<Eigen::Vector3f> ToFloat(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points) {
@@ -74,11 +89,48 @@ int Nearest(const CellGrid& grid, const std::vector<Eigen::Vector3f>& points,
   return best_index;
 }
 
-// True if some point of the grid is within its cell edge h of q.
-bool AnyWithin(const CellGrid& grid, const std::vector<Eigen::Vector3f>& points,
-               const Eigen::Vector3f& q) {
-  float d2 = 0.0f;
-  return Nearest(grid, points, q, &d2) >= 0;
+// True if some point p of the grid within its cell edge h of q (lateral
+// radius) is within `normal_distance` of q along the unit normal n.
+bool AnyOnTangentPlane(const CellGrid& grid,
+                       const std::vector<Eigen::Vector3f>& points,
+                       const Eigen::Vector3f& q, const Eigen::Vector3f& n,
+                       float normal_distance) {
+  const Eigen::Vector3i c = grid.Cell(q);
+  const float h2 = static_cast<float>(grid.h() * grid.h());
+  bool found = false;
+  for (int dx = -1; dx <= 1 && !found; ++dx) {
+    for (int dy = -1; dy <= 1 && !found; ++dy) {
+      for (int dz = -1; dz <= 1 && !found; ++dz) {
+        grid.ForEachIn(c + Eigen::Vector3i(dx, dy, dz), [&](int i) {
+          const Eigen::Vector3f d = points[static_cast<std::size_t>(i)] - q;
+          if (d.squaredNorm() <= h2 && std::abs(n.dot(d)) <= normal_distance) {
+            found = true;
+          }
+        });
+      }
+    }
+  }
+  return found;
+}
+
+// `count` rotations spread evenly over SO(3): the super-Fibonacci spiral
+// (Alexa 2022), deterministic.
+std::vector<Eigen::Matrix3d> SpreadRotations(int count) {
+  constexpr double kPhi = 1.4142135623730951;  // sqrt(2)
+  constexpr double kPsi = 1.533751168755204;   // root of x^4 = x + 4
+  constexpr double kTwoPi = 6.283185307179586;
+  std::vector<Eigen::Matrix3d> out;
+  for (int i = 0; i < count; ++i) {
+    const double s = i + 0.5;
+    const double r = std::sqrt(s / count);
+    const double big_r = std::sqrt(1.0 - s / count);
+    const double alpha = kTwoPi * s / kPhi;
+    const double beta = kTwoPi * s / kPsi;
+    const Eigen::Quaterniond q(r * std::sin(alpha), r * std::cos(alpha),
+                               big_r * std::sin(beta), big_r * std::cos(beta));
+    out.push_back(q.normalized().toRotationMatrix());
+  }
+  return out;
 }
 
 // Voxel centroids of `points` bucketed in `grid` (one per occupied cell),
@@ -195,6 +247,10 @@ struct ModelData {
   std::vector<Eigen::Vector3f> points;  // float copy of points_O
   std::unique_ptr<CellGrid> grid;       // cell edge = correspondence radius
   double spacing = 0.0;  // mean distance of a sample to its nearest other
+  // Per sample: the radius of the surface patch it stands for, the
+  // distance to its kPatchNeighbours-th nearest other sample (at most the
+  // grid radius): random samples leave gaps of a few spacings.
+  std::vector<float> patch_radius;
   Eigen::Matrix3Xd coverage_points_O;  // voxel centroids (edge `step`)
   Eigen::Matrix3Xd coverage_normals_O;
   std::unique_ptr<cv::ppf_match_3d::PPF3DDetector> detector;
@@ -203,8 +259,9 @@ struct ModelData {
 
 // The distance of x_O to the model surface: the larger of its distance to
 // the tangent plane of the nearest sample and its distance to that sample
-// less the sample spacing (the surface is within about one spacing of every
-// sample); -1 if no sample is within the grid radius.
+// less the sample's patch radius (the surface near a sample is the disc of
+// that radius on its tangent plane); -1 if no sample is within the grid
+// radius.
 double SurfaceDistanceTo(const ModelData& m, const Eigen::Vector3d& x_O) {
   float d2 = 0.0f;
   const int j = Nearest(*m.grid, m.points, x_O.cast<float>(), &d2);
@@ -212,7 +269,7 @@ double SurfaceDistanceTo(const ModelData& m, const Eigen::Vector3d& x_O) {
   const double d = std::sqrt(static_cast<double>(d2));
   return std::max(
       std::abs(m.model.normals_O.col(j).dot(x_O - m.model.points_O.col(j))),
-      d - m.spacing);
+      d - static_cast<double>(m.patch_radius[static_cast<std::size_t>(j)]));
 }
 
 // The score of one alignment.
@@ -230,15 +287,25 @@ struct Recognizer::Impl {
   RecognitionOptions options;
   std::vector<std::unique_ptr<ModelData>> models;
 
+  std::vector<Eigen::Matrix3d> start_rotations;  // SpreadRotations
+
   // Point-to-plane ICP of the cluster points `source_C` onto the model,
-  // from pose_CO; returns the refined pose.
+  // from pose_CO, at most `iterations` steps; correspondences beyond
+  // max(2 tau, min(grid radius, 3 rms)) are dropped after the first step.
+  // Returns the refined pose.
   Eigen::Isometry3d Icp(const ModelData& m, const Eigen::Matrix3Xd& source_C,
-                        Eigen::Isometry3d pose_CO) const;
+                        Eigen::Isometry3d pose_CO, int iterations,
+                        double tau) const;
+  // Share of `points_C` within tau of the model surface at pose_CO, and
+  // the rms of those distances.
+  double InlierFraction(const ModelData& m, const Eigen::Matrix3Xd& points_C,
+                        const Eigen::Isometry3d& pose_CO, double tau,
+                        double* rms) const;
   Score Evaluate(const ModelData& m, const Eigen::Matrix3Xd& cluster_C,
                  const CellGrid& cluster_grid,
                  const std::vector<Eigen::Vector3f>& cluster_f,
                  const Eigen::Vector3d& viewpoint_C,
-                 const Eigen::Isometry3d& pose_CO) const;
+                 const Eigen::Isometry3d& pose_CO, double tau) const;
   // Symmetric mean closest-point distance between model a at pose a and
   // model b at pose b (each side capped at the other's grid radius).
   double PlacedDistance(int a, const Eigen::Isometry3d& pose_a, int b,
@@ -247,11 +314,12 @@ struct Recognizer::Impl {
 
 Eigen::Isometry3d Recognizer::Impl::Icp(const ModelData& m,
                                         const Eigen::Matrix3Xd& source_C,
-                                        Eigen::Isometry3d pose_CO) const {
+                                        Eigen::Isometry3d pose_CO,
+                                        int iterations, double tau) const {
   const double radius = m.grid->h();
   double threshold = radius;
   const double stop = 1e-5 * m.diagonal;
-  for (int it = 0; it < options.icp_iterations; ++it) {
+  for (int it = 0; it < iterations; ++it) {
     const Eigen::Isometry3d pose_OC = pose_CO.inverse();
     Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
@@ -284,11 +352,31 @@ Eigen::Isometry3d Recognizer::Impl::Icp(const ModelData& m,
     // x_O' = step * x_O for cluster points: pose_OC' = step * pose_OC.
     pose_CO = (step * pose_OC).inverse();
     const double rms = std::sqrt(sum2 / used);
-    threshold =
-        std::max(2.0 * options.inlier_distance, std::min(radius, 3.0 * rms));
+    threshold = std::max(2.0 * tau, std::min(radius, 3.0 * rms));
     if (delta.tail<3>().norm() + angle * m.diagonal < stop) break;
   }
   return pose_CO;
+}
+
+double Recognizer::Impl::InlierFraction(const ModelData& m,
+                                        const Eigen::Matrix3Xd& points_C,
+                                        const Eigen::Isometry3d& pose_CO,
+                                        double tau, double* rms) const {
+  const Eigen::Isometry3d pose_OC = pose_CO.inverse();
+  int inliers = 0;
+  double sum2 = 0.0;
+  for (Eigen::Index i = 0; i < points_C.cols(); ++i) {
+    const double d =
+        SurfaceDistanceTo(m, pose_OC * Eigen::Vector3d(points_C.col(i)));
+    if (d >= 0.0 && d <= tau) {
+      ++inliers;
+      sum2 += d * d;
+    }
+  }
+  if (rms != nullptr) *rms = inliers > 0 ? std::sqrt(sum2 / inliers) : 0.0;
+  return points_C.cols() > 0 ? static_cast<double>(inliers) /
+                                   static_cast<double>(points_C.cols())
+                             : 0.0;
 }
 
 Score Recognizer::Impl::Evaluate(const ModelData& m,
@@ -296,23 +384,11 @@ Score Recognizer::Impl::Evaluate(const ModelData& m,
                                  const CellGrid& cluster_grid,
                                  const std::vector<Eigen::Vector3f>& cluster_f,
                                  const Eigen::Vector3d& viewpoint_C,
-                                 const Eigen::Isometry3d& pose_CO) const {
+                                 const Eigen::Isometry3d& pose_CO,
+                                 double tau) const {
   Score s;
   s.pose_CO = pose_CO;
-  const Eigen::Isometry3d pose_OC = pose_CO.inverse();
-  int inliers = 0;
-  double sum2 = 0.0;
-  for (Eigen::Index i = 0; i < score_C.cols(); ++i) {
-    const double d =
-        SurfaceDistanceTo(m, pose_OC * Eigen::Vector3d(score_C.col(i)));
-    if (d >= 0.0 && d <= options.inlier_distance) {
-      ++inliers;
-      sum2 += d * d;
-    }
-  }
-  s.inlier_fraction =
-      static_cast<double>(inliers) / static_cast<double>(score_C.cols());
-  s.rms = inliers > 0 ? std::sqrt(sum2 / inliers) : 0.0;
+  s.inlier_fraction = InlierFraction(m, score_C, pose_CO, tau, &s.rms);
 
   // Visible model samples: facing the viewpoint, then a z-buffer on a grid
   // perpendicular to the line of sight through the model's origin.
@@ -367,7 +443,9 @@ Score Recognizer::Impl::Evaluate(const ModelData& m,
   for (std::size_t k = 0; k < facing.size(); ++k) {
     if (image[k].z() > front[bin(image[k])] + depth_tolerance) continue;
     ++visible;
-    if (AnyWithin(cluster_grid, cluster_f, p_C.col(facing[k]).cast<float>())) {
+    if (AnyOnTangentPlane(
+            cluster_grid, cluster_f, p_C.col(facing[k]).cast<float>(),
+            n_C.col(facing[k]).cast<float>(), static_cast<float>(tau))) {
       ++covered;
     }
   }
@@ -410,6 +488,13 @@ bool RecognitionOptions::IsValid(std::string* why) const {
         << gate_min_extent_ratio;
   } else if (!(finite(noise_sigma) && noise_sigma >= 0.0)) {
     out << "noise_sigma must be finite and >= 0, got " << noise_sigma;
+  } else if (!(finite(noise_quadratic) && noise_quadratic >= 0.0)) {
+    out << "noise_quadratic must be finite and >= 0, got " << noise_quadratic;
+  } else if (!(finite(noise_reference_range) && noise_reference_range >= 0.0)) {
+    out << "noise_reference_range must be finite and >= 0, got "
+        << noise_reference_range;
+  } else if (max_cluster_points < 100) {
+    out << "max_cluster_points must be >= 100, got " << max_cluster_points;
   } else if (!(sampling_step_relative >= 0.01 &&
                sampling_step_relative <= 0.2)) {
     out << "sampling_step_relative must be in [0.01, 0.2], got "
@@ -423,8 +508,19 @@ bool RecognitionOptions::IsValid(std::string* why) const {
   } else if (!(ppf_reference_fraction > 0.0 && ppf_reference_fraction <= 1.0)) {
     out << "ppf_reference_fraction must be in (0, 1], got "
         << ppf_reference_fraction;
-  } else if (pose_hypotheses < 1) {
-    out << "pose_hypotheses must be >= 1, got " << pose_hypotheses;
+  } else if (!(ppf_scene_step_relative >= 0.02 &&
+               ppf_scene_step_relative <= 0.25)) {
+    out << "ppf_scene_step_relative must be in [0.02, 0.25], got "
+        << ppf_scene_step_relative;
+  } else if (pose_hypotheses < 0) {
+    out << "pose_hypotheses must be >= 0, got " << pose_hypotheses;
+  } else if (rotation_starts < 0 || rotation_starts > 10000) {
+    out << "rotation_starts must be in [0, 10000], got " << rotation_starts;
+  } else if (pose_hypotheses + rotation_starts < 1) {
+    out << "pose_hypotheses + rotation_starts must be >= 1, got "
+        << pose_hypotheses + rotation_starts;
+  } else if (refined_hypotheses < 1) {
+    out << "refined_hypotheses must be >= 1, got " << refined_hypotheses;
   } else if (icp_iterations < 1) {
     out << "icp_iterations must be >= 1, got " << icp_iterations;
   } else if (icp_max_points < 10) {
@@ -433,6 +529,8 @@ bool RecognitionOptions::IsValid(std::string* why) const {
     out << "score_max_points must be >= 10, got " << score_max_points;
   } else if (!(finite(inlier_distance) && inlier_distance > 0.0)) {
     out << "inlier_distance must be finite and > 0, got " << inlier_distance;
+  } else if (!(finite(inlier_sigmas) && inlier_sigmas > 0.0)) {
+    out << "inlier_sigmas must be finite and > 0, got " << inlier_sigmas;
   } else if (!(finite(coverage_radius_relative) &&
                coverage_radius_relative > 0.0)) {
     out << "coverage_radius_relative must be finite and > 0, got "
@@ -443,6 +541,8 @@ bool RecognitionOptions::IsValid(std::string* why) const {
     out << "min_fitness must be in (0, 1], got " << min_fitness;
   } else if (!(finite(max_rms) && max_rms > 0.0)) {
     out << "max_rms must be finite and > 0, got " << max_rms;
+  } else if (!(finite(max_rms_sigmas) && max_rms_sigmas > 0.0)) {
+    out << "max_rms_sigmas must be finite and > 0, got " << max_rms_sigmas;
   } else if (!(ambiguity_margin >= 0.0 && ambiguity_margin <= 1.0)) {
     out << "ambiguity_margin must be in [0, 1], got " << ambiguity_margin;
   } else if (!(finite(same_shape_distance) && same_shape_distance > 0.0)) {
@@ -484,6 +584,7 @@ Recognizer::Recognizer(std::vector<RecognitionModel> models,
     throw std::invalid_argument("Recognizer: needs at least one model");
   }
   impl_->options = options;
+  impl_->start_rotations = SpreadRotations(options.rotation_starts);
   for (std::size_t k = 0; k < models.size(); ++k) {
     RecognitionModel& model = models[k];
     const std::string where =
@@ -529,7 +630,7 @@ Recognizer::Recognizer(std::vector<RecognitionModel> models,
     m->model = std::move(model);
     // The sample spacing first (on a grid of edge `step`), then the grid of
     // the correspondence searches: its edge is the ICP correspondence
-    // radius, max(3 inlier_distance, 3 spacings, 2 step).
+    // radius, max(24 mm, 3 spacings, 2 step).
     m->grid = std::make_unique<CellGrid>(m->points, m->step);
     double spacing_sum = 0.0;
     int spacing_count = 0;
@@ -555,8 +656,33 @@ Recognizer::Recognizer(std::vector<RecognitionModel> models,
     }
     m->spacing = spacing_count > 0 ? spacing_sum / spacing_count : m->step;
     m->grid = std::make_unique<CellGrid>(
-        m->points, std::max({3.0 * options.inlier_distance, 3.0 * m->spacing,
-                             2.0 * m->step}));
+        m->points,
+        std::max({kMinCorrespondenceRadius, 3.0 * m->spacing, 2.0 * m->step}));
+    m->patch_radius.resize(m->points.size());
+    for (std::size_t i = 0; i < m->points.size(); ++i) {
+      std::vector<float> d2;
+      const Eigen::Vector3i c = m->grid->Cell(m->points[i]);
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            m->grid->ForEachIn(c + Eigen::Vector3i(dx, dy, dz), [&](int j) {
+              if (static_cast<std::size_t>(j) == i) return;
+              d2.push_back(
+                  (m->points[static_cast<std::size_t>(j)] - m->points[i])
+                      .squaredNorm());
+            });
+          }
+        }
+      }
+      const float h = static_cast<float>(m->grid->h());
+      float r = h;
+      if (static_cast<int>(d2.size()) >= kPatchNeighbours) {
+        std::nth_element(d2.begin(), d2.begin() + (kPatchNeighbours - 1),
+                         d2.end());
+        r = std::min(h, std::sqrt(d2[kPatchNeighbours - 1]));
+      }
+      m->patch_radius[i] = r;
+    }
     const CellGrid coverage_grid(m->points, m->step);
     VoxelCentroids(coverage_grid, m->points, &m->model.normals_O,
                    &m->coverage_points_O, &m->coverage_normals_O);
@@ -607,20 +733,39 @@ RecognitionResult Recognizer::Recognize(
     result.time_ms = timer.ElapsedMs();
     return result;
   };
-  const Eigen::Index n = points_C.cols();
-  if (n < o.min_points) {
+  if (points_C.cols() < o.min_points) {
     return finish(RecognitionStatus::kTooFewPoints,
-                  std::to_string(n) + " points < min_points " +
+                  std::to_string(points_C.cols()) + " points < min_points " +
                       std::to_string(o.min_points));
   }
+  // At most max_cluster_points raw points, a fixed-stride subset.
+  const auto subset = [](const Eigen::Ref<const Eigen::Matrix3Xd>& from,
+                         int max_points) {
+    const Eigen::Index n = from.cols();
+    const Eigen::Index stride =
+        std::max<Eigen::Index>(1, (n + max_points - 1) / max_points);
+    Eigen::Matrix3Xd out(3, (n + stride - 1) / stride);
+    for (Eigen::Index i = 0; i < out.cols(); ++i) {
+      out.col(i) = from.col(i * stride);
+    }
+    return out;
+  };
+  const Eigen::Matrix3Xd raw_C = subset(points_C, o.max_cluster_points);
+  const Eigen::Index n = raw_C.cols();
 
   // 1. Gate.
-  const Eigen::Vector3d extents = SortedExtents(points_C);
+  const Eigen::Vector3d extents = SortedExtents(raw_C);
   const double diagonal = extents.norm();
+  const Eigen::Vector3d centroid_C = raw_C.rowwise().mean();
+  const double range = (centroid_C - viewpoint_C).norm();
+  const double sigma = NoiseSigma(o, range);
+  const double tau = std::max(o.inlier_distance, o.inlier_sigmas * sigma);
+  result.noise_sigma = sigma;
+  result.inlier_distance = tau;
   std::vector<int> candidates;
   for (int k = 0; k < num_models(); ++k) {
     const ModelData& m = *impl_->models[static_cast<std::size_t>(k)];
-    if (diagonal <= o.gate_max_size_ratio * m.diagonal + 4.0 * o.noise_sigma &&
+    if (diagonal <= o.gate_max_size_ratio * m.diagonal + 4.0 * sigma &&
         extents[0] >= o.gate_min_extent_ratio * m.extents[1]) {
       candidates.push_back(k);
     }
@@ -636,7 +781,7 @@ RecognitionResult Recognizer::Recognize(
 
   // 2. Downsample, normals towards the viewpoint.
   const double step = o.sampling_step_relative * diagonal;
-  const std::vector<Eigen::Vector3f> cluster_f = ToFloat(points_C);
+  const std::vector<Eigen::Vector3f> cluster_f = ToFloat(raw_C);
   Eigen::Matrix3Xd down_C;
   {
     const CellGrid voxels(cluster_f, step);
@@ -647,41 +792,38 @@ RecognitionResult Recognizer::Recognize(
                   std::to_string(down_C.cols()) + " voxels < " +
                       std::to_string(kMinVoxels));
   }
-  Eigen::Matrix3Xd normals_C;
-  {
-    const CellGrid neighbours(cluster_f, 2.0 * step);
-    normals_C = EstimateNormals(neighbours, cluster_f, down_C, viewpoint_C,
-                                /*outward=*/false);
-  }
-  // The PPF scene: coarser voxels, normals from the same neighbourhoods.
+  // The PPF scene: coarser voxels, normals from the PCA of the raw points
+  // within 2 step.
   cv::Mat scene;
   {
-    const CellGrid voxels(cluster_f, o.ppf_sampling_step_relative * diagonal);
+    const CellGrid voxels(cluster_f, o.ppf_scene_step_relative * diagonal);
     Eigen::Matrix3Xd coarse_C;
     VoxelCentroids(voxels, cluster_f, nullptr, &coarse_C, nullptr);
     const CellGrid neighbours(cluster_f, 2.0 * step);
     scene = ToPpfCloud(coarse_C, EstimateNormals(neighbours, cluster_f,
                                                  coarse_C, viewpoint_C, false));
   }
-  const std::vector<Eigen::Vector3f> down_f = ToFloat(down_C);
-  const double coverage_radius =
-      std::max(o.inlier_distance, o.coverage_radius_relative * step);
-  const CellGrid cluster_grid(down_f, coverage_radius);
+  // Coverage looks for raw points on a visible model sample's tangent
+  // plane within a lateral radius of 1.5 point spacings (the spacing from
+  // the surface area the voxels cover), at least tau.
+  const double spacing = step * std::sqrt(static_cast<double>(down_C.cols()) /
+                                          static_cast<double>(n));
+  const double lateral = std::max(
+      tau, o.coverage_radius_relative * std::max(spacing, 0.25 * step));
+  const CellGrid cluster_grid(cluster_f, lateral);
   // ICP and the inlier fraction use raw points (voxel centroids are biased
-  // inwards at edges), a fixed-stride subset.
-  const auto subset = [&](int max_points) {
-    const Eigen::Index stride =
-        std::max<Eigen::Index>(1, (n + max_points - 1) / max_points);
-    Eigen::Matrix3Xd out(3, (n + stride - 1) / stride);
-    for (Eigen::Index i = 0; i < out.cols(); ++i) {
-      out.col(i) = points_C.col(i * stride);
-    }
-    return out;
-  };
-  const Eigen::Matrix3Xd icp_C = subset(o.icp_max_points);
-  const Eigen::Matrix3Xd score_C = subset(o.score_max_points);
+  // inwards at edges), fixed-stride subsets.
+  const Eigen::Matrix3Xd icp_C = subset(raw_C, o.icp_max_points);
+  const Eigen::Matrix3Xd score_C = subset(raw_C, o.score_max_points);
+  const Eigen::Matrix3Xd coarse_C = subset(raw_C, kCoarsePoints);
+  const Eigen::Vector3d view_direction_C =
+      range > 0.0 ? Eigen::Vector3d((centroid_C - viewpoint_C) / range)
+                  : Eigen::Vector3d::UnitZ();
 
-  // 3. Pose and score per candidate.
+  // 3. Pose and score per candidate: PPF hypotheses, and starts at
+  //    rotations spread over SO(3) (the model's facing samples' centroid on
+  //    the cluster's), each given a short ICP; the best by inlier fraction
+  //    are refined and scored.
   std::vector<Score> scores(candidates.size());
   for (std::size_t c = 0; c < candidates.size(); ++c) {
     const ModelData& m =
@@ -690,20 +832,54 @@ RecognitionResult Recognizer::Recognize(
     {
       const std::lock_guard<std::mutex> lock(*m.mutex);
       m.detector->match(scene, poses, o.ppf_reference_fraction,
-                        0.5 * o.ppf_sampling_step_relative);
+                        0.5 * o.ppf_scene_step_relative);
     }
     std::stable_sort(poses.begin(), poses.end(),
                      [](const cv::ppf_match_3d::Pose3DPtr& a,
                         const cv::ppf_match_3d::Pose3DPtr& b) {
                        return a->numVotes > b->numVotes;
                      });
+    std::vector<Eigen::Isometry3d> starts;
+    for (int h = 0;
+         h < std::min<int>(o.pose_hypotheses, static_cast<int>(poses.size()));
+         ++h) {
+      starts.push_back(FromCv(poses[static_cast<std::size_t>(h)]->pose));
+    }
+    for (const Eigen::Matrix3d& r : impl_->start_rotations) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int count = 0;
+      for (Eigen::Index i = 0; i < m.coverage_points_O.cols(); ++i) {
+        if ((r * m.coverage_normals_O.col(i)).dot(view_direction_C) < 0.0) {
+          sum += m.coverage_points_O.col(i);
+          ++count;
+        }
+      }
+      Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
+      start.linear() = r;
+      start.translation() =
+          centroid_C - r * (count > 0 ? Eigen::Vector3d(sum / count)
+                                      : Eigen::Vector3d::Zero());
+      starts.push_back(start);
+    }
+    // Short ICP from every start, ranked by the inlier fraction.
+    std::vector<std::pair<double, Eigen::Isometry3d>> ranked;
+    for (const Eigen::Isometry3d& start : starts) {
+      const Eigen::Isometry3d pose =
+          impl_->Icp(m, coarse_C, start, kCoarseIterations, tau);
+      ranked.emplace_back(
+          impl_->InlierFraction(m, coarse_C, pose, 2.0 * tau, nullptr), pose);
+    }
+    std::stable_sort(
+        ranked.begin(), ranked.end(),
+        [](const auto& a, const auto& b) { return a.first > b.first; });
     const int tries =
-        std::min<int>(o.pose_hypotheses, static_cast<int>(poses.size()));
+        std::min<int>(o.refined_hypotheses, static_cast<int>(ranked.size()));
     for (int h = 0; h < tries; ++h) {
-      const Eigen::Isometry3d pose = impl_->Icp(
-          m, icp_C, FromCv(poses[static_cast<std::size_t>(h)]->pose));
-      const Score s =
-          impl_->Evaluate(m, score_C, cluster_grid, down_f, viewpoint_C, pose);
+      const Eigen::Isometry3d pose =
+          impl_->Icp(m, icp_C, ranked[static_cast<std::size_t>(h)].second,
+                     o.icp_iterations, tau);
+      const Score s = impl_->Evaluate(m, score_C, cluster_grid, cluster_f,
+                                      viewpoint_C, pose, tau);
       if (h == 0 || s.fitness > scores[c].fitness) scores[c] = s;
     }
   }
@@ -713,8 +889,9 @@ RecognitionResult Recognizer::Recognize(
   for (std::size_t c = 1; c < scores.size(); ++c) {
     if (scores[c].fitness > scores[best].fitness) best = c;
   }
+  const double max_rms = std::min(o.max_rms, o.max_rms_sigmas * sigma);
   const auto accepted = [&](const Score& s) {
-    return s.fitness >= o.min_fitness && s.rms <= o.max_rms;
+    return s.fitness >= o.min_fitness && s.rms <= max_rms;
   };
   const Score& sb = scores[best];
   result.best_model_index = candidates[best];
@@ -733,7 +910,7 @@ RecognitionResult Recognizer::Recognize(
     out << "best model " << best_name << ": fitness " << sb.fitness
         << " (inliers " << sb.inlier_fraction << ", coverage " << sb.coverage
         << "), rms " << sb.rms << " m; needs fitness >= " << o.min_fitness
-        << " and rms <= " << o.max_rms;
+        << " and rms <= " << max_rms;
     return finish(RecognitionStatus::kBelowFitness, out.str());
   }
   for (std::size_t c = 0; c < scores.size(); ++c) {

@@ -13,6 +13,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/quantile.h"
 #include "dsavoid/core/sphere.h"
 #include "dsavoid/core/superellipsoid.h"
 #include "perception/recognition_views.h"
@@ -48,20 +49,23 @@ std::vector<RecognitionModel> LibraryModels() {
   return models;
 }
 
+// The views of these tests have kNoise of depth noise at every range: the
+// recognizer is told so (its default is the Kinect model).
+RecognitionOptions ViewOptions() {
+  RecognitionOptions o;
+  o.noise_sigma = kNoise;
+  o.noise_quadratic = 0.0;
+  return o;
+}
+
 // The five-model library, trained once.
 const Recognizer& Library() {
-  static const Recognizer* recognizer = new Recognizer(LibraryModels());
+  static const Recognizer* recognizer =
+      new Recognizer(LibraryModels(), ViewOptions());
   return *recognizer;
 }
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t k = std::min(
-      v.size() - 1,
-      static_cast<std::size_t>(std::floor(q * double(v.size() - 1) + 0.5)));
-  return v[k];
-}
+using testing::Quantile;
 
 // Pose error tolerance (ADD-S against a dense copy of the model): 1 cm, or
 // 1.5% of the diagonal for larger objects.
@@ -100,6 +104,34 @@ TEST(RecognitionOptionsTest, DefaultsValidAndEachBadFieldNamed) {
   o = {};
   o.min_points = 3;
   EXPECT_THAT(why(o), HasSubstr("min_points"));
+  o = {};
+  o.noise_quadratic = -0.1;
+  EXPECT_THAT(why(o), HasSubstr("noise_quadratic"));
+  o = {};
+  o.noise_reference_range = std::nan("");
+  EXPECT_THAT(why(o), HasSubstr("noise_reference_range"));
+  o = {};
+  o.max_cluster_points = 10;
+  EXPECT_THAT(why(o), HasSubstr("max_cluster_points"));
+  o = {};
+  o.ppf_scene_step_relative = 0.01;
+  EXPECT_THAT(why(o), HasSubstr("ppf_scene_step_relative"));
+  o = {};
+  o.rotation_starts = -1;
+  EXPECT_THAT(why(o), HasSubstr("rotation_starts"));
+  o = {};
+  o.pose_hypotheses = 0;
+  o.rotation_starts = 0;
+  EXPECT_THAT(why(o), HasSubstr("pose_hypotheses + rotation_starts"));
+  o = {};
+  o.refined_hypotheses = 0;
+  EXPECT_THAT(why(o), HasSubstr("refined_hypotheses"));
+  o = {};
+  o.inlier_sigmas = 0.0;
+  EXPECT_THAT(why(o), HasSubstr("inlier_sigmas"));
+  o = {};
+  o.max_rms_sigmas = -1.0;
+  EXPECT_THAT(why(o), HasSubstr("max_rms_sigmas"));
 }
 
 TEST(RecognizerTest, ConstructorRejectsBadModelsAndOptions) {
@@ -221,7 +253,8 @@ TEST(RecognizerTest, UnknownObjectsRefused) {
 }
 
 TEST(RecognizerTest, GateRefusesClustersOfAnotherSize) {
-  const Recognizer recognizer({testing::ModelOf(LibraryObjects()[0], 1000, 3)});
+  const Recognizer recognizer({testing::ModelOf(LibraryObjects()[0], 1000, 3)},
+                              ViewOptions());
   std::mt19937 rng(9);
   const TestObject huge = testing::BoxObject("huge", Eigen::Vector3d(1, 1, 1));
   const RecognitionResult r =
@@ -247,7 +280,7 @@ TEST(RecognizerTest, AmbiguousUnlessSameSurface) {
     // The mug model's coverage of this view is lower than the cylinder's
     // (grazing handle samples), so the margin is widened to make both count
     // as fitting about equally: the same-surface test then decides.
-    RecognitionOptions options;
+    RecognitionOptions options = ViewOptions();
     options.ambiguity_margin = 1.0;
     options.min_fitness = 0.5;
     const Recognizer r(
@@ -263,7 +296,7 @@ TEST(RecognizerTest, AmbiguousUnlessSameSurface) {
     EXPECT_THAT(result.reason, HasSubstr("fit about equally"));
   }
   {
-    RecognitionOptions options;
+    RecognitionOptions options = ViewOptions();
     options.ambiguity_margin = 1.0;
     options.min_fitness = 0.5;
     const Recognizer r(
@@ -359,7 +392,7 @@ TEST(MakeModelTest, FromMeshAndWithEstimatedNormalsRecognise) {
                          kViewPoints, kNoise, &rng));
   }
   for (const RecognitionModel& model : {from_mesh, estimated}) {
-    const Recognizer recognizer({model});
+    const Recognizer recognizer({model}, ViewOptions());
     int recognised = 0;
     for (std::size_t t = 0; t < views.size(); ++t) {
       const RecognitionResult r = recognizer.Recognize(views[t]);

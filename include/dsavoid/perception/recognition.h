@@ -3,45 +3,65 @@
 /// Recognition of one segmented cluster against a library of known objects:
 /// which object it is (or none), and where (the pose of the object's frame O
 /// in the cloud frame C). The method, its thresholds and its measured
-/// accuracy are in docs/perception.md, section "Recognition":
+/// accuracy are in docs/perception.md, section "Recognition", and
+/// docs/library.md (the shipped library):
 ///
+/// 0. Noise: sigma = sigma(z) of the sensor at the range z of the cluster's
+///    centroid (RecognitionOptions: the Kinect axial model by default); the
+///    inlier distance is tau = max(inlier_distance, inlier_sigmas sigma).
+///    Clusters above max_cluster_points are reduced (fixed stride).
 /// 1. Gate (per model, O(n)): the cluster's extents along its principal
 ///    axes, e_1 >= e_2 >= e_3, against the model's, E_1 >= E_2 >= E_3. A
 ///    view sees part of the surface, so the cluster cannot be larger than
 ///    the model, and the front of a convex object spans its silhouette, so
 ///    it cannot be much smaller:
-///      |e| <= gate_max_size_ratio |E| + 4 noise_sigma   (diagonals) and
+///      |e| <= gate_max_size_ratio |E| + 4 sigma   (diagonals) and
 ///      e_1 >= gate_min_extent_ratio E_2.
 /// 2. Pose (per model that passed): normals of the cluster by PCA of the
-///    neighbours, oriented to the viewpoint; Drost et al.'s point pair
-///    feature voting (OpenCV surface_matching, PPF3DDetector, trained once
-///    per model) on a coarse voxel copy of the cluster
-///    (ppf_sampling_step_relative x its diagonal) gives pose hypotheses; the
-///    best `pose_hypotheses` by votes are refined by point-to-plane ICP
-///    against the dense model samples.
-/// 3. Score, on the downsampled cluster at the refined pose:
-///    - inlier fraction: the share of cluster points (a fixed-stride subset
-///      of at most score_max_points) whose distance to the model surface,
-///      max(|n . (x - p)|, |x - p| - spacing) with p the nearest model
-///      sample, n its normal and spacing the mean sample spacing, is at most
-///      inlier_distance;
-///    - coverage: the share of the model samples that the viewpoint would
-///      see at that pose (normal facing the viewpoint by more than
-///      coverage_min_cosine, not behind another part of the model in a
-///      z-buffer) that have a cluster point within the coverage radius;
+///    neighbours, oriented to the viewpoint. Hypotheses: the best
+///    `pose_hypotheses` poses by votes of Drost et al.'s point pair feature
+///    voting (OpenCV surface_matching, PPF3DDetector, trained once per
+///    model) on a coarse voxel copy of the cluster, and `rotation_starts`
+///    rotations spread over SO(3), each placed so that the centroid of the
+///    model samples facing the viewpoint lies on the cluster's centroid.
+///    Every hypothesis gets a short point-to-plane ICP; the
+///    `refined_hypotheses` best by inlier fraction are refined by a full
+///    ICP against the model samples and scored.
+/// 3. Score, at a refined pose:
+///    - inlier fraction (the cluster explained by the model): the share of
+///      cluster points (a fixed-stride subset of at most score_max_points)
+///      whose distance to the model surface, max(|n . (x - p)|, |x - p| -
+///      r_p) with p the nearest model sample, n its normal and r_p the
+///      radius of the surface patch p stands for (the distance to its 6th
+///      nearest other sample), is at most tau. In a segmented cluster every
+///      point is the object's, so a point the model does not explain (in
+///      front of it, or seen through where the model says there is
+///      surface) counts against the model;
+///    - coverage (the model's prediction seen in the cluster): the share of
+///      the model samples that the viewpoint would see at that pose (normal
+///      facing the viewpoint by more than coverage_min_cosine, not behind
+///      another part of the model in a z-buffer) that have a cluster point
+///      within tau of their tangent plane and within the lateral radius
+///      max(tau, coverage_radius_relative x the cluster's point spacing);
 ///    - fitness = min(inlier fraction, coverage): high only if the cluster
-///      lies on the model AND explains the part of the model that should be
-///      visible (a small box's corner lies perfectly on a large box's corner;
-///      coverage refuses it);
+///      lies on the model AND shows the part of the model that should be
+///      visible (a small box's corner lies perfectly on a large box's
+///      corner; coverage refuses it; a 0.8x copy of the can lies inside the
+///      can's tangent planes only where they touch);
 ///    - rms: root mean square of the distances of the inliers.
 /// 4. Decide: the best model by fitness is recognised if fitness >=
-///    min_fitness and rms <= max_rms; but if another model also passes and
-///    its fitness is within ambiguity_margin of the best, and the two models
-///    placed at their poses are different surfaces (symmetric mean closest
-///    point distance > same_shape_distance), the result is kAmbiguous: an
-///    unknown or doubtful object is refused, never forced onto an entry.
-///    Two entries that are the same surface up to symmetry are not
-///    ambiguous: the better one is returned.
+///    min_fitness and rms <= min(max_rms, max_rms_sigmas sigma); but if
+///    another model also passes and its fitness is within ambiguity_margin
+///    of the best, and the two models placed at their poses are different
+///    surfaces (symmetric mean closest point distance >
+///    same_shape_distance), the result is kAmbiguous: an unknown or
+///    doubtful object is refused, never forced onto an entry. Two entries
+///    that are the same surface up to symmetry are not ambiguous: the
+///    better one is returned.
+///
+/// The thresholds assume the noise model is the sensor's: a cloud noisier
+/// than sigma(z) says is refused (set noise_sigma / noise_quadratic for
+/// another sensor).
 
 #include <cstdint>
 #include <memory>
@@ -76,8 +96,19 @@ struct RecognitionOptions {
   /// Gate: the cluster's largest principal extent must be at least this
   /// share of the model's middle one, in [0, 1].
   double gate_min_extent_ratio = 0.5;
-  /// Sensor noise (standard deviation, metres, >= 0) the gate allows for.
-  double noise_sigma = 0.002;
+  /// The sensor's depth noise (standard deviation, metres) at the range z
+  /// of the cluster's centroid from the viewpoint:
+  ///   sigma(z) = noise_sigma + noise_quadratic max(0, z -
+  ///   noise_reference_range)^2,
+  /// by default the Kinect axial model 0.0012 + 0.0019 (z - 0.4)^2 (Nguyen,
+  /// Izadi, Lovell 2012; sensor/sensor_noise.h). It sets the inlier
+  /// distance and the rms bound; the gate allows 4 sigma. Each >= 0.
+  double noise_sigma = 0.0012;
+  double noise_quadratic = 0.0019;
+  double noise_reference_range = 0.4;
+  /// Clusters with more points are reduced to this many (a fixed-stride
+  /// subset) before anything else, >= 100.
+  int max_cluster_points = 1500;
   /// Voxel size of the cluster and of the PPF model sampling, relative to
   /// the diagonal of the cluster's (model's) principal extents, in
   /// [0.01, 0.2].
@@ -94,8 +125,22 @@ struct RecognitionOptions {
   /// Share of the downsampled cluster points used as PPF reference points,
   /// in (0, 1].
   double ppf_reference_fraction = 1.0;
-  /// PPF pose hypotheses (by votes) refined by ICP per model, >= 1.
-  int pose_hypotheses = 5;
+  /// Voxel size of the PPF scene (the cluster's reference points), relative
+  /// to the cluster's diagonal, in [0.02, 0.25]: finer than the model's
+  /// sampling, so that voting has reference points on every part.
+  double ppf_scene_step_relative = 0.15;
+  /// PPF pose hypotheses (by votes) per model, >= 0.
+  int pose_hypotheses = 10;
+  /// Further pose hypotheses per model: this many rotations spread evenly
+  /// over SO(3) (super-Fibonacci), each translated so that the centroid of
+  /// the model samples facing the viewpoint lies on the cluster's
+  /// centroid, in [0, 10000]; pose_hypotheses + rotation_starts >= 1. PPF
+  /// alone returns one or two clustered poses for small, symmetric or
+  /// planar objects, often the wrong one.
+  int rotation_starts = 24;
+  /// Every hypothesis gets a short ICP (6 steps, 60 points); this many, the
+  /// best by inlier fraction, are refined (icp_iterations) and scored, >= 1.
+  int refined_hypotheses = 4;
   /// Point-to-plane ICP iterations per hypothesis, >= 1 (it stops earlier
   /// when a step moves the cluster by less than 1e-5 of its diagonal).
   int icp_iterations = 20;
@@ -105,20 +150,26 @@ struct RecognitionOptions {
   /// The inlier fraction is measured on at most this many cluster points (a
   /// fixed-stride subset), >= 10.
   int score_max_points = 500;
-  /// A cluster point is an inlier if it is within this distance of the model
-  /// surface, metres, > 0 (about 4 sensor sigma).
-  double inlier_distance = 0.008;
-  /// A visible model sample counts as seen if a cluster point is within
-  /// max(inlier_distance, coverage_radius_relative x the cluster's voxel
-  /// size), > 0.
+  /// A cluster point is an inlier if it is within
+  /// tau = max(inlier_distance, inlier_sigmas sigma(z)) of the model
+  /// surface; metres and sigmas, each > 0.
+  double inlier_distance = 0.003;
+  double inlier_sigmas = 3.0;
+  /// A visible model sample counts as seen if a cluster point lies within
+  /// tau of its tangent plane and within max(tau, coverage_radius_relative x
+  /// the cluster's point spacing) of it, > 0.
   double coverage_radius_relative = 1.5;
   /// A model sample faces the viewpoint if the cosine between its normal
   /// and the direction to the viewpoint exceeds this, in [0, 1).
   double coverage_min_cosine = 0.15;
-  /// Accept if fitness >= this, in (0, 1].
-  double min_fitness = 0.75;
-  /// Accept only if the inliers' rms <= this, metres, > 0.
-  double max_rms = 0.006;
+  /// Accept if fitness >= this, in (0, 1]. Library objects score >= 0.95
+  /// at their pose, unknown objects up to 0.946 (a glass against the can)
+  /// in docs/library.md's evaluation.
+  double min_fitness = 0.95;
+  /// Accept only if the inliers' rms <= min(max_rms, max_rms_sigmas
+  /// sigma(z)); metres and sigmas, each > 0.
+  double max_rms = 0.02;
+  double max_rms_sigmas = 1.5;
   /// Two accepted models whose fitness differ by less than this are
   /// ambiguous (unless they are the same surface), in [0, 1].
   double ambiguity_margin = 0.05;
@@ -165,6 +216,10 @@ struct RecognitionResult {
   double coverage = 0.0;
   /// Rms distance of the inliers to the model surface, metres.
   double rms = 0.0;
+  /// The sensor noise sigma(z) at the cluster's range, and the inlier
+  /// distance tau it gave, metres (0 before the gate).
+  double noise_sigma = 0.0;
+  double inlier_distance = 0.0;
   /// Index of the best aligned model (also when refused), -1 if none.
   int best_model_index = -1;
   /// Index of the runner-up when kAmbiguous, else -1.
