@@ -306,8 +306,9 @@ struct Recognizer::Impl {
                  const std::vector<Eigen::Vector3f>& cluster_f,
                  const Eigen::Vector3d& viewpoint_C,
                  const Eigen::Isometry3d& pose_CO, double tau) const;
-  // Symmetric mean closest-point distance between model a at pose a and
-  // model b at pose b (each side capped at the other's grid radius).
+  // Distance between model a at pose a and model b at pose b: the larger
+  // of the two one-way 95th percentiles of the closest-point distances
+  // (each capped at the other's grid radius).
   double PlacedDistance(int a, const Eigen::Isometry3d& pose_a, int b,
                         const Eigen::Isometry3d& pose_b) const;
 };
@@ -457,23 +458,32 @@ Score Recognizer::Impl::Evaluate(const ModelData& m,
 double Recognizer::Impl::PlacedDistance(int a, const Eigen::Isometry3d& pose_a,
                                         int b,
                                         const Eigen::Isometry3d& pose_b) const {
+  // The 95th percentile of the distances from the samples of one to the
+  // other: a part that only one surface has (a mug's handle, a tenth of
+  // its area) shows, where a mean would hide it.
   const auto one_way = [&](const ModelData& from, const Eigen::Isometry3d& pf,
                            const ModelData& to, const Eigen::Isometry3d& pt) {
     const Eigen::Isometry3d to_from = pt.inverse() * pf;
-    double sum = 0.0;
+    std::vector<double> d(
+        static_cast<std::size_t>(from.coverage_points_O.cols()));
     for (Eigen::Index i = 0; i < from.coverage_points_O.cols(); ++i) {
       float d2 = 0.0f;
       const Eigen::Vector3d x =
           to_from * Eigen::Vector3d(from.coverage_points_O.col(i));
       const int j = Nearest(*to.grid, to.points, x.cast<float>(), &d2);
-      sum += j < 0 ? to.grid->h() : std::sqrt(static_cast<double>(d2));
+      d[static_cast<std::size_t>(i)] =
+          j < 0 ? to.grid->h() : std::sqrt(static_cast<double>(d2));
     }
-    return sum / std::max<Eigen::Index>(1, from.coverage_points_O.cols());
+    if (d.empty()) return 0.0;
+    const std::size_t k = (d.size() - 1) * 95 / 100;
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k),
+                     d.end());
+    return d[k];
   };
   const ModelData& ma = *models[static_cast<std::size_t>(a)];
   const ModelData& mb = *models[static_cast<std::size_t>(b)];
-  return 0.5 *
-         (one_way(ma, pose_a, mb, pose_b) + one_way(mb, pose_b, ma, pose_a));
+  return std::max(one_way(ma, pose_a, mb, pose_b),
+                  one_way(mb, pose_b, ma, pose_a));
 }
 
 bool RecognitionOptions::IsValid(std::string* why) const {

@@ -236,8 +236,6 @@ TEST(RecognizerTest, RecognisesEachLibraryObject) {
 TEST(RecognizerTest, UnknownObjectsRefused) {
   const Recognizer& recognizer = Library();
   for (const TestObject& o : UnknownObjects()) {
-    // Known confusions, measured (not asserted) in the accuracy test.
-    if (o.name == "small_box" || o.name == "sphere_r0.06") continue;
     SCOPED_TRACE(o.name);
     std::mt19937 rng(7);
     for (int t = 0; t < 10; ++t) {
@@ -278,11 +276,13 @@ TEST(RecognizerTest, AmbiguousUnlessSameSurface) {
       View(mug, pose, Eigen::Vector3d::Zero(), kViewPoints, kNoise, &rng);
   {
     // The mug model's coverage of this view is lower than the cylinder's
-    // (grazing handle samples), so the margin is widened to make both count
-    // as fitting about equally: the same-surface test then decides.
+    // (grazing handle samples), so the margin and the bounds are widened to
+    // make both count as fitting about equally: the same-surface test then
+    // decides.
     RecognitionOptions options = ViewOptions();
     options.ambiguity_margin = 1.0;
     options.min_fitness = 0.5;
+    options.max_rms_sigmas = 10.0;
     const Recognizer r(
         {testing::ModelOf(mug, 2000, 1), testing::ModelOf(body, 2000, 2)},
         options);
@@ -483,8 +483,8 @@ TEST(RecognizerTest, AccuracyOverRandomPoses) {
   const int total = trials * static_cast<int>(objects.size());
   // Measured (50 views each): see docs/perception.md. The bounds leave
   // room for the few views that change with floating-point details.
-  EXPECT_GE(double(total_ok) / total, 0.7);
-  EXPECT_LE(double(total_wrong) / total, 0.05);
+  EXPECT_GE(double(total_ok) / total, 0.9);
+  EXPECT_LE(double(total_wrong) / total, 0.02);
 }
 
 }  // namespace

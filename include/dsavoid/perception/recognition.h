@@ -53,11 +53,11 @@
 ///    min_fitness and rms <= min(max_rms, max_rms_sigmas sigma); but if
 ///    another model also passes and its fitness is within ambiguity_margin
 ///    of the best, and the two models placed at their poses are different
-///    surfaces (symmetric mean closest point distance >
-///    same_shape_distance), the result is kAmbiguous: an unknown or
-///    doubtful object is refused, never forced onto an entry. Two entries
-///    that are the same surface up to symmetry are not ambiguous: the
-///    better one is returned.
+///    surfaces (the larger one-way 95th percentile of the closest point
+///    distances > same_shape_distance: a part only one has counts), the result
+///    is kAmbiguous: an unknown or doubtful object is refused, never forced
+///    onto an entry. Two entries that are the same surface up to symmetry are
+///    not ambiguous: the better one is returned.
 ///
 /// The thresholds assume the noise model is the sensor's: a cloud noisier
 /// than sigma(z) says is refused (set noise_sigma / noise_quadratic for
@@ -173,8 +173,9 @@ struct RecognitionOptions {
   /// Two accepted models whose fitness differ by less than this are
   /// ambiguous (unless they are the same surface), in [0, 1].
   double ambiguity_margin = 0.05;
-  /// Two models placed at their poses are the same surface if their
-  /// symmetric mean closest-point distance is below this, metres, > 0.
+  /// Two models placed at their poses are the same surface if the larger
+  /// of the one-way 95th percentiles of their closest-point distances is
+  /// below this, metres, > 0.
   double same_shape_distance = 0.01;
   /// Clusters with fewer finite points are refused (kTooFewPoints), >= 10.
   int min_points = 50;
