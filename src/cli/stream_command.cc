@@ -136,7 +136,8 @@ void RunStreamCommand(const StreamFlags& flags) {
     video = std::make_unique<plot::DepthVideoWriter>(
         (fs::path(flags.out_dir) / "depth.avi").string(), scene.camera.width,
         scene.camera.height, scene.camera.rate);
-    observer = DepthVideoObserver(scene.camera, video.get(), std::move(observer));
+    observer =
+        DepthVideoObserver(scene.camera, video.get(), std::move(observer));
   }
   const StreamResult result = RunStream(scene, options, observer);
   if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
