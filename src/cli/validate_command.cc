@@ -56,6 +56,7 @@ struct ValidateFlags {
   bool outliers = false;
   std::string max_volume_ratio;
   std::string noise_margin;
+  int max_parts = 0;
   std::vector<std::string> merge;
 };
 
@@ -256,7 +257,15 @@ std::vector<ValidationMethod> Methods(const Json& run) {
   options.outliers.enabled = run.at("outliers").get<bool>();
   options.envelope.max_volume_ratio = run.at("max_volume_ratio").get<double>();
   options.envelope.noise_margin = run.at("noise_margin").get<double>();
-  return StandardValidationMethods(options);
+  std::vector<ValidationMethod> methods = StandardValidationMethods(options);
+  const int max_parts = run.value("max_parts", 0);
+  if (max_parts >= 2) {
+    DecompositionOptions decomposition;
+    decomposition.max_parts = max_parts;
+    methods.insert(methods.begin() + 1,
+                   DecomposedValidationMethod(options, decomposition));
+  }
+  return methods;
 }
 
 Json SummaryJson(const RunData& data) {
@@ -533,6 +542,10 @@ void RunValidate(const ValidateFlags& flags) {
     BadFlag("--noise-margin", "expected a finite margin >= 0 (m), got '" +
                                   flags.noise_margin + "'");
   }
+  if (flags.max_parts == 1) {
+    BadFlag("--max-parts", "1 part is ours itself: give 0 (off) or 2-" +
+                               std::to_string(kMaxDecompositionParts));
+  }
   const Shard shard = flags.shard.empty() ? Shard{} : ParseShard(flags.shard);
   const std::vector<std::string> all = FindMeshes(flags.meshes);
   const std::map<std::string, std::string> classes =
@@ -553,6 +566,7 @@ void RunValidate(const ValidateFlags& flags) {
       {"outliers", flags.outliers},
       {"max_volume_ratio", envelope.max_volume_ratio},
       {"noise_margin", envelope.noise_margin},
+      {"max_parts", flags.max_parts},
       {"shard",
        std::to_string(shard.index) + "/" + std::to_string(shard.count)}};
   const std::vector<ValidationMethod> methods = Methods(run);
@@ -636,9 +650,10 @@ void RunMerge(const ValidateFlags& flags) {
         count = shard.count;
         data.run = run;
       }
-      for (const char* key : {"meshes_dir", "views", "points", "size", "seed",
-                              "outliers", "max_volume_ratio", "noise_margin"}) {
-        if (run.at(key) != data.run.at(key)) {
+      for (const char* key :
+           {"meshes_dir", "views", "points", "size", "seed", "outliers",
+            "max_volume_ratio", "noise_margin", "max_parts"}) {
+        if (run.value(key, Json()) != data.run.value(key, Json())) {
           throw InputError(summary_path, std::string("run.") + key,
                            "differs from the first shard's (" +
                                data.run.at(key).dump() + " vs " +
@@ -723,6 +738,11 @@ void RegisterValidateCommand(CLI::App& app) {
                   "Ours: hull fallback above this ratio (default: fit's 1.6)");
   cmd->add_option("--noise-margin", flags->noise_margin,
                   "Ours: clearance of every point, m (default: fit's 0.002)");
+  cmd->add_option("--max-parts", flags->max_parts,
+                  "Also run ours_decomposed: the convex decomposition into "
+                  "up to N parts (0: off; 2-64)")
+      ->check(CLI::Range(0, kMaxDecompositionParts))
+      ->capture_default_str();
   cmd->add_option("--merge", flags->merge,
                   "Merge the outputs of shard folders into --out");
   cmd->callback([flags]() {

@@ -311,6 +311,41 @@ std::vector<ValidationMethod> StandardValidationMethods(
   return methods;
 }
 
+ValidationMethod DecomposedValidationMethod(
+    const SingleObjectOptions& options,
+    const DecompositionOptions& decomposition) {
+  DSAVOID_THROW_UNLESS(decomposition.max_parts >= 2, decomposition.max_parts);
+  return {
+      "ours_decomposed", [options, decomposition](
+                             const Eigen::Matrix3Xd& points,
+                             const Eigen::Vector3d& viewpoint, bool full_view) {
+        SingleObjectOptions o = options;
+        o.viewpoint_C = viewpoint;
+        if (o.view == ViewModeChoice::kAuto && full_view) {
+          o.view = ViewModeChoice::kFull;
+        }
+        const SingleObjectResult r = FitSingleObject(points, o);
+        Eigen::Matrix3Xd kept(3, points.cols() - r.outliers.count);
+        for (Eigen::Index i = 0, k = 0; i < points.cols(); ++i) {
+          if (r.outliers.mask.empty() ||
+              !r.outliers.mask[static_cast<std::size_t>(i)]) {
+            kept.col(k++) = points.col(i);
+          }
+        }
+        EnvelopeOptions envelope = o.envelope;
+        envelope.partial_view.enabled = r.view.mode == ViewMode::kSingleView;
+        envelope.partial_view.viewpoint_C = viewpoint;
+        envelope.partial_view.extend_to_support_plane = false;
+        const DecomposedEnvelope d =
+            FitDecomposedEnvelope(kept, decomposition, envelope);
+        ValidationEnvelope out;
+        out.parts = DecomposedObstacles(d, "ours");
+        out.note = d.decomposed ? std::to_string(d.parts.size()) + " parts"
+                                : "one part: " + d.reason;
+        return out;
+      }};
+}
+
 MeshValidation ValidateMesh(const Mesh& input, const std::string& name,
                             const std::vector<ValidationMethod>& methods,
                             const ValidationOptions& options) {

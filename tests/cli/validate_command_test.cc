@@ -131,6 +131,23 @@ TEST(ValidateCommandTest, WritesEveryOutputAndSkipsBadMeshes) {
   EXPECT_THAT(md, HasSubstr("| flat.off |"));
 }
 
+TEST(ValidateCommandTest, MaxPartsAddsTheDecomposedMethod) {
+  TempDir dir;
+  MakeMeshes(dir);
+  const RunResult r = RunDsavoid(
+      dir,
+      std::string("validate --meshes meshes --out out --max-parts 4") + kFast);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json s = ReadJson(dir.File("out/summary.json"));
+  ASSERT_TRUE(s["methods"]["ours_decomposed"].is_object());
+  // Every part set encloses its mesh's samples, as ours does.
+  EXPECT_EQ(s["methods"]["ours_decomposed"]["min_coverage"], 1.0);
+  EXPECT_EQ(s["run"]["max_parts"], 4);
+  const std::string csv = ReadAll(dir.File("out/results.csv"));
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3 * 8);
+  EXPECT_THAT(csv, HasSubstr(",ours_decomposed,"));
+}
+
 TEST(ValidateCommandTest, ShardsMergeToTheOneRunSummary) {
   TempDir dir;
   MakeMeshes(dir);
@@ -184,6 +201,9 @@ TEST(ValidateCommandTest, BadInputExitsWithTwoAndWritesNothing) {
       {"--meshes meshes --size nan", "--size"},
       {"--meshes meshes --max-volume-ratio 0.5", "--max-volume-ratio"},
       {"--meshes meshes --noise-margin -0.1", "--noise-margin"},
+      {"--meshes meshes --max-parts 1", "--max-parts"},
+      {"--meshes meshes --max-parts 65", "--max-parts"},
+      {"--meshes meshes --max-parts x", "--max-parts"},
       {"--meshes meshes --classes badclasses.csv", "badclasses.csv"},
       {"--meshes meshes --classes nothere.cla", "nothere.cla"},
       {"", "--meshes"},

@@ -43,6 +43,7 @@
 
 #include "dsavoid/core/obstacle.h"
 #include "dsavoid/geometry/mesh.h"
+#include "dsavoid/perception/convex_decomposition.h"
 #include "dsavoid/perception/single_object.h"
 
 namespace dsavoid {
@@ -81,6 +82,17 @@ struct ValidationMethod {
 /// by appending one more method.
 std::vector<ValidationMethod> StandardValidationMethods(
     const SingleObjectOptions& options = {});
+
+/// "ours_decomposed": ours (FitSingleObject with `options`, which decides
+/// the view and the outliers), then the convex decomposition of the kept
+/// points (FitDecomposedEnvelope with `decomposition`, the envelope options
+/// ours used, the partial-view completion for single views): one obstacle
+/// per part when the parts beat the single envelope, else the single
+/// envelope. Volume: the union's estimate.
+/// @throws std::invalid_argument if decomposition.max_parts < 2.
+ValidationMethod DecomposedValidationMethod(
+    const SingleObjectOptions& options,
+    const DecompositionOptions& decomposition);
 
 /// Options of ValidateMesh, with their defaults.
 struct ValidationOptions {
