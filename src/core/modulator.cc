@@ -45,6 +45,26 @@ double GammaPowerTerm(double gap, double rho) {
   return rho == 1.0 ? 1.0 / gamma : std::exp(-std::log(gamma) / rho);
 }
 
+// M(x) applied to f - v_o, plus v_o: M_k of the obstacles indices[0..count)
+// (0..count) if null) in order, skipping omega = 0 (M_k = I exactly) and
+// those `eigenvalues` culls.
+template <typename Vector, typename Eigenvalues, typename Apply>
+Vector ApplyInOrder(const Vector& f_W, const Vector& v_o, const int* indices,
+                    int count, const double* omega,
+                    const Eigenvalues& eigenvalues, const Apply& apply) {
+  Vector v = f_W - v_o;
+  const Vector f_rel = v;
+  for (int j = 0; j < count; ++j) {
+    const int k = indices != nullptr ? indices[j] : j;
+    if (omega[k] == 0.0) continue;
+    double lambda_1 = 1.0;
+    double lambda_t = 1.0;
+    if (!eigenvalues(k, f_rel, &lambda_1, &lambda_t)) continue;
+    apply(k, lambda_1, lambda_t, &v);
+  }
+  return v + v_o;
+}
+
 }  // namespace
 
 template <int D>
@@ -390,17 +410,12 @@ Modulated<D> Modulator<D>::RunIgnoring(const Vector& x_W, const Vector& f_W,
         Weight(relevant_gap_.data(), relevant_inverse_gap_.data(), R, j);
     v_o += omega_[k] * obstacles_[k].velocity();
   }
-  Vector v = f_W - v_o;
-  const Vector f_rel = v;
-  for (int j = 0; j < R; ++j) {
-    const int k = relevant_[j];
-    if (omega_[k] == 0.0) continue;  // M_k = I exactly
-    double lambda_1 = 1.0;
-    double lambda_t = 1.0;
-    if (!Eigenvalues(k, f_rel, &lambda_1, &lambda_t)) continue;
-    apply(k, lambda_1, lambda_t, &v);
-  }
-  out.velocity = v + v_o;
+  out.velocity = ApplyInOrder(
+      f_W, v_o, relevant_.data(), R, omega_.data(),
+      [this](int k, const Vector& f_rel, double* l1, double* lt) {
+        return Eigenvalues(k, f_rel, l1, lt);
+      },
+      apply);
   return out;
 }
 
@@ -499,16 +514,12 @@ Modulated<D> Modulator<D>::Run(const Vector& x_W, const Vector& f_W,
         candidate ? Weight(gm1_.data(), inverse_gap_.data(), K, k) : 0.0;
     v_o += omega_[k] * obstacle.velocity();
   }
-  Vector v = f_W - v_o;
-  const Vector f_rel = v;
-  for (int k = 0; k < K; ++k) {
-    if (omega_[k] == 0.0) continue;  // M_k = I exactly
-    double lambda_1 = 1.0;
-    double lambda_t = 1.0;
-    if (!Eigenvalues(k, f_rel, &lambda_1, &lambda_t)) continue;
-    apply(k, lambda_1, lambda_t, &v);
-  }
-  out.velocity = v + v_o;
+  out.velocity = ApplyInOrder(
+      f_W, v_o, nullptr, K, omega_.data(),
+      [this](int k, const Vector& f_rel, double* l1, double* lt) {
+        return Eigenvalues(k, f_rel, l1, lt);
+      },
+      apply);
   return out;
 }
 

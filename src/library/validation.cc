@@ -248,17 +248,27 @@ bool ValidationOptions::IsValid(std::string* why) const {
   return true;
 }
 
+// Ours' options for one cloud: the viewpoint, and a full view forced for
+// mesh samples unless the options choose.
+SingleObjectOptions OursOptions(const SingleObjectOptions& options,
+                                const Eigen::Vector3d& viewpoint,
+                                bool full_view) {
+  SingleObjectOptions o = options;
+  o.viewpoint_C = viewpoint;
+  if (o.view == ViewModeChoice::kAuto && full_view) {
+    o.view = ViewModeChoice::kFull;
+  }
+  return o;
+}
+
 std::vector<ValidationMethod> StandardValidationMethods(
     const SingleObjectOptions& options) {
   std::vector<ValidationMethod> methods;
   methods.push_back(
       {"ours", [options](const Eigen::Matrix3Xd& points,
                          const Eigen::Vector3d& viewpoint, bool full_view) {
-         SingleObjectOptions o = options;
-         o.viewpoint_C = viewpoint;
-         if (o.view == ViewModeChoice::kAuto && full_view) {
-           o.view = ViewModeChoice::kFull;
-         }
+         const SingleObjectOptions o =
+             OursOptions(options, viewpoint, full_view);
          const SingleObjectResult r = FitSingleObject(points, o);
          const EnvelopeResult& e = r.envelope;
          std::string note = ToString(e.type);
@@ -319,11 +329,8 @@ ValidationMethod DecomposedValidationMethod(
       "ours_decomposed", [options, decomposition](
                              const Eigen::Matrix3Xd& points,
                              const Eigen::Vector3d& viewpoint, bool full_view) {
-        SingleObjectOptions o = options;
-        o.viewpoint_C = viewpoint;
-        if (o.view == ViewModeChoice::kAuto && full_view) {
-          o.view = ViewModeChoice::kFull;
-        }
+        const SingleObjectOptions o =
+            OursOptions(options, viewpoint, full_view);
         const SingleObjectResult r = FitSingleObject(points, o);
         Eigen::Matrix3Xd kept(3, points.cols() - r.outliers.count);
         for (Eigen::Index i = 0, k = 0; i < points.cols(); ++i) {
