@@ -248,6 +248,8 @@ bool ValidationOptions::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
 // Ours' options for one cloud: the viewpoint, and a full view forced for
 // mesh samples unless the options choose.
 SingleObjectOptions OursOptions(const SingleObjectOptions& options,
@@ -260,6 +262,8 @@ SingleObjectOptions OursOptions(const SingleObjectOptions& options,
   }
   return o;
 }
+
+}  // namespace
 
 std::vector<ValidationMethod> StandardValidationMethods(
     const SingleObjectOptions& options) {
