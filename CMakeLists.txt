@@ -132,6 +132,8 @@ if(DSAVOID_BUILD_BENCH)
     # bench/plot_*_bench.cc measure the plot stage (on rendered scenes).
     if(name MATCHES "^plot_" AND TARGET dsavoid_plot AND TARGET dsavoid_sensor)
       target_link_libraries(${name} PRIVATE dsavoid_plot dsavoid_sensor)
+      target_compile_definitions(${name} PRIVATE
+        DSAVOID_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     endif()
     # bench/stream_*_bench.cc measure the closed loop (its control step).
     if(name MATCHES "^stream_" AND TARGET dsavoid_stream)
