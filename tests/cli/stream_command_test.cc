@@ -1,6 +1,7 @@
 // `dsavoid stream` and `dsavoid demo`, run as the real binary: short runs of
 // two shipped scenes end to end, and bad input.
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -9,7 +10,6 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.h"
-#include "dsavoid/plot/image.h"
 
 namespace dsavoid {
 namespace {
@@ -61,9 +61,19 @@ TEST(StreamCommandTest, ShortDeskRunWritesSummaryTrajectoryAndDepth) {
   EXPECT_TRUE(table);
   EXPECT_EQ(FolderEntries(dir.File("out/depth")).size(), 8u);
   // The overview figure (top and side views of the run).
-  const plot::Image overview = plot::ReadPng(dir.File("out/overview.png"));
-  EXPECT_EQ(overview.width, 1600);
-  EXPECT_EQ(overview.height, 800);
+  // The PNG's IHDR: width and height, big endian, at bytes 16-23.
+  const std::string png = ReadAll(dir.File("out/overview.png"));
+  ASSERT_GT(png.size(), 24u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  const auto be32 = [&png](std::size_t at) {
+    std::uint32_t v = 0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      v = v << 8 | static_cast<unsigned char>(png[at + i]);
+    }
+    return v;
+  };
+  EXPECT_EQ(be32(16), 1600u);
+  EXPECT_EQ(be32(20), 800u);
   EXPECT_EQ(FolderEntries(dir.File("out/depth")).front(), "depth_000000.png");
   const std::string csv = ReadAll(dir.File("out/trajectory.csv"));
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
