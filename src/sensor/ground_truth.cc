@@ -126,8 +126,16 @@ std::vector<ObjectDistance> GroundTruth::Distances(const Eigen::Vector3d& p_W,
 
 ObjectDistance GroundTruth::Nearest(const Eigen::Vector3d& p_W,
                                     double t) const {
+  if (!p_W.allFinite() || !std::isfinite(t)) {
+    throw std::invalid_argument(
+        "GroundTruth::Nearest: the point and time must be finite");
+  }
+  // As Distances, without its vector: the loop calls this every control
+  // step.
   ObjectDistance nearest;
-  for (const ObjectDistance& d : Distances(p_W, t)) {
+  for (int i = 0; i < static_cast<int>(impl_->objects.size()); ++i) {
+    if (!IsPresent(impl_->objects[i].spec, t)) continue;
+    const ObjectDistance d = impl_->Distance(i, p_W, t);
     if (d.distance < nearest.distance) nearest = d;
   }
   return nearest;

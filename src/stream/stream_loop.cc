@@ -309,8 +309,11 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
   // ---- Control thread.
   std::vector<double> step_us;
   std::vector<double> truth_us;
+  // Sized before the run: the control thread appends without allocating
+  // (every step, the final state, the kept trajectory).
   step_us.reserve(num_steps);
-  truth_us.reserve(num_steps);
+  truth_us.reserve(num_steps + 1);
+  result.trajectory.reserve(num_steps / options.trajectory_stride + 2);
   std::exception_ptr control_error;
   double target_settled = 0.0;
   if (!robot.target_waypoints.empty()) {
