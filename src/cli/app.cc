@@ -35,6 +35,9 @@ int RunApp(CLI::App& app, int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     std::cerr << "dsavoid: command line: " << e.what() << kUsageHint;
     return kExitError;
+  } catch (const CommandFailed& e) {
+    std::cerr << "dsavoid: " << e.what() << "\n";
+    return kExitFailed;
   } catch (const std::exception& e) {
     std::cerr << "dsavoid: " << e.what() << "\n";
     return kExitError;

@@ -4,7 +4,8 @@
 // with a Register<Name>Command(CLI::App&); add one line below per
 // subcommand.
 //
-// Exit codes: 0 success (also --help, --version), 2 any error (bad flags,
+// Exit codes: 0 success (also --help, --version), 1 a check failed
+// (`soak`), 2 any error (bad flags,
 // bad input files, failed output). Errors print one line on stderr:
 // `dsavoid: <file>: <field>: <problem>`.
 
@@ -18,6 +19,7 @@
 #include "cli/render_command.h"
 #include "cli/sample_command.h"
 #include "cli/simulate_command.h"
+#include "cli/soak_command.h"
 #include "cli/validate_command.h"
 #include "cli/stream_command.h"
 
@@ -34,5 +36,6 @@ int main(int argc, char** argv) {
   dsavoid::RegisterValidateCommand(app);
   dsavoid::RegisterStreamCommand(app);
   dsavoid::RegisterDemoCommand(app);
+  dsavoid::RegisterSoakCommand(app);
   return dsavoid::RunApp(app, argc, argv);
 }

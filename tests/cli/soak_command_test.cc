@@ -1,0 +1,99 @@
+// `dsavoid soak`, run as the real binary.
+
+#include <filesystem>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_test_util.h"
+
+namespace dsavoid {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::ReadAll;
+using testing::RunDsavoid;
+using testing::RunResult;
+using testing::TempDir;
+
+nlohmann::json Counts(const TempDir& dir, const std::string& file) {
+  nlohmann::json counts =
+      nlohmann::json::parse(ReadAll(dir.File(file)))["counts"];
+  counts.erase("cpu_seconds");  // the only entry that is a measurement
+  return counts;
+}
+
+TEST(SoakCommandTest, WritesTheCountsAndShardsMergeToTheWholeRun) {
+  TempDir dir;
+  RunResult r = RunDsavoid(dir, "soak --scenes 12 --starts 2 --out whole.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json whole =
+      nlohmann::json::parse(ReadAll(dir.File("whole.json")));
+  EXPECT_EQ(whole["format"], "dsavoid-soak-1");
+  EXPECT_EQ(whole["ok"], true);
+  EXPECT_EQ(whole["options"]["shard"], "0/1");
+  EXPECT_EQ(whole["counts"]["trajectories"], 24);
+  EXPECT_EQ(whole["counts"]["penetrations"], 0);
+  EXPECT_EQ(whole["counts"]["by_dimension"]["7"], 8);
+  for (int i = 0; i < 3; ++i) {
+    r = RunDsavoid(dir, "soak --scenes 12 --starts 2 --shard " +
+                            std::to_string(i) + "/3 --out s" +
+                            std::to_string(i) + ".json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  r = RunDsavoid(dir, "soak --merge s2.json s0.json s1.json --out merged.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Counts(dir, "merged.json"), Counts(dir, "whole.json"));
+  const nlohmann::json merged =
+      nlohmann::json::parse(ReadAll(dir.File("merged.json")));
+  EXPECT_EQ(merged["options"], whole["options"]);
+}
+
+TEST(SoakCommandTest, OneSceneAlone) {
+  TempDir dir;
+  const RunResult r = RunDsavoid(dir, "soak --scene 5 --starts 3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["counts"]["scenes"], 1);
+  EXPECT_EQ(j["counts"]["trajectories"], 3);
+  EXPECT_EQ(j["counts"]["by_dimension"]["7"], 3);  // scene 5 mod 3 = 2: 7-D
+}
+
+TEST(SoakCommandTest, RejectsBadFlagsAndFilesWithoutWriting) {
+  TempDir dir;
+  dir.Write("garbage.json", "{\"format\": 3");
+  dir.Write("other.json", "{\"format\": \"something else\"}");
+  RunResult r =
+      RunDsavoid(dir, "soak --scenes 4 --starts 1 --shard 0/2 --out a.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const struct {
+    const char* args;
+    const char* message;
+  } cases[] = {
+      {"soak --scenes -3 --out x.json", "--scenes"},
+      {"soak --scenes 1e3 --out x.json", "--scenes"},
+      {"soak --starts 0 --out x.json", "--starts"},
+      {"soak --duration nan --out x.json", "--duration"},
+      {"soak --duration inf --out x.json", "--duration"},
+      {"soak --shard 2/2 --out x.json", "--shard"},
+      {"soak --jobs -1 --out x.json", "--jobs"},
+      {"soak --scene x --out x.json", "--scene"},
+      {"soak --merge missing.json --out x.json", "missing.json"},
+      {"soak --merge garbage.json --out x.json", "garbage.json"},
+      {"soak --merge other.json --out x.json", "other.json"},
+      {"soak --merge a.json --out x.json", "1 of 2 shards"},
+      {"soak --merge a.json a.json --out x.json", "given twice"},
+      {"soak --scenes 2 --out missing_dir/x.json", "missing_dir"},
+  };
+  for (const auto& c : cases) {
+    r = RunDsavoid(dir, c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
+    EXPECT_FALSE(std::filesystem::exists(dir.File("x.json"))) << c.args;
+  }
+}
+
+}  // namespace
+}  // namespace dsavoid

@@ -1,0 +1,131 @@
+#include "dsavoid/sim/safety_soak.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace dsavoid {
+namespace {
+
+std::string Describe(const SoakCounts& c) {
+  std::string out;
+  for (const SoakFailure& f : c.failures) {
+    out += "scene " + std::to_string(f.scene) + " start " +
+           std::to_string(f.start) + " (" + std::to_string(f.dimension) +
+           "-D): " + f.kind + ", " + f.status + " " + f.stall_reason +
+           ", distance " + std::to_string(f.final_distance) + ", true Gamma " +
+           std::to_string(f.min_true_gamma) + "\n";
+  }
+  return out;
+}
+
+void ExpectSameCounts(const SoakCounts& a, const SoakCounts& b) {
+  EXPECT_EQ(a.scenes, b.scenes);
+  EXPECT_EQ(a.empty_scenes, b.empty_scenes);
+  EXPECT_EQ(a.trajectories, b.trajectories);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(a.by_dimension[i], b.by_dimension[i]);
+  EXPECT_EQ(a.reached, b.reached);
+  EXPECT_EQ(a.stalled, b.stalled);
+  EXPECT_EQ(a.running, b.running);
+  EXPECT_EQ(a.separated_reached, b.separated_reached);
+  EXPECT_EQ(a.obstacles, b.obstacles);
+  EXPECT_EQ(a.polytopes, b.polytopes);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.substeps, b.substeps);
+  EXPECT_EQ(a.escapes, b.escapes);
+  EXPECT_EQ(a.chord_cuts, b.chord_cuts);
+  EXPECT_EQ(a.min_true_gamma, b.min_true_gamma);
+  EXPECT_EQ(a.failure_count, b.failure_count);
+  ASSERT_EQ(a.failures.size(), b.failures.size());
+  for (std::size_t i = 0; i < a.failures.size(); ++i) {
+    EXPECT_EQ(a.failures[i].scene, b.failures[i].scene);
+    EXPECT_EQ(a.failures[i].start, b.failures[i].start);
+  }
+}
+
+// The CI slice of the soak (scripts/soak.sh runs the full count): every
+// property holds on every trajectory.
+TEST(SafetySoakTest, SliceHasNoFailure) {
+  SoakOptions options;
+  options.scenes = 120;
+  options.starts_per_scene = 10;
+  options.seed = 1;
+  const SoakCounts c = RunSoak(options);
+  EXPECT_EQ(c.scenes, 120);
+  EXPECT_EQ(c.trajectories + 10 * c.empty_scenes, 1200);
+  for (int i = 0; i < 3; ++i) EXPECT_GT(c.by_dimension[i], 0);
+  EXPECT_GT(c.euler, 0);
+  EXPECT_GT(c.rk4, 0);
+  EXPECT_GT(c.polytopes, 0);
+  EXPECT_GT(c.superquadrics, 0);
+  EXPECT_GT(c.asymmetric, 0);
+  EXPECT_GT(c.separated, 0);
+  EXPECT_LT(c.separated, c.trajectories);
+  EXPECT_EQ(c.penetrations, 0);
+  EXPECT_EQ(c.margin_violations, 0);
+  EXPECT_EQ(c.running, 0);
+  EXPECT_EQ(c.non_finite, 0);
+  EXPECT_EQ(c.separated_reached, c.separated);
+  EXPECT_GE(c.min_true_gamma, 1.0);
+  EXPECT_EQ(c.failure_count, 0) << Describe(c);
+}
+
+TEST(SafetySoakTest, ShardsAddUpToTheSingleRun) {
+  SoakOptions options;
+  options.scenes = 30;
+  options.starts_per_scene = 2;
+  options.seed = 7;
+  const SoakCounts whole = RunSoak(options);
+  SoakCounts merged;
+  options.shard_count = 4;
+  for (int i = 0; i < 4; ++i) {
+    options.shard_index = i;
+    merged.Add(RunSoak(options));
+  }
+  ExpectSameCounts(whole, merged);
+}
+
+TEST(SafetySoakTest, CountsDoNotDependOnThreads) {
+  SoakOptions options;
+  options.scenes = 12;
+  options.starts_per_scene = 3;
+  options.max_threads = 1;
+  const SoakCounts one = RunSoak(options);
+  options.max_threads = 2;
+  ExpectSameCounts(one, RunSoak(options));
+}
+
+TEST(SafetySoakTest, OneSceneIsThatSceneOfTheRun) {
+  SoakOptions options;
+  options.scenes = 6;
+  options.starts_per_scene = 2;
+  SoakCounts merged;
+  for (int k = 0; k < 6; ++k) merged.Add(RunSoakScene(k, options));
+  ExpectSameCounts(RunSoak(options), merged);
+}
+
+TEST(SafetySoakTest, RejectsBadOptions) {
+  SoakOptions options;
+  options.scenes = -1;
+  EXPECT_THROW(RunSoak(options), std::invalid_argument);
+  options = SoakOptions();
+  options.starts_per_scene = 0;
+  EXPECT_THROW(RunSoak(options), std::invalid_argument);
+  options = SoakOptions();
+  options.shard_index = 3;
+  options.shard_count = 3;
+  EXPECT_THROW(RunSoak(options), std::invalid_argument);
+  options = SoakOptions();
+  options.duration = std::nan("");
+  EXPECT_THROW(RunSoak(options), std::invalid_argument);
+  options = SoakOptions();
+  EXPECT_THROW(RunSoakScene(-1, options), std::invalid_argument);
+  options.max_threads = -2;
+  EXPECT_THROW(RunSoakScene(0, options), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace dsavoid
