@@ -82,7 +82,7 @@ endif()
 if(TARGET dsavoid_perception)
   target_link_libraries(dsavoid_perception PRIVATE ${PCL_LIBRARIES}
                         Ceres::ceres CGAL::CGAL opencv_core
-                        opencv_surface_matching)
+                        opencv_surface_matching TBB::tbb)
   target_include_directories(dsavoid_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_compile_definitions(dsavoid_perception PRIVATE ${PCL_DEFINITIONS})
 endif()

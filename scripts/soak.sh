@@ -10,15 +10,19 @@
 #       runs shard I only into DIR/shard_I.json (one array job of a cluster:
 #       e.g. Slurm `--array=0-K-1` with I = $SLURM_ARRAY_TASK_ID);
 #   scripts/soak.sh --merge [--out DIR]
-#       merges every DIR/shard_*.json into DIR/summary.json.
+#       merges every DIR/shard_*.json into DIR/summary.json;
+#   --fit (with any of the above): the fit soak instead, `dsavoid soak
+#       --fit` on --scenes N clouds (default 10000) into DIR (default
+#       soak-fit/).
 #
 # A shard already written (its JSON present) is not run again, so an
 # interrupted run resumes. Exit code 1 if a trajectory broke a property.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-scenes=100000
+scenes=""
 shards=8
-out=soak
+out=""
+fit=0
 shard=""
 merge_only=0
 while (($#)); do
@@ -28,9 +32,17 @@ while (($#)); do
     --out) out="$2"; shift 2 ;;
     --shard) shard="$2"; shift 2 ;;
     --merge) merge_only=1; shift ;;
+    --fit) fit=1; shift ;;
     *) echo "soak.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
+if [ "$fit" = 1 ]; then
+  scenes="${scenes:-10000}"; out="${out:-soak-fit}"
+  kind=(--fit --clouds)
+else
+  scenes="${scenes:-100000}"; out="${out:-soak}"
+  kind=(--scenes)
+fi
 bin="${DSAVOID_BIN:-$root/build/bin/dsavoid}"
 if [ ! -x "$bin" ]; then
   source "$root/scripts/setup.sh"
@@ -41,9 +53,10 @@ mkdir -p "$out"
 run_shard() {  # I K
   local file="$out/shard_$1.json"
   if [ -s "$file" ]; then return 0; fi
-  echo "soak: shard $1/$2 of $scenes scenes" >&2
+  echo "soak: shard $1/$2 of $scenes ${kind[*]}" >&2
   # Exit 1 (a failed trajectory) still writes the shard; the merge reports it.
-  "$bin" soak --scenes "$scenes" --shard "$1/$2" --out "$file" || [ $? -eq 1 ]
+  "$bin" soak "${kind[@]}" "$scenes" --shard "$1/$2" --out "$file" ||
+    [ $? -eq 1 ]
 }
 
 if [ -n "$shard" ]; then

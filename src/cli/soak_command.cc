@@ -1,5 +1,6 @@
 #include "cli/soak_command.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -18,6 +19,7 @@
 #include "cli/output.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/text_file.h"
+#include "dsavoid/perception/fit_soak.h"
 #include "dsavoid/sim/safety_soak.h"
 
 namespace dsavoid {
@@ -27,6 +29,7 @@ using Json = nlohmann::ordered_json;
 
 constexpr const char* kCommandLine = "command line";
 constexpr const char* kFormat = "dsavoid-soak-1";
+constexpr const char* kFitFormat = "dsavoid-fit-soak-1";
 
 struct SoakFlags {
   std::string scenes = "100000";
@@ -38,6 +41,9 @@ struct SoakFlags {
   std::string scene;
   std::string out;
   std::vector<std::string> merge;
+  bool fit = false;
+  std::string clouds = "10000";
+  std::string points = "1500";
 };
 
 [[noreturn]] void BadFlag(const std::string& flag, const std::string& problem) {
@@ -112,7 +118,7 @@ Json CountsJson(const SoakCounts& c) {
               {"failure_count", c.failure_count}};
 }
 
-Json FailuresJson(const SoakCounts& c) {
+Json FailuresJson(const SoakCounts& c) {  // NOLINT
   Json out = Json::array();
   for (const SoakFailure& f : c.failures) {
     out.push_back(Json{{"scene", f.scene},
@@ -136,128 +142,198 @@ std::string SummaryText(const SoakOptions& options, const SoakCounts& counts) {
   return out.dump(2) + "\n";
 }
 
-// Reads one shard's summary back (what --merge adds up).
-void ReadShard(const std::string& path, SoakOptions* options,
-               SoakCounts* counts) {
-  Json j;
-  try {
-    j = Json::parse(ReadTextFile(path));
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw InputError(path, kWholeFile, std::string("not JSON: ") + e.what());
-  }
-  try {
-    if (!j.is_object() || j.value("format", "") != kFormat) {
-      throw InputError(path, "format",
-                       std::string("expected \"") + kFormat +
-                           "\" (a `dsavoid soak` summary)");
+// Adds the counts `from` into `into` (same keys): sums, except min_* and
+// max_* (the extreme) and nested objects (key by key).
+void AddCounts(const std::string& path, const Json& from, Json* into) {
+  for (auto it = from.begin(); it != from.end(); ++it) {
+    const std::string& key = it.key();
+    if (!into->contains(key)) {
+      throw InputError(path, "counts." + key, "not in the first shard");
     }
-    const Json& o = j.at("options");
-    options->scenes = o.at("scenes").get<std::int64_t>();
-    options->starts_per_scene = o.at("starts_per_scene").get<int>();
-    options->seed = o.at("seed").get<std::uint64_t>();
-    options->duration = o.at("duration_s").get<double>();
-    const Shard shard = ParseShard(o.at("shard").get<std::string>());
-    options->shard_index = shard.index;
-    options->shard_count = shard.count;
-    const Json& c = j.at("counts");
-    const auto n = [&](const char* key) {
-      return c.at(key).get<std::int64_t>();
-    };
-    counts->scenes = n("scenes");
-    counts->empty_scenes = n("empty_scenes");
-    counts->trajectories = n("trajectories");
-    counts->by_dimension[0] = c.at("by_dimension").at("2").get<std::int64_t>();
-    counts->by_dimension[1] = c.at("by_dimension").at("3").get<std::int64_t>();
-    counts->by_dimension[2] = c.at("by_dimension").at("7").get<std::int64_t>();
-    counts->euler = n("euler");
-    counts->rk4 = n("rk4");
-    counts->reached = n("reached");
-    counts->stalled = n("stalled");
-    counts->running = n("running");
-    counts->non_finite = n("non_finite");
-    counts->separated = n("separated");
-    counts->separated_reached = n("separated_reached");
-    counts->penetrations = n("penetrations");
-    counts->margin_violations = n("margin_violations");
-    counts->chord_cuts = n("chord_cuts");
-    counts->trajectories_with_chord_cuts = n("trajectories_with_chord_cuts");
-    counts->obstacles = n("obstacles");
-    counts->polytopes = n("polytopes");
-    counts->superquadrics = n("superquadrics");
-    counts->superellipsoids = n("superellipsoids");
-    counts->asymmetric = n("asymmetric");
-    counts->steps = n("steps");
-    counts->substeps = n("substeps");
-    counts->escapes = n("escapes");
-    counts->min_true_gamma = c.at("min_true_gamma").get<double>();
-    counts->cpu_seconds = c.at("cpu_seconds").get<double>();
-    counts->failure_count = n("failure_count");
-    for (const Json& f : j.at("failures")) {
-      SoakFailure failure;
-      failure.scene = f.at("scene").get<std::int64_t>();
-      failure.start = f.at("start").get<int>();
-      failure.dimension = f.at("dimension").get<int>();
-      failure.kind = f.at("kind").get<std::string>();
-      failure.status = f.at("status").get<std::string>();
-      failure.stall_reason = f.at("stall_reason").get<std::string>();
-      failure.final_distance = f.at("final_distance").get<double>();
-      failure.min_true_gamma = f.at("min_true_gamma").get<double>();
-      counts->failures.push_back(failure);
+    Json& to = (*into)[key];
+    if (it->is_object()) {
+      AddCounts(path, *it, &to);
+    } else if (it->is_number_integer() && to.is_number_integer()) {
+      to = to.get<std::int64_t>() + it->get<std::int64_t>();
+    } else if (it->is_number() && to.is_number()) {
+      const double a = to.get<double>(), b = it->get<double>();
+      to = key.rfind("min_", 0) == 0   ? std::min(a, b)
+           : key.rfind("max_", 0) == 0 ? std::max(a, b)
+                                       : a + b;
+    } else {
+      throw InputError(path, "counts." + key, "is not a number");
     }
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw InputError(path, kWholeFile,
-                     std::string("not a `dsavoid soak` summary: ") + e.what());
   }
 }
 
+// --merge: the summaries of the shards of one run (same format and
+// options, every shard once) added up into the summary of the whole run.
 void RunMerge(const SoakFlags& flags) {
-  SoakOptions first;
-  SoakCounts total;
+  Json total;
   std::set<int> seen;
+  int shard_count = 0;
   for (std::size_t i = 0; i < flags.merge.size(); ++i) {
-    SoakOptions options;
-    SoakCounts counts;
-    ReadShard(flags.merge[i], &options, &counts);
+    const std::string& path = flags.merge[i];
+    Json j;
+    try {
+      j = Json::parse(ReadTextFile(path));
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError(path, kWholeFile, std::string("not JSON: ") + e.what());
+    }
+    const std::string format =
+        j.is_object() && j.contains("format") && j["format"].is_string()
+            ? j["format"].get<std::string>()
+            : "";
+    if (format != kFormat && format != kFitFormat) {
+      throw InputError(path, "format",
+                       std::string("expected \"") + kFormat + "\" or \"" +
+                           kFitFormat + "\" (a `dsavoid soak` summary)");
+    }
+    Shard shard;
+    try {
+      shard = ParseShard(j.at("options").at("shard").get<std::string>());
+      (void)j.at("counts").at("failure_count").get<std::int64_t>();
+      (void)j.at("failures").size();
+    } catch (const InputError&) {
+      throw InputError(path, "options.shard", "expected I/N");
+    } catch (const std::exception& e) {
+      throw InputError(
+          path, kWholeFile,
+          std::string("not a `dsavoid soak` summary: ") + e.what());
+    }
+    Json options = j["options"];
+    options.erase("shard");
     if (i == 0) {
-      first = options;
-    } else if (options.scenes != first.scenes ||
-               options.starts_per_scene != first.starts_per_scene ||
-               options.seed != first.seed ||
-               options.duration != first.duration ||
-               options.shard_count != first.shard_count) {
-      throw InputError(flags.merge[i], "options",
-                       "differ from those of " + flags.merge[0] +
-                           " (scenes, starts, seed, duration and shard count "
-                           "must agree)");
+      total = j;
+      shard_count = shard.count;
+    } else {
+      Json first_options = total["options"];
+      first_options.erase("shard");
+      if (format != total["format"].get<std::string>() ||
+          options != first_options || shard.count != shard_count) {
+        throw InputError(path, "options",
+                         "differ from those of " + flags.merge[0] +
+                             " (the kind, options and shard count must agree)");
+      }
+      AddCounts(path, j["counts"], &total["counts"]);
+      for (const Json& f : j["failures"]) total["failures"].push_back(f);
     }
-    if (!seen.insert(options.shard_index).second) {
-      throw InputError(flags.merge[i], "options.shard",
-                       "shard " + std::to_string(options.shard_index) + "/" +
-                           std::to_string(options.shard_count) +
-                           " is given twice");
+    if (!seen.insert(shard.index).second) {
+      throw InputError(path, "options.shard",
+                       "shard " + std::to_string(shard.index) + "/" +
+                           std::to_string(shard.count) + " is given twice");
     }
-    total.Add(counts);
   }
-  if (static_cast<int>(seen.size()) != first.shard_count) {
+  if (static_cast<int>(seen.size()) != shard_count) {
     BadFlag("--merge", std::to_string(seen.size()) + " of " +
-                           std::to_string(first.shard_count) + " shards given");
+                           std::to_string(shard_count) + " shards given");
   }
-  first.shard_index = 0;
-  first.shard_count = 1;
-  WriteOutput(flags.out, SummaryText(first, total));
-  if (!total.ok()) {
-    throw CommandFailed(std::to_string(total.failure_count) +
-                        " trajectories broke a property (see failures)");
+  // Failures in run order, at most as many as one run keeps.
+  std::vector<Json> failures(total["failures"].begin(),
+                             total["failures"].end());
+  const char* order = total["format"] == kFormat ? "scene" : "cloud";
+  std::stable_sort(failures.begin(), failures.end(),
+                   [&](const Json& a, const Json& b) {
+                     return a.value(order, std::int64_t{0}) <
+                            b.value(order, std::int64_t{0});
+                   });
+  if (failures.size() > static_cast<std::size_t>(SoakCounts::kMaxFailures)) {
+    failures.resize(SoakCounts::kMaxFailures);
+  }
+  total["failures"] = failures;
+  total["options"]["shard"] = "0/1";
+  const std::int64_t failed =
+      total["counts"]["failure_count"].get<std::int64_t>();
+  total["ok"] = failed == 0;
+  WriteOutput(flags.out, total.dump(2) + "\n");
+  if (failed != 0) {
+    throw CommandFailed(std::to_string(failed) +
+                        " runs broke a property (see failures)");
+  }
+}
+
+Json FitCountsJson(const FitSoakCounts& c) {
+  return Json{
+      {"clouds", c.clouds},
+      {"superquadric_objects", c.superquadric_objects},
+      {"polytope_objects", c.polytope_objects},
+      {"edge_dense", c.edge_dense},
+      {"partial_views", c.partial_views},
+      {"noisy", c.noisy},
+      {"with_outliers", c.with_outliers},
+      {"superquadric_envelopes", c.superquadric_envelopes},
+      {"polytope_envelopes", c.polytope_envelopes},
+      {"object_points", c.object_points},
+      {"uncovered_points", c.uncovered_points},
+      {"uncovered_clouds", c.uncovered_clouds},
+      {"uncovered_superquadric_clouds", c.uncovered_superquadric_clouds},
+      {"uncovered_polytope_clouds", c.uncovered_polytope_clouds},
+      {"object_points_removed", c.object_points_removed},
+      {"outliers_injected", c.outliers_injected},
+      {"outliers_removed", c.outliers_removed},
+      {"non_finite", c.non_finite},
+      {"no_envelope", c.no_envelope},
+      {"exceptions", c.exceptions},
+      {"max_object_gamma", c.max_object_gamma},
+      {"max_volume_ratio_true", c.max_volume_ratio_true},
+      {"sum_log_volume_ratio_true", c.sum_log_volume_ratio_true},
+      {"volume_ratio_count", c.volume_ratio_count},
+      {"fit_ms", c.fit_ms},
+      {"failure_count", c.failure_count}};
+}
+
+void RunFitSoakCommand(const SoakFlags& flags) {
+  FitSoakOptions options;
+  options.clouds = ParseWhole(flags.clouds, "--clouds", 0, 1000000000);
+  options.points =
+      static_cast<int>(ParseWhole(flags.points, "--points", 50, 100000));
+  options.seed = static_cast<std::uint64_t>(ParseWhole(
+      flags.seed, "--seed", 0, std::numeric_limits<std::int64_t>::max()));
+  options.max_threads =
+      static_cast<int>(ParseWhole(flags.jobs, "--jobs", 0, 1024));
+  if (!flags.shard.empty()) {
+    const Shard shard = ParseShard(flags.shard);
+    options.shard_index = shard.index;
+    options.shard_count = shard.count;
+  }
+  FitSoakCounts counts;
+  if (!flags.scene.empty()) {
+    counts = RunFitSoakCloud(ParseWhole(flags.scene, "--scene", 0, 1000000000),
+                             options);
+  } else {
+    counts = RunFitSoak(options);
+  }
+  Json failures = Json::array();
+  for (const FitSoakFailure& f : counts.failures) {
+    failures.push_back(
+        Json{{"cloud", f.cloud}, {"kind", f.kind}, {"detail", f.detail}});
+  }
+  const Json out{{"format", kFitFormat},
+                 {"options",
+                  {{"clouds", options.clouds},
+                   {"points", options.points},
+                   {"seed", options.seed},
+                   {"shard", std::to_string(options.shard_index) + "/" +
+                                 std::to_string(options.shard_count)}}},
+                 {"counts", FitCountsJson(counts)},
+                 {"failures", failures},
+                 {"ok", counts.ok()}};
+  WriteOutput(flags.out, out.dump(2) + "\n");
+  if (!counts.ok()) {
+    throw CommandFailed(std::to_string(counts.failure_count) +
+                        " clouds broke a property (see failures)");
   }
 }
 
 void RunSoakCommand(const SoakFlags& flags) {
   if (!flags.merge.empty()) {
     RunMerge(flags);
+    return;
+  }
+  if (flags.fit) {
+    RunFitSoakCommand(flags);
     return;
   }
   SoakOptions options;
@@ -316,6 +392,16 @@ void RegisterSoakCommand(CLI::App& app) {
       ->type_name("K");
   cmd->add_option("--out", flags->out, "Summary JSON (default: stdout)")
       ->type_name("FILE");
+  cmd->add_flag("--fit", flags->fit,
+                "The fit soak instead: FitSingleObject on random superquadric "
+                "and polytope clouds (noise, outliers, partial views, "
+                "edge-dense sampling)");
+  cmd->add_option("--clouds", flags->clouds,
+                  "With --fit: clouds 0 .. N-1 (default 10000)")
+      ->type_name("N");
+  cmd->add_option("--points", flags->points,
+                  "With --fit: surface points per cloud (default 1500)")
+      ->type_name("P");
   cmd->add_option("--merge", flags->merge,
                   "Add up the summaries of the shards of one run")
       ->type_name("FILE...");

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include <pcl/kdtree/kdtree_flann.h>
+#include <Eigen/Eigenvalues>
 
 #include "dsavoid/core/finite_points.h"
 #include "dsavoid/core/timer.h"
@@ -41,15 +43,14 @@ void CheckPoints(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
 }
 
 // Median distance of each point to its nearest other point.
-double SampleSpacing(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud) {
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(cloud);
+double SampleSpacing(const pcl::KdTreeFLANN<pcl::PointXYZ>& tree,
+                     const pcl::PointCloud<pcl::PointXYZ>& cloud) {
   std::vector<int> index(2);
   std::vector<float> squared(2);
   std::vector<double> nearest;
-  nearest.reserve(cloud->size());
-  for (std::size_t i = 0; i < cloud->size(); ++i) {
-    if (tree.nearestKSearch((*cloud)[i], 2, index, squared) == 2) {
+  nearest.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (tree.nearestKSearch(cloud[i], 2, index, squared) == 2) {
       nearest.push_back(std::sqrt(static_cast<double>(squared[1])));
     }
   }
@@ -100,6 +101,84 @@ std::vector<int> GroupSizes(const Eigen::Matrix3Xd& points, double radius,
   return sizes;
 }
 
+// Unit normal of the plane through the `k` nearest points of cloud[i]
+// (itself included; PCA: the eigenvector of the smallest eigenvalue).
+Eigen::Vector3d LocalNormal(const pcl::KdTreeFLANN<pcl::PointXYZ>& tree,
+                            const pcl::PointCloud<pcl::PointXYZ>& cloud, int i,
+                            int k) {
+  std::vector<int> index(static_cast<std::size_t>(k));
+  std::vector<float> squared(static_cast<std::size_t>(k));
+  const int found = tree.nearestKSearch(cloud[static_cast<std::size_t>(i)], k,
+                                        index, squared);
+  if (found < 3) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int j = 0; j < found; ++j) {
+    mean += cloud[static_cast<std::size_t>(index[j])]
+                .getVector3fMap()
+                .cast<double>();
+  }
+  mean /= found;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (int j = 0; j < found; ++j) {
+    const Eigen::Vector3d d = cloud[static_cast<std::size_t>(index[j])]
+                                  .getVector3fMap()
+                                  .cast<double>() -
+                              mean;
+    scatter += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  return eigen.eigenvectors().col(0);
+}
+
+// Rule 3 of ObjectOutlierOptions: clears mask[i] of every masked point
+// within tau of the tangent planes of at least `support` of its
+// `candidates` nearest unmasked points within `radius`, in rounds (each against
+// the mask of the round before) until nothing changes. Returns the points
+// cleared.
+int KeepPointsOnFaces(const pcl::KdTreeFLANN<pcl::PointXYZ>& tree,
+                      const pcl::PointCloud<pcl::PointXYZ>& cloud, double tau,
+                      double radius, int candidates, int support,
+                      std::vector<bool>* mask) {
+  constexpr int kNormalPoints = 10;
+  constexpr int kMaxRounds = 10;
+  const std::size_t n = mask->size();
+  std::vector<Eigen::Vector3d> normal(n);
+  std::vector<bool> has_normal(n, false);
+  std::vector<int> index(static_cast<std::size_t>(candidates + 1));
+  std::vector<float> squared(static_cast<std::size_t>(candidates + 1));
+  int kept = 0;
+  for (int round = 0; round < kMaxRounds; ++round) {
+    std::vector<std::size_t> cleared;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(*mask)[i]) continue;
+      const int found =
+          tree.nearestKSearch(cloud[i], candidates + 1, index, squared);
+      const Eigen::Vector3d p = cloud[i].getVector3fMap().cast<double>();
+      int on_face = 0;
+      for (int j = 0; j < found && on_face < support; ++j) {
+        const auto q = static_cast<std::size_t>(index[j]);
+        if (q == i || (*mask)[q]) continue;
+        if (squared[static_cast<std::size_t>(j)] > radius * radius) break;
+        if (!has_normal[q]) {
+          normal[q] =
+              LocalNormal(tree, cloud, static_cast<int>(q), kNormalPoints);
+          has_normal[q] = true;
+        }
+        const Eigen::Vector3d x = cloud[q].getVector3fMap().cast<double>();
+        if (normal[q].squaredNorm() > 0.5 &&
+            std::abs(normal[q].dot(p - x)) <= tau) {
+          ++on_face;
+        }
+      }
+      if (on_face >= support) cleared.push_back(i);
+    }
+    if (cleared.empty()) break;
+    for (std::size_t i : cleared) (*mask)[i] = false;
+    kept += static_cast<int>(cleared.size());
+  }
+  return kept;
+}
+
 }  // namespace
 
 bool ObjectOutlierOptions::IsValid(std::string* why) const {
@@ -111,6 +190,10 @@ bool ObjectOutlierOptions::IsValid(std::string* why) const {
     out << "min_residual must be finite and >= 0, got " << min_residual;
   } else if (!(std::isfinite(link_ratio) && link_ratio > 0)) {
     out << "link_ratio must be finite and > 0, got " << link_ratio;
+  } else if (face_candidates < 1 || face_candidates > 100) {
+    out << "face_candidates must be in [1, 100], got " << face_candidates;
+  } else if (face_support < 0 || face_support > face_candidates) {
+    out << "face_support must be in [0, face_candidates], got " << face_support;
   } else if (min_neighbours < 1) {
     out << "min_neighbours must be >= 1, got " << min_neighbours;
   } else if (min_group_points < 1) {
@@ -150,7 +233,10 @@ ObjectOutliers FindObjectOutliers(
   }
   const double L = ComputePrincipalAxes(points_C).box_half_extents.maxCoeff();
   internal::SilencePcl();
-  const double spacing = SampleSpacing(internal::ToPcl(points_C));
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = internal::ToPcl(points_C);
+  const auto tree = std::make_shared<pcl::KdTreeFLANN<pcl::PointXYZ>>();
+  tree->setInputCloud(cloud);
+  const double spacing = SampleSpacing(*tree, *cloud);
   const double radius = options.link_ratio * spacing;
   result.link_radius = radius;
   // Rounds: the surface fitted to the points kept so far, the rule applied
@@ -191,11 +277,23 @@ ObjectOutliers FindObjectOutliers(
         radius > 0 ? GroupSizes(off_points, radius, options.min_neighbours)
                    : std::vector<int>(off.size(), 0);
     std::vector<bool> mask(static_cast<std::size_t>(n), false);
-    std::vector<int> indices;
     for (std::size_t k = 0; k < off.size(); ++k) {
       if (sizes[k] < options.min_group_points) {
         mask[static_cast<std::size_t>(off[k])] = true;
-        indices.push_back(off[k]);
+      }
+    }
+    // 3. Not on a face of its neighbours (a corner or edge of a polyhedral
+    // object the robust superquadric does not follow).
+    result.kept_on_faces =
+        options.face_support > 0
+            ? KeepPointsOnFaces(
+                  *tree, *cloud, std::min(tau, options.residual_ratio * sigma),
+                  radius, options.face_candidates, options.face_support, &mask)
+            : 0;
+    std::vector<int> indices;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (mask[static_cast<std::size_t>(i)]) {
+        indices.push_back(static_cast<int>(i));
       }
     }
     const bool same = mask == result.mask;
@@ -215,7 +313,8 @@ ObjectOutliers FindObjectOutliers(
                 Format(result.residual_threshold) +
                 " m and isolated (in a group of fewer than " +
                 std::to_string(options.min_group_points) + " within " +
-                Format(radius) + " m)");
+                Format(radius) + " m), and on no face of its neighbours (" +
+                std::to_string(result.kept_on_faces) + " such points kept)");
 }
 
 bool SingleObjectOptions::IsValid(std::string* why) const {

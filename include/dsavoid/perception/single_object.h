@@ -5,6 +5,7 @@
 /// contains the object's points whatever their sampling, with the outliers
 /// left out by a stated rule and the view mode decided from the cloud.
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,16 @@ namespace dsavoid {
 ///    `min_group_points` are isolated: outliers. Larger groups are parts
 ///    of the object the superquadric does not model (a handle, a spout), as
 ///    densely sampled as the rest of the surface, and are kept.
+/// 3. Not on a face of its neighbours: an isolated off-surface point is
+///    kept if it lies within tau of the tangent planes (normals from the 10
+///    nearest points of each) of at least `face_support` of its
+///    `face_candidates` nearest kept points within e. A corner or edge of a
+///    polyhedral object, which a superquadric cannot follow and which is
+///    too small to form a group of its own, lies on the extensions of its
+///    adjacent faces; an outlier hovering a distance d > tau off the surface
+///    does not. (The fit soak, `dsavoid soak --fit`, found boxes cut by
+///    random planes whose corner points were left out and ended up outside
+///    the envelope.)
 /// Uniform outliers are about (n_outliers / V)^(-1/3) apart in the volume
 /// V, much sparser than a sampled surface, so they form no group; an
 /// outlier within tau of the surface is kept (it costs at most tau of
@@ -50,9 +61,14 @@ struct ObjectOutlierOptions {
   double residual_ratio = 4.0;  ///< > 0.
   double min_residual = 0.03;   ///< Fraction of L, >= 0.
   double link_ratio = 3.0;      ///< > 0.
-  int min_neighbours = 4;       ///< >= 1.
-  int min_group_points = 10;    ///< >= 1.
-  int min_points = 50;          ///< >= 1.
+  /// Face rule (3. below): a point's `face_candidates` nearest points are
+  /// tried (>= 1), and it is kept if it lies within tau of the tangent
+  /// planes of at least `face_support` of them (>= 1; 0 turns the rule off).
+  int face_candidates = 12;
+  int face_support = 3;
+  int min_neighbours = 4;     ///< >= 1.
+  int min_group_points = 10;  ///< >= 1.
+  int min_points = 50;        ///< >= 1.
   /// The robust fit (its noise margin does not matter here). Every
   /// principal axis is tried as the z axis (try_all_axes): with outliers
   /// the short probes pick the wrong one for some shapes (measured: a
@@ -78,6 +94,8 @@ struct ObjectOutliers {
   std::string rule;
   double residual_threshold = 0.0;  ///< tau, point units (0 if not run).
   double link_radius = 0.0;         ///< e, point units (0 if not run).
+  /// Off-surface isolated points kept by the face rule.
+  int kept_on_faces = 0;
   double time_ms = 0.0;
 };
 

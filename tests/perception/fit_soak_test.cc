@@ -1,0 +1,95 @@
+#include "dsavoid/perception/fit_soak.h"
+
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace dsavoid {
+namespace {
+
+std::string Describe(const FitSoakCounts& c) {
+  std::string out;
+  for (const FitSoakFailure& f : c.failures) {
+    out += "cloud " + std::to_string(f.cloud) + ": " + f.kind + ": " +
+           f.detail + "\n";
+  }
+  return out;
+}
+
+// The CI slice of the fit soak (scripts/soak.sh runs the full count).
+TEST(FitSoakTest, SliceKeepsTheFitProperties) {
+  FitSoakOptions options;
+  options.clouds = 48;
+  options.points = 800;
+  const FitSoakCounts c = RunFitSoak(options);
+  EXPECT_EQ(c.clouds, 48);
+  EXPECT_GT(c.superquadric_objects, 0);
+  EXPECT_GT(c.polytope_objects, 0);
+  EXPECT_GT(c.edge_dense, 0);
+  EXPECT_GT(c.partial_views, 0);
+  EXPECT_GT(c.with_outliers, 0);
+  EXPECT_GT(c.outliers_removed, 0);
+  EXPECT_EQ(c.exceptions, 0);
+  EXPECT_EQ(c.non_finite, 0);
+  EXPECT_EQ(c.no_envelope, 0);
+  EXPECT_EQ(c.uncovered_superquadric_clouds, 0) << Describe(c);
+  // Known gap (docs/reliability.md, issue 13): the outlier rule can still
+  // leave out a corner point of a noisy polyhedral object (here cloud 16: 1
+  // point of 402, envelope Gamma 1.06 there). A regression guard, not the
+  // goal: the goal is 0.
+  EXPECT_LE(c.uncovered_polytope_clouds, 1) << Describe(c);
+  EXPECT_EQ(c.failure_count, c.uncovered_polytope_clouds) << Describe(c);
+}
+
+TEST(FitSoakTest, ShardsAddUpToTheSingleRun) {
+  FitSoakOptions options;
+  options.clouds = 9;
+  options.points = 300;
+  const FitSoakCounts whole = RunFitSoak(options);
+  FitSoakCounts merged;
+  options.shard_count = 2;
+  for (int i = 0; i < 2; ++i) {
+    options.shard_index = i;
+    merged.Add(RunFitSoak(options));
+  }
+  EXPECT_EQ(whole.clouds, merged.clouds);
+  EXPECT_EQ(whole.object_points, merged.object_points);
+  EXPECT_EQ(whole.outliers_removed, merged.outliers_removed);
+  EXPECT_EQ(whole.object_points_removed, merged.object_points_removed);
+  EXPECT_EQ(whole.superquadric_envelopes, merged.superquadric_envelopes);
+  EXPECT_EQ(whole.max_object_gamma, merged.max_object_gamma);
+  EXPECT_EQ(whole.failure_count, merged.failure_count);
+}
+
+TEST(FitSoakTest, RejectsBadOptions) {
+  FitSoakOptions options;
+  options.clouds = -1;
+  EXPECT_THROW(RunFitSoak(options), std::invalid_argument);
+  options = FitSoakOptions();
+  options.points = 10;
+  EXPECT_THROW(RunFitSoak(options), std::invalid_argument);
+  options = FitSoakOptions();
+  options.shard_index = -1;
+  EXPECT_THROW(RunFitSoak(options), std::invalid_argument);
+  EXPECT_THROW(RunFitSoakCloud(-1, FitSoakOptions()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace dsavoid
+
+namespace dsavoid {
+namespace {
+TEST(FitSoakTest, SameCloudSameResult) {
+  FitSoakOptions options;
+  options.points = 300;
+  for (int k = 0; k < 9; ++k) {
+    const FitSoakCounts a = RunFitSoakCloud(k, options);
+    const FitSoakCounts b = RunFitSoakCloud(k, options);
+    EXPECT_EQ(a.object_points_removed, b.object_points_removed) << k;
+    EXPECT_EQ(a.outliers_removed, b.outliers_removed) << k;
+    EXPECT_EQ(a.max_object_gamma, b.max_object_gamma) << k;
+  }
+}
+}  // namespace
+}  // namespace dsavoid
