@@ -1,5 +1,6 @@
 #include "dsavoid/sim/escape_controller.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "dsavoid/core/literal_modulation.h"
@@ -64,6 +65,23 @@ bool EscapeController<D>::ShouldEnd(const Vector& n, const Vector& xdot,
   const double threshold = kExitTolerance * f_norm;
   return (direction_.dot(xdot) > threshold || n.dot(xdot) > threshold) &&
          xdot.norm() >= options_.resume_speed_ratio * f_norm;
+}
+
+template <int D>
+bool EscapeController<D>::ShouldEndFollowing(const Vector& x, const Vector& n,
+                                             const Vector& xdot, double f_norm,
+                                             double gamma) const {
+  if (gamma > 1.0 + options_.stall_gamma) return true;  // left the layer
+  // Inside the envelope it follows (which moved over the state): line 7
+  // is a test of the flow outside.
+  if (gamma < 1.0) return false;
+  // Turned round: back through the basin first (see the header).
+  if (flipped_ && !(direction_.dot(x - start_) > 0.0)) return false;
+  // The flow carries on along e, or away from the boundary, at the resume
+  // speed at least (a flow nearly across e, e.g. along a second envelope
+  // at a crease, does not count).
+  const double resume = options_.resume_speed_ratio * f_norm;
+  return std::max(direction_.dot(xdot), n.dot(xdot)) >= resume;
 }
 
 template <int D>

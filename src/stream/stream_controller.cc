@@ -84,6 +84,14 @@ double StreamController::t() const { return static_cast<double>(steps_) * dt_; }
 
 int StreamController::escapes() const { return escape_->escapes(); }
 
+int StreamController::EscapeObstacle() const {
+  const int n = world_->modulator().num_obstacles();
+  for (int k = 0; k < n; ++k) {
+    if (world_->obstacle_id(k) == escape_id_) return k;
+  }
+  return -1;
+}
+
 const StreamControlStep& StreamController::Step() {
   StreamControlStep& s = step_;
   s = StreamControlStep();
@@ -113,30 +121,64 @@ const StreamControlStep& StreamController::Step() {
   // No world yet, or a stale one: hold still (see the file comment).
   s.waiting = !(control.world_age <= options_.max_world_age) || !s.finite;
   const Modulator<3>& modulator = world_->modulator();
+  // Is the target inside an inflated envelope? Re-tested when the set or
+  // the target changes (Gamma of each obstacle at the target).
+  if (control.world_time != target_checked_world_ ||
+      !robot_.target_waypoints.empty() || steps_ == 0) {
+    target_checked_world_ = control.world_time;
+    target_inside_ = false;
+    for (int k = 0; k < modulator.num_obstacles(); ++k) {
+      if (modulator.obstacle(k).Gamma(target) < 1.0) {
+        target_inside_ = true;
+        break;
+      }
+    }
+  }
+  s.target_inside = target_inside_ && !s.waiting;
+  if (s.target_inside) ++unreachable_steps_;
   Vec<3> xdot = Vec<3>::Zero();
   if (!s.waiting) {
     xdot = m.velocity;
     const bool has_closest =
         m.closest >= 0 && m.closest < modulator.num_obstacles();
     // Algorithm 1: end a running escape (line 7) or start one on a stall.
-    if (escape_->active() && has_closest) {
-      const Vec<3> n = UnitNormal(modulator.obstacle(m.closest), x_);
-      if (escape_->ShouldEnd(n, xdot, f.norm(), m.gamma_min)) {
+    // A running escape follows the envelope it started on (found by its
+    // track id: indices change between sets): its normal and Gamma decide
+    // line 7 even where another envelope has become the closest (the
+    // crease of a box on a table), so that meeting the second envelope
+    // blocks the escape (it turns round) instead of ending it.
+    int along = escape_->active() ? EscapeObstacle() : -1;
+    if (escape_->active()) {
+      bool end = along < 0 || s.target_inside;
+      if (!end) {
+        const Obstacle<3>& obstacle = modulator.obstacle(along);
+        end = escape_->ShouldEndFollowing(x_, UnitNormal(obstacle, x_), xdot,
+                                          f.norm(), obstacle.Gamma(x_));
+      }
+      if (end) {
         escape_->End();
         stall_->ForgetDsMotion();
+        along = -1;
       }
-    } else if (escape_->active()) {
-      escape_->End();
-      stall_->ForgetDsMotion();
     }
+    // No escape toward a target inside an envelope: there is no basin to
+    // leave, the robot waits on the boundary until the target is free.
     if (!escape_->active() && options_.escape.enabled && has_closest &&
-        !escape_->Suspended(steps_) && stall_->IsStall(x_, f, m, target)) {
+        !s.target_inside && !escape_->Suspended(steps_) &&
+        stall_->IsStall(x_, f, m, target)) {
       escape_->Start(x_, UnitNormal(modulator.obstacle(m.closest), x_), target);
+      escape_id_ = world_->obstacle_id(m.closest);
+      along = m.closest;
       s.escape_started = true;
     }
     if (escape_->active()) {
       s.escaping = true;
-      xdot = escape_->Velocity(UnitNormal(modulator.obstacle(m.closest), x_));
+      const Obstacle<3>& obstacle = modulator.obstacle(along);
+      const Vec<3> n = UnitNormal(obstacle, x_);
+      xdot = escape_->Velocity(n);
+      // The envelope moved over the robot (a new frame's pose jitter):
+      // carry on along e and out along n at once.
+      if (obstacle.Gamma(x_) < 1.0) xdot += options_.escape.alpha * n;
     } else if (s.inside && has_closest) {
       // Inside an inflated envelope (it appeared or grew around x): leave
       // along its outward normal, whatever f says (f may be 0 at the

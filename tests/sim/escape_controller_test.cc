@@ -41,6 +41,41 @@ TEST(EscapeControllerTest, StartsTowardTheTargetAndEndsByLine7) {
   EXPECT_TRUE(escape.ShouldEnd(n, Vec<2>(0.5, -0.01), 1.0, 1.2));
 }
 
+TEST(EscapeControllerTest, FollowingNeedsTheResumeSpeedAlongEOrOutward) {
+  EscapeController<2> escape(Options(), 2);
+  const Vec<2> n(-1, 0);
+  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
+  // Fast, but nearly across e and into the obstacle (as along a second
+  // envelope at a crease): goes on.
+  EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, Vec<2>(0.5, 0.001),
+                                         1.0, 1.01));
+  // (The paper's literal test ends there.)
+  EXPECT_TRUE(escape.ShouldEnd(n, Vec<2>(0.5, 0.001), 1.0, 1.01));
+  // Away from the obstacle at the resume speed (0.1 |f|): ends.
+  EXPECT_TRUE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, Vec<2>(-0.1, 0.0),
+                                        1.0, 1.01));
+  // Inside the envelope (it moved over the state): goes on.
+  EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, Vec<2>(0.1, 0.5),
+                                         1.0, 0.99));
+}
+
+TEST(EscapeControllerTest, TurnedRoundItGoesBackThroughTheBasinFirst) {
+  EscapeController<2> escape(Options(), 2);
+  const Vec<2> n(-1, 0);
+  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
+  EXPECT_FALSE(escape.OnClipped(0.0, 4, 5));       // blocked: e = -x2
+  // Below where it began, the flow along -x2 leads back into the basin:
+  // line 7 does not count yet ...
+  EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.2), n, Vec<2>(0.0, -0.5),
+                                         1.0, 1.01));
+  // ... it does once the state is past the start along e.
+  EXPECT_TRUE(escape.ShouldEndFollowing(Vec<2>(-1, -0.2), n, Vec<2>(0.0, -0.5),
+                                        1.0, 1.01));
+  // Leaving the boundary layer ends it anywhere.
+  EXPECT_TRUE(escape.ShouldEndFollowing(Vec<2>(-1, 0.2), n, Vec<2>(0.0, 0.0),
+                                        1.0, 1.2));
+}
+
 TEST(EscapeControllerTest, TurnsRoundWhenBlockedAndGivesUpBothWays) {
   EscapeController<2> escape(Options(), 2);
   const Vec<2> n(-1, 0);

@@ -10,6 +10,7 @@
 
 #include "common/allocation_counter.h"
 #include "dsavoid/core/sphere.h"
+#include "dsavoid/io/obstacle_yaml.h"
 #include "dsavoid/io/stream_scene.h"
 
 namespace dsavoid {
@@ -131,6 +132,67 @@ TEST(StreamControllerTest, WaitsOutsideWhenTheTargetIsUnreachable) {
       RunSteps(&controller, &world, {Ball(Vec<3>::Zero(), 0.15)}, 3000);
   EXPECT_GE(gamma_min, 1.0);
   EXPECT_GT(controller.x().norm(), 0.15 - 1e-9);
+  // Reported as unreachable, not as a stall to escape from: the robot
+  // waits on the boundary (the paper's second desk trial).
+  EXPECT_EQ(controller.escapes(), 0);
+  EXPECT_GT(controller.unreachable_steps(), 2900);
+  EXPECT_TRUE(controller.Step().target_inside);
+}
+
+// An observed envelope with its inflation given (eta, rho = 1).
+ObservedObject Envelope(const std::string& yaml, const Vec<3>& eta) {
+  const Obstacle<3> envelope =
+      ConvertObstacle<3>(ParseObstacle(yaml, "envelope.yaml", 3));
+  ObservedObject o;
+  o.centroid_W = envelope.center();
+  o.half_extent_W = Vec<3>::Constant(0.1);
+  o.envelope = envelope;
+  o.sensor_W = Vec<3>(1.1, -0.65, 0.9);
+  o.safety_factor = eta;
+  o.reactivity = 1.0;
+  return o;
+}
+
+TEST(StreamControllerTest, ReachesOverTheBoxOnTheTable) {
+  // configs/streams/fig14_table_box.yaml with the envelopes the loop's
+  // perception gives it (frame 59 of `dsavoid stream`): the table's slab
+  // and the box's inflated superquadric, which meet in a crease. The
+  // target lies behind the box, 6 cm above the table, on the box's axis:
+  // the flow stops on the box's face (a local minimum), the first escape
+  // runs down into the crease, is blocked by the table, turns round and
+  // contours the box over its top.
+  const ObservedObject box = Envelope(
+      "{center: [-0.05610, -0.65237, 0.12109], orientation: [0.50009, "
+      "0.49957, -0.50039, -0.49995], shape: {type: superquadric, axes: "
+      "[0.19762, 0.12928, 0.13263], eps: [0.14842, 0.12373]}}",
+      Vec<3>(1.374, 1.572, 1.558));
+  const ObservedObject table = Envelope(
+      "{center: [-0.01226, -0.59476, -0.00794], orientation: [0.66761, "
+      "0.00012, 0.00013, 0.74451], shape: {type: superellipsoid, axes: "
+      "[0.79318, 0.69248, 0.02], powers: [3, 3, 2]}}",
+      Vec<3>::Ones());
+  WorldModel world(Options());
+  StreamController controller(Robot("[0, -0.3, 0.25]", "[0, -1.0, 0.06]"), {},
+                              &world);
+  double gamma_min = INFINITY;
+  double next_frame = 0.0;
+  int steps_to_target = -1;
+  for (int i = 0; i < 4000 && steps_to_target < 0; ++i) {
+    if (controller.t() >= next_frame - 1e-12) {
+      world.Update({box, table}, next_frame);
+      next_frame += 1.0 / 30.0;
+    }
+    const StreamControlStep& step = controller.Step();
+    if (step.num_obstacles > 0) gamma_min = std::min(gamma_min, step.gamma_min);
+    if ((controller.x() - Vec<3>(0, -1.0, 0.06)).norm() < 0.01) {
+      steps_to_target = i + 1;
+    }
+  }
+  EXPECT_GE(gamma_min, 1.0);
+  ASSERT_GT(steps_to_target, 0) << "stopped at " << controller.x().transpose();
+  EXPECT_LT(steps_to_target * controller.dt(), 8.0);  // the scene's duration
+  EXPECT_GE(controller.escapes(), 1);
+  EXPECT_EQ(controller.unreachable_steps(), 0);
 }
 
 TEST(StreamControllerTest, MovingTarget) {

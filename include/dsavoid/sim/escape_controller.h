@@ -68,9 +68,27 @@ class EscapeController {
   /// normal n, modulated velocity xdot, nominal speed |f| = f_norm and
   /// gamma_min: e . xdot > 0 or n . xdot > 0 (to 1e-9 |f|) with
   /// |xdot| >= resume_speed_ratio |f|; or the state has left the boundary
-  /// layer (gamma_min > 1 + stall_gamma).
+  /// layer (gamma_min > 1 + stall_gamma). The paper's test, literally (the
+  /// simulator's, hence the paper's figures).
   bool ShouldEnd(const Vector& n, const Vector& xdot, double f_norm,
                  double gamma_min) const;
+
+  /// Line 7 for an escape that follows one envelope among others (the
+  /// closed loop's, stream/stream_controller.h), at state x with unit
+  /// normal n and Gamma gamma of that envelope, modulated velocity xdot
+  /// and nominal speed |f| = f_norm. It ends when the state has left that
+  /// envelope's boundary layer (gamma > 1 + stall_gamma), or when the flow
+  /// carries on along e or away from the boundary at the resume speed,
+  /// max(e . xdot, n . xdot) >= resume_speed_ratio |f|: the paper's
+  /// e . xdot > 0 or n . xdot > 0, robust at a crease, where the flow runs
+  /// along the second envelope nearly across e. Two more cases keep it
+  /// going: gamma < 1 (the envelope moved over the state with a new frame;
+  /// line 7 is a test of the flow outside), and, after it has turned round
+  /// (blocked), a state not yet past where it began along e
+  /// (e . (x - start) <= 0): until then the flow along e is the one leading
+  /// back into the basin it left.
+  bool ShouldEndFollowing(const Vector& x, const Vector& n, const Vector& xdot,
+                          double f_norm, double gamma) const;
 
   /// Starts an escape at x with unit normal n of the closest obstacle,
   /// toward `target` if no earlier direction applies (see the class).

@@ -20,9 +20,16 @@
 /// - saddle points: Algorithm 1 (sim/escape_controller.h, with the
 ///   stall test of sim/stall_detector.h) moves it along the tangent of the
 ///   closest inflated envelope while the modulated flow has stopped on a
-///   boundary; where the target cannot be reached (blocked both ways) the
-///   escape gives up and the robot waits on the boundary (the paper's
-///   second desk trial).
+///   boundary. The escape keeps following that envelope (by track id) even
+///   where another one becomes the closest: at the crease of two envelopes
+///   (a box on a table, the paper's Fig. 8d) the second one blocks it and
+///   it turns round, instead of ending there and falling back into the
+///   same basin. Blocked both ways, it gives up and the robot waits on the
+///   boundary;
+/// - target inside an inflated envelope (target_inside): not reachable in
+///   this world; no escape starts (there is no basin to leave) and the
+///   robot waits on the boundary where the modulated flow stops, until the
+///   envelope clears the target (the paper's second desk trial).
 ///
 /// Step() never waits and never allocates (every buffer is sized at
 /// construction; the world model's control side is wait-free). One
@@ -67,20 +74,23 @@ struct StreamControlOptions {
 
 /// What one control step did.
 struct StreamControlStep {
-  double t = 0.0;                   ///< control time at the step, s
-  Vec<3> x = Vec<3>::Zero();        ///< state at t (before the step), W
-  Vec<3> xdot = Vec<3>::Zero();     ///< commanded velocity, m/s
-  Vec<3> target = Vec<3>::Zero();   ///< target at t, W
-  double gamma_min = 0.0;           ///< of the inflated envelopes at x
-  double world_time = 0.0;          ///< frame time of the set used, s
-  double world_age = 0.0;           ///< t - world_time, s
-  int num_obstacles = 0;            ///< in the set used
-  bool new_world = false;           ///< a newer set than the last step's
-  bool waiting = false;             ///< held still (no or stale world)
-  bool escaping = false;            ///< Algorithm 1 ran this step
-  bool escape_started = false;      ///< ... and started at this step
-  bool clipped = false;             ///< boundary-safe fraction < 1
-  bool inside = false;              ///< x inside an inflated envelope
+  double t = 0.0;                  ///< control time at the step, s
+  Vec<3> x = Vec<3>::Zero();       ///< state at t (before the step), W
+  Vec<3> xdot = Vec<3>::Zero();    ///< commanded velocity, m/s
+  Vec<3> target = Vec<3>::Zero();  ///< target at t, W
+  double gamma_min = 0.0;          ///< of the inflated envelopes at x
+  double world_time = 0.0;         ///< frame time of the set used, s
+  double world_age = 0.0;          ///< t - world_time, s
+  int num_obstacles = 0;           ///< in the set used
+  bool new_world = false;          ///< a newer set than the last step's
+  bool waiting = false;            ///< held still (no or stale world)
+  bool escaping = false;           ///< Algorithm 1 ran this step
+  bool escape_started = false;     ///< ... and started at this step
+  bool clipped = false;            ///< boundary-safe fraction < 1
+  bool inside = false;             ///< x inside an inflated envelope
+  /// target(t) inside an inflated envelope: not reachable while it stays
+  /// there; no escape starts, the robot waits on the boundary.
+  bool target_inside = false;
   bool finite = true;               ///< f or xdot was finite
   int quasi_static_violations = 0;  ///< obstacles above max_ratio
 };
@@ -112,6 +122,8 @@ class StreamController {
   int escapes() const;
   /// Steps whose obstacle set exceeded max_obstacles (stepped unguarded).
   long unguarded_steps() const { return unguarded_steps_; }
+  /// Steps (not waiting) whose target was inside an inflated envelope.
+  long unreachable_steps() const { return unreachable_steps_; }
 
  private:
   RobotSpec robot_;
@@ -127,7 +139,15 @@ class StreamController {
   std::unique_ptr<StallDetector<3>> stall_;
   std::unique_ptr<EscapeController<3>> escape_;
   std::unique_ptr<BoundarySafeStep<3>> safe_;
+  // The index, in the current set, of the obstacle the running escape
+  // follows (its track id escape_id_); -1 if it has gone.
+  int EscapeObstacle() const;
+
   long unguarded_steps_ = 0;
+  long unreachable_steps_ = 0;
+  int escape_id_ = -1;
+  bool target_inside_ = false;
+  double target_checked_world_ = 0.0;
   StreamControlStep step_;
 };
 
