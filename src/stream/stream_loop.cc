@@ -375,6 +375,8 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
         sample.escaping = step.escaping;
         check_truth(step.x, step.t, &sample);
         if (step.waiting) ++result.faults.waiting_steps;
+        if (step.target_inside) ++result.target_unreachable_steps;
+        result.target_unreachable = step.target_inside;
         if (step.inside) ++result.faults.inside_steps;
         if (step.inside && !was_inside && step.new_world) {
           ++result.faults.inside_margin;

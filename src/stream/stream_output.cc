@@ -68,6 +68,8 @@ std::string StreamSummaryJson(const StreamResult& result, bool realtime) {
   json["duration"] = result.duration;
   json["final_distance"] = result.final_distance;
   json["escapes"] = result.escapes;
+  json["target_unreachable"] = result.target_unreachable;
+  json["target_unreachable_steps"] = result.target_unreachable_steps;
   const StreamFaults& f = result.faults;
   json["faults"] = Json{{"dropped_frames", f.dropped_frames},
                         {"late_frames", f.late_frames},

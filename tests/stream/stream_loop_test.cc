@@ -55,6 +55,8 @@ TEST(StreamLoopTest, RunsTheSmallSceneSafely) {
   EXPECT_EQ(r.control_steps, 500);
   EXPECT_EQ(r.penetrations, 0);
   EXPECT_GT(r.min_clearance_m, 0.0);
+  EXPECT_FALSE(r.target_unreachable);
+  EXPECT_EQ(r.target_unreachable_steps, 0);
   EXPECT_EQ(r.snapshots.size(), 30u);
   EXPECT_EQ(r.true_poses.size(), 30u);
   EXPECT_EQ(r.trajectory.size(), 501u);  // every step and the final state
@@ -72,6 +74,21 @@ TEST(StreamLoopTest, RunsTheSmallSceneSafely) {
   EXPECT_GT(r.perception_hz, 0.0);
   EXPECT_GT(r.control_hz, 0.0);
   EXPECT_EQ(r.control_step_us.count, 500);
+}
+
+TEST(StreamLoopTest, ReportsATargetInsideAnEnvelopeAsUnreachable) {
+  // The target is the ball's centre: the robot waits outside the ball's
+  // inflated envelope; the run did not stall, its target was unreachable.
+  const StreamScene scene = SmallScene(
+      "", 1.0,
+      "{start: [-0.35, 0.1, 0.06], target: [0, 0.1, 0.06], ds: {type: "
+      "linear, gain: [2, 2, 2]}}");
+  const StreamResult r = RunStream(scene, StreamOptions());
+  EXPECT_FALSE(r.reached);
+  EXPECT_TRUE(r.target_unreachable);
+  EXPECT_GT(r.target_unreachable_steps, 0);
+  EXPECT_EQ(r.escapes, 0);
+  EXPECT_EQ(r.penetrations, 0);
 }
 
 TEST(StreamLoopTest, IsDeterministic) {

@@ -218,6 +218,12 @@ struct StreamResult {
   std::int64_t penetrations = 0;  ///< control steps with clearance < 0
   std::int64_t quasi_static_violations = 0;
   int escapes = 0;
+  /// Control steps whose target lay inside an inflated envelope (not
+  /// reachable in the world model; the robot waits, no escape starts), and
+  /// whether it did at the last step: a run that ends so did not stall,
+  /// its target was unreachable.
+  std::int64_t target_unreachable_steps = 0;
+  bool target_unreachable = false;
   std::vector<StreamTrack> tracks;
   /// Wall times: render (ms), perception (ms: sanitise, cloud,
   /// RunPerception, clusters, Process), the control step (us: Step only).
