@@ -550,6 +550,8 @@ void RunValidate(const ValidateFlags& flags) {
   const std::vector<std::string> all = FindMeshes(flags.meshes);
   const std::map<std::string, std::string> classes =
       LoadClasses(flags.classes, flags.meshes);
+  std::error_code out_error;
+  const bool out_existed = fs::exists(flags.out, out_error);
   PrepareOut(flags.out);
 
   std::vector<std::string> files;
@@ -611,6 +613,14 @@ void RunValidate(const ValidateFlags& flags) {
       if (label != classes.end()) row.label = label->second;
       data.rows.push_back(std::move(row));
     }
+  }
+  if (data.meshes == 0 && !data.skipped.empty()) {
+    // Nothing validated: an error, not a report of skips (and no output
+    // folder left by this run).
+    if (!out_existed) fs::remove(flags.out, out_error);
+    BadFlag("--meshes", "no mesh in '" + flags.meshes + "' could be read (" +
+                            std::to_string(data.skipped.size()) +
+                            " skipped), e.g. " + data.skipped.front().reason);
   }
   SortRows(&data.rows);
   data.run = run;

@@ -87,8 +87,29 @@ inline std::string Quote(std::string_view text) {
   return out;
 }
 
+/// What an unsupported `path` with extension `ext` is, for an error
+/// message: `a directory`, `no extension` or the quoted extension.
+inline std::string DescribeExtension(const std::string& path,
+                                     const std::string& ext) {
+  struct stat info;
+  if (::stat(path.c_str(), &info) == 0 && S_ISDIR(info.st_mode)) {
+    return "a directory";
+  }
+  return ext.empty() ? std::string("no extension") : Quote(ext);
+}
+
 inline bool IsSpace(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+/// Offset of the first byte of `bytes` that is not padding (NUL or ASCII
+/// whitespace, as writers pad binary data), or `bytes.size()` if all are.
+inline std::size_t FirstNonPadding(std::string_view bytes) {
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    const char c = bytes[i];
+    if (c != '\0' && c != '\n' && !IsSpace(c)) return i;
+  }
+  return bytes.size();
 }
 
 /// Splits `line` (no '\n' inside) at runs of blanks.

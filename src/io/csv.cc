@@ -13,6 +13,7 @@
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/text_file.h"
 #include "dsavoid/io/yaml_field.h"
+#include "io/cloud_parse_util.h"
 #include "io/field_table.h"
 
 namespace dsavoid {
@@ -45,14 +46,9 @@ std::string Join(const std::vector<std::string>& cells) {
   return joined;
 }
 
-std::string Shown(std::string_view text) {
-  constexpr size_t kMaxShown = 40;
-  return "'" +
-         (text.size() <= kMaxShown
-              ? std::string(text)
-              : std::string(text.substr(0, kMaxShown)) + "...") +
-         "'";
-}
+// `text` quoted for a message (bytes outside printable ASCII as \xNN, cut
+// after 40 characters): binary garbage prints as one readable line.
+std::string Shown(std::string_view text) { return cloud_io::Quote(text); }
 
 std::string Where(Eigen::Index line) { return "line " + std::to_string(line); }
 

@@ -300,7 +300,7 @@ Mesh ReadMesh(const std::string& path) {
   const std::string ext = cloud_io::LowerExtension(path);
   if (ext != ".off" && ext != ".obj" && ext != ".ply") {
     throw CloudError(path, kWholeFile, "a .off, .obj or .ply mesh file",
-                     ext.empty() ? std::string("no extension") : Quote(ext));
+                     cloud_io::DescribeExtension(path, ext));
   }
   const std::string bytes = cloud_io::ReadFileBytes(path);
   if (ext == ".off") return ParseOff(bytes, path);

@@ -638,6 +638,16 @@ class PcdParser {
                " points x " + std::to_string(point_size_) + " bytes)",
            std::to_string(Available()) + " (file truncated)");
     }
+    // Padding after the data is fine; more data means POINTS is too small.
+    const std::string_view rest = bytes_.substr(data_offset_ + need);
+    const std::size_t extra = cloud_io::FirstNonPadding(rest);
+    if (extra < rest.size()) {
+      Fail(Byte(data_offset_ + need + extra, "DATA binary"),
+           "the end of the data after " + std::to_string(points_) +
+               " points (POINTS) or padding",
+           std::to_string(rest.size() - extra) +
+               " more bytes of data (POINTS smaller than the data)");
+    }
     DecodePoints(
         reinterpret_cast<const std::uint8_t*>(bytes_.data()) + data_offset_,
         false);

@@ -105,6 +105,18 @@ class PlyParser {
         Fail("line " + std::to_string(ascii_.line()),
              "the end of the file after the last element", Quote(token));
       }
+    } else {
+      // Padding after the data is fine; more data means a count is too
+      // small.
+      const std::string_view rest = bytes_.substr(pos_);
+      const std::size_t extra = cloud_io::FirstNonPadding(rest);
+      if (extra < rest.size()) {
+        Fail("byte " + std::to_string(pos_ + extra) + " (data)",
+             "the end of the file after the last element or padding",
+             std::to_string(rest.size() - extra) +
+                 " more bytes of data (element counts smaller than the "
+                 "data)");
+      }
     }
     return std::move(data_);
   }

@@ -23,9 +23,8 @@ PointCloud ReadPointCloud(const std::string& path,
   const std::string ext = cloud_io::LowerExtension(path);
   if (ext == ".pcd") return ReadPcd(path, options);
   if (ext == ".ply") return ReadPly(path, options);
-  throw CloudError(
-      path, kWholeFile, "a .pcd or .ply point cloud file",
-      ext.empty() ? std::string("no extension") : cloud_io::Quote(ext));
+  throw CloudError(path, kWholeFile, "a .pcd or .ply point cloud file",
+                   cloud_io::DescribeExtension(path, ext));
 }
 
 }  // namespace dsavoid

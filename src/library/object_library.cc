@@ -59,7 +59,9 @@ void ReadPointsFile(const YamlField& field, const std::string& folder,
   const std::string path = (fs::path(folder) / name).string();
   std::error_code error;
   if (!fs::is_regular_file(path, error)) {
-    field.Fail("points file '" + path + "' not found");
+    field.Fail(
+        "points file '" + path + "' " +
+        (fs::is_directory(path, error) ? "is a directory" : "not found"));
   }
   // x, y, z, nx, ny, nz per line; the CSV reader names the file and line.
   const Eigen::MatrixXd table = ReadPointsCsv(path, 6);

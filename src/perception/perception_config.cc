@@ -562,6 +562,14 @@ PerceptionConfig LoadPerceptionConfig(const std::string& path) {
   } catch (const InputError& e) {
     throw YamlError(e.file(), e.field(), e.problem());
   }
+  // A file named on purpose but empty (or only comments) is a mistake, not
+  // a request for the defaults: `{}` asks for those.
+  const YamlField root(ParseYamlDocument(text, path), path, "");
+  if (!root.IsDefined() || root.node().IsNull()) {
+    root.Fail(
+        "must be a mapping, got nothing ({} selects the built-in "
+        "defaults)");
+  }
   return ParsePerceptionConfig(text, path);
 }
 

@@ -60,6 +60,9 @@ TEST(PointsCsvTest, Errors) {
             "p.csv: line 1: header must be 'x1,x2', got 'x1,x2,x3'");
   EXPECT_EQ(ErrorOf("1,2\n3,4\n", 2),
             "p.csv: line 1: header must be 'x1,x2', got '1,2'");
+  // Bytes outside printable ASCII are shown escaped (one readable line).
+  EXPECT_EQ(ErrorOf("x\x01\xfe\n1,2\n", 2),
+            "p.csv: line 1: header must be 'x1,x2', got 'x\\x01\\xfe'");
   EXPECT_EQ(ErrorOf("x1,x2\n1,2\n3\n", 2),
             "p.csv: line 3: expected 2 values (x1,x2), got 1");
   EXPECT_EQ(ErrorOf("x1,x2\n1,2,3\n", 2),

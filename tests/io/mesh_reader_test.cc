@@ -237,6 +237,10 @@ TEST_F(MeshReaderTest, PathProblems) {
               ::testing::ThrowsMessage<CloudError>(
                   stl + ": (file): expected a .off, .obj or .ply mesh file, "
                         "found '.stl'"));
+  EXPECT_THAT([&] { ReadMesh(dir_.path()); },
+              ::testing::ThrowsMessage<CloudError>(
+                  dir_.path() + ": (file): expected a .off, .obj or .ply mesh "
+                                "file, found a directory"));
   const std::string missing = dir_.File("none.off");
   EXPECT_THAT([&] { ReadMesh(missing); },
               ::testing::ThrowsMessage<CloudError>(

@@ -507,6 +507,25 @@ TEST_F(PcdReaderTest, BinaryShorterThanDeclared) {
             "truncated)");
 }
 
+// POINTS smaller than the data: the rest is points, not padding.
+TEST_F(PcdReaderTest, BinaryLongerThanDeclared) {
+  const std::string header = Binary(2).Text();
+  const std::string bytes =
+      header + FloatRows({{1, 2, 3}, {4, 5, 6}, {7.1f, 8, 9}}) + "\n";
+  const Failure f = ErrorOf(bytes);
+  EXPECT_EQ(f.where,
+            "byte " + std::to_string(header.size() + 24) + " (DATA binary)");
+  EXPECT_EQ(f.problem,
+            "expected the end of the data after 2 points (POINTS) or "
+            "padding, found 13 more bytes of data (POINTS smaller than the "
+            "data)");
+  // NUL and whitespace padding is still fine.
+  EXPECT_EQ(Read(header + FloatRows({{1, 2, 3}, {4, 5, 6}}) +
+                 std::string(7, '\0') + " \n")
+                .size(),
+            2);
+}
+
 TEST_F(PcdReaderTest, BinaryHugePointCountInTinyFile) {
   // POINTS 4e9-ish within the cap would need gigabytes: refused before any
   // allocation.

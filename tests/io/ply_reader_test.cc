@@ -162,6 +162,18 @@ TEST_F(PlyReaderTest, TrailingBytesAfterBinaryDataAreIgnored) {
   EXPECT_EQ(ParsePly(BinaryFile(false) + "\n\n", "b.ply").size(), 2);
 }
 
+// A vertex count smaller than the data: the rest is vertices, not padding.
+TEST_F(PlyReaderTest, BinaryDataAfterTheLastElement) {
+  const std::string file = BinaryFile(false);
+  const Failure f = ErrorOf(file + "\n" + std::string(12, '\x3f'));
+  EXPECT_EQ(f.where, "byte " + std::to_string(file.size() + 1) + " (data)");
+  EXPECT_EQ(f.problem,
+            "expected the end of the file after the last element or "
+            "padding, found 12 more bytes of data (element counts smaller "
+            "than the data)");
+  EXPECT_EQ(ParsePly(file + std::string(5, '\0'), "b.ply").size(), 2);
+}
+
 TEST_F(PlyReaderTest, NonexistentPathAndDirectory) {
   const std::string missing = dir_.File("none.ply");
   EXPECT_THAT([&] { ReadPly(missing); },

@@ -46,6 +46,10 @@ TEST(PointCloudTest, ReadPointCloudRejectsOtherExtensions) {
   EXPECT_THAT(
       [&] { ReadPointCloud(bare); },
       ::testing::ThrowsMessage<CloudError>(HasSubstr("found no extension")));
+  EXPECT_THAT([&] { ReadPointCloud(dir.path()); },
+              ::testing::ThrowsMessage<CloudError>(
+                  dir.path() + ": (file): expected a .pcd or .ply point "
+                               "cloud file, found a directory"));
 }
 
 TEST(PointCloudTest, ReadOptionsRejectANegativeMaxPoints) {

@@ -175,6 +175,15 @@ TEST(ObjectLibraryTest, RejectsBadEntries) {
                          "descriptor: {from: points, points: nope.csv}\n"),
               HasSubstr("e.yaml: descriptor.points: points file './nope.csv' "
                         "not found"));
+  {
+    const TempDir dir;
+    std::filesystem::create_directories(dir.File("folder.csv"));
+    EXPECT_THAT(ParseError("name: a\n" + env +
+                               "descriptor: {from: points, points: "
+                               "folder.csv}\n",
+                           dir.path()),
+                HasSubstr("folder.csv' is a directory"));
+  }
   EXPECT_THAT(ParseError("name: a\n" + env +
                          "descriptor: {from: points, points: /etc/passwd}\n"),
               HasSubstr("e.yaml: descriptor.points: must be a file name"));

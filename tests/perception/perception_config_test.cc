@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/temp_dir.h"
 #include "dsavoid/io/yaml_error.h"
 
 namespace dsavoid {
@@ -27,6 +28,20 @@ TEST(PerceptionConfigTest, EmptyDocumentGivesTheDefaults) {
   EXPECT_FALSE(config.filter.crop_box.has_value());
   EXPECT_EQ(config.filter.voxel_size, FilterConfig{}.voxel_size);
   EXPECT_EQ(config.plane.objects, ObjectRegion::kAboveFootprint);
+}
+
+// A config file named on purpose but empty is an error (`{}` is the way to
+// ask for the defaults).
+TEST(PerceptionConfigTest, EmptyFileIsAnError) {
+  const testing::TempDir dir;
+  for (const char* text : {"", "# only a comment\n"}) {
+    const std::string path = dir.Write("empty.yaml", text);
+    EXPECT_THAT([&] { LoadPerceptionConfig(path); },
+                ::testing::ThrowsMessage<YamlError>(::testing::HasSubstr(
+                    path + ": (document): must be a mapping, got nothing")));
+  }
+  const std::string path = dir.Write("defaults.yaml", "{}\n");
+  EXPECT_TRUE(LoadPerceptionConfig(path).IsValid(nullptr));
 }
 
 // The shipped configs/perception.yaml documents the built-in defaults: it

@@ -32,8 +32,10 @@
 ///     U (little-endian), then C bytes of LZF (lzf.h). U must equal
 ///     POINTS x point size; the decompressed buffer is field-major (for each
 ///     field, its COUNT x SIZE bytes for all points, one block per field).
-///   - binary data may be followed by padding (PCL pads files), which is
-///     ignored.
+///   - binary data may be followed by padding (PCL pads files): NUL and
+///     ASCII whitespace bytes, which are ignored; any other byte after
+///     POINTS points of DATA binary is an error (POINTS smaller than the
+///     data).
 ///
 /// Output: finite points only (NaN/Inf points dropped and counted in
 /// stats), organized clouds keep WIDTH x HEIGHT and a pixel map.

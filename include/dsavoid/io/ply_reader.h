@@ -18,8 +18,9 @@
 /// is allocated (each element instance takes at least its scalar sizes and
 /// list counts in binary, one value and one separator per property in
 /// ascii). ascii: values are whitespace separated, nothing but blanks may
-/// follow the last element. binary: bytes after the last element are
-/// ignored.
+/// follow the last element. binary: padding (NUL and ASCII whitespace
+/// bytes) after the last element is ignored, any other byte is an error
+/// (element counts smaller than the data).
 
 #include <cstdint>
 #include <string>

@@ -300,8 +300,9 @@ struct PerceptionConfig {
   bool IsValid(std::string* why) const;
 };
 
-/// Reads and validates a perception config file.
-/// @throws YamlError `<path>: <field>: <problem>` for a missing file, a
+/// Reads and validates a perception config file (`{}`: the defaults).
+/// @throws YamlError `<path>: <field>: <problem>` for a missing file, an
+///   empty document (no YAML node: an empty file or only comments), a
 ///   YAML syntax error, an unknown or repeated key, a wrong type, a
 ///   non-finite number or a value out of range.
 PerceptionConfig LoadPerceptionConfig(const std::string& path);
