@@ -715,10 +715,29 @@ void RunBatch(const FitOptions& options, const std::vector<std::string>& all,
                            stems[k].first + "'");
     }
   }
-  PrepareFolder(options.out_path, "--out");
-  PrepareFolder(options.mesh_path, "--mesh");
-  PrepareFolder(options.report_path, "--report");
-  PrepareFolder(options.plot_path, "--plot");
+  // The summary and the folders before any fit: a bad output path fails
+  // the run before it writes anything, and leaves no folder behind.
+  std::optional<AtomicFile> summary_file;
+  std::vector<std::string> created;
+  try {
+    for (const auto& [folder, flag] :
+         {std::pair{&options.out_path, "--out"},
+          std::pair{&options.mesh_path, "--mesh"},
+          std::pair{&options.report_path, "--report"},
+          std::pair{&options.plot_path, "--plot"}}) {
+      std::error_code error;
+      if (!folder->empty() && !fs::exists(*folder, error)) {
+        created.push_back(*folder);
+      }
+      PrepareFolder(*folder, flag);
+    }
+    summary_file.emplace(options.summary_path.empty() ? "-"
+                                                      : options.summary_path);
+  } catch (...) {
+    std::error_code error;
+    for (const std::string& folder : created) fs::remove(folder, error);
+    throw;
+  }
 
   const Timer timer;
   std::vector<Outcome> outcomes(inputs.size());
@@ -778,7 +797,8 @@ void RunBatch(const FitOptions& options, const std::vector<std::string>& all,
     files.push_back(file);
   }
   summary["files"] = files;
-  WriteOutput(options.summary_path, summary.dump(2) + "\n");
+  summary_file->Write(summary.dump(2) + "\n");
+  summary_file->Commit();
   if (failed > 0) {
     throw std::runtime_error("fit: " + std::to_string(failed.load()) + " of " +
                              std::to_string(inputs.size()) +

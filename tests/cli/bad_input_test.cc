@@ -195,6 +195,7 @@ void WriteInputs(const TempDir& dir) {
   put("perception.yaml", ReadSource("configs/perception.yaml"));
   put("lib/box.yaml", ReadSource("configs/library/box.yaml"));
   put("meshes/tet.off", TetraOff());
+  put("batch/cloud.pcd", ReadAll(dir.File("in/cloud.pcd")));
   put("plain.txt", "a regular file, not a folder\n");
 
   // Empty files and binary garbage (fixed seed).
@@ -463,6 +464,13 @@ std::vector<Case> Cases() {
       "none/r.json");
   add("fit", "--plot", "a directory",
       fit_cloud + fit_outs + " --plot in/folder", "in/folder");
+  add("fit", "--summary (batch)", "missing folder",
+      "fit --single --cloud in/batch --out {out}/b --summary {out}/none/s.json",
+      "none/s.json");
+  add("fit", "--report (batch)", "parent is a file",
+      "fit --single --cloud in/batch --out {out}/b --summary {out}/s.json "
+      "--report in/plain.txt/r",
+      "in/plain.txt/r");
   add("fit", "--library", "missing folder",
       "fit --cloud in/cloud.pcd --library in/none" + fit_outs, "in/none");
   add("fit", "--library", "wrong kind (perception config as entry)",
