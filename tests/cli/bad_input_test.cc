@@ -9,6 +9,7 @@
 // test also writes the table of every case and its message (Markdown) to
 // FILE: scripts/bad_input_table.sh puts it into docs/reliability.md.
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -212,6 +213,11 @@ void WriteInputs(const TempDir& dir) {
   put("merge/summary.json", garbage);
   put("merge/results.csv", garbage);
 
+  // Named pipes (a reader that opened one would wait forever).
+  for (const char* name : {"in/fifo.yaml", "in/fifo.pcd"}) {
+    ASSERT_EQ(::mkfifo(dir.File(name).c_str(), 0600), 0) << name;
+  }
+
   // Wrong extensions (good contents).
   put("cloud.xyz", ReadAll(dir.File("in/cloud.pcd")));
   put("tet.stl", TetraOff());
@@ -312,6 +318,7 @@ std::vector<Case> Cases() {
        std::vector<std::pair<std::string, std::string>>{
            {"missing file", "in/missing.yaml"},
            {"directory", "in/folder"},
+           {"named pipe", "in/fifo.yaml"},
            {"empty file", "in/empty.yaml"},
            {"binary garbage", "in/garbage.yaml"},
            {"wrong extension (a PCD)", "in/cloud.pcd"},
@@ -413,6 +420,7 @@ std::vector<Case> Cases() {
        std::vector<std::pair<std::string, std::string>>{
            {"missing file", "in/missing.pcd"},
            {"empty folder", "in/folder"},
+           {"named pipe", "in/fifo.pcd"},
            {"empty file (PCD)", "in/empty.pcd"},
            {"empty file (PLY)", "in/empty.ply"},
            {"binary garbage (PCD)", "in/garbage.pcd"},
