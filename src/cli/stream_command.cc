@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -12,6 +13,7 @@
 
 #include "dsavoid/core/timer.h"
 #include "dsavoid/io/input_error.h"
+#include "dsavoid/io/recorded_frames.h"
 #include "dsavoid/io/stream_scene.h"
 #include "dsavoid/library/library_perception.h"
 #include "dsavoid/library/object_library.h"
@@ -41,6 +43,9 @@ struct StreamFlags {
   std::string library_dir;
   bool no_depth = false;
   bool video = false;
+  std::string replay_dir;
+  std::string robot_path;
+  std::string rate;
 };
 
 [[noreturn]] void BadFlag(const std::string& flag, const std::string& problem) {
@@ -56,6 +61,18 @@ int ParseFrames(const std::string& text) {
     BadFlag("--frames", "expected a whole number in [1, " +
                             std::to_string(kMaxFrames) + "], got '" + text +
                             "'");
+  }
+  return value;
+}
+
+double ParseRate(const std::string& text) {
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  const std::from_chars_result r = std::from_chars(text.data(), end, value);
+  if (text.empty() || r.ec != std::errc() || r.ptr != end ||
+      !std::isfinite(value) || value <= 0.0 || value > 1e6) {
+    BadFlag("--rate", "expected a frame rate in (0, 1e6] Hz, got '" + text +
+                          "'");
   }
   return value;
 }
@@ -86,7 +103,91 @@ StreamObserver ProgressObserver(StreamObserver next) {
   };
 }
 
+// The object library's recognition (X_WC: the camera in W), or nothing.
+struct Library {
+  ObjectLibrary library;
+  std::unique_ptr<Recognizer> recognizer;
+};
+std::optional<Library> LoadLibrary(const std::string& dir) {
+  std::optional<Library> library;
+  if (dir.empty()) return library;
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) {
+    BadFlag("--library", "library folder '" + dir + "' not found");
+  }
+  library.emplace();
+  library->library = ObjectLibrary::Load(dir);
+  if (library->library.size() == 0) {
+    throw InputError(dir, kWholeFile, "the library has no entry (*.yaml)");
+  }
+  library->recognizer =
+      std::make_unique<Recognizer>(MakeRecognitionModels(library->library));
+  return library;
+}
+
+// `dsavoid stream --replay DIR`: recorded PCD frames through the same loop,
+// no ground truth, an optional robot (docs/stream.md, "Replay").
+void RunReplayCommand(const StreamFlags& flags) {
+  StreamOptions options;
+  options.realtime = flags.realtime;
+  if (!flags.frames.empty()) options.frames = ParseFrames(flags.frames);
+  if (flags.out_dir.empty()) BadFlag("--out", "must not be empty");
+  if (flags.video) {
+    BadFlag("--video", "not available with --replay (recorded clouds have "
+                       "no depth image)");
+  }
+  ReplayInput input;
+  input.source = flags.replay_dir;
+  double rate = 30.0;
+  if (!flags.robot_path.empty()) {
+    const StreamScene robot_file = LoadStreamRobotFile(flags.robot_path);
+    input.robot = robot_file.robot;
+    rate = robot_file.camera.rate;
+    input.latency = robot_file.camera.latency;
+  }
+  if (!flags.rate.empty()) rate = ParseRate(flags.rate);
+  input.rate_hz = rate;
+  try {
+    input.frames = ListRecordedFrames(flags.replay_dir, rate);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(flags.replay_dir, kWholeFile, e.what());
+  }
+  std::optional<Library> library = LoadLibrary(flags.library_dir);
+  if (library) {
+    options.recognize = LibraryRecognizeFunction(
+        library->library, *library->recognizer, Eigen::Isometry3d::Identity());
+  }
+  MakeFolder(flags.out_dir, "--out");
+  StreamObserver observer;
+  if (isatty(STDERR_FILENO)) observer = ProgressObserver({});
+  const StreamResult result = RunReplay(input, options, observer);
+  if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
+  WriteStreamOutputs(result, options.realtime, flags.out_dir);
+  if (!result.snapshots.empty() && !result.trajectory.empty()) {
+    StreamScene no_objects;
+    plot::WritePng(
+        plot::DrawStreamOverview(StreamOverviewOf(no_objects, result)),
+        (fs::path(flags.out_dir) / "overview.png").string());
+  }
+}
+
 void RunStreamCommand(const StreamFlags& flags) {
+  if (!flags.replay_dir.empty()) {
+    if (!flags.scene_path.empty()) {
+      BadFlag("--replay", "give either a SCENE or --replay DIR, not both");
+    }
+    RunReplayCommand(flags);
+    return;
+  }
+  if (flags.scene_path.empty()) {
+    BadFlag("scene", "missing: give a SCENE.yaml or --replay DIR");
+  }
+  if (!flags.robot_path.empty()) {
+    BadFlag("--robot", "only with --replay (a scene has its own robot)");
+  }
+  if (!flags.rate.empty()) {
+    BadFlag("--rate", "only with --replay (a scene has its camera rate)");
+  }
   // Flags, scene and library first: nothing is written before all are
   // known to be valid.
   StreamOptions options;
@@ -99,25 +200,8 @@ void RunStreamCommand(const StreamFlags& flags) {
                      "missing: the closed loop needs a robot (start, target, "
                      "ds); this scene is for `dsavoid render` only");
   }
-  struct Library {
-    ObjectLibrary library;
-    std::unique_ptr<Recognizer> recognizer;
-  };
-  std::optional<Library> library;
-  if (!flags.library_dir.empty()) {
-    std::error_code error;
-    if (!fs::is_directory(flags.library_dir, error)) {
-      BadFlag("--library",
-              "library folder '" + flags.library_dir + "' not found");
-    }
-    library.emplace();
-    library->library = ObjectLibrary::Load(flags.library_dir);
-    if (library->library.size() == 0) {
-      throw InputError(flags.library_dir, kWholeFile,
-                       "the library has no entry (*.yaml)");
-    }
-    library->recognizer =
-        std::make_unique<Recognizer>(MakeRecognitionModels(library->library));
+  std::optional<Library> library = LoadLibrary(flags.library_dir);
+  if (library) {
     options.recognize = LibraryRecognizeFunction(
         library->library, *library->recognizer, scene.camera.X_WC);
   }
@@ -169,6 +253,21 @@ void AddStreamFlags(CLI::App* cmd, StreamFlags* flags, bool demo) {
   cmd->add_flag("--video", flags->video,
                 "Also write DIR/depth.avi: the depth frames with the "
                 "envelopes' outlines (Motion-JPEG)");
+  cmd->add_option("--replay", flags->replay_dir,
+                  "Replay the recorded PCD frames of DIR (sorted by name; "
+                  "times from names like frame_20121214T142255.814212.pcd, "
+                  "else the camera rate) instead of a scene; no ground truth")
+      ->type_name("DIR");
+  cmd->add_option("--robot", flags->robot_path,
+                  "With --replay: drive this file's robot (a stream scene or "
+                  "a YAML with `robot`, objects optional) on the replayed "
+                  "world model")
+      ->type_name("FILE");
+  cmd->add_option("--rate", flags->rate,
+                  "With --replay: frame rate (Hz) for names without "
+                  "timestamps (default: the --robot file's camera rate, "
+                  "else 30)")
+      ->type_name("HZ");
 }
 
 // configs/streams/default.yaml: under the working folder, else under the
@@ -198,8 +297,8 @@ void RegisterStreamCommand(CLI::App& app) {
       "Run the closed loop on a stream scene: depth camera -> perception -> "
       "tracking -> world model -> modulated DS control, checked against the "
       "true geometry");
-  cmd->add_option("scene", flags->scene_path, "Stream scene file (YAML)")
-      ->required()
+  cmd->add_option("scene", flags->scene_path,
+                  "Stream scene file (YAML); or --replay DIR")
       ->type_name("SCENE.yaml");
   AddStreamFlags(cmd, flags.get(), false);
   cmd->callback([flags] { RunStreamCommand(*flags); });

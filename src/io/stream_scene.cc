@@ -485,8 +485,10 @@ const char* ObjectShapeKindName(ObjectShapeKind kind) {
   return "unknown";
 }
 
-StreamScene ParseStreamScene(const std::string& yaml_text,
-                             const std::string& source_name) {
+namespace {
+
+StreamScene ParseScene(const std::string& yaml_text,
+                       const std::string& source_name, bool robot_file) {
   const YamlField root(ParseYamlDocument(yaml_text, source_name), source_name,
                        "");
   root.ExpectMap({"version", "description", "camera", "objects", "robot",
@@ -507,8 +509,9 @@ StreamScene ParseStreamScene(const std::string& yaml_text,
     scene.camera = ReadCamera(
         YamlField(YAML::Node(YAML::NodeType::Map), source_name, "camera"));
   }
-  const YamlField objects = root.Required("objects");
-  const int n = objects.SequenceSize();
+  const YamlField objects =
+      robot_file ? root.Child("objects") : root.Required("objects");
+  const int n = objects.IsDefined() ? objects.SequenceSize() : 0;
   std::set<std::string> names;
   for (int i = 0; i < n; ++i) {
     const YamlField field = objects.Element(i);
@@ -520,7 +523,11 @@ StreamScene ParseStreamScene(const std::string& yaml_text,
     scene.objects.push_back(std::move(object));
   }
   const YamlField robot = root.Child("robot");
-  if (robot.IsDefined()) scene.robot = ReadRobot(robot);
+  if (robot_file) {
+    scene.robot = ReadRobot(root.Required("robot"));
+  } else if (robot.IsDefined()) {
+    scene.robot = ReadRobot(robot);
+  }
   OptionalNumber(root, "duration", 0.0, true, &scene.duration);
   const YamlField seed = root.Child("seed");
   if (seed.IsDefined()) {
@@ -529,8 +536,24 @@ StreamScene ParseStreamScene(const std::string& yaml_text,
   return scene;
 }
 
+}  // namespace
+
+StreamScene ParseStreamScene(const std::string& yaml_text,
+                             const std::string& source_name) {
+  return ParseScene(yaml_text, source_name, false);
+}
+
 StreamScene LoadStreamScene(const std::string& path) {
   return ParseStreamScene(ReadYamlFile(path), path);
+}
+
+StreamScene ParseStreamRobotFile(const std::string& yaml_text,
+                                 const std::string& source_name) {
+  return ParseScene(yaml_text, source_name, true);
+}
+
+StreamScene LoadStreamRobotFile(const std::string& path) {
+  return ParseStreamRobotFile(ReadYamlFile(path), path);
 }
 
 bool IsPresent(const StreamObject& object, double t) {

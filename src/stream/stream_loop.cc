@@ -18,6 +18,7 @@
 
 #include "dsavoid/core/check.h"
 #include "dsavoid/core/timer.h"
+#include "dsavoid/io/pcd_reader.h"
 #include "dsavoid/perception/envelope_fit.h"
 #include "dsavoid/perception/organized_segmentation.h"
 #include "dsavoid/perception/pipeline.h"
@@ -189,6 +190,30 @@ void Notify(Shared* shared) {
 
 }  // namespace
 
+namespace {
+
+// Where the frames come from: a simulated camera (renderer, scene, ground
+// truth) or a folder of recorded clouds (no truth, an optional robot).
+struct LoopSource {
+  std::string name;
+  const RobotSpec* robot = nullptr;        // null: no control thread
+  const StreamScene* scene = nullptr;      // simulated: true poses
+  const GroundTruth* truth = nullptr;      // null: no clearance
+  StreamSceneRenderer* renderer = nullptr;  // simulated
+  const std::vector<RecordedFrame>* recorded = nullptr;  // replay
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // simulated
+  const DepthCamera* camera = nullptr;                      // simulated
+  std::vector<double> frame_times;  // t_k of every frame
+  double duration = 0.0;            // the run, s (before --frames)
+  double camera_rate = 30.0;
+  double latency = 0.0;
+};
+
+StreamResult RunLoop(const LoopSource& source, const StreamOptions& options,
+                     const StreamObserver& observer);
+
+}  // namespace
+
 StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
                        const StreamObserver& observer) {
   if (!scene.robot) {
@@ -200,31 +225,97 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
   if (!options.IsValid(&why)) {
     throw std::invalid_argument("StreamOptions: " + why);
   }
-  const RobotSpec& robot = *scene.robot;
-  StreamResult result;
-  result.scene = scene.source_path;
-  for (const StreamObject& object : scene.objects) {
-    result.object_names.push_back(object.name);
-  }
-
   DepthRenderOptions render_options;
   render_options.threads = options.render_threads;
   StreamSceneRenderer renderer(scene, render_options);
-  const DepthCamera& camera = renderer.camera();
-  const Eigen::Isometry3d X_WC = camera.X_WC;
   const GroundTruth truth(scene);
+  LoopSource source;
+  source.name = scene.source_path;
+  source.robot = &*scene.robot;
+  source.scene = &scene;
+  source.truth = &truth;
+  source.renderer = &renderer;
+  source.camera = &renderer.camera();
+  source.X_WC = renderer.camera().X_WC;
+  for (int k = 0; k < renderer.FrameCount(); ++k) {
+    source.frame_times.push_back(renderer.FrameTime(k));
+  }
+  source.duration = scene.duration;
+  source.camera_rate = scene.camera.rate;
+  source.latency = scene.camera.latency;
+  return RunLoop(source, options, observer);
+}
+
+StreamResult RunReplay(const ReplayInput& input, const StreamOptions& options,
+                       const StreamObserver& observer) {
+  DSAVOID_THROW_UNLESS(!input.frames.empty(), input.source);
+  DSAVOID_THROW_UNLESS(std::isfinite(input.rate_hz) && input.rate_hz > 0.0,
+                       input.rate_hz);
+  DSAVOID_THROW_UNLESS(std::isfinite(input.latency) && input.latency >= 0.0,
+                       input.latency);
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("StreamOptions: " + why);
+  }
+  LoopSource source;
+  source.name = input.source;
+  source.robot = input.robot ? &*input.robot : nullptr;
+  source.recorded = &input.frames;
+  double previous = -std::numeric_limits<double>::infinity();
+  for (const RecordedFrame& frame : input.frames) {
+    DSAVOID_THROW_UNLESS(std::isfinite(frame.time_s) && frame.time_s >= 0.0 &&
+                             frame.time_s > previous,
+                         frame.path, frame.time_s);
+    previous = frame.time_s;
+    source.frame_times.push_back(frame.time_s);
+  }
+  // Every frame is seen: the run ends one period after the last is visible.
+  source.duration =
+      source.frame_times.back() + input.latency + 1.0 / input.rate_hz;
+  source.camera_rate = input.rate_hz;
+  source.latency = input.latency;
+  return RunLoop(source, options, observer);
+}
+
+namespace {
+
+StreamResult RunLoop(const LoopSource& source, const StreamOptions& options,
+                     const StreamObserver& observer) {
+  StreamResult result;
+  result.scene = source.name;
+  result.replay = source.recorded != nullptr;
+  result.ground_truth = source.truth != nullptr;
+  result.has_robot = source.robot != nullptr;
+  if (source.scene != nullptr) {
+    for (const StreamObject& object : source.scene->objects) {
+      result.object_names.push_back(object.name);
+    }
+  }
+  const Eigen::Isometry3d X_WC = source.X_WC;
 
   // Schedule: the run's length, control steps, frames and their faults.
-  const double camera_rate = scene.camera.rate;
-  const double control_rate = robot.rate;
-  int num_frames = renderer.FrameCount();
-  double duration = scene.duration;
-  if (options.frames > 0) {
-    num_frames = std::min(num_frames, options.frames);
+  const double camera_rate = source.camera_rate;
+  // Without a robot the schedule's clock only orders the frames: 1 us.
+  const double control_rate =
+      source.robot != nullptr ? source.robot->rate : 1e6;
+  int num_frames = static_cast<int>(source.frame_times.size());
+  double duration = source.duration;
+  if (options.frames > 0 && options.frames < num_frames) {
+    num_frames = options.frames;
+    duration = std::min(duration, source.recorded != nullptr
+                                      ? source.frame_times[num_frames - 1] +
+                                            source.latency + 1.0 / camera_rate
+                                      : options.frames / camera_rate);
+  } else if (options.frames > 0 && source.recorded == nullptr) {
     duration = std::min(duration, options.frames / camera_rate);
   }
   result.duration = duration;
-  const long num_steps = std::max<long>(
+  const long num_steps =
+      source.robot == nullptr
+          ? 0
+          : std::max<long>(1, static_cast<long>(
+                                  std::floor(duration * control_rate + 1e-9)));
+  const long schedule_steps = std::max<long>(
       1, static_cast<long>(std::floor(duration * control_rate + 1e-9)));
   std::vector<FrameSlot> slots;
   {
@@ -232,8 +323,8 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
     for (int k = 0; k < num_frames; ++k) {
       FrameSlot slot;
       slot.frame = k;
-      slot.time = renderer.FrameTime(k);
-      slot.visible = slot.time + scene.camera.latency;
+      slot.time = source.frame_times[k];
+      slot.visible = slot.time + source.latency;
       for (const InjectedFault& f : options.faults) {
         if (f.frame != k) continue;
         switch (f.fault) {
@@ -257,7 +348,7 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
       slot.visible_step =
           static_cast<long>(std::ceil(slot.visible * control_rate - 1e-9));
       // A frame visible only after the run's end is not rendered.
-      if (slot.visible_step >= num_steps) break;
+      if (slot.visible_step >= schedule_steps) break;
       slots.push_back(slot);
     }
   }
@@ -293,7 +384,10 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
     return std::nullopt;
   };
   ObjectPipeline pipeline(options.objects, fit, recognize);
-  StreamController controller(robot, options.control, &pipeline.world());
+  std::optional<StreamController> controller;
+  if (source.robot != nullptr) {
+    controller.emplace(*source.robot, options.control, &pipeline.world());
+  }
 
   Shared shared;
   const Clock::time_point start = Clock::now();
@@ -316,20 +410,29 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
   result.trajectory.reserve(num_steps / options.trajectory_stride + 2);
   std::exception_ptr control_error;
   double target_settled = 0.0;
-  if (!robot.target_waypoints.empty()) {
-    target_settled = robot.target_waypoints.back().t;
+  if (source.robot != nullptr && !source.robot->target_waypoints.empty()) {
+    target_settled = source.robot->target_waypoints.back().t;
   }
-  std::thread control_thread([&] {
+  result.min_clearance_m = std::numeric_limits<double>::quiet_NaN();
+  result.time_to_target = std::numeric_limits<double>::quiet_NaN();
+  result.final_distance = std::numeric_limits<double>::quiet_NaN();
+  const auto control_loop = [&] {
     try {
       const double cpu0 = ThreadCpuSeconds();
       size_t next_slot = 0;
       double min_clearance = std::numeric_limits<double>::infinity();
       bool was_inside = false;
-      result.time_to_target = std::numeric_limits<double>::quiet_NaN();
       const auto check_truth = [&](const Vec<3>& x, double t,
                                    TrajectorySample* sample) {
+        if (source.truth == nullptr) {
+          // Replay: no true geometry, no clearance.
+          sample->clearance = std::numeric_limits<double>::quiet_NaN();
+          sample->nearest_object = -1;
+          shared.control_time.store(t);
+          return;
+        }
         const Timer timer;
-        const ObjectDistance nearest = truth.Nearest(x, t);
+        const ObjectDistance nearest = source.truth->Nearest(x, t);
         truth_us.push_back(1e3 * timer.ElapsedMs());
         sample->clearance = nearest.distance;
         sample->nearest_object = nearest.object;
@@ -359,7 +462,7 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
           }
         }
         const Timer timer;
-        const StreamControlStep& step = controller.Step();
+        const StreamControlStep& step = controller->Step();
         step_us.push_back(1e3 * timer.ElapsedMs());
         shared.steps_done.store(i + 1);
         if (shared.perception_wants.load() <= i + 1) Notify(&shared);
@@ -393,9 +496,9 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
       }
       // The final state.
       TrajectorySample last;
-      last.t = controller.t();
-      last.x = controller.x();
-      last.target = RobotTarget(robot, last.t);
+      last.t = controller->t();
+      last.x = controller->x();
+      last.target = RobotTarget(*source.robot, last.t);
       last.gamma_min = pipeline.world().Query(last.x).gamma_min;
       check_truth(last.x, last.t, &last);
       result.trajectory.push_back(last);
@@ -405,10 +508,10 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
         result.reached = true;
         result.time_to_target = last.t;
       }
-      result.min_clearance_m = min_clearance;
-      result.control_steps = controller.steps();
-      result.escapes = controller.escapes();
-      result.faults.unguarded_steps = controller.unguarded_steps();
+      if (source.truth != nullptr) result.min_clearance_m = min_clearance;
+      result.control_steps = controller->steps();
+      result.escapes = controller->escapes();
+      result.faults.unguarded_steps = controller->unguarded_steps();
       result.control_cpu_s = ThreadCpuSeconds() - cpu0;
     } catch (...) {
       control_error = std::current_exception();
@@ -416,7 +519,14 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
     shared.abort.store(true);
     shared.steps_done.store(std::numeric_limits<long>::max());
     Notify(&shared);
-  });
+  };
+  // Without a robot, no control thread: frames are published as soon as
+  // they are processed.
+  if (source.robot == nullptr) {
+    shared.steps_done.store(std::numeric_limits<long>::max());
+  }
+  std::thread control_thread;
+  if (source.robot != nullptr) control_thread = std::thread(control_loop);
 
   // ---- Perception thread (this one).
   const double cpu0 = ThreadCpuSeconds();
@@ -427,7 +537,10 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
   std::vector<double> process_ms;
   std::vector<double> fit_ms;
   std::map<int, StreamTrack> tracks;
+  std::vector<double> load_ms;
   DepthImage image;
+  PointCloud cloud;
+  std::exception_ptr source_error;
   std::vector<Obstacle<3>> published;
   std::vector<int> published_ids;
   for (size_t s = 0; s < slots.size(); ++s) {
@@ -455,41 +568,69 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
       continue;
     }
     // Truth at the exposure.
-    TruePoses poses;
-    poses.frame = slot.frame;
-    poses.time = slot.time;
-    for (const StreamObject& object : scene.objects) {
-      poses.present.push_back(IsPresent(object, slot.time));
-      poses.X_WO.push_back(ObjectPose(object, slot.time));
+    if (source.scene != nullptr) {
+      TruePoses poses;
+      poses.frame = slot.frame;
+      poses.time = slot.time;
+      for (const StreamObject& object : source.scene->objects) {
+        poses.present.push_back(IsPresent(object, slot.time));
+        poses.X_WO.push_back(ObjectPose(object, slot.time));
+      }
+      result.true_poses.push_back(std::move(poses));
     }
-    result.true_poses.push_back(std::move(poses));
 
-    {
-      const Timer timer;
-      const double cpu = ThreadCpuSeconds();
-      renderer.RenderFrame(slot.frame, &image);
-      render_ms.push_back(timer.ElapsedMs());
-      result.render_cpu_s += ThreadCpuSeconds() - cpu;
+    bool empty = false;
+    Vec<3> sensor_C = Vec<3>::Zero();
+    std::optional<Timer> perception_timer;
+    if (source.renderer != nullptr) {
+      {
+        const Timer timer;
+        const double cpu = ThreadCpuSeconds();
+        source.renderer->RenderFrame(slot.frame, &image);
+        render_ms.push_back(timer.ElapsedMs());
+        result.render_cpu_s += ThreadCpuSeconds() - cpu;
+      }
+      perception_timer.emplace();
+      if (slot.blank) {
+        std::fill(image.depth_m.begin(), image.depth_m.end(),
+                  std::numeric_limits<float>::quiet_NaN());
+      }
+      if (slot.nan) CorruptDepth(slot.frame, &image);
+      const std::int64_t invalid = SanitiseDepth(&image);
+      if (invalid > 0) {
+        ++result.faults.corrupt_frames;
+        result.faults.invalid_pixels += invalid;
+      }
+      empty = image.ValidCount() == 0;
+    } else {
+      // Replay: the recorded cloud (in C, sensor at its VIEWPOINT; W = C).
+      // A file that cannot be read ends the run (after the control thread
+      // stopped) with the reader's error naming it.
+      const RecordedFrame& recorded = (*source.recorded)[slot.frame];
+      try {
+        const Timer timer;
+        const double cpu = ThreadCpuSeconds();
+        cloud = ReadPcd(recorded.path);
+        load_ms.push_back(timer.ElapsedMs());
+        result.load_cpu_s += ThreadCpuSeconds() - cpu;
+      } catch (...) {
+        source_error = std::current_exception();
+        shared.abort.store(true);
+        break;
+      }
+      perception_timer.emplace();
+      sensor_C = cloud.viewpoint_origin;
+      empty = slot.blank || cloud.points.cols() == 0;
     }
-    const Timer perception_timer;
-    if (slot.blank) {
-      std::fill(image.depth_m.begin(), image.depth_m.end(),
-                std::numeric_limits<float>::quiet_NaN());
-    }
-    if (slot.nan) CorruptDepth(slot.frame, &image);
-    const std::int64_t invalid = SanitiseDepth(&image);
-    if (invalid > 0) {
-      ++result.faults.corrupt_frames;
-      result.faults.invalid_pixels += invalid;
-    }
-    const bool empty = image.ValidCount() == 0;
     std::vector<Cluster> clusters;
     bool failed = false;
     if (!empty) {
       try {
-        const Timer cloud_timer;
-        const PointCloud cloud = DepthImageToCloud(image, camera.intrinsics);
-        cloud_ms.push_back(cloud_timer.ElapsedMs());
+        if (source.renderer != nullptr) {
+          const Timer cloud_timer;
+          cloud = DepthImageToCloud(image, source.camera->intrinsics);
+          cloud_ms.push_back(cloud_timer.ElapsedMs());
+        }
         const Timer segment_timer;
         const double cpu = ThreadCpuSeconds();
         const PerceptionResult perceived = RunPerception(cloud, segment_only);
@@ -498,7 +639,7 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
         if (perceived.status != PerceptionStatus::kOk) {
           failed = true;
         } else {
-          clusters = ObjectPipeline::ClustersOf(perceived, X_WC);
+          clusters = ObjectPipeline::ClustersOf(perceived, X_WC, sensor_C);
           // Known envelopes: planes (clusters of their footprint) and the
           // small clusters (their enclosing ellipsoid), recognised as
           // themselves instead of fitted.
@@ -518,7 +659,7 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
             }
             Cluster cluster;
             cluster.points_W = X_WC * small.points_C;
-            cluster.sensor_W = X_WC.translation();
+            cluster.sensor_W = X_WC * sensor_C;
             Obstacle<3> envelope = ConvertObstacle<3>(*small.obstacle);
             envelope.SetPose(X_WC * envelope.center(),
                              X_WC.linear() * envelope.rotation());
@@ -529,7 +670,7 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
                                      const std::string& name) {
             Cluster cluster;
             cluster.points_W = X_WC * FootprintGrid(plane.plane);
-            cluster.sensor_W = X_WC.translation();
+            cluster.sensor_W = X_WC * sensor_C;
             // eta = 1: the slab already reaches plane.envelope's margin
             // beyond the inliers, and the footprint grid is no measurement
             // whose residual should inflate it.
@@ -562,7 +703,7 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
     } else {
       ++result.faults.empty_frames;
     }
-    double compute_ms = perception_timer.ElapsedMs();
+    double compute_ms = perception_timer->ElapsedMs();
 
     // Deterministic: publish only once control has done every step before
     // v_k.
@@ -656,7 +797,8 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
       StreamFrameView view;
       view.frame = slot.frame;
       view.time = slot.time;
-      view.depth = &image;
+      view.depth = source.renderer != nullptr ? &image : nullptr;
+      view.cloud = &cloud;
       view.X_WC = X_WC;
       view.obstacles = &published;
       view.clearance = shared.clearance.load();
@@ -669,19 +811,23 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
   shared.frames_done.store(std::numeric_limits<int>::max());
   Notify(&shared);
   result.perception_cpu_s = ThreadCpuSeconds() - cpu0;
-  control_thread.join();
+  if (control_thread.joinable()) control_thread.join();
+  if (source_error) std::rethrow_exception(source_error);
   if (control_error) std::rethrow_exception(control_error);
   result.wall_s = wall_s();
 
   for (auto& [id, track] : tracks) {
-    const ObjectDistance nearest =
-        truth.Nearest(track.position_W, track.last_time);
-    if (nearest.object >= 0) {
-      track.nearest_object = scene.objects[nearest.object].name;
+    if (source.truth != nullptr) {
+      const ObjectDistance nearest =
+          source.truth->Nearest(track.position_W, track.last_time);
+      if (nearest.object >= 0) {
+        track.nearest_object = source.scene->objects[nearest.object].name;
+      }
     }
     result.tracks.push_back(track);
   }
   result.render_ms = Stats(render_ms);
+  result.load_ms = Stats(load_ms);
   result.perception_ms = Stats(perception_ms);
   result.control_step_us = Stats(step_us);
   result.ground_truth_us = Stats(truth_us);
@@ -691,6 +837,7 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
   result.fit_ms = Stats(fit_ms);
   double render_total = 0.0;
   for (double v : render_ms) render_total += v;
+  for (double v : load_ms) render_total += v;
   double perception_total = 0.0;
   for (double v : perception_ms) perception_total += v;
   if (render_total + perception_total > 0.0) {
@@ -706,5 +853,7 @@ StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
   }
   return result;
 }
+
+}  // namespace
 
 }  // namespace dsavoid

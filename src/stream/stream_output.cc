@@ -26,6 +26,12 @@ Json Latency(const LatencyStats& stats) {
   return Json{{"median", stats.median}, {"p99", stats.p99}};
 }
 
+// As Latency, null where nothing was measured.
+Json LatencyOrNull(const LatencyStats& stats) {
+  if (stats.count == 0) return Json(nullptr);
+  return Latency(stats);
+}
+
 std::string JoinPath(const std::string& dir, const std::string& name) {
   if (dir.empty() || dir.back() == '/') return dir + name;
   return dir + "/" + name;
@@ -38,10 +44,14 @@ std::string StreamSummaryJson(const StreamResult& result, bool realtime) {
   json["scene"] = result.scene;
   json["frames"] = result.frames;
   json["control_steps"] = result.control_steps;
-  json["reached"] = result.reached;
+  // Without a robot (a replay of clouds alone) nothing is reached or
+  // controlled; without ground truth (a replay) no clearance is known:
+  // null, not 0.
+  json["reached"] = result.has_robot ? Json(result.reached) : Json(nullptr);
   json["time_to_target"] = Number(result.time_to_target);
   json["min_clearance_m"] = Number(result.min_clearance_m);
-  json["penetrations"] = result.penetrations;
+  json["penetrations"] =
+      result.ground_truth ? Json(result.penetrations) : Json(nullptr);
   json["quasi_static_violations"] = result.quasi_static_violations;
   Json tracks = Json::array();
   for (const StreamTrack& track : result.tracks) {
@@ -60,13 +70,20 @@ std::string StreamSummaryJson(const StreamResult& result, bool realtime) {
   }
   json["tracks"] = tracks;
   json["latency_ms"] =
-      Json{{"render", Latency(result.render_ms)},
+      Json{{"render", result.replay ? LatencyOrNull(result.render_ms)
+                                    : Latency(result.render_ms)},
            {"perception", Latency(result.perception_ms)},
-           {"control_step_us", Latency(result.control_step_us)}};
+           {"control_step_us", result.has_robot
+                                   ? Latency(result.control_step_us)
+                                   : Json(nullptr)}};
+  if (result.replay) json["latency_ms"]["load"] = Latency(result.load_ms);
   json["perception_hz"] = result.perception_hz;
-  json["control_hz"] = result.control_hz;
+  json["control_hz"] =
+      result.has_robot ? Json(result.control_hz) : Json(nullptr);
+  json["source"] = result.replay ? "replay" : "scene";
+  json["ground_truth"] = result.ground_truth;
   json["duration"] = result.duration;
-  json["final_distance"] = result.final_distance;
+  json["final_distance"] = Number(result.final_distance);
   json["escapes"] = result.escapes;
   const StreamFaults& f = result.faults;
   json["faults"] = Json{{"dropped_frames", f.dropped_frames},
@@ -79,14 +96,18 @@ std::string StreamSummaryJson(const StreamResult& result, bool realtime) {
                         {"inside_steps", f.inside_steps},
                         {"waiting_steps", f.waiting_steps},
                         {"unguarded_steps", f.unguarded_steps}};
-  json["ground_truth_us"] = Latency(result.ground_truth_us);
-  json["perception_parts_ms"] = Json{{"cloud", Latency(result.cloud_ms)},
+  json["ground_truth_us"] = result.ground_truth
+                                ? Latency(result.ground_truth_us)
+                                : Json(nullptr);
+  json["perception_parts_ms"] = Json{{"cloud", result.replay ? LatencyOrNull(result.cloud_ms)
+                                           : Latency(result.cloud_ms)},
                                      {"segment", Latency(result.segment_ms)},
                                      {"process", Latency(result.process_ms)},
                                      {"fit", Latency(result.fit_ms)}};
   json["fits"] = result.fits;
   json["cpu_s"] = Json{{"perception", result.perception_cpu_s},
                        {"render", result.render_cpu_s},
+                       {"load", result.load_cpu_s},
                        {"segment", result.segment_cpu_s},
                        {"process", result.process_cpu_s},
                        {"control", result.control_cpu_s}};

@@ -7,7 +7,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/shared_data.h"
+#include "common/temp_dir.h"
+#include "dsavoid/io/pcd_writer.h"
+#include "dsavoid/io/point_cloud.h"
+#include "dsavoid/io/recorded_frames.h"
 #include "dsavoid/io/stream_scene.h"
+#include "dsavoid/sensor/depth_renderer.h"
 
 namespace dsavoid {
 namespace {
@@ -163,6 +169,162 @@ TEST(StreamLoopTest, RealtimeRunsAtWallPace) {
   EXPECT_EQ(r.control_steps, 100);
   EXPECT_EQ(r.penetrations, 0);
   EXPECT_EQ(r.frames + r.faults.dropped_frames, 6);
+}
+
+// Writes frames 0..n-1 of `scene` as organized PCDs in W (VIEWPOINT = the
+// camera), as `dsavoid render --pcd` does, named with timestamps 1/30 s
+// apart when `stamped`, else cloud_<k>.pcd.
+void WriteSequence(const StreamScene& scene, int n, bool stamped,
+                   const std::string& dir) {
+  StreamSceneRenderer renderer(scene);
+  for (int k = 0; k < n; ++k) {
+    const DepthImage image = renderer.RenderFrame(k);
+    char name[64];
+    if (stamped) {
+      // 12:00:00 + k / 30 s, 6 decimals.
+      std::snprintf(name, sizeof(name), "frame_20121214T1200%02d.%06d.pcd",
+                    k / 30, static_cast<int>((k % 30) * 1e6 / 30.0));
+    } else {
+      std::snprintf(name, sizeof(name), "cloud_%03d.pcd", k);
+    }
+    PcdWriteOptions options;
+    options.format = PcdFormat::kBinaryCompressed;
+    WritePcd(DepthImageToCloud(image, renderer.camera().intrinsics,
+                               renderer.camera().X_WC),
+             dir + "/" + name, options);
+  }
+}
+
+TEST(StreamReplayTest, ReplaysARenderedSequenceWithTheRobot) {
+  const StreamScene scene = SmallScene();
+  testing::TempDir dir;
+  WriteSequence(scene, 12, true, dir.path());
+  dir.Write("notes.txt", "not a frame\n");  // ignored: not .pcd
+  ReplayInput input;
+  input.source = dir.path();
+  input.frames = ListRecordedFrames(dir.path(), 30.0);
+  ASSERT_EQ(input.frames.size(), 12u);
+  EXPECT_NEAR(input.frames[11].time_s, 11.0 / 30.0, 1e-5);
+  input.robot = scene.robot;
+  input.latency = 0.03;
+  int observed = 0;
+  const StreamResult r =
+      RunReplay(input, StreamOptions(), [&](const StreamFrameView& view) {
+        EXPECT_EQ(view.depth, nullptr);
+        ASSERT_NE(view.cloud, nullptr);
+        EXPECT_TRUE(view.cloud->organized);
+        EXPECT_EQ(view.cloud->width, 160);
+        ++observed;
+      });
+  EXPECT_TRUE(r.replay);
+  EXPECT_FALSE(r.ground_truth);
+  EXPECT_TRUE(r.has_robot);
+  EXPECT_EQ(r.frames, 12);
+  EXPECT_EQ(observed, 12);
+  EXPECT_EQ(r.load_ms.count, 12);
+  EXPECT_EQ(r.render_ms.count, 0);
+  EXPECT_TRUE(std::isnan(r.min_clearance_m));
+  EXPECT_EQ(r.penetrations, 0);
+  EXPECT_TRUE(r.true_poses.empty());
+  // The run: one period after the last frame is visible, at 500 Hz.
+  EXPECT_NEAR(r.duration, 11.0 / 30.0 + 0.03 + 1.0 / 30.0, 1e-5);
+  EXPECT_EQ(r.control_steps, 214);
+  // It waits for frame 0 (visible at 0.03 s), then moves to the target.
+  EXPECT_EQ(r.faults.waiting_steps, 15);
+  EXPECT_TRUE(std::isnan(r.trajectory.back().clearance));
+  const Vec<3> start = scene.robot->start;
+  EXPECT_LT((r.trajectory.back().x - scene.robot->target).norm(),
+            (start - scene.robot->target).norm() - 0.05);
+  // The same perception and tracking: the table as a plane and the ball
+  // (at (0, 0.1, 0.06) in W, the clouds' frame) as an object seen in most
+  // frames.
+  bool table = false;
+  bool ball = false;
+  for (const StreamTrack& track : r.tracks) {
+    if (track.label == "table") table = true;
+    if (!track.plane && track.frames >= 10 &&
+        (track.position_W - Vec<3>(0.0, 0.1, 0.06)).norm() < 0.05) {
+      ball = true;
+    }
+    EXPECT_EQ(track.nearest_object, "");
+  }
+  EXPECT_TRUE(table);
+  EXPECT_TRUE(ball);
+  EXPECT_GT(r.perception_hz, 0.0);
+}
+
+TEST(StreamReplayTest, WithoutRobotAndWithoutStampsUsesTheRate) {
+  const StreamScene scene = SmallScene();
+  testing::TempDir dir;
+  WriteSequence(scene, 4, false, dir.path());
+  ReplayInput input;
+  input.source = dir.path();
+  input.rate_hz = 10.0;
+  input.frames = ListRecordedFrames(dir.path(), input.rate_hz);
+  ASSERT_EQ(input.frames.size(), 4u);
+  EXPECT_DOUBLE_EQ(input.frames[3].time_s, 0.3);
+  StreamOptions options;
+  options.frames = 3;
+  const StreamResult r = RunReplay(input, options);
+  EXPECT_FALSE(r.has_robot);
+  EXPECT_EQ(r.frames, 3);
+  EXPECT_EQ(r.control_steps, 0);
+  EXPECT_TRUE(r.trajectory.empty());
+  EXPECT_NEAR(r.duration, 0.3, 1e-12);
+  EXPECT_EQ(r.snapshots.size(), 3u);
+  // Confirmed after 3 frames: the table and the ball are published.
+  EXPECT_GE(r.snapshots.back().obstacles.size(), 2u);
+  // A blank frame is counted and not fed to the tracker.
+  options.frames = 2;
+  options.faults = {{1, FrameFault::kBlank, 0.0}};
+  const StreamResult blank = RunReplay(input, options);
+  EXPECT_EQ(blank.frames, 2);
+  EXPECT_EQ(blank.faults.empty_frames, 1);
+}
+
+TEST(StreamReplayTest, AMalformedFrameStopsTheRunNamingTheFile) {
+  const StreamScene scene = SmallScene();
+  testing::TempDir dir;
+  WriteSequence(scene, 2, false, dir.path());
+  const std::string bad = dir.Write("cloud_001.pcd", "VERSION 0.7\nFIELDS x\n");
+  ReplayInput input;
+  input.source = dir.path();
+  input.frames = ListRecordedFrames(dir.path(), 30.0);
+  input.robot = scene.robot;
+  EXPECT_THAT([&] { RunReplay(input, StreamOptions()); },
+              ::testing::ThrowsMessage<CloudError>(HasSubstr(bad)));
+  ReplayInput empty;
+  empty.source = dir.path();
+  EXPECT_THROW(RunReplay(empty, StreamOptions()), std::invalid_argument);
+  input.rate_hz = std::nan("");
+  EXPECT_THROW(RunReplay(input, StreamOptions()), std::invalid_argument);
+}
+
+TEST(StreamReplayTest, ReplaysTheRealKinectSequence) {
+  const std::filesystem::path folder =
+      testing_data::SharedData("pcd/kinect_sequence");
+  DSAVOID_REQUIRE_SHARED(folder);
+  ReplayInput input;
+  input.source = folder.string();
+  input.frames = ListRecordedFrames(input.source, 30.0);
+  ASSERT_EQ(input.frames.size(), 3u);
+  const StreamResult r = RunReplay(input, StreamOptions());
+  EXPECT_EQ(r.frames, 3);
+  EXPECT_EQ(r.faults.perception_failures, 0);
+  EXPECT_EQ(r.faults.empty_frames, 0);
+  EXPECT_NEAR(r.duration, 0.518183 + 1.0 / 30.0, 1e-5);
+  bool table = false;
+  int objects_seen_thrice = 0;
+  for (const StreamTrack& track : r.tracks) {
+    if (track.label == "table") table = true;
+    if (!track.plane && track.label == "object" && track.frames == 3) {
+      ++objects_seen_thrice;
+    }
+  }
+  EXPECT_TRUE(table);
+  // The desk's objects are tracked through the three frames (5 today).
+  EXPECT_GE(objects_seen_thrice, 3);
+  EXPECT_FALSE(r.snapshots.back().obstacles.empty());
 }
 
 }  // namespace

@@ -194,6 +194,20 @@ StreamScene LoadStreamScene(const std::string& path);
 StreamScene ParseStreamScene(const std::string& yaml_text,
                              const std::string& source_name);
 
+/// Reads the robot part for a replay (`dsavoid stream --replay DIR --robot
+/// FILE`): a stream scene whose `objects` may be left out, with a `robot`
+/// (required). Every key is checked as in LoadStreamScene (a whole stream
+/// scene is accepted too; its objects are read and not used by a replay);
+/// `camera.rate` and `camera.latency` give the replay's frame rate (for
+/// names without timestamps) and latency.
+/// @throws YamlError as LoadStreamScene, and `<file>: robot: missing`.
+StreamScene LoadStreamRobotFile(const std::string& path);
+
+/// Parses the text of such a file; `source_name` stands for the file.
+/// @throws YamlError as LoadStreamRobotFile.
+StreamScene ParseStreamRobotFile(const std::string& yaml_text,
+                                 const std::string& source_name);
+
 /// True if the object exists at time t: appear <= t < disappear.
 bool IsPresent(const StreamObject& object, double t);
 

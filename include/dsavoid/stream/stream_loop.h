@@ -46,6 +46,8 @@
 
 #include "dsavoid/core/obstacle.h"
 #include "dsavoid/core/types.h"
+#include "dsavoid/io/point_cloud.h"
+#include "dsavoid/io/recorded_frames.h"
 #include "dsavoid/io/stream_scene.h"
 #include "dsavoid/library/object_pipeline.h"
 #include "dsavoid/perception/perception_config.h"
@@ -188,7 +190,11 @@ struct StreamFaults {
 struct StreamFrameView {
   int frame = 0;
   double time = 0.0;
-  const DepthImage* depth = nullptr;  ///< as delivered (after faults)
+  /// As delivered (after faults); null in a replay (RunReplay).
+  const DepthImage* depth = nullptr;
+  /// The frame's cloud in C (simulated: made from `depth`; replay: as
+  /// read); empty (0 points) for a frame with no depth.
+  const PointCloud* cloud = nullptr;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   /// The obstacle set published after this frame.
   const std::vector<Obstacle<3>>* obstacles = nullptr;
@@ -205,7 +211,16 @@ using StreamObserver = std::function<void(const StreamFrameView& view)>;
 
 /// Everything a run measured.
 struct StreamResult {
+  /// The scene file, or the replayed folder.
   std::string scene;
+  /// A replay of recorded clouds (RunReplay).
+  bool replay = false;
+  /// False in a replay: no true geometry, so min_clearance_m is NaN, the
+  /// trajectory's clearance NaN and penetrations not measured (0).
+  bool ground_truth = true;
+  /// False for a replay without a robot: no control thread, no control
+  /// step (control_steps 0, trajectory empty, final_distance NaN).
+  bool has_robot = true;
   double duration = 0.0;  ///< simulated, s
   int frames = 0;         ///< frames delivered and processed
   long control_steps = 0;
@@ -222,6 +237,8 @@ struct StreamResult {
   /// Wall times: render (ms), perception (ms: sanitise, cloud,
   /// RunPerception, clusters, Process), the control step (us: Step only).
   LatencyStats render_ms;
+  /// Replay: reading each PCD file (ms; count 0 in a simulated run).
+  LatencyStats load_ms;
   LatencyStats perception_ms;
   LatencyStats control_step_us;
   LatencyStats ground_truth_us;
@@ -234,12 +251,13 @@ struct StreamResult {
   /// CPU time of the perception thread per part, s (render: the calling
   /// thread's share; the renderer's TBB workers are not counted).
   double render_cpu_s = 0.0;
+  double load_cpu_s = 0.0;  ///< replay: reading the files
   double segment_cpu_s = 0.0;
   double process_cpu_s = 0.0;
   /// Envelope fits over the run.
   int fits = 0;
   /// Achieved wall rates: frames per second of perception-thread time
-  /// (render included), control steps per second of control-thread time.
+  /// (render, or in a replay the file reading, included), control steps per second of control-thread time.
   double perception_hz = 0.0;
   double control_hz = 0.0;
   double wall_s = 0.0;  ///< the whole run
@@ -260,6 +278,42 @@ struct StreamResult {
 ///   are invalid; DynamicsError for a bad robot DS. Faults inside the loop
 ///   are counted, not thrown.
 StreamResult RunStream(const StreamScene& scene, const StreamOptions& options,
+                       const StreamObserver& observer = {});
+
+/// A recorded sequence to replay (RunReplay).
+struct ReplayInput {
+  /// The frames, in order (ListRecordedFrames): strictly increasing times
+  /// >= 0, s. Each file is read when its turn comes.
+  std::vector<RecordedFrame> frames;
+  /// The folder (StreamResult::scene; messages).
+  std::string source;
+  /// The robot driven on the world model of the replayed frames (W = the
+  /// clouds' frame C); none: perception, library and tracking only.
+  std::optional<RobotSpec> robot;
+  /// The camera rate, Hz, > 0: the run ends one period after the last
+  /// frame is visible, t_last + latency + 1 / rate_hz (with options.frames,
+  /// frame N - 1 is the last).
+  double rate_hz = 30.0;
+  /// Exposure to delivery, s, >= 0: frame k is visible to control at
+  /// t_k + latency.
+  double latency = 0.0;
+};
+
+/// Replays recorded clouds through the loop of RunStream: the same
+/// perception (organized clouds take the organized segmentation path,
+/// others the unorganized one; the sensor is each file's VIEWPOINT
+/// origin), the same recognition (options.recognize), tracking, refit cache
+/// and world model, and, if input.robot, the same control thread at
+/// robot.rate on the latest world model, in the same simulated time (frame
+/// k at input.frames[k].time_s). W is the clouds' frame. No ground truth:
+/// StreamResult::ground_truth is false. Injected faults apply as in
+/// RunStream (kDrop, kDelay; kBlank empties the cloud; kNan has no effect
+/// on a cloud).
+/// @throws std::invalid_argument if input has no frame, non-increasing or
+///   non-finite times, a bad rate or latency, or the options are invalid;
+///   CloudError naming the file if a frame cannot be read (the run stops
+///   there: recorded data is input, not a sensor fault).
+StreamResult RunReplay(const ReplayInput& input, const StreamOptions& options,
                        const StreamObserver& observer = {});
 
 }  // namespace dsavoid
