@@ -157,11 +157,20 @@ void RunReplayCommand(const StreamFlags& flags) {
     options.recognize = LibraryRecognizeFunction(
         library->library, *library->recognizer, Eigen::Isometry3d::Identity());
   }
-  MakeFolder(flags.out_dir, "--out");
+  // The folder is made after the run (nothing is written during a replay),
+  // so a frame that cannot be read leaves no output behind.
+  {
+    std::error_code error;
+    if (fs::exists(flags.out_dir, error) &&
+        !fs::is_directory(flags.out_dir, error)) {
+      BadFlag("--out", "'" + flags.out_dir + "' is not a folder");
+    }
+  }
   StreamObserver observer;
   if (isatty(STDERR_FILENO)) observer = ProgressObserver({});
   const StreamResult result = RunReplay(input, options, observer);
   if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
+  MakeFolder(flags.out_dir, "--out");
   WriteStreamOutputs(result, options.realtime, flags.out_dir);
   if (!result.snapshots.empty() && !result.trajectory.empty()) {
     StreamScene no_objects;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.h"
+#include "common/shared_data.h"
 
 namespace dsavoid {
 namespace {
@@ -144,6 +145,104 @@ TEST(StreamCommandTest, DemoHelpNamesTheDefaultScene) {
   const RunResult bad = RunDsavoid(dir, "demo --frames 3");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir.File("out")));
+}
+
+// `dsavoid render --pcd` writes a sequence (clouds in W, depth PNGs beside
+// them: not .pcd, ignored); `stream --replay` runs it with the scene's robot.
+TEST(StreamCommandTest, ReplaysARenderedSequenceWithTheScenesRobot) {
+  TempDir dir;
+  const std::string scene =
+      "'" + SourceFile("configs/streams/fig15_moving_target.yaml") + "'";
+  const RunResult rendered =
+      RunDsavoid(dir, "render " + scene + " --out seq --frames 4 --pcd");
+  ASSERT_EQ(rendered.exit_code, 0) << rendered.err;
+  const RunResult r =
+      RunDsavoid(dir, "stream --replay seq --robot " + scene + " --out out");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json s = Json::parse(ReadAll(dir.File("out/summary.json")));
+  EXPECT_EQ(s["frames"], 4);
+  EXPECT_EQ(s["source"], "replay");
+  EXPECT_EQ(s["ground_truth"], false);
+  // No true geometry: no clearance, no penetration count (null, not 0).
+  EXPECT_TRUE(s["min_clearance_m"].is_null());
+  EXPECT_TRUE(s["penetrations"].is_null());
+  EXPECT_TRUE(s["latency_ms"]["render"].is_null());
+  EXPECT_GT(s["latency_ms"]["load"]["median"].get<double>(), 0.0);
+  EXPECT_GT(s["control_steps"].get<int>(), 0);
+  EXPECT_TRUE(s["reached"].is_boolean());
+  bool table = false;
+  for (const Json& track : s["tracks"]) table |= track["label"] == "table";
+  EXPECT_TRUE(table);
+  EXPECT_TRUE(std::filesystem::exists(dir.File("out/trajectory.csv")));
+  EXPECT_TRUE(std::filesystem::exists(dir.File("out/overview.png")));
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out/depth")));
+}
+
+TEST(StreamCommandTest, ReplaysTheKinectSequenceWithoutRobot) {
+  const std::filesystem::path folder =
+      testing_data::SharedData("pcd/kinect_sequence");
+  DSAVOID_REQUIRE_SHARED(folder);
+  TempDir dir;
+  const RunResult r =
+      RunDsavoid(dir, "stream --replay '" + folder.string() + "' --out out");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json s = Json::parse(ReadAll(dir.File("out/summary.json")));
+  for (const char* key :
+       {"scene", "frames", "control_steps", "reached", "time_to_target",
+        "min_clearance_m", "penetrations", "quasi_static_violations", "tracks",
+        "latency_ms", "perception_hz", "control_hz", "faults"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+  EXPECT_GT(s["perception_hz"].get<double>(), 0.0);
+  EXPECT_GT(s["latency_ms"]["perception"]["median"].get<double>(), 0.0);
+  EXPECT_EQ(s["frames"], 3);
+  EXPECT_TRUE(s["reached"].is_null());
+  EXPECT_TRUE(s["control_hz"].is_null());
+  EXPECT_EQ(s["control_steps"], 0);
+  EXPECT_GE(s["tracks"].size(), 4u);
+  EXPECT_FALSE(std::filesystem::exists(dir.File("out/overview.png")));
+}
+
+TEST(StreamCommandTest, BadReplayInputExitsWithTwoAndWritesNothing) {
+  TempDir dir;
+  std::filesystem::create_directory(dir.File("empty"));
+  dir.Write("empty/readme.txt", "no frames here\n");
+  std::filesystem::create_directory(dir.File("bad"));
+  dir.Write("bad/cloud_000.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\n");
+  dir.Write("robot.yaml",
+            "robot: {start: [0, 0, 0.5], target: [0.1, 0, 0.5], ds: {type: "
+            "linear, gain: [1, 1, 1]}}\n");
+  dir.Write("no_robot.yaml", "duration: 2\n");
+  const std::string scene =
+      "'" + SourceFile("configs/streams/default.yaml") + "'";
+  const struct {
+    std::string args;
+    std::string message;
+  } cases[] = {
+      {"stream --replay nowhere --out out", "nowhere"},
+      {"stream --replay empty --out out", "empty"},
+      {"stream --replay bad --out out", "bad/cloud_000.pcd"},
+      {"stream --replay bad --robot robot.yaml --out out",
+       "bad/cloud_000.pcd"},
+      {"stream --replay empty --robot missing.yaml --out out", "missing.yaml"},
+      {"stream --replay empty --robot no_robot.yaml --out out",
+       "no_robot.yaml: robot"},
+      {"stream --replay empty --rate 0 --out out", "--rate"},
+      {"stream --replay empty --rate nan --out out", "--rate"},
+      {"stream --replay empty --video --out out", "--video"},
+      {"stream " + scene + " --replay empty --out out", "--replay"},
+      {"stream " + scene + " --robot robot.yaml --out out", "--robot"},
+      {"stream " + scene + " --rate 30 --out out", "--rate"},
+      {"stream --out out", "scene"},
+  };
+  for (const auto& c : cases) {
+    const RunResult r = RunDsavoid(dir, c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1)
+        << c.args << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.File("out"))) << c.args;
+  }
 }
 
 }  // namespace

@@ -504,5 +504,40 @@ TEST(StreamSceneTest, BadRobot) {
               HasSubstr("robot.start[1]: must be a finite number"));
 }
 
+TEST(StreamSceneTest, RobotFileForAReplay) {
+  // Only the robot (objects left out), with the camera's rate and latency.
+  const StreamScene robot = ParseStreamRobotFile(
+      "camera: {rate: 15, latency: 0.05}\n"
+      "robot: {start: [0, 0, 0.5], target: [0.1, 0, 0.5],\n"
+      "        ds: {type: linear, gain: [1, 1, 1]}}\n",
+      "r.yaml");
+  ASSERT_TRUE(robot.robot.has_value());
+  EXPECT_TRUE(robot.objects.empty());
+  EXPECT_DOUBLE_EQ(robot.camera.rate, 15.0);
+  EXPECT_DOUBLE_EQ(robot.camera.latency, 0.05);
+  EXPECT_DOUBLE_EQ(robot.robot->target.x(), 0.1);
+  // A whole scene is accepted as well.
+  const StreamScene scene = ParseStreamRobotFile(
+      "objects:\n  - {name: ball, primitive: sphere, radius: 0.1}\n"
+      "robot: {start: [0, 0, 0.5], target: [0.1, 0, 0.5],\n"
+      "        ds: {type: linear, gain: [1, 1, 1]}}\n",
+      "s.yaml");
+  EXPECT_EQ(scene.objects.size(), 1u);
+  ASSERT_TRUE(scene.robot.has_value());
+  const auto error = [](const std::string& yaml) -> std::string {
+    try {
+      ParseStreamRobotFile(yaml, "r.yaml");
+    } catch (const YamlError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_THAT(error("duration: 2\n"), HasSubstr("r.yaml: robot"));
+  EXPECT_THAT(error("robot: {start: [0, 0, .nan], target: [1, 0, 0], ds: "
+                    "{type: linear, gain: [1, 1, 1]}}\n"),
+              HasSubstr("r.yaml: robot.start"));
+  EXPECT_THAT(error("robots: {}\n"), HasSubstr("robots"));
+}
+
 }  // namespace
 }  // namespace dsavoid
