@@ -282,8 +282,8 @@ ObjectFrame ObjectPipeline::Process(const std::vector<Cluster>& clusters,
       const EnvelopeCoverage coverage =
           MeasureCoverage(*envelope, cluster.points_W);
       out.coverage_margin = coverage.max_outside;
-      o.fit_residual = coverage.rms_distance;
-      entry.fit_residual = coverage.rms_distance;
+      o.fit_residual = coverage.rms_outside;
+      entry.fit_residual = coverage.rms_outside;
     }
     if (envelope && entry.envelope) {
       o.envelope_half_sizes = entry.envelope_half_sizes;

@@ -14,6 +14,7 @@ EnvelopeCoverage MeasureCoverage(
   EnvelopeCoverage coverage;
   coverage.num_points = static_cast<int>(points_W.cols());
   double sum_sq = 0.0;
+  double sum_sq_outside = 0.0;
   for (Eigen::Index j = 0; j < points_W.cols(); ++j) {
     Vec<3> n_W;
     const Vec<3> p = points_W.col(j);
@@ -24,6 +25,7 @@ EnvelopeCoverage MeasureCoverage(
     const double distance =
         slope > 0.0 && std::isfinite(slope) ? (gamma - 1.0) / slope : 0.0;
     sum_sq += distance * distance;
+    if (distance > 0.0) sum_sq_outside += distance * distance;
     if (gamma > 1.0) {
       ++coverage.num_outside;
       coverage.max_outside = std::max(coverage.max_outside, distance);
@@ -31,6 +33,7 @@ EnvelopeCoverage MeasureCoverage(
   }
   if (coverage.num_points > 0) {
     coverage.rms_distance = std::sqrt(sum_sq / coverage.num_points);
+    coverage.rms_outside = std::sqrt(sum_sq_outside / coverage.num_points);
   }
   return coverage;
 }
@@ -49,7 +52,7 @@ ObservedObject ObserveCluster(
   if (envelope_W) {
     const EnvelopeCoverage coverage = MeasureCoverage(*envelope_W, points_W);
     o.envelope = envelope_W;
-    o.fit_residual = coverage.rms_distance;
+    o.fit_residual = coverage.rms_outside;
     o.coverage_margin = coverage.max_outside;
   }
   return o;

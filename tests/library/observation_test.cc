@@ -74,10 +74,10 @@ TEST(ObservationTest, MovesPointsAndEnvelopeToTheWorld) {
     EXPECT_NEAR(o.envelope->Gamma(points_W.col(j)),
                 envelope_C.Gamma(object.points_C.col(j)), 1e-9);
   }
-  // The points are inside the envelope, 1 cm from its surface or less.
+  // The points are inside the envelope, 1 cm from its surface or less:
+  // covered, so no fit residual (it counts points outside only).
   EXPECT_EQ(o.coverage_margin, 0.0);
-  EXPECT_GT(o.fit_residual, 0.0);
-  EXPECT_LT(o.fit_residual, 0.012);
+  EXPECT_EQ(o.fit_residual, 0.0);
 }
 
 TEST(ObservationTest, WithoutEnvelopeAndForAWholeResult) {
@@ -97,15 +97,23 @@ TEST(ObservationTest, WithoutEnvelopeAndForAWholeResult) {
 TEST(ObservationTest, CoverageOfPointsOutside) {
   Obstacle<3> ball(std::make_unique<Sphere>(3, 0.1));
   ball.SetPose(Vec<3>(1.0, 0.0, 0.0), Mat<3>::Identity());
-  Eigen::Matrix3Xd points(3, 3);
+  Eigen::Matrix3Xd points(3, 4);
   points.col(0) = Vec<3>(1.099, 0.0, 0.0);  // just inside
   points.col(1) = Vec<3>(1.0, 0.12, 0.0);   // 2 cm outside (first order:
                                             // (1.44 - 1) / 24 = 1.83 cm)
   points.col(2) = Vec<3>(1.0, 0.0, 0.0);    // the centre
+  points.col(3) = Vec<3>(1.001, 0.0, 0.0);  // 1 mm from the centre
   const EnvelopeCoverage c = MeasureCoverage(ball, points);
-  EXPECT_EQ(c.num_points, 3);
+  EXPECT_EQ(c.num_points, 4);
   EXPECT_EQ(c.num_outside, 1);
   EXPECT_NEAR(c.max_outside, 0.44 / 24.0, 1e-12);
+  // Near the centre the first-order distance explodes (here about
+  // -0.1^2 / (2 * 0.001) = -5 m, whatever the shape's exponent): the
+  // two-sided RMS says metres, the one-sided residual only the point
+  // outside.
+  EXPECT_GT(c.rms_distance, 1.0);
+  EXPECT_NEAR(c.rms_outside, std::sqrt(std::pow(0.44 / 24.0, 2) / 4.0),
+              1e-12);
 }
 
 TEST(ObservationTest, RejectsBadInput) {

@@ -19,8 +19,16 @@ namespace dsavoid {
 /// distance d(p) = (Gamma(p) - 1) / |grad Gamma(p)| (m, W; the clearance of
 /// WorldModel::Query: exact on the surface, > 0 outside).
 struct EnvelopeCoverage {
-  /// RMS of |d| over the points (m): ObservedObject::fit_residual.
+  /// RMS of |d| over the points (m). Inside the envelope d is only a
+  /// first-order estimate: it grows without bound towards the reference
+  /// point, where the gradient vanishes (an ellipsoid of half-size a gives
+  /// d = -a^2 / (2 r) at a distance r from its centre).
   double rms_distance = 0.0;
+  /// RMS of max(0, d) over the points (m): the fit error that can leave the
+  /// object uncovered, ObservedObject::fit_residual. A point inside the
+  /// envelope is covered and counts 0 (the rule of docs/world_model.md,
+  /// term 2: a loose envelope is not an inaccurate one).
+  double rms_outside = 0.0;
   /// Largest d over the points outside (Gamma > 1), 0 if none (m):
   /// ObservedObject::coverage_margin.
   double max_outside = 0.0;

@@ -18,9 +18,13 @@ namespace dsavoid {
 /// `label`, `recognised`, `refits`, `max_eta`}], `latency_ms`
 /// {`render`, `perception`: {`median`, `p99`}, `control_step_us`:
 /// {`median`, `p99`} (microseconds)}, `perception_hz`, `control_hz`; then
-/// `duration`, `final_distance`, `escapes`, `faults` {every StreamFaults
-/// count}, `ground_truth_us`, `cpu_s` {`perception`, `control`}, `wall_s`,
-/// `realtime`.
+/// `source` ("scene" or "replay"), `ground_truth`, `duration`,
+/// `final_distance`, `escapes`, `faults` {every StreamFaults count},
+/// `ground_truth_us`, `cpu_s` {`perception`, `control`}, `wall_s`,
+/// `realtime`. A replay (no ground truth) has `min_clearance_m`,
+/// `penetrations`, `ground_truth_us` and `latency_ms.render` null and
+/// `latency_ms.load`; without a robot `reached`, `control_hz`,
+/// `final_distance` and `latency_ms.control_step_us` are null.
 std::string StreamSummaryJson(const StreamResult& result, bool realtime);
 
 /// The trajectory as CSV: `t,x1,x2,x3,xdot1,xdot2,xdot3,target1,target2,
