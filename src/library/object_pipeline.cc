@@ -215,6 +215,7 @@ ObjectFrame ObjectPipeline::Process(const std::vector<Cluster>& clusters,
     entry->safety_factor = recognised->safety_factor;
     entry->reactivity = recognised->reactivity;
     entry->fitness = recognised->fitness;
+    entry->margin_included = recognised->margin_included;
     *envelope = std::move(recognised->envelope_W);
     return true;
   };
@@ -292,6 +293,7 @@ ObjectFrame ObjectPipeline::Process(const std::vector<Cluster>& clusters,
     o.coverage_margin = out.coverage_margin;
     o.safety_factor = entry.safety_factor;
     o.reactivity = entry.reactivity;
+    o.margin_included = entry.margin_included;
     out.recognised_name = entry.recognised_name;
     out.fitness = entry.fitness;
     out.refits = entry.refits;

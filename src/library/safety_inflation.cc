@@ -102,9 +102,17 @@ Inflation ComputeInflation(const InflationInput& in,
       options.max_reactivity,
       options.base_reactivity * (1.0 + out.speed / options.reference_speed));
 
+  // Precedence: the obstacle's manual eta, then its margin already in the
+  // envelope (eta = 1, nothing added), then the options' manual eta.
   const std::optional<Vec<3>>& eta =
       in.safety_factor ? in.safety_factor : options.safety_factor;
-  if (eta) {
+  if (!in.safety_factor && in.margin_included) {
+    out.margin.setZero();
+    out.margin_bounded = false;
+    out.eta_bounded = false;
+    out.safety_factor = Vec<3>::Ones();
+    out.margin_included = true;
+  } else if (eta) {
     DSAVOID_THROW_UNLESS(eta->allFinite() && (eta->array() >= 1.0).all(),
                          eta->transpose());
     out.safety_factor = *eta;

@@ -173,6 +173,7 @@ void Tracker::Absorb(const ObservedObject& o, double time_s,
   track->sensor_W = o.sensor_W;
   track->safety_factor = o.safety_factor;
   track->reactivity = o.reactivity;
+  track->margin_included = o.margin_included;
   track->last_seen_time = time_s;
 }
 

@@ -47,6 +47,7 @@ WorldUpdate WorldModel::Update(const std::vector<ObservedObject>& observations,
     in.coverage_margin = track.coverage_margin;
     in.safety_factor = track.safety_factor;
     in.reactivity = track.reactivity;
+    in.margin_included = track.margin_included;
     WorldObstacle published;
     published.id = track.id;
     published.status = track.status;

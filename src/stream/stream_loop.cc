@@ -196,15 +196,15 @@ namespace {
 // truth) or a folder of recorded clouds (no truth, an optional robot).
 struct LoopSource {
   std::string name;
-  const RobotSpec* robot = nullptr;        // null: no control thread
-  const StreamScene* scene = nullptr;      // simulated: true poses
-  const GroundTruth* truth = nullptr;      // null: no clearance
+  const RobotSpec* robot = nullptr;         // null: no control thread
+  const StreamScene* scene = nullptr;       // simulated: true poses
+  const GroundTruth* truth = nullptr;       // null: no clearance
   StreamSceneRenderer* renderer = nullptr;  // simulated
-  const std::vector<RecordedFrame>* recorded = nullptr;  // replay
+  const std::vector<RecordedFrame>* recorded = nullptr;    // replay
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // simulated
-  const DepthCamera* camera = nullptr;                      // simulated
-  std::vector<double> frame_times;  // t_k of every frame
-  double duration = 0.0;            // the run, s (before --frames)
+  const DepthCamera* camera = nullptr;                     // simulated
+  std::vector<double> frame_times;                         // t_k of every frame
+  double duration = 0.0;  // the run, s (before --frames)
   double camera_rate = 30.0;
   double latency = 0.0;
 };
@@ -646,9 +646,10 @@ StreamResult RunLoop(const LoopSource& source, const StreamOptions& options,
           std::vector<std::pair<int, RecognisedObject>> known;
           const auto add_known = [&](Cluster cluster, Obstacle<3> envelope_W,
                                      const std::string& name,
-                                     std::optional<Vec<3>> safety_factor) {
-            RecognisedObject object{name, std::move(envelope_W), safety_factor,
-                                    std::nullopt, 1.0};
+                                     bool margin_included) {
+            RecognisedObject object{name,         std::move(envelope_W),
+                                    std::nullopt, std::nullopt,
+                                    1.0,          margin_included};
             known.emplace_back(static_cast<int>(clusters.size()),
                                std::move(object));
             clusters.push_back(std::move(cluster));
@@ -663,19 +664,18 @@ StreamResult RunLoop(const LoopSource& source, const StreamOptions& options,
             Obstacle<3> envelope = ConvertObstacle<3>(*small.obstacle);
             envelope.SetPose(X_WC * envelope.center(),
                              X_WC.linear() * envelope.rotation());
-            add_known(std::move(cluster), std::move(envelope), "small",
-                      std::nullopt);
+            add_known(std::move(cluster), std::move(envelope), "small", false);
           }
           const auto add_plane = [&](const PerceivedPlane& plane,
                                      const std::string& name) {
             Cluster cluster;
             cluster.points_W = X_WC * FootprintGrid(plane.plane);
             cluster.sensor_W = X_WC * sensor_C;
-            // eta = 1: the slab already reaches plane.envelope's margin
-            // beyond the inliers, and the footprint grid is no measurement
-            // whose residual should inflate it.
+            // Margin included: the slab already reaches plane.envelope's
+            // margin beyond the inliers, and the footprint grid is no
+            // measurement whose residual should inflate it (eta = 1).
             add_known(std::move(cluster), PlaneObstacleW(plane, X_WC, name),
-                      name, Vec<3>::Ones());
+                      name, true);
           };
           support_plane_W.reset();
           if (perceived.plane) {

@@ -125,6 +125,30 @@ TEST(SafetyInflationTest, ManualValuesOverride) {
   EXPECT_GT(out.motion[0], 0.0);
 }
 
+TEST(SafetyInflationTest, MarginIncludedGivesEtaOneAndNoMargin) {
+  InflationInput in = Base();
+  in.velocity_W = Vec<3>(0.3, 0.0, 0.0);
+  in.fit_residual = 0.05;
+  in.margin_included = true;
+  InflationOptions options;
+  options.safety_factor = Vec<3>::Constant(1.5);  // does not apply
+  const Inflation out = ComputeInflation(in, options);
+  EXPECT_TRUE(out.margin_included);
+  EXPECT_FALSE(out.manual_safety_factor);
+  EXPECT_EQ(out.safety_factor, Vec<3>::Ones());
+  EXPECT_EQ(out.margin, Vec<3>::Zero());
+  // The terms are still reported, and rho follows the speed.
+  EXPECT_GT(out.sensor_sigma.minCoeff(), 0.0);
+  EXPECT_GT(out.motion.x(), 0.0);
+  EXPECT_GT(out.reactivity, 1.0);
+  // The obstacle's own manual eta still wins.
+  in.safety_factor = Vec<3>(1.2, 1.3, 1.4);
+  const Inflation manual = ComputeInflation(in, options);
+  EXPECT_FALSE(manual.margin_included);
+  EXPECT_TRUE(manual.manual_safety_factor);
+  EXPECT_EQ(manual.safety_factor, Vec<3>(1.2, 1.3, 1.4));
+}
+
 TEST(SafetyInflationTest, RejectsBadInput) {
   InflationOptions options;
   std::string why;

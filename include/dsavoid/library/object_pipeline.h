@@ -41,6 +41,9 @@ struct RecognisedObject {
   std::optional<Vec<3>> safety_factor;
   std::optional<double> reactivity;
   double fitness = 0.0;  ///< the recognizer's alignment score, reported
+  /// The envelope already holds its safety margin (e.g. a plane's slab):
+  /// the inflation adds none (InflationInput::margin_included).
+  bool margin_included = false;
 };
 
 /// The pluggable recognition step: the cluster's points and sensor origin
@@ -185,6 +188,7 @@ class ObjectPipeline {
     std::optional<Vec<3>> safety_factor;
     std::optional<double> reactivity;
     double fitness = 0.0;
+    bool margin_included = false;
     double fit_residual = 0.0;  // RMS distance of the points at the fit
     Vec<3> envelope_half_sizes = Vec<3>::Zero();  // EnvelopeHalfSizes
     int refits = 0;

@@ -62,6 +62,12 @@ struct InflationInput {
   /// The obstacle's own manual values (e.g. from a library entry).
   std::optional<Vec<3>> safety_factor;
   std::optional<double> reactivity;
+  /// The envelope already holds its safety margin (e.g. a plane's slab,
+  /// which reaches its margin beyond the inliers): no margin is added,
+  /// eta = 1 on every axis (the terms are still computed and reported; rho
+  /// as usual). The obstacle's manual safety_factor still wins; the
+  /// options' does not apply.
+  bool margin_included = false;
 };
 
 /// The inflation of one obstacle, with every term (all per obstacle axis i,
@@ -80,6 +86,9 @@ struct Inflation {
   bool eta_bounded = false;  ///< some eta_i was cut to max_safety_factor
   bool manual_safety_factor = false;  ///< eta is a manual value
   bool manual_reactivity = false;     ///< rho is a manual value
+  /// eta = 1 because the envelope holds its margin
+  /// (InflationInput::margin_included); margin is then 0.
+  bool margin_included = false;
 };
 
 /// The margin per obstacle axis i (r_i the i-th column of R_WO):
@@ -92,7 +101,8 @@ struct Inflation {
 /// frame; then eta_i = min(max_safety_factor, 1 + m_i / a_i), so that the
 /// inflated surface Gamma(x ./ eta) = 1 lies m_i beyond the envelope's
 /// surface along axis i. Monotone (non-decreasing) in every input, bounded,
-/// >= 1. Manual values replace the computed eta and rho.
+/// >= 1. Manual values replace the computed eta and rho; an envelope whose
+/// margin is included gets eta = 1 and m = 0 (InflationInput).
 /// @throws std::invalid_argument if the options are invalid, a half-size
 ///   is not > 0, or a value is not finite.
 Inflation ComputeInflation(const InflationInput& input,

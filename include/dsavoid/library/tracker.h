@@ -45,6 +45,9 @@ struct ObservedObject {
   /// safety factor (each >= 1) and reactivity (> 0).
   std::optional<Vec<3>> safety_factor;
   std::optional<double> reactivity;
+  /// The envelope already holds its safety margin (a plane's slab):
+  /// InflationInput::margin_included.
+  bool margin_included = false;
 };
 
 /// Options of the Tracker, with their defaults (a tabletop at 30 Hz).
@@ -113,6 +116,7 @@ struct Track {
   Vec<3> sensor_W = Vec<3>::Zero();       ///< of the last observation
   std::optional<Vec<3>> safety_factor;    ///< of the last observation
   std::optional<double> reactivity;       ///< of the last observation
+  bool margin_included = false;           ///< of the last observation
   int consecutive_hits = 0;
   int missed_frames = 0;        ///< consecutive
   int age_frames = 0;           ///< frames since birth, this one included
