@@ -71,8 +71,8 @@ double ParseRate(const std::string& text) {
   const std::from_chars_result r = std::from_chars(text.data(), end, value);
   if (text.empty() || r.ec != std::errc() || r.ptr != end ||
       !std::isfinite(value) || value <= 0.0 || value > 1e6) {
-    BadFlag("--rate", "expected a frame rate in (0, 1e6] Hz, got '" + text +
-                          "'");
+    BadFlag("--rate",
+            "expected a frame rate in (0, 1e6] Hz, got '" + text + "'");
   }
   return value;
 }
@@ -133,8 +133,9 @@ void RunReplayCommand(const StreamFlags& flags) {
   if (!flags.frames.empty()) options.frames = ParseFrames(flags.frames);
   if (flags.out_dir.empty()) BadFlag("--out", "must not be empty");
   if (flags.video) {
-    BadFlag("--video", "not available with --replay (recorded clouds have "
-                       "no depth image)");
+    BadFlag("--video",
+            "not available with --replay (recorded clouds have "
+            "no depth image)");
   }
   ReplayInput input;
   input.source = flags.replay_dir;

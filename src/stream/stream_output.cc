@@ -69,13 +69,12 @@ std::string StreamSummaryJson(const StreamResult& result, bool realtime) {
                           {"nearest_object", track.nearest_object}});
   }
   json["tracks"] = tracks;
-  json["latency_ms"] =
-      Json{{"render", result.replay ? LatencyOrNull(result.render_ms)
-                                    : Latency(result.render_ms)},
-           {"perception", Latency(result.perception_ms)},
-           {"control_step_us", result.has_robot
-                                   ? Latency(result.control_step_us)
-                                   : Json(nullptr)}};
+  json["latency_ms"] = Json{
+      {"render", result.replay ? LatencyOrNull(result.render_ms)
+                               : Latency(result.render_ms)},
+      {"perception", Latency(result.perception_ms)},
+      {"control_step_us",
+       result.has_robot ? Latency(result.control_step_us) : Json(nullptr)}};
   if (result.replay) json["latency_ms"]["load"] = Latency(result.load_ms);
   json["perception_hz"] = result.perception_hz;
   json["control_hz"] =
@@ -96,14 +95,14 @@ std::string StreamSummaryJson(const StreamResult& result, bool realtime) {
                         {"inside_steps", f.inside_steps},
                         {"waiting_steps", f.waiting_steps},
                         {"unguarded_steps", f.unguarded_steps}};
-  json["ground_truth_us"] = result.ground_truth
-                                ? Latency(result.ground_truth_us)
-                                : Json(nullptr);
-  json["perception_parts_ms"] = Json{{"cloud", result.replay ? LatencyOrNull(result.cloud_ms)
-                                           : Latency(result.cloud_ms)},
-                                     {"segment", Latency(result.segment_ms)},
-                                     {"process", Latency(result.process_ms)},
-                                     {"fit", Latency(result.fit_ms)}};
+  json["ground_truth_us"] =
+      result.ground_truth ? Latency(result.ground_truth_us) : Json(nullptr);
+  json["perception_parts_ms"] =
+      Json{{"cloud", result.replay ? LatencyOrNull(result.cloud_ms)
+                                   : Latency(result.cloud_ms)},
+           {"segment", Latency(result.segment_ms)},
+           {"process", Latency(result.process_ms)},
+           {"fit", Latency(result.fit_ms)}};
   json["fits"] = result.fits;
   json["cpu_s"] = Json{{"perception", result.perception_cpu_s},
                        {"render", result.render_cpu_s},

@@ -112,8 +112,7 @@ TEST(ObservationTest, CoverageOfPointsOutside) {
   // two-sided RMS says metres, the one-sided residual only the point
   // outside.
   EXPECT_GT(c.rms_distance, 1.0);
-  EXPECT_NEAR(c.rms_outside, std::sqrt(std::pow(0.44 / 24.0, 2) / 4.0),
-              1e-12);
+  EXPECT_NEAR(c.rms_outside, std::sqrt(std::pow(0.44 / 24.0, 2) / 4.0), 1e-12);
 }
 
 TEST(ObservationTest, RejectsBadInput) {

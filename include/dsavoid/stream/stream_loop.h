@@ -257,7 +257,8 @@ struct StreamResult {
   /// Envelope fits over the run.
   int fits = 0;
   /// Achieved wall rates: frames per second of perception-thread time
-  /// (render, or in a replay the file reading, included), control steps per second of control-thread time.
+  /// (render, or in a replay the file reading, included), control steps per
+  /// second of control-thread time.
   double perception_hz = 0.0;
   double control_hz = 0.0;
   double wall_s = 0.0;  ///< the whole run
