@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -41,6 +42,27 @@ void ExpectSummaryKeys(const Json& s) {
     for (const char* key : {"id", "label", "recognised", "refits", "max_eta"}) {
       EXPECT_TRUE(track.contains(key)) << key;
     }
+  }
+}
+
+// One bad command line and a part of its message.
+struct BadCase {
+  std::string args;
+  std::string message;
+};
+
+// Each case exits with 2 and one line naming its problem (a parse error
+// adds the app's usage hint), and writes no `out`.
+void ExpectRejected(const TempDir& dir, const std::vector<BadCase>& cases) {
+  for (const BadCase& c : cases) {
+    const RunResult r = RunDsavoid(dir, c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
+    if (c.args.find("--bogus") == std::string::npos) {
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1)
+          << c.args << ": " << r.err;
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir.File("out"))) << c.args;
   }
 }
 
@@ -110,31 +132,19 @@ TEST(StreamCommandTest, BadInputExitsWithTwoAndWritesNothing) {
             "ds: {type: linear, gain: [1, 1, 1]}}\n");
   const std::string scene =
       "'" + SourceFile("configs/streams/default.yaml") + "'";
-  const struct {
-    std::string args;
-    std::string message;
-  } cases[] = {
-      {"stream missing.yaml --out out", "missing.yaml"},
-      {"stream broken.yaml --out out", "broken.yaml"},
-      {"stream render_only.yaml --out out", "render_only.yaml: robot"},
-      {"stream nan.yaml --out out", "nan.yaml: robot.start"},
-      {"stream " + scene + " --out out --frames 0", "--frames"},
-      {"stream " + scene + " --out out --frames x", "--frames"},
-      {"stream " + scene + " --out out --library nowhere", "--library"},
-      {"stream " + scene + " --out out --bogus", "bogus"},
-      {"stream " + scene + " --out ''", "--out"},
-  };
-  for (const auto& c : cases) {
-    const RunResult r = RunDsavoid(dir, c.args);
-    EXPECT_EQ(r.exit_code, 2) << c.args;
-    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
-    // One line (a parse error adds the app's usage hint).
-    if (c.args.find("--bogus") == std::string::npos) {
-      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1)
-          << c.args << ": " << r.err;
-    }
-    EXPECT_FALSE(std::filesystem::exists(dir.File("out"))) << c.args;
-  }
+  ExpectRejected(
+      dir,
+      {
+          {"stream missing.yaml --out out", "missing.yaml"},
+          {"stream broken.yaml --out out", "broken.yaml"},
+          {"stream render_only.yaml --out out", "render_only.yaml: robot"},
+          {"stream nan.yaml --out out", "nan.yaml: robot.start"},
+          {"stream " + scene + " --out out --frames 0", "--frames"},
+          {"stream " + scene + " --out out --frames x", "--frames"},
+          {"stream " + scene + " --out out --library nowhere", "--library"},
+          {"stream " + scene + " --out out --bogus", "bogus"},
+          {"stream " + scene + " --out ''", "--out"},
+      });
 }
 
 TEST(StreamCommandTest, DemoHelpNamesTheDefaultScene) {
@@ -215,33 +225,25 @@ TEST(StreamCommandTest, BadReplayInputExitsWithTwoAndWritesNothing) {
   dir.Write("no_robot.yaml", "duration: 2\n");
   const std::string scene =
       "'" + SourceFile("configs/streams/default.yaml") + "'";
-  const struct {
-    std::string args;
-    std::string message;
-  } cases[] = {
-      {"stream --replay nowhere --out out", "nowhere"},
-      {"stream --replay empty --out out", "empty"},
-      {"stream --replay bad --out out", "bad/cloud_000.pcd"},
-      {"stream --replay bad --robot robot.yaml --out out", "bad/cloud_000.pcd"},
-      {"stream --replay empty --robot missing.yaml --out out", "missing.yaml"},
-      {"stream --replay empty --robot no_robot.yaml --out out",
-       "no_robot.yaml: robot"},
-      {"stream --replay empty --rate 0 --out out", "--rate"},
-      {"stream --replay empty --rate nan --out out", "--rate"},
-      {"stream --replay empty --video --out out", "--video"},
-      {"stream " + scene + " --replay empty --out out", "--replay"},
-      {"stream " + scene + " --robot robot.yaml --out out", "--robot"},
-      {"stream " + scene + " --rate 30 --out out", "--rate"},
-      {"stream --out out", "scene"},
-  };
-  for (const auto& c : cases) {
-    const RunResult r = RunDsavoid(dir, c.args);
-    EXPECT_EQ(r.exit_code, 2) << c.args;
-    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1)
-        << c.args << ": " << r.err;
-    EXPECT_FALSE(std::filesystem::exists(dir.File("out"))) << c.args;
-  }
+  ExpectRejected(
+      dir, {
+               {"stream --replay nowhere --out out", "nowhere"},
+               {"stream --replay empty --out out", "empty"},
+               {"stream --replay bad --out out", "bad/cloud_000.pcd"},
+               {"stream --replay bad --robot robot.yaml --out out",
+                "bad/cloud_000.pcd"},
+               {"stream --replay empty --robot missing.yaml --out out",
+                "missing.yaml"},
+               {"stream --replay empty --robot no_robot.yaml --out out",
+                "no_robot.yaml: robot"},
+               {"stream --replay empty --rate 0 --out out", "--rate"},
+               {"stream --replay empty --rate nan --out out", "--rate"},
+               {"stream --replay empty --video --out out", "--video"},
+               {"stream " + scene + " --replay empty --out out", "--replay"},
+               {"stream " + scene + " --robot robot.yaml --out out", "--robot"},
+               {"stream " + scene + " --rate 30 --out out", "--rate"},
+               {"stream --out out", "scene"},
+           });
 }
 
 }  // namespace
