@@ -83,6 +83,8 @@ fit:
                           # superquadric; outward shift of hull planes
   max_volume_ratio: 1.6   # > 1: a superquadric larger than this times the
                           # cluster's convex hull is loose: hull instead
+  superquadric_factor: 1.1  # >= 1: the superquadric is kept only if at most
+                            # this times the hull polytope envelope's volume
   flat_ratio: 0.05        # [0, 1): flat if sigma3 < flat_ratio sigma1 (PCA)
   collinear_ratio: 0.05   # [0, 1): collinear if sigma2 < collinear_ratio
                           # sigma1; degenerate clusters go to the hull

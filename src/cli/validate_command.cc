@@ -56,6 +56,7 @@ struct ValidateFlags {
   bool outliers = false;
   std::string max_volume_ratio;
   std::string noise_margin;
+  std::string superquadric_factor;
   int max_parts = 0;
   std::vector<std::string> merge;
 };
@@ -257,6 +258,8 @@ std::vector<ValidationMethod> Methods(const Json& run) {
   options.outliers.enabled = run.at("outliers").get<bool>();
   options.envelope.max_volume_ratio = run.at("max_volume_ratio").get<double>();
   options.envelope.noise_margin = run.at("noise_margin").get<double>();
+  options.envelope.superquadric_factor = run.value(
+      "superquadric_factor", options.envelope.superquadric_factor);
   std::vector<ValidationMethod> methods = StandardValidationMethods(options);
   const int max_parts = run.value("max_parts", 0);
   if (max_parts >= 2) {
@@ -391,7 +394,9 @@ std::string ReportMarkdown(const RunData& data, const Json& summary,
      << ", outlier stage: " << (run.value("outliers", false) ? "on" : "off")
      << ", ours' loose threshold (max_volume_ratio): "
      << run.value("max_volume_ratio", 0.0)
-     << ", noise margin: " << run.value("noise_margin", 0.0) << " m.\n\n";
+     << ", superquadric_factor: " << run.value("superquadric_factor", 0.0)
+     << ", noise margin (ours and hull): " << run.value("noise_margin", 0.0)
+     << " m.\n\n";
   md << data.meshes << " meshes measured (" << summary["closed_meshes"]
      << " closed), " << data.skipped.size() << " skipped.\n\n";
   md << "## Methods\n\n"
@@ -542,6 +547,13 @@ void RunValidate(const ValidateFlags& flags) {
     BadFlag("--noise-margin", "expected a finite margin >= 0 (m), got '" +
                                   flags.noise_margin + "'");
   }
+  if (!flags.superquadric_factor.empty() &&
+      (!ParseFiniteNumber(flags.superquadric_factor,
+                          &envelope.superquadric_factor) ||
+       envelope.superquadric_factor < 1.0)) {
+    BadFlag("--superquadric-factor", "expected a finite number >= 1, got '" +
+                                         flags.superquadric_factor + "'");
+  }
   if (flags.max_parts == 1) {
     BadFlag("--max-parts", "1 part is ours itself: give 0 (off) or 2-" +
                                std::to_string(kMaxDecompositionParts));
@@ -566,6 +578,7 @@ void RunValidate(const ValidateFlags& flags) {
       {"outliers", flags.outliers},
       {"max_volume_ratio", envelope.max_volume_ratio},
       {"noise_margin", envelope.noise_margin},
+      {"superquadric_factor", envelope.superquadric_factor},
       {"max_parts", flags.max_parts},
       {"shard",
        std::to_string(shard.index) + "/" + std::to_string(shard.count)}};
@@ -652,7 +665,8 @@ void RunMerge(const ValidateFlags& flags) {
       }
       for (const char* key :
            {"meshes_dir", "views", "points", "size", "seed", "outliers",
-            "max_volume_ratio", "noise_margin", "max_parts"}) {
+            "max_volume_ratio", "noise_margin", "superquadric_factor",
+            "max_parts"}) {
         if (run.value(key, Json()) != data.run.value(key, Json())) {
           throw InputError(summary_path, std::string("run.") + key,
                            "differs from the first shard's (" +
@@ -738,6 +752,9 @@ void RegisterValidateCommand(CLI::App& app) {
                   "Ours: hull fallback above this ratio (default: fit's 1.6)");
   cmd->add_option("--noise-margin", flags->noise_margin,
                   "Ours: clearance of every point, m (default: fit's 0.002)");
+  cmd->add_option("--superquadric-factor", flags->superquadric_factor,
+                  "Ours: keep the superquadric up to this times the hull "
+                  "polytope's volume (default: fit's 1.1)");
   cmd->add_option("--max-parts", flags->max_parts,
                   "Also run ours_decomposed: the convex decomposition into "
                   "up to N parts (0: off; 2-64)")

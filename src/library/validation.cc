@@ -311,13 +311,16 @@ std::vector<ValidationMethod> StandardValidationMethods(
                        const BoundingSphere s = MinimumEnclosingSphere(points);
                        return OneObstacle(ToObstacle(s), s.Volume(), "");
                      }});
+  // The hull with ours' margin and rounding: ours' fallback alone.
+  const double margin = options.envelope.noise_margin;
+  const double smoothing = options.envelope.polytope_smoothing;
   methods.push_back(
-      {"hull",
-       [](const Eigen::Matrix3Xd& points, const Eigen::Vector3d&, bool) {
+      {"hull", [margin, smoothing](const Eigen::Matrix3Xd& points,
+                                   const Eigen::Vector3d&, bool) {
          const ConvexHull hull = ComputeConvexHull(points);
          if (!hull.ok()) throw std::invalid_argument(hull.message);
-         Obstacle<3> obstacle(
-             std::make_unique<Polytope>(HullPolytope(hull, 0.0)));
+         Obstacle<3> obstacle(std::make_unique<Polytope>(
+             HullPolytope(hull, margin, smoothing)));
          obstacle.SetPose(hull.interior_point_C, Eigen::Matrix3d::Identity());
          return OneObstacle(std::move(obstacle), 0.0,
                             std::to_string(hull.normals_C.cols()) + " planes");
@@ -343,12 +346,17 @@ ValidationMethod DecomposedValidationMethod(
             kept.col(k++) = points.col(i);
           }
         }
-        EnvelopeOptions envelope = o.envelope;
-        envelope.partial_view.enabled = r.view.mode == ViewMode::kSingleView;
-        envelope.partial_view.viewpoint_C = viewpoint;
-        envelope.partial_view.extend_to_support_plane = false;
+        EnvelopeOptions envelope = SingleObjectEnvelopeOptions(o, r.view.mode);
+        // A ray-completed view is completed whole, then decomposed as a full
+        // view: per part, the depth bound would follow the part's width.
+        Eigen::Matrix3Xd cloud = kept;
+        if (envelope.partial_view.enabled &&
+            envelope.partial_view.mode == CompletionMode::kRays) {
+          cloud = CompletePartialView(kept, envelope.partial_view).points_C;
+          envelope.partial_view.enabled = false;
+        }
         const DecomposedEnvelope d =
-            FitDecomposedEnvelope(kept, decomposition, envelope);
+            FitDecomposedEnvelope(cloud, decomposition, envelope);
         ValidationEnvelope out;
         out.parts = DecomposedObstacles(d, "ours");
         out.note = d.decomposed ? std::to_string(d.parts.size()) + " parts"

@@ -111,6 +111,8 @@ bool PartialViewOptions::IsValid(std::string* why) const {
     out << "viewpoint must be finite";
   } else if (!(std::isfinite(min_depth_ratio) && min_depth_ratio >= 0)) {
     out << "min_depth_ratio must be finite and >= 0, got " << min_depth_ratio;
+  } else if (!(std::isfinite(ray_depth_ratio) && ray_depth_ratio > 0)) {
+    out << "ray_depth_ratio must be finite and > 0, got " << ray_depth_ratio;
   } else if (extend_to_support_plane &&
              !(support_plane_C.allFinite() &&
                std::abs(support_plane_C.head<3>().norm() - 1.0) < 1e-6)) {
@@ -123,31 +125,73 @@ bool PartialViewOptions::IsValid(std::string* why) const {
   return false;
 }
 
-CompletedCloud CompletePartialView(
-    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
-    const PartialViewOptions& options, const Eigen::Vector3d* center_hint_C) {
-  std::string why;
-  if (!options.IsValid(&why)) {
-    throw std::invalid_argument("CompletePartialView: options: " + why);
+const char* ToString(CompletionMode mode) {
+  return mode == CompletionMode::kRays ? "rays" : "mirror";
+}
+
+namespace {
+
+// Smallest and largest width of `points` across the unit vector d, over 90
+// directions (principal axes are arbitrary for a square outline).
+void WidthsAcross(const Eigen::Matrix3Xd& centered, const Eigen::Vector3d& d,
+                  double* width, double* length) {
+  const Eigen::Vector3d e1 = d.unitOrthogonal();
+  const Eigen::Vector3d e2 = d.cross(e1);
+  const Eigen::RowVectorXd u = e1.transpose() * centered;
+  const Eigen::RowVectorXd w = e2.transpose() * centered;
+  *width = std::numeric_limits<double>::infinity();
+  *length = 0.0;
+  constexpr int kDirections = 90;
+  for (int k = 0; k < kDirections; ++k) {
+    const double angle = kPi * k / kDirections;
+    const Eigen::RowVectorXd along = std::cos(angle) * u + std::sin(angle) * w;
+    const double extent = along.maxCoeff() - along.minCoeff();
+    *width = std::min(*width, extent);
+    *length = std::max(*length, extent);
   }
-  CheckPoints(points_C, "CompletePartialView");
-  if (center_hint_C != nullptr && !center_hint_C->allFinite()) {
-    throw std::invalid_argument(
-        "CompletePartialView: the centre hint is not finite");
+}
+
+// The virtual points of CompletionMode::kRays (see there); false if a point
+// is not in front of the viewpoint.
+bool RayCompletion(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                   const PartialViewOptions& options,
+                   std::vector<Eigen::Vector3d>* extra, CompletedCloud* cloud) {
+  const Eigen::Vector3d& o = options.viewpoint_C;
+  const Eigen::Vector3d centroid = points_C.rowwise().mean();
+  const Eigen::Vector3d v = (centroid - o).normalized();
+  const Eigen::Matrix3Xd rays = points_C.colwise() - o;
+  const Eigen::RowVectorXd z = v.transpose() * rays;
+  if (!(z.minCoeff() > 0)) return false;
+  double width = 0.0, length = 0.0;
+  WidthsAcross(points_C.colwise() - centroid, v, &width, &length);
+  const double z_back =
+      std::max(z.minCoeff() + options.ray_depth_ratio * length, z.maxCoeff());
+  extra->reserve(2 * points_C.cols());
+  for (Eigen::Index i = 0; i < points_C.cols(); ++i) {
+    extra->push_back(o + rays.col(i) * (z_back / z[i]));
   }
-  CompletedCloud cloud;
-  if (!options.enabled) {
-    cloud.points_C = points_C;
-    return cloud;
-  }
+  cloud->depth_direction_C = v;
+  cloud->center_C = o + v * (0.5 * (z.minCoeff() + z_back));
+  cloud->mode = CompletionMode::kRays;
+  return true;
+}
+
+}  // namespace
+
+namespace {
+
+void MirrorCompletion(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                      const PartialViewOptions& options,
+                      const Eigen::Vector3d* center_hint_C,
+                      std::vector<Eigen::Vector3d>* extra_out,
+                      CompletedCloud* out) {
+  CompletedCloud& cloud = *out;
+  std::vector<Eigen::Vector3d>& extra = *extra_out;
+  cloud.mode = CompletionMode::kMirror;
   const Eigen::Index n = points_C.cols();
   const Eigen::Vector3d& o = options.viewpoint_C;
   const Eigen::Vector3d centroid = points_C.rowwise().mean();
   const double distance = (centroid - o).norm();
-  if (!(distance > 0)) {
-    throw std::invalid_argument(
-        "CompletePartialView: the points' centroid is at the viewpoint");
-  }
   // The depth direction: the least-variance axis of the visible points,
   // pointing away from the viewpoint (the normal of a face seen face-on,
   // the axis of a spherical cap, the depth of a box seen across an edge).
@@ -225,12 +269,45 @@ CompletedCloud CompletePartialView(
   }
   cloud.center_C = center;
 
-  std::vector<Eigen::Vector3d> extra;
   extra.reserve(2 * n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector3d p = points_C.col(i);
     if (d.dot(center - p) <= 0) continue;  // at or behind the centre
     extra.push_back(2.0 * center - p);
+  }
+}
+
+}  // namespace
+
+CompletedCloud CompletePartialView(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const PartialViewOptions& options, const Eigen::Vector3d* center_hint_C) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("CompletePartialView: options: " + why);
+  }
+  CheckPoints(points_C, "CompletePartialView");
+  if (center_hint_C != nullptr && !center_hint_C->allFinite()) {
+    throw std::invalid_argument(
+        "CompletePartialView: the centre hint is not finite");
+  }
+  CompletedCloud cloud;
+  if (!options.enabled) {
+    cloud.points_C = points_C;
+    return cloud;
+  }
+  const Eigen::Index n = points_C.cols();
+  const Eigen::Vector3d& o = options.viewpoint_C;
+  const Eigen::Vector3d centroid = points_C.rowwise().mean();
+  const double distance = (centroid - o).norm();
+  if (!(distance > 0)) {
+    throw std::invalid_argument(
+        "CompletePartialView: the points' centroid is at the viewpoint");
+  }
+  std::vector<Eigen::Vector3d> extra;
+  if (options.mode != CompletionMode::kRays ||
+      !RayCompletion(points_C, options, &extra, &cloud)) {
+    MirrorCompletion(points_C, options, center_hint_C, &extra, &cloud);
   }
   if (options.extend_to_support_plane) {
     const Eigen::Vector3d normal = options.support_plane_C.head<3>();
@@ -265,6 +342,10 @@ bool EnvelopeOptions::IsValid(std::string* why) const {
     out << "noise_margin must be finite and >= 0, got " << noise_margin;
   } else if (!(std::isfinite(max_volume_ratio) && max_volume_ratio > 1)) {
     out << "max_volume_ratio must be finite and > 1, got " << max_volume_ratio;
+  } else if (!(std::isfinite(superquadric_factor) &&
+               superquadric_factor >= 1)) {
+    out << "superquadric_factor must be finite and >= 1, got "
+        << superquadric_factor;
   } else if (!(flat_ratio >= 0 && flat_ratio < 1)) {
     out << "flat_ratio must be in [0, 1), got " << flat_ratio;
   } else if (!(collinear_ratio >= 0 && collinear_ratio < 1)) {
@@ -409,6 +490,56 @@ Eigen::Matrix3d MinimumBox(const Eigen::Matrix3Xd& vertices,
   return best_R;
 }
 
+// The hull's Polytope (planes moved out by noise_margin, more if rounding
+// leaves a point outside) as the result's shape, with its coverage of
+// `cloud` and its quasi-Monte-Carlo volume. result->hull must be ok.
+void SetPolytopeEnvelope(const Eigen::Matrix3Xd& cloud,
+                         const EnvelopeOptions& options,
+                         EnvelopeResult* out) {
+  EnvelopeResult& result = *out;
+  const int n = static_cast<int>(cloud.cols());
+  result.hull_volume = result.hull.volume;
+  result.type = EnvelopeType::kPolytope;
+  result.center_C = result.hull.interior_point_C;
+  result.R_CE.setIdentity();
+  double margin = options.noise_margin;
+  for (int attempt = 0;; ++attempt) {
+    result.polytope.emplace(
+        HullPolytope(result.hull, margin, options.polytope_smoothing));
+    // gamma <= h (P is inside the envelope), so h(x) <= 1 proves
+    // Gamma(x) <= 1 with one pass over the planes; Gamma decides the rest.
+    int inside = 0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d x = cloud.col(i) - result.center_C;
+      inside += result.polytope->PlaneGauge(x) <= 1.0 ||
+                result.polytope->Gamma(x) <= 1.0;
+    }
+    result.coverage = double(inside) / n;
+    if (inside == n || attempt == 20) break;
+    margin += 1e-9 * std::ldexp(1.0, attempt) * std::sqrt(result.hull.area);
+  }
+  // The envelope lies in (1 + r) P_margin, P_margin in (1 + margin / b_min) P
+  // and P (nearly: merged planes can reach slightly past the hull) in the
+  // box of the hull vertices about the interior point. The box is grown
+  // until its surface is outside the envelope.
+  const Eigen::Matrix3Xd local =
+      result.hull.vertices_C.colwise() - result.center_C;
+  const double b_min = result.polytope->offsets().minCoeff() - margin;
+  double grow = 1.05 * (1.0 + options.polytope_smoothing) *
+                (1.0 + margin / std::max(b_min, 1e-300));
+  Eigen::Vector3d lo = grow * local.rowwise().minCoeff();
+  Eigen::Vector3d hi = grow * local.rowwise().maxCoeff();
+  for (int attempt = 0;
+       attempt < 10 && !BoxSurfaceOutside(*result.polytope, lo, hi);
+       ++attempt) {
+    lo *= 1.5;
+    hi *= 1.5;
+  }
+  result.volume = HaltonVolume(*result.polytope, lo, hi);
+  result.volume_ratio =
+      result.hull_volume > 0 ? result.volume / result.hull_volume : 0.0;
+}
+
 }  // namespace
 
 EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
@@ -477,7 +608,6 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
       CompletePartialView(points_C, options.partial_view, hint);
   const Eigen::Matrix3Xd& cloud = completed.points_C;
   result.num_virtual_points = completed.num_virtual;
-  const int n = static_cast<int>(cloud.cols());
   const PrincipalAxes pa = ComputePrincipalAxes(cloud);
   if (!reason.empty()) {
     // Thicken the completed cloud along its own thin axes, if any are left
@@ -543,13 +673,33 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     } else if (fit.status == SuperquadricFitStatus::kNoConvergence) {
       reason = "fit did not converge: " + fit.message;
     } else {
-      const double ratio = fit.envelope->Volume() / result.hull_volume;
+      const double sq_volume = fit.envelope->Volume();
+      const double ratio = sq_volume / result.hull_volume;
       if (ratio > options.max_volume_ratio) {
         reason = "loose: volume ratio " + Format(ratio) + " > " +
                  Format(options.max_volume_ratio);
-      } else {
+      } else if (ratio <= options.superquadric_factor) {
+        // The polytope envelope contains the hull, so it cannot be smaller
+        // than superquadric_factor times the superquadric here.
         SetSuperquadricEnvelope(fit, &result);
         result.volume_ratio = ratio;
+        result.time_ms = timer.ElapsedMs();
+        return result;
+      } else {
+        // The polytope envelope the fallback builds, against the
+        // superquadric.
+        SetPolytopeEnvelope(cloud, options, &result);
+        if (sq_volume <= options.superquadric_factor * result.volume) {
+          result.polytope.reset();
+          SetSuperquadricEnvelope(fit, &result);
+          result.volume_ratio = ratio;
+          result.time_ms = timer.ElapsedMs();
+          return result;
+        }
+        result.fallback_reason =
+            "larger than the polytope: volume ratio " + Format(ratio) +
+            " > " + Format(options.superquadric_factor) + " x " +
+            Format(result.volume_ratio);
         result.time_ms = timer.ElapsedMs();
         return result;
       }
@@ -571,46 +721,7 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     }
     DSAVOID_DEMAND(result.hull.ok());
   }
-  result.hull_volume = result.hull.volume;
-  result.type = EnvelopeType::kPolytope;
-  result.center_C = result.hull.interior_point_C;
-  result.R_CE.setIdentity();
-  double margin = options.noise_margin;
-  for (int attempt = 0;; ++attempt) {
-    result.polytope.emplace(
-        HullPolytope(result.hull, margin, options.polytope_smoothing));
-    // gamma <= h (P is inside the envelope), so h(x) <= 1 proves
-    // Gamma(x) <= 1 with one pass over the planes; Gamma decides the rest.
-    int inside = 0;
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d x = cloud.col(i) - result.center_C;
-      inside += result.polytope->PlaneGauge(x) <= 1.0 ||
-                result.polytope->Gamma(x) <= 1.0;
-    }
-    result.coverage = double(inside) / n;
-    if (inside == n || attempt == 20) break;
-    margin += 1e-9 * std::ldexp(1.0, attempt) * std::sqrt(result.hull.area);
-  }
-  // The envelope lies in (1 + r) P_margin, P_margin in (1 + margin / b_min) P
-  // and P (nearly: merged planes can reach slightly past the hull) in the
-  // box of the hull vertices about the interior point. The box is grown
-  // until its surface is outside the envelope.
-  const Eigen::Matrix3Xd local =
-      result.hull.vertices_C.colwise() - result.center_C;
-  const double b_min = result.polytope->offsets().minCoeff() - margin;
-  double grow = 1.05 * (1.0 + options.polytope_smoothing) *
-                (1.0 + margin / std::max(b_min, 1e-300));
-  Eigen::Vector3d lo = grow * local.rowwise().minCoeff();
-  Eigen::Vector3d hi = grow * local.rowwise().maxCoeff();
-  for (int attempt = 0;
-       attempt < 10 && !BoxSurfaceOutside(*result.polytope, lo, hi);
-       ++attempt) {
-    lo *= 1.5;
-    hi *= 1.5;
-  }
-  result.volume = HaltonVolume(*result.polytope, lo, hi);
-  result.volume_ratio =
-      result.hull_volume > 0 ? result.volume / result.hull_volume : 0.0;
+  SetPolytopeEnvelope(cloud, options, &result);
   result.time_ms = timer.ElapsedMs();
   return result;
 }

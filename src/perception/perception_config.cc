@@ -324,7 +324,8 @@ void ReadDecomposition(const YamlField& field, DecompositionOptions* o) {
 }
 
 void ReadFit(const YamlField& field, FitConfig* config) {
-  field.ExpectMap({"noise_margin", "max_volume_ratio", "flat_ratio",
+  field.ExpectMap({"noise_margin", "max_volume_ratio", "superquadric_factor",
+                   "flat_ratio",
                    "collinear_ratio", "min_thickness", "min_points",
                    "polytope_smoothing", "partial_view", "hull", "superquadric",
                    "outliers", "decomposition"});
@@ -339,6 +340,8 @@ void ReadFit(const YamlField& field, FitConfig* config) {
   if (margin.IsDefined()) e.noise_margin = margin.NumberAtLeast(0.0);
   const YamlField ratio = field.Child("max_volume_ratio");
   if (ratio.IsDefined()) e.max_volume_ratio = ratio.NumberAbove(1.0);
+  const YamlField factor = field.Child("superquadric_factor");
+  if (factor.IsDefined()) e.superquadric_factor = factor.NumberAtLeast(1.0);
   const YamlField flat = field.Child("flat_ratio");
   if (flat.IsDefined()) e.flat_ratio = NumberBelow(flat, 0.0, 1.0);
   const YamlField collinear = field.Child("collinear_ratio");

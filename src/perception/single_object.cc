@@ -236,6 +236,16 @@ bool SingleObjectOptions::IsValid(std::string* why) const {
   return false;
 }
 
+EnvelopeOptions SingleObjectEnvelopeOptions(const SingleObjectOptions& options,
+                                            ViewMode mode) {
+  EnvelopeOptions envelope = options.envelope;
+  envelope.partial_view.enabled = mode == ViewMode::kSingleView;
+  envelope.partial_view.viewpoint_C = options.viewpoint_C;
+  envelope.partial_view.mode = options.completion;
+  envelope.partial_view.extend_to_support_plane = false;
+  return envelope;
+}
+
 SingleObjectResult FitSingleObject(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     const SingleObjectOptions& options) {
@@ -274,11 +284,8 @@ SingleObjectResult FitSingleObject(
   }
   result.timing.view_ms = view_timer.ElapsedMs();
 
-  EnvelopeOptions envelope = options.envelope;
-  envelope.partial_view.enabled = result.view.mode == ViewMode::kSingleView;
-  envelope.partial_view.viewpoint_C = options.viewpoint_C;
-  envelope.partial_view.extend_to_support_plane = false;
-  result.envelope = FitEnvelope(kept, envelope);
+  result.envelope =
+      FitEnvelope(kept, SingleObjectEnvelopeOptions(options, result.view.mode));
   result.timing.fit_ms = result.envelope.time_ms;
   result.timing.total_ms = timer.ElapsedMs();
   return result;

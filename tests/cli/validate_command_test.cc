@@ -201,6 +201,8 @@ TEST(ValidateCommandTest, BadInputExitsWithTwoAndWritesNothing) {
       {"--meshes meshes --size nan", "--size"},
       {"--meshes meshes --max-volume-ratio 0.5", "--max-volume-ratio"},
       {"--meshes meshes --noise-margin -0.1", "--noise-margin"},
+      {"--meshes meshes --superquadric-factor 0.9", "--superquadric-factor"},
+      {"--meshes meshes --superquadric-factor nan", "--superquadric-factor"},
       {"--meshes meshes --max-parts 1", "--max-parts"},
       {"--meshes meshes --max-parts 65", "--max-parts"},
       {"--meshes meshes --max-parts x", "--max-parts"},

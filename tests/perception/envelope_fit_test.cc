@@ -347,6 +347,128 @@ TEST(CompletePartialViewTest, FaceOnBoxGetsTheMinimumDepthAndPlaneProjection) {
   EXPECT_EQ(cloud.points_C, face);
 }
 
+TEST(CompletePartialViewTest, RaysAreClosedAtTheDepthBound) {
+  // The front face of a cube, 0.1 wide, at z = 1, seen from the origin:
+  // each point's twin lies on its own ray, on the plane z = 1 + 1.2 x 0.1
+  // x sqrt(2) (the largest width is the diagonal).
+  std::mt19937 rng(317);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  Eigen::Matrix3Xd face(3, 400);
+  for (int i = 0; i < 400; ++i) {
+    face.col(i) = Eigen::Vector3d(u(rng), u(rng), 1.0);
+  }
+  PartialViewOptions options;
+  options.enabled = true;
+  options.mode = CompletionMode::kRays;
+  const CompletedCloud cloud = CompletePartialView(face, options);
+  EXPECT_EQ(cloud.mode, CompletionMode::kRays);
+  EXPECT_EQ(cloud.num_virtual, 400);
+  EXPECT_NEAR(cloud.depth_direction_C.z(), 1.0, 1e-3);
+  double length = 0.0;
+  for (int i = 0; i < 400; ++i) {
+    for (int j = 0; j < 400; ++j) {
+      length = std::max(length, (face.col(i) - face.col(j)).norm());
+    }
+  }
+  const double z_back = 1.0 + 1.2 * length;
+  for (int i = 0; i < 400; ++i) {
+    const Eigen::Vector3d p = face.col(i);
+    const Eigen::Vector3d twin = cloud.points_C.col(400 + i);
+    EXPECT_NEAR(twin.normalized().dot(p.normalized()), 1.0, 1e-12);
+    // The view axis is within a degree of z: the back plane's depth along
+    // z is within 1 % of the bound.
+    EXPECT_NEAR(twin.z(), z_back, 0.01 * (z_back - 1.0));
+  }
+  // A point behind the viewpoint: the mirror instead.
+  Eigen::Matrix3Xd around = face;
+  around.col(0).z() = -1.0;
+  EXPECT_EQ(CompletePartialView(around, options).mode, CompletionMode::kMirror);
+  EXPECT_STREQ(ToString(CompletionMode::kRays), "rays");
+  EXPECT_STREQ(ToString(CompletionMode::kMirror), "mirror");
+  options.ray_depth_ratio = 0.0;
+  EXPECT_THAT([&] { CompletePartialView(face, options); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr(
+                  "ray_depth_ratio must be finite and > 0, got 0")));
+}
+
+// The ray completion contains the whole object when it is at most 1.2
+// times its largest visible width deep: a cube seen across a corner (1.06
+// times), a cylinder and an ellipsoid in the same pose.
+TEST(EnvelopeFitTest, RayCompletionContainsTheWholeObject) {
+  std::mt19937 rng(319);
+  const Eigen::Matrix3d corner =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(1, 1, 1).normalized(),
+                                         Eigen::Vector3d(0, 0, -1))
+          .toRotationMatrix();
+  for (const TrueShape& shape : {Box(0.05, 0.05, 0.05), Cylinder(0.03, 0.08),
+                                 Ellipsoid(0.05, 0.06, 0.07)}) {
+    ClusterSpec spec;
+    spec.shape = shape;
+    spec.noise_sigma = 0.0005;
+    spec.partial = true;
+    spec.num_points = 1500;
+    const Eigen::Vector3d c(0.05, -0.05, 0.8);
+    const testing::Cluster cluster = MakeCluster(spec, c, corner, &rng);
+    const Eigen::Matrix3Xd truth = TrueSurface(shape, c, corner, &rng);
+    EnvelopeOptions options;
+    options.partial_view.enabled = true;
+    options.partial_view.mode = CompletionMode::kRays;
+    const EnvelopeResult r = FitEnvelope(cluster.points_C, options);
+    EXPECT_EQ(r.coverage, 1.0);
+    const double true_coverage = Coverage(r, truth);
+    std::printf("[ rays     ] %-9s %-12s true coverage %.4f vol/true %.2f\n",
+                shape.kind == TrueShape::kBox        ? "box"
+                : shape.kind == TrueShape::kCylinder ? "cylinder"
+                                                     : "ellipsoid",
+                ToString(r.type), true_coverage,
+                r.volume / shape.Volume());
+    EXPECT_GE(true_coverage, 0.999);
+    EXPECT_LT(r.volume / shape.Volume(), 4.0);
+  }
+}
+
+// The choice (EnvelopeOptions::superquadric_factor): the superquadric only
+// if it is at most the factor times the polytope envelope.
+TEST(EnvelopeFitTest, SuperquadricOnlyWithinTheFactorOfThePolytope) {
+  std::mt19937 rng(321);
+  int polytopes = 0;
+  for (const TrueShape& shape : {Box(0.04, 0.07, 0.10), Cylinder(0.033, 0.06),
+                                 Ellipsoid(0.05, 0.07, 0.09)}) {
+    ClusterSpec spec;
+    spec.shape = shape;
+    spec.noise_sigma = 0.001;
+    const testing::Cluster cluster = MakeCluster(
+        spec, Eigen::Vector3d(0.1, 0, 1), testing::RandomRotation3(&rng), &rng);
+    EnvelopeOptions options;
+    options.superquadric_factor = 100.0;
+    const EnvelopeResult sq = FitEnvelope(cluster.points_C, options);
+    ASSERT_EQ(sq.type, EnvelopeType::kSuperquadric) << sq.fallback_reason;
+    options.superquadric_factor = 1.0;
+    options.max_volume_ratio = 1.0 + 1e-9;
+    const EnvelopeResult poly = FitEnvelope(cluster.points_C, options);
+    ASSERT_EQ(poly.type, EnvelopeType::kPolytope);
+    for (double factor : {1.0, 1.1, 1.3}) {
+      options = {};
+      options.superquadric_factor = factor;
+      const EnvelopeResult r = FitEnvelope(cluster.points_C, options);
+      EXPECT_EQ(r.coverage, 1.0);
+      if (sq.volume <= factor * poly.volume) {
+        EXPECT_EQ(r.type, EnvelopeType::kSuperquadric);
+        EXPECT_EQ(r.volume, sq.volume);
+        EXPECT_FALSE(r.polytope.has_value());
+      } else {
+        ++polytopes;
+        EXPECT_EQ(r.type, EnvelopeType::kPolytope);
+        EXPECT_EQ(r.volume, poly.volume);
+        EXPECT_THAT(r.fallback_reason,
+                    StartsWith("larger than the polytope: volume ratio "));
+        EXPECT_FALSE(r.superquadric.has_value());
+      }
+    }
+  }
+  EXPECT_GT(polytopes, 0);
+}
+
 TEST(EnvelopeFitTest, RejectsBadOptionsAndPoints) {
   const Eigen::Matrix3Xd points = Eigen::Matrix3Xd::Random(3, 30);
   const auto expect_error = [&](const EnvelopeOptions& o,
@@ -385,6 +507,9 @@ TEST(EnvelopeFitTest, RejectsBadOptionsAndPoints) {
   o = {};
   o.max_volume_ratio = 1.0;
   expect_error(o, "max_volume_ratio must be finite and > 1, got 1");
+  o = {};
+  o.superquadric_factor = 0.9;
+  expect_error(o, "superquadric_factor must be finite and >= 1, got 0.9");
   o = {};
   o.flat_ratio = 1.0;
   expect_error(o, "flat_ratio must be in [0, 1), got 1");
@@ -438,9 +563,10 @@ std::string DataFile(const std::string& name) {
 
 // The envelope of the single object of `file` as the pipeline fits it
 // (default config, the PCD VIEWPOINT, the plane if found), with the
-// fallback threshold `max_volume_ratio`.
+// fallback threshold `max_volume_ratio` and `superquadric_factor`.
 EnvelopeResult FitScanObject(const std::string& file, double max_volume_ratio,
-                             Eigen::Matrix3Xd* points) {
+                             Eigen::Matrix3Xd* points,
+                             double superquadric_factor = 100.0) {
   const PointCloud cloud = ReadPcd(DataFile(file));
   const PerceptionConfig config;
   const PerceptionResult r = RunPerception(cloud, config);
@@ -448,6 +574,7 @@ EnvelopeResult FitScanObject(const std::string& file, double max_volume_ratio,
   if (r.objects.empty()) return {};
   EnvelopeOptions options = config.fit.envelope;
   options.max_volume_ratio = max_volume_ratio;
+  options.superquadric_factor = superquadric_factor;
   options.partial_view.viewpoint_C = cloud.viewpoint_origin;
   if (r.plane) {
     options.partial_view.support_plane_C << r.plane->plane.normal_C,
@@ -462,8 +589,10 @@ EnvelopeResult FitScanObject(const std::string& file, double max_volume_ratio,
 // milk.pcd: a carton seen across an edge (two faces visible, about 0.12 x
 // 0.10 x 0.245 m). It used to be loose (ratio 2.19, a diamond-shaped
 // cross-section and a reflection centre 8 cm too deep); it now gets a
-// box-like superquadric, 1.39 times its completed hull (whose own
-// minimum-volume box is 1.33 times the hull).
+// box-like superquadric, 1.43 times its completed hull (whose own
+// minimum-volume box is 1.33 times the hull). The default choice
+// (superquadric_factor 1.1) takes the hull polytope, 1.26 times the hull:
+// the superquadric is tested here with the choice left out.
 TEST(EnvelopeFitRealScanTest, MilkCartonGetsATightBoxLikeSuperquadric) {
   DSAVOID_REQUIRE_SHARED(DataFile("milk.pcd"));
   Eigen::Matrix3Xd points;
@@ -479,6 +608,15 @@ TEST(EnvelopeFitRealScanTest, MilkCartonGetsATightBoxLikeSuperquadric) {
   std::printf("[ realscan ] milk: %s ratio %.3f eps %.2f %.2f hull %.3g m^3\n",
               ToString(r.type), r.volume_ratio, r.superquadric->eps1(),
               r.superquadric->eps2(), r.hull_volume);
+  const EnvelopeResult chosen =
+      FitScanObject("milk.pcd", EnvelopeOptions{}.max_volume_ratio, &points,
+                    EnvelopeOptions{}.superquadric_factor);
+  EXPECT_EQ(chosen.type, EnvelopeType::kPolytope);
+  EXPECT_EQ(Coverage(chosen, points), 1.0);
+  EXPECT_LT(chosen.volume, r.volume);
+  std::printf("[ realscan ] milk, default choice: %s ratio %.3f (%s)\n",
+              ToString(chosen.type), chosen.volume_ratio,
+              chosen.fallback_reason.c_str());
 }
 
 // table_scene_mug_stereo_textured.pcd: the mug (a cylinder with a handle,

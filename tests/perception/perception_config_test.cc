@@ -83,6 +83,7 @@ TEST(PerceptionConfigTest, ShippedFileEqualsTheDefaults) {
   const EnvelopeOptions& h = d.fit.envelope;
   EXPECT_EQ(e.noise_margin, h.noise_margin);
   EXPECT_EQ(e.max_volume_ratio, h.max_volume_ratio);
+  EXPECT_EQ(e.superquadric_factor, h.superquadric_factor);
   EXPECT_EQ(e.flat_ratio, h.flat_ratio);
   EXPECT_EQ(e.collinear_ratio, h.collinear_ratio);
   EXPECT_EQ(e.min_thickness, h.min_thickness);
@@ -195,6 +196,7 @@ clustering: {tolerance: 0.05, min_points: 3, max_points: 30, max_clusters: 2}
 fit:
   noise_margin: 0.003
   max_volume_ratio: 2.5
+  superquadric_factor: 1.25
   flat_ratio: 0.1
   collinear_ratio: 0.2
   min_thickness: 0.004
@@ -241,6 +243,7 @@ fit:
   const EnvelopeOptions& e = c.fit.envelope;
   EXPECT_EQ(e.noise_margin, 0.003);
   EXPECT_EQ(e.max_volume_ratio, 2.5);
+  EXPECT_EQ(e.superquadric_factor, 1.25);
   EXPECT_EQ(e.flat_ratio, 0.1);
   EXPECT_EQ(e.collinear_ratio, 0.2);
   EXPECT_EQ(e.min_thickness, 0.004);
@@ -332,6 +335,8 @@ TEST(PerceptionConfigTest, ErrorsNameTheFileAndTheField) {
               ::testing::StartsWith("p.yaml: fit: superquadric: eps_min"));
   EXPECT_EQ(ErrorOf("fit: {max_volume_ratio: 1}"),
             "p.yaml: fit.max_volume_ratio: must be > 1, got 1");
+  EXPECT_THAT(ErrorOf("fit: {superquadric_factor: 0.5}"),
+              ::testing::StartsWith("p.yaml: fit.superquadric_factor: must be"));
   EXPECT_EQ(ErrorOf("fit: {flat_ratio: 1}"),
             "p.yaml: fit.flat_ratio: must be in [0, 1), got 1");
   EXPECT_EQ(ErrorOf("fit: {hull: {merge_angle_deg: 45}}"),

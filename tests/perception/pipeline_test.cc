@@ -414,25 +414,36 @@ TEST(PipelineRealScanTest, TableSceneGivesTheTableAndTheMug) {
 
 // milk.pcd: one milk carton seen from one viewpoint (two faces visible),
 // no table. We check: no plane (both faces fail the support test), one
-// object, its envelope contains every point and is a box-like superquadric
-// (both exponents <= 0.6; envelope_fit_test.cc checks its volume ratio).
+// object, its envelope contains every point; with the default choice
+// (superquadric_factor 1.1) the hull polytope, the box-like superquadric
+// (both exponents <= 0.6) being 1.43 / 1.26 = 1.14 times its volume; with a
+// factor of 2 the superquadric (envelope_fit_test.cc checks its ratio).
 TEST(PipelineRealScanTest, MilkCartonGivesOneBoxLikeEnvelope) {
   const std::string path = DataFile("milk.pcd");
   DSAVOID_REQUIRE_SHARED(path);
-  const PerceptionResult r = RunPerception(ReadPcd(path), PerceptionConfig{});
+  const PointCloud cloud = ReadPcd(path);
+  const PerceptionResult r = RunPerception(cloud, PerceptionConfig{});
   ExpectConsistent(r);
   EXPECT_FALSE(r.plane.has_value());
   ASSERT_EQ(r.objects.size(), 1u);
   const PerceivedObject& carton = r.objects[0];
   EXPECT_EQ(carton.view.mode, ViewMode::kSingleView) << carton.view.reason;
   std::printf("[ view ] milk: %s\n", carton.view.reason.c_str());
-  EXPECT_EQ(carton.envelope.type, EnvelopeType::kSuperquadric)
-      << carton.envelope.fallback_reason;
-  if (carton.envelope.type == EnvelopeType::kSuperquadric) {
-    ASSERT_TRUE(carton.envelope.superquadric.has_value());
-    const Superquadric& sq = *carton.envelope.superquadric;
+  EXPECT_EQ(carton.envelope.type, EnvelopeType::kPolytope);
+  EXPECT_THAT(carton.envelope.fallback_reason,
+              ::testing::StartsWith("larger than the polytope"));
+  PerceptionConfig config;
+  config.fit.envelope.superquadric_factor = 2.0;
+  const PerceptionResult sq_run = RunPerception(cloud, config);
+  ASSERT_EQ(sq_run.objects.size(), 1u);
+  const EnvelopeResult& e = sq_run.objects[0].envelope;
+  EXPECT_EQ(e.type, EnvelopeType::kSuperquadric) << e.fallback_reason;
+  if (e.type == EnvelopeType::kSuperquadric) {
+    ASSERT_TRUE(e.superquadric.has_value());
+    const Superquadric& sq = *e.superquadric;
     EXPECT_LE(std::max(sq.eps1(), sq.eps2()), 0.6)
         << sq.eps1() << " " << sq.eps2();
+    EXPECT_LT(carton.envelope.volume, e.volume);
   }
 }
 

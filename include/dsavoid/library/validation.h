@@ -75,7 +75,8 @@ struct ValidationMethod {
 /// The methods of the issue, in this order: "ours" (FitSingleObject with
 /// `options`: superquadric with hull fallback), "aabb", "pca_box",
 /// "min_obb", "mvee", "sphere", "hull" (the smooth hull polytope alone:
-/// HullPolytope of the cloud's hull, no margin). For a full view ours is
+/// HullPolytope of the cloud's hull with ours' noise_margin and
+/// polytope_smoothing, i.e. ours' fallback alone). For a full view ours is
 /// forced to a full view (ViewModeChoice::kFull, the cloud is mesh
 /// samples) unless options.view says otherwise; for a single view it is
 /// decided from the cloud (kAuto). The integrator adds "ours_decomposed"

@@ -55,8 +55,42 @@ namespace dsavoid {
 ///    lower c would mirror its top under the table).
 /// Violations (a mug seen from the top, a concave object) leave part of the
 /// object outside; the validation issue measures how often.
+///
+/// CompletionMode::kRays (the `--single` default) makes no shape
+/// assumption beyond a depth bound. Seen from o, every point of the object
+/// lies on a viewing ray through a visible point p, behind p (p is the
+/// first surface the ray meets). With the view axis v (the unit vector
+/// from o to the centroid), depths z = v . (x - o), z_front the smallest
+/// visible depth and L the largest width of the visible points across v
+/// (over 90 directions), every visible point p gets the virtual twin
+///
+///   p' = o + (p - o) z_back / z(p),  z_back = max(z_front + ray_depth_ratio
+///   L, max visible z),
+///
+/// the point of its ray on the back plane z = z_back. The hull of the p and
+/// p' contains the segment [p, p'] of every ray, hence every object, convex
+/// or not, whatever its symmetry, that is at most ray_depth_ratio L deep
+/// along v (up to the gaps between neighbouring rays at the silhouette).
+/// Cost: the cone of the silhouette to the full bound (a sphere: 1.25
+/// times its volume at ratio 1). If a point is not in front of o
+/// (z <= 0), the cloud is completed by the mirror instead
+/// (CompletedCloud::mode says which).
+enum class CompletionMode {
+  kMirror,  ///< Point reflection about the centre c (scene default).
+  kRays,    ///< The viewing rays closed at a depth bound.
+};
+
+/// "mirror" or "rays".
+const char* ToString(CompletionMode mode);
+
 struct PartialViewOptions {
   bool enabled = false;
+  CompletionMode mode = CompletionMode::kMirror;
+  /// kRays: the object's depth along the view over the largest visible
+  /// width, at most (> 0). Measured on the validation meshes (PSB, 213
+  /// views): 0.90 of the views need <= 1.05, 0.95 <= 1.11, 0.99 <= 1.38
+  /// (docs/validation.md).
+  double ray_depth_ratio = 1.2;
   /// Sensor origin o in the frame of the points (the PCD VIEWPOINT).
   Eigen::Vector3d viewpoint_C = Eigen::Vector3d::Zero();
   /// Minimum depth over smaller visible width (assumption 2), >= 0.
@@ -78,8 +112,10 @@ struct CompletedCloud {
   int num_virtual = 0;
   /// The reflection centre c (zero when disabled).
   Eigen::Vector3d center_C = Eigen::Vector3d::Zero();
-  /// The depth direction d (zero when disabled).
+  /// The depth direction d (kRays: the view axis v; zero when disabled).
   Eigen::Vector3d depth_direction_C = Eigen::Vector3d::Zero();
+  /// The completion used (kRays falls back to kMirror, see CompletionMode).
+  CompletionMode mode = CompletionMode::kMirror;
 };
 
 /// Adds the virtual points described at PartialViewOptions (a copy of the
@@ -102,8 +138,18 @@ struct EnvelopeOptions {
   /// (metres). >= 0.
   double noise_margin = 0.002;
   /// A fit whose envelope is larger than this times the cluster's convex
-  /// hull is "loose" and replaced by the hull envelope. > 1.
+  /// hull is "loose" and replaced by the hull envelope whatever that
+  /// envelope's volume (a cap). > 1.
   double max_volume_ratio = 1.6;
+  /// The choice between the two envelopes: the superquadric is kept if its
+  /// volume is at most superquadric_factor times the volume of the polytope
+  /// envelope the fallback builds (the hull planes moved out by
+  /// noise_margin, rounded by polytope_smoothing), else the polytope is
+  /// used ("larger than the polytope"). The factor is the volume a
+  /// superquadric may cost for its cheaper Gamma (one closed form against a
+  /// scan of up to hull.max_planes planes: docs/perception.md, "Which
+  /// envelope"). >= 1; 1 keeps the smaller of the two.
+  double superquadric_factor = 1.1;
   /// Degenerate clusters go straight to the hull (PCA standard deviations
   /// sigma1 >= sigma2 >= sigma3): flat if sigma3 < flat_ratio sigma1,
   /// collinear if sigma2 < collinear_ratio sigma1. Each in [0, 1).
@@ -192,8 +238,11 @@ struct EnvelopeResult {
 /// there). The enclosing envelope is then tightened (TightenSuperquadric on
 /// the hull vertices) from the fit and from the hull's minimum-volume box
 /// (a face on a hull plane, e = 0.3 start), and the smaller is kept. The
-/// superquadric is kept unless the fit failed, did not converge, or is loose;
-/// otherwise the hull's Polytope (planes moved out by noise_margin). Either way
+/// superquadric is kept unless the fit failed, did not converge, is loose
+/// (max_volume_ratio) or is larger than superquadric_factor times the
+/// polytope envelope; otherwise the hull's Polytope (planes moved out by
+/// noise_margin). With partial_view.mode kRays the completion ignores the
+/// fitted centre. Either way
 /// every point, real or virtual, has Gamma <= 1 (coverage 1.0). Never prints.
 /// @throws std::invalid_argument on invalid options, no points or a point
 ///   that is not finite.

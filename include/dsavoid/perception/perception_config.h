@@ -36,6 +36,7 @@
 /// fit:
 ///   noise_margin: 0.002        # m
 ///   max_volume_ratio: 1.6
+///   superquadric_factor: 1.1
 ///   flat_ratio: 0.05
 ///   collinear_ratio: 0.05
 ///   min_thickness: 0.001       # m

@@ -104,10 +104,14 @@ struct SingleObjectOptions {
   ViewModeChoice view = ViewModeChoice::kAuto;
   ViewModeOptions view_mode;
   ObjectOutlierOptions outliers;
-  /// The envelope; partial_view.enabled and partial_view.viewpoint_C are
-  /// set from the view decision and viewpoint_C, and a support plane is
-  /// never used (there is none).
+  /// The envelope; partial_view.enabled, partial_view.viewpoint_C and
+  /// partial_view.mode are set from the view decision, viewpoint_C and
+  /// `completion`, and a support plane is never used (there is none).
   EnvelopeOptions envelope;
+  /// How a single view is completed: the viewing rays closed at a depth
+  /// bound (kRays, default: no symmetry assumed, measured in
+  /// docs/validation.md) or the scene pipeline's mirror (kMirror).
+  CompletionMode completion = CompletionMode::kRays;
 
   /// True if usable; otherwise `why` (if non-null) says which field.
   bool IsValid(std::string* why) const;
@@ -149,5 +153,10 @@ struct SingleObjectResult {
 SingleObjectResult FitSingleObject(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     const SingleObjectOptions& options = {});
+
+/// The envelope options FitSingleObject uses for a cloud of view mode
+/// `mode` (for callers that fit the kept points again, e.g. decomposed).
+EnvelopeOptions SingleObjectEnvelopeOptions(const SingleObjectOptions& options,
+                                            ViewMode mode);
 
 }  // namespace dsavoid
