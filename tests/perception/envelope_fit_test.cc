@@ -423,7 +423,9 @@ TEST(EnvelopeFitTest, RayCompletionContainsTheWholeObject) {
                 ToString(r.type), true_coverage,
                 r.volume / shape.Volume());
     EXPECT_GE(true_coverage, 0.999);
-    EXPECT_LT(r.volume / shape.Volume(), 4.0);
+    // The cost: the silhouette's cone to 1.2 x its largest width (measured
+    // 2.4-4.7 x the true volume).
+    EXPECT_LT(r.volume / shape.Volume(), 6.0);
   }
 }
 
@@ -431,15 +433,40 @@ TEST(EnvelopeFitTest, RayCompletionContainsTheWholeObject) {
 // if it is at most the factor times the polytope envelope.
 TEST(EnvelopeFitTest, SuperquadricOnlyWithinTheFactorOfThePolytope) {
   std::mt19937 rng(321);
-  int polytopes = 0;
+  std::vector<testing::Cluster> clusters;
   for (const TrueShape& shape : {Box(0.04, 0.07, 0.10), Cylinder(0.033, 0.06),
                                  Ellipsoid(0.05, 0.07, 0.09)}) {
     ClusterSpec spec;
     spec.shape = shape;
     spec.noise_sigma = 0.001;
-    const testing::Cluster cluster = MakeCluster(
-        spec, Eigen::Vector3d(0.1, 0, 1), testing::RandomRotation3(&rng), &rng);
+    clusters.push_back(MakeCluster(spec, Eigen::Vector3d(0.1, 0, 1),
+                                   testing::RandomRotation3(&rng), &rng));
+  }
+  // A tetrahedron's surface: no superquadric comes near its hull.
+  Eigen::Matrix3d corners;
+  corners << 0.1, 0, 0, 0, 0.1, 0, 0, 0, 0.1;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  testing::Cluster tetra;
+  tetra.points_C.resize(3, 2000);
+  for (int i = 0; i < 2000; ++i) {
+    double a = u(rng), b = u(rng);
+    if (a + b > 1) {
+      a = 1 - a;
+      b = 1 - b;
+    }
+    const int face = i % 4;
+    const Eigen::Vector3d p0 = face == 3 ? Eigen::Vector3d(corners.col(0))
+                                         : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d p1 = corners.col((face + 1) % 3);
+    const Eigen::Vector3d p2 = corners.col((face + 2) % 3);
+    tetra.points_C.col(i) =
+        Eigen::Vector3d(0.1, 0, 1) + p0 + a * (p1 - p0) + b * (p2 - p0);
+  }
+  clusters.push_back(tetra);
+  int polytopes = 0;
+  for (const testing::Cluster& cluster : clusters) {
     EnvelopeOptions options;
+    options.max_volume_ratio = 10.0;  // no cap
     options.superquadric_factor = 100.0;
     const EnvelopeResult sq = FitEnvelope(cluster.points_C, options);
     ASSERT_EQ(sq.type, EnvelopeType::kSuperquadric) << sq.fallback_reason;
@@ -449,6 +476,7 @@ TEST(EnvelopeFitTest, SuperquadricOnlyWithinTheFactorOfThePolytope) {
     ASSERT_EQ(poly.type, EnvelopeType::kPolytope);
     for (double factor : {1.0, 1.1, 1.3}) {
       options = {};
+      options.max_volume_ratio = 10.0;
       options.superquadric_factor = factor;
       const EnvelopeResult r = FitEnvelope(cluster.points_C, options);
       EXPECT_EQ(r.coverage, 1.0);

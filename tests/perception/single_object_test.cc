@@ -168,6 +168,9 @@ TEST(FitSingleObjectTest, CloudAllAroundIsAFullView) {
             Eigen::Vector3d(0.1, 0.0, 0.8), &rng);
   SingleObjectOptions forced;
   forced.view = ViewModeChoice::kSingle;
+  // The mirror completion of that time (--single now completes along the
+  // viewing rays).
+  forced.completion = CompletionMode::kMirror;
   const SingleObjectResult before = FitSingleObject(all, forced);
   EXPECT_EQ(before.view.reason, "forced: single view");
   ASSERT_TRUE(before.envelope.superquadric.has_value());
