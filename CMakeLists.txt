@@ -64,11 +64,12 @@ if(DSAVOID_BUILD_PYTHON AND TARGET dsavoid_sim AND TARGET dsavoid_perception)
                             POSITION_INDEPENDENT_CODE ON)
     endif()
   endforeach()
-  pybind11_add_module(dsavoid_python src/python/dsavoid_module.cc)
+  file(GLOB _python_sources CONFIGURE_DEPENDS src/python/*.cc)
+  pybind11_add_module(dsavoid_python ${_python_sources})
   set_target_properties(dsavoid_python PROPERTIES OUTPUT_NAME dsavoid
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
   target_include_directories(dsavoid_python PRIVATE ${CMAKE_SOURCE_DIR}/src)
-  target_link_libraries(dsavoid_python PRIVATE dsavoid_library dsavoid_perception dsavoid_sim
+  target_link_libraries(dsavoid_python PRIVATE dsavoid_stream dsavoid_plot dsavoid_library dsavoid_perception dsavoid_sensor dsavoid_sim
                         dsavoid_io dsavoid_core)
 endif()
 

@@ -179,7 +179,7 @@ function(dsavoid_stage_tests)
     # library read files or call perception, which is not rebuilt under TSan;
     # nor the validation (perception, sensor).
     list(FILTER _library_sources EXCLUDE REGEX
-         "/(object_pipeline|observation|object_library|library_entry_fit|library_perception|validation)\\.cc$")
+         "/(object_pipeline|observation|object_library|library_entry_fit|library_perception|validation|validation_run)\\.cc$")
     add_executable(world_model_concurrency_tsan_test
       ${CMAKE_SOURCE_DIR}/tests/library/world_model_concurrency_test.cc
       ${_library_sources} ${CMAKE_SOURCE_DIR}/src/sensor/sensor_noise.cc

@@ -27,6 +27,7 @@
 #include "dsavoid/io/text_file.h"
 #include "dsavoid/io/yaml_field.h"
 #include "dsavoid/library/validation.h"
+#include "dsavoid/library/validation_run.h"
 #include "dsavoid/plot/fit_figure.h"
 #include "dsavoid/plot/validation_figure.h"
 
@@ -64,181 +65,18 @@ struct ValidateFlags {
   throw InputError(kCommandLine, flag, problem);
 }
 
-struct Skipped {
-  std::string file;
-  std::string reason;
-};
+using Skipped = ValidationSkip;
 
 // What the outputs are made of (one run or merged shards).
-struct RunData {
-  std::vector<ValidationRow> rows;
-  std::vector<Skipped> skipped;
-  int meshes = 0;
-  // Evaluated meshes: name -> file relative to the meshes folder.
-  std::map<std::string, std::string> files;
+struct RunData : ValidationRunResult {
   Json run;
 };
-
-bool IsMeshFile(const fs::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext == ".off" || ext == ".obj" || ext == ".ply";
-}
-
-// Mesh files under `dir` (any depth), relative to it, sorted.
-std::vector<std::string> FindMeshes(const std::string& dir) {
-  std::error_code error;
-  if (!fs::is_directory(dir, error)) {
-    BadFlag("--meshes", "'" + dir + "' is not a folder");
-  }
-  std::vector<std::string> files;
-  fs::recursive_directory_iterator it(dir, error), end;
-  if (error)
-    BadFlag("--meshes", "cannot read '" + dir + "': " + error.message());
-  for (; it != end; it.increment(error)) {
-    if (error) break;
-    if (it->is_regular_file(error) && IsMeshFile(it->path())) {
-      files.push_back(fs::relative(it->path(), dir, error).generic_string());
-    }
-  }
-  if (error)
-    BadFlag("--meshes", "cannot read '" + dir + "': " + error.message());
-  std::sort(files.begin(), files.end());
-  if (files.empty()) {
-    BadFlag("--meshes", "no .off, .obj or .ply mesh in '" + dir + "'");
-  }
-  return files;
-}
-
-// Splits text into whitespace-separated words.
-std::vector<std::string> Words(const std::string& text) {
-  std::istringstream in(text);
-  std::vector<std::string> words;
-  for (std::string w; in >> w;) words.push_back(w);
-  return words;
-}
-
-// The benchmark's .cla: `PSB 1`, `numClasses numModels`, then per class
-// `name parent count` and its `count` model ids.
-std::map<std::string, std::string> ParseCla(const std::string& text,
-                                            const std::string& path) {
-  const std::vector<std::string> w = Words(text);
-  std::size_t at = 0;
-  const auto fail = [&](const std::string& problem) {
-    throw InputError(path, "(file)", problem);
-  };
-  const auto count = [&](const char* what) {
-    if (at >= w.size())
-      fail(std::string("expected ") + what + ", found the end");
-    const std::string& s = w[at++];
-    if (s.empty() || s.size() > 9 ||
-        !std::all_of(s.begin(), s.end(), ::isdigit)) {
-      fail(std::string("expected ") + what + ", found '" + s + "'");
-    }
-    return std::stoi(s);
-  };
-  if (w.size() < 2 || w[0] != "PSB" || w[1] != "1") {
-    fail("expected the header 'PSB 1'");
-  }
-  at = 2;
-  const int classes = count("the number of classes");
-  count("the number of models");
-  std::map<std::string, std::string> labels;
-  for (int c = 0; c < classes; ++c) {
-    if (at + 1 >= w.size()) fail("expected class " + std::to_string(c));
-    const std::string name = w[at++];
-    ++at;  // parent
-    const int n = count("a model count");
-    for (int k = 0; k < n; ++k) {
-      labels["m" + std::to_string(count("a model id"))] = name;
-    }
-  }
-  return labels;
-}
-
-// A CSV model,class[,...] with a header line.
-std::map<std::string, std::string> ParseClassesCsv(const std::string& text,
-                                                   const std::string& path) {
-  std::istringstream in(text);
-  std::string line;
-  int number = 0;
-  std::map<std::string, std::string> labels;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const std::size_t a = line.find(',');
-    if (a == std::string::npos) {
-      throw InputError(path, "line " + std::to_string(number),
-                       "expected model,class");
-    }
-    const std::size_t b = line.find(',', a + 1);
-    const std::string model = line.substr(0, a);
-    const std::string label = line.substr(
-        a + 1, b == std::string::npos ? std::string::npos : b - a - 1);
-    if (number == 1) {
-      if (model != "model" || label != "class") {
-        throw InputError(path, "line 1", "expected the header model,class");
-      }
-      continue;
-    }
-    if (model.empty()) {
-      throw InputError(path, "line " + std::to_string(number),
-                       "empty model name");
-    }
-    labels[model] = label;
-  }
-  if (number == 0) throw InputError(path, "(file)", "empty file");
-  return labels;
-}
-
-std::map<std::string, std::string> LoadClasses(const std::string& flag_path,
-                                               const std::string& meshes) {
-  std::string path = flag_path;
-  if (path.empty()) {
-    const fs::path guess = fs::path(meshes) / "classes.csv";
-    std::error_code error;
-    if (!fs::is_regular_file(guess, error)) return {};
-    path = guess.string();
-  }
-  const std::string text = ReadTextFile(path);
-  const std::string ext = fs::path(path).extension().string();
-  return ext == ".cla" ? ParseCla(text, path) : ParseClassesCsv(text, path);
-}
 
 double CpuSeconds() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
          1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
-
-Json Finite(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
-int ViewNumber(const std::string& view) {
-  if (view.rfind("view", 0) == 0) return std::atoi(view.c_str() + 4);
-  return -1;
-}
-
-int MethodRank(const std::string& method) {
-  const std::vector<std::string> order = {
-      "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
-      "mvee", "sphere",          "hull"};
-  const auto it = std::find(order.begin(), order.end(), method);
-  return static_cast<int>(it - order.begin());
-}
-
-// The one order of the rows of a run or of merged shards.
-void SortRows(std::vector<ValidationRow>* rows) {
-  std::stable_sort(rows->begin(), rows->end(),
-                   [](const ValidationRow& a, const ValidationRow& b) {
-                     if (a.mesh != b.mesh) return a.mesh < b.mesh;
-                     if (a.view != b.view) {
-                       return ViewNumber(a.view) < ViewNumber(b.view);
-                     }
-                     return MethodRank(a.method) < MethodRank(b.method);
-                   });
 }
 
 ValidationOptions ToOptions(const Json& run) {
@@ -257,53 +95,11 @@ std::vector<ValidationMethod> Methods(const Json& run) {
   options.outliers.enabled = run.at("outliers").get<bool>();
   options.envelope.max_volume_ratio = run.at("max_volume_ratio").get<double>();
   options.envelope.noise_margin = run.at("noise_margin").get<double>();
-  std::vector<ValidationMethod> methods = StandardValidationMethods(options);
-  const int max_parts = run.value("max_parts", 0);
-  if (max_parts >= 2) {
-    DecompositionOptions decomposition;
-    decomposition.max_parts = max_parts;
-    methods.insert(methods.begin() + 1,
-                   DecomposedValidationMethod(options, decomposition));
-  }
-  return methods;
+  return ValidationRunMethods(options, run.value("max_parts", 0));
 }
 
 Json SummaryJson(const RunData& data) {
-  Json json;
-  json["meshes"] = data.meshes;
-  Json skipped = Json::array();
-  for (const Skipped& s : data.skipped) {
-    skipped.push_back({{"file", s.file}, {"reason", s.reason}});
-  }
-  json["skipped"] = skipped;
-  int closed = 0;
-  std::set<std::string> seen;
-  for (const ValidationRow& r : data.rows) {
-    if (seen.insert(r.mesh).second && r.closed) ++closed;
-  }
-  json["closed_meshes"] = closed;
-  Json methods;
-  for (const char* name : kSummaryMethods) {
-    const MethodSummary s = SummarizeMethod(data.rows, name);
-    if (s.rows == 0) {
-      methods[name] = nullptr;
-      continue;
-    }
-    methods[name] = {
-        {"median_volume_ratio", Finite(s.median_volume_ratio)},
-        {"p90_volume_ratio", Finite(s.p90_volume_ratio)},
-        {"min_coverage", Finite(s.min_coverage)},
-        {"median_hausdorff", Finite(s.median_hausdorff)},
-        {"median_fit_ms", Finite(s.median_fit_ms)},
-        {"median_volume_ratio_mesh", Finite(s.median_volume_ratio_mesh)},
-        {"rows", s.rows}};
-  }
-  json["methods"] = methods;
-  Json files = Json::object();
-  for (const auto& [mesh, file] : data.files) files[mesh] = file;
-  json["files"] = files;
-  json["run"] = data.run;
-  return json;
+  return Json::parse(ValidationSummaryJson(data, data.run.dump()));
 }
 
 std::string Fixed(double v, int digits) {
@@ -547,9 +343,10 @@ void RunValidate(const ValidateFlags& flags) {
                                std::to_string(kMaxDecompositionParts));
   }
   const Shard shard = flags.shard.empty() ? Shard{} : ParseShard(flags.shard);
-  const std::vector<std::string> all = FindMeshes(flags.meshes);
+  const std::vector<std::string> all =
+      FindValidationMeshes(flags.meshes, kCommandLine, "--meshes");
   const std::map<std::string, std::string> classes =
-      LoadClasses(flags.classes, flags.meshes);
+      LoadValidationClasses(flags.classes, flags.meshes);
   PrepareOut(flags.out);
 
   std::vector<std::string> files;
@@ -570,49 +367,17 @@ void RunValidate(const ValidateFlags& flags) {
       {"shard",
        std::to_string(shard.index) + "/" + std::to_string(shard.count)}};
   const std::vector<ValidationMethod> methods = Methods(run);
-  std::vector<MeshValidation> results(files.size());
-  std::vector<std::string> errors(files.size());
-  std::atomic<std::size_t> next{0}, done{0}, failed{0};
   Progress progress(files.size(), ::isatty(STDERR_FILENO) == 1);
   const Timer timer;
   const double cpu0 = CpuSeconds();
-  const auto worker = [&]() {
-    for (std::size_t k = next++; k < files.size(); k = next++) {
-      const std::string name = fs::path(files[k]).stem().string();
-      try {
-        results[k] =
-            ValidateMesh(ReadMesh((fs::path(flags.meshes) / files[k]).string()),
-                         name, methods, options);
-      } catch (const std::exception& e) {
-        errors[k] = e.what();
-        if (errors[k].empty()) errors[k] = "unknown error";
-        ++failed;
-      }
-      progress.Update(++done, failed, "");
-    }
-  };
   const int jobs =
       std::max(1, std::min<int>(flags.jobs, static_cast<int>(files.size())));
-  std::vector<std::thread> threads;
-  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
-  worker();
-  for (std::thread& t : threads) t.join();
-
   RunData data;
-  for (std::size_t k = 0; k < files.size(); ++k) {
-    if (!errors[k].empty()) {
-      data.skipped.push_back({files[k], errors[k]});
-      continue;
-    }
-    ++data.meshes;
-    const auto label = classes.find(results[k].mesh);
-    data.files[results[k].mesh] = files[k];
-    for (ValidationRow& row : results[k].rows) {
-      if (label != classes.end()) row.label = label->second;
-      data.rows.push_back(std::move(row));
-    }
-  }
-  SortRows(&data.rows);
+  static_cast<ValidationRunResult&>(data) = ValidateMeshFiles(
+      flags.meshes, files, methods, options, classes, jobs,
+      [&](std::size_t done, std::size_t failed) {
+        progress.Update(done, failed, "");
+      });
   data.run = run;
   data.run["jobs"] = jobs;
   data.run["meshes_total"] = all.size();
@@ -693,7 +458,7 @@ void RunMerge(const ValidateFlags& flags) {
     BadFlag("--merge", "missing shards: " + missing);
   }
   PrepareOut(flags.out);
-  SortRows(&data.rows);
+  SortValidationRows(&data.rows);
   std::sort(data.skipped.begin(), data.skipped.end(),
             [](const Skipped& a, const Skipped& b) { return a.file < b.file; });
   data.run["shard"] = "merged " + std::to_string(count);

@@ -37,12 +37,13 @@
 #include "dsavoid/sim/scene_simulation.h"
 #include "dsavoid/sim/trajectory_io.h"
 
+#include "python/bindings.h"
+
 namespace py = pybind11;
 
 namespace dsavoid {
-namespace {
+namespace python {
 
-using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using DynamicObstacle = Obstacle<Eigen::Dynamic>;
 
 // A scene with its nominal DS made once.
@@ -90,6 +91,19 @@ Eigen::VectorXd FiniteVector(const std::vector<double>& values,
   return v;
 }
 
+py::object FromJson(const std::string& text) {
+  return py::module_::import("json").attr("loads")(text);
+}
+
+const Recognizer& PyLibrary::Get() {
+  std::call_once(built, [&] {
+    recognizer = std::make_unique<Recognizer>(MakeRecognitionModels(library));
+  });
+  return *recognizer;
+}
+
+namespace {
+
 DynamicObstacle Posed(std::unique_ptr<Shape> shape,
                       const std::vector<double>& center,
                       const std::optional<Eigen::MatrixXd>& rotation,
@@ -124,10 +138,6 @@ DynamicObstacle Posed(std::unique_ptr<Shape> shape,
   obstacle.set_reactivity(reactivity);
   obstacle.set_tail_effect(tail_effect);
   return obstacle;
-}
-
-py::object FromJson(const std::string& text) {
-  return py::module_::import("json").attr("loads")(text);
 }
 
 py::object Field(const PyScene& self, const py::handle& points_object,
@@ -311,22 +321,6 @@ Scene BuildScene(std::vector<DynamicObstacle> obstacles,
   return scene;
 }
 
-// An object library and its recognizer. The recognizer (PPF training,
-// about 0.5-2 s per entry) is built at the first recognize().
-struct PyLibrary {
-  ObjectLibrary library;
-  std::string folder;
-  std::once_flag built;
-  std::unique_ptr<Recognizer> recognizer;
-
-  const Recognizer& Get() {
-    std::call_once(built, [&] {
-      recognizer = std::make_unique<Recognizer>(MakeRecognitionModels(library));
-    });
-    return *recognizer;
-  }
-};
-
 py::dict EntryDict(const LibraryEntry& entry) {
   py::dict d;
   d["name"] = entry.name;
@@ -388,10 +382,12 @@ py::dict Recognize(PyLibrary& self, const py::handle& points_object,
 }
 
 }  // namespace
+}  // namespace python
 }  // namespace dsavoid
 
 PYBIND11_MODULE(dsavoid, m) {
   using namespace dsavoid;
+  using namespace dsavoid::python;
   m.doc() =
       "Dynamical-system obstacle avoidance (Khansari-Zadeh & Billard 2012): "
       "scenes, the modulated field over NumPy arrays, simulation, and "
@@ -405,7 +401,9 @@ PYBIND11_MODULE(dsavoid, m) {
     } catch (const InputError& e) {
       const std::string what = e.what();
       if (what.find(": cannot read") != std::string::npos ||
-          what.find(": cannot write") != std::string::npos) {
+          what.find(": cannot write") != std::string::npos ||
+          what.find(": cannot create") != std::string::npos ||
+          what.find("' is not a folder") != std::string::npos) {
         PyErr_SetString(PyExc_OSError, e.what());
       } else {
         PyErr_SetString(PyExc_ValueError, e.what());
@@ -564,4 +562,8 @@ PYBIND11_MODULE(dsavoid, m) {
         "Runs the perception pipeline on an (N, 3) cloud (metres): "
         "{'obstacles': [Obstacle], 'obstacles_yaml': str, 'report': dict}. "
         "`config`: a perception.yaml path (default: built-in settings).");
+
+  RegisterWorld(m);
+  RegisterStream(m);
+  RegisterValidate(m);
 }

@@ -1,0 +1,297 @@
+#include "dsavoid/library/validation_run.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "dsavoid/io/input_error.h"
+#include "dsavoid/io/mesh_reader.h"
+#include "dsavoid/io/text_file.h"
+
+namespace dsavoid {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+// The summary's methods, in the order ("ours_decomposed" is null
+// until a method of that name gives rows).
+const char* const kSummaryMethods[] = {
+    "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
+    "mvee", "sphere",          "hull"};
+
+bool IsMeshFile(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext == ".off" || ext == ".obj" || ext == ".ply";
+}
+
+// Splits text into whitespace-separated words.
+std::vector<std::string> Words(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+
+// The benchmark's .cla: `PSB 1`, `numClasses numModels`, then per class
+// `name parent count` and its `count` model ids.
+std::map<std::string, std::string> ParseCla(const std::string& text,
+                                            const std::string& path) {
+  const std::vector<std::string> w = Words(text);
+  std::size_t at = 0;
+  const auto fail = [&](const std::string& problem) {
+    throw InputError(path, "(file)", problem);
+  };
+  const auto count = [&](const char* what) {
+    if (at >= w.size())
+      fail(std::string("expected ") + what + ", found the end");
+    const std::string& s = w[at++];
+    if (s.empty() || s.size() > 9 ||
+        !std::all_of(s.begin(), s.end(), ::isdigit)) {
+      fail(std::string("expected ") + what + ", found '" + s + "'");
+    }
+    return std::stoi(s);
+  };
+  if (w.size() < 2 || w[0] != "PSB" || w[1] != "1") {
+    fail("expected the header 'PSB 1'");
+  }
+  at = 2;
+  const int classes = count("the number of classes");
+  count("the number of models");
+  std::map<std::string, std::string> labels;
+  for (int c = 0; c < classes; ++c) {
+    if (at + 1 >= w.size()) fail("expected class " + std::to_string(c));
+    const std::string name = w[at++];
+    ++at;  // parent
+    const int n = count("a model count");
+    for (int k = 0; k < n; ++k) {
+      labels["m" + std::to_string(count("a model id"))] = name;
+    }
+  }
+  return labels;
+}
+
+// A CSV model,class[,...] with a header line.
+std::map<std::string, std::string> ParseClassesCsv(const std::string& text,
+                                                   const std::string& path) {
+  std::istringstream in(text);
+  std::string line;
+  int number = 0;
+  std::map<std::string, std::string> labels;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const std::size_t a = line.find(',');
+    if (a == std::string::npos) {
+      throw InputError(path, "line " + std::to_string(number),
+                       "expected model,class");
+    }
+    const std::size_t b = line.find(',', a + 1);
+    const std::string model = line.substr(0, a);
+    const std::string label = line.substr(
+        a + 1, b == std::string::npos ? std::string::npos : b - a - 1);
+    if (number == 1) {
+      if (model != "model" || label != "class") {
+        throw InputError(path, "line 1", "expected the header model,class");
+      }
+      continue;
+    }
+    if (model.empty()) {
+      throw InputError(path, "line " + std::to_string(number),
+                       "empty model name");
+    }
+    labels[model] = label;
+  }
+  if (number == 0) throw InputError(path, "(file)", "empty file");
+  return labels;
+}
+
+Json Finite(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+int ViewNumber(const std::string& view) {
+  if (view.rfind("view", 0) == 0) return std::atoi(view.c_str() + 4);
+  return -1;
+}
+
+int MethodRank(const std::string& method) {
+  const std::vector<std::string> order = {
+      "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
+      "mvee", "sphere",          "hull"};
+  const auto it = std::find(order.begin(), order.end(), method);
+  return static_cast<int>(it - order.begin());
+}
+
+}  // namespace
+
+std::vector<std::string> FindValidationMeshes(const std::string& dir,
+                                              const std::string& source,
+                                              const std::string& field) {
+  const auto bad = [&](const std::string& problem) {
+    throw InputError(source, field, problem);
+  };
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) {
+    bad("'" + dir + "' is not a folder");
+  }
+  std::vector<std::string> files;
+  fs::recursive_directory_iterator it(dir, error), end;
+  if (error) bad("cannot read '" + dir + "': " + error.message());
+  for (; it != end; it.increment(error)) {
+    if (error) break;
+    if (it->is_regular_file(error) && IsMeshFile(it->path())) {
+      files.push_back(fs::relative(it->path(), dir, error).generic_string());
+    }
+  }
+  if (error) bad("cannot read '" + dir + "': " + error.message());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) {
+    bad("no .off, .obj or .ply mesh in '" + dir + "'");
+  }
+  return files;
+}
+
+std::map<std::string, std::string> LoadValidationClasses(
+    const std::string& flag_path, const std::string& meshes) {
+  std::string path = flag_path;
+  if (path.empty()) {
+    const fs::path guess = fs::path(meshes) / "classes.csv";
+    std::error_code error;
+    if (!fs::is_regular_file(guess, error)) return {};
+    path = guess.string();
+  }
+  const std::string text = ReadTextFile(path);
+  const std::string ext = fs::path(path).extension().string();
+  return ext == ".cla" ? ParseCla(text, path) : ParseClassesCsv(text, path);
+}
+
+std::vector<ValidationMethod> ValidationRunMethods(
+    const SingleObjectOptions& options, int max_parts) {
+  std::vector<ValidationMethod> methods = StandardValidationMethods(options);
+  if (max_parts >= 2) {
+    DecompositionOptions decomposition;
+    decomposition.max_parts = max_parts;
+    methods.insert(methods.begin() + 1,
+                   DecomposedValidationMethod(options, decomposition));
+  }
+  return methods;
+}
+
+// The one order of the rows of a run or of merged shards.
+void SortValidationRows(std::vector<ValidationRow>* rows) {
+  std::stable_sort(rows->begin(), rows->end(),
+                   [](const ValidationRow& a, const ValidationRow& b) {
+                     if (a.mesh != b.mesh) return a.mesh < b.mesh;
+                     if (a.view != b.view) {
+                       return ViewNumber(a.view) < ViewNumber(b.view);
+                     }
+                     return MethodRank(a.method) < MethodRank(b.method);
+                   });
+}
+
+ValidationRunResult ValidateMeshFiles(
+    const std::string& meshes_dir, const std::vector<std::string>& files,
+    const std::vector<ValidationMethod>& methods,
+    const ValidationOptions& options,
+    const std::map<std::string, std::string>& classes, int jobs_wanted,
+    const ValidationProgress& progress) {
+  std::vector<MeshValidation> results(files.size());
+  std::vector<std::string> errors(files.size());
+  std::atomic<std::size_t> next{0}, done{0}, failed{0};
+  const auto worker = [&]() {
+    for (std::size_t k = next++; k < files.size(); k = next++) {
+      const std::string name = fs::path(files[k]).stem().string();
+      try {
+        results[k] =
+            ValidateMesh(ReadMesh((fs::path(meshes_dir) / files[k]).string()),
+                         name, methods, options);
+      } catch (const std::exception& e) {
+        errors[k] = e.what();
+        if (errors[k].empty()) errors[k] = "unknown error";
+        ++failed;
+      }
+      const std::size_t now = ++done;
+      if (progress) progress(now, failed);
+    }
+  };
+  const int jobs =
+      std::max(1, std::min<int>(jobs_wanted, static_cast<int>(files.size())));
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+
+  ValidationRunResult data;
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    if (!errors[k].empty()) {
+      data.skipped.push_back({files[k], errors[k]});
+      continue;
+    }
+    ++data.meshes;
+    const auto label = classes.find(results[k].mesh);
+    data.files[results[k].mesh] = files[k];
+    for (ValidationRow& row : results[k].rows) {
+      if (label != classes.end()) row.label = label->second;
+      data.rows.push_back(std::move(row));
+    }
+  }
+  SortValidationRows(&data.rows);
+  return data;
+}
+
+std::string ValidationSummaryJson(const ValidationRunResult& data,
+                                  const std::string& run_json) {
+  Json run = Json::parse(run_json, nullptr, /*allow_exceptions=*/false);
+  if (!run.is_object()) {
+    throw std::invalid_argument("ValidationSummaryJson: run is not a JSON "
+                                "object");
+  }
+  Json json;
+  json["meshes"] = data.meshes;
+  Json skipped = Json::array();
+  for (const ValidationSkip& s : data.skipped) {
+    skipped.push_back({{"file", s.file}, {"reason", s.reason}});
+  }
+  json["skipped"] = skipped;
+  int closed = 0;
+  std::set<std::string> seen;
+  for (const ValidationRow& r : data.rows) {
+    if (seen.insert(r.mesh).second && r.closed) ++closed;
+  }
+  json["closed_meshes"] = closed;
+  Json methods;
+  for (const char* name : kSummaryMethods) {
+    const MethodSummary s = SummarizeMethod(data.rows, name);
+    if (s.rows == 0) {
+      methods[name] = nullptr;
+      continue;
+    }
+    methods[name] = {
+        {"median_volume_ratio", Finite(s.median_volume_ratio)},
+        {"p90_volume_ratio", Finite(s.p90_volume_ratio)},
+        {"min_coverage", Finite(s.min_coverage)},
+        {"median_hausdorff", Finite(s.median_hausdorff)},
+        {"median_fit_ms", Finite(s.median_fit_ms)},
+        {"median_volume_ratio_mesh", Finite(s.median_volume_ratio_mesh)},
+        {"rows", s.rows}};
+  }
+  json["methods"] = methods;
+  Json files = Json::object();
+  for (const auto& [mesh, file] : data.files) files[mesh] = file;
+  json["files"] = files;
+  json["run"] = run;
+  return json.dump(2) + "\n";
+}
+
+}  // namespace dsavoid
