@@ -373,11 +373,11 @@ void RunValidate(const ValidateFlags& flags) {
   const int jobs =
       std::max(1, std::min<int>(flags.jobs, static_cast<int>(files.size())));
   RunData data;
-  static_cast<ValidationRunResult&>(data) = ValidateMeshFiles(
-      flags.meshes, files, methods, options, classes, jobs,
-      [&](std::size_t done, std::size_t failed) {
-        progress.Update(done, failed, "");
-      });
+  static_cast<ValidationRunResult&>(data) =
+      ValidateMeshFiles(flags.meshes, files, methods, options, classes, jobs,
+                        [&](std::size_t done, std::size_t failed) {
+                          progress.Update(done, failed, "");
+                        });
   data.run = run;
   data.run["jobs"] = jobs;
   data.run["meshes_total"] = all.size();

@@ -254,8 +254,9 @@ std::string ValidationSummaryJson(const ValidationRunResult& data,
                                   const std::string& run_json) {
   Json run = Json::parse(run_json, nullptr, /*allow_exceptions=*/false);
   if (!run.is_object()) {
-    throw std::invalid_argument("ValidationSummaryJson: run is not a JSON "
-                                "object");
+    throw std::invalid_argument(
+        "ValidationSummaryJson: run is not a JSON "
+        "object");
   }
   Json json;
   json["meshes"] = data.meshes;

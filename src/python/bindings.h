@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <Eigen/Core>
 
 #include "dsavoid/library/object_library.h"
 #include "dsavoid/perception/recognition.h"

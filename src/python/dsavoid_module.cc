@@ -403,7 +403,7 @@ PYBIND11_MODULE(dsavoid, m) {
       if (what.find(": cannot read") != std::string::npos ||
           what.find(": cannot write") != std::string::npos ||
           what.find(": cannot create") != std::string::npos ||
-          what.find("' is not a folder") != std::string::npos) {
+          what.find("is not a folder") != std::string::npos) {
         PyErr_SetString(PyExc_OSError, e.what());
       } else {
         PyErr_SetString(PyExc_ValueError, e.what());

@@ -66,8 +66,8 @@ py::array_t<float> RenderDepth(PyStreamScene& self, double t, bool exact,
   }
   if (threads < 0) throw py::value_error("threads must be >= 0");
   const CameraSpec& c = self.scene.camera;
-  py::array_t<float> depth({static_cast<py::ssize_t>(c.height),
-                            static_cast<py::ssize_t>(c.width)});
+  py::array_t<float> depth(
+      {static_cast<py::ssize_t>(c.height), static_cast<py::ssize_t>(c.width)});
   {
     py::gil_scoped_release release;
     const std::lock_guard<std::mutex> lock(self.render);
@@ -85,8 +85,7 @@ py::array_t<float> RenderDepth(PyStreamScene& self, double t, bool exact,
         static_cast<int>(std::min(t * self.scene.camera.rate, 1e9)));
     DepthImage image;
     renderer->Render(t, seed, &image);
-    std::copy(image.depth_m.begin(), image.depth_m.end(),
-              depth.mutable_data());
+    std::copy(image.depth_m.begin(), image.depth_m.end(), depth.mutable_data());
   }
   return depth;
 }

@@ -2,12 +2,13 @@
 // of meshes, the summary.json dict and the rows.
 
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <pybind11/stl.h>
+#include <nlohmann/json.hpp>
 
 #include "dsavoid/core/timer.h"
 #include "dsavoid/library/validation.h"
@@ -25,7 +26,7 @@ namespace fs = std::filesystem;
 py::dict RowDict(const ValidationRow& r) {
   py::dict d;
   d["mesh"] = r.mesh;
-  d["label"] = r.label;
+  d["class"] = r.label;
   d["view"] = r.view;
   d["method"] = r.method;
   d["points"] = r.points;
@@ -55,17 +56,19 @@ py::dict Validate(const py::object& meshes_object, const py::object& views,
   ValidationOptions options;
   if (py::isinstance<py::str>(views)) {
     if (views.cast<std::string>() != "full") {
-      throw py::value_error("views must be 'full' or a number of views in "
-                            "[1, 1000], got '" +
-                            views.cast<std::string>() + "'");
+      throw py::value_error(
+          "views must be 'full' or a number of views in "
+          "[1, 1000], got '" +
+          views.cast<std::string>() + "'");
     }
   } else if (py::isinstance<py::int_>(views) &&
              !py::isinstance<py::bool_>(views)) {
     const long long v = views.cast<long long>();
     if (v < 1 || v > 1000) {
-      throw py::value_error("views must be 'full' or a number of views in "
-                            "[1, 1000], got " +
-                            std::to_string(v));
+      throw py::value_error(
+          "views must be 'full' or a number of views in "
+          "[1, 1000], got " +
+          std::to_string(v));
     }
     options.views = static_cast<int>(v);
   } else {
@@ -86,8 +89,9 @@ py::dict Validate(const py::object& meshes_object, const py::object& views,
                           std::to_string(max_parts));
   }
   if (!std::isfinite(size) || size < 0.0) {
-    throw py::value_error("size must be a finite size >= 0 (m; 0 keeps the "
-                          "file's units)");
+    throw py::value_error(
+        "size must be a finite size >= 0 (m; 0 keeps the "
+        "file's units)");
   }
   options.size = size;
   if (seed < 0 || seed > 1000000000) {
@@ -126,11 +130,11 @@ py::dict Validate(const py::object& meshes_object, const py::object& views,
       ValidationRunMethods(ours, max_parts);
   ValidationRunResult result;
   const Timer timer;
+  const std::clock_t cpu0 = std::clock();
   const int used = std::max(1, std::min<int>(jobs, files.size()));
   {
     py::gil_scoped_release release;
-    result =
-        ValidateMeshFiles(meshes, files, methods, options, classes, used);
+    result = ValidateMeshFiles(meshes, files, methods, options, classes, used);
   }
   // The CLI's `run` object (without shard, which Python does not split).
   nlohmann::ordered_json run = {
@@ -146,7 +150,8 @@ py::dict Validate(const py::object& meshes_object, const py::object& views,
       {"shard", "0/1"},
       {"jobs", used},
       {"meshes_total", files.size()},
-      {"wall_s", timer.ElapsedMs() / 1000.0}};
+      {"wall_s", timer.ElapsedMs() / 1000.0},
+      {"cpu_s", static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC}};
   py::dict d = FromJson(ValidationSummaryJson(result, run.dump()));
   py::list rows;
   for (const ValidationRow& r : result.rows) rows.append(RowDict(r));
@@ -157,9 +162,8 @@ py::dict Validate(const py::object& meshes_object, const py::object& views,
 }  // namespace
 
 void RegisterValidate(py::module_& m) {
-  m.def("validate", &Validate, py::arg("meshes_dir"),
-        py::arg("views") = "full", py::arg("points") = 5000,
-        py::arg("jobs") = 1, py::arg("max_parts") = 0,
+  m.def("validate", &Validate, py::arg("meshes_dir"), py::arg("views") = "full",
+        py::arg("points") = 5000, py::arg("jobs") = 1, py::arg("max_parts") = 0,
         py::arg("classes") = py::none(), py::arg("size") = 0.3,
         py::arg("seed") = 1, py::arg("outliers") = false,
         py::arg("max_volume_ratio") = py::none(),

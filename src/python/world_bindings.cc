@@ -64,9 +64,9 @@ double Number(const py::handle& value, const std::string& key) {
   try {
     v = value.cast<double>();
   } catch (const py::cast_error&) {
-    throw py::value_error(key + " must be a number, got " +
-                          std::string(py::str(py::type::of(value).attr(
-                              "__name__"))));
+    throw py::value_error(
+        key + " must be a number, got " +
+        std::string(py::str(py::type::of(value).attr("__name__"))));
   }
   if (!std::isfinite(v)) throw py::value_error(key + " must be finite");
   return v;
@@ -119,7 +119,8 @@ Mat<3> Rotation4x4(const py::handle& value, const std::string& key,
   const Mat<3> R = T.topLeftCorner<3, 3>();
   if (!(R.transpose() * R).isIdentity(1e-6) || R.determinant() < 0.0 ||
       !T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1))) {
-    throw py::value_error(key + " must be a rigid transform: its 3 x 3 part "
+    throw py::value_error(key +
+                          " must be a rigid transform: its 3 x 3 part "
                           "a rotation, last row (0, 0, 0, 1)");
   }
   *translation = T.topRightCorner<3, 1>();
@@ -399,8 +400,7 @@ py::dict Velocity(WorldModel& world, std::mutex& control,
     py::gil_scoped_release release;
     const std::lock_guard<std::mutex> lock(control);
     for (py::ssize_t j = 0; j < n; ++j) {
-      const ControlStep s =
-          world.ModulatedVelocity(x.col(j), f.col(j), time);
+      const ControlStep s = world.ModulatedVelocity(x.col(j), f.col(j), time);
       for (int a = 0; a < 3; ++a) v.mutable_at(j, a) = s.modulated.velocity[a];
       gamma.mutable_at(j) = s.modulated.gamma_min;
       closest.mutable_at(j) = s.modulated.closest >= 0
@@ -503,8 +503,9 @@ PointCloud FrameCloud(const py::handle& cloud_object,
   if (!a) throw py::value_error("cloud must be a float array");
   if (intrinsics) {
     if (a.ndim() != 2) {
-      throw py::value_error("with intrinsics, cloud must be an (H, W) depth "
-                            "image in metres");
+      throw py::value_error(
+          "with intrinsics, cloud must be an (H, W) depth "
+          "image in metres");
     }
     if (intrinsics->size() != 4) {
       throw py::value_error("intrinsics must be (fx, fy, cx, cy)");
@@ -563,8 +564,7 @@ PointCloud FrameCloud(const py::handle& cloud_object,
     return cloud;
   }
   if (a.ndim() == 2 && a.shape(1) == 3) {
-    cloud.points =
-        Eigen::Map<const Eigen::Matrix3Xd>(a.data(), 3, a.shape(0));
+    cloud.points = Eigen::Map<const Eigen::Matrix3Xd>(a.data(), 3, a.shape(0));
     if (!cloud.points.allFinite()) {
       throw py::value_error("cloud has non-finite coordinates");
     }
@@ -572,8 +572,9 @@ PointCloud FrameCloud(const py::handle& cloud_object,
     cloud.height = 1;
     return cloud;
   }
-  throw py::value_error("cloud must be (H, W, 3), (N, 3), or (H, W) depth "
-                        "with intrinsics");
+  throw py::value_error(
+      "cloud must be (H, W, 3), (N, 3), or (H, W) depth "
+      "with intrinsics");
 }
 
 py::dict Process(PyObjectPipeline& self, const py::handle& cloud_object,
@@ -601,8 +602,8 @@ py::dict Process(PyObjectPipeline& self, const py::handle& cloud_object,
     py::dict d;
     d["track_id"] = c.track_id;
     d["source"] = SourceName(c.source);
-    d["label"] = c.recognised_name.empty() ? std::string("object")
-                                           : c.recognised_name;
+    d["label"] =
+        c.recognised_name.empty() ? std::string("object") : c.recognised_name;
     d["recognised"] = c.recognised_name.empty()
                           ? py::object(py::none())
                           : py::object(py::str(c.recognised_name));
@@ -615,8 +616,8 @@ py::dict Process(PyObjectPipeline& self, const py::handle& cloud_object,
     py::object envelope = py::none();
     for (std::size_t k = 0; k < frame.world.obstacles.size(); ++k) {
       if (frame.world.obstacles[k].id == c.track_id) {
-        envelope = py::cast(
-            ConvertObstacle<Eigen::Dynamic>(frame.world.published[k]));
+        envelope =
+            py::cast(ConvertObstacle<Eigen::Dynamic>(frame.world.published[k]));
       }
     }
     d["envelope"] = envelope;
@@ -752,8 +753,7 @@ void RegisterWorld(py::module_& m) {
                kw.erase(it);
              }
              if (const auto it = kw.find("coverage_points"); it != kw.end()) {
-               options.coverage_points =
-                   Integer(it->second, "coverage_points");
+               options.coverage_points = Integer(it->second, "coverage_points");
                kw.erase(it);
              }
              options.world = ParseWorldOptions(&kw);
@@ -783,8 +783,8 @@ void RegisterWorld(py::module_& m) {
                  py::gil_scoped_release release;
                  lib.Get();
                }
-               recognize = LibraryRecognizeFunction(lib.library, lib.Get(),
-                                                    self->X_WC);
+               recognize =
+                   LibraryRecognizeFunction(lib.library, lib.Get(), self->X_WC);
              }
              self->pipeline = std::make_unique<ObjectPipeline>(
                  options, FitFunction{}, std::move(recognize));

@@ -53,7 +53,7 @@ struct ValidationSkip {
 
 /// The outcome of ValidateMeshFiles.
 struct ValidationRunResult {
-  std::vector<ValidationRow> rows;  ///< sorted (SortValidationRows)
+  std::vector<ValidationRow> rows;      ///< sorted (SortValidationRows)
   std::vector<ValidationSkip> skipped;  ///< in file order
   int meshes = 0;                       ///< meshes measured
   /// Measured meshes: name (file stem) -> file relative to the folder.
