@@ -41,6 +41,8 @@ struct PyStreamScene {
   std::mutex render;
   std::unique_ptr<StreamSceneRenderer> noisy;
   std::unique_ptr<StreamSceneRenderer> exact;
+  int noisy_threads = 0;
+  int exact_threads = 0;
 };
 
 py::dict CameraDict(const CameraSpec& c) {
@@ -73,7 +75,9 @@ py::array_t<float> RenderDepth(PyStreamScene& self, double t, bool exact,
     const std::lock_guard<std::mutex> lock(self.render);
     std::unique_ptr<StreamSceneRenderer>& renderer =
         exact ? self.exact : self.noisy;
-    if (!renderer) {
+    int& built_threads = exact ? self.exact_threads : self.noisy_threads;
+    if (!renderer || built_threads != threads) {
+      built_threads = threads;
       StreamScene scene = self.scene;
       if (exact) scene.camera.noise.model = CameraNoiseModel::kNone;
       DepthRenderOptions options;

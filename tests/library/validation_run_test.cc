@@ -6,7 +6,6 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -17,6 +16,7 @@
 #include "common/temp_dir.h"
 #include "dsavoid/geometry/primitive_mesh.h"
 #include "dsavoid/io/input_error.h"
+#include "dsavoid/io/ply_writer.h"
 
 namespace dsavoid {
 namespace {
@@ -24,20 +24,9 @@ namespace {
 using ::testing::HasSubstr;
 using testing::TempDir;
 
-std::string Off(const Mesh& mesh) {
-  std::ostringstream out;
-  out.precision(17);
-  out << "OFF\n"
-      << mesh.vertices.cols() << " " << mesh.triangles.cols() << " 0\n";
-  for (Eigen::Index i = 0; i < mesh.vertices.cols(); ++i) {
-    out << mesh.vertices(0, i) << " " << mesh.vertices(1, i) << " "
-        << mesh.vertices(2, i) << "\n";
-  }
-  for (Eigen::Index t = 0; t < mesh.triangles.cols(); ++t) {
-    out << "3 " << mesh.triangles(0, t) << " " << mesh.triangles(1, t) << " "
-        << mesh.triangles(2, t) << "\n";
-  }
-  return out.str();
+// The mesh as a PLY file in the folder.
+void WriteMesh(const TempDir& dir, const std::string& name, const Mesh& mesh) {
+  WritePly(dir.File(name), {ColouredMesh{mesh}}, ColouredPoints{});
 }
 
 std::string Message(const std::function<void()>& f) {
@@ -119,8 +108,8 @@ TEST(SortValidationRowsTest, MeshThenViewNumberThenMethodOrder) {
 
 TEST(ValidateMeshFilesTest, MeasuresGoodMeshesSkipsBadOnesOnThreads) {
   const TempDir dir;
-  dir.Write("m1.off", Off(BoxMesh({0.3, 0.2, 0.1})));
-  dir.Write("m2.off", Off(SphereMesh(0.1, 8, 16)));
+  WriteMesh(dir, "m1.ply", BoxMesh({0.3, 0.2, 0.1}));
+  WriteMesh(dir, "m2.ply", SphereMesh(0.1, 8, 16));
   dir.Write("bad.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
   const std::vector<std::string> files =
       FindValidationMeshes(dir.path(), "test", "dir");
@@ -143,7 +132,7 @@ TEST(ValidateMeshFilesTest, MeasuresGoodMeshesSkipsBadOnesOnThreads) {
   EXPECT_EQ(one.rows[0].mesh, "m1");
   EXPECT_EQ(one.rows[0].method, "ours");
   EXPECT_EQ(one.rows[8].label, "Ball");
-  EXPECT_EQ(one.files.at("m2"), "m2.off");
+  EXPECT_EQ(one.files.at("m2"), "m2.ply");
   // Threads change nothing but the fit times.
   const ValidationRunResult three = ValidateMeshFiles(
       dir.path(), files, methods, options, {{"m2", "Ball"}}, 3);

@@ -232,3 +232,25 @@ def test_object_pipeline_bad_input():
     pipeline.process(np.zeros((0, 3)), 0.1)  # an empty frame
     with pytest.raises(ValueError):
         pipeline.process(np.zeros((0, 3)), 0.05)  # time goes back
+
+
+def test_world_model_from_two_python_threads():
+    # Perception (update) and control (velocity) sides at the same time,
+    # each releasing the GIL: no crash, every answer finite.
+    import threading
+    world = dsavoid.WorldModel(publish_tentative=True)
+    x = np.random.default_rng(5).uniform(-1, 1, size=(2000, 3))
+    f = np.tile([0.1, 0.0, 0.0], (2000, 1))
+    answers = []
+
+    def control():
+        for k in range(20):
+            answers.append(world.velocity(x, f, time=k * 0.002)["velocity"])
+
+    thread = threading.Thread(target=control)
+    thread.start()
+    for k in range(20):
+        world.update([ball([0.5 + 0.01 * k, 0.0, 0.0])], time=k / 30)
+    thread.join()
+    assert len(answers) == 20
+    assert all(np.isfinite(a).all() for a in answers)
