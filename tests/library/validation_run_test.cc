@@ -150,7 +150,7 @@ TEST(ValidateMeshFilesTest, MeasuresGoodMeshesSkipsBadOnesOnThreads) {
   EXPECT_EQ(summary["skipped"][0]["file"], "bad.off");
   EXPECT_EQ(summary["methods"]["ours"]["rows"], 2);
   EXPECT_TRUE(summary["methods"].contains("hull"));
-  EXPECT_EQ(summary["files"]["m1"], "m1.off");
+  EXPECT_EQ(summary["files"]["m1"], "m1.ply");
   EXPECT_EQ(summary["run"]["points"], 400);
   EXPECT_THROW(ValidationSummaryJson(one, "[1, 2]"), std::invalid_argument);
   EXPECT_THROW(ValidationSummaryJson(one, "{oops"), std::invalid_argument);
