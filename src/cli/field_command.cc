@@ -3,10 +3,10 @@
 #include <cmath>
 #include <memory>
 #include <string>
-#include <vector>
 
 #include "dsavoid/io/atomic_file.h"
 #include "dsavoid/io/csv.h"
+#include "dsavoid/io/field_io.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/npy.h"
 #include "dsavoid/io/scene.h"
@@ -26,10 +26,10 @@ struct FieldOptions {
   std::string format = "csv";
 };
 
-std::string PointLabel(const Eigen::MatrixXd& points, Eigen::Index j) {
+std::string PointLabel(const FieldTable& table, Eigen::Index j) {
   std::string label = "point " + std::to_string(j + 1) + " (";
-  for (Eigen::Index i = 0; i < points.rows(); ++i) {
-    label += (i == 0 ? "" : ", ") + FormatNumber(points(i, j));
+  for (Eigen::Index i = 0; i < table.dimension(); ++i) {
+    label += (i == 0 ? "" : ", ") + FormatNumber(table.points()(i, j));
   }
   return label + ")";
 }
@@ -42,43 +42,29 @@ void RunField(const FieldOptions& options) {
   }
   const Scene scene = LoadScene(options.scene_path);
   const std::unique_ptr<Dynamics> dynamics = MakeSceneDynamics(scene);
-  const Eigen::MatrixXd points =
-      options.format == "npy"
-          ? ReadPointsNpy(options.points_path, scene.dimension)
-          : ReadPointsCsv(options.points_path, scene.dimension);
+  const bool npy = options.format == "npy";
+  // The points are read into the first d rows of the output table
+  // (docs/performance.md); the batch writes f, v and gamma_min into the
+  // other rows and the writers take the table as it is.
+  FieldTable table = npy ? ReadFieldPointsNpy(options.points_path,
+                                              scene.dimension)
+                         : ReadFieldPointsCsv(options.points_path,
+                                              scene.dimension);
   const Eigen::Index d = scene.dimension;
-  const Eigen::Index n = points.cols();
-  const auto check = [&](const FieldBatchResult& batch) {
-    if (!batch.ok()) {
-      throw InputError(options.points_path,
-                       PointLabel(points, batch.first_nonfinite_nominal),
-                       "the nominal velocity is not finite there");
-    }
-  };
-  if (options.format == "npy") {
-    // The output table (N, 3d + 1) in C order is the memory of this
-    // (3d + 1) x N matrix: the batch writes into its columns and the file
-    // is the header and that memory, with no copy.
-    Eigen::MatrixXd table(3 * d + 1, n);
-    table.topRows(d) = points;
-    check(EvaluateSceneField(scene, *dynamics, options.time, points,
-                             {table.data() + 2 * d, table.data() + d,
-                              table.data() + 3 * d, 3 * d + 1}));
-    AtomicFile out(options.out_path.empty() ? "-" : options.out_path);
-    out.Write(NpyHeader(n, 3 * d + 1));
-    out.Write(reinterpret_cast<const char*>(table.data()),
-              static_cast<size_t>(table.size()) * sizeof(double));
-    out.Commit();
-    return;
+  const FieldBatchResult batch = EvaluateSceneField(
+      scene, *dynamics, options.time, table.points(),
+      {table.row(2 * d), table.row(d), table.row(3 * d), table.stride()});
+  if (!batch.ok()) {
+    throw InputError(options.points_path,
+                     PointLabel(table, batch.first_nonfinite_nominal),
+                     "the nominal velocity is not finite there");
   }
-  Eigen::MatrixXd nominal(d, n);
-  Eigen::MatrixXd modulated(d, n);
-  Eigen::VectorXd gamma_min(n);
-  check(
-      EvaluateSceneField(scene, *dynamics, options.time, points,
-                         {modulated.data(), nominal.data(), gamma_min.data()}));
   AtomicFile out(options.out_path.empty() ? "-" : options.out_path);
-  WriteFieldCsv(out, points, nominal, modulated, gamma_min);
+  if (npy) {
+    WriteFieldTableNpy(out, table);
+  } else {
+    WriteFieldTableCsv(out, table);
+  }
   out.Commit();
 }
 

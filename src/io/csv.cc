@@ -2,14 +2,18 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdint>
 #include <cstring>
-#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
+#include <utility>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
+#include "dsavoid/io/field_io.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/text_file.h"
 #include "dsavoid/io/yaml_field.h"
@@ -54,6 +58,9 @@ std::string Shown(std::string_view text) {
          "'";
 }
 
+// The largest points CSV read, as ReadTextFile's limit for text files.
+constexpr std::uint64_t kMaxCsvBytes = std::uint64_t{256} << 20;
+
 std::string Where(Eigen::Index line) { return "line " + std::to_string(line); }
 
 // The next line of text[*pos, end) without its '\n' (and '\r'); moves *pos
@@ -86,19 +93,27 @@ struct LineError {
 struct PointsChunk {
   const char* begin = nullptr;
   const char* end = nullptr;
-  std::vector<double> values;
-  Eigen::Index lines = 0;
+  Eigen::Index lines = 0;   // lines of text: each holds at most one point
+  Eigen::Index first = 0;   // where its points go: lines of earlier chunks
+  Eigen::Index points = 0;  // points parsed
   std::optional<LineError> error;
 };
 
-// Parses the chunk until its end or its first bad line.
+// Counts the chunk's lines (a last line without '\n' included).
+void CountLines(PointsChunk* chunk) {
+  chunk->lines = std::count(chunk->begin, chunk->end, '\n');
+  if (chunk->end > chunk->begin && chunk->end[-1] != '\n') ++chunk->lines;
+}
+
+// Parses the chunk until its end or its first bad line; point p of the
+// chunk goes to out[(chunk->first + p) * stride + c], c < dimension.
 void ParseChunk(int dimension, const std::vector<std::string>& expected,
-                const std::string& expected_header, PointsChunk* chunk) {
-  chunk->values.reserve((chunk->end - chunk->begin) / 8);
+                const std::string& expected_header, double* out,
+                Eigen::Index stride, PointsChunk* chunk) {
+  double* column = out + chunk->first * stride;
   const char* pos = chunk->begin;
   for (Eigen::Index index = 0; pos < chunk->end; ++index) {
     const std::string_view line = NextLine(chunk->end, &pos);
-    chunk->lines = index + 1;
     if (Trim(line).empty()) continue;
     if (line.find('\0') != std::string_view::npos) {
       chunk->error = LineError{index, "", std::string(kNulProblem)};
@@ -117,15 +132,15 @@ void ParseChunk(int dimension, const std::vector<std::string>& expected,
       const size_t comma = line.find(',', start);
       const std::string_view cell = Trim(line.substr(start, comma - start));
       start = comma + 1;
-      double value = 0.0;
-      if (!ParseFiniteNumber(cell, &value)) {
+      if (!ParseFiniteNumber(cell, &column[c])) {
         chunk->error = LineError{
             index, ", column " + std::to_string(c + 1),
             expected[c] + " must be a finite number, got " + Shown(cell)};
         return;
       }
-      chunk->values.push_back(value);
     }
+    column += stride;
+    ++chunk->points;
   }
 }
 
@@ -151,6 +166,83 @@ std::vector<PointsChunk> SplitIntoChunks(const char* begin, const char* end) {
   return chunks;
 }
 
+// Parses the points CSV `text` into the memory `allocate(capacity)` returns
+// (a pair: the first point's pointer and the doubles from one point to the
+// next; room for `capacity` points, an upper bound: one per line) and
+// returns the number of points N, stored in its first N columns. Chunks of
+// lines are counted, then parsed, in parallel; errors name the first bad
+// line of the file.
+template <typename Allocate>
+Eigen::Index ParsePointsText(std::string_view text, const std::string& source,
+                             int dimension, const Allocate& allocate) {
+  const std::vector<std::string> expected = NumberedColumns("x", dimension);
+  const std::string expected_header = Join(expected);
+  const char* pos = text.data();
+  const char* const end = text.data() + text.size();
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") pos += 3;  // UTF-8 BOM
+
+  // The header: the first line that is not blank.
+  Eigen::Index line_number = 0;
+  bool have_header = false;
+  while (pos < end && !have_header) {
+    const std::string_view line = NextLine(end, &pos);
+    ++line_number;
+    if (Trim(line).empty()) continue;
+    if (line.find('\0') != std::string_view::npos) {
+      throw InputError(source, Where(line_number), std::string(kNulProblem));
+    }
+    if (SplitCommas(line) != expected) {
+      throw InputError(
+          source, Where(line_number),
+          "header must be '" + expected_header + "', got " + Shown(line));
+    }
+    have_header = true;
+  }
+  if (!have_header) {
+    throw InputError(source, kWholeFile,
+                     "empty, expected the header '" + expected_header +
+                         "' and one point per line");
+  }
+
+  std::vector<PointsChunk> chunks = SplitIntoChunks(pos, end);
+  tbb::parallel_for(size_t{0}, chunks.size(),
+                    [&](size_t k) { CountLines(&chunks[k]); });
+  Eigen::Index capacity = 0;
+  for (PointsChunk& chunk : chunks) {
+    chunk.first = capacity;
+    capacity += chunk.lines;
+  }
+  const std::pair<double*, Eigen::Index> out = allocate(capacity);
+  tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t k) {
+    ParseChunk(dimension, expected, expected_header, out.first, out.second,
+               &chunks[k]);
+  });
+  Eigen::Index num_points = 0;
+  for (const PointsChunk& chunk : chunks) {
+    if (chunk.error) {
+      throw InputError(
+          source,
+          Where(line_number + chunk.error->line + 1) + chunk.error->column,
+          chunk.error->problem);
+    }
+    line_number += chunk.lines;
+    // Blank lines leave gaps: close them (in order, so blocks only move
+    // down).
+    if (chunk.points > 0 && chunk.first != num_points) {
+      std::memmove(out.first + num_points * out.second,
+                   out.first + chunk.first * out.second,
+                   static_cast<size_t>(chunk.points * out.second) *
+                       sizeof(double));
+    }
+    num_points += chunk.points;
+  }
+  if (num_points == 0) {
+    throw InputError(source, kWholeFile,
+                     "no points after the header '" + expected_header + "'");
+  }
+  return num_points;
+}
+
 // Longest number written by WriteNumber ("-2.2250738585072014e-308").
 constexpr int kMaxNumberChars = 32;
 
@@ -166,39 +258,64 @@ char* WriteNumber(char* out, double value, int precision) {
 }
 
 // The header line, then rows r = 0..num_rows-1 of value(r, c),
-// c = 0..columns.size()-1, formatted in parallel chunks of rows and handed
-// to sink(data, size) in order.
+// c = 0..columns.size()-1, handed to sink(data, size) in order. Chunks of
+// rows are formatted in parallel into a ring of a few buffers, reused (no
+// fresh memory per chunk), and handed to the sink in order while later
+// chunks are formatted: a TBB pipeline whose last stage is serial in order.
 template <typename Value, typename Sink>
 void FormatRowsTo(const std::vector<std::string>& columns,
                   Eigen::Index num_rows, int precision, const Value& value,
                   const Sink& sink) {
-  constexpr Eigen::Index kRowsPerChunk = 2048;
+  const std::string header = Join(columns) + "\n";
+  sink(header.data(), header.size());
+  if (num_rows == 0) return;
+  constexpr Eigen::Index kRowsPerChunk = 1024;
   const Eigen::Index num_columns = static_cast<Eigen::Index>(columns.size());
   const Eigen::Index num_chunks =
       (num_rows + kRowsPerChunk - 1) / kRowsPerChunk;
-  // Uninitialised buffers (no zero fill of the worst-case size).
-  std::vector<std::unique_ptr<char[]>> pieces(num_chunks);
-  std::vector<size_t> sizes(num_chunks);
-  tbb::parallel_for(Eigen::Index{0}, num_chunks, [&](Eigen::Index k) {
-    const Eigen::Index first = k * kRowsPerChunk;
-    const Eigen::Index last = std::min(num_rows, first + kRowsPerChunk);
-    pieces[k].reset(
-        new char[(last - first) * num_columns * (kMaxNumberChars + 1)]);
-    char* out = pieces[k].get();
-    for (Eigen::Index r = first; r < last; ++r) {
-      for (Eigen::Index c = 0; c < num_columns; ++c) {
-        if (c > 0) *out++ = ',';
-        out = WriteNumber(out, value(r, c), precision);
-      }
-      *out++ = '\n';
-    }
-    sizes[k] = out - pieces[k].get();
-  });
-  const std::string header = Join(columns) + "\n";
-  sink(header.data(), header.size());
-  for (Eigen::Index k = 0; k < num_chunks; ++k) {
-    sink(pieces[k].get(), sizes[k]);
-  }
+  const size_t chunk_bytes = static_cast<size_t>(
+      std::min(num_rows, kRowsPerChunk) * num_columns * (kMaxNumberChars + 1));
+  // At most `slots` chunks are in flight, and chunk k + slots is started
+  // only after chunk k went to the sink: chunk k uses slot k % slots.
+  const Eigen::Index slots = std::min<Eigen::Index>(
+      num_chunks, 2 * tbb::this_task_arena::max_concurrency() + 2);
+  LargeBuffer buffers(static_cast<size_t>(slots) * chunk_bytes);
+  struct Piece {
+    const char* data = nullptr;
+    size_t size = 0;
+  };
+  Eigen::Index next = 0;
+  tbb::parallel_pipeline(
+      static_cast<size_t>(slots),
+      tbb::make_filter<void, Eigen::Index>(
+          tbb::filter_mode::serial_in_order,
+          [&](tbb::flow_control& control) -> Eigen::Index {
+            if (next == num_chunks) {
+              control.stop();
+              return 0;
+            }
+            return next++;
+          }) &
+          tbb::make_filter<Eigen::Index, Piece>(
+              tbb::filter_mode::parallel,
+              [&](Eigen::Index k) {
+                const Eigen::Index first = k * kRowsPerChunk;
+                const Eigen::Index last =
+                    std::min(num_rows, first + kRowsPerChunk);
+                char* const begin = buffers.data() + (k % slots) * chunk_bytes;
+                char* out = begin;
+                for (Eigen::Index r = first; r < last; ++r) {
+                  for (Eigen::Index c = 0; c < num_columns; ++c) {
+                    if (c > 0) *out++ = ',';
+                    out = WriteNumber(out, value(r, c), precision);
+                  }
+                  *out++ = '\n';
+                }
+                return Piece{begin, static_cast<size_t>(out - begin)};
+              }) &
+          tbb::make_filter<Piece, void>(
+              tbb::filter_mode::serial_in_order,
+              [&](const Piece& piece) { sink(piece.data, piece.size); }));
 }
 
 // FormatRowsTo into one string (appended piece by piece: no zero fill).
@@ -257,62 +374,32 @@ Eigen::MatrixXd ParsePointsCsv(const std::string& text,
     throw std::invalid_argument("ParsePointsCsv: dimension must be >= 1, got " +
                                 std::to_string(dimension));
   }
-  const std::vector<std::string> expected = NumberedColumns("x", dimension);
-  const std::string expected_header = Join(expected);
-  const char* pos = text.data();
-  const char* const end = text.data() + text.size();
-  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) pos += 3;  // UTF-8 BOM
-
-  // The header: the first line that is not blank.
-  Eigen::Index line_number = 0;
-  bool have_header = false;
-  while (pos < end && !have_header) {
-    const std::string_view line = NextLine(end, &pos);
-    ++line_number;
-    if (Trim(line).empty()) continue;
-    if (line.find('\0') != std::string_view::npos) {
-      throw InputError(source, Where(line_number), std::string(kNulProblem));
-    }
-    if (SplitCommas(line) != expected) {
-      throw InputError(
-          source, Where(line_number),
-          "header must be '" + expected_header + "', got " + Shown(line));
-    }
-    have_header = true;
-  }
-  if (!have_header) {
-    throw InputError(source, kWholeFile,
-                     "empty, expected the header '" + expected_header +
-                         "' and one point per line");
-  }
-
-  std::vector<PointsChunk> chunks = SplitIntoChunks(pos, end);
-  tbb::parallel_for(size_t{0}, chunks.size(), [&](size_t k) {
-    ParseChunk(dimension, expected, expected_header, &chunks[k]);
-  });
-  size_t num_values = 0;
-  for (const PointsChunk& chunk : chunks) {
-    if (chunk.error) {
-      throw InputError(
-          source,
-          Where(line_number + chunk.error->line + 1) + chunk.error->column,
-          chunk.error->problem);
-    }
-    line_number += chunk.lines;
-    num_values += chunk.values.size();
-  }
-  if (num_values == 0) {
-    throw InputError(source, kWholeFile,
-                     "no points after the header '" + expected_header + "'");
-  }
-  Eigen::MatrixXd points(dimension,
-                         static_cast<Eigen::Index>(num_values) / dimension);
-  double* out = points.data();
-  for (const PointsChunk& chunk : chunks) {
-    std::copy(chunk.values.begin(), chunk.values.end(), out);
-    out += chunk.values.size();
-  }
+  Eigen::MatrixXd points;
+  const Eigen::Index n = ParsePointsText(
+      text, source, dimension, [&](Eigen::Index capacity) {
+        points.resize(dimension, capacity);
+        return std::pair<double*, Eigen::Index>(points.data(), dimension);
+      });
+  if (n < points.cols()) points.conservativeResize(dimension, n);
   return points;
+}
+
+FieldTable ReadFieldPointsCsv(const std::string& path, int dimension) {
+  if (dimension < 1) {
+    throw std::invalid_argument(
+        "ReadFieldPointsCsv: dimension must be >= 1, got " +
+        std::to_string(dimension));
+  }
+  const LargeBuffer text = ReadFileIntoLargeBuffer(path, kMaxCsvBytes);
+  FieldTable table;
+  const Eigen::Index n = ParsePointsText(
+      std::string_view(text.data(), text.size()), path, dimension,
+      [&](Eigen::Index capacity) {
+        table = FieldTable(dimension, capacity);
+        return std::pair<double*, Eigen::Index>(table.data(), table.stride());
+      });
+  table.Shrink(n);
+  return table;
 }
 
 std::vector<std::string> NumberedColumns(const std::string& prefix, int count) {
@@ -349,6 +436,16 @@ void WriteFieldCsv(AtomicFile& out, const Eigen::MatrixXd& points,
   CheckFieldTable("WriteFieldCsv", points, nominal, modulated, gamma_min);
   FormatRowsTo(FieldColumns(points.rows()), points.cols(), 0,
                FieldValue{points, nominal, modulated, gamma_min},
+               [&](const char* data, size_t size) { out.Write(data, size); });
+}
+
+void WriteFieldTableCsv(AtomicFile& out, const FieldTable& table) {
+  const double* const values = table.data();
+  const Eigen::Index stride = table.stride();
+  FormatRowsTo(FieldColumns(table.dimension()), table.size(), 0,
+               [&](Eigen::Index r, Eigen::Index c) {
+                 return values[r * stride + c];
+               },
                [&](const char* data, size_t size) { out.Write(data, size); });
 }
 

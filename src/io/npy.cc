@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dsavoid/io/field_io.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/text_file.h"
 #include "io/field_table.h"
@@ -212,23 +213,30 @@ Layout CheckLayout(std::string_view head, size_t file_size,
           kPreambleSize + header_size};
 }
 
-void CheckFinitePoints(const Eigen::MatrixXd& points,
+// Checks the d x n points at `points` (column major, packed).
+void CheckFinitePoints(const double* points, Eigen::Index d, Eigen::Index n,
                        const std::string& source) {
-  if (points.allFinite()) return;
-  for (Eigen::Index j = 0; j < points.cols(); ++j) {
-    for (Eigen::Index i = 0; i < points.rows(); ++i) {
-      if (!std::isfinite(points(i, j))) {
+  const Eigen::Map<const Eigen::MatrixXd> map(points, d, n);
+  if (map.allFinite()) return;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < d; ++i) {
+      if (!std::isfinite(map(i, j))) {
         throw InputError(
             source,
             "row " + std::to_string(j + 1) + ", column " +
                 std::to_string(i + 1),
             "x" + std::to_string(i + 1) + " must be a finite number, got " +
-                (std::isnan(points(i, j))
+                (std::isnan(map(i, j))
                      ? std::string("nan")
-                     : std::string(points(i, j) < 0 ? "-inf" : "inf")));
+                     : std::string(map(i, j) < 0 ? "-inf" : "inf")));
       }
     }
   }
+}
+
+void CheckFinitePoints(const Eigen::MatrixXd& points,
+                       const std::string& source) {
+  CheckFinitePoints(points.data(), points.rows(), points.cols(), source);
 }
 
 // Largest preamble + header of a version 1.0 file.
@@ -236,9 +244,13 @@ constexpr size_t kMaxHead = kPreambleSize + 0xffff;
 
 }  // namespace
 
-Eigen::MatrixXd ReadPointsNpy(const std::string& path, int dimension) {
-  // The data go straight from the file into the matrix (one read, no
-  // copy): C order (N, d) is the column-major memory of d x N.
+namespace {
+
+// Reads the (N, d) float64 file `path` into the memory allocate(N) returns
+// (room for N points, d doubles each, packed), with one read of the data.
+template <typename Allocate>
+void ReadNpyPoints(const std::string& path, int dimension,
+                   const Allocate& allocate) {
   const size_t file_size = static_cast<size_t>(RegularFileSize(path));
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(
       std::fopen(path.c_str(), "rb"), &std::fclose);
@@ -249,9 +261,9 @@ Eigen::MatrixXd ReadPointsNpy(const std::string& path, int dimension) {
   std::string head(std::min(file_size, kMaxHead), '\0');
   head.resize(std::fread(head.data(), 1, head.size(), file.get()));
   const Layout layout = CheckLayout(head, file_size, path, dimension);
-  Eigen::MatrixXd points(dimension, layout.rows);
-  char* data = reinterpret_cast<char*>(points.data());
-  const size_t data_size = static_cast<size_t>(points.size()) * sizeof(double);
+  char* data = reinterpret_cast<char*>(allocate(layout.rows));
+  const size_t data_size =
+      static_cast<size_t>(layout.rows) * dimension * sizeof(double);
   // The part of the data already read with the head, then the rest.
   const size_t have = std::min(data_size, head.size() - layout.data_offset);
   std::memcpy(data, head.data() + layout.data_offset, have);
@@ -260,8 +272,39 @@ Eigen::MatrixXd ReadPointsNpy(const std::string& path, int dimension) {
     throw InputError(path, kWholeFile,
                      "cannot read: file changed or I/O error while reading");
   }
-  CheckFinitePoints(points, path);
+  CheckFinitePoints(reinterpret_cast<const double*>(data), dimension,
+                    layout.rows, path);
+}
+
+}  // namespace
+
+Eigen::MatrixXd ReadPointsNpy(const std::string& path, int dimension) {
+  // The data go straight from the file into the matrix (one read, no
+  // copy): C order (N, d) is the column-major memory of d x N.
+  Eigen::MatrixXd points;
+  ReadNpyPoints(path, dimension, [&](Eigen::Index rows) {
+    points.resize(dimension, rows);
+    return points.data();
+  });
   return points;
+}
+
+FieldTable ReadFieldPointsNpy(const std::string& path, int dimension) {
+  FieldTable table;
+  ReadNpyPoints(path, dimension, [&](Eigen::Index rows) {
+    table = FieldTable(dimension, rows);
+    return table.data();
+  });
+  // The points were read packed into the table's first d N doubles; spread
+  // them to their columns from the last one down: column j's place starts
+  // at j (3d + 1) >= j d, above every packed point i < j still to move.
+  const Eigen::Index d = dimension;
+  const Eigen::Index stride = table.stride();
+  double* const data = table.data();
+  for (Eigen::Index j = table.size() - 1; j > 0; --j) {
+    std::memmove(data + j * stride, data + j * d, d * sizeof(double));
+  }
+  return table;
 }
 
 Eigen::MatrixXd ParsePointsNpy(const std::string& bytes,
@@ -303,6 +346,13 @@ std::string FormatNpy(const Eigen::MatrixXd& rows) {
   bytes.resize(offset + c_order.size() * sizeof(double));
   std::memcpy(&bytes[offset], c_order.data(), c_order.size() * sizeof(double));
   return bytes;
+}
+
+void WriteFieldTableNpy(AtomicFile& out, const FieldTable& table) {
+  out.Write(NpyHeader(table.size(), table.stride()));
+  out.Write(reinterpret_cast<const char*>(table.data()),
+            static_cast<size_t>(table.size() * table.stride()) *
+                sizeof(double));
 }
 
 std::string FormatFieldNpy(const Eigen::MatrixXd& points,
