@@ -5,10 +5,8 @@
 #include <string>
 
 #include "dsavoid/io/atomic_file.h"
-#include "dsavoid/io/csv.h"
 #include "dsavoid/io/field_io.h"
 #include "dsavoid/io/input_error.h"
-#include "dsavoid/io/npy.h"
 #include "dsavoid/io/scene.h"
 #include "dsavoid/io/yaml_field.h"
 #include "dsavoid/sim/batch_field.h"

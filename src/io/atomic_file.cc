@@ -125,6 +125,19 @@ void AtomicFile::Write(const char* data, size_t size) {
     cursor += written;
     left -= static_cast<size_t>(written);
   }
+  written_ += size;
+  // Large outputs: start the disk writes of every 2 MiB written so far
+  // now (asynchronous, SYNC_FILE_RANGE_WRITE only), while the caller
+  // computes the rest, instead of all of them in Commit's fsync (37 MB of
+  // CSV: 40-70 ms of waiting on this machine). Advice only: errors are left
+  // to fsync.
+  constexpr size_t kWritebackBytes = size_t{2} << 20;
+  if (written_ - writeback_started_ >= kWritebackBytes) {
+    ::sync_file_range(fd_, static_cast<off_t>(writeback_started_),
+                      static_cast<off_t>(written_ - writeback_started_),
+                      SYNC_FILE_RANGE_WRITE);
+    writeback_started_ = written_;
+  }
 }
 
 void AtomicFile::Commit() {

@@ -96,14 +96,14 @@ LargeBuffer ReadFileIntoLargeBuffer(const std::string& path,
   return buffer;
 }
 
-FieldTable::FieldTable(int dimension, Eigen::Index capacity)
-    : dimension_(dimension), size_(capacity), capacity_(capacity) {
-  if (dimension < 1 || capacity < 0) {
+FieldTable::FieldTable(int dimension, Eigen::Index size)
+    : dimension_(dimension), size_(size) {
+  if (dimension < 1 || size < 0) {
     throw std::invalid_argument(
-        "FieldTable: dimension must be >= 1 and capacity >= 0, got " +
-        std::to_string(dimension) + " and " + std::to_string(capacity));
+        "FieldTable: dimension must be >= 1 and size >= 0, got " +
+        std::to_string(dimension) + " and " + std::to_string(size));
   }
-  const std::size_t bytes = static_cast<std::size_t>(capacity) *
+  const std::size_t bytes = static_cast<std::size_t>(size) *
                             static_cast<std::size_t>(stride()) *
                             sizeof(double);
   mapping_ = MapLargeMemory(bytes, &mapping_bytes_);
@@ -119,7 +119,6 @@ FieldTable& FieldTable::operator=(FieldTable&& other) noexcept {
     Release();
     dimension_ = std::exchange(other.dimension_, 0);
     size_ = std::exchange(other.size_, 0);
-    capacity_ = std::exchange(other.capacity_, 0);
     data_ = std::exchange(other.data_, nullptr);
     mapping_ = std::exchange(other.mapping_, nullptr);
     mapping_bytes_ = std::exchange(other.mapping_bytes_, 0);
@@ -136,9 +135,9 @@ void FieldTable::Release() {
 }
 
 void FieldTable::Shrink(Eigen::Index size) {
-  if (size < 0 || size > capacity_) {
+  if (size < 0 || size > size_) {
     throw std::invalid_argument("FieldTable::Shrink: size must be in [0, " +
-                                std::to_string(capacity_) + "], got " +
+                                std::to_string(size_) + "], got " +
                                 std::to_string(size));
   }
   size_ = size;

@@ -255,6 +255,48 @@ obstacles:
                                  0, -1.5, 0, 0, 0, 0, 0, 4}));
 }
 
+// Many points (several parsing and formatting chunks, blank lines among
+// them): the CSV and the .npy paths give the same numbers, each point's row
+// as a one-point run gives it.
+TEST(FieldCommandTest, LargeInputsCsvAndNpyAgree) {
+  TempDir dir;
+  dir.Write("scene.yaml", kSphereScene);
+  std::string csv = "x1,x2\n";
+  std::vector<double> values;
+  for (int j = 0; j < 30000; ++j) {
+    const double x = -5.0 + j * (10.0 / 30000), y = 1.5 - j % 7 * 0.5;
+    values.insert(values.end(), {x, y});
+    char line[64];
+    std::snprintf(line, sizeof(line), "%.17g,%.17g\n", x, y);
+    csv += line;
+    if (j % 1000 == 0) csv += "\n";
+  }
+  dir.Write("points.csv", csv);
+  dir.Write("points.npy", PointsNpy(values));
+  ASSERT_EQ(RunDsavoid(dir, std::string(kArgsOut)).exit_code, 0);
+  ASSERT_EQ(RunDsavoid(dir,
+                       "field --scene scene.yaml --points points.npy --out "
+                       "out.npy --format npy")
+                .exit_code,
+            0);
+  const std::vector<std::string> lines =
+      Lines(testing::ReadAll(dir.File("out.csv")));
+  const std::string npy = testing::ReadAll(dir.File("out.npy"));
+  ASSERT_EQ(lines.size(), 30001u);
+  ASSERT_EQ(npy.size(), 128u + 30000 * 7 * 8);
+  for (size_t j : {size_t{0}, size_t{1}, size_t{14999}, size_t{29999}}) {
+    std::vector<double> row(7);
+    std::memcpy(row.data(), npy.data() + 128 + j * 7 * 8, 7 * 8);
+    EXPECT_EQ(Numbers(lines[j + 1]), row) << j;
+    dir.Write("one.csv", "x1,x2\n" + lines[j + 1].substr(
+                                          0, lines[j + 1].find(',', lines[j + 1].find(',') + 1)) +
+                             "\n");
+    const RunResult one =
+        RunDsavoid(dir, "field --scene scene.yaml --points one.csv");
+    EXPECT_EQ(Lines(one.out).at(1), lines[j + 1]) << j;
+  }
+}
+
 TEST(FieldCommandTest, DefaultSceneOfTheRunScript) {
   TempDir dir;
   const std::string root = DSAVOID_SOURCE_DIR;
@@ -386,6 +428,17 @@ TEST(FieldCommandErrorTest, MalformedCsv) {
   ExpectPointsFailure("x1,x2\n",
                       "dsavoid: points.csv: (file): no points after the "
                       "header 'x1,x2'");
+  // A bad line deep in a large file (its own parsing chunk, blank lines
+  // before it): named by its line number, no output file.
+  std::string large = "x1,x2\n";
+  for (int j = 0; j < 40000; ++j) {
+    large += j == 35000 ? "1,2,\n" : "0.12345678901234567,2\n";
+    if (j % 100 == 0) large += "\n";
+  }
+  ExpectFailure(kSphereScene, large, kArgsOut,
+                "dsavoid: points.csv: line 35352: expected 2 values (x1,x2), "
+                "got 3",
+                /*existing_out=*/true);
 }
 
 TEST(FieldCommandErrorTest, MalformedYaml) {

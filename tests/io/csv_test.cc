@@ -214,7 +214,7 @@ TEST(FormatFieldCsvTest, HeaderAndRows) {
 }
 
 // The streaming writer gives FormatFieldCsv's bytes, over many chunks of
-// rows (2048 rows each), to a file and to stdout's in-memory path.
+// rows (1024 rows each, more chunks than the ring has buffers), to a file.
 TEST(WriteFieldCsvTest, SameBytesAsFormatFieldCsv) {
   const Eigen::Index n = 5000;
   const Eigen::MatrixXd points = Eigen::MatrixXd::Random(3, n);

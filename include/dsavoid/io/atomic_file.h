@@ -11,6 +11,7 @@
 /// and written to the stream at Commit, so a failed command prints nothing
 /// of an output it did not complete.
 
+#include <cstddef>
 #include <cstdio>
 #include <string>
 
@@ -58,6 +59,10 @@ class AtomicFile {
   std::string path_;
   std::string temp_path_;
   int fd_ = -1;
+  // Bytes written to fd_, and the part of them whose writeback to the disk
+  // was started (see Write).
+  std::size_t written_ = 0;
+  std::size_t writeback_started_ = 0;
   // The standard stream `path_` names (stdout or stderr), or null for a
   // file; its data waits in `stream_data_` until Commit.
   std::FILE* stream_ = nullptr;

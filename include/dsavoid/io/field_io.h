@@ -31,11 +31,11 @@ class FieldTable {
       Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
 
   FieldTable() = default;
-  /// A table of `dimension` >= 1 and room for `capacity` >= 0 points, with
-  /// `capacity` points of unspecified values.
-  /// @throws std::invalid_argument on a bad dimension or capacity;
+  /// A table of `dimension` >= 1 and `size` >= 0 points of unspecified
+  /// values.
+  /// @throws std::invalid_argument on a bad dimension or size;
   ///   std::bad_alloc if the memory cannot be mapped.
-  FieldTable(int dimension, Eigen::Index capacity);
+  FieldTable(int dimension, Eigen::Index size);
   FieldTable(FieldTable&& other) noexcept;
   FieldTable& operator=(FieldTable&& other) noexcept;
   FieldTable(const FieldTable&) = delete;
@@ -47,8 +47,8 @@ class FieldTable {
   Eigen::Index size() const { return size_; }
   /// 3d + 1: doubles from one point's column to the next.
   Eigen::Index stride() const { return 3 * Eigen::Index{dimension_} + 1; }
-  /// Keeps the first `size` <= capacity points.
-  /// @throws std::invalid_argument if size is negative or above capacity.
+  /// Keeps the first `size` <= size() points.
+  /// @throws std::invalid_argument if size is negative or above size().
   void Shrink(Eigen::Index size);
 
   double* data() { return data_; }
@@ -70,7 +70,6 @@ class FieldTable {
 
   int dimension_ = 0;
   Eigen::Index size_ = 0;
-  Eigen::Index capacity_ = 0;
   double* data_ = nullptr;
   void* mapping_ = nullptr;
   std::size_t mapping_bytes_ = 0;
