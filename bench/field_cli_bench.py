@@ -2,14 +2,20 @@
 """End-to-end time of `dsavoid field` (file in, file out): K = 10 ellipsoids
 in 3-D, N points with 17-digit coordinates, best of --repeat runs.
 
-    bench/field_cli_bench.py [--n 200000] [--repeat 3] BIN [BIN ...]
+    bench/field_cli_bench.py [--n 200000] [--repeat 3] [--format csv|npy]
+                             BIN [BIN ...]
 
 Writes the scene and the points to --dir (default /tmp/dsavoid_field_bench)
-and prints one line per binary: seconds, microseconds per point. Standard
+and prints one line per binary: wall seconds and microseconds per point
+(best run), CPU seconds of the process (user + system, all threads, median
+run), and how many times faster per point than the lab's Python library
+(about 1.8 ms per evaluation of such a scene, issue 12). The binaries run
+in turn within each repetition, so they share the machine's state. Standard
 library only. bench/field_scene.py makes the same scene (seed 7)."""
 import argparse
 import os
 import random
+import resource
 import struct
 import subprocess
 import sys
@@ -56,22 +62,34 @@ def main():
         for _ in range(args.n):
             f.write("%.17g,%.17g,%.17g\n" % tuple(
                 rng.uniform(-6.0, 6.0) for _ in range(3)))
-    for binary in args.binaries:
-        out = os.path.join(args.dir, "out." + args.format)
-        command = [binary, "field", "--scene", scene, "--points", points,
-                   "--out", out]
-        if args.format == "npy":
-            npy_points = os.path.join(args.dir, "points.npy")
-            write_npy(npy_points, read_csv(points))
-            command = [binary, "field", "--scene", scene, "--points",
-                       npy_points, "--out", out, "--format", "npy"]
-        best = float("inf")
-        for _ in range(args.repeat):
+    if args.format == "npy":
+        npy_points = os.path.join(args.dir, "points.npy")
+        write_npy(npy_points, read_csv(points))
+        points = npy_points
+    out = os.path.join(args.dir, "out." + args.format)
+    walls = {binary: [] for binary in args.binaries}
+    cpus = {binary: [] for binary in args.binaries}
+    for _ in range(args.repeat):
+        for binary in args.binaries:
+            command = [binary, "field", "--scene", scene, "--points", points,
+                       "--out", out, "--format", args.format]
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             start = time.perf_counter()
             subprocess.run(command, check=True)
-            best = min(best, time.perf_counter() - start)
-        print("%s: %.3f s, %.2f us per point (N = %d, best of %d)" %
-              (binary, best, best / args.n * 1e6, args.n, args.repeat))
+            walls[binary].append(time.perf_counter() - start)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpus[binary].append(after.ru_utime - before.ru_utime +
+                                after.ru_stime - before.ru_stime)
+    python_library_seconds = 1.8e-3  # per evaluation, issue 12
+    for binary in args.binaries:
+        best = min(walls[binary])
+        cpu = sorted(cpus[binary])[len(cpus[binary]) // 2]
+        print("%s (%s): wall %.3f s, %.2f us per point; CPU %.3f s, %.2f us "
+              "per point; %.0fx the Python library per point (N = %d, best "
+              "wall / median CPU of %d)" %
+              (binary, args.format, best, best / args.n * 1e6, cpu,
+               cpu / args.n * 1e6, python_library_seconds * args.n / best,
+               args.n, args.repeat))
 
 
 if __name__ == "__main__":
