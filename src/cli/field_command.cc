@@ -44,10 +44,9 @@ void RunField(const FieldOptions& options) {
   // The points are read into the first d rows of the output table
   // (docs/performance.md); the batch writes f, v and gamma_min into the
   // other rows and the writers take the table as it is.
-  FieldTable table = npy ? ReadFieldPointsNpy(options.points_path,
-                                              scene.dimension)
-                         : ReadFieldPointsCsv(options.points_path,
-                                              scene.dimension);
+  FieldTable table =
+      npy ? ReadFieldPointsNpy(options.points_path, scene.dimension)
+          : ReadFieldPointsCsv(options.points_path, scene.dimension);
   const Eigen::Index d = scene.dimension;
   const FieldBatchResult batch = EvaluateSceneField(
       scene, *dynamics, options.time, table.points(),

@@ -229,10 +229,10 @@ Eigen::Index ParsePointsText(std::string_view text, const std::string& source,
     // Blank lines leave gaps: close them (in order, so blocks only move
     // down).
     if (chunk.points > 0 && chunk.first != num_points) {
-      std::memmove(out.first + num_points * out.second,
-                   out.first + chunk.first * out.second,
-                   static_cast<size_t>(chunk.points * out.second) *
-                       sizeof(double));
+      std::memmove(
+          out.first + num_points * out.second,
+          out.first + chunk.first * out.second,
+          static_cast<size_t>(chunk.points * out.second) * sizeof(double));
     }
     num_points += chunk.points;
   }
@@ -375,8 +375,8 @@ Eigen::MatrixXd ParsePointsCsv(const std::string& text,
                                 std::to_string(dimension));
   }
   Eigen::MatrixXd points;
-  const Eigen::Index n = ParsePointsText(
-      text, source, dimension, [&](Eigen::Index capacity) {
+  const Eigen::Index n =
+      ParsePointsText(text, source, dimension, [&](Eigen::Index capacity) {
         points.resize(dimension, capacity);
         return std::pair<double*, Eigen::Index>(points.data(), dimension);
       });
@@ -442,11 +442,10 @@ void WriteFieldCsv(AtomicFile& out, const Eigen::MatrixXd& points,
 void WriteFieldTableCsv(AtomicFile& out, const FieldTable& table) {
   const double* const values = table.data();
   const Eigen::Index stride = table.stride();
-  FormatRowsTo(FieldColumns(table.dimension()), table.size(), 0,
-               [&](Eigen::Index r, Eigen::Index c) {
-                 return values[r * stride + c];
-               },
-               [&](const char* data, size_t size) { out.Write(data, size); });
+  FormatRowsTo(
+      FieldColumns(table.dimension()), table.size(), 0,
+      [&](Eigen::Index r, Eigen::Index c) { return values[r * stride + c]; },
+      [&](const char* data, size_t size) { out.Write(data, size); });
 }
 
 }  // namespace dsavoid

@@ -64,9 +64,9 @@ LargeBuffer ReadFileIntoLargeBuffer(const std::string& path,
                                     std::uint64_t max_bytes) {
   const std::uint64_t size = RegularFileSize(path);
   if (size > max_bytes) {
-    throw InputError(path, kWholeFile,
-                     "cannot read: larger than " +
-                         std::to_string(max_bytes >> 20) + " MiB");
+    throw InputError(
+        path, kWholeFile,
+        "cannot read: larger than " + std::to_string(max_bytes >> 20) + " MiB");
   }
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
@@ -104,8 +104,7 @@ FieldTable::FieldTable(int dimension, Eigen::Index size)
         std::to_string(dimension) + " and " + std::to_string(size));
   }
   const std::size_t bytes = static_cast<std::size_t>(size) *
-                            static_cast<std::size_t>(stride()) *
-                            sizeof(double);
+                            static_cast<std::size_t>(stride()) * sizeof(double);
   mapping_ = MapLargeMemory(bytes, &mapping_bytes_);
   data_ = static_cast<double*>(mapping_);
 }

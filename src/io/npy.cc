@@ -350,9 +350,9 @@ std::string FormatNpy(const Eigen::MatrixXd& rows) {
 
 void WriteFieldTableNpy(AtomicFile& out, const FieldTable& table) {
   out.Write(NpyHeader(table.size(), table.stride()));
-  out.Write(reinterpret_cast<const char*>(table.data()),
-            static_cast<size_t>(table.size() * table.stride()) *
-                sizeof(double));
+  out.Write(
+      reinterpret_cast<const char*>(table.data()),
+      static_cast<size_t>(table.size() * table.stride()) * sizeof(double));
 }
 
 std::string FormatFieldNpy(const Eigen::MatrixXd& points,

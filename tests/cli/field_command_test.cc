@@ -288,9 +288,11 @@ TEST(FieldCommandTest, LargeInputsCsvAndNpyAgree) {
     std::vector<double> row(7);
     std::memcpy(row.data(), npy.data() + 128 + j * 7 * 8, 7 * 8);
     EXPECT_EQ(Numbers(lines[j + 1]), row) << j;
-    dir.Write("one.csv", "x1,x2\n" + lines[j + 1].substr(
-                                          0, lines[j + 1].find(',', lines[j + 1].find(',') + 1)) +
-                             "\n");
+    dir.Write("one.csv",
+              "x1,x2\n" +
+                  lines[j + 1].substr(
+                      0, lines[j + 1].find(',', lines[j + 1].find(',') + 1)) +
+                  "\n");
     const RunResult one =
         RunDsavoid(dir, "field --scene scene.yaml --points one.csv");
     EXPECT_EQ(Lines(one.out).at(1), lines[j + 1]) << j;

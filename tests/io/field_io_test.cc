@@ -151,8 +151,9 @@ TEST(ReadFieldPointsNpyTest, SamePointsAndErrorsAsReadPointsNpy) {
   rows(700, 2) = -std::numeric_limits<double>::infinity();
   const std::string bad = dir.Write("bad.npy", FormatNpy(rows));
   const std::string message = ErrorOf([&] { ReadPointsNpy(bad, 3); });
-  EXPECT_EQ(message, bad + ": row 701, column 3: x3 must be a finite number, "
-                           "got -inf");
+  EXPECT_EQ(message, bad +
+                         ": row 701, column 3: x3 must be a finite number, "
+                         "got -inf");
   EXPECT_EQ(ErrorOf([&] { ReadFieldPointsNpy(bad, 3); }), message);
   const std::string csv = dir.Write("p.csv", "x1,x2,x3\n1,2,3\n");
   EXPECT_EQ(ErrorOf([&] { ReadFieldPointsNpy(csv, 3); }),
