@@ -922,7 +922,8 @@ PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
   }
   // Small components: reported, and enclosed unless noise (as on the
   // unorganized path).
-  AppendSmallClusters(points, seg.objects.small_components, config, &result);
+  AppendSmallClusters(points, seg.objects.small_components, config,
+                      cloud.viewpoint_origin, &result);
   result.timing.fit_ms = fit_timer.ElapsedMs();
   seg.objects.clusters.clear();
   seg.objects.small_components.clear();

@@ -151,6 +151,7 @@ void AssignObjectIds(const std::vector<int>& ids, PerceptionResult* result) {
 void AppendSmallClusters(const Eigen::Matrix3Xd& points,
                          const std::vector<std::vector<int>>& components,
                          const PerceptionConfig& config,
+                         const Eigen::Vector3d& viewpoint_C,
                          PerceptionResult* result) {
   const ClusteringConfig& cc = config.clustering;
   const EnvelopeOptions& envelope_options = config.fit.envelope;
@@ -166,8 +167,15 @@ void AppendSmallClusters(const Eigen::Matrix3Xd& points,
     if (small.noise) {
       ++result->counts.small_noise;
     } else if (cc.enclose_small) {
+      Eigen::Matrix3Xd enclosed = small.points_C;
+      if (envelope_options.partial_view.enabled) {
+        PartialViewOptions rays = envelope_options.partial_view;
+        rays.mode = CompletionMode::kRays;
+        rays.viewpoint_C = viewpoint_C;
+        enclosed = CompletePartialView(small.points_C, rays).points_C;
+      }
       small.envelope =
-          EnclosingEllipsoid(small.points_C, envelope_options.noise_margin,
+          EnclosingEllipsoid(enclosed, envelope_options.noise_margin,
                              std::max(envelope_options.noise_margin,
                                       envelope_options.min_thickness));
       Obstacle<Eigen::Dynamic> obstacle =
@@ -276,7 +284,7 @@ PerceptionResult RunPerception(const PointCloud& cloud,
     indices.reserve(component.size());
     for (int j : component) indices.push_back(segmented.object_indices[j]);
   }
-  AppendSmallClusters(points, small_indices, config, &result);
+  AppendSmallClusters(points, small_indices, config, viewpoint_C, &result);
   result.timing.fit_ms = fit_timer.ElapsedMs();
   clusters.clusters.clear();
   clusters.small_components.clear();

@@ -17,10 +17,16 @@ namespace dsavoid {
 // (fewer than clustering.noise_points points AND extent below
 // clustering.noise_extent) is counted in counts.small_noise; the others get
 // an enclosing ellipsoid obstacle "small<k>" (if clustering.enclose_small),
-// counted in counts.small_enclosed.
+// counted in counts.small_enclosed. When the scene's clusters are single
+// views (fit.envelope.partial_view.enabled), the ellipsoid encloses the
+// cluster completed along the viewing rays from `viewpoint_C`
+// (CompletionMode::kRays): a small cluster is the visible side of an
+// object, and its hidden side must be inside too (the stream loop's ball,
+// seen as a few dozen pixels, was enclosed by its visible cap alone).
 void AppendSmallClusters(const Eigen::Matrix3Xd& points,
                          const std::vector<std::vector<int>>& components,
                          const PerceptionConfig& config,
+                         const Eigen::Vector3d& viewpoint_C,
                          PerceptionResult* result);
 
 }  // namespace dsavoid
