@@ -78,6 +78,10 @@ endforeach()
 if(TARGET dsavoid_io)
   target_link_libraries(dsavoid_io PUBLIC yaml-cpp nlohmann_json::nlohmann_json)
   target_link_libraries(dsavoid_io PRIVATE TBB::tbb)
+  # Dragonbox for the shortest exact CSV numbers (shortest_double.cc),
+  # header only: nothing more to load at run time.
+  find_package(fmt REQUIRED)
+  target_link_libraries(dsavoid_io PRIVATE fmt::fmt-header-only)
 endif()
 if(TARGET dsavoid_perception)
   target_link_libraries(dsavoid_perception PRIVATE ${PCL_LIBRARIES}

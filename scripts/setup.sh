@@ -8,6 +8,7 @@ DSAVOID_PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libmuparser-dev libtbb-dev
+  libfmt-dev
   libpcl-dev libcgal-dev libceres-dev libopencv-dev libopencv-contrib-dev
   libembree-dev
   pybind11-dev python3-numpy python3-pytest

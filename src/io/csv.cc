@@ -15,6 +15,7 @@
 
 #include "dsavoid/io/field_io.h"
 #include "dsavoid/io/input_error.h"
+#include "dsavoid/io/shortest_double.h"
 #include "dsavoid/io/text_file.h"
 #include "dsavoid/io/yaml_field.h"
 #include "io/cloud_parse_util.h"
@@ -240,17 +241,17 @@ Eigen::Index ParsePointsText(std::string_view text, const std::string& source,
 }
 
 // Longest number written by WriteNumber ("-2.2250738585072014e-308").
-constexpr int kMaxNumberChars = 32;
+constexpr int kMaxNumberChars = 24;
 
 // `value` with `precision` significant digits (as %.<precision>g), or the
-// shortest digits that read back exactly if precision is 0; -0 as 0.
+// shortest digits that read back exactly if precision is 0 (the text of
+// std::to_chars); -0 as 0. Writes up to kShortestDoubleRoom bytes at `out`.
 char* WriteNumber(char* out, double value, int precision) {
   value += 0.0;
-  const std::to_chars_result result =
-      precision > 0 ? std::to_chars(out, out + kMaxNumberChars, value,
-                                    std::chars_format::general, precision)
-                    : std::to_chars(out, out + kMaxNumberChars, value);
-  return result.ptr;
+  if (precision == 0) return WriteShortestDouble(out, value);
+  return std::to_chars(out, out + kShortestDoubleRoom, value,
+                       std::chars_format::general, precision)
+      .ptr;
 }
 
 // The header line, then rows r = 0..num_rows-1 of value(r, c),
@@ -269,8 +270,11 @@ void FormatRowsTo(const std::vector<std::string>& columns,
   const Eigen::Index num_columns = static_cast<Eigen::Index>(columns.size());
   const Eigen::Index num_chunks =
       (num_rows + kRowsPerChunk - 1) / kRowsPerChunk;
+  // Room for the longest numbers and the scratch bytes WriteNumber may
+  // write past the last one.
   const size_t chunk_bytes = static_cast<size_t>(
-      std::min(num_rows, kRowsPerChunk) * num_columns * (kMaxNumberChars + 1));
+      std::min(num_rows, kRowsPerChunk) * num_columns * (kMaxNumberChars + 1) +
+      kShortestDoubleRoom);
   // At most `slots` chunks are in flight, and chunk k + slots is started
   // only after chunk k went to the sink: chunk k uses slot k % slots.
   const Eigen::Index slots = std::min<Eigen::Index>(
