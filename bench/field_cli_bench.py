@@ -3,7 +3,7 @@
 in 3-D, N points with 17-digit coordinates, best of --repeat runs.
 
     bench/field_cli_bench.py [--n 200000] [--repeat 3] [--format csv|npy]
-                             BIN [BIN ...]
+                             [--fresh] BIN [BIN ...]
 
 Writes the scene and the points to --dir (default /tmp/dsavoid_field_bench)
 and prints one line per binary: wall seconds and microseconds per point
@@ -11,7 +11,14 @@ and prints one line per binary: wall seconds and microseconds per point
 run), and how many times faster per point than the lab's Python library
 (about 1.8 ms per evaluation of such a scene, issue 12). The binaries run
 in turn within each repetition, so they share the machine's state. Standard
-library only. bench/field_scene.py makes the same scene (seed 7)."""
+library only. bench/field_scene.py makes the same scene (seed 7).
+
+By default each run writes over the previous run's output, as a user who
+runs the command again; with --fresh the output is deleted before each run
+(not timed), so the runs write a new file and do not pay for the deletion
+of the old one (the rename over it frees its blocks: on a disk mounted with
+`discard` and no journal, as this machine's, the kernel trims them there and
+then, 12-30 ms for 37 MB)."""
 import argparse
 import os
 import random
@@ -50,6 +57,8 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--dir", default="/tmp/dsavoid_field_bench")
     parser.add_argument("--format", default="csv", choices=["csv", "npy"])
+    parser.add_argument("--fresh", action="store_true",
+                        help="delete the output before each run (not timed)")
     args = parser.parse_args()
     os.makedirs(args.dir, exist_ok=True)
     scene = os.path.join(args.dir, "ellipsoids10.yaml")
@@ -73,6 +82,9 @@ def main():
         for binary in args.binaries:
             command = [binary, "field", "--scene", scene, "--points", points,
                        "--out", out, "--format", args.format]
+            if args.fresh and os.path.exists(out):
+                os.remove(out)
+                os.sync()
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
             start = time.perf_counter()
             subprocess.run(command, check=True)
@@ -84,10 +96,11 @@ def main():
     for binary in args.binaries:
         best = min(walls[binary])
         cpu = sorted(cpus[binary])[len(cpus[binary]) // 2]
-        print("%s (%s): wall %.3f s, %.2f us per point; CPU %.3f s, %.2f us "
+        print("%s (%s%s): wall %.3f s, %.2f us per point; CPU %.3f s, %.2f us "
               "per point; %.0fx the Python library per point (N = %d, best "
               "wall / median CPU of %d)" %
-              (binary, args.format, best, best / args.n * 1e6, cpu,
+              (binary, args.format, ", fresh output" if args.fresh else "",
+               best, best / args.n * 1e6, cpu,
                cpu / args.n * 1e6, python_library_seconds * args.n / best,
                args.n, args.repeat))
 

@@ -7,9 +7,13 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
+#include <mutex>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <utility>
 
 #include "dsavoid/io/input_error.h"
@@ -39,7 +43,70 @@ std::FILE* StandardStream(const std::string& path) {
   return nullptr;
 }
 
+// Bytes between starts of the disk writes (sync_file_range), and between
+// background flushes (fdatasync), of a large output.
+constexpr size_t kWritebackBytes = size_t{2} << 20;
+constexpr size_t kSyncBytes = size_t{8} << 20;
+
 }  // namespace
+
+// fdatasync(fd) on a thread of its own whenever asked, one at a time (a
+// request during a flush makes one more flush after it), so the writer never
+// waits for the disk before Commit. On this machine the disk's flush of 37
+// MB written in a burst took 23-32 ms in Commit's fsync; flushed in 8 MiB
+// steps meanwhile, the last fsync takes 3-8 ms.
+class AtomicFile::Syncer {
+ public:
+  // Throws std::system_error if the thread cannot be started.
+  explicit Syncer(int fd) : fd_(fd), thread_([this] { Run(); }) {}
+  Syncer(const Syncer&) = delete;
+  Syncer& operator=(const Syncer&) = delete;
+  ~Syncer() { Stop(); }
+
+  void Request() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      requested_ = true;
+    }
+    wake_.notify_one();
+  }
+
+  // Waits for the flush in progress (no further one) and returns the errno
+  // of the first flush that failed, 0 if none did. fdatasync reports a
+  // write error once per open file, so an error seen here would be missed
+  // by Commit's fsync.
+  int Stop() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_one();
+    if (thread_.joinable()) thread_.join();
+    return error_;
+  }
+
+ private:
+  void Run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+      wake_.wait(lock, [this] { return requested_ || stop_; });
+      if (stop_) return;
+      requested_ = false;
+      lock.unlock();
+      const int error = ::fdatasync(fd_) == 0 ? 0 : errno;
+      lock.lock();
+      if (error != 0 && error_ == 0) error_ = error;
+    }
+  }
+
+  const int fd_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool requested_ = false;
+  bool stop_ = false;
+  int error_ = 0;
+  std::thread thread_;  // last: starts once the members above exist
+};
 
 bool IsStandardStream(const std::string& path) {
   return StandardStream(path) != nullptr;
@@ -86,7 +153,15 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
 
 AtomicFile::~AtomicFile() { Discard(); }
 
+int AtomicFile::StopSyncer() {
+  if (syncer_ == nullptr) return 0;
+  const int error = syncer_->Stop();
+  syncer_.reset();
+  return error;
+}
+
 void AtomicFile::Discard() {
+  StopSyncer();  // before the descriptor goes
   if (fd_ >= 0) {
     ::close(fd_);
     fd_ = -1;
@@ -131,12 +206,25 @@ void AtomicFile::Write(const char* data, size_t size) {
   // computes the rest, instead of all of them in Commit's fsync (37 MB of
   // CSV: 40-70 ms of waiting on this machine). Advice only: errors are left
   // to fsync.
-  constexpr size_t kWritebackBytes = size_t{2} << 20;
   if (written_ - writeback_started_ >= kWritebackBytes) {
     ::sync_file_range(fd_, static_cast<off_t>(writeback_started_),
                       static_cast<off_t>(written_ - writeback_started_),
                       SYNC_FILE_RANGE_WRITE);
     writeback_started_ = written_;
+  }
+  // And flush them in the background (Syncer): the disk's flush is then
+  // spread over the writing, not all in Commit.
+  if (written_ - sync_requested_ >= kSyncBytes) {
+    sync_requested_ = written_;
+    if (syncer_ == nullptr) {
+      try {
+        syncer_ = std::make_unique<Syncer>(fd_);
+      } catch (const std::system_error&) {
+        // No thread now: Commit's fsync flushes what this one would have.
+        return;
+      }
+    }
+    syncer_->Request();
   }
 }
 
@@ -158,8 +246,11 @@ void AtomicFile::Commit() {
   if (fd_ < 0) {
     throw InputError(path_, kWholeFile, "cannot write: file already closed");
   }
-  const bool synced = ::fsync(fd_) == 0;
-  std::string reason = synced ? "" : ErrnoText();
+  const int background_error = StopSyncer();
+  const bool synced = background_error == 0 && ::fsync(fd_) == 0;
+  std::string reason = background_error != 0 ? std::strerror(background_error)
+                       : synced              ? ""
+                                             : ErrnoText();
   const bool closed = ::close(fd_) == 0;
   if (synced && !closed) reason = ErrnoText();
   fd_ = -1;

@@ -43,6 +43,38 @@ TEST(AtomicFileTest, AbandonedFileLeavesTheOldOneUntouched) {
   EXPECT_EQ(dir.Entries(), std::vector<std::string>{"out.csv"});
 }
 
+// Outputs over 8 MiB are flushed in the background while written; the
+// file is still complete at Commit and absent without it.
+TEST(AtomicFileTest, LargeOutputsFlushedWhileWritten) {
+  testing::TempDir dir;
+  const std::string path = dir.Write("big.bin", "old\n");
+  std::string block(size_t{1} << 20, '\0');
+  for (size_t i = 0; i < block.size(); ++i) {
+    block[i] = static_cast<char>('a' + i % 26);
+  }
+  constexpr int kBlocks = 20;  // two background flushes
+  {
+    AtomicFile file(path);
+    for (int i = 0; i < kBlocks; ++i) file.Write(block);
+    // Abandoned: the old file stays, the temporary goes.
+  }
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"big.bin"});
+  EXPECT_EQ(testing::ReadAll(path), "old\n");
+  {
+    AtomicFile file(path);
+    for (int i = 0; i < kBlocks; ++i) file.Write(block);
+    file.Write("end");
+    file.Commit();
+  }
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"big.bin"});
+  const std::string written = testing::ReadAll(path);
+  ASSERT_EQ(written.size(), kBlocks * block.size() + 3);
+  for (int i = 0; i < kBlocks; ++i) {
+    ASSERT_EQ(written.compare(i * block.size(), block.size(), block), 0) << i;
+  }
+  EXPECT_EQ(written.substr(kBlocks * block.size()), "end");
+}
+
 TEST(AtomicFileTest, UsesNormalPermissions) {
   testing::TempDir dir;
   const std::string path = dir.File("p.txt");

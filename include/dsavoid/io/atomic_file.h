@@ -6,6 +6,15 @@
 /// so a failure never leaves a partial file and never touches an existing
 /// one.
 ///
+/// Durability: Commit flushes the data to the disk (fsync) before the
+/// rename, the standard order, so after a crash `path` holds either the old
+/// file or the complete new one, on any file system. Large outputs do not
+/// wait for all of it there: every 2 MiB written the disk writes are started
+/// (sync_file_range), and every 8 MiB a background thread flushes what was
+/// written so far (fdatasync), while the caller computes and writes the
+/// rest; Commit's fsync is left the tail (docs/performance.md, "`dsavoid
+/// field` end to end").
+///
 /// The standard streams are outputs too: `-` and `/dev/stdout` name stdout,
 /// `/dev/stderr` stderr (IsStandardStream). Their data is held in memory
 /// and written to the stream at Commit, so a failed command prints nothing
@@ -13,6 +22,7 @@
 
 #include <cstddef>
 #include <cstdio>
+#include <memory>
 #include <string>
 
 namespace dsavoid {
@@ -54,7 +64,12 @@ class AtomicFile {
   void Commit();
 
  private:
+  class Syncer;
+
   void Discard();
+  // Stops the background flushes; the errno of the first one that failed,
+  // 0 if none did.
+  int StopSyncer();
 
   std::string path_;
   std::string temp_path_;
@@ -63,6 +78,10 @@ class AtomicFile {
   // was started (see Write).
   std::size_t written_ = 0;
   std::size_t writeback_started_ = 0;
+  // The background flushes (fdatasync) of a large output, started at its
+  // first 8 MiB; the bytes written when the last one was asked for.
+  std::unique_ptr<Syncer> syncer_;
+  std::size_t sync_requested_ = 0;
   // The standard stream `path_` names (stdout or stderr), or null for a
   // file; its data waits in `stream_data_` until Commit.
   std::FILE* stream_ = nullptr;
