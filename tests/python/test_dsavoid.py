@@ -1,6 +1,7 @@
 """The Python module on the built library (PYTHONPATH=build/python)."""
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -59,6 +60,33 @@ def test_field_is_the_cli_field(tmp_path):
     assert np.array_equal(table[:, 6], g)
     # Same bits whatever the threads.
     assert np.array_equal(scene.field(points, threads=2), v)
+    # The CSV's shortest digits read back to the same bits (Python's float()
+    # rounds correctly).
+    np.savetxt(tmp_path / "p.csv", points, delimiter=",", header="x1,x2",
+               comments="", fmt="%.17g")
+    subprocess.run([binary, "field", "--scene", DEFAULT_SCENE, "--points",
+                    str(tmp_path / "p.csv"), "--out", str(tmp_path / "o.csv")],
+                   check=True)
+    lines = (tmp_path / "o.csv").read_text().splitlines()
+    assert lines[0] == "x1,x2,f1,f2,v1,v2,gamma_min"
+    csv = np.array([[float(c) for c in line.split(",")] for line in lines[1:]])
+    assert np.array_equal(csv, table)
+
+
+def test_quickstart_example_runs(tmp_path):
+    # examples/quickstart.py as the README runs it (the plot only when
+    # matplotlib is installed).
+    out = tmp_path / "quickstart.png"
+    result = subprocess.run(
+        [sys.executable, os.path.join(SOURCE, "examples", "quickstart.py"),
+         str(out)], check=True, capture_output=True, text=True)
+    assert "field at 40000 points" in result.stdout
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        assert "no plot" in result.stdout
+    else:
+        assert out.stat().st_size > 0
 
 
 def test_scene_built_in_python():
