@@ -70,8 +70,10 @@ bool EscapeController<D>::ShouldEnd(const Vector& n, const Vector& xdot,
 template <int D>
 bool EscapeController<D>::ShouldEndFollowing(const Vector& x, const Vector& n,
                                              const Vector& xdot, double f_norm,
-                                             double gamma) const {
-  if (gamma > 1.0 + options_.stall_gamma) return true;  // left the layer
+                                             double gamma, double distance,
+                                             double layer) const {
+  // Left the boundary layer (in Gamma and in metres; see the header).
+  if (gamma > 1.0 + options_.stall_gamma && !(distance <= layer)) return true;
   // Inside the envelope it follows (which moved over the state): line 7
   // is a test of the flow outside.
   if (gamma < 1.0) return false;
@@ -94,6 +96,19 @@ bool EscapeController<D>::InBox(const Vector& x) const {
 template <int D>
 void EscapeController<D>::Start(const Vector& x, const Vector& n,
                                 const Vector& target) {
+  StartWith(x, n, target, nullptr);
+}
+
+template <int D>
+void EscapeController<D>::Start(const Vector& x, const Vector& n,
+                                const Vector& target, const Vector& center) {
+  StartWith(x, n, target, &center);
+}
+
+template <int D>
+void EscapeController<D>::StartWith(const Vector& x, const Vector& n,
+                                    const Vector& target,
+                                    const Vector* center) {
   Vector e(x.size());
   bool found = has_direction_ && TangentDirection<D>(n, direction_, &e) &&
                e.dot(direction_) > 0.5;
@@ -102,6 +117,10 @@ void EscapeController<D>::Start(const Vector& x, const Vector& n,
     // where it began (less than one escape step ahead): that way leads back
     // into the basin. (A blocked one has already turned round.)
     e = -e;
+  }
+  if (!found && center != nullptr) {
+    const Vector away = x - *center;
+    found = TangentDirection<D>(n, away, &e);
   }
   if (!found) {
     const Vector to_target = target - x;

@@ -61,8 +61,15 @@ template <int D>
 bool StallDetector<D>::IsStall(const Vector& x, const Vector& f,
                                const Modulated<D>& m,
                                const Vector& target) const {
+  return IsStall(x, f, m, target, !(m.gamma_min > 1.0 + escape_.stall_gamma));
+}
+
+template <int D>
+bool StallDetector<D>::IsStall(const Vector& x, const Vector& f,
+                               const Modulated<D>& m, const Vector& target,
+                               bool near_boundary) const {
   if (m.closest < 0 || m.status == PointStatus::kInside) return false;
-  if (m.gamma_min > 1.0 + escape_.stall_gamma) return false;
+  if (!near_boundary) return false;
   const double f_norm = f.norm();
   if (!(f_norm > 0.0)) return false;
   if ((x - target).norm() < tolerance_) return false;

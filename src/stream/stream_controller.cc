@@ -25,6 +25,9 @@ bool StreamControlOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(max_world_age) && max_world_age > 0.0)) {
     return fail("max_world_age: must be finite and > 0");
   }
+  if (!(std::isfinite(boundary_layer) && boundary_layer >= 0.0)) {
+    return fail("boundary_layer: must be finite and >= 0");
+  }
   if (max_obstacles < 1) return fail("max_obstacles: must be >= 1");
   std::string inner;
   if (!escape.IsValid(&inner)) return fail("escape." + inner);
@@ -47,6 +50,30 @@ SimulationOptions ControlSimulationOptions(const StreamControlOptions& options,
                                 std::to_string(dt) + " s: " + why);
   }
   return sim;
+}
+
+// Gamma of `obstacle` at x, its unit outward normal (UnitNormal) and the
+// first-order distance (Gamma - 1) / |grad Gamma| to its inflated surface
+// (m; +infinity where the gradient vanishes or is not finite).
+struct Boundary {
+  double gamma = 0.0;
+  double distance = 0.0;
+  Vec<3> n = Vec<3>::Zero();
+};
+
+Boundary BoundaryAt(const Obstacle<3>& obstacle, const Vec<3>& x) {
+  Boundary b;
+  Vec<3> grad;
+  b.gamma = obstacle.GammaAndNormal(x, &grad);
+  const double slope = grad.norm();
+  if (slope > 0.0 && std::isfinite(slope)) {
+    b.n = grad / slope;
+    b.distance = (b.gamma - 1.0) / slope;
+  } else {
+    b.n = obstacle.rotation().col(0);  // the reference point: any direction
+    b.distance = std::numeric_limits<double>::infinity();
+  }
+  return b;
 }
 
 }  // namespace
@@ -90,6 +117,14 @@ int StreamController::EscapeObstacle() const {
     if (world_->obstacle_id(k) == escape_id_) return k;
   }
   return -1;
+}
+
+bool StreamController::NearBoundary(const Modulated<3>& m) const {
+  if (!(m.gamma_min > 1.0 + options_.escape.stall_gamma)) return true;
+  const Modulator<3>& modulator = world_->modulator();
+  if (m.closest < 0 || m.closest >= modulator.num_obstacles()) return false;
+  return BoundaryAt(modulator.obstacle(m.closest), x_).distance <=
+         options_.boundary_layer;
 }
 
 const StreamControlStep& StreamController::Step() {
@@ -151,9 +186,9 @@ const StreamControlStep& StreamController::Step() {
     if (escape_->active()) {
       bool end = along < 0 || s.target_inside;
       if (!end) {
-        const Obstacle<3>& obstacle = modulator.obstacle(along);
-        end = escape_->ShouldEndFollowing(x_, UnitNormal(obstacle, x_), xdot,
-                                          f.norm(), obstacle.Gamma(x_));
+        const Boundary b = BoundaryAt(modulator.obstacle(along), x_);
+        end = escape_->ShouldEndFollowing(x_, b.n, xdot, f.norm(), b.gamma,
+                                          b.distance, options_.boundary_layer);
       }
       if (end) {
         escape_->End();
@@ -165,13 +200,28 @@ const StreamControlStep& StreamController::Step() {
     // leave, the robot waits on the boundary until the target is free.
     if (!escape_->active() && options_.escape.enabled && has_closest &&
         !s.target_inside && !escape_->Suspended(steps_) &&
-        stall_->IsStall(x_, f, m, target)) {
-      escape_->Start(x_, UnitNormal(modulator.obstacle(m.closest), x_), target);
+        stall_->IsStall(x_, f, m, target, NearBoundary(m))) {
+      const Obstacle<3>& closest = modulator.obstacle(m.closest);
+      escape_->Start(x_, UnitNormal(closest, x_), target, closest.center());
       escape_id_ = world_->obstacle_id(m.closest);
       along = m.closest;
       s.escape_started = true;
     }
-    if (escape_->active()) {
+    // Another envelope than the one followed moved over the robot (a new
+    // frame): it blocks the escape as a clipped step would (turn round,
+    // or give up if already turned), and the robot first leaves it along
+    // its outward normal. Going on along e would drive the robot deeper:
+    // the boundary-safe step does not constrain an envelope that already
+    // contains the state.
+    const bool inside_other =
+        escape_->active() && s.inside && has_closest && m.closest != along;
+    if (inside_other && !inside_other_) {
+      if (escape_->OnClipped(0.0, steps_, stall_->window())) {
+        stall_->ForgetDsMotion();
+      }
+    }
+    inside_other_ = inside_other;
+    if (escape_->active() && !inside_other) {
       s.escaping = true;
       const Obstacle<3>& obstacle = modulator.obstacle(along);
       const Vec<3> n = UnitNormal(obstacle, x_);

@@ -48,15 +48,55 @@ TEST(EscapeControllerTest, FollowingNeedsTheResumeSpeedAlongEOrOutward) {
   // Fast, but nearly across e and into the obstacle (as along a second
   // envelope at a crease): goes on.
   EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, Vec<2>(0.5, 0.001),
-                                         1.0, 1.01));
+                                         1.0, 1.01, 1.0, 0.0));
   // (The paper's literal test ends there.)
   EXPECT_TRUE(escape.ShouldEnd(n, Vec<2>(0.5, 0.001), 1.0, 1.01));
   // Away from the obstacle at the resume speed (0.1 |f|): ends.
   EXPECT_TRUE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, Vec<2>(-0.1, 0.0),
-                                        1.0, 1.01));
+                                        1.0, 1.01, 1.0, 0.0));
   // Inside the envelope (it moved over the state): goes on.
   EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, Vec<2>(0.1, 0.5),
-                                         1.0, 0.99));
+                                         1.0, 0.99, 1.0, 0.0));
+}
+
+TEST(EscapeControllerTest, FollowingKeepsToAMetricBoundaryLayer) {
+  EscapeController<2> escape(Options(), 2);
+  const Vec<2> n(-1, 0);
+  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
+  const Vec<2> back(0.5, -0.01);  // the flow leads back, into the obstacle
+  // Gamma above 1 + stall_gamma, but 1 mm off the surface, inside a 1 cm
+  // layer (a boxy envelope's face after a frame's jitter): goes on.
+  EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, back, 1.0, 1.2,
+                                         0.001, 0.01));
+  // 2 cm off: it has left the layer.
+  EXPECT_TRUE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, back, 1.0, 1.2,
+                                        0.02, 0.01));
+  // Layer 0: the Gamma layer alone.
+  EXPECT_TRUE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, back, 1.0, 1.2,
+                                        0.001, 0.0));
+  // Inside the Gamma layer, whatever the distance.
+  EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, back, 1.0, 1.05,
+                                         0.02, 0.01));
+}
+
+TEST(EscapeControllerTest, StartsTheShortWayRoundGivenTheCentre) {
+  // On the left face of an obstacle centred at the origin, above its
+  // middle; the target lies below: the tangent part of (x - centre) (+x2,
+  // the nearer edge) wins over the target's (-x2).
+  const Vec<2> n(-1, 0);
+  const Vec<2> x(-1, 0.3);
+  const Vec<2> target(3, -0.5);
+  EscapeController<2> away(Options(), 2);
+  away.Start(x, n, target, Vec<2>(0, 0));
+  EXPECT_NEAR((away.Velocity(n) - Vec<2>(0, 0.5)).norm(), 0.0, 1e-12);
+  // Without the centre (the simulator's Start): toward the target.
+  EscapeController<2> toward(Options(), 2);
+  toward.Start(x, n, target);
+  EXPECT_NEAR((toward.Velocity(n) - Vec<2>(0, -0.5)).norm(), 0.0, 1e-12);
+  // At the foot of the centre (x - centre along n): the target decides.
+  EscapeController<2> foot(Options(), 2);
+  foot.Start(Vec<2>(-1, 0), n, target, Vec<2>(0, 0));
+  EXPECT_NEAR((foot.Velocity(n) - Vec<2>(0, -0.5)).norm(), 0.0, 1e-12);
 }
 
 TEST(EscapeControllerTest, TurnedRoundItGoesBackThroughTheBasinFirst) {
@@ -67,13 +107,13 @@ TEST(EscapeControllerTest, TurnedRoundItGoesBackThroughTheBasinFirst) {
   // Below where it began, the flow along -x2 leads back into the basin:
   // line 7 does not count yet ...
   EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.2), n, Vec<2>(0.0, -0.5),
-                                         1.0, 1.01));
+                                         1.0, 1.01, 1.0, 0.0));
   // ... it does once the state is past the start along e.
   EXPECT_TRUE(escape.ShouldEndFollowing(Vec<2>(-1, -0.2), n, Vec<2>(0.0, -0.5),
-                                        1.0, 1.01));
+                                        1.0, 1.01, 1.0, 0.0));
   // Leaving the boundary layer ends it anywhere.
   EXPECT_TRUE(escape.ShouldEndFollowing(Vec<2>(-1, 0.2), n, Vec<2>(0.0, 0.0),
-                                        1.0, 1.2));
+                                        1.0, 1.2, 1.0, 0.0));
 }
 
 TEST(EscapeControllerTest, TurnsRoundWhenBlockedAndGivesUpBothWays) {

@@ -59,6 +59,11 @@ TEST(StallDetectorTest, SlowNearABoundaryIsAStall) {
   EXPECT_FALSE(detector.IsStall(Vec<2>(5, 0), f, m, target));  // at target
   m.gamma_min = 1.2;  // outside the boundary layer
   EXPECT_FALSE(detector.IsStall(Vec<2>(0, 0), f, m, target));
+  // ... unless the caller's own layer says it is near (the closed loop's
+  // metric layer); and the caller can also say it is not.
+  EXPECT_TRUE(detector.IsStall(Vec<2>(0, 0), f, m, target, true));
+  m.gamma_min = 1.05;
+  EXPECT_FALSE(detector.IsStall(Vec<2>(0, 0), f, m, target, false));
   m.gamma_min = 1.05;
   m.velocity = Vec<2>(0.5, 0);  // moving on
   EXPECT_FALSE(detector.IsStall(Vec<2>(0, 0), f, m, target));

@@ -75,9 +75,15 @@ class EscapeController {
 
   /// Line 7 for an escape that follows one envelope among others (the
   /// closed loop's, stream/stream_controller.h), at state x with unit
-  /// normal n and Gamma gamma of that envelope, modulated velocity xdot
-  /// and nominal speed |f| = f_norm. It ends when the state has left that
-  /// envelope's boundary layer (gamma > 1 + stall_gamma), or when the flow
+  /// normal n, Gamma gamma and first-order distance `distance` = (gamma -
+  /// 1) / |grad Gamma| (m) of that envelope, modulated velocity xdot and
+  /// nominal speed |f| = f_norm. It ends when the state has left that
+  /// envelope's boundary layer: gamma > 1 + stall_gamma and distance >
+  /// `layer` (m, >= 0; 0: the Gamma layer alone). The metric layer is what
+  /// keeps an escape along the flat face of a boxy envelope going: there
+  /// Gamma is a high power of the radial scale (about 20 for eps = 0.1),
+  /// so 1 + stall_gamma lies well under a millimetre off the surface and a
+  /// frame's pose jitter alone crosses it. Or it ends when the flow
   /// carries on along e or away from the boundary at the resume speed,
   /// max(e . xdot, n . xdot) >= resume_speed_ratio |f|: the paper's
   /// e . xdot > 0 or n . xdot > 0, robust at a crease, where the flow runs
@@ -88,11 +94,23 @@ class EscapeController {
   /// (e . (x - start) <= 0): until then the flow along e is the one leading
   /// back into the basin it left.
   bool ShouldEndFollowing(const Vector& x, const Vector& n, const Vector& xdot,
-                          double f_norm, double gamma) const;
+                          double f_norm, double gamma, double distance,
+                          double layer) const;
 
   /// Starts an escape at x with unit normal n of the closest obstacle,
   /// toward `target` if no earlier direction applies (see the class).
   void Start(const Vector& x, const Vector& n, const Vector& target);
+  /// The same, but where no earlier direction applies e is first the
+  /// tangent part of (x - center), `center` the obstacle's reference point:
+  /// the short way round a convex envelope (its silhouette is nearer on the
+  /// side away from its centre), and only then the tangent part of
+  /// (xi* - x) and e_1. At an equilibrium on a boundary (paper Eq. 20) the
+  /// nominal flow is along the normal, so for a linear DS the tangent part
+  /// of (xi* - x) vanishes there and its direction is round-off; the
+  /// closed loop's choice (stream/stream_controller.h). The simulator
+  /// keeps Start (the paper's figures).
+  void Start(const Vector& x, const Vector& n, const Vector& target,
+             const Vector& center);
   /// Ends the running escape.
   void End() { active_ = false; }
 
@@ -112,6 +130,8 @@ class EscapeController {
 
  private:
   bool InBox(const Vector& x) const;
+  void StartWith(const Vector& x, const Vector& n, const Vector& target,
+                 const Vector* center);
 
   EscapeOptions options_;
   double dt_ = 0.0;

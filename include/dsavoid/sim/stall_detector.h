@@ -54,6 +54,11 @@ class StallDetector {
   /// DS with target `target`.
   bool IsStall(const Vector& x, const Vector& f, const Modulated<D>& m,
                const Vector& target) const;
+  /// The same test with the caller's "near a boundary" in place of
+  /// Gamma_min <= 1 + stall_gamma (the closed loop's metric boundary
+  /// layer, stream/stream_controller.h).
+  bool IsStall(const Vector& x, const Vector& f, const Modulated<D>& m,
+               const Vector& target, bool near_boundary) const;
 
  private:
   double Path() const;

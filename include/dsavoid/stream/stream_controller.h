@@ -17,15 +17,21 @@
 /// - inside an inflated envelope (one appeared or grew around x): leave
 ///   along the outward normal of the closest one at escape.alpha, even where
 ///   f = 0 (at the target);
-/// - saddle points: Algorithm 1 (sim/escape_controller.h, with the
-///   stall test of sim/stall_detector.h) moves it along the tangent of the
-///   closest inflated envelope while the modulated flow has stopped on a
-///   boundary. The escape keeps following that envelope (by track id) even
-///   where another one becomes the closest: at the crease of two envelopes
-///   (a box on a table, the paper's Fig. 8d) the second one blocks it and
-///   it turns round, instead of ending there and falling back into the
-///   same basin. Blocked both ways, it gives up and the robot waits on the
-///   boundary;
+/// - saddle points and local minima: Algorithm 1 (sim/escape_controller.h,
+///   with the stall test of sim/stall_detector.h) moves it along the
+///   tangent of the closest inflated envelope while the modulated flow has
+///   stopped on a boundary, first the short way round (away from that
+///   envelope's reference point). "On a boundary" is the boundary layer:
+///   Gamma <= 1 + escape.stall_gamma or a first-order distance of at most
+///   `boundary_layer` (1 cm), so that a frame's jitter does not end an
+///   escape along the flat face of a boxy envelope. The escape keeps
+///   following that envelope (by track id) even where another one becomes
+///   the closest: at the crease of two envelopes (a box on a table, the
+///   paper's Fig. 8d) the second one blocks it and it turns round, instead
+///   of ending there and falling back into the same basin; so does another
+///   envelope that a new frame moves over the robot (which first leaves it
+///   along its normal). Blocked both ways, it gives up and the robot waits
+///   on the boundary;
 /// - target inside an inflated envelope (target_inside): not reachable in
 ///   this world; no escape starts (there is no basin to leave) and the
 ///   robot waits on the boundary where the modulated flow stops, until the
@@ -64,6 +70,16 @@ struct StreamControlOptions {
   /// Algorithm 1 at saddle points (its options as in the simulator; the
   /// stall window is in seconds of control time).
   EscapeOptions escape;
+  /// Metric boundary layer (m, finite, >= 0): the state is near an
+  /// envelope, for the stall test and for a running escape, when its Gamma
+  /// is at most 1 + escape.stall_gamma or its first-order distance
+  /// (Gamma - 1) / |grad Gamma| to the inflated surface is at most this.
+  /// The Gamma layer alone is thinner than a frame's pose jitter on boxy
+  /// envelopes (Gamma there is about the 20th power of the radial scale:
+  /// 1 + 0.1 lies 0.7 mm off a 0.15 m face); 1 cm is several times the
+  /// jitter and well inside the inflation margins. 0: the Gamma layer
+  /// alone (the simulator's).
+  double boundary_layer = 0.01;
   /// Most obstacles the boundary-safe step handles (its scratch is sized
   /// once; a larger set is stepped without it, counted). >= 1.
   int max_obstacles = 256;
@@ -142,11 +158,16 @@ class StreamController {
   // The index, in the current set, of the obstacle the running escape
   // follows (its track id escape_id_); -1 if it has gone.
   int EscapeObstacle() const;
+  // The state is in the boundary layer of the closest envelope of m
+  // (StreamControlOptions::boundary_layer).
+  bool NearBoundary(const Modulated<3>& m) const;
 
   long unguarded_steps_ = 0;
   long unreachable_steps_ = 0;
   int escape_id_ = -1;
   bool target_inside_ = false;
+  // The last step was escaping inside another envelope than the followed.
+  bool inside_other_ = false;
   double target_checked_world_ = 0.0;
   StreamControlStep step_;
 };
