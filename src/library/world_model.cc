@@ -66,6 +66,8 @@ WorldUpdate WorldModel::Update(const std::vector<ObservedObject>& observations,
     obstacles.push_back(std::move(obstacle));
     snapshot.ids.push_back(track.id);
     snapshot.velocities_W.push_back(track.velocity_W());
+    snapshot.velocity_covariances_W.push_back(
+        track.filter.velocity_covariance());
     result.obstacles.push_back(published);
   }
   snapshot.ratios.assign(obstacles.size(), 0.0);
@@ -84,8 +86,7 @@ ControlStep WorldModel::ModulatedVelocity(const Vec<3>& x_W, const Vec<3>& f_W,
   step.world_time = snapshot.time;
   step.world_age = t_s - snapshot.time;
   step.num_obstacles = modulator.num_obstacles();
-  const double max_ratio = options_.quasi_static.max_ratio;
-  const double min_speed = options_.quasi_static.min_robot_speed;
+  const QuasiStaticOptions& quasi_static = options_.quasi_static;
   // Ignoring (footnote 7): only the relevant obstacles are checked; the
   // entries the previous step wrote are reset to 0 first, so the cost does
   // not grow with the far obstacles.
@@ -100,19 +101,22 @@ ControlStep WorldModel::ModulatedVelocity(const Vec<3>& x_W, const Vec<3>& f_W,
   for (int j = 0; j < n; ++j) {
     const int k = ignoring ? modulator.relevant(j) : j;
     if (ignoring) snapshot.checked[snapshot.num_checked++] = k;
-    const double ratio = QuasiStaticRatio(x_W, step.modulated.velocity,
-                                          modulator.obstacle(k).center(),
-                                          snapshot.velocities_W[k], min_speed);
-    snapshot.ratios[k] = ratio;
-    if (ratio > step.max_quasi_static_ratio) {
-      step.max_quasi_static_ratio = ratio;
+    const QuasiStaticCheck check = CheckQuasiStatic(
+        x_W, step.modulated.velocity, modulator.obstacle(k).center(),
+        snapshot.velocities_W[k], snapshot.velocity_covariances_W[k],
+        quasi_static);
+    snapshot.ratios[k] = check.ratio;
+    if (check.ratio > step.max_quasi_static_ratio) {
+      step.max_quasi_static_ratio = check.ratio;
       step.worst_id = snapshot.ids[k];
     }
-    if (ratio > max_ratio) ++step.quasi_static_violations;
+    if (check.violation) ++step.quasi_static_violations;
+    if (check.exceeded) ++step.quasi_static_raw_violations;
   }
   ++summary_.steps;
   if (step.quasi_static_violations > 0) ++summary_.violating_steps;
   summary_.violations += step.quasi_static_violations;
+  summary_.raw_violations += step.quasi_static_raw_violations;
   summary_.max_ratio =
       std::max(summary_.max_ratio, step.max_quasi_static_ratio);
   return step;

@@ -162,6 +162,7 @@ WorldModelOptions ParseWorldOptions(std::map<std::string, py::object>* kw) {
       {"relevance_threshold", &o.modulation.relevance_threshold},
       {"max_ratio", &o.quasi_static.max_ratio},
       {"min_robot_speed", &o.quasi_static.min_robot_speed},
+      {"min_significance", &o.quasi_static.min_significance},
       {"centroid_sigma", &o.tracker.centroid_sigma},
       {"max_speed", &o.tracker.max_speed},
       {"gate_distance", &o.tracker.gate_distance},
@@ -394,7 +395,7 @@ py::dict Velocity(WorldModel& world, std::mutex& control,
   if (!x.allFinite()) throw py::value_error("points must be finite");
   if (!f.allFinite()) throw py::value_error("nominal must be finite");
   Array v({n, py::ssize_t{3}}), gamma(n), ratio(n), age(n);
-  py::array_t<int> closest(n), worst(n), violations(n);
+  py::array_t<int> closest(n), worst(n), violations(n), raw(n);
   std::vector<PointStatus> status(n);
   {
     py::gil_scoped_release release;
@@ -410,6 +411,7 @@ py::dict Velocity(WorldModel& world, std::mutex& control,
       ratio.mutable_at(j) = s.max_quasi_static_ratio;
       worst.mutable_at(j) = s.worst_id;
       violations.mutable_at(j) = s.quasi_static_violations;
+      raw.mutable_at(j) = s.quasi_static_raw_violations;
       age.mutable_at(j) = s.world_age;
     }
   }
@@ -423,6 +425,7 @@ py::dict Velocity(WorldModel& world, std::mutex& control,
   d["quasi_static_ratio"] = ratio;
   d["worst_id"] = worst;
   d["quasi_static_violations"] = violations;
+  d["quasi_static_raw_violations"] = raw;
   d["world_age"] = age;
   return d;
 }
@@ -459,6 +462,7 @@ py::dict QuasiStatic(const WorldModel& world, std::mutex& control) {
   d["steps"] = s.steps;
   d["violating_steps"] = s.violating_steps;
   d["violations"] = s.violations;
+  d["raw_violations"] = s.raw_violations;
   d["max_ratio"] = s.max_ratio;
   return d;
 }
@@ -662,7 +666,8 @@ void RegisterWorld(py::module_& m) {
       "relevance_threshold, ignore_irrelevant, prefilter, interior_policy; "
       "use_obstacle_velocity, publish_tentative, tail_effect; "
       "frames_to_confirm, max_missed_frames, centroid_sigma, max_speed, "
-      "gate_distance; max_ratio, min_robot_speed (quasi-static check).")
+      "gate_distance; max_ratio, min_robot_speed, min_significance "
+      "(quasi-static check).")
       .def(py::init([](const py::kwargs& kwargs) {
         std::map<std::string, py::object> kw = Keywords(kwargs);
         const WorldModelOptions options = ParseWorldOptions(&kw);
@@ -708,7 +713,8 @@ void RegisterWorld(py::module_& m) {
           "The control step at each point (N, 3) for the nominal velocities "
           "(N, 3) at control time `time`: {'velocity' (N, 3), 'gamma_min', "
           "'closest_id', 'status', 'quasi_static_ratio' (largest over the "
-          "obstacles), 'worst_id', 'quasi_static_violations', 'world_age'}. "
+          "obstacles), 'worst_id', 'quasi_static_violations' (significant "
+          "approach), 'quasi_static_raw_violations', 'world_age'}. "
           "Each point counts as one control step of the quasi-static "
           "summary. Releases the GIL.")
       .def(

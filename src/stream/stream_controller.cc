@@ -151,6 +151,7 @@ const StreamControlStep& StreamController::Step() {
   s.num_obstacles = control.num_obstacles;
   s.new_world = control.new_world;
   s.quasi_static_violations = control.quasi_static_violations;
+  s.quasi_static_raw_violations = control.quasi_static_raw_violations;
   s.inside = m.gamma_min < 1.0;
   s.finite = f_finite && m.velocity.allFinite();
   // No world yet, or a stale one: hold still (see the file comment).

@@ -486,6 +486,7 @@ StreamResult RunLoop(const LoopSource& source, const StreamOptions& options,
         }
         was_inside = step.inside;
         result.quasi_static_violations += step.quasi_static_violations;
+        result.quasi_static_raw_violations += step.quasi_static_raw_violations;
         const double distance = (step.x - step.target).norm();
         if (step.t >= target_settled - 1e-12 &&
             distance < options.control.tolerance && !result.reached) {

@@ -86,6 +86,7 @@ std::string StreamSummaryJson(const StreamResult& result, bool realtime) {
   json["escapes"] = result.escapes;
   json["target_unreachable"] = result.target_unreachable;
   json["target_unreachable_steps"] = result.target_unreachable_steps;
+  json["quasi_static_raw_violations"] = result.quasi_static_raw_violations;
   const StreamFaults& f = result.faults;
   json["faults"] = Json{{"dropped_frames", f.dropped_frames},
                         {"late_frames", f.late_frames},

@@ -30,7 +30,8 @@ void ExpectSummaryKeys(const Json& s) {
   for (const char* key :
        {"scene", "frames", "control_steps", "reached", "time_to_target",
         "min_clearance_m", "penetrations", "quasi_static_violations", "tracks",
-        "latency_ms", "perception_hz", "control_hz", "faults"}) {
+        "latency_ms", "perception_hz", "control_hz", "faults",
+        "quasi_static_raw_violations"}) {
     EXPECT_TRUE(s.contains(key)) << key;
   }
   for (const char* key : {"render", "perception", "control_step_us"}) {

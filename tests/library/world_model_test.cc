@@ -103,7 +103,8 @@ TEST(WorldModelTest, FlagsAFastApproachAsNotQuasiStatic) {
       model.ModulatedVelocity(x, Vec<3>(0.05, 0.0, 0.0), 15 * kDt);
   EXPECT_EQ(step.worst_id, update.obstacles[0].id);
   EXPECT_GT(step.max_quasi_static_ratio, 5.0);
-  EXPECT_EQ(step.quasi_static_violations, 1);
+  EXPECT_EQ(step.quasi_static_violations, 1);  // 1 m/s > 2 sigma
+  EXPECT_EQ(step.quasi_static_raw_violations, 1);
   ASSERT_EQ(model.quasi_static_ratios().size(), 2u);
   EXPECT_GT(model.quasi_static_ratios()[0], 5.0);
   EXPECT_LT(model.quasi_static_ratios()[1], 0.1);
@@ -120,6 +121,41 @@ TEST(WorldModelTest, FlagsAFastApproachAsNotQuasiStatic) {
   EXPECT_EQ(calm.num_obstacles, 1);
   EXPECT_EQ(calm.quasi_static_violations, 0);
   EXPECT_LT(calm.max_quasi_static_ratio, 0.1);
+}
+
+// A still ball seen with 2 mm of centroid noise: its track's velocity is
+// noise (a few cm/s), which against a robot at rest (1 cm/s floor) gives a
+// ratio above 0.1 on many steps (raw), but it never exceeds 2 sigma of the
+// track's own velocity uncertainty: no violation.
+TEST(WorldModelTest, VelocityNoiseOfAStillTrackIsNotAViolation) {
+  WorldModel model;
+  std::mt19937 rng(4);
+  const std::vector<MovingSphere> still = {
+      {Vec<3>(0.4, 0.0, 0.0), Vec<3>::Zero(), 0.1}};
+  RunFrames(&model, still, 5, &rng);
+  int raw = 0;
+  for (int k = 5; k < 95; ++k) {
+    RunFrames(&model, still, 1, &rng, k);
+    const ControlStep step =
+        model.ModulatedVelocity(Vec<3>::Zero(), Vec<3>::Zero(), k * kDt);
+    ASSERT_EQ(step.num_obstacles, 1);
+    EXPECT_EQ(step.quasi_static_violations, 0) << "frame " << k;
+    raw += step.quasi_static_raw_violations;
+  }
+  EXPECT_GT(raw, 10);
+  EXPECT_EQ(model.quasi_static_summary().violations, 0);
+  EXPECT_EQ(model.quasi_static_summary().raw_violations, raw);
+
+  // The significance has its price: an approach slower than 2 sigma of the
+  // tracked velocity (0.34 m/s for the default tracker) is raw only.
+  WorldModel slow_model;
+  const std::vector<MovingSphere> slow = {
+      {Vec<3>(1.0, 0.0, 0.0), Vec<3>(-0.15, 0.0, 0.0), 0.1}};
+  RunFrames(&slow_model, slow, 15, &rng);
+  const ControlStep step =
+      slow_model.ModulatedVelocity(Vec<3>::Zero(), Vec<3>::Zero(), 15 * kDt);
+  EXPECT_EQ(step.quasi_static_raw_violations, 1);
+  EXPECT_EQ(step.quasi_static_violations, 0);
 }
 
 TEST(WorldModelTest, ObstacleVelocityEntersTheModulationOnlyIfAsked) {

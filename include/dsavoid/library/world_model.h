@@ -88,11 +88,14 @@ struct ControlStep {
   int num_obstacles = 0;
   /// Largest quasi-static ratio over the obstacles (QuasiStaticRatio, with
   /// the robot velocity taken as the modulated xdot), the id of that
-  /// obstacle (-1 if none), and the number of obstacles above
-  /// QuasiStaticOptions::max_ratio at this step.
+  /// obstacle (-1 if none), the number of obstacles whose ratio is above
+  /// QuasiStaticOptions::max_ratio with a significant approach speed
+  /// (violations, CheckQuasiStatic) and above it at all (raw, the
+  /// tracks' velocity noise included) at this step.
   double max_quasi_static_ratio = 0.0;
   int worst_id = -1;
   int quasi_static_violations = 0;
+  int quasi_static_raw_violations = 0;
 };
 
 /// Gamma and clearance at a point.
@@ -111,8 +114,10 @@ struct WorldQuery {
 struct QuasiStaticSummary {
   std::int64_t steps = 0;            ///< control steps
   std::int64_t violating_steps = 0;  ///< steps with at least one violation
-  std::int64_t violations = 0;       ///< (obstacle, step) pairs above max
-  double max_ratio = 0.0;            ///< largest ratio seen
+  std::int64_t violations = 0;       ///< (obstacle, step) pairs: violations
+  /// (obstacle, step) pairs above max_ratio, significant or not.
+  std::int64_t raw_violations = 0;
+  double max_ratio = 0.0;  ///< largest ratio seen
 };
 
 /// The world model of the loop (see the file comment).
@@ -177,6 +182,7 @@ class WorldModel {
     Modulator<3> modulator{std::vector<Obstacle<3>>{}};
     std::vector<int> ids;
     std::vector<Vec<3>> velocities_W;
+    std::vector<Mat<3>> velocity_covariances_W;  // of the track filters
     std::vector<double> ratios;
     std::vector<int> checked;  // ignoring: the entries of ratios written
     int num_checked = 0;

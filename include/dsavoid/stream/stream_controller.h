@@ -107,8 +107,11 @@ struct StreamControlStep {
   /// target(t) inside an inflated envelope: not reachable while it stays
   /// there; no escape starts, the robot waits on the boundary.
   bool target_inside = false;
-  bool finite = true;               ///< f or xdot was finite
-  int quasi_static_violations = 0;  ///< obstacles above max_ratio
+  bool finite = true;  ///< f or xdot was finite
+  /// Obstacles above max_ratio with a significant approach speed, and
+  /// above it at all (ControlStep).
+  int quasi_static_violations = 0;
+  int quasi_static_raw_violations = 0;
 };
 
 /// The control step (see the file comment).

@@ -231,7 +231,12 @@ struct StreamResult {
   double final_distance = 0.0;  ///< |x - target| at the end, m
   double min_clearance_m = 0.0;
   std::int64_t penetrations = 0;  ///< control steps with clearance < 0
+  /// (obstacle, control step) pairs violating the quasi-static assumption
+  /// (library/quasi_static.h: ratio above max_ratio with an approach speed
+  /// above 2 sigma of its track's velocity), and above max_ratio at all
+  /// (raw: the tracks' velocity noise included).
   std::int64_t quasi_static_violations = 0;
+  std::int64_t quasi_static_raw_violations = 0;
   int escapes = 0;
   /// Control steps whose target lay inside an inflated envelope (not
   /// reachable in the world model; the robot waits, no escape starts), and

@@ -19,7 +19,9 @@ namespace dsavoid {
 /// {`render`, `perception`: {`median`, `p99`}, `control_step_us`:
 /// {`median`, `p99`} (microseconds)}, `perception_hz`, `control_hz`; then
 /// `source` ("scene" or "replay"), `ground_truth`, `duration`,
-/// `final_distance`, `escapes`, `faults` {every StreamFaults count},
+/// `final_distance`, `escapes`, `target_unreachable`,
+/// `target_unreachable_steps`, `quasi_static_raw_violations`, `faults`
+/// {every StreamFaults count},
 /// `ground_truth_us`, `cpu_s` {`perception`, `control`}, `wall_s`,
 /// `realtime`. A replay (no ground truth) has `min_clearance_m`,
 /// `penetrations`, `ground_truth_us` and `latency_ms.render` null and
