@@ -66,12 +66,14 @@ def test_world_model_quasi_static_ratio_of_an_approaching_object():
     step = world.velocity([[0.5, 0.0, 0.3]], [[0.0, 0.0, 0.0]], time=0.3)
     assert step["quasi_static_ratio"][0] > 1.0
     assert step["worst_id"][0] == track["id"]
-    assert step["quasi_static_violations"][0] == 1
+    assert step["quasi_static_violations"][0] == 1  # above 2 sigma too
+    assert step["quasi_static_raw_violations"][0] == 1
     # Moving faster than it, away: below the threshold.
     step = world.velocity([[0.5, 0.0, 0.3]], [[-20.0, 0.0, 0.0]], time=0.31)
     assert step["quasi_static_ratio"][0] < 0.1
     s = world.quasi_static_summary
     assert s["steps"] == 2 and s["violations"] == 1
+    assert s["raw_violations"] == 1
 
 
 def test_world_model_observations_as_points_and_dicts():

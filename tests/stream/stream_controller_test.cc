@@ -156,24 +156,34 @@ ObservedObject Envelope(const std::string& yaml, const Vec<3>& eta) {
   return o;
 }
 
-TEST(StreamControllerTest, ReachesOverTheBoxOnTheTable) {
-  // configs/streams/fig14_table_box.yaml with the envelopes the loop's
-  // perception gives it (frame 59 of `dsavoid stream`): the table's slab
-  // and the box's inflated superquadric, which meet in a crease. The
-  // target lies behind the box, 6 cm above the table, on the box's axis:
-  // the flow stops on the box's face (a local minimum), the first escape
-  // runs down into the crease, is blocked by the table, turns round and
-  // contours the box over its top.
-  const ObservedObject box = Envelope(
+// configs/streams/fig14_table_box.yaml with the envelopes the loop's
+// perception gives it (frame 59 of `dsavoid stream`): the box's inflated
+// superquadric and the table's slab (its centre at height z, m), which
+// meet in a crease.
+ObservedObject Fig14Box() {
+  return Envelope(
       "{center: [-0.05610, -0.65237, 0.12109], orientation: [0.50009, "
       "0.49957, -0.50039, -0.49995], shape: {type: superquadric, axes: "
       "[0.19762, 0.12928, 0.13263], eps: [0.14842, 0.12373]}}",
       Vec<3>(1.374, 1.572, 1.558));
-  const ObservedObject table = Envelope(
-      "{center: [-0.01226, -0.59476, -0.00794], orientation: [0.66761, "
-      "0.00012, 0.00013, 0.74451], shape: {type: superellipsoid, axes: "
-      "[0.79318, 0.69248, 0.02], powers: [3, 3, 2]}}",
-      Vec<3>::Ones());
+}
+
+ObservedObject Fig14Table(double z) {
+  return Envelope("{center: [-0.01226, -0.59476, " + std::to_string(z) +
+                      "], orientation: [0.66761, 0.00012, 0.00013, 0.74451], "
+                      "shape: {type: superellipsoid, axes: [0.79318, 0.69248, "
+                      "0.02], powers: [3, 3, 2]}}",
+                  Vec<3>::Ones());
+}
+
+TEST(StreamControllerTest, ReachesOverTheBoxOnTheTable) {
+  // The envelopes of fig14 (Fig14Box, Fig14Table). The target lies
+  // behind the box, 6 cm above the table, on the box's axis:
+  // the flow stops on the box's face (a local minimum), the first escape
+  // runs down into the crease, is blocked by the table, turns round and
+  // contours the box over its top.
+  const ObservedObject box = Fig14Box();
+  const ObservedObject table = Fig14Table(-0.00794);
   WorldModel world(Options());
   StreamController controller(Robot("[0, -0.3, 0.25]", "[0, -1.0, 0.06]"), {},
                               &world);
@@ -291,18 +301,9 @@ TEST(StreamControllerTest, AnEnvelopeMovingOverTheRobotBlocksTheEscape) {
   // does not constrain an envelope that contains the state): the table
   // blocks it, the robot leaves the slab along its normal, turns round
   // and contours the box over its top.
-  const ObservedObject box = Envelope(
-      "{center: [-0.05610, -0.65237, 0.12109], orientation: [0.50009, "
-      "0.49957, -0.50039, -0.49995], shape: {type: superquadric, axes: "
-      "[0.19762, 0.12928, 0.13263], eps: [0.14842, 0.12373]}}",
-      Vec<3>(1.374, 1.572, 1.558));
-  const std::string table_yaml =
-      "orientation: [0.66761, 0.00012, 0.00013, 0.74451], shape: {type: "
-      "superellipsoid, axes: [0.79318, 0.69248, 0.02], powers: [3, 3, 2]}}";
-  const ObservedObject table = Envelope(
-      "{center: [-0.01226, -0.59476, -0.00794], " + table_yaml, Vec<3>::Ones());
-  const ObservedObject lifted = Envelope(
-      "{center: [-0.01226, -0.59476, 0.00206], " + table_yaml, Vec<3>::Ones());
+  const ObservedObject box = Fig14Box();
+  const ObservedObject table = Fig14Table(-0.00794);
+  const ObservedObject lifted = Fig14Table(0.00206);
   const double table_top = -0.00794 + 0.02;
   WorldModel world(Options());
   StreamController controller(Robot("[0, -0.3, 0.25]", "[0, -1.0, 0.06]"), {},
