@@ -239,8 +239,9 @@ const StreamControlStep& StreamController::Step() {
     }
     const double speed = xdot.norm();
     if (speed > robot_.max_speed) xdot *= robot_.max_speed / speed;
-  } else if (escape_->active()) {
-    escape_->End();
+  } else {
+    if (escape_->active()) escape_->End();
+    inside_other_ = false;
   }
   s.xdot = xdot;
   const Vec<3> delta = dt_ * xdot;
