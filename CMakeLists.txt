@@ -16,14 +16,33 @@ option(DSAVOID_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(DSAVOID_BUILD_TESTS "Build the tests" ON)
 option(DSAVOID_TSAN_TESTS
        "Build the world model's concurrency test with ThreadSanitizer" ON)
+# The sanitized slice of every test run (docs/reliability.md): each of these
+# stages also gets a twin library dsavoid_<stage>_asan built with ASan +
+# UBSan, and each of its tests a twin executable <test>_asan (the same test
+# objects, linked to the twins), run by ctest as asan/<Suite>.<Case>. No
+# PCL, CGAL or VTK in these stages, so the twins build in minutes.
+set(DSAVOID_SANITIZED_STAGES "core;geometry;io;sim" CACHE STRING
+    "Stages whose tests also run against ASan + UBSan builds of the stages")
+set(DSAVOID_SANITIZER_FLAGS -fsanitize=address,undefined
+    -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+# The tests' own translation units are compiled with -O1: the code under
+# test is the stage libraries, built as the build type says (-O3 in
+# Release); -O1 takes a quarter off the tests' compile time (simulator_test:
+# 32.4 s of CPU at -O3, 24.8 s at -O1) and gives the same floating-point
+# results (no -ffast-math either way). Empty: the build type's flags.
+set(DSAVOID_TEST_OPTIMIZATION "-O1" CACHE STRING
+    "Optimization flag of the tests' own sources (empty: the build type's)")
 if(DSAVOID_SANITIZE)
-  # ASan and TSan cannot be combined in one program.
+  # ASan and TSan cannot be combined in one program; everything is
+  # sanitized already, so no twins.
   set(DSAVOID_TSAN_TESTS OFF)
+  set(DSAVOID_SANITIZED_STAGES "")
 endif()
 
 if(DSAVOID_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+  # -O1 -g1 (last on the command line, so they win over the build type's):
+  # quick to compile, line numbers in every report.
+  add_compile_options(${DSAVOID_SANITIZER_FLAGS} -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -51,6 +70,45 @@ add_library(dsavoid_core ${DSAVOID_CORE_SOURCES})
 target_include_directories(dsavoid_core PUBLIC include)
 target_link_libraries(dsavoid_core PUBLIC Eigen3::Eigen)
 target_compile_options(dsavoid_core PRIVATE -Wall -Wextra)
+
+# dsavoid_sanitized_twin(<stage>): dsavoid_<stage>_asan, the stage's library
+# again from the same sources with the same usage requirements, compiled
+# with ASan + UBSan (-O1 -g1) and linked to the twins of the stages it
+# links. Call after the stage's own target_link_libraries.
+function(dsavoid_sanitized_twin stage)
+  if(NOT stage IN_LIST DSAVOID_SANITIZED_STAGES OR NOT TARGET dsavoid_${stage})
+    return()
+  endif()
+  set(lib dsavoid_${stage})
+  get_target_property(sources ${lib} SOURCES)
+  add_library(${lib}_asan STATIC EXCLUDE_FROM_ALL ${sources})
+  foreach(prop INCLUDE_DIRECTORIES COMPILE_DEFINITIONS)
+    get_target_property(value ${lib} ${prop})
+    if(value)
+      set_property(TARGET ${lib}_asan PROPERTY ${prop} "${value}")
+    endif()
+  endforeach()
+  foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_COMPILE_DEFINITIONS
+               INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+    get_target_property(value ${lib} ${prop})
+    if(value)
+      set_property(TARGET ${lib}_asan PROPERTY ${prop} "${value}")
+    endif()
+  endforeach()
+  get_target_property(links ${lib} LINK_LIBRARIES)
+  set(mapped "")
+  foreach(l ${links})
+    if(l MATCHES "^dsavoid_(.*)$" AND CMAKE_MATCH_1 IN_LIST DSAVOID_SANITIZED_STAGES)
+      list(APPEND mapped ${l}_asan)
+    else()
+      list(APPEND mapped ${l})
+    endif()
+  endforeach()
+  target_link_libraries(${lib}_asan PUBLIC ${mapped})
+  target_compile_options(${lib}_asan PRIVATE ${DSAVOID_SANITIZER_FLAGS} -O1 -g1)
+  target_link_options(${lib}_asan INTERFACE ${DSAVOID_SANITIZER_FLAGS})
+endfunction()
+dsavoid_sanitized_twin(core)
 
 # Later stages add themselves here (io, perception, library, sim, cli).
 include(cmake/stages.cmake OPTIONAL)
@@ -82,14 +140,46 @@ if(DSAVOID_BUILD_TESTS)
     file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${stage}/*_test.cc)
     foreach(source ${sources})
       get_filename_component(name ${source} NAME_WE)
-      add_executable(${name} ${source})
-      target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
-      target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-      target_compile_definitions(${name} PRIVATE
+      if(stage IN_LIST DSAVOID_SANITIZED_STAGES)
+        # The test's objects, shared by the test and its sanitized twin.
+        add_library(${name}_objects OBJECT ${source})
+        set(target ${name}_objects)
+        add_executable(${name} $<TARGET_OBJECTS:${name}_objects>)
+      else()
+        add_executable(${name} ${source})
+        set(target ${name})
+      endif()
+      if(DSAVOID_TEST_OPTIMIZATION AND NOT DSAVOID_SANITIZE)
+        target_compile_options(${target} PRIVATE ${DSAVOID_TEST_OPTIMIZATION})
+      endif()
+      target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+      target_compile_definitions(${target} PRIVATE
         DSAVOID_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
         DSAVOID_BINARY_DIR="${CMAKE_BINARY_DIR}")
+      set(test_libs ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
+      target_link_libraries(${target} PRIVATE ${test_libs})
+      if(NOT target STREQUAL name)
+        target_link_libraries(${name} PRIVATE ${test_libs})
+      endif()
       gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
         PROPERTIES ENVIRONMENT "DSAVOID_BIN=${CMAKE_BINARY_DIR}/bin/dsavoid")
+      if(stage IN_LIST DSAVOID_SANITIZED_STAGES)
+        set(asan_libs "")
+        foreach(l ${ARGN})
+          if(TARGET ${l}_asan)
+            list(APPEND asan_libs ${l}_asan)
+          else()
+            list(APPEND asan_libs ${l})
+          endif()
+        endforeach()
+        add_executable(${name}_asan $<TARGET_OBJECTS:${name}_objects>)
+        target_link_libraries(${name}_asan PRIVATE ${asan_libs} GTest::gtest
+                              GTest::gtest_main GTest::gmock)
+        gtest_discover_tests(${name}_asan DISCOVERY_TIMEOUT 120
+          TEST_PREFIX "asan/"
+          PROPERTIES LABELS sanitized
+          ENVIRONMENT "DSAVOID_BIN=${CMAKE_BINARY_DIR}/bin/dsavoid")
+      endif()
     endforeach()
   endfunction()
   dsavoid_add_tests(core dsavoid_core)

@@ -102,6 +102,14 @@ if(TARGET dsavoid_plot)
   target_include_directories(dsavoid_plot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
 
+# The sanitized twins of the stages in DSAVOID_SANITIZED_STAGES (core's is
+# made in CMakeLists.txt), now that their third-party links are set.
+foreach(stage ${DSAVOID_STAGES})
+  if(NOT stage STREQUAL "core")
+    dsavoid_sanitized_twin(${stage})
+  endif()
+endforeach()
+
 # Command-line tool: build/bin/dsavoid-full has every subcommand
 # (src/cli/*.cc but launcher.cc), on every stage built; build/bin/dsavoid
 # (launcher.cc) runs `field` itself, linked to core, io and sim only, and

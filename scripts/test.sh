@@ -1,9 +1,52 @@
 #!/usr/bin/env bash
 # The test command of the README: installs what is missing, builds (Release,
 # in build/) and runs every test, then the fuzzers briefly (clang, in
-# build-fuzz/). Exits non-zero on any failure.
+# build-fuzz/). The tests include the sanitized slice: the tests of the
+# core, geometry, io and sim stages run a second time against ASan + UBSan
+# builds of those stages (asan/<Suite>.<Case>; docs/reliability.md says what
+# it leaves out and why). Exits non-zero on any failure.
+#
+#   scripts/test.sh              # what CI runs (.ci/run)
+#   scripts/test.sh --sanitize   # the whole suite under ASan + UBSan only
+#                                # (build-asan/, about 2x the Release build)
+#
+# DSAVOID_FUZZ_SECONDS (default 4) is each fuzz target's time.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
+
+sanitize_only=0
+case "${1:-}" in
+  "") ;;
+  --sanitize) sanitize_only=1 ;;
+  *)
+    echo "test.sh: unknown argument '$1' (usage: scripts/test.sh [--sanitize])" >&2
+    exit 2
+    ;;
+esac
+
+# sanitized_suite: configures build-asan/ with everything built with ASan +
+# UBSan, builds it and runs every test.
+sanitized_suite() {
+  local build="$root/build-asan"
+  # -O1 -g1 come from DSAVOID_SANITIZE (CMakeLists.txt); no benchmarks, no
+  # Python module (an ASan runtime cannot be loaded into a plain python3).
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Sanitize \
+    -DDSAVOID_SANITIZE=ON -DDSAVOID_BUILD_BENCH=OFF \
+    -DDSAVOID_BUILD_PYTHON=OFF >/dev/null
+  cmake --build "$build" -j"$(nproc)"
+  # Leaks, heap errors and undefined behaviour all fail the test.
+  (cd "$build" &&
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      ctest --output-on-failure -j"$(nproc)" --timeout 900)
+}
+
+if [ "$sanitize_only" = 1 ]; then
+  DSAVOID_SETUP_NO_CONFIGURE=1 source "$root/scripts/setup.sh"
+  sanitized_suite
+  exit 0
+fi
+
 source "$root/scripts/setup.sh"
 dsavoid_build
 cd "$root/build"

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/batch.h"
+#include "cli/flag_parse.h"
 #include "cli/output.h"
 #include "dsavoid/core/timer.h"
 #include "dsavoid/geometry/envelope_mesh.h"
@@ -41,8 +42,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
-
-constexpr const char* kCommandLine = "command line";
 
 struct FitOptions {
   std::vector<std::string> clouds;
@@ -563,7 +562,8 @@ SingleRun RunSingle(const std::string& input, const PointCloud& cloud,
     // The envelope options FitSingleObject used for the kept points.
     // A ray-completed view is completed whole, then decomposed as a full
     // view (as validate's ours_decomposed).
-    EnvelopeOptions envelope = SingleObjectEnvelopeOptions(single, fitted.view.mode);
+    EnvelopeOptions envelope =
+        SingleObjectEnvelopeOptions(single, fitted.view.mode);
     Eigen::Matrix3Xd cloud = object.points_C;
     if (envelope.partial_view.enabled &&
         envelope.partial_view.mode == CompletionMode::kRays) {

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/flag_parse.h"
 #include "cli/output.h"
 #include "dsavoid/geometry/envelope_mesh.h"
 #include "dsavoid/io/atomic_file.h"
@@ -28,7 +29,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-constexpr const char* kCommandLine = "command line";
 constexpr const char* kDefaultDir = "configs/library";
 
 struct LibraryFlags {

@@ -20,8 +20,8 @@
 #include "cli/sample_command.h"
 #include "cli/simulate_command.h"
 #include "cli/soak_command.h"
-#include "cli/validate_command.h"
 #include "cli/stream_command.h"
+#include "cli/validate_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app;

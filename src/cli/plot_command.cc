@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "cli/flag_parse.h"
 #include "dsavoid/core/modulator.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/scene.h"
@@ -22,12 +23,6 @@
 
 namespace dsavoid {
 namespace {
-
-constexpr const char* kCommandLine = "command line";
-
-[[noreturn]] void BadFlag(const std::string& flag, const std::string& problem) {
-  throw InputError(kCommandLine, flag, problem);
-}
 
 // A comma-separated list of numbers; `count` > 0 requires that many.
 std::vector<double> ParseNumbers(const std::string& text,
@@ -211,7 +206,7 @@ void WriteGammaSeries(const Scene& scene, const PlotFlags& flags, int width,
   if (!options.IsValid(&why)) BadFlag("--range", why);
   if (!scene.simulation || scene.simulation->starts.empty()) {
     throw YamlError(scene.source_path, "simulation.starts",
-                     "--series needs trajectories to plot");
+                    "--series needs trajectories to plot");
   }
   const double dt = scene.simulation->options.dt;
   const Modulator<Eigen::Dynamic> obstacles(scene.obstacles, scene.modulation);

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/flag_parse.h"
 #include "cli/output.h"
 #include "dsavoid/core/timer.h"
 #include "dsavoid/io/input_error.h"
@@ -25,7 +26,6 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-constexpr const char* kCommandLine = "command line";
 constexpr int kMaxFrames = 1000000;
 constexpr int kMaxThreads = 1024;
 
@@ -39,23 +39,6 @@ struct RenderFlags {
   std::string mode = "packet16";
   std::string threads = "0";
 };
-
-[[noreturn]] void BadFlag(const std::string& flag, const std::string& problem) {
-  throw InputError(kCommandLine, flag, problem);
-}
-
-int ParseInt(const std::string& text, const std::string& flag, int min,
-             int max) {
-  int value = 0;
-  const char* end = text.data() + text.size();
-  const std::from_chars_result r = std::from_chars(text.data(), end, value);
-  if (text.empty() || r.ec != std::errc() || r.ptr != end || value < min ||
-      value > max) {
-    BadFlag(flag, "expected a whole number in [" + std::to_string(min) + ", " +
-                      std::to_string(max) + "], got '" + text + "'");
-  }
-  return value;
-}
 
 RayMode ParseMode(const std::string& text) {
   for (RayMode mode : {RayMode::kSingle, RayMode::kPacket4, RayMode::kPacket8,
@@ -90,10 +73,12 @@ void RunRender(const RenderFlags& flags) {
   }
   const int frames = flags.frames.empty()
                          ? 1
-                         : ParseInt(flags.frames, "--frames", 1, kMaxFrames);
+                         : static_cast<int>(ParseWholeFlag(
+                               flags.frames, "--frames", 1, kMaxFrames));
   DepthRenderOptions options;
   options.mode = ParseMode(flags.mode);
-  options.threads = ParseInt(flags.threads, "--threads", 0, kMaxThreads);
+  options.threads = static_cast<int>(
+      ParseWholeFlag(flags.threads, "--threads", 0, kMaxThreads));
   if (flags.out_dir.empty()) BadFlag("--out", "must not be empty");
   StreamScene scene = LoadStreamScene(flags.scene_path);
   if (flags.exact) scene.camera.noise.model = CameraNoiseModel::kNone;

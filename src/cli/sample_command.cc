@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/flag_parse.h"
 #include "cli/output.h"
 #include "dsavoid/io/atomic_file.h"
 #include "dsavoid/io/input_error.h"
@@ -25,8 +26,6 @@ namespace dsavoid {
 namespace {
 
 using Json = nlohmann::ordered_json;
-
-constexpr const char* kCommandLine = "command line";
 
 // Flags as given (strings: every value is checked here, with one message
 // format).
@@ -42,10 +41,6 @@ struct SampleFlags {
   std::string outliers = "0";
   std::string seed = "1";
 };
-
-[[noreturn]] void BadFlag(const std::string& flag, const std::string& problem) {
-  throw InputError(kCommandLine, flag, problem);
-}
 
 // A comma-separated list of finite numbers, of a size in [min, max].
 std::vector<double> ParseNumbers(const std::string& text,
@@ -77,25 +72,6 @@ double ParseNumber(const std::string& text, const std::string& flag) {
   return ParseNumbers(text, flag, 1, 1, "a number")[0];
 }
 
-// A whole number in [0, max].
-std::int64_t ParseCount(const std::string& text, const std::string& flag,
-                        std::int64_t max) {
-  const auto bad = [&]() {
-    BadFlag(flag, "expected a whole number in [0, " + std::to_string(max) +
-                      "], got '" + text + "'");
-  };
-  if (text.empty() || text[0] == '-' || text[0] == '+' || text[0] == ' ') {
-    bad();
-  }
-  errno = 0;
-  char* end = nullptr;
-  const unsigned long long value = std::strtoull(text.c_str(), &end, 10);
-  if (errno != 0 || *end != '\0' || value > static_cast<std::uint64_t>(max)) {
-    bad();
-  }
-  return static_cast<std::int64_t>(value);
-}
-
 SceneCloudOptions ParseOptions(const SampleFlags& flags) {
   SceneCloudOptions options;
   const std::vector<double> v =
@@ -104,9 +80,9 @@ SceneCloudOptions ParseOptions(const SampleFlags& flags) {
   // Counts: up to 10^8 points per surface (a cloud well under 4 GiB).
   constexpr std::int64_t kMaxPoints = 100000000;
   options.points_per_obstacle =
-      static_cast<int>(ParseCount(flags.points, "--points", kMaxPoints));
+      static_cast<int>(ParseWholeFlag(flags.points, "--points", 0, kMaxPoints));
   options.table_points = static_cast<int>(
-      ParseCount(flags.table_points, "--table-points", kMaxPoints));
+      ParseWholeFlag(flags.table_points, "--table-points", 0, kMaxPoints));
   if (!flags.table.empty()) {
     const std::vector<double> t =
         ParseNumbers(flags.table, "--table", 4, 5, "xmin,ymin,xmax,ymax[,z]");
@@ -131,7 +107,7 @@ SceneCloudOptions ParseOptions(const SampleFlags& flags) {
                 flags.outliers + "'");
   }
   options.seed = static_cast<std::uint64_t>(
-      ParseCount(flags.seed, "--seed", std::int64_t{1} << 62));
+      ParseWholeFlag(flags.seed, "--seed", 0, std::int64_t{1} << 62));
   return options;
 }
 

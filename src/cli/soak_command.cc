@@ -16,6 +16,7 @@
 
 #include "cli/app.h"
 #include "cli/batch.h"
+#include "cli/flag_parse.h"
 #include "cli/output.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/text_file.h"
@@ -27,7 +28,6 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-constexpr const char* kCommandLine = "command line";
 constexpr const char* kFormat = "dsavoid-soak-1";
 constexpr const char* kFitFormat = "dsavoid-fit-soak-1";
 
@@ -45,36 +45,6 @@ struct SoakFlags {
   std::string clouds = "10000";
   std::string points = "1500";
 };
-
-[[noreturn]] void BadFlag(const std::string& flag, const std::string& problem) {
-  throw InputError(kCommandLine, flag, problem);
-}
-
-std::int64_t ParseWhole(const std::string& text, const std::string& flag,
-                        std::int64_t min, std::int64_t max) {
-  std::int64_t value = 0;
-  const char* end = text.data() + text.size();
-  const std::from_chars_result r = std::from_chars(text.data(), end, value);
-  if (text.empty() || r.ec != std::errc() || r.ptr != end || value < min ||
-      value > max) {
-    BadFlag(flag, "expected a whole number in [" + std::to_string(min) + ", " +
-                      std::to_string(max) + "], got '" + text + "'");
-  }
-  return value;
-}
-
-double ParsePositive(const std::string& text, const std::string& flag,
-                     double max) {
-  double value = 0.0;
-  const char* end = text.data() + text.size();
-  const std::from_chars_result r = std::from_chars(text.data(), end, value);
-  if (text.empty() || r.ec != std::errc() || r.ptr != end ||
-      !std::isfinite(value) || value <= 0.0 || value > max) {
-    BadFlag(flag, "expected a number in (0, " + std::to_string(max) +
-                      "], got '" + text + "'");
-  }
-  return value;
-}
 
 Json OptionsJson(const SoakOptions& o) {
   return Json{{"scenes", o.scenes},
@@ -286,13 +256,13 @@ Json FitCountsJson(const FitSoakCounts& c) {
 
 void RunFitSoakCommand(const SoakFlags& flags) {
   FitSoakOptions options;
-  options.clouds = ParseWhole(flags.clouds, "--clouds", 0, 1000000000);
+  options.clouds = ParseWholeFlag(flags.clouds, "--clouds", 0, 1000000000);
   options.points =
-      static_cast<int>(ParseWhole(flags.points, "--points", 50, 100000));
-  options.seed = static_cast<std::uint64_t>(ParseWhole(
+      static_cast<int>(ParseWholeFlag(flags.points, "--points", 50, 100000));
+  options.seed = static_cast<std::uint64_t>(ParseWholeFlag(
       flags.seed, "--seed", 0, std::numeric_limits<std::int64_t>::max()));
   options.max_threads =
-      static_cast<int>(ParseWhole(flags.jobs, "--jobs", 0, 1024));
+      static_cast<int>(ParseWholeFlag(flags.jobs, "--jobs", 0, 1024));
   if (!flags.shard.empty()) {
     const Shard shard = ParseShard(flags.shard);
     options.shard_index = shard.index;
@@ -300,8 +270,8 @@ void RunFitSoakCommand(const SoakFlags& flags) {
   }
   FitSoakCounts counts;
   if (!flags.scene.empty()) {
-    counts = RunFitSoakCloud(ParseWhole(flags.scene, "--scene", 0, 1000000000),
-                             options);
+    counts = RunFitSoakCloud(
+        ParseWholeFlag(flags.scene, "--scene", 0, 1000000000), options);
   } else {
     counts = RunFitSoak(options);
   }
@@ -337,14 +307,14 @@ void RunSoakCommand(const SoakFlags& flags) {
     return;
   }
   SoakOptions options;
-  options.scenes = ParseWhole(flags.scenes, "--scenes", 0, 1000000000);
+  options.scenes = ParseWholeFlag(flags.scenes, "--scenes", 0, 1000000000);
   options.starts_per_scene =
-      static_cast<int>(ParseWhole(flags.starts, "--starts", 1, 1000));
-  options.seed = static_cast<std::uint64_t>(ParseWhole(
+      static_cast<int>(ParseWholeFlag(flags.starts, "--starts", 1, 1000));
+  options.seed = static_cast<std::uint64_t>(ParseWholeFlag(
       flags.seed, "--seed", 0, std::numeric_limits<std::int64_t>::max()));
   options.max_threads =
-      static_cast<int>(ParseWhole(flags.jobs, "--jobs", 0, 1024));
-  options.duration = ParsePositive(flags.duration, "--duration", 1e4);
+      static_cast<int>(ParseWholeFlag(flags.jobs, "--jobs", 0, 1024));
+  options.duration = ParsePositiveFlag(flags.duration, "--duration", 1e4);
   if (!flags.shard.empty()) {
     const Shard shard = ParseShard(flags.shard);
     options.shard_index = shard.index;
@@ -353,7 +323,7 @@ void RunSoakCommand(const SoakFlags& flags) {
   SoakCounts counts;
   if (!flags.scene.empty()) {
     const std::int64_t scene =
-        ParseWhole(flags.scene, "--scene", 0, 1000000000);
+        ParseWholeFlag(flags.scene, "--scene", 0, 1000000000);
     counts = RunSoakScene(scene, options);
   } else {
     counts = RunSoak(options);

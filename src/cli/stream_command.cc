@@ -11,6 +11,7 @@
 #include <string>
 #include <system_error>
 
+#include "cli/flag_parse.h"
 #include "dsavoid/core/timer.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/recorded_frames.h"
@@ -31,7 +32,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kCommandLine = "command line";
 constexpr int kMaxFrames = 10000000;
 constexpr const char* kDefaultScene = "configs/streams/default.yaml";
 
@@ -47,35 +47,6 @@ struct StreamFlags {
   std::string robot_path;
   std::string rate;
 };
-
-[[noreturn]] void BadFlag(const std::string& flag, const std::string& problem) {
-  throw InputError(kCommandLine, flag, problem);
-}
-
-int ParseFrames(const std::string& text) {
-  int value = 0;
-  const char* end = text.data() + text.size();
-  const std::from_chars_result r = std::from_chars(text.data(), end, value);
-  if (text.empty() || r.ec != std::errc() || r.ptr != end || value < 1 ||
-      value > kMaxFrames) {
-    BadFlag("--frames", "expected a whole number in [1, " +
-                            std::to_string(kMaxFrames) + "], got '" + text +
-                            "'");
-  }
-  return value;
-}
-
-double ParseRate(const std::string& text) {
-  double value = 0.0;
-  const char* end = text.data() + text.size();
-  const std::from_chars_result r = std::from_chars(text.data(), end, value);
-  if (text.empty() || r.ec != std::errc() || r.ptr != end ||
-      !std::isfinite(value) || value <= 0.0 || value > 1e6) {
-    BadFlag("--rate",
-            "expected a frame rate in (0, 1e6] Hz, got '" + text + "'");
-  }
-  return value;
-}
 
 // The folder `dir` (created), or an error naming the flag.
 void MakeFolder(const std::string& dir, const std::string& flag) {
@@ -130,7 +101,9 @@ std::optional<Library> LoadLibrary(const std::string& dir) {
 void RunReplayCommand(const StreamFlags& flags) {
   StreamOptions options;
   options.realtime = flags.realtime;
-  if (!flags.frames.empty()) options.frames = ParseFrames(flags.frames);
+  if (!flags.frames.empty())
+    options.frames = static_cast<int>(
+        ParseWholeFlag(flags.frames, "--frames", 1, kMaxFrames));
   if (flags.out_dir.empty()) BadFlag("--out", "must not be empty");
   if (flags.video) {
     BadFlag("--video",
@@ -146,7 +119,8 @@ void RunReplayCommand(const StreamFlags& flags) {
     rate = robot_file.camera.rate;
     input.latency = robot_file.camera.latency;
   }
-  if (!flags.rate.empty()) rate = ParseRate(flags.rate);
+  if (!flags.rate.empty())
+    rate = ParsePositiveFlag(flags.rate, "--rate", 1e6, "a frame rate", " Hz");
   input.rate_hz = rate;
   try {
     input.frames = ListRecordedFrames(flags.replay_dir, rate);
@@ -202,7 +176,9 @@ void RunStreamCommand(const StreamFlags& flags) {
   // known to be valid.
   StreamOptions options;
   options.realtime = flags.realtime;
-  if (!flags.frames.empty()) options.frames = ParseFrames(flags.frames);
+  if (!flags.frames.empty())
+    options.frames = static_cast<int>(
+        ParseWholeFlag(flags.frames, "--frames", 1, kMaxFrames));
   if (flags.out_dir.empty()) BadFlag("--out", "must not be empty");
   const StreamScene scene = LoadStreamScene(flags.scene_path);
   if (!scene.robot) {

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/batch.h"
+#include "cli/flag_parse.h"
 #include "cli/output.h"
 #include "dsavoid/core/timer.h"
 #include "dsavoid/io/atomic_file.h"
@@ -37,7 +38,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-constexpr const char* kCommandLine = "command line";
 // The summary's methods, in the order ("ours_decomposed" is null
 // until a method of that name gives rows).
 const char* const kSummaryMethods[] = {
@@ -61,10 +61,6 @@ struct ValidateFlags {
   int max_parts = 0;
   std::vector<std::string> merge;
 };
-
-[[noreturn]] void BadFlag(const std::string& flag, const std::string& problem) {
-  throw InputError(kCommandLine, flag, problem);
-}
 
 using Skipped = ValidationSkip;
 
@@ -96,8 +92,8 @@ std::vector<ValidationMethod> Methods(const Json& run) {
   options.outliers.enabled = run.at("outliers").get<bool>();
   options.envelope.max_volume_ratio = run.at("max_volume_ratio").get<double>();
   options.envelope.noise_margin = run.at("noise_margin").get<double>();
-  options.envelope.superquadric_factor = run.value(
-      "superquadric_factor", options.envelope.superquadric_factor);
+  options.envelope.superquadric_factor =
+      run.value("superquadric_factor", options.envelope.superquadric_factor);
   return ValidationRunMethods(options, run.value("max_parts", 0));
 }
 
@@ -438,10 +434,9 @@ void RunMerge(const ValidateFlags& flags) {
         count = shard.count;
         data.run = run;
       }
-      for (const char* key :
-           {"meshes_dir", "views", "points", "size", "seed", "outliers",
-            "max_volume_ratio", "noise_margin", "superquadric_factor",
-            "max_parts"}) {
+      for (const char* key : {"meshes_dir", "views", "points", "size", "seed",
+                              "outliers", "max_volume_ratio", "noise_margin",
+                              "superquadric_factor", "max_parts"}) {
         if (run.value(key, Json()) != data.run.value(key, Json())) {
           throw InputError(summary_path, std::string("run.") + key,
                            "differs from the first shard's (" +

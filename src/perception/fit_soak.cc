@@ -44,6 +44,8 @@ struct Cloud {
   std::string what;
   bool superquadric = false;
   bool partial = false;
+  bool edge_dense = false;   // sampled denser along edges than on faces
+  bool noisy = false;        // sensor noise added to the object's points
   double true_volume = 0.0;  // superquadric objects only
 };
 
@@ -166,7 +168,8 @@ Cloud MakeCloud(std::int64_t k, const FitSoakOptions& options) {
        << sigma << " m, " << cloud.outliers << " outliers, "
        << cloud.object.cols() << " object points";
   cloud.what = what.str();
-  if (edge_dense) cloud.what += "";
+  cloud.edge_dense = edge_dense;
+  cloud.noisy = sigma > 0.0;
   return cloud;
 }
 
@@ -266,9 +269,9 @@ FitSoakCounts RunFitSoakCloud(std::int64_t k, const FitSoakOptions& options) {
   }
   ++(cloud.superquadric ? counts.superquadric_objects
                         : counts.polytope_objects);
-  if (cloud.what.find("edge-dense") != std::string::npos) ++counts.edge_dense;
+  if (cloud.edge_dense) ++counts.edge_dense;
   if (cloud.partial) ++counts.partial_views;
-  if (cloud.what.find("noise 0 m") == std::string::npos) ++counts.noisy;
+  if (cloud.noisy) ++counts.noisy;
   if (cloud.outliers > 0) ++counts.with_outliers;
   counts.outliers_injected += cloud.outliers;
   const Eigen::Index n_object = cloud.object.cols();
