@@ -148,25 +148,46 @@ struct Part {
 };
 
 // Splits `indices` by the plane d . x = c into a (d . x <= c) and b (the
-// rest); with h > 0, a point within h of the plane that has a point of the
-// other side within h goes to that side too (the overlap at the cut, and
-// only there: an L's inner face lies in its cutting plane but far from the
-// other arm). Both lists ascending.
+// rest), both ascending. With h > 0 and `cut_points` non-null, the parts
+// are closed across the cut: for every neighbour pair (i, j) on opposite
+// sides, j one of the kCrossNeighbours nearest points of i within
+// kNeighbourReach h (or within h of it), the point where the segment from
+// i to j crosses the plane is appended to *cut_points (for both parts; the
+// caller adds them). Between samples the surface is the triangles of
+// nearby samples; a triangle across the cut is then split at the plane into
+// a piece in the hull of a's points and cut points and a piece in the hull
+// of b's, so the union of the parts' hulls covers it. A band of shared
+// points did not (a triangle whose edge across the cut was longer than the
+// band, at sparse samples, was in neither part: PSB coverage 0.9996) and
+// cost volume beyond the plane (the shared points of one arm of an L widen
+// the other arm's hull into a wedge). The cut points lie on the plane; the
+// inner face of an L lies in its cutting plane too, but its points'
+// neighbours are on the face, not across it, and add nothing.
+constexpr int kCrossNeighbours = 12;
+constexpr double kNeighbourReach = 4.0;
+
 void SplitBy(const Eigen::Matrix3Xd& points, const std::vector<int>& indices,
              const Eigen::Vector3d& d, double c, double h, std::vector<int>* a,
-             std::vector<int>* b) {
+             std::vector<int>* b, std::vector<Eigen::Vector3d>* cut_points) {
   a->clear();
   b->clear();
+  if (cut_points != nullptr) cut_points->clear();
+  const double reach = kNeighbourReach * h;
+  // The points within 2 reach of the plane: the neighbours (and the
+  // same-side points that rank them) of the points within reach; a pair
+  // across the plane within reach has both points within reach of it.
   std::vector<int> band;
   for (int i : indices) {
     const double t = d.dot(points.col(i));
     (t <= c ? a : b)->push_back(i);
-    if (h > 0 && std::abs(t - c) <= h) band.push_back(i);
+    if (h > 0 && cut_points != nullptr && std::abs(t - c) <= 2.0 * reach) {
+      band.push_back(i);
+    }
   }
   if (band.empty()) return;
-  // The band points hashed into cells of edge h.
+  // The band points hashed into cells of edge `reach`.
   const auto cell = [&](int i) -> Eigen::Vector3i {
-    return (points.col(i) / h).array().floor().cast<int>();
+    return (points.col(i) / reach).array().floor().cast<int>();
   };
   const auto key = [](const Eigen::Vector3i& q) {
     return (std::uint64_t(std::uint32_t(q.x()) & 0x1FFFFF) << 42) |
@@ -175,39 +196,49 @@ void SplitBy(const Eigen::Matrix3Xd& points, const std::vector<int>& indices,
   };
   std::unordered_map<std::uint64_t, std::vector<int>> cells;
   for (int i : band) cells[key(cell(i))].push_back(i);
-  const double h2 = h * h;
-  std::vector<int> to_a, to_b;
+  const double h2 = h * h, reach2 = reach * reach;
+  // The pairs across the cut, (a side, b side), sorted and unique so that
+  // the cut points come out in a fixed order.
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<std::pair<double, int>> near;
   for (int i : band) {
-    const bool in_a = d.dot(points.col(i)) <= c;
+    const double t_i = d.dot(points.col(i));
+    if (std::abs(t_i - c) > reach) continue;
+    const bool in_a = t_i <= c;
     const Eigen::Vector3i q = cell(i);
-    bool near_other = false;
-    for (int dx = -1; dx <= 1 && !near_other; ++dx) {
-      for (int dy = -1; dy <= 1 && !near_other; ++dy) {
-        for (int dz = -1; dz <= 1 && !near_other; ++dz) {
+    near.clear();
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
           const auto found = cells.find(key(q + Eigen::Vector3i(dx, dy, dz)));
           if (found == cells.end()) continue;
           for (int j : found->second) {
-            if ((d.dot(points.col(j)) <= c) != in_a &&
-                (points.col(j) - points.col(i)).squaredNorm() <= h2) {
-              near_other = true;
-              break;
-            }
+            const double d2 = (points.col(j) - points.col(i)).squaredNorm();
+            if (j != i && d2 <= reach2) near.emplace_back(d2, j);
           }
         }
       }
     }
-    if (near_other) (in_a ? to_b : to_a).push_back(i);
+    const std::size_t k =
+        std::min(near.size(), static_cast<std::size_t>(kCrossNeighbours));
+    // (distance, index) pairs: ties broken by index, deterministic.
+    std::nth_element(near.begin(),
+                     near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
+    for (std::size_t m = 0; m < near.size(); ++m) {
+      if (m >= k && near[m].first > h2) continue;
+      const int j = near[m].second;
+      if ((d.dot(points.col(j)) <= c) == in_a) continue;
+      pairs.emplace_back(in_a ? i : j, in_a ? j : i);
+    }
   }
-  const auto merge = [](std::vector<int>* list, const std::vector<int>& add) {
-    if (add.empty()) return;
-    const std::size_t middle = list->size();
-    list->insert(list->end(), add.begin(), add.end());
-    std::inplace_merge(list->begin(),
-                       list->begin() + static_cast<std::ptrdiff_t>(middle),
-                       list->end());
-  };
-  merge(a, to_a);
-  merge(b, to_b);
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  cut_points->reserve(pairs.size());
+  for (const auto& [i, j] : pairs) {
+    const Eigen::Vector3d p = points.col(i), q = points.col(j);
+    const double t_p = d.dot(p), t_q = d.dot(q);  // t_p <= c < t_q
+    cut_points->push_back(p + (c - t_p) / (t_q - t_p) * (q - p));
+  }
 }
 
 class Decomposer {
@@ -217,6 +248,8 @@ class Decomposer {
       : points_(points), options_(o), overlap_(overlap) {}
 
   int evaluations() const { return evaluations_; }
+  // The input points followed by the cut points of the splits found.
+  const Eigen::Matrix3Xd& points() const { return points_; }
 
   // Finds the best split of `part` (its indices and hull_volume set).
   void FindSplit(Part* part) {
@@ -254,7 +287,7 @@ class Decomposer {
     Eigen::Vector3d best_d = Eigen::Vector3d::Zero();
     double best_c = 0.0, best_step = 0.0;
     const auto try_plane = [&](const Eigen::Vector3d& d, double c) {
-      SplitBy(points_, search, d, c, 0.0, &a, &b);
+      SplitBy(points_, search, d, c, 0.0, &a, &b, nullptr);
       if (a.size() * scale < options_.min_part_points ||
           b.size() * scale < options_.min_part_points) {
         return -std::numeric_limits<double>::infinity();
@@ -296,8 +329,22 @@ class Decomposer {
         best_c = c;
       }
     }
-    // The chosen plane on all the part's points.
-    SplitBy(points_, all, d, best_c, overlap_, &part->a, &part->b);
+    // The chosen plane on all the part's points, closed by its cut points
+    // (appended to points_, so their indices follow every other and both
+    // lists stay ascending).
+    std::vector<Eigen::Vector3d> cut;
+    SplitBy(points_, all, d, best_c, overlap_, &part->a, &part->b, &cut);
+    if (!cut.empty()) {
+      const Eigen::Index first = points_.cols();
+      points_.conservativeResize(3,
+                                 first + static_cast<Eigen::Index>(cut.size()));
+      for (std::size_t k = 0; k < cut.size(); ++k) {
+        const Eigen::Index index = first + static_cast<Eigen::Index>(k);
+        points_.col(index) = cut[k];
+        part->a.push_back(static_cast<int>(index));
+        part->b.push_back(static_cast<int>(index));
+      }
+    }
     if (static_cast<int>(part->a.size()) < options_.min_part_points ||
         static_cast<int>(part->b.size()) < options_.min_part_points) {
       return;
@@ -309,7 +356,7 @@ class Decomposer {
   }
 
  private:
-  const Eigen::Matrix3Xd& points_;
+  Eigen::Matrix3Xd points_;
   const DecompositionOptions& options_;
   double overlap_;
   int evaluations_ = 0;
@@ -460,6 +507,7 @@ DecompositionResult DecomposeCluster(
     result.status = DecompositionStatus::kSinglePart;
     result.reason = std::move(reason);
     result.parts.assign(1, all);
+    result.cut_points.assign(1, Eigen::Matrix3Xd(3, 0));
     result.metrics.part_hull_volumes.assign(1, result.metrics.hull_volume);
     result.metrics.part_hull_ratio = 1.0;
     result.metrics.time_ms = timer.ElapsedMs();
@@ -515,9 +563,19 @@ DecompositionResult DecomposeCluster(
   }
   result.status = DecompositionStatus::kDecomposed;
   double sum = 0.0;
+  const Eigen::Matrix3Xd& augmented = decomposer.points();
   for (Part& part : parts) {
     result.metrics.part_hull_volumes.push_back(part.hull_volume);
     sum += part.hull_volume;
+    // Indices below n are input points, the rest cut points.
+    const auto split =
+        std::lower_bound(part.indices.begin(), part.indices.end(), n);
+    Eigen::Matrix3Xd cut(3, part.indices.end() - split);
+    for (auto it = split; it != part.indices.end(); ++it) {
+      cut.col(it - split) = augmented.col(*it);
+    }
+    result.cut_points.push_back(std::move(cut));
+    part.indices.erase(split, part.indices.end());
     result.parts.push_back(std::move(part.indices));
   }
   result.metrics.part_hull_ratio = sum / hull.volume;
@@ -534,9 +592,13 @@ DecomposedEnvelope FitDecomposedEnvelope(
   result.decomposition = DecomposeCluster(points_C, options);
   result.whole = FitEnvelope(points_C, envelope_options);
   if (result.decomposition.status == DecompositionStatus::kDecomposed) {
-    for (const std::vector<int>& part : result.decomposition.parts) {
-      result.parts.push_back(
-          FitEnvelope(Gather(points_C, part), envelope_options));
+    for (std::size_t k = 0; k < result.decomposition.parts.size(); ++k) {
+      const Eigen::Matrix3Xd own =
+          Gather(points_C, result.decomposition.parts[k]);
+      const Eigen::Matrix3Xd& cut = result.decomposition.cut_points[k];
+      Eigen::Matrix3Xd cloud(3, own.cols() + cut.cols());
+      cloud << own, cut;
+      result.parts.push_back(FitEnvelope(cloud, envelope_options));
     }
     result.union_volume = UnionVolume(result.parts);
     const double ratio = result.union_volume / result.whole.volume;

@@ -1,6 +1,7 @@
 #include "dsavoid/perception/convex_decomposition.h"
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <set>
 #include <string>
@@ -132,9 +133,13 @@ TEST(DecomposeClusterTest, SplitsAnLAtItsInnerCorner) {
   EXPECT_GT(r.metrics.part_hull_ratio, 0.5 / 0.7 - 0.01);
   EXPECT_GT(r.metrics.first_gain, 0.2);
   EXPECT_GT(r.metrics.overlap, 0.0);
-  // Points in the band near the cut are in both parts.
-  EXPECT_GT(r.parts[0].size() + r.parts[1].size(),
+  // Each point is in one part; the two parts share the cut points, on the
+  // cut plane between neighbours across it.
+  EXPECT_EQ(r.parts[0].size() + r.parts[1].size(),
             static_cast<std::size_t>(points.cols()));
+  ASSERT_EQ(r.cut_points.size(), 2u);
+  EXPECT_GT(r.cut_points[0].cols(), 0);
+  EXPECT_EQ(r.cut_points[0], r.cut_points[1]);
 }
 
 TEST(DecomposeClusterTest, ConvexBoxIsNotLoose) {
@@ -248,6 +253,79 @@ TEST(FitDecomposedEnvelopeTest, MugAndLampStayEnclosed) {
     EXPECT_EQ(UnionCoverage(d.parts, points), 1.0);
     EXPECT_LE(d.union_volume, d.whole.volume * (1.0 + 1e-12));
   }
+}
+
+// The fitted cloud of a validation full view: area-uniform samples plus
+// the vertices of the surface (without those, every envelope of the samples
+// misses the slivers beyond the extreme samples, decomposed or not).
+Eigen::Matrix3Xd WithVertices(const Eigen::Matrix3Xd& samples,
+                              const Eigen::Matrix3Xd& vertices) {
+  Eigen::Matrix3Xd out(3, samples.cols() + vertices.cols());
+  out << samples, vertices;
+  return out;
+}
+
+Eigen::Matrix3Xd BoxCorners(const testing::BoxUnion& shape) {
+  Eigen::Matrix3Xd corners(3,
+                           8 * static_cast<Eigen::Index>(shape.boxes.size()));
+  Eigen::Index k = 0;
+  for (const testing::Box& b : shape.boxes) {
+    for (int c = 0; c < 8; ++c) {
+      corners.col(k++) << (c & 1 ? b.hi : b.lo).x(), (c & 2 ? b.hi : b.lo).y(),
+          (c & 4 ? b.hi : b.lo).z();
+    }
+  }
+  return corners;
+}
+
+// The union of the parts covers the whole surface, not only the fitted
+// samples: dense fresh samples (another seed, 25 x as many) have Gamma <= 1
+// for some part, across every cut (issue 11: "a decomposed envelope is a
+// union of parts and must cover too"). All of them on the L, the mug and
+// the lamp. The U and the table keep a residual (measured 1.4e-4 and
+// 6e-5): their cuts cross sharp convex edges that are edges of a part but
+// not of the whole hull (an upright's inner edges, the legs' edges), and
+// a cut point between samples on the two faces lies inside the edge by
+// the chord's sag, up to a fraction of the spacing (about 10 mm here),
+// which the 2 mm margin covers only where samples fall near the edge.
+// Before the cut points (a band of shared points) the U, the table and the
+// lamp gave 0.99928, 0.99906 and 0.99993.
+TEST(FitDecomposedEnvelopeTest, UnionCoversTheWholeSurfaceAcrossTheCuts) {
+  struct Case {
+    std::string name;
+    Eigen::Matrix3Xd fitted, fresh;
+    double min_coverage = 1.0;
+  };
+  std::vector<Case> cases;
+  std::uint64_t seed = 30;
+  for (const testing::BoxUnion& shape :
+       {testing::LShape(), testing::UShape(), testing::TableShape()}) {
+    cases.push_back({shape.name,
+                     WithVertices(testing::SampleBoxUnion(shape, 4000, seed),
+                                  BoxCorners(shape)),
+                     testing::SampleBoxUnion(shape, 100000, seed + 100),
+                     shape.name == "L" ? 1.0 : 0.9998});
+    seed += 10;
+  }
+  const Mesh mug = MugMesh(MugSize{});
+  const Mesh lamp = LampMesh(LampSize{});
+  cases.push_back(
+      {"mug",
+       WithVertices(SampleMeshSurface(mug, 4000, 61).points, mug.vertices),
+       SampleMeshSurface(mug, 100000, 161).points});
+  cases.push_back(
+      {"lamp",
+       WithVertices(SampleMeshSurface(lamp, 4000, 71).points, lamp.vertices),
+       SampleMeshSurface(lamp, 100000, 171).points});
+  int decomposed = 0;
+  for (const Case& c : cases) {
+    const DecomposedEnvelope d = FitDecomposedEnvelope(c.fitted, Parts(8));
+    decomposed += d.decomposed;
+    EXPECT_EQ(d.coverage, 1.0) << c.name;
+    EXPECT_GE(UnionCoverage(d.parts, c.fresh), c.min_coverage)
+        << c.name << ": " << d.parts.size() << " parts";
+  }
+  EXPECT_GE(decomposed, 4);
 }
 
 }  // namespace

@@ -26,16 +26,23 @@
 /// split: a cluster is "loose" when one plane cut removes at least min_gain
 /// of its hull volume.
 ///
-/// No gaps: a point within `overlap` of a split plane that has a point of
-/// the other side within `overlap` goes to both parts, so adjacent parts
-/// overlap across the cut and their envelopes meet inside the object, not
-/// at a seam between two samples (only there: the inner face of an L lies
-/// in its cutting plane, far from the other arm, and stays on its side).
-/// overlap = overlap_ratio * s, s = sqrt(A / n) the mean spacing of the
-/// cluster's n points spread over the area A of its hull (a surface
-/// sample's spacing; an overestimate for a concave object, whose surface is
-/// larger than its hull's, which errs towards more overlap). The plane
-/// search itself splits without the band.
+/// No gaps: the parts are closed across each cut. For every neighbour pair
+/// (i, j) of points on opposite sides of a split plane (j among the 12
+/// nearest points of i within 4 h, or within h of it), the point where the
+/// segment i-j crosses the plane is added to both parts as a cut point:
+/// between samples the surface is the triangles of nearby samples, and a
+/// triangle across the cut is split at the plane into a piece in the hull
+/// of each part, so the union of the parts' envelopes covers the surface
+/// across the cut, not only the samples (a band of points shared by both
+/// parts left the triangles whose edge across the cut was longer than the
+/// band to neither: PSB coverage 0.9996). The cut points lie on the plane,
+/// so a part grows only up to it (the inner face of an L lies in its
+/// cutting plane, but its points' neighbours are on the face, not across
+/// it, and add nothing). h = overlap_ratio * s, s = sqrt(A / n) the mean
+/// spacing of the cluster's n points spread over the area A of its hull (a
+/// surface sample's spacing; an underestimate for a concave object, whose
+/// surface is larger than its hull's, which the 12 nearest neighbours make
+/// up for). The plane search itself splits without cut points.
 
 #include <string>
 #include <vector>
@@ -58,8 +65,9 @@ struct DecompositionOptions {
   /// A split is made only if it removes at least this fraction of the
   /// cluster's hull volume (see the file comment). In (0, 1).
   double min_gain = 0.05;
-  /// Band half width around a split plane whose points go to both parts,
-  /// in units of the mean spacing s. >= 0.
+  /// The neighbour radius h of the cut points (see the file comment), in
+  /// units of the mean spacing s; 0 adds no cut points (the parts may
+  /// leave gaps between their samples across a cut). >= 0.
   double overlap_ratio = 1.0;
   /// Neither side of a split may have fewer points (>= 4).
   int min_part_points = 30;
@@ -91,7 +99,7 @@ const char* ToString(DecompositionStatus status);
 struct DecompositionMetrics {
   /// Hull volume of the whole cluster, units^3 (0 if degenerate).
   double hull_volume = 0.0;
-  /// Hull volume of each part, in part order.
+  /// Hull volume of each part (its points and cut points), in part order.
   std::vector<double> part_hull_volumes;
   /// Their sum over hull_volume (1 for one part; below 1 when the parts
   /// waste less than the one hull; the overlaps are counted twice).
@@ -99,7 +107,8 @@ struct DecompositionMetrics {
   /// The gain of the best first split over hull_volume (the looseness
   /// test; 0 when no split was possible).
   double first_gain = 0.0;
-  /// s and overlap of the file comment, units.
+  /// s and h (the cut points' neighbour radius) of the file comment,
+  /// units.
   double spacing = 0.0;
   double overlap = 0.0;
   /// Hull volumes computed by the plane search.
@@ -115,8 +124,13 @@ struct DecompositionResult {
   /// 30", "degenerate: ..."); empty when decomposed.
   std::string reason;
   /// Indices into the input points, ascending, one set per part; every
-  /// point is in at least one part (points near a split plane in two).
+  /// point is in exactly one part.
   std::vector<std::vector<int>> parts;
+  /// Per part, its cut points (3 x m, frame C): points on its split planes
+  /// between neighbours on either side (see the file comment), shared with
+  /// the part across the cut; the part's envelope encloses them too. Empty
+  /// (3 x 0) for a single part.
+  std::vector<Eigen::Matrix3Xd> cut_points;
   DecompositionMetrics metrics;
 };
 
@@ -155,9 +169,9 @@ struct DecomposedEnvelope {
 };
 
 /// DecomposeCluster, then FitEnvelope on the whole cluster and on each
-/// part's points (with `envelope_options`; a partial view is completed per
-/// part, each part being closer to the convex, centrally symmetric object
-/// that completion assumes than the whole). Never prints.
+/// part's points and cut points (with `envelope_options`; a partial view is
+/// completed per part, each part being closer to the convex, centrally
+/// symmetric object that completion assumes than the whole). Never prints.
 /// @throws std::invalid_argument as DecomposeCluster and FitEnvelope.
 DecomposedEnvelope FitDecomposedEnvelope(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
