@@ -140,8 +140,8 @@ fit:
     min_gain: 0.05        # (0, 1): fraction of the hull volume a split
                           # must remove (and the union must save of the
                           # single envelope)
-    overlap_ratio: 1.0    # >= 0: points this many sample spacings from a
-                          # cut, next to the other side, go to both parts
+    overlap_ratio: 1.0    # >= 0: neighbour radius h of the cut points, in
+                          # sample spacings (0: no cut points)
     min_part_points: 30   # >= 4
     positions: 8          # >= 1: plane offsets tried per normal
     face_normals: 4       # >= 0: largest hull faces tried as normals
