@@ -105,7 +105,11 @@ function(dsavoid_sanitized_twin stage)
     endif()
   endforeach()
   target_link_libraries(${lib}_asan PUBLIC ${mapped})
-  target_compile_options(${lib}_asan PRIVATE ${DSAVOID_SANITIZER_FLAGS} -O1 -g1)
+  # -U__SANITIZE_ADDRESS__: Eigen trusts glibc's malloc alignment only when
+  # it is not defined; the twins share Eigen's inline functions with the
+  # uninstrumented test objects, so both must allocate and free alike.
+  target_compile_options(${lib}_asan PRIVATE ${DSAVOID_SANITIZER_FLAGS} -O1 -g1
+                         -U__SANITIZE_ADDRESS__)
   target_link_options(${lib}_asan INTERFACE ${DSAVOID_SANITIZER_FLAGS})
 endfunction()
 dsavoid_sanitized_twin(core)
