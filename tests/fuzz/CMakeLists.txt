@@ -14,6 +14,9 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(TBB REQUIRED)
+# The CSV writer's shortest digits (src/io/shortest_double.cc): Dragonbox of
+# libfmt-dev, header only (FMT_HEADER_ONLY comes with the target).
+find_package(fmt REQUIRED)
 set(sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined
              -fno-omit-frame-pointer)
 file(GLOB sources ${root}/src/core/*.cc ${root}/src/geometry/*.cc
@@ -23,7 +26,8 @@ add_library(dsavoid_fuzz_readers STATIC ${sources})
 target_include_directories(dsavoid_fuzz_readers PUBLIC ${root}/include
                            ${root}/src)
 target_link_libraries(dsavoid_fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp
-                      nlohmann_json::nlohmann_json TBB::tbb)
+                      nlohmann_json::nlohmann_json TBB::tbb
+                      fmt::fmt-header-only)
 target_compile_options(dsavoid_fuzz_readers PUBLIC -g -O1 ${sanitize}
                        -fsanitize=fuzzer-no-link)
 foreach(target pcd ply off obj scene stream library_entry
