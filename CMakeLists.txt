@@ -82,13 +82,8 @@ function(dsavoid_sanitized_twin stage)
   set(lib dsavoid_${stage})
   get_target_property(sources ${lib} SOURCES)
   add_library(${lib}_asan STATIC EXCLUDE_FROM_ALL ${sources})
-  foreach(prop INCLUDE_DIRECTORIES COMPILE_DEFINITIONS)
-    get_target_property(value ${lib} ${prop})
-    if(value)
-      set_property(TARGET ${lib}_asan PROPERTY ${prop} "${value}")
-    endif()
-  endforeach()
-  foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_COMPILE_DEFINITIONS
+  foreach(prop INCLUDE_DIRECTORIES COMPILE_DEFINITIONS
+               INTERFACE_INCLUDE_DIRECTORIES INTERFACE_COMPILE_DEFINITIONS
                INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
     get_target_property(value ${lib} ${prop})
     if(value)

@@ -24,10 +24,9 @@ case "${1:-}" in
     ;;
 esac
 
-# sanitized_suite: configures build-asan/ with everything built with ASan +
-# UBSan, builds it and runs every test.
-sanitized_suite() {
-  local build="$root/build-asan"
+if [ "$sanitize_only" = 1 ]; then
+  DSAVOID_SETUP_NO_CONFIGURE=1 source "$root/scripts/setup.sh"
+  build="$root/build-asan"
   # -O1 -g1 come from DSAVOID_SANITIZE (CMakeLists.txt); no benchmarks, no
   # Python module (an ASan runtime cannot be loaded into a plain python3).
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Sanitize \
@@ -35,15 +34,10 @@ sanitized_suite() {
     -DDSAVOID_BUILD_PYTHON=OFF >/dev/null
   cmake --build "$build" -j"$(nproc)"
   # Leaks, heap errors and undefined behaviour all fail the test.
-  (cd "$build" &&
-    ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
-    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      ctest --output-on-failure -j"$(nproc)" --timeout 900)
-}
-
-if [ "$sanitize_only" = 1 ]; then
-  DSAVOID_SETUP_NO_CONFIGURE=1 source "$root/scripts/setup.sh"
-  sanitized_suite
+  cd "$build"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --output-on-failure -j"$(nproc)" --timeout 900
   exit 0
 fi
 

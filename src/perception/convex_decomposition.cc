@@ -334,6 +334,14 @@ class Decomposer {
     // lists stay ascending).
     std::vector<Eigen::Vector3d> cut;
     SplitBy(points_, all, d, best_c, overlap_, &part->a, &part->b, &cut);
+    // Each side gets every cut point; a split too small even so is not
+    // made, and its cut points are not kept.
+    const std::size_t min_points =
+        static_cast<std::size_t>(options_.min_part_points);
+    if (part->a.size() + cut.size() < min_points ||
+        part->b.size() + cut.size() < min_points) {
+      return;
+    }
     if (!cut.empty()) {
       const Eigen::Index first = points_.cols();
       points_.conservativeResize(3,
@@ -344,10 +352,6 @@ class Decomposer {
         part->a.push_back(static_cast<int>(index));
         part->b.push_back(static_cast<int>(index));
       }
-    }
-    if (static_cast<int>(part->a.size()) < options_.min_part_points ||
-        static_cast<int>(part->b.size()) < options_.min_part_points) {
-      return;
     }
     part->volume_a = MeasureHull(points_, part->a, 0, nullptr).volume;
     part->volume_b = MeasureHull(points_, part->b, 0, nullptr).volume;

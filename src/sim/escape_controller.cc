@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "dsavoid/core/literal_modulation.h"
 
@@ -16,16 +17,24 @@ constexpr double kBlockedFraction = 0.01;
 }  // namespace
 
 template <int D>
-Vec<D> UnitNormal(const Obstacle<D>& obstacle, const Vec<D>& x) {
-  Vec<D> n(x.size());
-  obstacle.GammaAndNormal(x, &n);
-  const double norm = n.norm();
-  if (norm > 0.0 && std::isfinite(norm)) {
-    n /= norm;
+BoundaryPoint<D> BoundaryAt(const Obstacle<D>& obstacle, const Vec<D>& x) {
+  BoundaryPoint<D> b;
+  b.n.resize(x.size());
+  b.gamma = obstacle.GammaAndNormal(x, &b.n);
+  const double slope = b.n.norm();
+  if (slope > 0.0 && std::isfinite(slope)) {
+    b.n /= slope;
+    b.distance = (b.gamma - 1.0) / slope;
   } else {
-    n = obstacle.rotation().col(0);  // the reference point: any direction
+    b.n = obstacle.rotation().col(0);  // the reference point: any direction
+    b.distance = std::numeric_limits<double>::infinity();
   }
-  return n;
+  return b;
+}
+
+template <int D>
+Vec<D> UnitNormal(const Obstacle<D>& obstacle, const Vec<D>& x) {
+  return BoundaryAt(obstacle, x).n;
 }
 
 template <int D>
@@ -174,9 +183,10 @@ bool EscapeController<D>::Cycling(const Vector& x) const {
   return repeated_ >= 2 && InBox(x);
 }
 
-#define DSAVOID_INSTANTIATE(D)                                              \
-  template Vec<D> UnitNormal<D>(const Obstacle<D>&, const Vec<D>&);         \
-  template bool TangentDirection<D>(const Vec<D>&, const Vec<D>&, Vec<D>*); \
+#define DSAVOID_INSTANTIATE(D)                                                \
+  template BoundaryPoint<D> BoundaryAt<D>(const Obstacle<D>&, const Vec<D>&); \
+  template Vec<D> UnitNormal<D>(const Obstacle<D>&, const Vec<D>&);           \
+  template bool TangentDirection<D>(const Vec<D>&, const Vec<D>&, Vec<D>*);   \
   template class EscapeController<D>;
 DSAVOID_INSTANTIATE(2)
 DSAVOID_INSTANTIATE(3)

@@ -52,30 +52,6 @@ SimulationOptions ControlSimulationOptions(const StreamControlOptions& options,
   return sim;
 }
 
-// Gamma of `obstacle` at x, its unit outward normal (UnitNormal) and the
-// first-order distance (Gamma - 1) / |grad Gamma| to its inflated surface
-// (m; +infinity where the gradient vanishes or is not finite).
-struct Boundary {
-  double gamma = 0.0;
-  double distance = 0.0;
-  Vec<3> n = Vec<3>::Zero();
-};
-
-Boundary BoundaryAt(const Obstacle<3>& obstacle, const Vec<3>& x) {
-  Boundary b;
-  Vec<3> grad;
-  b.gamma = obstacle.GammaAndNormal(x, &grad);
-  const double slope = grad.norm();
-  if (slope > 0.0 && std::isfinite(slope)) {
-    b.n = grad / slope;
-    b.distance = (b.gamma - 1.0) / slope;
-  } else {
-    b.n = obstacle.rotation().col(0);  // the reference point: any direction
-    b.distance = std::numeric_limits<double>::infinity();
-  }
-  return b;
-}
-
 }  // namespace
 
 StreamController::StreamController(const RobotSpec& robot,
@@ -184,12 +160,16 @@ const StreamControlStep& StreamController::Step() {
     // crease of a box on a table), so that meeting the second envelope
     // blocks the escape (it turns round) instead of ending it.
     int along = escape_->active() ? EscapeObstacle() : -1;
+    // The followed envelope's boundary at x_, evaluated once per step: set
+    // whenever an escape is running below.
+    BoundaryPoint<3> followed;
     if (escape_->active()) {
       bool end = along < 0 || s.target_inside;
       if (!end) {
-        const Boundary b = BoundaryAt(modulator.obstacle(along), x_);
-        end = escape_->ShouldEndFollowing(x_, b.n, xdot, f.norm(), b.gamma,
-                                          b.distance, options_.boundary_layer);
+        followed = BoundaryAt(modulator.obstacle(along), x_);
+        end = escape_->ShouldEndFollowing(x_, followed.n, xdot, f.norm(),
+                                          followed.gamma, followed.distance,
+                                          options_.boundary_layer);
       }
       if (end) {
         escape_->End();
@@ -203,7 +183,8 @@ const StreamControlStep& StreamController::Step() {
         !s.target_inside && !escape_->Suspended(steps_) &&
         stall_->IsStall(x_, f, m, target, NearBoundary(m))) {
       const Obstacle<3>& closest = modulator.obstacle(m.closest);
-      escape_->Start(x_, UnitNormal(closest, x_), target, closest.center());
+      followed = BoundaryAt(closest, x_);
+      escape_->Start(x_, followed.n, target, closest.center());
       escape_id_ = world_->obstacle_id(m.closest);
       along = m.closest;
       s.escape_started = true;
@@ -224,12 +205,10 @@ const StreamControlStep& StreamController::Step() {
     inside_other_ = inside_other;
     if (escape_->active() && !inside_other) {
       s.escaping = true;
-      const Obstacle<3>& obstacle = modulator.obstacle(along);
-      const Vec<3> n = UnitNormal(obstacle, x_);
-      xdot = escape_->Velocity(n);
+      xdot = escape_->Velocity(followed.n);
       // The envelope moved over the robot (a new frame's pose jitter):
       // carry on along e and out along n at once.
-      if (obstacle.Gamma(x_) < 1.0) xdot += options_.escape.alpha * n;
+      if (followed.gamma < 1.0) xdot += options_.escape.alpha * followed.n;
     } else if (s.inside && has_closest) {
       // Inside an inflated envelope (it appeared or grew around x): leave
       // along its outward normal, whatever f says (f may be 0 at the

@@ -18,6 +18,20 @@ namespace dsavoid {
 template <int D>
 Vec<D> UnitNormal(const Obstacle<D>& obstacle, const Vec<D>& x);
 
+/// Where x is relative to the boundary of `obstacle`: its Gamma, its unit
+/// outward normal n (as UnitNormal) and the first-order distance
+/// (Gamma - 1) / |grad Gamma| to the surface Gamma = 1 (units of x;
+/// +infinity where the gradient vanishes or is not finite). One evaluation
+/// of Gamma and its gradient.
+template <int D>
+struct BoundaryPoint {
+  double gamma = 0.0;
+  double distance = 0.0;
+  Vec<D> n;
+};
+template <int D>
+BoundaryPoint<D> BoundaryAt(const Obstacle<D>& obstacle, const Vec<D>& x);
+
 /// The tangent part v - (n . v) n of v at the unit normal n, normalised,
 /// into *e; false (e unspecified) if it is shorter than 1e-6 |v|.
 template <int D>
