@@ -32,6 +32,22 @@ set(DSAVOID_SANITIZER_FLAGS -fsanitize=address,undefined
 # results (no -ffast-math either way). Empty: the build type's flags.
 set(DSAVOID_TEST_OPTIMIZATION "-O1" CACHE STRING
     "Optimization flag of the tests' own sources (empty: the build type's)")
+# LLVM's lld links the ~200 test and bench programs against the static stage
+# libraries 2-4x faster than GNU ld (stream_loop_test: 3.8 s -> 1.0 s of wall
+# time); the programs are the same. Executables only: the Python module is
+# built with GCC's LTO (pybind11's default), whose objects lld cannot read.
+# Off, or lld missing: the default linker.
+option(DSAVOID_USE_LLD "Link with lld when the compiler accepts -fuse-ld=lld"
+       ON)
+if(DSAVOID_USE_LLD)
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -fuse-ld=lld)
+  check_cxx_source_compiles("int main() { return 0; }" DSAVOID_HAVE_LLD)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  if(DSAVOID_HAVE_LLD)
+    string(APPEND CMAKE_EXE_LINKER_FLAGS " -fuse-ld=lld")
+  endif()
+endif()
 if(DSAVOID_SANITIZE)
   # ASan and TSan cannot be combined in one program; everything is
   # sanitized already, so no twins.

@@ -12,7 +12,7 @@ DSAVOID_PACKAGES=(
   libpcl-dev libcgal-dev libceres-dev libopencv-dev libopencv-contrib-dev
   libembree-dev
   pybind11-dev python3-numpy python3-pytest
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev lld
 )
 
 dsavoid_install_packages() {
