@@ -30,6 +30,7 @@ Obstacle<D>::Obstacle(std::unique_ptr<Shape> shape)
   rotation_ = Matrix::Identity(d, d);
   eta_ = Vector::Ones(d);
   inv_eta_ = Vector::Ones(d);
+  inv_scale_ = Vector::Ones(d);
   velocity_ = Vector::Zero(d);
   quadratic_weights_ = Vector::Zero(d);
   quadratic_ = shape_->QuadraticWeights(quadratic_weights_);
@@ -51,6 +52,8 @@ Obstacle<D>::Obstacle(const Obstacle& other)
       rotation_(other.rotation_),
       eta_(other.eta_),
       inv_eta_(other.inv_eta_),
+      inflated_(other.inflated_ ? other.inflated_->Clone() : nullptr),
+      inv_scale_(other.inv_scale_),
       rho_(other.rho_),
       revision_(other.revision_),
       tail_effect_(other.tail_effect_),
@@ -88,6 +91,8 @@ void Obstacle<D>::set_safety_factor(const Vector& eta) {
   }
   eta_ = eta;
   inv_eta_ = eta.cwiseInverse();
+  inflated_ = shape_->InflatedCopy(Eigen::VectorXd(eta));
+  inv_scale_ = inflated_ ? Vector::Ones(d) : inv_eta_;
   revision_ = NextRevision();
   UpdateQuadraticForm();
 }
@@ -121,14 +126,23 @@ typename Obstacle<D>::Vector Obstacle<D>::ScaledLocal(const Vector& x_W) const {
 }
 
 template <int D>
+typename Obstacle<D>::Vector Obstacle<D>::EvaluatedLocal(
+    const Vector& x_W) const {
+  const Vector offset_W = x_W - center_;
+  Vector x_O = rotation_.transpose() * offset_W;
+  x_O.array() *= inv_scale_.array();
+  return x_O;
+}
+
+template <int D>
 double Obstacle<D>::Gamma(const Vector& x_W) const {
   if (quadratic_) {
     const Vector offset_W = x_W - center_;
     const double gamma = offset_W.dot(Q_ * offset_W);
     if (std::isfinite(gamma)) return std::min(gamma, kGammaMax);
   }
-  const Vector x_O = ScaledLocal(x_W);
-  return shape_->Gamma(x_O);
+  const Vector x_O = EvaluatedLocal(x_W);
+  return evaluated_shape().Gamma(x_O);
 }
 
 template <int D>
@@ -143,11 +157,12 @@ double Obstacle<D>::GammaAndNormal(const Vector& x_W, Vector* n_W) const {
     }
     // Overflow: the general path below scales the gradient safely.
   }
-  const Vector x_O = ScaledLocal(x_W);
+  const Vector x_O = EvaluatedLocal(x_W);
   Vector grad_O(x_O.size());
-  const double gamma = shape_->GammaAndGradient(x_O, grad_O);
-  // Chain rule through x~ = R^T (x - c) ./ eta.
-  grad_O.array() *= inv_eta_.array();
+  const double gamma = evaluated_shape().GammaAndGradient(x_O, grad_O);
+  // Chain rule through x~ = R^T (x - c) ./ eta (or unscaled, see the class
+  // comment).
+  grad_O.array() *= inv_scale_.array();
   *n_W = rotation_ * grad_O;
   if (!n_W->allFinite()) {
     grad_O /= grad_O.cwiseAbs().maxCoeff();

@@ -241,4 +241,21 @@ std::unique_ptr<Shape> Polytope::Clone() const {
   return std::make_unique<Polytope>(*this);
 }
 
+std::unique_ptr<Shape> Polytope::InflatedCopy(
+    const Eigen::VectorXd& eta) const {
+  DSAVOID_THROW_UNLESS(eta.size() == dimension(), eta.size(), dimension());
+  if ((eta.array() == eta[0]).all()) return nullptr;
+  bool along_axes = true;
+  for (Eigen::Index j = 0; j < normals_.cols() && along_axes; ++j) {
+    along_axes = (normals_.col(j).array() != 0.0).count() == 1;
+  }
+  if (along_axes) return nullptr;
+  Eigen::VectorXd offsets(offsets_.size());
+  for (Eigen::Index j = 0; j < normals_.cols(); ++j) {
+    const double scaled = normals_.col(j).cwiseQuotient(eta).norm();
+    offsets[j] = offsets_[j] * (normals_.col(j).norm() / scaled);
+  }
+  return std::make_unique<Polytope>(normals_, offsets, smoothing_);
+}
+
 }  // namespace dsavoid

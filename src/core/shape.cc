@@ -18,6 +18,11 @@ bool Shape::QuadraticWeights(Eigen::Ref<Eigen::VectorXd>) const {
 
 bool Shape::RadialLowerBound(double*, double*) const { return false; }
 
+std::unique_ptr<Shape> Shape::InflatedCopy(const Eigen::VectorXd& eta) const {
+  DSAVOID_THROW_UNLESS(eta.size() == dimension(), eta.size(), dimension());
+  return nullptr;
+}
+
 Eigen::VectorXd Shape::SurfacePoint(
     const Eigen::Ref<const Eigen::VectorXd>& u_S) const {
   DSAVOID_THROW_UNLESS(u_S.size() == dimension(), u_S.size(), dimension());

@@ -7,6 +7,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
+#include "dsavoid/core/polytope.h"
 #include "dsavoid/core/sphere.h"
 #include "test_utils.h"
 
@@ -85,6 +88,33 @@ TEST(ObstacleTest, SafetyFactorInflatesPerAxis) {
       Mat<2>(Eigen::Matrix2d((Eigen::Matrix2d() << 0, -1, 1, 0).finished())));
   // The obstacle's first axis now points along world y.
   EXPECT_NEAR(obstacle.Gamma(Vec<2>(1.0, 2.3)), 1.0, 1e-15);
+}
+
+// A polytope with slanted faces and an anisotropic eta is evaluated through
+// Shape::InflatedCopy: the inflated obstacle contains the true shape, and
+// copies carry the inflated copy along.
+TEST(ObstacleTest, AnisotropicEtaOnASlantedPolytopeContainsTheShape) {
+  Eigen::MatrixXd n(2, 3);
+  n << 1.0, -1.0, 0.1, -1.0, -1.0, 1.0;
+  Obstacle<2> obstacle(
+      std::make_unique<Polytope>(n, Eigen::Vector3d(1.0, 0.3, 0.8), 0.05));
+  obstacle.SetPose(Vec<2>(0.5, -0.2),
+                   Mat<2>(Eigen::Rotation2Dd(0.7).toRotationMatrix()));
+  EXPECT_FALSE(obstacle.uses_inflated_copy());
+  obstacle.set_safety_factor(Vec<2>(1.6, 1.0));
+  EXPECT_TRUE(obstacle.uses_inflated_copy());
+  const Obstacle<2> copy = obstacle;
+  EXPECT_TRUE(copy.uses_inflated_copy());
+  for (int k = 0; k < 360; ++k) {
+    const double a = 2.0 * M_PI * k / 360.0;
+    const Eigen::VectorXd x_O = obstacle.shape().SurfacePoint(
+        Eigen::Vector2d(std::cos(a), std::sin(a)));
+    const Vec<2> x_W = obstacle.center() + obstacle.rotation() * Vec<2>(x_O);
+    EXPECT_LE(obstacle.Gamma(x_W), 1.0 + 1e-12) << "direction " << k;
+    EXPECT_EQ(copy.Gamma(x_W), obstacle.Gamma(x_W));
+  }
+  obstacle.set_safety_factor(1.2);
+  EXPECT_FALSE(obstacle.uses_inflated_copy());
 }
 
 TEST(ObstacleTest, CopiesAreDeep) {

@@ -303,6 +303,41 @@ TEST(PolytopeTest, NormalVelocityVanishesOnBoundaryInModulator) {
   }
 }
 
+// Eq. 21's element-wise scaling tilts slanted faces: a corner of P can stay
+// outside the scaled copy (`dsavoid soak` found it, docs/reliability.md).
+// InflatedCopy moves each face out instead and contains the envelope; it is
+// null where the scaling already inflates (a box, an isotropic eta).
+TEST(PolytopeTest, InflatedCopyContainsTheEnvelopeWhereTheScalingDoesNot) {
+  // A triangle-like 2-D polytope with one long slanted face.
+  Eigen::MatrixXd n(2, 3);
+  n << 1.0, -1.0, 0.1, -1.0, -1.0, 1.0;
+  const Eigen::Vector3d b(1.0, 0.3, 0.8);
+  const Polytope p(n, b, 0.05);
+  const Eigen::Vector2d eta(1.6, 1.0);
+  int outside_scaled = 0;
+  const std::unique_ptr<Shape> copy = p.InflatedCopy(eta);
+  ASSERT_NE(copy, nullptr);
+  for (int k = 0; k < 720; ++k) {
+    const double a = 2.0 * M_PI * k / 720.0;
+    const Eigen::VectorXd x =
+        p.SurfacePoint(Eigen::Vector2d(std::cos(a), std::sin(a)));
+    if (p.Gamma(x.cwiseQuotient(eta)) > 1.0 + 1e-9) ++outside_scaled;
+    EXPECT_LE(copy->Gamma(x), 1.0 + 1e-12) << "direction " << k;
+  }
+  EXPECT_GT(outside_scaled, 0) << "the example must show the scaling's gap";
+  // Each face moves out by |n_j| / |n_j ./ eta|.
+  const Polytope& q = dynamic_cast<const Polytope&>(*copy);
+  EXPECT_DOUBLE_EQ(q.offsets()[0], b[0] * std::sqrt(2.0) /
+                                       Eigen::Vector2d(1.0 / 1.6, -1.0).norm());
+  EXPECT_EQ(p.InflatedCopy(Eigen::Vector2d(1.3, 1.3)), nullptr);
+  const TestPolytope box =
+      Box(Eigen::Vector2d(1.0, 0.5), Eigen::Vector2d::Zero(),
+          Eigen::Matrix2d::Identity());
+  EXPECT_EQ(Polytope(box.normals, box.offsets).InflatedCopy(eta), nullptr);
+  EXPECT_THAT([&] { p.InflatedCopy(Eigen::Vector3d::Ones()); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("eta.size()")));
+}
+
 TEST(PolytopeTest, RejectsBadArguments) {
   const TestPolytope box =
       Box(Eigen::Vector3d(1.0, 1.0, 1.0), Eigen::Vector3d::Zero(),

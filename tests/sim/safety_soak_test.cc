@@ -1,6 +1,7 @@
 #include "dsavoid/sim/safety_soak.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -71,6 +72,22 @@ TEST(SafetySoakTest, SliceHasNoFailure) {
   EXPECT_EQ(c.separated_reached, c.separated);
   EXPECT_GE(c.min_true_gamma, 1.0);
   EXPECT_EQ(c.failure_count, 0) << Describe(c);
+}
+
+// Scenes of the million-trajectory run where a trajectory entered a true
+// polytope while staying outside its inflated envelope: Eq. 21's scaling
+// with an anisotropic eta had left a corner of the polytope outside (now
+// Shape::InflatedCopy). 39312 and 49824 have a single polytope.
+TEST(SafetySoakTest, PolytopeCornersStayInsideTheirInflatedEnvelopes) {
+  SoakOptions options;
+  options.scenes = 100000;
+  options.starts_per_scene = 10;
+  options.seed = 1;
+  for (const std::int64_t scene : {9000, 39312, 49824, 67944}) {
+    const SoakCounts c = RunSoakScene(scene, options);
+    EXPECT_EQ(c.penetrations, 0) << "scene " << scene << "\n" << Describe(c);
+    EXPECT_EQ(c.margin_violations, 0) << "scene " << scene;
+  }
 }
 
 TEST(SafetySoakTest, ShardsAddUpToTheSingleRun) {

@@ -25,6 +25,13 @@ namespace dsavoid {
 /// so the inflated surface Gamma(x~) = 1 is itself impenetrable, also for an
 /// anisotropic eta.
 ///
+/// The scaling of Eq. 21 contains the shape only when the shape is monotone
+/// along its frame's axes (Shape::InflatedCopy): every shape of the paper
+/// is, a polytope with slanted faces is not. For such a shape and an
+/// anisotropic eta the obstacle evaluates Shape::InflatedCopy(eta), a shape
+/// that contains the true one, at R^T (x - c) instead; `shape()` stays the
+/// true shape.
+///
 /// Spheres and ellipsoids (Shape::QuadraticWeights) are evaluated as one
 /// quadratic form Gamma = (x - c)^T Q (x - c), Q = R diag(w ./ eta.^2) R^T,
 /// kept up to date with the pose: the same function, in fewer operations.
@@ -94,6 +101,10 @@ class Obstacle {
   /// x~ = R^T (x - c) ./ eta, the scaled position in O (Table 1, a.1).
   Vector ScaledLocal(const Vector& x_W) const;
 
+  /// True if eta is applied as Shape::InflatedCopy(eta) rather than as the
+  /// scaling x~ of Eq. 21 (see the class comment).
+  bool uses_inflated_copy() const { return inflated_ != nullptr; }
+
   /// Gamma(x~) of the inflated obstacle, clamped to kGammaMax.
   double Gamma(const Vector& x_W) const;
 
@@ -108,6 +119,11 @@ class Obstacle {
   Matrix rotation_;
   Vector eta_;
   Vector inv_eta_;
+  // Shape::InflatedCopy(eta_) when the scaling does not contain the shape
+  // (then evaluated with scale 1), else null; inv_scale_ is what multiplies
+  // R^T (x - c) before the evaluated shape sees it (inv_eta_ or ones).
+  std::unique_ptr<Shape> inflated_;
+  Vector inv_scale_;
   double rho_ = 1.0;
   std::uint64_t revision_ = 0;
   bool tail_effect_ = true;
@@ -117,6 +133,10 @@ class Obstacle {
   Vector quadratic_weights_;
   Matrix Q_;
   void UpdateQuadraticForm();
+  const Shape& evaluated_shape() const {
+    return inflated_ ? *inflated_ : *shape_;
+  }
+  Vector EvaluatedLocal(const Vector& x_W) const;
 };
 
 extern template class Obstacle<2>;

@@ -95,6 +95,20 @@ class Polytope final : public Shape {
                           Eigen::Ref<Eigen::VectorXd> grad_S) const override;
   std::unique_ptr<Shape> Clone() const override;
 
+  /// Null (Eq. 21's scaling inflates P exactly) when eta is isotropic or
+  /// every n_j lies along an axis (a box). Otherwise the polytope with the
+  /// same normals and smoothing and each offset moved out to
+  ///
+  ///   b_j' = b_j |n_j| / |n_j ./ eta|  (>= b_j, as |n_j ./ eta| <= |n_j|),
+  ///
+  /// which contains this envelope (c_j' = c_j b_j / b_j', so psi' <= psi) and
+  /// equals the scaled copy of Eq. 21 for a face along axis i (b_j' =
+  /// b_j eta_i); the scaled copy itself tilts the faces and can leave
+  /// P's corners outside.
+  /// @throws std::invalid_argument if eta has the wrong size.
+  std::unique_ptr<Shape> InflatedCopy(
+      const Eigen::VectorXd& eta) const override;
+
  private:
   // Gamma, and the gradient if `grad` is non-null (d entries).
   double Evaluate(const Eigen::Ref<const Eigen::VectorXd>& x_S,

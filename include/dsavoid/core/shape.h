@@ -67,6 +67,23 @@ class Shape {
   /// surface.) Default: false, no bound known (never pre-filtered).
   virtual bool RadialLowerBound(double* radius, double* degree) const;
 
+  /// The safety margin of Eq. 21 scales the shape frame, x~ = x ./ eta. That
+  /// inflates the shape (the scaled copy contains it) for every eta >= 1
+  /// when Gamma never decreases as one coordinate moves away from 0 within
+  /// an orthant: true of the paper's shapes (spheres, ellipsoids,
+  /// superellipsoids, piecewise or not, and superquadrics), and of any
+  /// shape for an isotropic eta (its sublevel sets are convex around the
+  /// origin). It is not true of a polytope with a face that is not along
+  /// the frame's axes: a corner of it can stay outside the scaled copy
+  /// (found by `dsavoid soak`, docs/reliability.md). Such a shape returns
+  /// here a shape that contains it and is inflated by eta_i along axis i
+  /// where that is defined; Obstacle then evaluates that shape at
+  /// R^T (x - c), unscaled. Null (the default): Eq. 21's scaling inflates
+  /// this shape. Not a hot path (allocates).
+  /// @param eta size d, each entry finite and >= 1.
+  /// @throws std::invalid_argument if eta has the wrong size.
+  virtual std::unique_ptr<Shape> InflatedCopy(const Eigen::VectorXd& eta) const;
+
   /// The point t u on the surface Gamma = 1 along the ray through the unit
   /// direction `u_S`, found by bisection on t (exact to ~1e-12 relative).
   /// Used to draw and mesh envelopes; not a hot path.
