@@ -18,6 +18,7 @@
 #include "dsavoid/perception/convex_hull.h"
 #include "dsavoid/perception/envelope_fit.h"
 #include "perception/decomposed_object.h"
+#include "perception/envelope_fit_inputs.h"
 #include "perception/plane_footprint.h"
 #include "perception/small_clusters.h"
 
@@ -790,6 +791,14 @@ OrganizedSegmentation SegmentOrganized(const PointCloud& cloud,
 
 PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
                                         const PerceptionConfig& config) {
+  return internal::RunOrganizedPerception(cloud, config, nullptr);
+}
+
+namespace internal {
+
+PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
+                                        const PerceptionConfig& config,
+                                        std::vector<EnvelopeFitInput>* inputs) {
   const Timer timer;
   Segmented segmented = Segment(cloud, config);
   OrganizedSegmentation& seg = segmented.result;
@@ -884,6 +893,12 @@ PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
       }
     }
   }
+  if (inputs != nullptr) {
+    for (int k = 0; k < count; ++k) {
+      inputs->push_back(
+          {EnvelopeFitPoints(result.objects[k].points_C), options[k]});
+    }
+  }
   std::atomic<int> next{0};
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(count));
   const auto work = [&]() {
@@ -933,4 +948,5 @@ PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
   return result;
 }
 
+}  // namespace internal
 }  // namespace dsavoid
