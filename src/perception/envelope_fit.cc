@@ -44,23 +44,56 @@ void CheckPoints(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
 
 using internal::RadicalInverse;
 
+// Gamma(x) <= 1 for a polytope envelope, deciding most points from the
+// plane gauge h alone: h / (1 + r) <= gamma <= h (Polytope), so h <= 1 is
+// inside and h > 1 + r outside (each with a 1e-9 relative band against
+// rounding); only the points between evaluate Gamma.
+class PolytopeInside {
+ public:
+  explicit PolytopeInside(const Polytope& polytope)
+      : polytope_(polytope),
+        outside_(polytope.inflation_bound() * (1.0 + 1e-9)) {
+    c_.resize(3, polytope.num_planes());
+    for (int j = 0; j < polytope.num_planes(); ++j) {
+      c_.col(j) = polytope.normals().col(j) / polytope.offsets()[j];
+    }
+  }
+
+  bool operator()(const Eigen::Vector3d& x) const {
+    double h = -std::numeric_limits<double>::infinity();
+    for (Eigen::Index j = 0; j < c_.cols(); ++j) {
+      h = std::max(h, c_.col(j).dot(x));
+      if (h > outside_) return false;
+    }
+    if (h <= 1.0 - 1e-9) return true;
+    return polytope_.Gamma(x) <= 1.0;
+  }
+
+ private:
+  const Polytope& polytope_;
+  double outside_;
+  Eigen::Matrix3Xd c_;
+};
+
 // Volume of {Gamma <= 1} inside the box [lo, hi] (which must contain it).
-double HaltonVolume(const Shape& shape, const Eigen::Vector3d& lo,
+double HaltonVolume(const Polytope& shape, const Eigen::Vector3d& lo,
                     const Eigen::Vector3d& hi) {
+  const PolytopeInside is_inside(shape);
   const Eigen::Vector3d size = hi - lo;
   int inside = 0;
   for (int i = 1; i <= kVolumeSamples; ++i) {
     const Eigen::Vector3d u(RadicalInverse(i, 2), RadicalInverse(i, 3),
                             RadicalInverse(i, 5));
-    inside += shape.Gamma(lo + size.cwiseProduct(u)) <= 1.0;
+    inside += is_inside(lo + size.cwiseProduct(u));
   }
   return size.prod() * inside / kVolumeSamples;
 }
 
 // True if a 17 x 17 grid on each face of the box [lo, hi] (which contains
 // the origin) is outside the shape.
-bool BoxSurfaceOutside(const Shape& shape, const Eigen::Vector3d& lo,
+bool BoxSurfaceOutside(const Polytope& shape, const Eigen::Vector3d& lo,
                        const Eigen::Vector3d& hi) {
+  const PolytopeInside is_inside(shape);
   constexpr int kGrid = 16;
   for (int axis = 0; axis < 3; ++axis) {
     const int a = (axis + 1) % 3;
@@ -72,7 +105,7 @@ bool BoxSurfaceOutside(const Shape& shape, const Eigen::Vector3d& lo,
           x[axis] = side == 0 ? lo[axis] : hi[axis];
           x[a] = lo[a] + (hi[a] - lo[a]) * i / kGrid;
           x[b] = lo[b] + (hi[b] - lo[b]) * j / kGrid;
-          if (shape.Gamma(x) <= 1.0) return false;
+          if (is_inside(x)) return false;
         }
       }
     }
@@ -279,9 +312,21 @@ void MirrorCompletion(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
 
 }  // namespace
 
-CompletedCloud CompletePartialView(
-    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
-    const PartialViewOptions& options, const Eigen::Vector3d* center_hint_C) {
+namespace {
+
+// The virtual points of a completion: extra[0, support_begin) from the rays
+// or the mirror, extra[support_begin, end) on the support plane.
+struct CompletionParts {
+  CompletedCloud cloud;  // without points_C
+  std::vector<Eigen::Vector3d> extra;
+  std::size_t support_begin = 0;
+};
+
+// CompletePartialView without building the cloud; false if disabled.
+bool CompleteParts(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                   const PartialViewOptions& options,
+                   const Eigen::Vector3d* center_hint_C,
+                   CompletionParts* parts) {
   std::string why;
   if (!options.IsValid(&why)) {
     throw std::invalid_argument("CompletePartialView: options: " + why);
@@ -291,11 +336,8 @@ CompletedCloud CompletePartialView(
     throw std::invalid_argument(
         "CompletePartialView: the centre hint is not finite");
   }
-  CompletedCloud cloud;
-  if (!options.enabled) {
-    cloud.points_C = points_C;
-    return cloud;
-  }
+  if (!options.enabled) return false;
+  CompletedCloud& cloud = parts->cloud;
   const Eigen::Index n = points_C.cols();
   const Eigen::Vector3d& o = options.viewpoint_C;
   const Eigen::Vector3d centroid = points_C.rowwise().mean();
@@ -304,7 +346,7 @@ CompletedCloud CompletePartialView(
     throw std::invalid_argument(
         "CompletePartialView: the points' centroid is at the viewpoint");
   }
-  std::vector<Eigen::Vector3d> extra;
+  std::vector<Eigen::Vector3d>& extra = parts->extra;
   if (options.mode != CompletionMode::kRays ||
       !RayCompletion(points_C, options, &extra, &cloud)) {
     MirrorCompletion(points_C, options, center_hint_C, &extra, &cloud);
@@ -313,20 +355,118 @@ CompletedCloud CompletePartialView(
     const Eigen::Vector3d normal = options.support_plane_C.head<3>();
     const double offset = options.support_plane_C[3];
     const size_t mirrored = extra.size();
+    parts->support_begin = mirrored;
     for (Eigen::Index i = 0; i < n + static_cast<Eigen::Index>(mirrored); ++i) {
       const Eigen::Vector3d p =
           i < n ? Eigen::Vector3d(points_C.col(i)) : extra[i - n];
       const double height = normal.dot(p) + offset;
       if (height > 0) extra.push_back(p - height * normal);
     }
+  } else {
+    parts->support_begin = extra.size();
   }
   cloud.num_virtual = static_cast<int>(extra.size());
-  cloud.points_C.resize(3, n + cloud.num_virtual);
-  cloud.points_C.leftCols(n) = points_C;
-  for (int i = 0; i < cloud.num_virtual; ++i) {
-    cloud.points_C.col(n + i) = extra[i];
+  return true;
+}
+
+// points_C followed by `extra`.
+Eigen::Matrix3Xd WithVirtualPoints(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const std::vector<Eigen::Vector3d>& extra) {
+  const Eigen::Index n = points_C.cols();
+  Eigen::Matrix3Xd out(3, n + static_cast<Eigen::Index>(extra.size()));
+  out.leftCols(n) = points_C;
+  for (std::size_t i = 0; i < extra.size(); ++i) {
+    out.col(n + static_cast<Eigen::Index>(i)) = extra[i];
   }
-  return cloud;
+  return out;
+}
+
+// The points of `points` (on one plane with unit normal `normal`, up to
+// rounding) that are vertices of their 2-D convex hull (Andrew's monotone
+// chain), appended to `out`. The hull of the kept points is that of all of
+// them.
+void AppendPlanarHullVertices(const std::vector<Eigen::Vector3d>& points,
+                              std::size_t begin, std::size_t end,
+                              const Eigen::Vector3d& normal,
+                              std::vector<Eigen::Vector3d>* out) {
+  const std::size_t n = end - begin;
+  if (n <= 3) {
+    out->insert(out->end(), points.begin() + begin, points.begin() + end);
+    return;
+  }
+  const Eigen::Vector3d e1 = normal.unitOrthogonal();
+  const Eigen::Vector3d e2 = normal.cross(e1);
+  std::vector<std::pair<Eigen::Vector2d, std::size_t>> uv(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& p = points[begin + i];
+    uv[i] = {Eigen::Vector2d(e1.dot(p), e2.dot(p)), begin + i};
+  }
+  std::sort(uv.begin(), uv.end(), [](const auto& a, const auto& b) {
+    return a.first.x() < b.first.x() ||
+           (a.first.x() == b.first.x() && a.first.y() < b.first.y());
+  });
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<std::size_t> chain(2 * n);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {  // lower chain
+    while (k >= 2 && cross(uv[chain[k - 2]].first, uv[chain[k - 1]].first,
+                           uv[i].first) <= 0) {
+      --k;
+    }
+    chain[k++] = i;
+  }
+  for (std::size_t i = n - 1, lower = k + 1; i-- > 0;) {  // upper chain
+    while (k >= lower && cross(uv[chain[k - 2]].first, uv[chain[k - 1]].first,
+                               uv[i].first) <= 0) {
+      --k;
+    }
+    chain[k++] = i;
+  }
+  for (std::size_t i = 0; i + 1 < k; ++i) {  // the last repeats the first
+    out->push_back(points[uv[chain[i]].second]);
+  }
+}
+
+// The points of a completed cloud that decide its convex hull: the visible
+// points, the mirrored ones, and only the 2-D hull vertices of the planar
+// sets (the rays' back points, the support plane's points). Every convex
+// envelope containing them contains the whole completed cloud.
+Eigen::Matrix3Xd HullDecidingPoints(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const PartialViewOptions& options, const CompletionParts& parts) {
+  std::vector<Eigen::Vector3d> kept;
+  kept.reserve(parts.extra.size());
+  if (parts.cloud.mode == CompletionMode::kRays) {
+    AppendPlanarHullVertices(parts.extra, 0, parts.support_begin,
+                             parts.cloud.depth_direction_C, &kept);
+  } else {
+    kept.insert(kept.end(), parts.extra.begin(),
+                parts.extra.begin() + parts.support_begin);
+  }
+  if (options.extend_to_support_plane) {
+    AppendPlanarHullVertices(parts.extra, parts.support_begin,
+                             parts.extra.size(),
+                             options.support_plane_C.head<3>(), &kept);
+  }
+  return WithVirtualPoints(points_C, kept);
+}
+
+}  // namespace
+
+CompletedCloud CompletePartialView(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const PartialViewOptions& options, const Eigen::Vector3d* center_hint_C) {
+  CompletionParts parts;
+  if (!CompleteParts(points_C, options, center_hint_C, &parts)) {
+    parts.cloud.points_C = points_C;
+    return parts.cloud;
+  }
+  parts.cloud.points_C = WithVirtualPoints(points_C, parts.extra);
+  return parts.cloud;
 }
 
 bool EnvelopeOptions::IsValid(std::string* why) const {
@@ -508,11 +648,10 @@ void SetPolytopeEnvelope(const Eigen::Matrix3Xd& cloud,
         HullPolytope(result.hull, margin, options.polytope_smoothing));
     // gamma <= h (P is inside the envelope), so h(x) <= 1 proves
     // Gamma(x) <= 1 with one pass over the planes; Gamma decides the rest.
+    const PolytopeInside is_inside(*result.polytope);
     int inside = 0;
     for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d x = cloud.col(i) - result.center_C;
-      inside += result.polytope->PlaneGauge(x) <= 1.0 ||
-                result.polytope->Gamma(x) <= 1.0;
+      inside += is_inside(cloud.col(i) - result.center_C);
     }
     result.coverage = double(inside) / n;
     if (inside == n || attempt == 20) break;
@@ -604,11 +743,20 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     hint_C += R * offset;
   }
   const Eigen::Vector3d* hint = good_fit ? &hint_C : nullptr;
-  const CompletedCloud completed =
-      CompletePartialView(points_C, options.partial_view, hint);
-  const Eigen::Matrix3Xd& cloud = completed.points_C;
-  result.num_virtual_points = completed.num_virtual;
-  const PrincipalAxes pa = ComputePrincipalAxes(cloud);
+  // The completed cloud (its principal axes decide the thin axes) and the
+  // points of it that decide its hull: every envelope below is convex, so
+  // containing these contains the whole completed cloud.
+  CompletionParts parts;
+  Eigen::Matrix3Xd cloud;
+  PrincipalAxes pa;
+  if (CompleteParts(points_C, options.partial_view, hint, &parts)) {
+    pa = ComputePrincipalAxes(WithVirtualPoints(points_C, parts.extra));
+    cloud = HullDecidingPoints(points_C, options.partial_view, parts);
+  } else {
+    cloud = points_C;
+    pa = ComputePrincipalAxes(cloud);
+  }
+  result.num_virtual_points = parts.cloud.num_virtual;
   if (!reason.empty()) {
     // Thicken the completed cloud along its own thin axes, if any are left
     // (a face-on box is 3-D once completed).
