@@ -25,6 +25,8 @@
 namespace dsavoid {
 namespace {
 
+using internal::OverFootprint;
+
 constexpr double kPi = 3.14159265358979323846;
 // Points more than this many distance thresholds off a plane are in front
 // of / behind it (as the support test of plane_segmentation.cc).
@@ -357,14 +359,6 @@ Eigen::Vector3d TowardsSensor(Eigen::Vector3d normal,
                               const Eigen::Vector3d& viewpoint_C) {
   if (normal.dot(viewpoint_C - centroid) < 0) normal = -normal;
   return normal;
-}
-
-bool OverFootprint(const SupportingPlane& plane, const Eigen::Vector3d& p,
-                   double margin) {
-  const Eigen::Vector3d d = p - plane.origin_C;
-  return std::abs(d.dot(plane.R_CP.col(0))) <=
-             plane.half_extents.x() + margin &&
-         std::abs(d.dot(plane.R_CP.col(1))) <= plane.half_extents.y() + margin;
 }
 
 // Step 3. `label` gets the plane index of each cell (-1: none).

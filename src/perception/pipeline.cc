@@ -13,6 +13,7 @@
 #include "dsavoid/perception/organized_segmentation.h"
 #include "perception/decomposed_object.h"
 #include "perception/pcl_util.h"
+#include "perception/plane_footprint.h"
 #include "perception/small_clusters.h"
 
 namespace dsavoid {
@@ -148,6 +149,34 @@ void AssignObjectIds(const std::vector<int>& ids, PerceptionResult* result) {
   }
 }
 
+namespace {
+
+// True if every point of `points_C` lies on one of the result's planes:
+// within plane.distance_threshold of it (its inlier band) and over its
+// footprint grown by plane.footprint_margin. Such a cluster is a fragment
+// of the plane or noise on it, with no hidden side behind it.
+bool OnPerceivedPlane(const Eigen::Matrix3Xd& points_C,
+                      const PerceptionConfig& config,
+                      const PerceptionResult& result) {
+  const auto on = [&](const SupportingPlane& plane) {
+    for (Eigen::Index i = 0; i < points_C.cols(); ++i) {
+      const Eigen::Vector3d p = points_C.col(i);
+      if (!(std::abs(plane.Height(p)) <= config.plane.distance_threshold) ||
+          !internal::OverFootprint(plane, p, config.plane.footprint_margin)) {
+        return false;
+      }
+    }
+    return true;
+  };
+  if (result.plane && on(result.plane->plane)) return true;
+  for (const PerceivedPlane& plane : result.other_planes) {
+    if (on(plane.plane)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 void AppendSmallClusters(const Eigen::Matrix3Xd& points,
                          const std::vector<std::vector<int>>& components,
                          const PerceptionConfig& config,
@@ -168,7 +197,11 @@ void AppendSmallClusters(const Eigen::Matrix3Xd& points,
       ++result->counts.small_noise;
     } else if (cc.enclose_small) {
       Eigen::Matrix3Xd enclosed = small.points_C;
-      if (envelope_options.partial_view.enabled) {
+      // A single view's fragment has a hidden side, completed along the
+      // rays, unless it lies on a plane (a piece of the plane, or noise on
+      // it: completing it would extend it behind the plane).
+      if (envelope_options.partial_view.enabled &&
+          !OnPerceivedPlane(small.points_C, config, *result)) {
         PartialViewOptions rays = envelope_options.partial_view;
         rays.mode = CompletionMode::kRays;
         rays.viewpoint_C = viewpoint_C;

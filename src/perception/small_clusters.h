@@ -22,7 +22,12 @@ namespace dsavoid {
 // cluster completed along the viewing rays from `viewpoint_C`
 // (CompletionMode::kRays): a small cluster is the visible side of an
 // object, and its hidden side must be inside too (the stream loop's ball,
-// seen as a few dozen pixels, was enclosed by its visible cap alone).
+// seen as a few dozen pixels, was enclosed by its visible cap alone). A
+// cluster lying on one of the result's planes (every point within
+// plane.distance_threshold of it, over its footprint grown by
+// plane.footprint_margin) is a fragment of the plane or noise on it: it is
+// enclosed as seen, not completed (its rays would reach behind the plane).
+// The result's planes must be set before the call.
 void AppendSmallClusters(const Eigen::Matrix3Xd& points,
                          const std::vector<std::vector<int>>& components,
                          const PerceptionConfig& config,
