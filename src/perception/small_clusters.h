@@ -23,9 +23,9 @@ namespace dsavoid {
 // (CompletionMode::kRays): a small cluster is the visible side of an
 // object, and its hidden side must be inside too (the stream loop's ball,
 // seen as a few dozen pixels, was enclosed by its visible cap alone). A
-// cluster lying on one of the result's planes (every point within
-// plane.distance_threshold of it, over its footprint grown by
-// plane.footprint_margin) is a fragment of the plane or noise on it: it is
+// cluster lying on one of the result's planes (every point within 3 times
+// max(plane.distance_threshold, the plane's inlier RMS) of it, over its
+// footprint grown by plane.footprint_margin) is a fragment of the plane or noise on it: it is
 // enclosed as seen, not completed (its rays would reach behind the plane).
 // The result's planes must be set before the call.
 void AppendSmallClusters(const Eigen::Matrix3Xd& points,

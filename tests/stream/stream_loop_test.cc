@@ -62,11 +62,10 @@ TEST(StreamLoopTest, RunsTheSmallSceneSafely) {
   EXPECT_EQ(r.penetrations, 0);
   EXPECT_GT(r.min_clearance_m, 0.0);
   EXPECT_FALSE(r.target_unreachable);
-  // Small clusters (flying-pixel fragments of this 160 x 120 view) are
-  // enclosed with their hidden side completed along the viewing rays
-  // (AppendSmallClusters): a fragment's envelope may cover the target for
-  // a few frames (measured: 49 of 500 steps), never at the end.
-  EXPECT_LT(r.target_unreachable_steps, 100);
+  // Small clusters are completed along the viewing rays
+  // (AppendSmallClusters), except the fragments of the table (its far
+  // edge's noise): those never cover the target.
+  EXPECT_EQ(r.target_unreachable_steps, 0);
   EXPECT_EQ(r.snapshots.size(), 30u);
   EXPECT_EQ(r.true_poses.size(), 30u);
   EXPECT_EQ(r.trajectory.size(), 501u);  // every step and the final state
