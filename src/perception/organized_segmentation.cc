@@ -18,11 +18,14 @@
 #include "dsavoid/perception/convex_hull.h"
 #include "dsavoid/perception/envelope_fit.h"
 #include "perception/decomposed_object.h"
+#include "perception/envelope_fit_inputs.h"
 #include "perception/plane_footprint.h"
 #include "perception/small_clusters.h"
 
 namespace dsavoid {
 namespace {
+
+using internal::OverFootprint;
 
 constexpr double kPi = 3.14159265358979323846;
 // Points more than this many distance thresholds off a plane are in front
@@ -356,14 +359,6 @@ Eigen::Vector3d TowardsSensor(Eigen::Vector3d normal,
                               const Eigen::Vector3d& viewpoint_C) {
   if (normal.dot(viewpoint_C - centroid) < 0) normal = -normal;
   return normal;
-}
-
-bool OverFootprint(const SupportingPlane& plane, const Eigen::Vector3d& p,
-                   double margin) {
-  const Eigen::Vector3d d = p - plane.origin_C;
-  return std::abs(d.dot(plane.R_CP.col(0))) <=
-             plane.half_extents.x() + margin &&
-         std::abs(d.dot(plane.R_CP.col(1))) <= plane.half_extents.y() + margin;
 }
 
 // Step 3. `label` gets the plane index of each cell (-1: none).
@@ -790,6 +785,14 @@ OrganizedSegmentation SegmentOrganized(const PointCloud& cloud,
 
 PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
                                         const PerceptionConfig& config) {
+  return internal::RunOrganizedPerception(cloud, config, nullptr);
+}
+
+namespace internal {
+
+PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
+                                        const PerceptionConfig& config,
+                                        std::vector<EnvelopeFitInput>* inputs) {
   const Timer timer;
   Segmented segmented = Segment(cloud, config);
   OrganizedSegmentation& seg = segmented.result;
@@ -884,6 +887,12 @@ PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
       }
     }
   }
+  if (inputs != nullptr) {
+    for (int k = 0; k < count; ++k) {
+      inputs->push_back(
+          {EnvelopeFitPoints(result.objects[k].points_C), options[k]});
+    }
+  }
   std::atomic<int> next{0};
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(count));
   const auto work = [&]() {
@@ -933,4 +942,5 @@ PerceptionResult RunOrganizedPerception(const PointCloud& cloud,
   return result;
 }
 
+}  // namespace internal
 }  // namespace dsavoid
