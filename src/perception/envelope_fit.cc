@@ -494,8 +494,7 @@ Eigen::Matrix3d MinimumBox(const Eigen::Matrix3Xd& vertices,
 // leaves a point outside) as the result's shape, with its coverage of
 // `cloud` and its quasi-Monte-Carlo volume. result->hull must be ok.
 void SetPolytopeEnvelope(const Eigen::Matrix3Xd& cloud,
-                         const EnvelopeOptions& options,
-                         EnvelopeResult* out) {
+                         const EnvelopeOptions& options, EnvelopeResult* out) {
   EnvelopeResult& result = *out;
   const int n = static_cast<int>(cloud.cols());
   result.hull_volume = result.hull.volume;
@@ -696,10 +695,10 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
           result.time_ms = timer.ElapsedMs();
           return result;
         }
-        result.fallback_reason =
-            "larger than the polytope: volume ratio " + Format(ratio) +
-            " > " + Format(options.superquadric_factor) + " x " +
-            Format(result.volume_ratio);
+        result.fallback_reason = "larger than the polytope: volume ratio " +
+                                 Format(ratio) + " > " +
+                                 Format(options.superquadric_factor) + " x " +
+                                 Format(result.volume_ratio);
         result.time_ms = timer.ElapsedMs();
         return result;
       }
@@ -708,6 +707,22 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
 
   // Fallback: the hull envelope.
   result.fallback_reason = reason;
+  if (!result.hull.ok() && result.num_points >= options.min_points) {
+    // A flat but solid cluster (a door, a knife) is thickened only along
+    // the thin axes where its hull has less width than the copies would
+    // give it (2 thickness): where it is wider, its hull has volume and
+    // the polytope's margin is all it needs.
+    std::vector<Eigen::Vector3d> still_thin;
+    for (const Eigen::Vector3d& axis : thin_axes) {
+      const Eigen::VectorXd h = axis.transpose() * cloud;
+      if (h.maxCoeff() - h.minCoeff() < 2.0 * thickness) {
+        still_thin.push_back(axis);
+      }
+    }
+    if (still_thin.empty())
+      result.hull = ComputeConvexHull(cloud, options.hull);
+    if (!result.hull.ok() && !still_thin.empty()) thin_axes = still_thin;
+  }
   if (!result.hull.ok()) {
     result.hull =
         ComputeConvexHull(Thicken(cloud, thin_axes, thickness), options.hull);

@@ -156,8 +156,10 @@ struct EnvelopeOptions {
   double flat_ratio = 0.05;
   double collinear_ratio = 0.05;
   /// Degenerate clusters are thickened by max(noise_margin, min_thickness)
-  /// along each degenerate axis (both ways) so that their hull is 3-D.
-  /// > 0, point units.
+  /// along each degenerate axis (both ways) so that their hull is 3-D, but
+  /// only along the axes where the cluster is narrower than twice that
+  /// (a flat but solid cluster's own hull has volume: it gets the
+  /// polytope's noise_margin only). > 0, point units.
   double min_thickness = 0.001;
   /// With partial_view enabled, the surface fit's size_weight (see
   /// SuperquadricFitOptions): a single view leaves the hidden depth free,
