@@ -494,7 +494,8 @@ Eigen::Matrix3d MinimumBox(const Eigen::Matrix3Xd& vertices,
 // leaves a point outside) as the result's shape, with its coverage of
 // `cloud` and its quasi-Monte-Carlo volume. result->hull must be ok.
 void SetPolytopeEnvelope(const Eigen::Matrix3Xd& cloud,
-                         const EnvelopeOptions& options, EnvelopeResult* out) {
+                         const EnvelopeOptions& options,
+                         EnvelopeResult* out) {
   EnvelopeResult& result = *out;
   const int n = static_cast<int>(cloud.cols());
   result.hull_volume = result.hull.volume;
@@ -695,10 +696,10 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
           result.time_ms = timer.ElapsedMs();
           return result;
         }
-        result.fallback_reason = "larger than the polytope: volume ratio " +
-                                 Format(ratio) + " > " +
-                                 Format(options.superquadric_factor) + " x " +
-                                 Format(result.volume_ratio);
+        result.fallback_reason =
+            "larger than the polytope: volume ratio " + Format(ratio) +
+            " > " + Format(options.superquadric_factor) + " x " +
+            Format(result.volume_ratio);
         result.time_ms = timer.ElapsedMs();
         return result;
       }
@@ -719,8 +720,9 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
         still_thin.push_back(axis);
       }
     }
-    if (still_thin.empty())
+    if (still_thin.empty()) {
       result.hull = ComputeConvexHull(cloud, options.hull);
+    }
     if (!result.hull.ok() && !still_thin.empty()) thin_axes = still_thin;
   }
   if (!result.hull.ok()) {
