@@ -188,6 +188,38 @@ TEST(EnvelopeFitTest, DegenerateClustersGoToTheHullWithTheReason) {
   EXPECT_LT(top.norm(), 0.002 * 2 * 1.06 + 0.001);
 }
 
+TEST(EnvelopeFitTest, FlatButSolidClustersAreNotThickened) {
+  // A slab 0.4 x 0.2 x 0.009 m (a door, a knife blade) sampled on its
+  // surface: sigma3 / sigma1 < 0.05, "flat", but 9 mm thick, wider than
+  // the 2 x 2 mm the copies would give it. Its own hull is used, with the
+  // noise margin only (it was thickened by 2 mm each way and then got the
+  // margin too: +30 % of volume here).
+  std::mt19937 rng(311);
+  const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
+  const Eigen::Vector3d half(0.2, 0.1, 0.0045);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> face(0, 5);
+  Eigen::Matrix3Xd slab(3, 3000);
+  for (int i = 0; i < slab.cols(); ++i) {
+    Eigen::Vector3d p(u(rng), u(rng), u(rng));
+    const int f = i < 2400 ? 4 + i % 2 : face(rng);  // mostly the big faces
+    p[f / 2] = f % 2 == 0 ? -1.0 : 1.0;
+    slab.col(i) = Eigen::Vector3d(0.3, 0.1, 1.0) + R * half.cwiseProduct(p);
+  }
+  const EnvelopeResult r = FitEnvelope(slab);
+  EXPECT_THAT(r.fallback_reason, StartsWith("degenerate: flat"));
+  ASSERT_TRUE(r.hull.ok());
+  const ConvexHull own = ComputeConvexHull(slab, EnvelopeOptions().hull);
+  ASSERT_TRUE(own.ok());
+  EXPECT_NEAR(r.hull.volume, own.volume, 1e-9 * own.volume);
+  EXPECT_EQ(Coverage(r, slab), 1.0);
+  // Across the slab: half its thickness plus the 2 mm margin (and the
+  // smoothing), not plus 4 mm.
+  const Eigen::VectorXd top = r.polytope->SurfacePoint(R.col(2));
+  EXPECT_GT(top.norm(), 0.0045 + 0.002);
+  EXPECT_LT(top.norm(), (0.0045 + 0.002) * 1.06 + 0.0005);
+}
+
 TEST(EnvelopeFitTest, LooseOrUnconvergedFitsGoToTheHull) {
   std::mt19937 rng(309);
   // A tetrahedron: no superquadric envelope comes close to its hull.
