@@ -13,16 +13,21 @@
 #       merges every DIR/shard_*.json into DIR/summary.json;
 #   --fit (with any of the above): the fit soak instead, `dsavoid soak
 #       --fit` on --scenes N clouds (default 10000) into DIR (default
-#       soak-fit/).
+#       soak-fit/);
+#   --stream (with any of the above): the stream soak instead, `dsavoid
+#       soak --stream` on --scenes N random stream scenes (default 1000)
+#       into DIR (default soak-stream/).
 #
 # A shard already written (its JSON present) is not run again, so an
-# interrupted run resumes. Exit code 1 if a trajectory broke a property.
+# interrupted run resumes. Exit code 1 if a trajectory (cloud, scene) broke
+# a property.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 scenes=""
 shards=8
 out=""
 fit=0
+stream=0
 shard=""
 merge_only=0
 while (($#)); do
@@ -33,10 +38,16 @@ while (($#)); do
     --shard) shard="$2"; shift 2 ;;
     --merge) merge_only=1; shift ;;
     --fit) fit=1; shift ;;
+    --stream) stream=1; shift ;;
     *) echo "soak.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
-if [ "$fit" = 1 ]; then
+if [ "$fit" = 1 ] && [ "$stream" = 1 ]; then
+  echo "soak.sh: give either --fit or --stream, not both" >&2; exit 2
+elif [ "$stream" = 1 ]; then
+  scenes="${scenes:-1000}"; out="${out:-soak-stream}"
+  kind=(--stream)
+elif [ "$fit" = 1 ]; then
   scenes="${scenes:-10000}"; out="${out:-soak-fit}"
   kind=(--fit --clouds)
 else

@@ -22,6 +22,7 @@
 #include "dsavoid/io/text_file.h"
 #include "dsavoid/perception/fit_soak.h"
 #include "dsavoid/sim/safety_soak.h"
+#include "dsavoid/stream/stream_soak.h"
 
 namespace dsavoid {
 namespace {
@@ -30,6 +31,7 @@ using Json = nlohmann::ordered_json;
 
 constexpr const char* kFormat = "dsavoid-soak-1";
 constexpr const char* kFitFormat = "dsavoid-fit-soak-1";
+constexpr const char* kStreamFormat = "dsavoid-stream-soak-1";
 
 struct SoakFlags {
   std::string scenes = "100000";
@@ -44,6 +46,9 @@ struct SoakFlags {
   bool fit = false;
   std::string clouds = "10000";
   std::string points = "1500";
+  std::string stream;
+  std::string stream_duration;
+  std::string scene_yaml;
 };
 
 Json OptionsJson(const SoakOptions& o) {
@@ -156,10 +161,11 @@ void RunMerge(const SoakFlags& flags) {
         j.is_object() && j.contains("format") && j["format"].is_string()
             ? j["format"].get<std::string>()
             : "";
-    if (format != kFormat && format != kFitFormat) {
+    if (format != kFormat && format != kFitFormat && format != kStreamFormat) {
       throw InputError(path, "format",
-                       std::string("expected \"") + kFormat + "\" or \"" +
-                           kFitFormat + "\" (a `dsavoid soak` summary)");
+                       std::string("expected \"") + kFormat + "\", \"" +
+                           kFitFormat + "\" or \"" + kStreamFormat +
+                           "\" (a `dsavoid soak` summary)");
     }
     Shard shard;
     try {
@@ -203,7 +209,7 @@ void RunMerge(const SoakFlags& flags) {
   // Failures in run order, at most as many as one run keeps.
   std::vector<Json> failures(total["failures"].begin(),
                              total["failures"].end());
-  const char* order = total["format"] == kFormat ? "scene" : "cloud";
+  const char* order = total["format"] == kFitFormat ? "cloud" : "scene";
   std::stable_sort(failures.begin(), failures.end(),
                    [&](const Json& a, const Json& b) {
                      return a.value(order, std::int64_t{0}) <
@@ -297,10 +303,126 @@ void RunFitSoakCommand(const SoakFlags& flags) {
   }
 }
 
+Json StreamCountsJson(const StreamSoakCounts& c) {
+  return Json{
+      {"scenes", c.scenes},
+      {"objects", c.objects},
+      {"by_kind",
+       {{"box", c.boxes},
+        {"cylinder", c.cylinders},
+        {"sphere", c.spheres},
+        {"mug", c.mugs},
+        {"lamp", c.lamps}}},
+      {"by_motion",
+       {{"static", c.static_objects},
+        {"velocity", c.velocity_objects},
+        {"waypoints", c.waypoint_objects},
+        {"appear", c.appearing_objects},
+        {"disappear", c.disappearing_objects}}},
+      {"redrawn_objects", c.redrawn_objects},
+      {"dropped_objects", c.dropped_objects},
+      {"frames", c.frames},
+      {"control_steps", c.control_steps},
+      {"penetrations", c.penetrations},
+      {"penetrating_scenes", c.penetrating_scenes},
+      {"min_clearance_m", c.min_clearance_m},
+      {"reached", c.reached},
+      {"target_unreachable", c.target_unreachable},
+      {"not_reached", c.not_reached},
+      {"scenes_waited", c.scenes_waited},
+      {"injected",
+       {{"drop", c.injected_drop},
+        {"blank", c.injected_blank},
+        {"nan", c.injected_nan},
+        {"delay", c.injected_delay}}},
+      {"faults",
+       {{"dropped_frames", c.dropped_frames},
+        {"late_frames", c.late_frames},
+        {"empty_frames", c.empty_frames},
+        {"corrupt_frames", c.corrupt_frames},
+        {"invalid_pixels", c.invalid_pixels},
+        {"perception_failures", c.perception_failures},
+        {"inside_margin", c.inside_margin},
+        {"inside_steps", c.inside_steps},
+        {"waiting_steps", c.waiting_steps},
+        {"unguarded_steps", c.unguarded_steps}}},
+      {"target_unreachable_steps", c.target_unreachable_steps},
+      {"quasi_static_violations", c.quasi_static_violations},
+      {"quasi_static_raw_violations", c.quasi_static_raw_violations},
+      {"escapes", c.escapes},
+      {"fits", c.fits},
+      {"non_finite", c.non_finite},
+      {"exceptions", c.exceptions},
+      {"cpu_seconds", c.cpu_seconds},
+      {"max_scene_cpu_seconds", c.max_scene_cpu_seconds},
+      {"failure_count", c.failure_count}};
+}
+
+void RunStreamSoakCommand(const SoakFlags& flags) {
+  StreamSoakOptions options;
+  options.scenes = ParseWholeFlag(flags.stream, "--stream", 0, 1000000000);
+  options.seed = static_cast<std::uint64_t>(ParseWholeFlag(
+      flags.seed, "--seed", 0, std::numeric_limits<std::int64_t>::max()));
+  options.max_threads =
+      static_cast<int>(ParseWholeFlag(flags.jobs, "--jobs", 0, 1024));
+  if (!flags.stream_duration.empty()) {
+    options.duration =
+        ParsePositiveFlag(flags.stream_duration, "--stream-duration", 60.0);
+  }
+  if (!flags.shard.empty()) {
+    const Shard shard = ParseShard(flags.shard);
+    options.shard_index = shard.index;
+    options.shard_count = shard.count;
+  }
+  std::int64_t scene = -1;
+  if (!flags.scene.empty()) {
+    scene = ParseWholeFlag(flags.scene, "--scene", 0, 1000000000);
+  }
+  if (!flags.scene_yaml.empty()) {
+    if (scene < 0) BadFlag("--scene-yaml", "needs --scene K");
+    // The scene as a file for `dsavoid stream` (its faults in a comment).
+    WriteOutput(flags.scene_yaml, StreamSoakSceneYaml(scene, options));
+  }
+  const StreamSoakCounts counts = scene >= 0
+                                      ? RunStreamSoakScene(scene, options)
+                                      : RunStreamSoak(options);
+  Json failures = Json::array();
+  for (const StreamSoakFailure& f : counts.failures) {
+    failures.push_back(
+        Json{{"scene", f.scene}, {"kind", f.kind}, {"detail", f.detail}});
+  }
+  const Json out{{"format", kStreamFormat},
+                 {"options",
+                  {{"scenes", options.scenes},
+                   {"seed", options.seed},
+                   {"duration_s", options.duration},
+                   {"shard", std::to_string(options.shard_index) + "/" +
+                                 std::to_string(options.shard_count)}}},
+                 {"counts", StreamCountsJson(counts)},
+                 {"failures", failures},
+                 {"ok", counts.ok()}};
+  WriteOutput(flags.out, out.dump(2) + "\n");
+  if (!counts.ok()) {
+    throw CommandFailed(std::to_string(counts.failure_count) +
+                        " stream scenes broke a property (see failures)");
+  }
+}
+
 void RunSoakCommand(const SoakFlags& flags) {
   if (!flags.merge.empty()) {
     RunMerge(flags);
     return;
+  }
+  if (!flags.stream.empty()) {
+    if (flags.fit) BadFlag("--stream", "give either --fit or --stream, not both");
+    RunStreamSoakCommand(flags);
+    return;
+  }
+  if (!flags.stream_duration.empty()) {
+    BadFlag("--stream-duration", "only with --stream N");
+  }
+  if (!flags.scene_yaml.empty()) {
+    BadFlag("--scene-yaml", "only with --stream N");
   }
   if (flags.fit) {
     RunFitSoakCommand(flags);
@@ -372,6 +494,18 @@ void RegisterSoakCommand(CLI::App& app) {
   cmd->add_option("--points", flags->points,
                   "With --fit: surface points per cloud (default 1500)")
       ->type_name("P");
+  cmd->add_option("--stream", flags->stream,
+                  "The stream soak instead: the closed loop of `dsavoid "
+                  "stream` on random stream scenes 0 .. N-1 (80 x 60 camera, "
+                  "moving objects, Kinect noise, injected frame faults)")
+      ->type_name("N");
+  cmd->add_option("--stream-duration", flags->stream_duration,
+                  "With --stream: simulated time per scene, s (default 2)")
+      ->type_name("T");
+  cmd->add_option("--scene-yaml", flags->scene_yaml,
+                  "With --stream and --scene K: also write scene K as a "
+                  "stream scene file (for `dsavoid stream`)")
+      ->type_name("FILE");
   cmd->add_option("--merge", flags->merge,
                   "Add up the summaries of the shards of one run")
       ->type_name("FILE...");
