@@ -304,58 +304,57 @@ void RunFitSoakCommand(const SoakFlags& flags) {
 }
 
 Json StreamCountsJson(const StreamSoakCounts& c) {
-  return Json{
-      {"scenes", c.scenes},
-      {"objects", c.objects},
-      {"by_kind",
-       {{"box", c.boxes},
-        {"cylinder", c.cylinders},
-        {"sphere", c.spheres},
-        {"mug", c.mugs},
-        {"lamp", c.lamps}}},
-      {"by_motion",
-       {{"static", c.static_objects},
-        {"velocity", c.velocity_objects},
-        {"waypoints", c.waypoint_objects},
-        {"appear", c.appearing_objects},
-        {"disappear", c.disappearing_objects}}},
-      {"redrawn_objects", c.redrawn_objects},
-      {"dropped_objects", c.dropped_objects},
-      {"frames", c.frames},
-      {"control_steps", c.control_steps},
-      {"penetrations", c.penetrations},
-      {"penetrating_scenes", c.penetrating_scenes},
-      {"min_clearance_m", c.min_clearance_m},
-      {"reached", c.reached},
-      {"target_unreachable", c.target_unreachable},
-      {"not_reached", c.not_reached},
-      {"scenes_waited", c.scenes_waited},
-      {"injected",
-       {{"drop", c.injected_drop},
-        {"blank", c.injected_blank},
-        {"nan", c.injected_nan},
-        {"delay", c.injected_delay}}},
-      {"faults",
-       {{"dropped_frames", c.dropped_frames},
-        {"late_frames", c.late_frames},
-        {"empty_frames", c.empty_frames},
-        {"corrupt_frames", c.corrupt_frames},
-        {"invalid_pixels", c.invalid_pixels},
-        {"perception_failures", c.perception_failures},
-        {"inside_margin", c.inside_margin},
-        {"inside_steps", c.inside_steps},
-        {"waiting_steps", c.waiting_steps},
-        {"unguarded_steps", c.unguarded_steps}}},
-      {"target_unreachable_steps", c.target_unreachable_steps},
-      {"quasi_static_violations", c.quasi_static_violations},
-      {"quasi_static_raw_violations", c.quasi_static_raw_violations},
-      {"escapes", c.escapes},
-      {"fits", c.fits},
-      {"non_finite", c.non_finite},
-      {"exceptions", c.exceptions},
-      {"cpu_seconds", c.cpu_seconds},
-      {"max_scene_cpu_seconds", c.max_scene_cpu_seconds},
-      {"failure_count", c.failure_count}};
+  return Json{{"scenes", c.scenes},
+              {"objects", c.objects},
+              {"by_kind",
+               {{"box", c.boxes},
+                {"cylinder", c.cylinders},
+                {"sphere", c.spheres},
+                {"mug", c.mugs},
+                {"lamp", c.lamps}}},
+              {"by_motion",
+               {{"static", c.static_objects},
+                {"velocity", c.velocity_objects},
+                {"waypoints", c.waypoint_objects},
+                {"appear", c.appearing_objects},
+                {"disappear", c.disappearing_objects}}},
+              {"redrawn_objects", c.redrawn_objects},
+              {"dropped_objects", c.dropped_objects},
+              {"frames", c.frames},
+              {"control_steps", c.control_steps},
+              {"penetrations", c.penetrations},
+              {"penetrating_scenes", c.penetrating_scenes},
+              {"min_clearance_m", c.min_clearance_m},
+              {"reached", c.reached},
+              {"target_unreachable", c.target_unreachable},
+              {"not_reached", c.not_reached},
+              {"scenes_waited", c.scenes_waited},
+              {"injected",
+               {{"drop", c.injected_drop},
+                {"blank", c.injected_blank},
+                {"nan", c.injected_nan},
+                {"delay", c.injected_delay}}},
+              {"faults",
+               {{"dropped_frames", c.dropped_frames},
+                {"late_frames", c.late_frames},
+                {"empty_frames", c.empty_frames},
+                {"corrupt_frames", c.corrupt_frames},
+                {"invalid_pixels", c.invalid_pixels},
+                {"perception_failures", c.perception_failures},
+                {"inside_margin", c.inside_margin},
+                {"inside_steps", c.inside_steps},
+                {"waiting_steps", c.waiting_steps},
+                {"unguarded_steps", c.unguarded_steps}}},
+              {"target_unreachable_steps", c.target_unreachable_steps},
+              {"quasi_static_violations", c.quasi_static_violations},
+              {"quasi_static_raw_violations", c.quasi_static_raw_violations},
+              {"escapes", c.escapes},
+              {"fits", c.fits},
+              {"non_finite", c.non_finite},
+              {"exceptions", c.exceptions},
+              {"cpu_seconds", c.cpu_seconds},
+              {"max_scene_cpu_seconds", c.max_scene_cpu_seconds},
+              {"failure_count", c.failure_count}};
 }
 
 void RunStreamSoakCommand(const SoakFlags& flags) {
@@ -378,14 +377,15 @@ void RunStreamSoakCommand(const SoakFlags& flags) {
   if (!flags.scene.empty()) {
     scene = ParseWholeFlag(flags.scene, "--scene", 0, 1000000000);
   }
+  // The scene as a file for `dsavoid stream` (its faults in a comment),
+  // written after the summary.
+  std::string scene_yaml;
   if (!flags.scene_yaml.empty()) {
     if (scene < 0) BadFlag("--scene-yaml", "needs --scene K");
-    // The scene as a file for `dsavoid stream` (its faults in a comment).
-    WriteOutput(flags.scene_yaml, StreamSoakSceneYaml(scene, options));
+    scene_yaml = StreamSoakSceneYaml(scene, options);
   }
-  const StreamSoakCounts counts = scene >= 0
-                                      ? RunStreamSoakScene(scene, options)
-                                      : RunStreamSoak(options);
+  const StreamSoakCounts counts =
+      scene >= 0 ? RunStreamSoakScene(scene, options) : RunStreamSoak(options);
   Json failures = Json::array();
   for (const StreamSoakFailure& f : counts.failures) {
     failures.push_back(
@@ -402,6 +402,7 @@ void RunStreamSoakCommand(const SoakFlags& flags) {
                  {"failures", failures},
                  {"ok", counts.ok()}};
   WriteOutput(flags.out, out.dump(2) + "\n");
+  if (!flags.scene_yaml.empty()) WriteOutput(flags.scene_yaml, scene_yaml);
   if (!counts.ok()) {
     throw CommandFailed(std::to_string(counts.failure_count) +
                         " stream scenes broke a property (see failures)");
@@ -414,7 +415,8 @@ void RunSoakCommand(const SoakFlags& flags) {
     return;
   }
   if (!flags.stream.empty()) {
-    if (flags.fit) BadFlag("--stream", "give either --fit or --stream, not both");
+    if (flags.fit)
+      BadFlag("--stream", "give either --fit or --stream, not both");
     RunStreamSoakCommand(flags);
     return;
   }

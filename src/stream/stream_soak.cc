@@ -63,7 +63,7 @@ enum class Motion { kStatic, kVelocity, kWaypoints, kAppear };
 
 struct ObjectDraw {
   ObjectShapeKind kind = ObjectShapeKind::kBox;
-  std::string shape;  // the primitive's keys
+  std::string shape;    // the primitive's keys
   double radius = 0.0;  // bounding sphere, m
   // The bounding sphere's centre above the object's origin (z of O; the
   // objects that are rotated off the vertical have it at the origin).
@@ -163,7 +163,8 @@ ObjectDraw DrawObject(std::mt19937_64& rng, const Eigen::Vector2d& half,
     }
     case ObjectShapeKind::kCylinder: {
       const double r = Draw(rng, 0.02, 0.08), h = Draw(rng, 0.05, 0.25);
-      o.shape = "primitive: cylinder, radius: " + Num(r) + ", height: " + Num(h);
+      o.shape =
+          "primitive: cylinder, radius: " + Num(r) + ", height: " + Num(h);
       o.radius = std::hypot(r, 0.5 * h);
       rest_z = 0.5 * h;
       break;
@@ -210,11 +211,11 @@ ObjectDraw DrawObject(std::mt19937_64& rng, const Eigen::Vector2d& half,
     o.center_z = 0.0;
   } else {
     const double yaw = Draw(rng, -M_PI, M_PI);
-    o.orientation = Eigen::Quaterniond(
-        Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+    o.orientation =
+        Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
   }
-  const double z = floating ? Round4(o.radius + Uniform(rng, 0.01, 0.2))
-                            : Round4(rest_z);
+  const double z =
+      floating ? Round4(o.radius + Uniform(rng, 0.01, 0.2)) : Round4(rest_z);
   o.position = Eigen::Vector3d(Draw(rng, -0.85, 0.85) * half.x(),
                                Draw(rng, -0.85, 0.85) * half.y(), z);
   o.position.x() = Round4(o.position.x());
@@ -311,10 +312,10 @@ SceneDraw DrawScene(std::int64_t k, const StreamSoakOptions& options) {
   const double elevation = Uniform(rng, 0.45, 1.0);
   const double azimuth = -M_PI / 2 + Uniform(rng, -0.6, 0.6);
   Eigen::Vector3d camera =
-      look_at + distance * Eigen::Vector3d(
-                               std::cos(elevation) * std::cos(azimuth),
-                               std::cos(elevation) * std::sin(azimuth),
-                               std::sin(elevation));
+      look_at +
+      distance * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
+                                 std::cos(elevation) * std::sin(azimuth),
+                                 std::sin(elevation));
   for (int i = 0; i < 3; ++i) camera[i] = Round4(camera[i]);
   const double latency = Draw(rng, 0.0, 0.05);
   const double dropout = Draw(rng, 0.0, 0.03);
@@ -360,8 +361,8 @@ SceneDraw DrawScene(std::int64_t k, const StreamSoakOptions& options) {
   std::ostringstream what;
   what << "scene " << k << ": " << scene.objects.size() << " objects (";
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-    what << (i ? ", " : "") << ObjectShapeKindName(scene.objects[i].kind)
-         << " " << MotionName(scene.objects[i].motion);
+    what << (i ? ", " : "") << ObjectShapeKindName(scene.objects[i].kind) << " "
+         << MotionName(scene.objects[i].motion);
   }
   what << "), faults [";
   for (std::size_t i = 0; i < scene.faults.size(); ++i) {
@@ -384,12 +385,13 @@ SceneDraw DrawScene(std::int64_t k, const StreamSoakOptions& options) {
   y << "\ndescription: \"" << scene.what << "\"\n"
     << "camera: {width: " << kWidth << ", height: " << kHeight
     << ", fx: " << Num(kFocal) << ", fy: " << Num(kFocal)
-    << ", cx: " << Num(0.5 * (kWidth - 1)) << ", cy: "
-    << Num(0.5 * (kHeight - 1)) << ", rate: " << Num(kRate)
-    << ",\n         position: " << Vec3(camera) << ", look_at: "
-    << Vec3(look_at) << ", up: [0, 0, 1], range: [0.3, 4.0], latency: "
-    << Num(latency) << ",\n         noise: {model: kinect, dropout: "
-    << Num(dropout) << ", flying_pixels: " << Num(flying) << "}}\n"
+    << ", cx: " << Num(0.5 * (kWidth - 1))
+    << ", cy: " << Num(0.5 * (kHeight - 1)) << ", rate: " << Num(kRate)
+    << ",\n         position: " << Vec3(camera)
+    << ", look_at: " << Vec3(look_at)
+    << ", up: [0, 0, 1], range: [0.3, 4.0], latency: " << Num(latency)
+    << ",\n         noise: {model: kinect, dropout: " << Num(dropout)
+    << ", flying_pixels: " << Num(flying) << "}}\n"
     << "objects:\n"
     << "  - {name: table, primitive: box, size: "
     << Vec3(Eigen::Vector3d(2 * half.x(), 2 * half.y(), 0.04))
@@ -518,8 +520,8 @@ StreamSoakCounts RunStreamSoakScene(std::int64_t k,
                                     const StreamSoakOptions& options) {
   Check(options);
   if (k < 0) {
-    throw std::invalid_argument(
-        "RunStreamSoakScene: scene must be >= 0, got " + std::to_string(k));
+    throw std::invalid_argument("RunStreamSoakScene: scene must be >= 0, got " +
+                                std::to_string(k));
   }
   StreamSoakCounts counts;
   ++counts.scenes;
@@ -527,8 +529,8 @@ StreamSoakCounts RunStreamSoakScene(std::int64_t k,
   StreamScene scene;
   try {
     draw = DrawScene(k, options);
-    scene = ParseStreamScene(draw.yaml, "stream_soak_" + std::to_string(k) +
-                                            ".yaml");
+    scene = ParseStreamScene(draw.yaml,
+                             "stream_soak_" + std::to_string(k) + ".yaml");
   } catch (const std::exception& e) {
     ++counts.exceptions;
     Fail(&counts, k, "exception", std::string("making the scene: ") + e.what());
@@ -630,8 +632,8 @@ StreamSoakCounts RunStreamSoakScene(std::int64_t k,
   counts.cpu_seconds = r.perception_cpu_s + r.control_cpu_s;
   counts.max_scene_cpu_seconds = counts.cpu_seconds;
 
-  bool finite = std::isfinite(r.min_clearance_m) &&
-                std::isfinite(r.final_distance);
+  bool finite =
+      std::isfinite(r.min_clearance_m) && std::isfinite(r.final_distance);
   const TrajectorySample* first_inside = nullptr;
   for (const TrajectorySample& s : r.trajectory) {
     finite = finite && s.x.allFinite() && s.xdot.allFinite() &&

@@ -11,10 +11,10 @@
 /// disappearing) during the run; a small Kinect-like camera (80 x 60 pixels
 /// at 30 Hz, the 640 x 480 field of view) at a random pose with Kinect
 /// noise, random dropout and flying pixels; a random robot start and
-/// target 0.14-0.35 m above the table; and up to two injected frame faults (drop, blank,
-/// garbage, delay). Shards (scene k in shard k mod N) add up to the single
-/// run. StreamSoakSceneYaml gives scene k as a stream scene file, so that
-/// `dsavoid stream` can replay it with every output.
+/// target 0.14-0.35 m above the table; and up to two injected frame faults
+/// (drop, blank, garbage, delay). Shards (scene k in shard k mod N) add up to
+/// the single run. StreamSoakSceneYaml gives scene k as a stream scene file, so
+/// that `dsavoid stream` can replay it with every output.
 ///
 /// What makes a scene fair (checked when it is drawn, objects that break it
 /// are drawn again): the objects' bounding spheres stay 5 cm away from the
