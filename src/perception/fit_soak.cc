@@ -309,13 +309,17 @@ FitSoakCounts RunFitSoakCloud(std::int64_t k, const FitSoakOptions& options) {
   }
   const Shape& shape = env.shape();
   long outside = 0;
+  long outside_removed = 0;  // of those, left out as outliers
   double worst = 0.0;
   for (Eigen::Index i = 0; i < n_object; ++i) {
     const Eigen::Vector3d x_E =
         env.R_CE.transpose() * (cloud.object.col(i) - env.center_C);
     const double g = shape.Gamma(x_E);
     worst = std::max(worst, std::isfinite(g) ? g : 1e300);
-    if (!(g <= 1.0 + kCoverTolerance)) ++outside;
+    if (!(g <= 1.0 + kCoverTolerance)) {
+      ++outside;
+      if (result.outliers.mask[static_cast<std::size_t>(i)]) ++outside_removed;
+    }
   }
   counts.max_object_gamma = worst;
   counts.uncovered_points += outside;
@@ -325,8 +329,9 @@ FitSoakCounts RunFitSoakCloud(std::int64_t k, const FitSoakOptions& options) {
                           : counts.uncovered_polytope_clouds);
     std::ostringstream detail;
     detail << cloud.what << ": " << outside
-           << " object points outside, largest Gamma " << worst << ", "
-           << result.outliers.count << " left out as outliers";
+           << " object points outside (" << outside_removed
+           << " of them left out as outliers), largest Gamma " << worst
+           << ", " << result.outliers.count << " left out as outliers";
     Fail(&counts, k, "not_covered", detail.str());
   }
   if (cloud.superquadric && !cloud.partial && cloud.outliers == 0 &&

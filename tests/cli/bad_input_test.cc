@@ -198,6 +198,7 @@ void WriteInputs(const TempDir& dir) {
   put("meshes/tet.off", TetraOff());
   put("batch/cloud.pcd", ReadAll(dir.File("in/cloud.pcd")));
   put("plain.txt", "a regular file, not a folder\n");
+  put("replay/frame_0.pcd", ReadAll(dir.File("in/cloud.pcd")));
 
   // Empty files and binary garbage (fixed seed).
   for (const char* ext : {"yaml", "csv", "pcd", "ply", "off"}) {
@@ -212,6 +213,7 @@ void WriteInputs(const TempDir& dir) {
   }
   put("merge/summary.json", garbage);
   put("merge/results.csv", garbage);
+  put("replay_garbage/frame_0.pcd", garbage);
 
   // Named pipes (a reader that opened one would wait forever).
   for (const char* name : {"in/fifo.yaml", "in/fifo.pcd"}) {
@@ -549,6 +551,62 @@ std::vector<Case> Cases() {
       "in/plain.txt");
   add("demo", "--out", "parent is a file", "demo --out in/plain.txt/d",
       "in/plain.txt/d");
+
+  // stream --replay.
+  for (const auto& [problem, folder] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"missing folder", "in/none"},
+           {"a file", "in/plain.txt"},
+           {"empty folder", "in/folder"},
+           {"a PCD of binary garbage", "in/replay_garbage"}}) {
+    add("stream", "--replay", problem,
+        "stream --replay " + folder + " --out {out}/s", folder);
+  }
+  add("stream", "--replay", "with a SCENE too",
+      "stream in/stream.yaml --replay in/replay --out {out}/s", "--replay");
+  add("stream", "--robot", "missing file",
+      "stream --replay in/replay --robot in/missing.yaml --out {out}/s",
+      "in/missing.yaml");
+  add("stream", "--robot", "wrong kind (perception config)",
+      "stream --replay in/replay --robot in/perception.yaml --out {out}/s",
+      "in/perception.yaml");
+  add("stream", "--robot", "non-finite number",
+      "stream --replay in/replay --robot in/nan_stream.yaml --out {out}/s",
+      "in/nan_stream.yaml");
+  add("stream", "--rate", "not a number",
+      "stream --replay in/replay --rate nan --out {out}/s", "--rate");
+  add("stream", "--rate", "without --replay",
+      "stream in/stream.yaml --rate 30 --out {out}/s", "--rate");
+
+  // soak.
+  for (const auto& [flag, value] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"--scenes", "-3"},
+           {"--starts", "0"},
+           {"--duration", "nan"},
+           {"--shard", "2/2"},
+           {"--jobs", "-1"},
+           {"--clouds", "1e3"},
+           {"--stream", "-1"},
+           {"--stream-duration", "inf"}}) {
+    const std::string kind = flag == "--clouds"            ? "--fit "
+                             : flag == "--stream-duration" ? "--stream 2 "
+                                                           : "";
+    add("soak", flag, "bad value (" + value + ")",
+        "soak " + kind + flag + " " + value + " --out {out}/s.json", flag);
+  }
+  add("soak", "--stream", "with --fit",
+      "soak --fit --stream 2 --out {out}/s.json", "--stream");
+  add("soak", "--merge", "missing file",
+      "soak --merge in/missing.json --out {out}/s.json", "in/missing.json");
+  add("soak", "--merge", "binary garbage",
+      "soak --merge in/merge/summary.json --out {out}/s.json",
+      "in/merge/summary.json");
+  add("soak", "--merge", "wrong kind (perception config)",
+      "soak --merge in/perception.yaml --out {out}/s.json",
+      "in/perception.yaml");
+  add("soak", "--out", "missing folder",
+      "soak --scenes 1 --starts 1 --out {out}/none/s.json", "none/s.json");
 
   // validate.
   add("validate", "--meshes", "missing folder",
