@@ -151,7 +151,7 @@ fit:
     max_iterations: 100          # Levenberg-Marquardt iterations, >= 1
     function_tolerance: 1.0e-5   # stop at this relative cost decrease, (0, 1)
     parameter_tolerance: 1.0e-5  # or at this relative step size, (0, 1)
-    max_fit_points: 128      # >= 20: larger clusters are subsampled for the
+    max_fit_points: 256      # >= 20: larger clusters are subsampled for the
                              # surface fit (the enclosing step uses all)
     axis_probe_iterations: 3 # >= 0: short solves with each principal axis
                              # as the z axis pick the best one; 0: no probes

@@ -62,7 +62,20 @@ Vec<D> BoundaryPoint(const Obstacle<D>& obstacle, const Eigen::VectorXd& u) {
   const Eigen::VectorXd s = obstacle.shape().SurfacePoint(u);
   const Vec<D> scaled =
       s.cwiseProduct(Eigen::VectorXd(obstacle.safety_factor()));
-  return obstacle.center() + obstacle.rotation() * scaled;
+  if (!obstacle.uses_inflated_copy()) {
+    return obstacle.center() + obstacle.rotation() * scaled;
+  }
+  // The inflated copy's surface along the same ray (Gamma grows along it):
+  // bisection to the last bit.
+  const Vec<D> ray = obstacle.rotation() * scaled;
+  double lo = 0.0, hi = 1.0;
+  while (obstacle.Gamma(obstacle.center() + hi * ray) <= 1.0) hi *= 2.0;
+  for (int i = 0; i < 200 && lo < hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi) break;
+    (obstacle.Gamma(obstacle.center() + mid * ray) <= 1.0 ? lo : hi) = mid;
+  }
+  return obstacle.center() + lo * ray;
 }
 
 inline Eigen::VectorXd RandomDirection(int d, std::mt19937* rng) {

@@ -52,7 +52,7 @@
 ///                   min_part_points: 30, positions: 8, face_normals: 4,
 ///                   max_search_points: 300}
 ///   superquadric: {max_iterations: 100, function_tolerance: 1e-5,
-///                  parameter_tolerance: 1e-5, max_fit_points: 128,
+///                  parameter_tolerance: 1e-5, max_fit_points: 256,
 ///                  axis_probe_iterations: 3, axis_probe_points: 64,
 ///                  try_all_axes: false, loss_scale: 0.02, eps_min: 0.1,
 ///                  eps_max: 1.9, max_axis_ratio: 1.5}

@@ -48,7 +48,7 @@ struct SuperquadricFitOptions {
   /// Clusters with more points are subsampled to this many (a fixed-seed
   /// random subset) for the surface fit; the enclosing step always uses
   /// every point. >= 20.
-  int max_fit_points = 128;
+  int max_fit_points = 256;
   /// Choice of the superquadric's z axis (the axis of exponent e1) and of
   /// the start: each principal axis as z, with x and y on the other two
   /// principal axes or turned 45 degrees about z (6 starts), is solved for
