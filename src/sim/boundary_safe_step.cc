@@ -1,6 +1,7 @@
 #include "dsavoid/sim/boundary_safe_step.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace dsavoid {
 namespace {
@@ -8,12 +9,17 @@ namespace {
 // Relative resolution of the step-length bisection.
 constexpr double kBisectionResolution = 1e-12;
 constexpr int kMaxBisections = 60;
+// Newton steps of the round-off lift.
+constexpr int kMaxLifts = 4;
 
 }  // namespace
 
 template <int D>
 BoundarySafeStep<D>::BoundarySafeStep(int num_obstacles, int d)
-    : outside_(num_obstacles, 1), y_(Vector::Zero(d)) {}
+    : outside_(num_obstacles, 1),
+      y_(Vector::Zero(d)),
+      end_(Vector::Zero(d)),
+      gradient_(Vector::Zero(d)) {}
 
 template <int D>
 void BoundarySafeStep<D>::MarkOutside(const Modulator<D>& modulator,
@@ -35,6 +41,7 @@ bool BoundarySafeStep<D>::StaysOutside(const Modulator<D>& modulator,
 template <int D>
 double BoundarySafeStep<D>::Fraction(const Modulator<D>& modulator,
                                      const Vector& x, const Vector& delta) {
+  end_ = x + delta;
   if (modulator.num_obstacles() == 0) return 1.0;
   MarkOutside(modulator, x);
   const auto ok = [&](double s) {
@@ -44,6 +51,7 @@ double BoundarySafeStep<D>::Fraction(const Modulator<D>& modulator,
     return StaysOutside(modulator, y_);
   };
   if (ok(1.0)) return 1.0;
+  if (LiftEnd(modulator, x, delta)) return 1.0;
   const double length = delta.norm();
   const double resolution =
       kBisectionResolution * std::max(1.0, x.cwiseAbs().maxCoeff());
@@ -57,7 +65,44 @@ double BoundarySafeStep<D>::Fraction(const Modulator<D>& modulator,
       hi = mid;
     }
   }
+  end_ = x + lo * delta;
   return lo;
+}
+
+template <int D>
+bool BoundarySafeStep<D>::LiftEnd(const Modulator<D>& modulator,
+                                  const Vector& x, const Vector& delta) {
+  const auto near_surface = [&](const Vector& y) {
+    for (int k = 0; k < modulator.num_obstacles(); ++k) {
+      if (outside_[k] &&
+          !(modulator.obstacle(k).Gamma(y) >= 1.0 - kSurfaceRoundOff)) {
+        return false;
+      }
+    }
+    return true;
+  };
+  y_ = x + 0.5 * delta;
+  end_ = x + delta;
+  if (!near_surface(y_) || !near_surface(end_)) return false;
+  for (int lift = 0; lift < kMaxLifts; ++lift) {
+    bool outside = true;
+    for (int k = 0; k < modulator.num_obstacles(); ++k) {
+      if (!outside_[k]) continue;
+      const double gamma =
+          modulator.obstacle(k).GammaAndNormal(end_, &gradient_);
+      if (gamma >= 1.0) continue;
+      outside = false;
+      const double slope_sq = gradient_.squaredNorm();
+      if (!(gamma >= 1.0 - kSurfaceRoundOff) || !(slope_sq > 0.0) ||
+          !std::isfinite(slope_sq)) {
+        return false;
+      }
+      // A Newton step to Gamma_k = 1 + kSurfaceRoundOff.
+      end_ += ((1.0 + kSurfaceRoundOff - gamma) / slope_sq) * gradient_;
+    }
+    if (outside) return true;
+  }
+  return false;
 }
 
 template class BoundarySafeStep<2>;

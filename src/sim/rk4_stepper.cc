@@ -77,8 +77,8 @@ bool Rk4Stepper<D>::Advance(const Modulator<D>& modulator,
   if (check == StageCheck::kInconsistent) result->unresolved = true;
   if (check == StageCheck::kInside) delta_ = h * k1_;  // see the class
   if (!delta_.allFinite() || !(*y + delta_).allFinite()) return false;
-  const double s = SafeFraction(modulator, safe, *y, h, &result->clipped);
-  *y += s * delta_;
+  SafeFraction(modulator, safe, *y, h, &result->clipped);
+  *y = safe->end();  // *y + s delta, or its round-off lift
   return true;
 }
 

@@ -138,7 +138,7 @@ bool Simulator<D>::SafeMove(StepInfo<D>* info, double* fraction) {
   if (!delta_.allFinite() || !(x_ + delta_).allFinite()) return false;
   *fraction = safe_.Fraction(modulator_, x_, delta_);
   info->clipped = *fraction < 1.0;
-  x_ += *fraction * delta_;
+  x_ = safe_.end();  // x + s delta, or its round-off lift
   return true;
 }
 

@@ -237,7 +237,11 @@ const StreamControlStep& StreamController::Step() {
     }
   }
   const Vec<3> from = x_;
-  x_ += fraction * delta;
+  if (modulator.num_obstacles() <= options_.max_obstacles) {
+    x_ = safe_->end();  // x + fraction delta, or its round-off lift
+  } else {
+    x_ += delta;
+  }
   stall_->Record(from, x_);
   ++steps_;
   return s;

@@ -90,6 +90,25 @@ TEST(SafetySoakTest, PolytopeCornersStayInsideTheirInflatedEnvelopes) {
   }
 }
 
+// Separated 2-D scenes of the million-trajectory run where a trajectory
+// stalled for good on a flat face of a polytope: the state sat on the
+// surface (Gamma = 1 to the last bit), every step along the face came out
+// "inside" by an ulp or two, so the flow and Algorithm 1's escape were
+// blocked both ways (now BoundarySafeStep's round-off lift).
+TEST(SafetySoakTest, FlatFacesDoNotBlockTheFlowAlongThem) {
+  SoakOptions options;
+  options.scenes = 100000;
+  options.starts_per_scene = 10;
+  options.seed = 1;
+  for (const std::int64_t scene : {30552, 63840, 70752, 79488}) {
+    const SoakCounts c = RunSoakScene(scene, options);
+    EXPECT_EQ(c.separated, c.trajectories) << "scene " << scene;
+    EXPECT_EQ(c.separated_reached, c.separated) << "scene " << scene << "\n"
+                                                << Describe(c);
+    EXPECT_TRUE(c.ok()) << "scene " << scene << "\n" << Describe(c);
+  }
+}
+
 TEST(SafetySoakTest, ShardsAddUpToTheSingleRun) {
   SoakOptions options;
   options.scenes = 30;
