@@ -194,6 +194,12 @@ bool ObjectOutlierOptions::IsValid(std::string* why) const {
     out << "face_candidates must be in [1, 100], got " << face_candidates;
   } else if (face_support < 0 || face_support > face_candidates) {
     out << "face_support must be in [0, face_candidates], got " << face_support;
+  } else if (!(std::isfinite(face_radius_ratio) && face_radius_ratio >= 1)) {
+    out << "face_radius_ratio must be finite and >= 1, got "
+        << face_radius_ratio;
+  } else if (!(std::isfinite(face_radius_ratio) && face_radius_ratio >= 1)) {
+    out << "face_radius_ratio must be finite and >= 1, got "
+        << face_radius_ratio;
   } else if (min_neighbours < 1) {
     out << "min_neighbours must be >= 1, got " << min_neighbours;
   } else if (min_group_points < 1) {
@@ -288,7 +294,8 @@ ObjectOutliers FindObjectOutliers(
         options.face_support > 0
             ? KeepPointsOnFaces(
                   *tree, *cloud, std::min(tau, options.residual_ratio * sigma),
-                  radius, options.face_candidates, options.face_support, &mask)
+                  options.face_radius_ratio * radius, options.face_candidates,
+                  options.face_support, &mask)
             : 0;
     std::vector<int> indices;
     for (Eigen::Index i = 0; i < n; ++i) {

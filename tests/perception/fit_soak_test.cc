@@ -34,14 +34,12 @@ TEST(FitSoakTest, SliceKeepsTheFitProperties) {
   EXPECT_EQ(c.non_finite, 0);
   EXPECT_EQ(c.no_envelope, 0);
   EXPECT_EQ(c.uncovered_superquadric_clouds, 0) << Describe(c);
-  // Known gap (docs/reliability.md, issue 13): the outlier rule can still
-  // leave out a corner point of a polyhedral object, which then lies
-  // outside its (polytope) envelope: measured 3 of these 48 clouds, one
-  // point each, envelope Gamma <= 1.05 there. A regression guard, not the
-  // goal: the goal is 0.
-  EXPECT_LE(c.uncovered_polytope_clouds, 3) << Describe(c);
-  EXPECT_LE(c.uncovered_points, 3) << Describe(c);
-  EXPECT_EQ(c.failure_count, c.uncovered_polytope_clouds) << Describe(c);
+  // The outlier rule's face rule once left out a corner point of a sharp
+  // polytope in 3 of these 48 clouds (candidates within e only; now 3 e:
+  // docs/reliability.md).
+  EXPECT_EQ(c.uncovered_polytope_clouds, 0) << Describe(c);
+  EXPECT_EQ(c.uncovered_points, 0) << Describe(c);
+  EXPECT_EQ(c.failure_count, 0) << Describe(c);
 }
 
 TEST(FitSoakTest, ShardsAddUpToTheSingleRun) {

@@ -254,6 +254,11 @@ TEST(FitSingleObjectTest, RejectsBadOptionsAndPoints) {
             "FitSingleObject: options: outliers: link_ratio must be finite "
             "and > 0, got 0");
   o = {};
+  o.outliers.face_radius_ratio = 0.5;
+  EXPECT_EQ(fails(o),
+            "FitSingleObject: options: outliers: face_radius_ratio must be "
+            "finite and >= 1, got 0.5");
+  o = {};
   o.outliers.min_group_points = 0;
   EXPECT_THAT(fails(o), ::testing::HasSubstr("min_group_points"));
   o = {};

@@ -37,13 +37,15 @@ namespace dsavoid {
 /// 3. Not on a face of its neighbours: an isolated off-surface point is
 ///    kept if it lies within tau of the tangent planes (normals from the 10
 ///    nearest points of each) of at least `face_support` of its
-///    `face_candidates` nearest kept points within e. A corner or edge of a
-///    polyhedral object, which a superquadric cannot follow and which is
-///    too small to form a group of its own, lies on the extensions of its
-///    adjacent faces; an outlier hovering a distance d > tau off the surface
-///    does not. (The fit soak, `dsavoid soak --fit`, found boxes cut by
-///    random planes whose corner points were left out and ended up outside
-///    the envelope.)
+///    `face_candidates` nearest kept points within face_radius_ratio x e.
+///    A corner or edge of a polyhedral object, which a superquadric cannot
+///    follow and which is too small to form a group of its own, lies on
+///    the extensions of its adjacent faces; an outlier hovering a distance
+///    d > tau off the surface does not. (The fit soak, `dsavoid soak
+///    --fit`, found boxes cut by random planes whose corner points were
+///    left out and ended up outside the envelope.) The candidates reach
+///    beyond e because a sharp corner has neighbours on one side only: its
+///    nearest kept point can lie more than e away (docs/reliability.md).
 /// Uniform outliers are about (n_outliers / V)^(-1/3) apart in the volume
 /// V, much sparser than a sampled surface, so they form no group; an
 /// outlier within tau of the surface is kept (it costs at most tau of
@@ -66,6 +68,10 @@ struct ObjectOutlierOptions {
   /// planes of at least `face_support` of them (>= 1; 0 turns the rule off).
   int face_candidates = 12;
   int face_support = 3;
+  /// Face rule: candidates within this multiple of the link radius e
+  /// (finite, >= 1). 1 (e itself) left the corner points of 17 of 200
+  /// random sharp polytopes out; 3 none (docs/reliability.md).
+  double face_radius_ratio = 3.0;
   int min_neighbours = 4;     ///< >= 1.
   int min_group_points = 10;  ///< >= 1.
   int min_points = 50;        ///< >= 1.
