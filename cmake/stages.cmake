@@ -162,6 +162,12 @@ function(dsavoid_stage_tests)
     target_include_directories(depth_video_test SYSTEM PRIVATE
                                ${OpenCV_INCLUDE_DIRS})
   endif()
+  # The silhouette test checks a private header of the plot stage.
+  if(TARGET silhouette_test)
+    target_include_directories(silhouette_test PRIVATE ${CMAKE_SOURCE_DIR}/src)
+    target_include_directories(silhouette_test SYSTEM PRIVATE
+                               ${OpenCV_INCLUDE_DIRS})
+  endif()
   if(TARGET dsavoid_perception)
     # Perception tests check private Ceres cost functors
     # (src/perception/*_cost.h) with ceres::GradientChecker.

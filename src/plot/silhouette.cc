@@ -15,6 +15,29 @@ constexpr int kShift = 4;
 // Far-away coordinates are clamped (keeps the fixed-point range).
 constexpr double kLimit = 1e6;
 
+// The point c + t d, t > 0, where Gamma = 1 along the ray from the centre c
+// (inside) through c + d: bracketed by doubling, then bisected. Gamma grows
+// along such a ray for the convex shapes of the core (its sublevel sets are
+// star-shaped about c).
+Eigen::Vector3d OnBoundaryAlong(const Obstacle<3>& obstacle,
+                                const Eigen::Vector3d& c,
+                                const Eigen::Vector3d& d) {
+  constexpr int kMaxDoublings = 60;
+  constexpr int kBisections = 60;
+  if (!(d.squaredNorm() > 0.0)) return c;
+  double lo = 0.0;
+  double hi = 1.0;
+  for (int i = 0; i < kMaxDoublings && obstacle.Gamma(c + hi * d) < 1.0; ++i) {
+    lo = hi;
+    hi *= 2.0;
+  }
+  for (int i = 0; i < kBisections; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (obstacle.Gamma(c + mid * d) < 1.0 ? lo : hi) = mid;
+  }
+  return c + hi * d;
+}
+
 }  // namespace
 
 Mesh InflatedSurfaceMesh(const Obstacle<3>& obstacle, const Mesh& surface_S) {
@@ -22,8 +45,11 @@ Mesh InflatedSurfaceMesh(const Obstacle<3>& obstacle, const Mesh& surface_S) {
   const Eigen::Matrix3d R = obstacle.rotation();
   const Eigen::Vector3d c = obstacle.center();
   const Eigen::Vector3d eta = obstacle.safety_factor();
+  const bool inflated_copy = obstacle.uses_inflated_copy();
   for (Eigen::Index i = 0; i < mesh.vertices.cols(); ++i) {
-    mesh.vertices.col(i) = c + R * eta.cwiseProduct(mesh.vertices.col(i));
+    const Eigen::Vector3d scaled = R * eta.cwiseProduct(mesh.vertices.col(i));
+    mesh.vertices.col(i) =
+        inflated_copy ? OnBoundaryAlong(obstacle, c, scaled) : c + scaled;
   }
   return mesh;
 }

@@ -18,7 +18,10 @@ namespace plot {
 // The boundary the controller keeps out of, Gamma(x~) = 1 with the safety
 // factor eta (Table 1): `surface_S`, the mesh of the obstacle's shape in its
 // frame S (ShapeSurfaceMesh), with each vertex p_S moved to
-// c + R_WO (eta .* p_S), in W.
+// c + R_WO (eta .* p_S), in W. Where eta is applied as an inflated copy of
+// the shape instead (Obstacle::uses_inflated_copy: a slanted polytope with
+// an anisotropic eta, whose scaled copy would not contain it), each vertex
+// is then moved along its ray from c onto that boundary, Gamma = 1.
 Mesh InflatedSurfaceMesh(const Obstacle<3>& obstacle, const Mesh& surface_S);
 
 // True if the triangle (a, b, c), counter-clockwise seen from outside,
