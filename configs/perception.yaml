@@ -50,6 +50,10 @@ plane:
   # Growth of the footprint (the inliers' in-plane bounding rectangle), m,
   # >= 0, for above_footprint and the behind test.
   footprint_margin: 0.02
+  # A small cluster within fragment_bands x max(distance_threshold, the
+  # inliers' RMS) of a plane, over its footprint, is a fragment of it (or
+  # noise on it): enclosed as it is, not completed behind the plane. >= 0.
+  fragment_bands: 3
   # The table obstacle (paper Sec. 8.3.1): a flat superellipsoid
   # (u/a)^(2p) + (v/b)^(2p) + (w/c)^(2q) in the plane frame, its top face
   # `margin` above the highest inlier, its in-plane axes the exact scale of

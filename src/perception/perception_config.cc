@@ -138,7 +138,7 @@ void ReadPlane(const YamlField& field, PlaneConfig* config) {
   field.ExpectMap({"enabled", "distance_threshold", "max_iterations",
                    "probability", "min_inliers", "max_attempts", "up",
                    "max_tilt_deg", "max_behind_fraction", "objects",
-                   "footprint_margin", "envelope"});
+                   "footprint_margin", "fragment_bands", "envelope"});
   const YamlField enabled = field.Child("enabled");
   if (enabled.IsDefined()) config->enabled = enabled.Boolean();
   const YamlField threshold = field.Child("distance_threshold");
@@ -184,6 +184,8 @@ void ReadPlane(const YamlField& field, PlaneConfig* config) {
   if (footprint.IsDefined()) {
     config->footprint_margin = footprint.NumberAtLeast(0.0);
   }
+  const YamlField bands = field.Child("fragment_bands");
+  if (bands.IsDefined()) config->fragment_bands = bands.NumberAtLeast(0.0);
   const YamlField envelope = field.Child("envelope");
   if (envelope.IsDefined()) {
     envelope.ExpectMap(
@@ -325,10 +327,9 @@ void ReadDecomposition(const YamlField& field, DecompositionOptions* o) {
 
 void ReadFit(const YamlField& field, FitConfig* config) {
   field.ExpectMap({"noise_margin", "max_volume_ratio", "superquadric_factor",
-                   "flat_ratio",
-                   "collinear_ratio", "min_thickness", "min_points",
-                   "polytope_smoothing", "partial_view", "hull", "superquadric",
-                   "outliers", "decomposition"});
+                   "flat_ratio", "collinear_ratio", "min_thickness",
+                   "min_points", "polytope_smoothing", "partial_view", "hull",
+                   "superquadric", "outliers", "decomposition"});
   const YamlField decomposition = field.Child("decomposition");
   if (decomposition.IsDefined()) {
     ReadDecomposition(decomposition, &config->decomposition);
@@ -476,6 +477,7 @@ bool PlaneConfig::IsValid(std::string* why) const {
   check.Within(max_tilt_deg, 1e-300, 90.0, "plane.max_tilt_deg");
   check.Within(max_behind_fraction, 0.0, 1.0, "plane.max_behind_fraction");
   check.AtLeast(footprint_margin, 0.0, "plane.footprint_margin");
+  check.AtLeast(fragment_bands, 0.0, "plane.fragment_bands");
   check.Above(envelope.thickness, 0.0, "plane.envelope.thickness");
   check.Above(envelope.in_plane_power, 0.5, "plane.envelope.in_plane_power");
   check.Above(envelope.across_power, 0.5, "plane.envelope.across_power");

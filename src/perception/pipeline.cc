@@ -151,22 +151,16 @@ void AssignObjectIds(const std::vector<int>& ids, PerceptionResult* result) {
 
 namespace {
 
-// A plane's noise band, in its inlier bands (plane.distance_threshold, or
-// its inliers' RMS distance if larger): depth noise grows with the square of
-// the range, and the far fragments of a table seen at 1.5 m (Kinect model)
-// reach 2.7 cm off a plane whose inliers have an RMS of 5 mm.
-constexpr double kPlaneNoiseBands = 3.0;
-
 // True if every point of `points_C` lies on one of the result's planes:
-// within its noise band (kPlaneNoiseBands) and over its footprint grown by
-// plane.footprint_margin. Such a cluster is a fragment of the plane or
-// noise on it, with no hidden side behind it.
+// within its noise band (plane.fragment_bands inlier bands) and over its
+// footprint grown by plane.footprint_margin. Such a cluster is a fragment of
+// the plane or noise on it, with no hidden side behind it.
 bool OnPerceivedPlane(const Eigen::Matrix3Xd& points_C,
                       const PerceptionConfig& config,
                       const PerceptionResult& result) {
   const auto on = [&](const SupportingPlane& plane) {
     const double band =
-        kPlaneNoiseBands *
+        config.plane.fragment_bands *
         std::max(config.plane.distance_threshold, plane.rms_distance);
     for (Eigen::Index i = 0; i < points_C.cols(); ++i) {
       const Eigen::Vector3d p = points_C.col(i);

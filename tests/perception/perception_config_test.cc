@@ -1,5 +1,6 @@
 #include "dsavoid/perception/perception_config.h"
 
+#include <cmath>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -66,6 +67,7 @@ TEST(PerceptionConfigTest, ShippedFileEqualsTheDefaults) {
   EXPECT_EQ(file.plane.max_behind_fraction, d.plane.max_behind_fraction);
   EXPECT_EQ(file.plane.objects, d.plane.objects);
   EXPECT_EQ(file.plane.footprint_margin, d.plane.footprint_margin);
+  EXPECT_EQ(file.plane.fragment_bands, d.plane.fragment_bands);
   EXPECT_EQ(file.plane.envelope.thickness, d.plane.envelope.thickness);
   EXPECT_EQ(file.plane.envelope.in_plane_power,
             d.plane.envelope.in_plane_power);
@@ -206,6 +208,7 @@ plane:
   max_behind_fraction: 0.5
   objects: all
   footprint_margin: 0
+  fragment_bands: 1.5
   envelope: {thickness: 0.1, in_plane_power: 4, across_power: 1, margin: 0}
 clustering: {tolerance: 0.05, min_points: 3, max_points: 30, max_clusters: 2}
 fit:
@@ -247,6 +250,7 @@ fit:
   EXPECT_EQ(c.plane.max_behind_fraction, 0.5);
   EXPECT_EQ(c.plane.objects, ObjectRegion::kAll);
   EXPECT_EQ(c.plane.footprint_margin, 0.0);
+  EXPECT_EQ(c.plane.fragment_bands, 1.5);
   EXPECT_EQ(c.plane.envelope.thickness, 0.1);
   EXPECT_EQ(c.plane.envelope.in_plane_power, 4.0);
   EXPECT_EQ(c.plane.envelope.across_power, 1.0);
@@ -332,6 +336,11 @@ TEST(PerceptionConfigTest, ErrorsNameTheFileAndTheField) {
             "p.yaml: plane.max_tilt_deg: must be <= 90, got 91");
   EXPECT_EQ(ErrorOf("plane: {max_behind_fraction: 1.5}"),
             "p.yaml: plane.max_behind_fraction: must be in [0, 1], got 1.5");
+  EXPECT_EQ(ErrorOf("plane: {fragment_bands: -1}"),
+            "p.yaml: plane.fragment_bands: must be >= 0, got -1");
+  EXPECT_EQ(ErrorOf("plane: {fragment_bands: .nan}"),
+            "p.yaml: plane.fragment_bands: must be a finite number, got "
+            "'.nan'");
   EXPECT_EQ(ErrorOf("plane: {objects: below}"),
             "p.yaml: plane.objects: unknown value 'below' (expected one of: "
             "all, above, above_footprint)");
@@ -350,8 +359,9 @@ TEST(PerceptionConfigTest, ErrorsNameTheFileAndTheField) {
               ::testing::StartsWith("p.yaml: fit: superquadric: eps_min"));
   EXPECT_EQ(ErrorOf("fit: {max_volume_ratio: 1}"),
             "p.yaml: fit.max_volume_ratio: must be > 1, got 1");
-  EXPECT_THAT(ErrorOf("fit: {superquadric_factor: 0.5}"),
-              ::testing::StartsWith("p.yaml: fit.superquadric_factor: must be"));
+  EXPECT_THAT(
+      ErrorOf("fit: {superquadric_factor: 0.5}"),
+      ::testing::StartsWith("p.yaml: fit.superquadric_factor: must be"));
   EXPECT_EQ(ErrorOf("fit: {flat_ratio: 1}"),
             "p.yaml: fit.flat_ratio: must be in [0, 1), got 1");
   EXPECT_EQ(ErrorOf("fit: {hull: {merge_angle_deg: 45}}"),
@@ -435,6 +445,10 @@ TEST(PerceptionConfigTest, IsValidNamesTheField) {
   EXPECT_EQ(why,
             "filter.crop_box.max[2]: must be finite and > min[2] = -1, "
             "got -2");
+  config = PerceptionConfig{};
+  config.plane.fragment_bands = std::nan("");
+  EXPECT_FALSE(config.IsValid(&why));
+  EXPECT_THAT(why, ::testing::StartsWith("plane.fragment_bands: must be"));
   config = PerceptionConfig{};
   config.fit.envelope.superquadric.max_iterations = 0;
   EXPECT_FALSE(config.IsValid(&why));

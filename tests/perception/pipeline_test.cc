@@ -264,6 +264,65 @@ TEST(PipelineTest, SmallClustersAreReportedAndEnclosedUnlessNoise) {
   EXPECT_TRUE(reported.Obstacles().empty());
 }
 
+// plane.fragment_bands: a small cluster lying on the table within that many
+// inlier bands (a fragment of it, or noise on it) is enclosed as it is; one
+// farther off is completed along its viewing rays, behind it (a small object
+// whose back the sensor cannot see).
+TEST(PipelineTest, SmallClusterOnThePlaneIsAFragmentNotCompleted) {
+  testing::TableScene scene;
+  scene.outlier_fraction = 0.0;
+  scene.noise_sigma = 0.0005;
+  PointCloud cloud = testing::MakeTableScene(scene, 31);
+  // 64 points in a 6 x 6 cm patch 1.3-1.7 cm above the table: off its
+  // inliers (distance_threshold 1 cm), within 3 bands of it.
+  std::mt19937 rng(32);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::Index n0 = cloud.points.cols();
+  cloud.points.conservativeResize(3, n0 + 64);
+  for (int i = 0; i < 64; ++i) {
+    cloud.points.col(n0 + i) = Eigen::Vector3d(
+        0.1 + 0.03 * u(rng), 0.1 + 0.03 * u(rng), 0.015 + 0.002 * u(rng));
+  }
+  cloud.width = cloud.points.cols();
+  cloud.stats.points_declared = cloud.stats.points_valid = cloud.width;
+  PerceptionConfig config;
+  config.filter.voxel_size = 0.0;
+  config.filter.outlier_removal = false;
+  const auto patch = [&](const PerceptionResult& r) -> const SmallCluster* {
+    for (const SmallCluster& s : r.small_clusters) {
+      if (s.num_points == 64) return &s;
+    }
+    return nullptr;
+  };
+  const PerceptionResult on_plane = RunPerception(cloud, config);
+  ExpectConsistent(on_plane);
+  ASSERT_TRUE(on_plane.plane.has_value());
+  const SmallCluster* fragment = patch(on_plane);
+  ASSERT_NE(fragment, nullptr);
+  ASSERT_TRUE(fragment->envelope.has_value());
+  config.plane.fragment_bands = 1.0;  // the patch is off the plane now
+  const PerceptionResult off_plane = RunPerception(cloud, config);
+  ExpectConsistent(off_plane);
+  const SmallCluster* object = patch(off_plane);
+  ASSERT_NE(object, nullptr);
+  ASSERT_TRUE(object->envelope.has_value());
+  // Both contain the patch; only the object's reaches behind it, away from
+  // the sensor (down through the table here).
+  for (const SmallCluster* s : {fragment, object}) {
+    for (Eigen::Index i = 0; i < s->points_C.cols(); ++i) {
+      EXPECT_LE(s->obstacle->Gamma(Vec<Eigen::Dynamic>(s->points_C.col(i))),
+                1.0);
+    }
+  }
+  const Eigen::Vector3d behind =
+      Eigen::Vector3d(0.1, 0.1, 0.015) +
+      0.04 *
+          (Eigen::Vector3d(0.1, 0.1, 0.015) - scene.viewpoint_C).normalized();
+  EXPECT_GT(fragment->obstacle->Gamma(Vec<Eigen::Dynamic>(behind)), 1.0);
+  EXPECT_LT(object->obstacle->Gamma(Vec<Eigen::Dynamic>(behind)), 1.0);
+  EXPECT_GT(object->envelope->volume, 2.0 * fragment->envelope->volume);
+}
+
 // Scene-mode outliers (off by default): on, a cluster's isolated
 // off-surface points are left out and labelled unassigned.
 TEST(PipelineTest, ObjectOutliersInSceneModeWhenEnabled) {

@@ -165,6 +165,16 @@ struct PlaneConfig {
   /// Growth of the footprint (the inliers' in-plane bounding rectangle)
   /// for kAboveFootprint and for the behind test, metres (>= 0).
   double footprint_margin = 0.02;
+  /// A small cluster (below clustering.min_points) whose every point lies
+  /// within fragment_bands x max(distance_threshold, the plane inliers' RMS
+  /// distance) of a perceived plane, over its footprint grown by
+  /// footprint_margin, is a fragment of that plane (or noise on it): it is
+  /// enclosed as it is, not completed along its viewing rays behind the
+  /// plane. Depth noise grows with the square of the range: the far
+  /// fragments of a table seen at 1.5 m (Kinect model) lie up to 2.7 cm off
+  /// a plane whose inliers have an RMS of 5 mm (docs/stream.md). >= 0 (0:
+  /// every small cluster is completed).
+  double fragment_bands = 3.0;
   PlaneEnvelopeConfig envelope;
 
   /// As FilterConfig::IsValid (fields `plane.*`).
