@@ -681,6 +681,15 @@ void SetPolytopeEnvelope(const Eigen::Matrix3Xd& cloud,
 
 }  // namespace
 
+double PolytopeVolumeLowerBound(const ConvexHull& hull, double noise_margin) {
+  DSAVOID_THROW_UNLESS(hull.ok(), hull.message);
+  DSAVOID_THROW_UNLESS(std::isfinite(noise_margin) && noise_margin >= 0,
+                       noise_margin);
+  // The 1e-9 covers the rounding of the triangulated area; with no margin
+  // the bound is the hull's volume, the bound FitEnvelope used before.
+  return hull.volume + (1.0 - 1e-9) * noise_margin * hull.area;
+}
+
 EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                            const EnvelopeOptions& options) {
   const Timer timer;
@@ -826,9 +835,11 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
       if (ratio > options.max_volume_ratio) {
         reason = "loose: volume ratio " + Format(ratio) + " > " +
                  Format(options.max_volume_ratio);
-      } else if (ratio <= options.superquadric_factor) {
-        // The polytope envelope contains the hull, so it cannot be smaller
-        // than superquadric_factor times the superquadric here.
+      } else if (sq_volume <= options.superquadric_factor *
+                                  PolytopeVolumeLowerBound(
+                                      result.hull, options.noise_margin)) {
+        // The polytope envelope cannot be smaller than superquadric_factor
+        // times the superquadric here: its volume is not needed.
         SetSuperquadricEnvelope(fit, &result);
         result.volume_ratio = ratio;
         result.time_ms = timer.ElapsedMs();

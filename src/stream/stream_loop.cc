@@ -24,6 +24,7 @@
 #include "dsavoid/perception/pipeline.h"
 #include "dsavoid/sensor/depth_renderer.h"
 #include "dsavoid/sensor/ground_truth.h"
+#include "dsavoid/stream/frame_memory.h"
 
 namespace dsavoid {
 
@@ -281,6 +282,9 @@ namespace {
 
 StreamResult RunLoop(const LoopSource& source, const StreamOptions& options,
                      const StreamObserver& observer) {
+  // Each frame frees and reallocates the same large buffers (image, cloud,
+  // grids): keep their pages in the heap (frame_memory.h).
+  KeepFrameMemory();
   StreamResult result;
   result.scene = source.name;
   result.replay = source.recorded != nullptr;

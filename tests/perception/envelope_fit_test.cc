@@ -529,6 +529,59 @@ TEST(EnvelopeFitTest, SuperquadricOnlyWithinTheFactorOfThePolytope) {
   EXPECT_GT(polytopes, 0);
 }
 
+TEST(PolytopeVolumeLowerBoundTest, IsTheSteinerTermOfTheHull) {
+  Eigen::Matrix3Xd cube(3, 8);
+  for (int i = 0; i < 8; ++i) {
+    cube.col(i) = Eigen::Vector3d(0.1 * (i & 1), 0.1 * ((i >> 1) & 1),
+                                  0.1 * ((i >> 2) & 1));
+  }
+  const ConvexHull hull = ComputeConvexHull(cube);
+  ASSERT_TRUE(hull.ok());
+  EXPECT_NEAR(PolytopeVolumeLowerBound(hull, 0.002), 1e-3 + 0.002 * 0.06,
+              1e-12);
+  EXPECT_EQ(PolytopeVolumeLowerBound(hull, 0.0), hull.volume);
+  EXPECT_THAT([&] { PolytopeVolumeLowerBound(ConvexHull{}, 0.002); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("hull.ok()")));
+  EXPECT_THAT([&] { PolytopeVolumeLowerBound(hull, -1.0); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("noise_margin")));
+}
+
+// The bound is below the polytope envelope's volume as FitEnvelope
+// estimates it, so the superquadrics it accepts without that estimate are
+// those the full comparison keeps (sq <= superquadric_factor x polytope).
+TEST(PolytopeVolumeLowerBoundTest, IsBelowThePolytopeEnvelopeItDecidesFor) {
+  std::mt19937 rng(99);
+  int early = 0;
+  for (double scale : {0.5, 1.0, 2.0}) {
+    for (const TrueShape& shape :
+         {Box(0.04 * scale, 0.07 * scale, 0.10 * scale),
+          Cylinder(0.033 * scale, 0.06 * scale),
+          Ellipsoid(0.05 * scale, 0.07 * scale, 0.09 * scale)}) {
+      ClusterSpec spec;
+      spec.shape = shape;
+      spec.noise_sigma = 0.001;
+      const testing::Cluster cluster =
+          MakeCluster(spec, Eigen::Vector3d(0.1, 0, 1),
+                      testing::RandomRotation3(&rng), &rng);
+      EnvelopeOptions options;
+      options.max_volume_ratio = 1.0 + 1e-9;  // the polytope, always
+      const EnvelopeResult poly = FitEnvelope(cluster.points_C, options);
+      ASSERT_EQ(poly.type, EnvelopeType::kPolytope);
+      const double bound =
+          PolytopeVolumeLowerBound(poly.hull, options.noise_margin);
+      EXPECT_GE(bound, poly.hull_volume);
+      EXPECT_LE(bound, poly.volume);
+      const EnvelopeResult r = FitEnvelope(cluster.points_C);
+      if (r.type == EnvelopeType::kSuperquadric) {
+        EXPECT_LE(r.volume, 1.1 * poly.volume);
+        // Kept on the bound alone (over 1.1 x the hull, the old test).
+        early += r.volume_ratio > 1.1 && r.volume <= 1.1 * bound;
+      }
+    }
+  }
+  EXPECT_GT(early, 0);
+}
+
 TEST(EnvelopeFitTest, RejectsBadOptionsAndPoints) {
   const Eigen::Matrix3Xd points = Eigen::Matrix3Xd::Random(3, 30);
   const auto expect_error = [&](const EnvelopeOptions& o,

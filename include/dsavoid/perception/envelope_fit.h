@@ -230,6 +230,25 @@ struct EnvelopeResult {
   Obstacle<3> MakeObstacle() const;
 };
 
+/// A lower bound of the volume of the polytope envelope that FitEnvelope
+/// builds from `hull` with `noise_margin` (units^3), without building it:
+///
+///   V_polytope >= V(H + delta B) >= V(H) + delta A(H).
+///
+/// The polytope's planes are the hull's merged facet planes at the support
+/// of the hull vertices moved out by the margin delta (HullPolytope; more
+/// if rounding requires), so it contains the Minkowski sum of the hull H
+/// and the ball of radius delta; the rounded envelope contains the
+/// polytope (Polytope: gamma <= h); and by Steiner's formula the volume of
+/// H + delta B is V(H) + delta A(H) + delta^2 M(H) + 4/3 pi delta^3 with
+/// M(H) >= 0 for a convex H. FitEnvelope keeps a superquadric whose volume
+/// is at most superquadric_factor times this bound without computing the
+/// polytope's volume (the choice is the same: docs/perception.md, "Which
+/// envelope").
+/// @throws std::invalid_argument if the hull is not ok or noise_margin is
+///   negative or not finite.
+double PolytopeVolumeLowerBound(const ConvexHull& hull, double noise_margin);
+
 /// The envelope of the cluster `points_C` (3 x n, frame C, metres):
 /// completion (if enabled), degeneracy test (PCA of all points), convex
 /// hull of all points, superquadric fitted to the real points and enclosing
