@@ -44,6 +44,13 @@ inline constexpr int kRotationSize = 9;     // R (column-major 3x3)
 // Where a coordinate vanishes every term that carries it tends to 0 (the
 // exponents 2/e > 1), and those terms are set to 0 explicitly: autodiff
 // through pow(0, .) would give NaN here.
+//
+// The ten logarithms and exponentials of F and Phi are kept with the
+// parameters they were computed at: Levenberg-Marquardt evaluates the
+// residual alone at a candidate step and, once the step is taken, the
+// residual and Jacobian at the same parameters, which then reuse them (the
+// same values, bit for bit). Ceres evaluates one residual block at a time
+// and each block owns its functor, so the cache needs no lock.
 class SuperquadricRadialCost final
     : public ceres::SizedCostFunction<1, kShapeBlockSize, kTranslationSize,
                                       kRotationSize> {
@@ -55,7 +62,22 @@ class SuperquadricRadialCost final
                 double** jacobians) const override;
 
  private:
+  static constexpr int kNumParameters =
+      kShapeBlockSize + kTranslationSize + kRotationSize;
+  // What Evaluate computes before the Jacobian, at `parameters`.
+  struct Terms {
+    enum Kind { kInvalid, kCentre, kNotFinite, kOk };
+    double parameters[kNumParameters];
+    Kind kind = kInvalid;
+    Eigen::Vector3d v, q;  // p - t, R^T (p - t)
+    double norm_q, log_u[3], tx, ty, sum_xy, log_sum, g, tz, f, log_f, phi;
+  };
+  // Fills terms_ for `parameters` unless it holds them already.
+  void Update(double const* const* parameters) const;
+
   Eigen::Vector3d point_;
+  mutable Terms terms_;
+  mutable bool have_terms_ = false;
 };
 
 // The size prior of the surface fit (SuperquadricFitOptions::size_weight):

@@ -46,37 +46,85 @@ double TimesLog(double t, double log_u) { return t > 0.0 ? t * log_u : 0.0; }
 
 }  // namespace
 
-bool SuperquadricRadialCost::Evaluate(double const* const* parameters,
-                                      double* residuals,
-                                      double** jacobians) const {
+void SuperquadricRadialCost::Update(double const* const* parameters) const {
+  double key[kNumParameters];
+  std::copy(parameters[0], parameters[0] + kShapeBlockSize, key);
+  std::copy(parameters[1], parameters[1] + kTranslationSize,
+            key + kShapeBlockSize);
+  std::copy(parameters[2], parameters[2] + kRotationSize,
+            key + kShapeBlockSize + kTranslationSize);
+  if (have_terms_ &&
+      std::equal(key, key + kNumParameters, terms_.parameters)) {
+    return;
+  }
+  Terms& k = terms_;
+  std::copy(key, key + kNumParameters, k.parameters);
+  have_terms_ = true;
   const double* shape = parameters[0];
   const Eigen::Map<const Eigen::Vector3d> t(parameters[1]);
   const Eigen::Map<const Eigen::Matrix3d> R(parameters[2]);
   const double a[3] = {shape[0], shape[1], shape[2]};
   const double e1 = shape[3];
   const double e2 = shape[4];
-  if (!(a[0] > 0 && a[1] > 0 && a[2] > 0 && e1 > 0 && e2 > 0)) return false;
+  k.kind = Terms::kInvalid;
+  if (!(a[0] > 0 && a[1] > 0 && a[2] > 0 && e1 > 0 && e2 > 0)) return;
 
-  const Eigen::Vector3d v = point_ - t;
-  const Eigen::Vector3d q = R.transpose() * v;
-  const double norm_q = q.norm();
+  k.v = point_ - t;
+  k.q = R.transpose() * k.v;
+  k.norm_q = k.q.norm();
   const double p1 = 2.0 / e1;  // exponent of z and of the x-y term
   const double p2 = 2.0 / e2;  // in-plane exponent
 
-  double u[3], log_u[3];
+  double u[3];
   for (int i = 0; i < 3; ++i) {
-    u[i] = std::abs(q[i]) / a[i];
-    log_u[i] = u[i] > 0.0 ? std::log(u[i]) : 0.0;
+    u[i] = std::abs(k.q[i]) / a[i];
+    k.log_u[i] = u[i] > 0.0 ? std::log(u[i]) : 0.0;
   }
-  const double tx = u[0] > 0.0 ? std::exp(p2 * log_u[0]) : 0.0;
-  const double ty = u[1] > 0.0 ? std::exp(p2 * log_u[1]) : 0.0;
-  const double sum_xy = tx + ty;
-  const double log_sum = sum_xy > 0.0 ? std::log(sum_xy) : 0.0;
-  const double g = sum_xy > 0.0 ? std::exp((e2 / e1) * log_sum) : 0.0;
-  const double tz = u[2] > 0.0 ? std::exp(p1 * log_u[2]) : 0.0;
-  const double f = g + tz;
+  k.tx = u[0] > 0.0 ? std::exp(p2 * k.log_u[0]) : 0.0;
+  k.ty = u[1] > 0.0 ? std::exp(p2 * k.log_u[1]) : 0.0;
+  k.sum_xy = k.tx + k.ty;
+  k.log_sum = k.sum_xy > 0.0 ? std::log(k.sum_xy) : 0.0;
+  k.g = k.sum_xy > 0.0 ? std::exp((e2 / e1) * k.log_sum) : 0.0;
+  k.tz = u[2] > 0.0 ? std::exp(p1 * k.log_u[2]) : 0.0;
+  k.f = k.g + k.tz;
+  if (k.f == 0.0) {
+    k.kind = Terms::kCentre;
+    return;
+  }
+  if (!std::isfinite(k.f)) {
+    k.kind = Terms::kNotFinite;
+    return;
+  }
+  k.log_f = std::log(k.f);
+  k.phi = std::exp(0.5 * e1 * k.log_f);  // F^(e1/2)
+  k.kind = Terms::kOk;
+}
 
-  if (f == 0.0) {
+bool SuperquadricRadialCost::Evaluate(double const* const* parameters,
+                                      double* residuals,
+                                      double** jacobians) const {
+  Update(parameters);
+  const Terms& k = terms_;
+  if (k.kind == Terms::kInvalid || k.kind == Terms::kNotFinite) return false;
+  const double* shape = parameters[0];
+  const Eigen::Map<const Eigen::Matrix3d> R(parameters[2]);
+  const double a[3] = {shape[0], shape[1], shape[2]};
+  const double e1 = shape[3];
+  const double e2 = shape[4];
+  const Eigen::Vector3d& v = k.v;
+  const Eigen::Vector3d& q = k.q;
+  const double norm_q = k.norm_q;
+  const double p1 = 2.0 / e1;
+  const double* log_u = k.log_u;
+  const double tx = k.tx;
+  const double ty = k.ty;
+  const double sum_xy = k.sum_xy;
+  const double log_sum = k.log_sum;
+  const double g = k.g;
+  const double tz = k.tz;
+  const double f = k.f;
+
+  if (k.kind == Terms::kCentre) {
     // The point is the centre: no ray. Residual minus the mean axis (the
     // distance to the surface is of that order whatever the direction).
     const double mean_axis = std::cbrt(a[0] * a[1] * a[2]);
@@ -95,10 +143,9 @@ bool SuperquadricRadialCost::Evaluate(double const* const* parameters,
     }
     return true;
   }
-  if (!std::isfinite(f)) return false;
 
-  const double log_f = std::log(f);
-  const double phi = std::exp(0.5 * e1 * log_f);  // F^(e1/2)
+  const double log_f = k.log_f;
+  const double phi = k.phi;
   residuals[0] = norm_q * (1.0 - 1.0 / phi);
   if (jacobians == nullptr) return true;
 
