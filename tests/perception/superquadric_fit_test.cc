@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include <ceres/gradient_checker.h>
 #include <ceres/manifold_test_utils.h>
 #include <gmock/gmock.h>
@@ -183,6 +185,49 @@ TEST(SuperquadricCostTest, ResidualIsTheRadialDistance) {
   internal::SuperquadricRadialCost(Eigen::Vector3d::Zero())
       .Evaluate(parameters, &residual, nullptr);
   EXPECT_NEAR(residual, -1.0, 1e-14);
+}
+
+// The terms kept from the last evaluation give exactly what a fresh
+// functor gives, at the same parameters and after they change (also to
+// invalid ones and back).
+TEST(SuperquadricCostTest, KeptTermsGiveTheSameResidualAndJacobian) {
+  double shape[5] = {0.8, 1.3, 0.6, 0.4, 1.2};
+  double t[3] = {0.1, -0.2, 0.05};
+  double R[9];
+  Eigen::Map<Eigen::Matrix3d> R_map(R);
+  R_map = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
+              .toRotationMatrix();
+  const double* parameters[3] = {shape, t, R};
+  const Eigen::Vector3d point(0.9, 0.4, -0.3);
+  const internal::SuperquadricRadialCost kept(point);
+  const auto expect_as_fresh = [&](bool valid) {
+    double r_fresh = 0, r_kept = 0, r_only = 0;
+    double jf[3][9] = {}, jk[3][9] = {};
+    double* jacobians_fresh[3] = {jf[0], jf[1], jf[2]};
+    double* jacobians_kept[3] = {jk[0], jk[1], jk[2]};
+    const internal::SuperquadricRadialCost fresh(point);
+    EXPECT_EQ(fresh.Evaluate(parameters, &r_fresh, jacobians_fresh), valid);
+    // The residual alone first (the candidate step), then with the
+    // Jacobian at the same parameters (the step taken).
+    EXPECT_EQ(kept.Evaluate(parameters, &r_only, nullptr), valid);
+    EXPECT_EQ(kept.Evaluate(parameters, &r_kept, jacobians_kept), valid);
+    if (!valid) return;
+    EXPECT_EQ(r_only, r_fresh);
+    EXPECT_EQ(r_kept, r_fresh);
+    for (int b = 0; b < 3; ++b) {
+      for (int i = 0; i < 9; ++i) EXPECT_EQ(jk[b][i], jf[b][i]) << b << i;
+    }
+  };
+  expect_as_fresh(true);
+  shape[3] = 0.9;
+  t[2] = -0.1;
+  expect_as_fresh(true);
+  R[4] += 1e-3;
+  expect_as_fresh(true);
+  shape[0] = -1.0;
+  expect_as_fresh(false);
+  shape[0] = 0.8;
+  expect_as_fresh(true);
 }
 
 TEST(ShapeManifoldTest, InvariantsHoldAndBoundsAreKept) {
