@@ -285,7 +285,10 @@ struct StreamResult {
 };
 
 /// Runs the loop (see the file comment) until the scene's duration (or
-/// options.frames frames) is over.
+/// options.frames frames) is over. Like RunReplay, it first calls
+/// KeepFrameMemory() (frame_memory.h): glibc's mmap and trim thresholds
+/// are raised for the whole process, once, unless the environment set
+/// them.
 /// @throws std::invalid_argument if the scene has no robot or the options
 ///   are invalid; DynamicsError for a bad robot DS. Faults inside the loop
 ///   are counted, not thrown.
