@@ -11,12 +11,19 @@
 
 #include <Eigen/Geometry>
 
+#include "dsavoid/core/constants.h"
 #include "dsavoid/core/finite_points.h"
 #include "dsavoid/perception/convex_hull.h"
 #include "dsavoid/perception/superquadric_fit.h"
 
 namespace dsavoid {
 namespace {
+
+// A point is behind a surface if the directions to the nearer points
+// around it leave no angular gap this wide (degrees).
+constexpr double kMaxGapDeg = 120.0;
+// The neighbourhood of that test, in cell widths.
+constexpr double kRadiusCells = 2.0;
 
 std::string Format(double value) {
   std::ostringstream out;
@@ -158,45 +165,77 @@ ViewDecision DecideViewMode(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   const double h = cell_size(uv);
   const PrincipalAxes pa = ComputePrincipalAxes(points_C);
   const double smallest_extent = 2.0 * pa.box_half_extents.minCoeff();
-  // Points behind another one by more than `margin` in cells of width
-  // `cell` (in gnomonic units): in each cell, the points beyond the first
-  // gap in range wider than the margin are behind a surface in front of
-  // them.
-  std::vector<std::pair<std::uint64_t, double>> keyed(
-      static_cast<std::size_t>(m));  // (cell, range)
-  const auto occluded_at = [&](double cell, double margin) {
+  // Points surrounded, within `radius` (gnomonic units) of their viewing
+  // direction, by points nearer than they are by more than `margin`: the
+  // directions to those nearer points leave no angular gap of
+  // kMaxGapDeg or more around the point's own direction. Such a point is
+  // behind a surface in front of it (a full view's back side). A single
+  // view's point seen through a gap of an open object (the back legs of a
+  // chair between the front ones) has nearer points on one side only: the
+  // gap it is seen through.
+  const double max_gap = kMaxGapDeg * kPi / 180.0;
+  std::vector<std::pair<std::uint64_t, Eigen::Index>> keyed(
+      static_cast<std::size_t>(m));  // (cell, point)
+  std::vector<double> angles;
+  const auto occluded_at = [&](double radius, double margin) {
+    const auto cell_of = [&](const Eigen::Vector2d& p) {
+      const Eigen::Vector2d c = ((p - lo) / radius).array().floor();
+      return std::pair<std::int64_t, std::int64_t>(
+          static_cast<std::int64_t>(c[0]), static_cast<std::int64_t>(c[1]));
+    };
+    const auto key_of = [](std::int64_t a, std::int64_t b) {
+      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+             static_cast<std::uint32_t>(b);
+    };
     for (Eigen::Index i = 0; i < m; ++i) {
-      const Eigen::Vector2d c = ((uv.col(i) - lo) / cell).array().floor();
-      const std::uint64_t key =
-          (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c[0])) << 32) |
-          static_cast<std::uint32_t>(c[1]);
-      keyed[static_cast<std::size_t>(i)] = {key, range[i]};
+      const auto c = cell_of(uv.col(i));
+      keyed[static_cast<std::size_t>(i)] = {key_of(c.first, c.second), i};
     }
     std::sort(keyed.begin(), keyed.end());
     Eigen::Index occluded = 0;
-    for (std::size_t i = 0; i < keyed.size();) {
-      std::size_t j = i + 1;
-      bool behind = false;
-      for (; j < keyed.size() && keyed[j].first == keyed[i].first; ++j) {
-        behind = behind || keyed[j].second - keyed[j - 1].second > margin;
-        occluded += behind;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const auto c = cell_of(uv.col(i));
+      angles.clear();
+      for (std::int64_t a = c.first - 1; a <= c.first + 1; ++a) {
+        for (std::int64_t b = c.second - 1; b <= c.second + 1; ++b) {
+          if (a < 0 || b < 0) continue;
+          const std::uint64_t key = key_of(a, b);
+          auto it =
+              std::lower_bound(keyed.begin(), keyed.end(),
+                               std::pair<std::uint64_t, Eigen::Index>(key, 0));
+          for (; it != keyed.end() && it->first == key; ++it) {
+            const Eigen::Index j = it->second;
+            const Eigen::Vector2d du = uv.col(j) - uv.col(i);
+            if (du.squaredNorm() < radius * radius &&
+                range[j] < range[i] - margin) {
+              angles.push_back(std::atan2(du[1], du[0]));
+            }
+          }
+        }
       }
-      i = j;
+      if (angles.size() < 3) continue;
+      std::sort(angles.begin(), angles.end());
+      double gap = angles.front() + 2.0 * kPi - angles.back();
+      for (std::size_t k = 1; k < angles.size(); ++k) {
+        gap = std::max(gap, angles[k] - angles[k - 1]);
+      }
+      occluded += gap < max_gap;
     }
     return occluded;
   };
-  // Three scales, h, 2h and 4h, the largest fraction counting: unevenly
-  // sampled clouds (dense edges, sparse faces) leave the front face of
-  // many fine cells empty. The margin grows with the cell (a surface
-  // sloped at 63 degrees spans twice the cell's width at the cloud's
-  // distance in range within one cell), so grazing rims of single views
-  // stay below it at every scale.
+  // Three scales, h, 2h and 4h (neighbourhoods of radius kRadiusCells
+  // times that), the largest fraction counting: unevenly sampled clouds
+  // (dense edges, sparse faces) leave the front face of many fine cells
+  // empty. The margin grows with the cell (a surface sloped at 63 degrees
+  // spans twice the cell's width at the cloud's distance in range within
+  // one cell); a grazing rim of a single view has its nearer points on one
+  // side only, so it is not surrounded at any scale.
   Eigen::Index occluded = 0;
   for (const double scale : {1.0, 2.0, 4.0}) {
     const double margin =
         std::max(options.occlusion_margin_ratio * smallest_extent,
                  2.0 * scale * h * distance);
-    const Eigen::Index here = occluded_at(scale * h, margin);
+    const Eigen::Index here = occluded_at(kRadiusCells * scale * h, margin);
     if (scale == 1.0 || here > occluded) {
       occluded = here;
       decision.margin = margin;

@@ -21,14 +21,23 @@
 ///    the cloud is first thinned to one point per cube of side h D (D =
 ///    |centroid - o|: the cell's width at the cloud), so that sampling
 ///    crowded along edges (parametric superquadric sampling) does not leave
-///    the front faces of most cells empty. In each cell the points are
-///    sorted by range; those beyond the first gap wider than the margin
-///    m = max(occlusion_margin_ratio * E, 2 w) are *occluded* (behind a
-///    surface in front of them), E the smallest extent of the points
-///    (twice the smallest half extent of their principal-axes box), w the
-///    cell's width at the cloud (a surface sloped at up to 63 degrees spans
-///    less than 2 w of range in one cell). This runs at cell widths h, 2h
-///    and 4h and the largest occluded fraction counts. Full view if it is
+///    the front faces of most cells empty. A point is *occluded* (behind a
+///    surface in front of it) if the points within 2 h of its direction
+///    that are nearer than it by more than the margin m = max(
+///    occlusion_margin_ratio * E, 2 w) surround it: the directions to them
+///    leave no angular gap of 120 degrees or more around its own. E is the
+///    smallest extent of the points (twice the smallest half extent of
+///    their principal-axes box), w the cell's width at the cloud (a surface
+///    sloped at up to 63 degrees spans less than 2 w of range in one cell).
+///    A depth image has one point per ray: the back side of an open object
+///    (the far legs of a chair or table, seen between the near ones) is
+///    seen beside the near parts, which lie on one side of it only, so it
+///    is not occluded; a cloud all around an object has its back side
+///    behind its front, surrounded by it. (Until 2026-12-17 a point counted
+///    as occluded if it was merely beyond a gap in range within its cell:
+///    open objects then read as full views and were never completed.)
+///    This runs at cell widths h, 2h and 4h and the largest occluded
+///    fraction counts. Full view if it is
 ///    >= `full_view_fraction`, single view otherwise.
 ///    Measured (docs/perception.md): true single views 0 to 0.05 (the
 ///    table-scene mug, whose inside shows through its opening, 0.048; the
