@@ -39,11 +39,12 @@
 ///    This runs at cell widths h, 2h and 4h and the largest occluded
 ///    fraction counts. Full view if it is
 ///    >= `full_view_fraction`, single view otherwise.
-///    Measured (docs/perception.md): true single views 0 to 0.05 (the
-///    table-scene mug, whose inside shows through its opening, 0.048; the
-///    milk carton 0.001; synthetic views 0 to 0.005), clouds all around
-///    an object 0.2 to 0.45 (the lowest: parametric, edge-dense sampling of
-///    box-like superquadrics), hence the default 0.12.
+///    Measured (docs/validation.md, "The view-mode rule"): the 213 PSB
+///    depth-image views (3 per mesh) give a median 0.001, 207 below 0.12
+///    (the gap rule before: median 0.030, 187 below); the 71 PSB meshes'
+///    full-view samples seen from 6 outside viewpoints each give a median
+///    0.397, 350 of 426 at or above 0.12 (before: 0.335, 334; the rest are
+///    thin objects, the plate case below). Default 0.12.
 ///
 /// Limits: a thin object seen face-on from all around (a plate) has its
 /// back within the margin of its front and is taken as a single view (its
