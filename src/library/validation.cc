@@ -277,7 +277,8 @@ std::vector<ValidationMethod> StandardValidationMethods(
          const EnvelopeResult& e = r.envelope;
          std::string note = ToString(e.type);
          if (!e.fallback_reason.empty()) note += ": " + e.fallback_reason;
-         note += "; " + std::string(ToString(r.view.mode));
+         note += "; " + std::string(ToString(r.view.mode)) + " (" +
+                 r.view.reason + ")";
          if (r.outliers.count > 0) {
            note += "; " + std::to_string(r.outliers.count) + " outliers";
          }

@@ -31,6 +31,124 @@ ConvexHull Degenerate(std::string message) {
   return hull;
 }
 
+bool Lexicographic(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::lexicographical_compare(a.data(), a.data() + 3, b.data(),
+                                      b.data() + 3);
+}
+
+// The faces of `mesh` (a triangulated convex hull) as unique polygons,
+// fanned into triangles (see ComputeConvexHull): `vertices` the corners
+// sorted lexicographically, `triangles` counter-clockwise from outside,
+// sorted. False if the mesh has a face that is not a triangle.
+bool CanonicalFaces(const Mesh& mesh, std::vector<Eigen::Vector3d>* vertices,
+                    std::vector<Eigen::Vector3i>* triangles) {
+  using Face = Mesh::Face_index;
+  using Halfedge = Mesh::Halfedge_index;
+  for (Face f : mesh.faces()) {
+    if (mesh.degree(f) != 3) return false;
+  }
+  // Faces: union-find over the triangles, joined across coplanar edges.
+  std::vector<int> parent(mesh.num_faces());
+  for (std::size_t i = 0; i < parent.size(); ++i) {
+    parent[i] = static_cast<int>(i);
+  }
+  const auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  const auto far_point = [&](Halfedge h) {
+    return mesh.point(mesh.target(mesh.next(h)));
+  };
+  for (Mesh::Edge_index e : mesh.edges()) {
+    const Halfedge h = mesh.halfedge(e);
+    const Halfedge o = mesh.opposite(h);
+    if (CGAL::coplanar(mesh.point(mesh.source(h)), mesh.point(mesh.target(h)),
+                       far_point(h), far_point(o))) {
+      parent[root(static_cast<int>(mesh.face(h).idx()))] =
+          root(static_cast<int>(mesh.face(o).idx()));
+    }
+  }
+  const auto group = [&](Halfedge h) {
+    return root(static_cast<int>(mesh.face(h).idx()));
+  };
+  // Each face's boundary loop (counter-clockwise from outside), from any
+  // of its boundary halfedges, keeping the vertices where it turns.
+  std::vector<bool> walked(mesh.num_faces(), false);
+  std::vector<std::vector<Mesh::Vertex_index>> polygons;
+  for (Halfedge h : mesh.halfedges()) {
+    const int g = group(h);
+    if (walked[static_cast<std::size_t>(g)] ||
+        group(mesh.opposite(h)) == g) {
+      continue;
+    }
+    walked[static_cast<std::size_t>(g)] = true;
+    std::vector<Mesh::Vertex_index> loop;
+    Halfedge b = h;
+    do {
+      loop.push_back(mesh.source(b));
+      // The next boundary halfedge of the face, out of b's target.
+      Halfedge next = mesh.next(b);
+      while (group(mesh.opposite(next)) == g) {
+        next = mesh.next(mesh.opposite(next));
+      }
+      b = next;
+    } while (b != h);
+    std::vector<Mesh::Vertex_index> corners;
+    const std::size_t n = loop.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!CGAL::collinear(mesh.point(loop[(i + n - 1) % n]),
+                           mesh.point(loop[i]),
+                           mesh.point(loop[(i + 1) % n]))) {
+        corners.push_back(loop[i]);
+      }
+    }
+    polygons.push_back(std::move(corners));
+  }
+  // The corners, sorted; the faces fanned from their smallest corner.
+  std::vector<int> index(mesh.num_vertices(), -1);
+  std::vector<Mesh::Vertex_index> used;
+  for (const auto& polygon : polygons) {
+    for (Mesh::Vertex_index v : polygon) {
+      if (index[v.idx()] < 0) {
+        index[v.idx()] = 0;
+        used.push_back(v);
+      }
+    }
+  }
+  const auto position = [&](Mesh::Vertex_index v) {
+    const Point& p = mesh.point(v);
+    return Eigen::Vector3d(p.x(), p.y(), p.z());
+  };
+  std::sort(used.begin(), used.end(),
+            [&](Mesh::Vertex_index a, Mesh::Vertex_index b) {
+              return Lexicographic(position(a), position(b));
+            });
+  vertices->clear();
+  for (std::size_t r = 0; r < used.size(); ++r) {
+    index[used[r].idx()] = static_cast<int>(r);
+    vertices->push_back(position(used[r]));
+  }
+  triangles->clear();
+  for (const auto& polygon : polygons) {
+    const std::size_t n = polygon.size();
+    std::size_t first = 0;
+    for (std::size_t i = 1; i < n; ++i) {
+      if (index[polygon[i].idx()] < index[polygon[first].idx()]) first = i;
+    }
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+      triangles->emplace_back(index[polygon[first].idx()],
+                              index[polygon[(first + i) % n].idx()],
+                              index[polygon[(first + i + 1) % n].idx()]);
+    }
+  }
+  std::sort(triangles->begin(), triangles->end(),
+            [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+              return std::lexicographical_compare(a.data(), a.data() + 3,
+                                                  b.data(), b.data() + 3);
+            });
+  return true;
+}
+
 }  // namespace
 
 bool ConvexHullOptions::IsValid(std::string* why) const {
@@ -72,56 +190,22 @@ ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     return Degenerate("the points are collinear or coplanar");
   }
 
-  // Vertices and triangles, in a canonical order: CGAL's order depends on
-  // memory addresses (its internal handles), and every sum below would
-  // then differ in the last digits from run to run. Vertices sorted
-  // lexicographically; each triangle starts at its smallest index
-  // (orientation kept); triangles sorted.
+  // Vertices and triangles, in a canonical order. CGAL's output depends on
+  // memory addresses (its quickhull keys the border of each visible region
+  // by vertex handles, pointers): the vertex order, and for coplanar input
+  // points (box faces, the back of a ray-completed view) which diagonals
+  // triangulate a flat face. The hull's faces as polygons are unique
+  // (exact predicates), so they are rebuilt: triangles joined across edges
+  // whose far vertices are coplanar form one face; its corners are the
+  // vertices of its boundary loop where the loop turns; the corners,
+  // sorted lexicographically, are the vertices; each face is fanned from
+  // its smallest corner (orientation kept); triangles sorted.
   ConvexHull hull;
   std::vector<Eigen::Vector3d> vertices;
-  std::vector<Mesh::Vertex_index> handles;
-  for (Mesh::Vertex_index v : mesh.vertices()) {
-    const Point& p = mesh.point(v);
-    vertices.emplace_back(p.x(), p.y(), p.z());
-    handles.push_back(v);
-  }
-  std::vector<int> by_position(vertices.size());
-  for (size_t i = 0; i < by_position.size(); ++i) {
-    by_position[i] = static_cast<int>(i);
-  }
-  const auto lexicographic = [](const Eigen::Vector3d& a,
-                                const Eigen::Vector3d& b) {
-    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(),
-                                        b.data() + 3);
-  };
-  std::sort(by_position.begin(), by_position.end(), [&](int a, int b) {
-    return lexicographic(vertices[a], vertices[b]);
-  });
-  std::vector<int> index(mesh.num_vertices(), -1);
-  std::vector<Eigen::Vector3d> sorted(vertices.size());
-  for (size_t r = 0; r < by_position.size(); ++r) {
-    sorted[r] = vertices[by_position[r]];
-    index[handles[by_position[r]].idx()] = static_cast<int>(r);
-  }
-  vertices.swap(sorted);
   std::vector<Eigen::Vector3i> triangles;
-  for (Mesh::Face_index f : mesh.faces()) {
-    Eigen::Vector3i t;
-    int k = 0;
-    for (Mesh::Vertex_index v :
-         CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
-      if (k < 3) t[k] = index[v.idx()];
-      ++k;
-    }
-    if (k != 3) return Degenerate("the hull has a non-triangular face");
-    while (t[0] > t[1] || t[0] > t[2]) t = Eigen::Vector3i(t[1], t[2], t[0]);
-    triangles.push_back(t);
+  if (!CanonicalFaces(mesh, &vertices, &triangles)) {
+    return Degenerate("the hull has a non-triangular face");
   }
-  std::sort(triangles.begin(), triangles.end(),
-            [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
-              return std::lexicographical_compare(a.data(), a.data() + 3,
-                                                  b.data(), b.data() + 3);
-            });
   const int nv = static_cast<int>(vertices.size());
   const int nt = static_cast<int>(triangles.size());
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();

@@ -143,6 +143,57 @@ TEST(ConvexHullTest, OutputIsCanonicalWhateverTheInputOrder) {
   EXPECT_EQ(a.interior_point_C, b.interior_point_C);
 }
 
+// Coplanar and collinear points (a box's faces, points on its edges): CGAL
+// triangulates each face, and keeps or drops the points on the edges, in
+// an order that depends on the input order and memory addresses. The hull
+// is the box's 8 corners with each face fanned from its smallest corner,
+// whatever the order.
+TEST(ConvexHullTest, FlatFacesAreCanonicalWhateverTheInputOrder) {
+  std::mt19937 rng(211);
+  const Eigen::Vector3d half(0.1, 0.2, 0.3);
+  const Eigen::Matrix3Xd box =
+      BoxPoints(half, Eigen::Vector3d(0.5, -0.25, 1.0), 400, &rng);
+  // Points on the 12 edges (the middle of each, and a quarter along).
+  Eigen::Matrix3Xd points(3, box.cols() + 24);
+  points.leftCols(box.cols()) = box;
+  Eigen::Index k = box.cols();
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int corner = 0; corner < 4; ++corner) {
+      for (double t : {0.0, 0.5}) {
+        Eigen::Vector3d p;
+        p[axis] = t * half[axis];
+        p[(axis + 1) % 3] = (corner & 1) ? half[(axis + 1) % 3]
+                                         : -half[(axis + 1) % 3];
+        p[(axis + 2) % 3] = (corner & 2) ? half[(axis + 2) % 3]
+                                         : -half[(axis + 2) % 3];
+        points.col(k++) = p + Eigen::Vector3d(0.5, -0.25, 1.0);
+      }
+    }
+  }
+  const ConvexHull a = ComputeConvexHull(points);
+  ASSERT_TRUE(a.ok()) << a.message;
+  EXPECT_EQ(a.vertices_C.cols(), 8);
+  EXPECT_EQ(a.triangles.cols(), 12);
+  EXPECT_EQ(a.normals_C.cols(), 6);
+  std::vector<int> order(points.cols());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  for (int trial = 0; trial < 8; ++trial) {
+    std::shuffle(order.begin() + 1, order.end(), rng);
+    Eigen::Matrix3Xd shuffled(3, points.cols());
+    for (size_t i = 0; i < order.size(); ++i) {
+      shuffled.col(i) = points.col(order[i]);
+    }
+    const ConvexHull b = ComputeConvexHull(shuffled);
+    ASSERT_TRUE(b.ok());
+    EXPECT_EQ(a.vertices_C, b.vertices_C) << trial;
+    EXPECT_EQ(a.triangles, b.triangles) << trial;
+    EXPECT_EQ(a.normals_C, b.normals_C) << trial;
+    EXPECT_EQ(a.offsets_C, b.offsets_C) << trial;
+    EXPECT_EQ(a.volume, b.volume) << trial;
+    EXPECT_EQ(a.area, b.area) << trial;
+  }
+}
+
 TEST(ConvexHullTest, DegenerateInputsSayWhy) {
   EXPECT_EQ(ComputeConvexHull(Eigen::Matrix3Xd::Random(3, 3)).message,
             "fewer than 4 points (3)");
