@@ -39,13 +39,17 @@ bool Lexicographic(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 // The faces of `mesh` (a triangulated convex hull) as unique polygons,
 // fanned into triangles (see ComputeConvexHull): `vertices` the corners
 // sorted lexicographically, `triangles` counter-clockwise from outside,
-// sorted. False if the mesh has a face that is not a triangle.
+// sorted. False if the mesh is not a closed triangle mesh (coplanar
+// points give one triangulated polygon).
 bool CanonicalFaces(const Mesh& mesh, std::vector<Eigen::Vector3d>* vertices,
                     std::vector<Eigen::Vector3i>* triangles) {
   using Face = Mesh::Face_index;
   using Halfedge = Mesh::Halfedge_index;
   for (Face f : mesh.faces()) {
     if (mesh.degree(f) != 3) return false;
+  }
+  for (Halfedge h : mesh.halfedges()) {
+    if (mesh.is_border(h)) return false;
   }
   // Faces: union-find over the triangles, joined across coplanar edges.
   std::vector<int> parent(mesh.num_faces());
@@ -204,7 +208,8 @@ ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> triangles;
   if (!CanonicalFaces(mesh, &vertices, &triangles)) {
-    return Degenerate("the hull has a non-triangular face");
+    return Degenerate("the points are coplanar (CGAL's hull is not a closed "
+                      "triangle mesh)");
   }
   const int nv = static_cast<int>(vertices.size());
   const int nt = static_cast<int>(triangles.size());
