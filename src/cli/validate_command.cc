@@ -59,6 +59,7 @@ struct ValidateFlags {
   std::string noise_margin;
   std::string superquadric_factor;
   int max_parts = 0;
+  bool mesh_vertices = false;
   std::vector<std::string> merge;
 };
 
@@ -82,6 +83,7 @@ ValidationOptions ToOptions(const Json& run) {
   o.points = run.at("points").get<int>();
   o.size = run.at("size").get<double>();
   o.seed = run.at("seed").get<std::uint64_t>();
+  o.mesh_vertices = run.value("mesh_vertices", false);
   return o;
 }
 
@@ -375,6 +377,7 @@ void RunValidate(const ValidateFlags& flags) {
       {"noise_margin", envelope.noise_margin},
       {"superquadric_factor", envelope.superquadric_factor},
       {"max_parts", flags.max_parts},
+      {"mesh_vertices", flags.mesh_vertices},
       {"shard",
        std::to_string(shard.index) + "/" + std::to_string(shard.count)}};
   const std::vector<ValidationMethod> methods = Methods(run);
@@ -436,7 +439,8 @@ void RunMerge(const ValidateFlags& flags) {
       }
       for (const char* key : {"meshes_dir", "views", "points", "size", "seed",
                               "outliers", "max_volume_ratio", "noise_margin",
-                              "superquadric_factor", "max_parts"}) {
+                              "superquadric_factor", "max_parts",
+                              "mesh_vertices"}) {
         if (run.value(key, Json()) != data.run.value(key, Json())) {
           throw InputError(summary_path, std::string("run.") + key,
                            "differs from the first shard's (" +
@@ -530,6 +534,9 @@ void RegisterValidateCommand(CLI::App& app) {
                   "up to N parts (0: off; 2-64)")
       ->check(CLI::Range(0, kMaxDecompositionParts))
       ->capture_default_str();
+  cmd->add_flag("--mesh-vertices", flags->mesh_vertices,
+                "Full views: every mesh vertex joins the samples (default: "
+                "the hull's vertices only)");
   cmd->add_option("--merge", flags->merge,
                   "Merge the outputs of shard folders into --out");
   cmd->callback([flags]() {

@@ -415,10 +415,15 @@ MeshValidation ValidateMesh(const Mesh& input, const std::string& name,
     full.points =
         SampleMeshSurface(mesh, options.points, options.seed ^ kCloudStream)
             .points;
-    if (options.hull_vertices) {
+    // The mesh's vertices (all, or its hull's) after the samples.
+    const Eigen::Matrix3Xd* corners =
+        options.mesh_vertices
+            ? &used
+            : (options.hull_vertices ? &mesh_hull.vertices_C : nullptr);
+    if (corners != nullptr) {
       const Eigen::Index n = full.points.cols();
-      full.points.conservativeResize(3, n + mesh_hull.vertices_C.cols());
-      full.points.rightCols(mesh_hull.vertices_C.cols()) = mesh_hull.vertices_C;
+      full.points.conservativeResize(3, n + corners->cols());
+      full.points.rightCols(corners->cols()) = *corners;
     }
     clouds.push_back(std::move(full));
   } else {

@@ -5,6 +5,7 @@
 #include "dsavoid/library/validation.h"
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <stdexcept>
 
@@ -152,6 +153,37 @@ TEST(ValidationTest, SingleViewsCoverTheObject) {
       EXPECT_GE(row.coverage, 0.95) << row.view << ": " << row.note;
     }
   }
+}
+
+// With mesh_vertices the full-view cloud is the samples and every vertex of
+// the mesh (not only its hull's): the corners of a part that are not
+// corners of the whole hull are in the part's cloud, and the decomposition
+// covers the whole surface.
+TEST(ValidationTest, MeshVerticesJoinTheFullViewCloud) {
+  const Mesh lamp = LampMesh(LampSize{});
+  SingleObjectOptions ours;
+  ours.outliers.enabled = false;
+  DecompositionOptions decomposition;
+  decomposition.max_parts = 8;
+  const std::vector<ValidationMethod> methods = {
+      DecomposedValidationMethod(ours, decomposition)};
+  ValidationOptions options = SmallOptions();
+  options.points = 1500;
+  options.keep_geometry = true;
+  const MeshValidation hull = ValidateMesh(lamp, "lamp", methods, options);
+  options.mesh_vertices = true;
+  const MeshValidation all = ValidateMesh(lamp, "lamp", methods, options);
+  ASSERT_EQ(hull.geometry.size(), 1u);
+  ASSERT_EQ(all.geometry.size(), 1u);
+  EXPECT_EQ(all.geometry[0].points.cols(), 1500 + lamp.vertices.cols());
+  EXPECT_LT(hull.geometry[0].points.cols(), all.geometry[0].points.cols());
+  ASSERT_EQ(all.rows.size(), 1u);
+  EXPECT_GE(all.rows[0].parts, 2) << all.rows[0].note;
+  EXPECT_EQ(all.rows[0].coverage, 1.0) << all.rows[0].note;
+  std::printf("[ lamp     ] decomposed, 1500 samples: coverage %.5f with the "
+              "hull's vertices, %.5f with all %ld\n",
+              hull.rows[0].coverage, all.rows[0].coverage,
+              static_cast<long>(lamp.vertices.cols()));
 }
 
 TEST(ValidationTest, BadMeshesThrowTheirReason) {

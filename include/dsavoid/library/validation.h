@@ -108,6 +108,14 @@ struct ValidationOptions {
   /// bounding volume of the samples misses the slivers of the mesh beyond
   /// its extreme samples, and coverage falls short of 1 by about 1e-4).
   bool hull_vertices = true;
+  /// Full view: add every vertex of the mesh (used by a triangle) to the
+  /// samples instead, the hull's among them. The corners of a convex part
+  /// of the mesh that are not corners of its hull: a decomposition's part
+  /// hull through the samples alone cuts inside them, beyond the noise
+  /// margin (PSB, `--max-parts 8`: 23 of 20,000 check samples on 6 meshes,
+  /// 4-11 mm from the nearest sample; none with the vertices,
+  /// docs/validation.md). Off by default (the runs' tables).
+  bool mesh_vertices = false;
   /// Separate surface samples of the coverage. >= 100.
   int coverage_samples = 20000;
   /// Bounding-box diagonal after scaling, metres; 0 keeps the file's units.
