@@ -328,6 +328,7 @@ void RunValidate(const ValidateFlags& flags) {
                 flags.size + "'");
   }
   options.seed = static_cast<std::uint64_t>(flags.seed);
+  options.mesh_vertices = flags.mesh_vertices;
   EnvelopeOptions envelope;
   if (!flags.max_volume_ratio.empty() &&
       (!ParseFiniteNumber(flags.max_volume_ratio, &envelope.max_volume_ratio) ||

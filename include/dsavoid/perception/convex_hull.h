@@ -46,9 +46,13 @@ struct ConvexHull {
   std::string message;
   bool ok() const { return status == ConvexHullStatus::kOk; }
 
-  /// Hull vertices (a subset of the input points), one per column.
+  /// Hull vertices: its corners (input points; a point inside a flat face
+  /// or on an edge is not one), sorted lexicographically, one per column.
   Eigen::Matrix3Xd vertices_C;
-  /// Triangles as vertex indices, counter-clockwise seen from outside.
+  /// Triangles as vertex indices, counter-clockwise seen from outside:
+  /// each flat face fanned from its smallest corner, sorted. Unique for
+  /// the point set (CGAL's own triangulation of coplanar points follows
+  /// memory addresses), so every sum below is the same from run to run.
   Eigen::Matrix3Xi triangles;
   /// The (merged) facet planes n_j . x <= b_j: unit normals per column.
   Eigen::Matrix3Xd normals_C;
