@@ -277,7 +277,8 @@ std::vector<ValidationMethod> StandardValidationMethods(
          const EnvelopeResult& e = r.envelope;
          std::string note = ToString(e.type);
          if (!e.fallback_reason.empty()) note += ": " + e.fallback_reason;
-         note += "; " + std::string(ToString(r.view.mode));
+         note += "; " + std::string(ToString(r.view.mode)) + " (" +
+                 r.view.reason + ")";
          if (r.outliers.count > 0) {
            note += "; " + std::to_string(r.outliers.count) + " outliers";
          }
@@ -414,10 +415,15 @@ MeshValidation ValidateMesh(const Mesh& input, const std::string& name,
     full.points =
         SampleMeshSurface(mesh, options.points, options.seed ^ kCloudStream)
             .points;
-    if (options.hull_vertices) {
+    // The mesh's vertices (all, or its hull's) after the samples.
+    const Eigen::Matrix3Xd* corners =
+        options.mesh_vertices
+            ? &used
+            : (options.hull_vertices ? &mesh_hull.vertices_C : nullptr);
+    if (corners != nullptr) {
       const Eigen::Index n = full.points.cols();
-      full.points.conservativeResize(3, n + mesh_hull.vertices_C.cols());
-      full.points.rightCols(mesh_hull.vertices_C.cols()) = mesh_hull.vertices_C;
+      full.points.conservativeResize(3, n + corners->cols());
+      full.points.rightCols(corners->cols()) = *corners;
     }
     clouds.push_back(std::move(full));
   } else {
