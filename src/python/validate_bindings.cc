@@ -50,7 +50,7 @@ py::dict Validate(const py::object& meshes_object, const py::object& views,
                   int points, int jobs, int max_parts,
                   const py::object& classes_object, double size, long long seed,
                   bool outliers, const py::object& max_volume_ratio,
-                  const py::object& noise_margin) {
+                  const py::object& noise_margin, bool mesh_vertices) {
   const std::string meshes =
       py::str(py::module_::import("os").attr("fspath")(meshes_object));
   ValidationOptions options;
@@ -98,6 +98,7 @@ py::dict Validate(const py::object& meshes_object, const py::object& views,
     throw py::value_error("seed must be in [0, 1000000000]");
   }
   options.seed = static_cast<std::uint64_t>(seed);
+  options.mesh_vertices = mesh_vertices;
   SingleObjectOptions ours;
   ours.outliers.enabled = outliers;
   if (!max_volume_ratio.is_none()) {
@@ -148,6 +149,7 @@ py::dict Validate(const py::object& meshes_object, const py::object& views,
       {"noise_margin", ours.envelope.noise_margin},
       {"superquadric_factor", ours.envelope.superquadric_factor},
       {"max_parts", max_parts},
+      {"mesh_vertices", mesh_vertices},
       {"shard", "0/1"},
       {"jobs", used},
       {"meshes_total", files.size()},
@@ -168,12 +170,14 @@ void RegisterValidate(py::module_& m) {
         py::arg("classes") = py::none(), py::arg("size") = 0.3,
         py::arg("seed") = 1, py::arg("outliers") = false,
         py::arg("max_volume_ratio") = py::none(),
-        py::arg("noise_margin") = py::none(),
+        py::arg("noise_margin") = py::none(), py::arg("mesh_vertices") = false,
         "`dsavoid validate` on the meshes (.off/.obj/.ply, any depth) of "
         "meshes_dir: views 'full' or N single views, `points` per cloud, "
         "`jobs` meshes at a time, `max_parts` >= 2 adds ours_decomposed, "
         "`classes` a model,class CSV or .cla (default meshes_dir/classes.csv "
-        "if present). Returns the summary.json dict (meshes, skipped, "
+        "if present), `mesh_vertices` adds every mesh vertex to a full "
+        "view's cloud (--mesh-vertices). Returns the summary.json dict "
+        "(meshes, skipped, "
         "closed_meshes, methods, files, run) plus 'rows': one dict per "
         "mesh x view x method (the results.csv columns). Releases the GIL.");
 }

@@ -115,6 +115,15 @@ def test_validate_single_views_and_classes(meshes, tmp_path):
     assert result["methods"]["ours_decomposed"] is None
 
 
+def test_validate_mesh_vertices(meshes):
+    plain = dsavoid.validate(meshes, points=300)
+    result = dsavoid.validate(meshes, points=300, mesh_vertices=True)
+    assert plain["run"]["mesh_vertices"] is False
+    assert result["run"]["mesh_vertices"] is True
+    for r in result["rows"]:
+        assert r["coverage"] == 1.0, (r["mesh"], r["method"])
+
+
 def test_validate_bad_input(meshes, tmp_path):
     with pytest.raises(OSError, match="validate: meshes_dir: '.*' is not a "
                        "folder"):
