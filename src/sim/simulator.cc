@@ -106,6 +106,7 @@ void Simulator<D>::Reset(const Vector& start, double t0) {
   clips_ = 0;
   substeps_ = 0;
   last_unresolved_step_ = -1;
+  escape_starts_[0] = escape_starts_[1] = escape_starts_[2] = -1;
   escape_.Reset();
   stall_.Reset();
 }
@@ -173,6 +174,9 @@ StepInfo<D> Simulator<D>::Step() {
     escape_.Start(x_, UnitNormal(modulator_.obstacle(m.closest), x_),
                   dynamics_->target());
     info.escape_started = true;
+    escape_starts_[2] = escape_starts_[1];
+    escape_starts_[1] = escape_starts_[0];
+    escape_starts_[0] = steps_;
   }
 
   if (escape_.active()) {
@@ -225,6 +229,14 @@ StallReason Simulator<D>::FinalStallReason() {
   // last escapes began where earlier ones did and that is still among
   // those spots: the flow keeps leading into the same basins.
   if (escape_.Cycling(x_)) return StallReason::kBoundary;
+  // The same orbit seen mid-way: the state has left that box for the next
+  // round (an escape, then the flow back), and the run ended within one
+  // period of the orbit after its last start.
+  if (escape_.Repeating() && escape_starts_[2] >= 0) {
+    const long period = std::max(escape_starts_[0] - escape_starts_[1],
+                                 escape_starts_[1] - escape_starts_[2]);
+    if (steps_ - escape_starts_[0] <= period) return StallReason::kBoundary;
+  }
   const bool stopped =
       stall_.IsChattering(x_, true) || stall_.IsFrozen(m.velocity);
   if (m.gamma_min <= 1.0 + options_.escape.stall_gamma) {

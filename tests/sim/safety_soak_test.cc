@@ -109,6 +109,25 @@ TEST(SafetySoakTest, FlatFacesDoNotBlockTheFlowAlongThem) {
   }
 }
 
+// Scenes of the million-trajectory run (shard 2) with touching margins
+// whose trajectories ended "running": each was in a periodic orbit (the
+// same escape start every 1.5-3 s: an escape, then the flow back into the
+// same basin) and the run ended mid-way, outside the box of the escape
+// starts. Now stalled (cycling): no trajectory ends neither reached nor
+// stalled.
+TEST(SafetySoakTest, AnOrbitSeenMidWayIsCycling) {
+  SoakOptions options;
+  options.scenes = 100000;
+  options.starts_per_scene = 10;
+  options.seed = 1;
+  for (const std::int64_t scene : {49338, 70554, 79770, 88986, 93594}) {
+    const SoakCounts c = RunSoakScene(scene, options);
+    EXPECT_EQ(c.separated, 0) << "scene " << scene;
+    EXPECT_EQ(c.running, 0) << "scene " << scene << "\n" << Describe(c);
+    EXPECT_TRUE(c.ok()) << "scene " << scene << "\n" << Describe(c);
+  }
+}
+
 TEST(SafetySoakTest, ShardsAddUpToTheSingleRun) {
   SoakOptions options;
   options.scenes = 30;

@@ -57,7 +57,10 @@ bool TangentDirection(const Vec<D>& n, const Vec<D>& v, Vec<D>* e);
 /// Cycling: each escape start is compared with the box spanned by the
 /// earlier ones, grown by alpha stall_window; the run is cycling when the
 /// last three escapes each began in it and the state lies in it too (the
-/// flow keeps leading back into the same basins).
+/// flow keeps leading back into the same basins). Repeating() is the first
+/// half of that test; the simulator also calls a run cycling that ended
+/// within one period of such an orbit after its last start
+/// (StallReason::kBoundary).
 ///
 /// Allocates nothing (Vec<D> storage is inline). Not thread-safe.
 template <int D>
@@ -141,6 +144,9 @@ class EscapeController {
 
   /// The run is cycling at x (see the class).
   bool Cycling(const Vector& x) const;
+  /// The last three escapes each began in the grown box of the earlier
+  /// escape starts (Cycling without the test of the state).
+  bool Repeating() const { return repeated_ >= 2; }
 
  private:
   bool InBox(const Vector& x) const;

@@ -50,8 +50,11 @@ enum class StallReason {
                 ///< cycling: the last three escapes each began within
                 ///< alpha stall_window of the box spanned by the earlier
                 ///< escape starts, and the final state lies in that grown
-                ///< box too (the flow keeps leading back into the
-                ///< same basins, e.g. between the creases of Fig. 8d).
+                ///< box too, or the run ended within one period of that
+                ///< orbit (the longer of the two intervals between those
+                ///< three starts) after the last one (the flow keeps
+                ///< leading back into the same basins, e.g. between the
+                ///< creases of Fig. 8d).
   kUnresolved,  ///< Away from every boundary, the state stopped moving
                 ///< (over the last stall_window, a path at most
                 ///< chatter_ratio times |xdot| stall_window long, or a net
@@ -249,6 +252,8 @@ class Simulator {
   long clips_ = 0;
   long substeps_ = 0;
   long last_unresolved_step_ = -1;  // steps_ of the last unresolved step
+  // steps_ of the last three escape starts, the latest first (-1: none).
+  long escape_starts_[3] = {-1, -1, -1};
 
   // Scratch, sized once.
   mutable Vector f_;
