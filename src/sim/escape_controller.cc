@@ -68,9 +68,14 @@ void EscapeController<D>::Reset() {
 }
 
 template <int D>
-bool EscapeController<D>::ShouldEnd(const Vector& n, const Vector& xdot,
-                                    double f_norm, double gamma_min) const {
-  if (gamma_min > 1.0 + options_.stall_gamma) return true;  // left the layer
+bool EscapeController<D>::ShouldEnd(const Vector& x, const Vector& n,
+                                    const Vector& xdot, double f_norm,
+                                    double gamma_min) const {
+  // Left the layer where the flow does not lead back (see the header).
+  if (gamma_min > 1.0 + options_.stall_gamma &&
+      !((start_ - x).dot(xdot) > 0.0)) {
+    return true;
+  }
   const double threshold = kExitTolerance * f_norm;
   return (direction_.dot(xdot) > threshold || n.dot(xdot) > threshold) &&
          xdot.norm() >= options_.resume_speed_ratio * f_norm;

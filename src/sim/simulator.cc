@@ -163,7 +163,7 @@ StepInfo<D> Simulator<D>::Step() {
   // Algorithm 1: end a running escape (line 7), or start one on a stall.
   if (escape_.active()) {
     const Vector n = UnitNormal(modulator_.obstacle(m.closest), x_);
-    if (escape_.ShouldEnd(n, xdot, f_.norm(), m.gamma_min)) {
+    if (escape_.ShouldEnd(x_, n, xdot, f_.norm(), m.gamma_min)) {
       escape_.End();
       stall_.ForgetDsMotion();  // the chatter test looks at DS motion only
     }

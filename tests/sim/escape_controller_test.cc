@@ -33,12 +33,30 @@ TEST(EscapeControllerTest, StartsTowardTheTargetAndEndsByLine7) {
   EXPECT_EQ(escape.escapes(), 1);
   const Vec<2> v = escape.Velocity(n);
   EXPECT_NEAR((v - Vec<2>(0, 0.5)).norm(), 0.0, 1e-12);  // alpha e, e = +x2
+  const Vec<2> x(-1, 0.05);                              // one escape step on
   // Still pushed into the obstacle, slowly: goes on.
-  EXPECT_FALSE(escape.ShouldEnd(n, Vec<2>(0.5, -0.01), 1.0, 1.01));
+  EXPECT_FALSE(escape.ShouldEnd(x, n, Vec<2>(0.5, -0.01), 1.0, 1.01));
   // The flow carries on along e, fast enough: ends.
-  EXPECT_TRUE(escape.ShouldEnd(n, Vec<2>(0.1, 0.5), 1.0, 1.01));
-  // Left the boundary layer: ends whatever the flow.
-  EXPECT_TRUE(escape.ShouldEnd(n, Vec<2>(0.5, -0.01), 1.0, 1.2));
+  EXPECT_TRUE(escape.ShouldEnd(x, n, Vec<2>(0.1, 0.5), 1.0, 1.01));
+  // Left the boundary layer, the flow not leading back: ends.
+  EXPECT_TRUE(escape.ShouldEnd(x, n, Vec<2>(0.5, 0.01), 1.0, 1.2));
+}
+
+// Round the rounded corner of a flat face: the escape flies off along the
+// face and leaves the boundary layer, while the flow still leads back along
+// the face into the basin the escape left. It goes on (ending there made
+// the run cycle between the face's two corners).
+TEST(EscapeControllerTest, LeavingTheLayerWhereTheFlowLeadsBackGoesOn) {
+  EscapeController<2> escape(Options(), 2);
+  const Vec<2> n(-1, 0);
+  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
+  const Vec<2> corner(-1.02, 0.8);
+  const Vec<2> back(0.2, -1.0);  // down the face, towards the start
+  EXPECT_FALSE(escape.ShouldEnd(corner, n, back, 1.0, 1.2));
+  // Still inside the layer, the paper's test decides alone: n . xdot > 0.
+  EXPECT_TRUE(escape.ShouldEnd(corner, n, Vec<2>(-0.5, -1.0), 1.0, 1.01));
+  // Past it, the flow going on along e: ends.
+  EXPECT_TRUE(escape.ShouldEnd(corner, n, Vec<2>(0.2, 1.0), 1.0, 1.2));
 }
 
 TEST(EscapeControllerTest, FollowingNeedsTheResumeSpeedAlongEOrOutward) {
@@ -50,7 +68,8 @@ TEST(EscapeControllerTest, FollowingNeedsTheResumeSpeedAlongEOrOutward) {
   EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, Vec<2>(0.5, 0.001),
                                          1.0, 1.01, 1.0, 0.0));
   // (The paper's literal test ends there.)
-  EXPECT_TRUE(escape.ShouldEnd(n, Vec<2>(0.5, 0.001), 1.0, 1.01));
+  EXPECT_TRUE(
+      escape.ShouldEnd(Vec<2>(-1, 0.1), n, Vec<2>(0.5, 0.001), 1.0, 1.01));
   // Away from the obstacle at the resume speed (0.1 |f|): ends.
   EXPECT_TRUE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, Vec<2>(-0.1, 0.0),
                                         1.0, 1.01, 1.0, 0.0));

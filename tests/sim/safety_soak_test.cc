@@ -128,6 +128,22 @@ TEST(SafetySoakTest, AnOrbitSeenMidWayIsCycling) {
   }
 }
 
+// A separated 2-D scene of the million-trajectory run (shard 2) where a
+// trajectory stalled behind a polytope: each escape ran along the flat
+// back face, flew off at its rounded corner and ended on leaving the
+// boundary layer while the flow still led back along the face; the next
+// went the other way, for good. Now an escape goes on round the corner.
+TEST(SafetySoakTest, AnEscapeGoesOnRoundTheCornerOfAFlatFace) {
+  SoakOptions options;
+  options.scenes = 100000;
+  options.starts_per_scene = 10;
+  options.seed = 1;
+  const SoakCounts c = RunSoakScene(23058, options);
+  EXPECT_EQ(c.separated, c.trajectories);
+  EXPECT_EQ(c.separated_reached, c.separated) << Describe(c);
+  EXPECT_TRUE(c.ok()) << Describe(c);
+}
+
 TEST(SafetySoakTest, ShardsAddUpToTheSingleRun) {
   SoakOptions options;
   options.scenes = 30;

@@ -81,14 +81,22 @@ class EscapeController {
   /// No escape may start at control step `step` (after giving up).
   bool Suspended(long step) const { return step < no_escape_before_; }
 
-  /// Algorithm 1, line 7, for the running escape at a state with unit
+  /// Algorithm 1, line 7, for the running escape at state x with unit
   /// normal n, modulated velocity xdot, nominal speed |f| = f_norm and
   /// gamma_min: e . xdot > 0 or n . xdot > 0 (to 1e-9 |f|) with
-  /// |xdot| >= resume_speed_ratio |f|; or the state has left the boundary
-  /// layer (gamma_min > 1 + stall_gamma). The paper's test, literally (the
-  /// simulator's, hence the paper's figures).
-  bool ShouldEnd(const Vector& n, const Vector& xdot, double f_norm,
-                 double gamma_min) const;
+  /// |xdot| >= resume_speed_ratio |f| (the paper's test, literally: the
+  /// simulator's, hence the paper's figures); or the state has left the
+  /// boundary layer (gamma_min > 1 + stall_gamma) where the flow does not
+  /// lead back towards where the escape began, (start - x) . xdot <= 0.
+  /// An escape along a flat face flies off tangentially at the face's
+  /// (rounded) corner and leaves the layer there, while the flow still
+  /// leads back along the face into the basin it left; ending there made
+  /// such runs cycle between the face's two corners for good (the safety
+  /// soak's separated 2-D stalls, docs/reliability.md). It goes on round
+  /// the corner instead, re-projected onto the level set it is on, until
+  /// the paper's test or the flow releases it.
+  bool ShouldEnd(const Vector& x, const Vector& n, const Vector& xdot,
+                 double f_norm, double gamma_min) const;
 
   /// Line 7 for an escape that follows one envelope among others (the
   /// closed loop's, stream/stream_controller.h), at state x with unit
