@@ -74,17 +74,32 @@ TEST(SafetySoakTest, SliceHasNoFailure) {
   EXPECT_EQ(c.failure_count, 0) << Describe(c);
 }
 
+// Scene k of the million-trajectory run (scripts/soak.sh: seed 1, 100,000
+// scenes of 10 trajectories), alone.
+SoakCounts MillionScene(std::int64_t scene) {
+  SoakOptions options;
+  options.scenes = 100000;
+  options.starts_per_scene = 10;
+  options.seed = 1;
+  return RunSoakScene(scene, options);
+}
+
+// Every trajectory of a separated scene reached, and none broke a property.
+void ExpectSeparatedAllReached(std::int64_t scene) {
+  const SoakCounts c = MillionScene(scene);
+  EXPECT_EQ(c.separated, c.trajectories) << "scene " << scene;
+  EXPECT_EQ(c.separated_reached, c.separated) << "scene " << scene << "\n"
+                                              << Describe(c);
+  EXPECT_TRUE(c.ok()) << "scene " << scene << "\n" << Describe(c);
+}
+
 // Scenes of the million-trajectory run where a trajectory entered a true
 // polytope while staying outside its inflated envelope: Eq. 21's scaling
 // with an anisotropic eta had left a corner of the polytope outside (now
 // Shape::InflatedCopy). 39312 and 49824 have a single polytope.
 TEST(SafetySoakTest, PolytopeCornersStayInsideTheirInflatedEnvelopes) {
-  SoakOptions options;
-  options.scenes = 100000;
-  options.starts_per_scene = 10;
-  options.seed = 1;
   for (const std::int64_t scene : {9000, 39312, 49824, 67944}) {
-    const SoakCounts c = RunSoakScene(scene, options);
+    const SoakCounts c = MillionScene(scene);
     EXPECT_EQ(c.penetrations, 0) << "scene " << scene << "\n" << Describe(c);
     EXPECT_EQ(c.margin_violations, 0) << "scene " << scene;
   }
@@ -96,16 +111,8 @@ TEST(SafetySoakTest, PolytopeCornersStayInsideTheirInflatedEnvelopes) {
 // "inside" by an ulp or two, so the flow and Algorithm 1's escape were
 // blocked both ways (now BoundarySafeStep's round-off lift).
 TEST(SafetySoakTest, FlatFacesDoNotBlockTheFlowAlongThem) {
-  SoakOptions options;
-  options.scenes = 100000;
-  options.starts_per_scene = 10;
-  options.seed = 1;
   for (const std::int64_t scene : {30552, 63840, 70752, 79488}) {
-    const SoakCounts c = RunSoakScene(scene, options);
-    EXPECT_EQ(c.separated, c.trajectories) << "scene " << scene;
-    EXPECT_EQ(c.separated_reached, c.separated) << "scene " << scene << "\n"
-                                                << Describe(c);
-    EXPECT_TRUE(c.ok()) << "scene " << scene << "\n" << Describe(c);
+    ExpectSeparatedAllReached(scene);
   }
 }
 
@@ -116,12 +123,8 @@ TEST(SafetySoakTest, FlatFacesDoNotBlockTheFlowAlongThem) {
 // starts. Now stalled (cycling): no trajectory ends neither reached nor
 // stalled.
 TEST(SafetySoakTest, AnOrbitSeenMidWayIsCycling) {
-  SoakOptions options;
-  options.scenes = 100000;
-  options.starts_per_scene = 10;
-  options.seed = 1;
   for (const std::int64_t scene : {49338, 70554, 79770, 88986, 93594}) {
-    const SoakCounts c = RunSoakScene(scene, options);
+    const SoakCounts c = MillionScene(scene);
     EXPECT_EQ(c.separated, 0) << "scene " << scene;
     EXPECT_EQ(c.running, 0) << "scene " << scene << "\n" << Describe(c);
     EXPECT_TRUE(c.ok()) << "scene " << scene << "\n" << Describe(c);
@@ -134,14 +137,7 @@ TEST(SafetySoakTest, AnOrbitSeenMidWayIsCycling) {
 // boundary layer while the flow still led back along the face; the next
 // went the other way, for good. Now an escape goes on round the corner.
 TEST(SafetySoakTest, AnEscapeGoesOnRoundTheCornerOfAFlatFace) {
-  SoakOptions options;
-  options.scenes = 100000;
-  options.starts_per_scene = 10;
-  options.seed = 1;
-  const SoakCounts c = RunSoakScene(23058, options);
-  EXPECT_EQ(c.separated, c.trajectories);
-  EXPECT_EQ(c.separated_reached, c.separated) << Describe(c);
-  EXPECT_TRUE(c.ok()) << Describe(c);
+  ExpectSeparatedAllReached(23058);
 }
 
 TEST(SafetySoakTest, ShardsAddUpToTheSingleRun) {
