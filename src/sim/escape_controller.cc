@@ -65,6 +65,7 @@ void EscapeController<D>::Reset() {
   flipped_ = false;
   no_escape_before_ = 0;
   repeated_ = 0;
+  starts_[0] = starts_[1] = starts_[2] = -1;
 }
 
 template <int D>
@@ -108,21 +109,8 @@ bool EscapeController<D>::InBox(const Vector& x) const {
 }
 
 template <int D>
-void EscapeController<D>::Start(const Vector& x, const Vector& n,
-                                const Vector& target) {
-  StartWith(x, n, target, nullptr);
-}
-
-template <int D>
-void EscapeController<D>::Start(const Vector& x, const Vector& n,
-                                const Vector& target, const Vector& center) {
-  StartWith(x, n, target, &center);
-}
-
-template <int D>
-void EscapeController<D>::StartWith(const Vector& x, const Vector& n,
-                                    const Vector& target,
-                                    const Vector* center) {
+void EscapeController<D>::Start(long step, const Vector& x, const Vector& n,
+                                const Vector& target, const Vector* center) {
   Vector e(x.size());
   bool found = has_direction_ && TangentDirection<D>(n, direction_, &e) &&
                e.dot(direction_) > 0.5;
@@ -156,6 +144,9 @@ void EscapeController<D>::StartWith(const Vector& x, const Vector& n,
   flipped_ = false;
   active_ = true;
   ++escapes_;
+  starts_[2] = starts_[1];
+  starts_[1] = starts_[0];
+  starts_[0] = step;
 }
 
 template <int D>
@@ -186,6 +177,14 @@ bool EscapeController<D>::OnClipped(double s, long step, int window) {
 template <int D>
 bool EscapeController<D>::Cycling(const Vector& x) const {
   return repeated_ >= 2 && InBox(x);
+}
+
+template <int D>
+bool EscapeController<D>::InOrbit(long step) const {
+  if (!Repeating() || starts_[2] < 0) return false;
+  const long period =
+      std::max(starts_[0] - starts_[1], starts_[1] - starts_[2]);
+  return step - starts_[0] <= period;
 }
 
 #define DSAVOID_INSTANTIATE(D)                                                \

@@ -106,7 +106,6 @@ void Simulator<D>::Reset(const Vector& start, double t0) {
   clips_ = 0;
   substeps_ = 0;
   last_unresolved_step_ = -1;
-  escape_starts_[0] = escape_starts_[1] = escape_starts_[2] = -1;
   escape_.Reset();
   stall_.Reset();
 }
@@ -161,9 +160,20 @@ StepInfo<D> Simulator<D>::Step() {
   const Vector& xdot = m.velocity;
 
   // Algorithm 1: end a running escape (line 7), or start one on a stall.
+  const bool outside_layer = m.gamma_min > 1.0 + options_.escape.stall_gamma;
   if (escape_.active()) {
     const Vector n = UnitNormal(modulator_.obstacle(m.closest), x_);
-    if (escape_.ShouldEnd(x_, n, xdot, f_.norm(), m.gamma_min)) {
+    bool end = escape_.ShouldEnd(x_, n, xdot, f_.norm(), m.gamma_min);
+    if (!end && outside_layer) {
+      // Going on outside the layer round the escape's obstacle (below):
+      // not where its tangent plane no longer holds e (e along its normal,
+      // past a corner sharper than one escape step).
+      Vector e(dimension_);
+      end = !TangentDirection<D>(
+          UnitNormal(modulator_.obstacle(escape_obstacle_), x_),
+          escape_.direction(), &e);
+    }
+    if (end) {
       escape_.End();
       stall_.ForgetDsMotion();  // the chatter test looks at DS motion only
     }
@@ -171,19 +181,29 @@ StepInfo<D> Simulator<D>::Step() {
   if (!escape_.active() && options_.escape.enabled &&
       !escape_.Suspended(steps_) &&
       stall_.IsStall(x_, f_, m, dynamics_->target())) {
-    escape_.Start(x_, UnitNormal(modulator_.obstacle(m.closest), x_),
+    escape_.Start(steps_, x_, UnitNormal(modulator_.obstacle(m.closest), x_),
                   dynamics_->target());
     info.escape_started = true;
-    escape_starts_[2] = escape_starts_[1];
-    escape_starts_[1] = escape_starts_[0];
-    escape_starts_[0] = steps_;
+    escape_level_ = m.gamma_min;
+    escape_obstacle_ = m.closest;
   }
 
   if (escape_.active()) {
     info.escaping = true;
-    info.velocity =
-        escape_.Velocity(UnitNormal(modulator_.obstacle(m.closest), x_));
-    delta_ = dt * info.velocity;
+    const Obstacle<D>& followed =
+        modulator_.obstacle(outside_layer ? escape_obstacle_ : m.closest);
+    const BoundaryPoint<D> b = BoundaryAt(followed, x_);
+    delta_ = dt * escape_.Velocity(b.n);
+    if (outside_layer && std::isfinite(b.distance) && b.gamma > 1.0) {
+      // Left the layer and going on (EscapeController::ShouldEnd): back
+      // towards the level set the escape began on, by at most one escape
+      // step, so that it contours the obstacle instead of flying off along
+      // the tangent of a rounded corner.
+      const double to_level =
+          b.distance * (b.gamma - escape_level_) / (b.gamma - 1.0);
+      delta_ -= std::min(to_level, options_.escape.alpha * dt) * b.n;
+    }
+    info.velocity = delta_ / dt;
     double s = 1.0;
     if (!SafeMove(&info, &s)) {
       info.finite = false;
@@ -232,11 +252,7 @@ StallReason Simulator<D>::FinalStallReason() {
   // The same orbit seen mid-way: the state has left that box for the next
   // round (an escape, then the flow back), and the run ended within one
   // period of the orbit after its last start.
-  if (escape_.Repeating() && escape_starts_[2] >= 0) {
-    const long period = std::max(escape_starts_[0] - escape_starts_[1],
-                                 escape_starts_[1] - escape_starts_[2]);
-    if (steps_ - escape_starts_[0] <= period) return StallReason::kBoundary;
-  }
+  if (escape_.InOrbit(steps_)) return StallReason::kBoundary;
   const bool stopped =
       stall_.IsChattering(x_, true) || stall_.IsFrozen(m.velocity);
   if (m.gamma_min <= 1.0 + options_.escape.stall_gamma) {

@@ -184,7 +184,8 @@ const StreamControlStep& StreamController::Step() {
         stall_->IsStall(x_, f, m, target, NearBoundary(m))) {
       const Obstacle<3>& closest = modulator.obstacle(m.closest);
       followed = BoundaryAt(closest, x_);
-      escape_->Start(x_, followed.n, target, closest.center());
+      const Vec<3> center = closest.center();
+      escape_->Start(steps_, x_, followed.n, target, &center);
       escape_id_ = world_->obstacle_id(m.closest);
       along = m.closest;
       s.escape_started = true;

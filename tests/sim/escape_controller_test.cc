@@ -28,7 +28,7 @@ TEST(EscapeControllerTest, UnitNormalAndTangent) {
 TEST(EscapeControllerTest, StartsTowardTheTargetAndEndsByLine7) {
   EscapeController<2> escape(Options(), 2);
   const Vec<2> n(-1, 0);  // on the left of an obstacle
-  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));
+  escape.Start(10, Vec<2>(-1, 0), n, Vec<2>(3, 0.5));
   EXPECT_TRUE(escape.active());
   EXPECT_EQ(escape.escapes(), 1);
   const Vec<2> v = escape.Velocity(n);
@@ -49,7 +49,7 @@ TEST(EscapeControllerTest, StartsTowardTheTargetAndEndsByLine7) {
 TEST(EscapeControllerTest, LeavingTheLayerWhereTheFlowLeadsBackGoesOn) {
   EscapeController<2> escape(Options(), 2);
   const Vec<2> n(-1, 0);
-  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
+  escape.Start(20, Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
   const Vec<2> corner(-1.02, 0.8);
   const Vec<2> back(0.2, -1.0);  // down the face, towards the start
   EXPECT_FALSE(escape.ShouldEnd(corner, n, back, 1.0, 1.2));
@@ -62,7 +62,7 @@ TEST(EscapeControllerTest, LeavingTheLayerWhereTheFlowLeadsBackGoesOn) {
 TEST(EscapeControllerTest, FollowingNeedsTheResumeSpeedAlongEOrOutward) {
   EscapeController<2> escape(Options(), 2);
   const Vec<2> n(-1, 0);
-  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
+  escape.Start(30, Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
   // Fast, but nearly across e and into the obstacle (as along a second
   // envelope at a crease): goes on.
   EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.1), n, Vec<2>(0.5, 0.001),
@@ -81,7 +81,7 @@ TEST(EscapeControllerTest, FollowingNeedsTheResumeSpeedAlongEOrOutward) {
 TEST(EscapeControllerTest, FollowingKeepsToAMetricBoundaryLayer) {
   EscapeController<2> escape(Options(), 2);
   const Vec<2> n(-1, 0);
-  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
+  escape.Start(40, Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
   const Vec<2> back(0.5, -0.01);  // the flow leads back, into the obstacle
   // Gamma above 1 + stall_gamma, but 1 mm off the surface, inside a 1 cm
   // layer (a boxy envelope's face after a frame's jitter): goes on.
@@ -105,24 +105,25 @@ TEST(EscapeControllerTest, StartsTheShortWayRoundGivenTheCentre) {
   const Vec<2> n(-1, 0);
   const Vec<2> x(-1, 0.3);
   const Vec<2> target(3, -0.5);
+  const Vec<2> centre(0, 0);
   EscapeController<2> away(Options(), 2);
-  away.Start(x, n, target, Vec<2>(0, 0));
+  away.Start(50, x, n, target, &centre);
   EXPECT_NEAR((away.Velocity(n) - Vec<2>(0, 0.5)).norm(), 0.0, 1e-12);
   // Without the centre (the simulator's Start): toward the target.
   EscapeController<2> toward(Options(), 2);
-  toward.Start(x, n, target);
+  toward.Start(60, x, n, target);
   EXPECT_NEAR((toward.Velocity(n) - Vec<2>(0, -0.5)).norm(), 0.0, 1e-12);
   // At the foot of the centre (x - centre along n): the target decides.
   EscapeController<2> foot(Options(), 2);
-  foot.Start(Vec<2>(-1, 0), n, target, Vec<2>(0, 0));
+  foot.Start(70, Vec<2>(-1, 0), n, target, &centre);
   EXPECT_NEAR((foot.Velocity(n) - Vec<2>(0, -0.5)).norm(), 0.0, 1e-12);
 }
 
 TEST(EscapeControllerTest, TurnedRoundItGoesBackThroughTheBasinFirst) {
   EscapeController<2> escape(Options(), 2);
   const Vec<2> n(-1, 0);
-  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
-  EXPECT_FALSE(escape.OnClipped(0.0, 4, 5));       // blocked: e = -x2
+  escape.Start(80, Vec<2>(-1, 0), n, Vec<2>(3, 0.5));  // e = +x2
+  EXPECT_FALSE(escape.OnClipped(0.0, 4, 5));           // blocked: e = -x2
   // Below where it began, the flow along -x2 leads back into the basin:
   // line 7 does not count yet ...
   EXPECT_FALSE(escape.ShouldEndFollowing(Vec<2>(-1, 0.2), n, Vec<2>(0.0, -0.5),
@@ -138,7 +139,7 @@ TEST(EscapeControllerTest, TurnedRoundItGoesBackThroughTheBasinFirst) {
 TEST(EscapeControllerTest, TurnsRoundWhenBlockedAndGivesUpBothWays) {
   EscapeController<2> escape(Options(), 2);
   const Vec<2> n(-1, 0);
-  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));
+  escape.Start(90, Vec<2>(-1, 0), n, Vec<2>(3, 0.5));
   EXPECT_FALSE(escape.OnClipped(0.5, 3, 5));  // shortened, not blocked
   EXPECT_GT(escape.Velocity(n)[1], 0.0);
   EXPECT_FALSE(escape.OnClipped(0.0, 4, 5));  // blocked: turns round
@@ -152,19 +153,40 @@ TEST(EscapeControllerTest, TurnsRoundWhenBlockedAndGivesUpBothWays) {
 TEST(EscapeControllerTest, ABasinThatLedBackTurnsTheNextEscapeRound) {
   EscapeController<2> escape(Options(), 2);
   const Vec<2> n(-1, 0);
-  escape.Start(Vec<2>(-1, 0), n, Vec<2>(3, 0.5));
+  escape.Start(100, Vec<2>(-1, 0), n, Vec<2>(3, 0.5));
   escape.End();
   // Stalled again where the first began: this time the other way.
-  escape.Start(Vec<2>(-1, 0.01), n, Vec<2>(3, 0.5));
+  escape.Start(110, Vec<2>(-1, 0.01), n, Vec<2>(3, 0.5));
   EXPECT_LT(escape.Velocity(n)[1], 0.0);
   escape.End();
   EXPECT_FALSE(escape.Cycling(Vec<2>(-1, 0)));  // two repeats needed
-  escape.Start(Vec<2>(-1, 0.02), n, Vec<2>(3, 0.5));
+  escape.Start(120, Vec<2>(-1, 0.02), n, Vec<2>(3, 0.5));
   EXPECT_TRUE(escape.Cycling(Vec<2>(-1, 0)));
   EXPECT_FALSE(escape.Cycling(Vec<2>(-1, 5)));  // away from the spots
   escape.Reset();
   EXPECT_EQ(escape.escapes(), 0);
   EXPECT_FALSE(escape.Cycling(Vec<2>(-1, 0)));
+}
+
+TEST(EscapeControllerTest, AnOrbitLastsOnePeriodAfterItsLastStart) {
+  EscapeController<2> escape(Options(), 2);
+  const Vec<2> n(-1, 0);
+  escape.Start(100, Vec<2>(-1, 0), n, Vec<2>(3, 0.5));
+  escape.End();
+  escape.Start(130, Vec<2>(-1, 0.01), n, Vec<2>(3, 0.5));
+  escape.End();
+  EXPECT_FALSE(escape.InOrbit(140));  // two starts in the box: not yet
+  escape.Start(150, Vec<2>(-1, 0.02), n, Vec<2>(3, 0.5));
+  escape.End();
+  // Periods 30 and 20 steps: the orbit holds up to 30 steps after 150.
+  EXPECT_TRUE(escape.InOrbit(150));
+  EXPECT_TRUE(escape.InOrbit(180));
+  EXPECT_FALSE(escape.InOrbit(181));
+  // A start away from the spots breaks the orbit.
+  escape.Start(190, Vec<2>(-1, 5), n, Vec<2>(3, 0.5));
+  EXPECT_FALSE(escape.InOrbit(191));
+  escape.Reset();
+  EXPECT_FALSE(escape.InOrbit(150));
 }
 
 }  // namespace

@@ -140,6 +140,19 @@ TEST(SafetySoakTest, AnEscapeGoesOnRoundTheCornerOfAFlatFace) {
   ExpectSeparatedAllReached(23058);
 }
 
+// Separated 2-D scenes of the million-trajectory run (dt 0.05 s) where an
+// escape went on outside the layer with straight tangent steps: in 57642
+// it flew off a rounded corner out to Gamma 1.77, towards a neighbour, and
+// the run stalled; in 8469 (which the escape-end change of 874e19d broke)
+// it ran out to Gamma 5.8 and back, an orbit of 2.5 s for good. Outside
+// the layer an escape now keeps to its obstacle's level set, and ends
+// where that obstacle's tangent plane no longer holds its direction.
+TEST(SafetySoakTest, AnEscapeOutsideTheLayerKeepsToItsLevelSet) {
+  for (const std::int64_t scene : {57642, 8469}) {
+    ExpectSeparatedAllReached(scene);
+  }
+}
+
 TEST(SafetySoakTest, ShardsAddUpToTheSingleRun) {
   SoakOptions options;
   options.scenes = 30;

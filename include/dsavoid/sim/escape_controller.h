@@ -78,6 +78,8 @@ class EscapeController {
   bool active() const { return active_; }
   /// Escapes started since Reset.
   int escapes() const { return escapes_; }
+  /// The unit tangent e of the running (or last) escape.
+  const Vector& direction() const { return direction_; }
   /// No escape may start at control step `step` (after giving up).
   bool Suspended(long step) const { return step < no_escape_before_; }
 
@@ -93,8 +95,14 @@ class EscapeController {
   /// leads back along the face into the basin it left; ending there made
   /// such runs cycle between the face's two corners for good (the safety
   /// soak's separated 2-D stalls, docs/reliability.md). It goes on round
-  /// the corner instead, re-projected onto the level set it is on, until
-  /// the paper's test or the flow releases it.
+  /// the corner instead, until the paper's test or the flow releases it.
+  /// Outside the layer the simulator keeps it to the obstacle it began at:
+  /// e is re-projected onto that obstacle's tangent plane, each step also
+  /// moves back towards the level set Gamma_min had at the start (by at
+  /// most alpha dt along the normal), and the escape ends where that
+  /// tangent plane no longer holds e (past a corner sharper than one
+  /// step). Straight tangent steps flew off a rounded corner to Gamma 1.8,
+  /// or ran out to Gamma 5.8 and back for good (docs/reliability.md).
   bool ShouldEnd(const Vector& x, const Vector& n, const Vector& xdot,
                  double f_norm, double gamma_min) const;
 
@@ -122,20 +130,20 @@ class EscapeController {
                           double f_norm, double gamma, double distance,
                           double layer) const;
 
-  /// Starts an escape at x with unit normal n of the closest obstacle,
-  /// toward `target` if no earlier direction applies (see the class).
-  void Start(const Vector& x, const Vector& n, const Vector& target);
-  /// The same, but where no earlier direction applies e is first the
-  /// tangent part of (x - center), `center` the obstacle's reference point:
-  /// the short way round a convex envelope (its silhouette is nearer on the
-  /// side away from its centre), and only then the tangent part of
-  /// (xi* - x) and e_1. At an equilibrium on a boundary (paper Eq. 20) the
-  /// nominal flow is along the normal, so for a linear DS the tangent part
-  /// of (xi* - x) vanishes there and its direction is round-off; the
-  /// closed loop's choice (stream/stream_controller.h). The simulator
-  /// keeps Start (the paper's figures).
-  void Start(const Vector& x, const Vector& n, const Vector& target,
-             const Vector& center);
+  /// Starts an escape at control step `step` (>= 0, increasing over a
+  /// trajectory) at x with unit normal n of the closest obstacle, toward
+  /// `target` if no earlier direction applies (see the class). With a
+  /// `center` (the obstacle's reference point), where no earlier direction
+  /// applies e is first the tangent part of (x - center): the short way
+  /// round a convex envelope (its silhouette is nearer on the side away
+  /// from its centre), and only then the tangent part of (xi* - x) and
+  /// e_1. At an equilibrium on a boundary (paper Eq. 20) the nominal flow
+  /// is along the normal, so for a linear DS the tangent part of (xi* - x)
+  /// vanishes there and its direction is round-off; the closed loop's
+  /// choice (stream/stream_controller.h). The simulator passes none (the
+  /// paper's figures).
+  void Start(long step, const Vector& x, const Vector& n, const Vector& target,
+             const Vector* center = nullptr);
   /// Ends the running escape.
   void End() { active_ = false; }
 
@@ -155,11 +163,14 @@ class EscapeController {
   /// The last three escapes each began in the grown box of the earlier
   /// escape starts (Cycling without the test of the state).
   bool Repeating() const { return repeated_ >= 2; }
+  /// Repeating, and control step `step` lies within one period of the
+  /// orbit after its last start (the longer of the last two intervals
+  /// between starts): the orbit seen mid-way, the state having left the
+  /// box of starts for the next round.
+  bool InOrbit(long step) const;
 
  private:
   bool InBox(const Vector& x) const;
-  void StartWith(const Vector& x, const Vector& n, const Vector& target,
-                 const Vector* center);
 
   EscapeOptions options_;
   double dt_ = 0.0;
@@ -174,6 +185,9 @@ class EscapeController {
   // escapes in a row began inside it (grown by alpha stall_window).
   Vector lo_, hi_;
   int repeated_ = 0;
+  // Control steps of the last three escape starts, the latest first (-1:
+  // none).
+  long starts_[3] = {-1, -1, -1};
 };
 
 extern template class EscapeController<2>;
