@@ -80,6 +80,7 @@ Json CountsJson(const SoakCounts& c) {
               {"margin_violations", c.margin_violations},
               {"chord_cuts", c.chord_cuts},
               {"trajectories_with_chord_cuts", c.trajectories_with_chord_cuts},
+              {"straight_chord_cuts", c.straight_chord_cuts},
               {"obstacles", c.obstacles},
               {"polytopes", c.polytopes},
               {"superquadrics", c.superquadrics},

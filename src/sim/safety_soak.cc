@@ -193,15 +193,23 @@ class TrueGeometryCheck final : public StepObserver<D> {
     state_inside_ = false;
     margin_violated_ = false;
     chord_cuts_ = 0;
+    straight_chord_cuts_ = 0;
+    previous_split_ = false;
   }
 
-  void OnStep(const StepInfo<D>& info) override { Visit(info.x); }
+  // info.x is the state the step starts from; the chord that ends there is
+  // the previous step's.
+  void OnStep(const StepInfo<D>& info) override {
+    Visit(info.x);
+    previous_split_ = info.substeps > 0;
+  }
   void OnFinish(const StepInfo<D>& last) override { Visit(last.x); }
 
   double min_true_gamma() const { return min_true_gamma_; }
   bool state_inside() const { return state_inside_; }
   bool margin_violated() const { return margin_violated_; }
   long chord_cuts() const { return chord_cuts_; }
+  long straight_chord_cuts() const { return straight_chord_cuts_; }
 
  private:
   void Visit(const Vec<D>& x) {
@@ -212,7 +220,10 @@ class TrueGeometryCheck final : public StepObserver<D> {
     }
     if (has_previous_) {
       const Vec<D> mid = 0.5 * (previous_ + x);
-      if (TrueGamma(mid) < 1.0 - kInsideTolerance) ++chord_cuts_;
+      if (TrueGamma(mid) < 1.0 - kInsideTolerance) {
+        ++chord_cuts_;
+        if (!previous_split_) ++straight_chord_cuts_;
+      }
     }
     previous_ = x;
     has_previous_ = true;
@@ -236,6 +247,8 @@ class TrueGeometryCheck final : public StepObserver<D> {
   bool state_inside_ = false;
   bool margin_violated_ = false;
   long chord_cuts_ = 0;
+  long straight_chord_cuts_ = 0;
+  bool previous_split_ = false;  // the step ending at the next state was split
 };
 
 template <int D>
@@ -343,6 +356,7 @@ void RunScene(std::int64_t scene, const SoakOptions& options, int d,
     counts->escapes += run.escapes;
     counts->chord_cuts += check.chord_cuts();
     if (check.chord_cuts() > 0) ++counts->trajectories_with_chord_cuts;
+    counts->straight_chord_cuts += check.straight_chord_cuts();
     counts->min_true_gamma =
         std::min(counts->min_true_gamma, check.min_true_gamma());
     if (check.state_inside()) ++counts->penetrations;
@@ -353,6 +367,8 @@ void RunScene(std::int64_t scene, const SoakOptions& options, int d,
     const char* kind_name = nullptr;
     if (check.state_inside()) {
       kind_name = "penetration";
+    } else if (check.straight_chord_cuts() > 0) {
+      kind_name = "chord_cut";
     } else if (margin) {
       kind_name = "margin";
     } else if (run.status == TrajectoryStatus::kNonFinite) {
@@ -424,6 +440,7 @@ void SoakCounts::Add(const SoakCounts& other) {
   margin_violations += other.margin_violations;
   chord_cuts += other.chord_cuts;
   trajectories_with_chord_cuts += other.trajectories_with_chord_cuts;
+  straight_chord_cuts += other.straight_chord_cuts;
   obstacles += other.obstacles;
   polytopes += other.polytopes;
   superquadrics += other.superquadrics;

@@ -38,6 +38,7 @@ void ExpectSameCounts(const SoakCounts& a, const SoakCounts& b) {
   EXPECT_EQ(a.substeps, b.substeps);
   EXPECT_EQ(a.escapes, b.escapes);
   EXPECT_EQ(a.chord_cuts, b.chord_cuts);
+  EXPECT_EQ(a.straight_chord_cuts, b.straight_chord_cuts);
   EXPECT_EQ(a.min_true_gamma, b.min_true_gamma);
   EXPECT_EQ(a.failure_count, b.failure_count);
   ASSERT_EQ(a.failures.size(), b.failures.size());
@@ -67,6 +68,7 @@ TEST(SafetySoakTest, SliceHasNoFailure) {
   EXPECT_LT(c.separated, c.trajectories);
   EXPECT_EQ(c.penetrations, 0);
   EXPECT_EQ(c.margin_violations, 0);
+  EXPECT_EQ(c.straight_chord_cuts, 0);
   EXPECT_EQ(c.running, 0);
   EXPECT_EQ(c.non_finite, 0);
   EXPECT_EQ(c.separated_reached, c.separated);

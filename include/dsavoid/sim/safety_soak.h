@@ -43,7 +43,8 @@ struct SoakFailure {
   std::int64_t scene = 0;
   int start = 0;
   int dimension = 0;
-  /// penetration | margin | not_reached | running | non_finite.
+  /// penetration | chord_cut | margin | not_reached | running |
+  /// non_finite.
   std::string kind;
   /// TrajectoryStatusName of the run, its stall reason, final distance to
   /// the target and the smallest true Gamma seen.
@@ -72,18 +73,23 @@ struct SoakCounts {
   /// exists, so each must reach (Algorithm 1 leaves every saddle point).
   std::int64_t separated = 0;
   std::int64_t separated_reached = 0;
-  /// Trajectories in which a state or the midpoint of a step lies inside a
-  /// true obstacle (shape Gamma < 1, eta = 1): must be 0.
+  /// Trajectories in which a state lies inside a true obstacle (shape
+  /// Gamma < 1, eta = 1): must be 0.
   std::int64_t penetrations = 0;
   /// Trajectories in which a state lies inside an obstacle's safety margin
   /// (Gamma with eta < 1): must be 0.
   std::int64_t margin_violations = 0;
   /// Steps whose midpoint lies inside a true obstacle although both ends
-  /// are outside: the straight segment between two control states cuts a
-  /// corner the continuous flow goes round. Reported, not a failure (the
-  /// states are what the simulator guarantees).
+  /// are outside. For an RK4 step split into substeps (Rk4Stepper) the
+  /// path is the substeps', which go round a corner that the straight
+  /// segment between the two control states cuts: reported, not a failure.
   std::int64_t chord_cuts = 0;
   std::int64_t trajectories_with_chord_cuts = 0;
+  /// Of those, steps that were not split: there the segment is the step
+  /// taken, and BoundarySafeStep checked its midpoint against the inflated
+  /// envelope, which contains the true shape. Must be 0 (failure kind
+  /// chord_cut).
+  std::int64_t straight_chord_cuts = 0;
   std::int64_t obstacles = 0;
   std::int64_t polytopes = 0;
   std::int64_t superquadrics = 0;
