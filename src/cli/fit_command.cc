@@ -524,6 +524,7 @@ SingleRun RunSingle(const std::string& input, const PointCloud& cloud,
   single.view = options.view == "single" ? ViewModeChoice::kSingle
                 : options.view == "full" ? ViewModeChoice::kFull
                                          : ViewModeChoice::kAuto;
+  single.organized = cloud.organized;
   single.view_mode = config.fit.view_mode;
   single.outliers = config.fit.outliers;
   single.outliers.enabled = !options.keep_outliers;

@@ -250,8 +250,9 @@ bool ValidationOptions::IsValid(std::string* why) const {
 
 namespace {
 
-// Ours' options for one cloud: the viewpoint, and a full view forced for
-// mesh samples unless the options choose.
+// Ours' options for one cloud: the viewpoint; a full view forced for mesh
+// samples unless the options choose; a rendered view is a depth image
+// (SingleObjectOptions::organized).
 SingleObjectOptions OursOptions(const SingleObjectOptions& options,
                                 const Eigen::Vector3d& viewpoint,
                                 bool full_view) {
@@ -260,6 +261,7 @@ SingleObjectOptions OursOptions(const SingleObjectOptions& options,
   if (o.view == ViewModeChoice::kAuto && full_view) {
     o.view = ViewModeChoice::kFull;
   }
+  o.organized = !full_view;
   return o;
 }
 
@@ -320,8 +322,8 @@ std::vector<ValidationMethod> StandardValidationMethods(
                                    const Eigen::Vector3d&, bool) {
          const ConvexHull hull = ComputeConvexHull(points);
          if (!hull.ok()) throw std::invalid_argument(hull.message);
-         Obstacle<3> obstacle(std::make_unique<Polytope>(
-             HullPolytope(hull, margin, smoothing)));
+         Obstacle<3> obstacle(
+             std::make_unique<Polytope>(HullPolytope(hull, margin, smoothing)));
          obstacle.SetPose(hull.interior_point_C, Eigen::Matrix3d::Identity());
          return OneObstacle(std::move(obstacle), 0.0,
                             std::to_string(hull.normals_C.cols()) + " planes");

@@ -376,8 +376,13 @@ SingleObjectResult FitSingleObject(
   const Timer view_timer;
   switch (options.view) {
     case ViewModeChoice::kAuto:
-      result.view =
-          DecideViewMode(kept, options.viewpoint_C, options.view_mode);
+      if (options.organized) {
+        result.view.mode = ViewMode::kSingleView;
+        result.view.reason = "organized: one depth image";
+      } else {
+        result.view =
+            DecideViewMode(kept, options.viewpoint_C, options.view_mode);
+      }
       break;
     case ViewModeChoice::kSingle:
       result.view.mode = ViewMode::kSingleView;

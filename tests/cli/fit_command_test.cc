@@ -557,6 +557,19 @@ TEST(FitCommandTest, SingleObjectGetsOneEnvelopeWithTheViewAndOutliers) {
             report["objects"][0]["volume"].get<double>());
 }
 
+// An organized PCD is one depth image: with --single it is a single view
+// by construction, whatever the occlusion test would say.
+TEST(FitCommandTest, SingleOnAnOrganizedCloudIsASingleView) {
+  TempDir dir;
+  WritePcd(testing_room::MakeRoom(7).cloud, dir.File("room.pcd"));
+  const RunResult r =
+      RunDsavoid(dir, "fit --single --cloud room.pcd --report r.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json report = ReadJson(dir.File("r.json"));
+  EXPECT_EQ(report["single"]["view"]["mode"], "single_view");
+  EXPECT_EQ(report["single"]["view"]["reason"], "organized: one depth image");
+}
+
 // A single view (the points facing the VIEWPOINT) is still completed;
 // --view full turns that off.
 TEST(FitCommandTest, SingleViewIsCompletedUnlessForcedFull) {

@@ -9,6 +9,7 @@
 #include <map>
 #include <stdexcept>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "dsavoid/core/constants.h"
@@ -151,6 +152,8 @@ TEST(ValidationTest, SingleViewsCoverTheObject) {
     EXPECT_LE(row.coverage, 1.0);
     if (row.method == "ours") {
       EXPECT_GE(row.coverage, 0.95) << row.view << ": " << row.note;
+      // A rendered view is a depth image: a single view by construction.
+      EXPECT_THAT(row.note, ::testing::HasSubstr("organized")) << row.view;
     }
   }
 }
@@ -180,10 +183,11 @@ TEST(ValidationTest, MeshVerticesJoinTheFullViewCloud) {
   ASSERT_EQ(all.rows.size(), 1u);
   EXPECT_GE(all.rows[0].parts, 2) << all.rows[0].note;
   EXPECT_EQ(all.rows[0].coverage, 1.0) << all.rows[0].note;
-  std::printf("[ lamp     ] decomposed, 1500 samples: coverage %.5f with the "
-              "hull's vertices, %.5f with all %ld\n",
-              hull.rows[0].coverage, all.rows[0].coverage,
-              static_cast<long>(lamp.vertices.cols()));
+  std::printf(
+      "[ lamp     ] decomposed, 1500 samples: coverage %.5f with the "
+      "hull's vertices, %.5f with all %ld\n",
+      hull.rows[0].coverage, all.rows[0].coverage,
+      static_cast<long>(lamp.vertices.cols()));
 }
 
 TEST(ValidationTest, BadMeshesThrowTheirReason) {

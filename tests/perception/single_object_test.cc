@@ -227,6 +227,29 @@ TEST(FitSingleObjectTest, TrueSingleViewIsStillCompleted) {
   }
 }
 
+// An organized cloud (one depth image) is a single view by construction:
+// the occlusion test is not asked. Points all around an ellipsoid, which
+// the test calls a full view, show the difference.
+TEST(FitSingleObjectTest, AnOrganizedCloudIsASingleView) {
+  std::mt19937 rng(1110);
+  const Superquadric truth(Eigen::Vector3d(0.05, 0.06, 0.07), 1.0, 1.0);
+  const Eigen::Matrix3Xd all =
+      Posed(truth, 3000, Sampling::kAreaUniform, Eigen::Matrix3d::Identity(),
+            Eigen::Vector3d(0.0, 0.0, 0.8), &rng);
+  SingleObjectOptions options;
+  options.outliers.enabled = false;
+  const SingleObjectResult unknown = FitSingleObject(all, options);
+  EXPECT_EQ(unknown.view.mode, ViewMode::kFullView) << unknown.view.reason;
+  options.organized = true;
+  const SingleObjectResult organized = FitSingleObject(all, options);
+  EXPECT_EQ(organized.view.mode, ViewMode::kSingleView);
+  EXPECT_EQ(organized.view.reason, "organized: one depth image");
+  EXPECT_EQ(Coverage(organized.envelope, all), 1.0);
+  // A forced choice still wins.
+  options.view = ViewModeChoice::kFull;
+  EXPECT_EQ(FitSingleObject(all, options).view.mode, ViewMode::kFullView);
+}
+
 TEST(FitSingleObjectTest, RejectsBadOptionsAndPoints) {
   const Eigen::Matrix3Xd points = Eigen::Matrix3Xd::Random(3, 100);
   EXPECT_THAT([&] { FitSingleObject(Eigen::Matrix3Xd(3, 0)); },

@@ -126,6 +126,15 @@ struct SingleObjectOptions {
   /// and meshes). Only a single view uses it (and the decision).
   Eigen::Vector3d viewpoint_C = Eigen::Vector3d::Zero();
   ViewModeChoice view = ViewModeChoice::kAuto;
+  /// The points are (a subset of) one depth image seen from viewpoint_C:
+  /// an organized PCD (height > 1, PCL's image layout) or a rendered view.
+  /// A depth image holds one point per pixel ray, so nothing in it lies
+  /// behind anything else: with kAuto it is a single view without
+  /// DecideViewMode's occlusion test (reason "organized: one depth
+  /// image"). That test is for clouds of unknown origin; on the 213
+  /// rendered PSB views it called 4 objects seen through their own holes
+  /// full views (docs/validation.md, "The view-mode rule").
+  bool organized = false;
   ViewModeOptions view_mode;
   ObjectOutlierOptions outliers;
   /// The envelope; partial_view.enabled, partial_view.viewpoint_C and
