@@ -329,7 +329,9 @@ void RunValidate(const ValidateFlags& flags) {
   }
   options.seed = static_cast<std::uint64_t>(flags.seed);
   options.mesh_vertices = flags.mesh_vertices;
-  EnvelopeOptions envelope;
+  SingleObjectOptions ours;
+  ours.outliers.enabled = flags.outliers;
+  EnvelopeOptions& envelope = ours.envelope;
   if (!flags.max_volume_ratio.empty() &&
       (!ParseFiniteNumber(flags.max_volume_ratio, &envelope.max_volume_ratio) ||
        envelope.max_volume_ratio <= 1.0)) {
@@ -367,20 +369,10 @@ void RunValidate(const ValidateFlags& flags) {
     if (static_cast<int>(k % shard.count) == shard.index)
       files.push_back(all[k]);
   }
-  Json run = {
-      {"meshes_dir", fs::absolute(flags.meshes).lexically_normal().string()},
-      {"views", options.views},
-      {"points", options.points},
-      {"size", options.size},
-      {"seed", options.seed},
-      {"outliers", flags.outliers},
-      {"max_volume_ratio", envelope.max_volume_ratio},
-      {"noise_margin", envelope.noise_margin},
-      {"superquadric_factor", envelope.superquadric_factor},
-      {"max_parts", flags.max_parts},
-      {"mesh_vertices", flags.mesh_vertices},
-      {"shard",
-       std::to_string(shard.index) + "/" + std::to_string(shard.count)}};
+  Json run = Json::parse(
+      ValidationRunSettingsJson(flags.meshes, options, ours, flags.max_parts));
+  run["shard"] =
+      std::to_string(shard.index) + "/" + std::to_string(shard.count);
   const std::vector<ValidationMethod> methods = Methods(run);
   Progress progress(files.size(), ::isatty(STDERR_FILENO) == 1);
   const Timer timer;
@@ -415,6 +407,9 @@ void RunMerge(const ValidateFlags& flags) {
             "give --merge alone (with --out), not with --meshes "
             "or --shard");
   }
+  // The settings that decide the rows (their keys; the values are the
+  // shards').
+  const Json settings = Json::parse(ValidationRunSettingsJson(".", {}, {}, 0));
   RunData data;
   std::set<int> shards;
   int count = -1;
@@ -438,10 +433,8 @@ void RunMerge(const ValidateFlags& flags) {
         count = shard.count;
         data.run = run;
       }
-      for (const char* key : {"meshes_dir", "views", "points", "size", "seed",
-                              "outliers", "max_volume_ratio", "noise_margin",
-                              "superquadric_factor", "max_parts",
-                              "mesh_vertices"}) {
+      for (const auto& setting : settings.items()) {
+        const std::string& key = setting.key();
         if (run.value(key, Json()) != data.run.value(key, Json())) {
           throw InputError(summary_path, std::string("run.") + key,
                            "differs from the first shard's (" +

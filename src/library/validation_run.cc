@@ -250,6 +250,25 @@ ValidationRunResult ValidateMeshFiles(
   return data;
 }
 
+std::string ValidationRunSettingsJson(const std::string& meshes_dir,
+                                      const ValidationOptions& options,
+                                      const SingleObjectOptions& ours,
+                                      int max_parts) {
+  const Json settings = {
+      {"meshes_dir", fs::absolute(meshes_dir).lexically_normal().string()},
+      {"views", options.views},
+      {"points", options.points},
+      {"size", options.size},
+      {"seed", options.seed},
+      {"outliers", ours.outliers.enabled},
+      {"max_volume_ratio", ours.envelope.max_volume_ratio},
+      {"noise_margin", ours.envelope.noise_margin},
+      {"superquadric_factor", ours.envelope.superquadric_factor},
+      {"max_parts", max_parts},
+      {"mesh_vertices", options.mesh_vertices}};
+  return settings.dump();
+}
+
 std::string ValidationSummaryJson(const ValidationRunResult& data,
                                   const std::string& run_json) {
   Json run = Json::parse(run_json, nullptr, /*allow_exceptions=*/false);

@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <ctime>
-#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -20,8 +19,6 @@
 namespace dsavoid {
 namespace python {
 namespace {
-
-namespace fs = std::filesystem;
 
 py::dict RowDict(const ValidationRow& r) {
   py::dict d;
@@ -137,24 +134,14 @@ py::dict Validate(const py::object& meshes_object, const py::object& views,
     py::gil_scoped_release release;
     result = ValidateMeshFiles(meshes, files, methods, options, classes, used);
   }
-  // The CLI's `run` object (without shard, which Python does not split).
-  nlohmann::ordered_json run = {
-      {"meshes_dir", fs::absolute(meshes).lexically_normal().string()},
-      {"views", options.views},
-      {"points", options.points},
-      {"size", options.size},
-      {"seed", options.seed},
-      {"outliers", outliers},
-      {"max_volume_ratio", ours.envelope.max_volume_ratio},
-      {"noise_margin", ours.envelope.noise_margin},
-      {"superquadric_factor", ours.envelope.superquadric_factor},
-      {"max_parts", max_parts},
-      {"mesh_vertices", mesh_vertices},
-      {"shard", "0/1"},
-      {"jobs", used},
-      {"meshes_total", files.size()},
-      {"wall_s", timer.ElapsedMs() / 1000.0},
-      {"cpu_s", static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC}};
+  // The CLI's `run` object (one shard: Python does not split).
+  nlohmann::ordered_json run = nlohmann::ordered_json::parse(
+      ValidationRunSettingsJson(meshes, options, ours, max_parts));
+  run["shard"] = "0/1";
+  run["jobs"] = used;
+  run["meshes_total"] = files.size();
+  run["wall_s"] = timer.ElapsedMs() / 1000.0;
+  run["cpu_s"] = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   py::dict d = FromJson(ValidationSummaryJson(result, run.dump()));
   py::list rows;
   for (const ValidationRow& r : result.rows) rows.append(RowDict(r));

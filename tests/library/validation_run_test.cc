@@ -106,6 +106,46 @@ TEST(SortValidationRowsTest, MeshThenViewNumberThenMethodOrder) {
                                              "bview2hull", "bview10aabb"}));
 }
 
+TEST(ValidationRunSettingsJsonTest, EverySettingInOrderFromTheOptions) {
+  ValidationOptions options;
+  options.views = 3;
+  options.points = 700;
+  options.size = 0.25;
+  options.seed = 42;
+  options.mesh_vertices = true;
+  SingleObjectOptions ours;
+  ours.outliers.enabled = true;
+  ours.envelope.max_volume_ratio = 1.5;
+  ours.envelope.noise_margin = 0.003;
+  ours.envelope.superquadric_factor = 1.2;
+  const nlohmann::ordered_json run = nlohmann::ordered_json::parse(
+      ValidationRunSettingsJson("/meshes/./psb/", options, ours, 4));
+  std::vector<std::string> keys;
+  for (const auto& item : run.items()) keys.push_back(item.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{
+                      "meshes_dir", "views", "points", "size", "seed",
+                      "outliers", "max_volume_ratio", "noise_margin",
+                      "superquadric_factor", "max_parts", "mesh_vertices"}));
+  EXPECT_EQ(run["meshes_dir"], "/meshes/psb/");
+  EXPECT_EQ(run["views"], 3);
+  EXPECT_EQ(run["points"], 700);
+  EXPECT_EQ(run["size"], 0.25);
+  EXPECT_EQ(run["seed"], 42);
+  EXPECT_EQ(run["outliers"], true);
+  EXPECT_EQ(run["max_volume_ratio"], 1.5);
+  EXPECT_EQ(run["noise_margin"], 0.003);
+  EXPECT_EQ(run["superquadric_factor"], 1.2);
+  EXPECT_EQ(run["max_parts"], 4);
+  EXPECT_EQ(run["mesh_vertices"], true);
+  // A relative folder is made absolute.
+  const nlohmann::json relative =
+      nlohmann::json::parse(ValidationRunSettingsJson("psb", {}, {}, 0));
+  EXPECT_EQ(relative["meshes_dir"],
+            (std::filesystem::current_path() / "psb").string());
+  EXPECT_EQ(relative["views"], 0);
+  EXPECT_EQ(relative["mesh_vertices"], false);
+}
+
 TEST(ValidateMeshFilesTest, MeasuresGoodMeshesSkipsBadOnesOnThreads) {
   const TempDir dir;
   WriteMesh(dir, "m1.ply", BoxMesh({0.3, 0.2, 0.1}));

@@ -74,9 +74,11 @@ def test_validate_is_the_cli_validate(meshes, tmp_path):
         assert summary[key] == cli[key], key
     assert summary["meshes"] == 2 and len(summary["skipped"]) == 1
     assert "bad.off" == summary["skipped"][0]["file"]
-    for key in ("meshes_dir", "views", "points", "size", "seed", "outliers",
-                "max_volume_ratio", "noise_margin", "max_parts"):
-        assert summary["run"][key] == cli["run"][key], key
+    # The same run object but the jobs (2 here, 1 there) and the times.
+    assert list(summary["run"]) == list(cli["run"])
+    for key in summary["run"]:
+        if key not in ("jobs", "wall_s", "cpu_s"):
+            assert summary["run"][key] == cli["run"][key], key
     for method, s in cli["methods"].items():
         mine = summary["methods"][method]
         if s is None:

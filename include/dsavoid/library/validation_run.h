@@ -76,6 +76,20 @@ ValidationRunResult ValidateMeshFiles(
     const std::map<std::string, std::string>& classes, int jobs,
     const ValidationProgress& progress = {});
 
+/// The settings of a run that decide its rows, as a JSON object's text
+/// with these keys in this order: `meshes_dir` (made absolute and normal),
+/// `views`, `points`, `size` (m), `seed` (of `options`), `outliers`
+/// (ours.outliers.enabled), `max_volume_ratio`, `noise_margin` (m),
+/// `superquadric_factor` (of ours.envelope), `max_parts`, `mesh_vertices`
+/// (of `options`). summary.json's `run` begins with them (`dsavoid
+/// validate` and the Python `dsavoid.validate` add the shard, jobs and
+/// times), and shards merge only if they agree on every one. The values
+/// are taken as given (the callers check them).
+std::string ValidationRunSettingsJson(const std::string& meshes_dir,
+                                      const ValidationOptions& options,
+                                      const SingleObjectOptions& ours,
+                                      int max_parts);
+
 /// summary.json's text: `meshes`, `skipped` [{`file`, `reason`}],
 /// `closed_meshes`, `methods` {per method in the summary's order: null
 /// without rows, else `median_volume_ratio`, `p90_volume_ratio`,
