@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <numeric>
 #include <unordered_map>
 #include <utility>
 
 #include <Eigen/Geometry>
+
+#include "dsavoid/geometry/disjoint_sets.h"
 
 namespace dsavoid {
 namespace {
@@ -14,14 +15,6 @@ namespace {
 std::uint64_t EdgeKey(int from, int to) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(from)) << 32) |
          static_cast<std::uint32_t>(to);
-}
-
-int Find(std::vector<int>* parent, int i) {
-  while ((*parent)[i] != i) {
-    (*parent)[i] = (*parent)[(*parent)[i]];
-    i = (*parent)[i];
-  }
-  return i;
 }
 
 }  // namespace
@@ -52,19 +45,16 @@ bool IsClosed(const Mesh& mesh) {
 std::vector<Mesh> SplitComponents(const Mesh& mesh) {
   const int nv = static_cast<int>(mesh.vertices.cols());
   const int nt = static_cast<int>(mesh.triangles.cols());
-  std::vector<int> parent(nv);
-  std::iota(parent.begin(), parent.end(), 0);
+  DisjointSets sets(nv);
   for (int t = 0; t < nt; ++t) {
-    const int r0 = Find(&parent, mesh.triangles(0, t));
     for (int k = 1; k < 3; ++k) {
-      const int r = Find(&parent, mesh.triangles(k, t));
-      if (r != r0) parent[r] = r0;
+      sets.Join(mesh.triangles(k, t), mesh.triangles(0, t));
     }
   }
   std::unordered_map<int, int> component_of_root;
   std::vector<std::vector<int>> triangles_of;
   for (int t = 0; t < nt; ++t) {
-    const int root = Find(&parent, mesh.triangles(0, t));
+    const int root = sets.Find(mesh.triangles(0, t));
     const auto [it, inserted] =
         component_of_root.emplace(root, static_cast<int>(triangles_of.size()));
     if (inserted) triangles_of.emplace_back();

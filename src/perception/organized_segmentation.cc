@@ -15,6 +15,7 @@
 
 #include "dsavoid/core/check.h"
 #include "dsavoid/core/timer.h"
+#include "dsavoid/geometry/disjoint_sets.h"
 #include "dsavoid/perception/convex_hull.h"
 #include "dsavoid/perception/envelope_fit.h"
 #include "perception/decomposed_object.h"
@@ -33,31 +34,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kSideFactor = 3.0;
 // The camera-up test of a horizontal plane without plane.up.
 constexpr double kCameraUpTiltDeg = 60.0;
-
-// Union-find over grid cells.
-class DisjointSets {
- public:
-  explicit DisjointSets(int n) : parent_(static_cast<std::size_t>(n)) {
-    std::iota(parent_.begin(), parent_.end(), 0);
-  }
-  int Find(int i) {
-    while (parent_[i] != i) {
-      parent_[i] = parent_[parent_[i]];
-      i = parent_[i];
-    }
-    return i;
-  }
-  void Union(int a, int b) {
-    a = Find(a);
-    b = Find(b);
-    if (a == b) return;
-    if (a < b) std::swap(a, b);
-    parent_[a] = b;  // the smaller index is the root: deterministic
-  }
-
- private:
-  std::vector<int> parent_;
-};
 
 // Running least-squares plane of a point set.
 struct PlaneMoments {
@@ -636,11 +612,11 @@ Segmented Segment(const PointCloud& cloud, const PerceptionConfig& config) {
           Tolerance(grid, grid.range[k], config.clustering);
       if (c + 1 < cols && free_cell(k + 1) &&
           (grid.p[k + 1] - grid.p[k]).norm() < tolerance) {
-        sets.Union(k, k + 1);
+        sets.JoinUnderSmallerRoot(k, k + 1);
       }
       if (r + 1 < rows && free_cell(k + cols) &&
           (grid.p[k + cols] - grid.p[k]).norm() < tolerance) {
-        sets.Union(k, k + cols);
+        sets.JoinUnderSmallerRoot(k, k + cols);
       }
     }
   }
