@@ -21,6 +21,7 @@
 #include "dsavoid/core/timer.h"
 #include "dsavoid/perception/superquadric_fit.h"
 #include "perception/halton.h"
+#include "perception/lexicographic_less.h"
 
 namespace dsavoid {
 namespace {
@@ -112,8 +113,7 @@ HullMeasure MeasureHull(const Eigen::Matrix3Xd& points,
   // Canonical order (CGAL's face order depends on memory addresses).
   std::sort(faces.begin(), faces.end(), [](const auto& a, const auto& b) {
     if (a.first != b.first) return a.first > b.first;
-    return std::lexicographical_compare(a.second.data(), a.second.data() + 3,
-                                        b.second.data(), b.second.data() + 3);
+    return LexicographicLess()(a.second, b.second);
   });
   std::vector<std::pair<double, Eigen::Vector3d>> groups;
   for (const auto& [area, normal] : faces) {

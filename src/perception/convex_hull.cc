@@ -16,6 +16,8 @@
 #include "dsavoid/core/check.h"
 #include "dsavoid/core/constants.h"
 #include "dsavoid/core/finite_points.h"
+#include "dsavoid/geometry/disjoint_sets.h"
+#include "perception/lexicographic_less.h"
 
 namespace dsavoid {
 namespace {
@@ -29,11 +31,6 @@ ConvexHull Degenerate(std::string message) {
   hull.status = ConvexHullStatus::kDegenerate;
   hull.message = std::move(message);
   return hull;
-}
-
-bool Lexicographic(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::lexicographical_compare(a.data(), a.data() + 3, b.data(),
-                                      b.data() + 3);
 }
 
 // The faces of `mesh` (a triangulated convex hull) as unique polygons,
@@ -52,14 +49,7 @@ bool CanonicalFaces(const Mesh& mesh, std::vector<Eigen::Vector3d>* vertices,
     if (mesh.is_border(h)) return false;
   }
   // Faces: union-find over the triangles, joined across coplanar edges.
-  std::vector<int> parent(mesh.num_faces());
-  for (std::size_t i = 0; i < parent.size(); ++i) {
-    parent[i] = static_cast<int>(i);
-  }
-  const auto root = [&](int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  };
+  DisjointSets faces(static_cast<int>(mesh.num_faces()));
   const auto far_point = [&](Halfedge h) {
     return mesh.point(mesh.target(mesh.next(h)));
   };
@@ -68,12 +58,12 @@ bool CanonicalFaces(const Mesh& mesh, std::vector<Eigen::Vector3d>* vertices,
     const Halfedge o = mesh.opposite(h);
     if (CGAL::coplanar(mesh.point(mesh.source(h)), mesh.point(mesh.target(h)),
                        far_point(h), far_point(o))) {
-      parent[root(static_cast<int>(mesh.face(h).idx()))] =
-          root(static_cast<int>(mesh.face(o).idx()));
+      faces.Join(static_cast<int>(mesh.face(h).idx()),
+                 static_cast<int>(mesh.face(o).idx()));
     }
   }
   const auto group = [&](Halfedge h) {
-    return root(static_cast<int>(mesh.face(h).idx()));
+    return faces.Find(static_cast<int>(mesh.face(h).idx()));
   };
   // Each face's boundary loop (counter-clockwise from outside), from any
   // of its boundary halfedges, keeping the vertices where it turns.
@@ -125,7 +115,7 @@ bool CanonicalFaces(const Mesh& mesh, std::vector<Eigen::Vector3d>* vertices,
   };
   std::sort(used.begin(), used.end(),
             [&](Mesh::Vertex_index a, Mesh::Vertex_index b) {
-              return Lexicographic(position(a), position(b));
+              return LexicographicLess()(position(a), position(b));
             });
   vertices->clear();
   for (std::size_t r = 0; r < used.size(); ++r) {
@@ -145,11 +135,7 @@ bool CanonicalFaces(const Mesh& mesh, std::vector<Eigen::Vector3d>* vertices,
                               index[polygon[(first + i + 1) % n].idx()]);
     }
   }
-  std::sort(triangles->begin(), triangles->end(),
-            [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
-              return std::lexicographical_compare(a.data(), a.data() + 3,
-                                                  b.data(), b.data() + 3);
-            });
+  std::sort(triangles->begin(), triangles->end(), LexicographicLess());
   return true;
 }
 
