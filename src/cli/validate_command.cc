@@ -38,12 +38,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-// The summary's methods, in the order ("ours_decomposed" is null
-// until a method of that name gives rows).
-const char* const kSummaryMethods[] = {
-    "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
-    "mvee", "sphere",          "hull"};
-
 struct ValidateFlags {
   std::string meshes;
   std::string classes;
@@ -201,7 +195,7 @@ std::string ReportMarkdown(const RunData& data, const Json& summary,
   md << "| method | rows | median ratio | p90 ratio | median ratio to mesh "
         "| min coverage | median over-reach | median fit ms |\n"
         "|---|---|---|---|---|---|---|---|\n";
-  for (const char* name : kSummaryMethods) {
+  for (const std::string& name : ValidationSummaryMethods()) {
     const MethodSummary s = SummarizeMethod(data.rows, name);
     if (s.rows == 0) continue;
     md << "| " << name << " | " << s.rows << " | "
@@ -218,7 +212,7 @@ std::string ReportMarkdown(const RunData& data, const Json& summary,
     by_class[r.label.empty() ? "(none)" : r.label].push_back(r);
   }
   std::vector<std::string> present;
-  for (const char* name : kSummaryMethods) {
+  for (const std::string& name : ValidationSummaryMethods()) {
     if (SummarizeMethod(data.rows, name).rows > 0) present.push_back(name);
   }
   md << "## Per-class median volume ratio\n\n| class | meshes |";
@@ -270,7 +264,7 @@ std::string ReportMarkdown(const RunData& data, const Json& summary,
 void WriteOutputs(const RunData& data, const std::string& out_dir) {
   const Json summary = SummaryJson(data);
   std::vector<plot::ValidationSeries> series;
-  for (const char* name : kSummaryMethods) {
+  for (const std::string& name : ValidationSummaryMethods()) {
     plot::ValidationSeries s;
     s.name = name;
     for (const ValidationRow& r : data.rows) {

@@ -23,12 +23,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-// The summary's methods, in the order ("ours_decomposed" is null
-// until a method of that name gives rows).
-const char* const kSummaryMethods[] = {
-    "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
-    "mvee", "sphere",          "hull"};
-
 bool IsMeshFile(const fs::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -126,14 +120,21 @@ int ViewNumber(const std::string& view) {
 }
 
 int MethodRank(const std::string& method) {
-  const std::vector<std::string> order = {
-      "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
-      "mvee", "sphere",          "hull"};
+  const std::vector<std::string>& order = ValidationSummaryMethods();
   const auto it = std::find(order.begin(), order.end(), method);
   return static_cast<int>(it - order.begin());
 }
 
 }  // namespace
+
+const std::vector<std::string>& ValidationSummaryMethods() {
+  // The order ("ours_decomposed" is null in the summary until a
+  // method of that name gives rows).
+  static const std::vector<std::string> methods = {
+      "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
+      "mvee", "sphere",          "hull"};
+  return methods;
+}
 
 std::vector<std::string> FindValidationMeshes(const std::string& dir,
                                               const std::string& source,
@@ -291,7 +292,7 @@ std::string ValidationSummaryJson(const ValidationRunResult& data,
   }
   json["closed_meshes"] = closed;
   Json methods;
-  for (const char* name : kSummaryMethods) {
+  for (const std::string& name : ValidationSummaryMethods()) {
     const MethodSummary s = SummarizeMethod(data.rows, name);
     if (s.rows == 0) {
       methods[name] = nullptr;

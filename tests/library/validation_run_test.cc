@@ -90,6 +90,13 @@ TEST(LoadValidationClassesTest, RejectsMalformedFiles) {
   EXPECT_THROW(LoadValidationClasses(dir.File("none.csv"), ""), InputError);
 }
 
+TEST(ValidationSummaryMethodsTest, TheIssuesOrder) {
+  EXPECT_EQ(
+      ValidationSummaryMethods(),
+      (std::vector<std::string>{"ours", "ours_decomposed", "aabb", "pca_box",
+                                "min_obb", "mvee", "sphere", "hull"}));
+}
+
 TEST(SortValidationRowsTest, MeshThenViewNumberThenMethodOrder) {
   std::vector<ValidationRow> rows(5);
   rows[0] = {"b", "", "view10", "aabb"};

@@ -40,9 +40,12 @@ std::map<std::string, std::string> LoadValidationClasses(
 std::vector<ValidationMethod> ValidationRunMethods(
     const SingleObjectOptions& ours, int max_parts);
 
+/// The methods of summary.json and report.md, in the summary's order:
+/// ours, ours_decomposed, aabb, pca_box, min_obb, mvee, sphere, hull.
+const std::vector<std::string>& ValidationSummaryMethods();
+
 /// Sorts rows by mesh, then view number ("full" first), then method in the
-/// summary's order (ours, ours_decomposed, aabb, pca_box, min_obb, mvee,
-/// sphere, hull; others last). Stable.
+/// summary's order (ValidationSummaryMethods; others last). Stable.
 void SortValidationRows(std::vector<ValidationRow>* rows);
 
 /// A mesh left out of a run, and why.
