@@ -38,12 +38,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-// The summary's methods, in the order ("ours_decomposed" is null
-// until a method of that name gives rows).
-const char* const kSummaryMethods[] = {
-    "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
-    "mvee", "sphere",          "hull"};
-
 struct ValidateFlags {
   std::string meshes;
   std::string classes;
@@ -201,7 +195,7 @@ std::string ReportMarkdown(const RunData& data, const Json& summary,
   md << "| method | rows | median ratio | p90 ratio | median ratio to mesh "
         "| min coverage | median over-reach | median fit ms |\n"
         "|---|---|---|---|---|---|---|---|\n";
-  for (const char* name : kSummaryMethods) {
+  for (const std::string& name : ValidationSummaryMethods()) {
     const MethodSummary s = SummarizeMethod(data.rows, name);
     if (s.rows == 0) continue;
     md << "| " << name << " | " << s.rows << " | "
@@ -218,7 +212,7 @@ std::string ReportMarkdown(const RunData& data, const Json& summary,
     by_class[r.label.empty() ? "(none)" : r.label].push_back(r);
   }
   std::vector<std::string> present;
-  for (const char* name : kSummaryMethods) {
+  for (const std::string& name : ValidationSummaryMethods()) {
     if (SummarizeMethod(data.rows, name).rows > 0) present.push_back(name);
   }
   md << "## Per-class median volume ratio\n\n| class | meshes |";
@@ -270,7 +264,7 @@ std::string ReportMarkdown(const RunData& data, const Json& summary,
 void WriteOutputs(const RunData& data, const std::string& out_dir) {
   const Json summary = SummaryJson(data);
   std::vector<plot::ValidationSeries> series;
-  for (const char* name : kSummaryMethods) {
+  for (const std::string& name : ValidationSummaryMethods()) {
     plot::ValidationSeries s;
     s.name = name;
     for (const ValidationRow& r : data.rows) {
@@ -329,7 +323,9 @@ void RunValidate(const ValidateFlags& flags) {
   }
   options.seed = static_cast<std::uint64_t>(flags.seed);
   options.mesh_vertices = flags.mesh_vertices;
-  EnvelopeOptions envelope;
+  SingleObjectOptions ours;
+  ours.outliers.enabled = flags.outliers;
+  EnvelopeOptions& envelope = ours.envelope;
   if (!flags.max_volume_ratio.empty() &&
       (!ParseFiniteNumber(flags.max_volume_ratio, &envelope.max_volume_ratio) ||
        envelope.max_volume_ratio <= 1.0)) {
@@ -367,20 +363,10 @@ void RunValidate(const ValidateFlags& flags) {
     if (static_cast<int>(k % shard.count) == shard.index)
       files.push_back(all[k]);
   }
-  Json run = {
-      {"meshes_dir", fs::absolute(flags.meshes).lexically_normal().string()},
-      {"views", options.views},
-      {"points", options.points},
-      {"size", options.size},
-      {"seed", options.seed},
-      {"outliers", flags.outliers},
-      {"max_volume_ratio", envelope.max_volume_ratio},
-      {"noise_margin", envelope.noise_margin},
-      {"superquadric_factor", envelope.superquadric_factor},
-      {"max_parts", flags.max_parts},
-      {"mesh_vertices", flags.mesh_vertices},
-      {"shard",
-       std::to_string(shard.index) + "/" + std::to_string(shard.count)}};
+  Json run = Json::parse(
+      ValidationRunSettingsJson(flags.meshes, options, ours, flags.max_parts));
+  run["shard"] =
+      std::to_string(shard.index) + "/" + std::to_string(shard.count);
   const std::vector<ValidationMethod> methods = Methods(run);
   Progress progress(files.size(), ::isatty(STDERR_FILENO) == 1);
   const Timer timer;
@@ -415,6 +401,9 @@ void RunMerge(const ValidateFlags& flags) {
             "give --merge alone (with --out), not with --meshes "
             "or --shard");
   }
+  // The settings that decide the rows (their keys; the values are the
+  // shards').
+  const Json settings = Json::parse(ValidationRunSettingsJson(".", {}, {}, 0));
   RunData data;
   std::set<int> shards;
   int count = -1;
@@ -438,10 +427,8 @@ void RunMerge(const ValidateFlags& flags) {
         count = shard.count;
         data.run = run;
       }
-      for (const char* key : {"meshes_dir", "views", "points", "size", "seed",
-                              "outliers", "max_volume_ratio", "noise_margin",
-                              "superquadric_factor", "max_parts",
-                              "mesh_vertices"}) {
+      for (const auto& setting : settings.items()) {
+        const std::string& key = setting.key();
         if (run.value(key, Json()) != data.run.value(key, Json())) {
           throw InputError(summary_path, std::string("run.") + key,
                            "differs from the first shard's (" +

@@ -23,12 +23,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-// The summary's methods, in the order ("ours_decomposed" is null
-// until a method of that name gives rows).
-const char* const kSummaryMethods[] = {
-    "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
-    "mvee", "sphere",          "hull"};
-
 bool IsMeshFile(const fs::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -126,14 +120,21 @@ int ViewNumber(const std::string& view) {
 }
 
 int MethodRank(const std::string& method) {
-  const std::vector<std::string> order = {
-      "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
-      "mvee", "sphere",          "hull"};
+  const std::vector<std::string>& order = ValidationSummaryMethods();
   const auto it = std::find(order.begin(), order.end(), method);
   return static_cast<int>(it - order.begin());
 }
 
 }  // namespace
+
+const std::vector<std::string>& ValidationSummaryMethods() {
+  // The order ("ours_decomposed" is null in the summary until a
+  // method of that name gives rows).
+  static const std::vector<std::string> methods = {
+      "ours", "ours_decomposed", "aabb", "pca_box", "min_obb",
+      "mvee", "sphere",          "hull"};
+  return methods;
+}
 
 std::vector<std::string> FindValidationMeshes(const std::string& dir,
                                               const std::string& source,
@@ -250,6 +251,25 @@ ValidationRunResult ValidateMeshFiles(
   return data;
 }
 
+std::string ValidationRunSettingsJson(const std::string& meshes_dir,
+                                      const ValidationOptions& options,
+                                      const SingleObjectOptions& ours,
+                                      int max_parts) {
+  const Json settings = {
+      {"meshes_dir", fs::absolute(meshes_dir).lexically_normal().string()},
+      {"views", options.views},
+      {"points", options.points},
+      {"size", options.size},
+      {"seed", options.seed},
+      {"outliers", ours.outliers.enabled},
+      {"max_volume_ratio", ours.envelope.max_volume_ratio},
+      {"noise_margin", ours.envelope.noise_margin},
+      {"superquadric_factor", ours.envelope.superquadric_factor},
+      {"max_parts", max_parts},
+      {"mesh_vertices", options.mesh_vertices}};
+  return settings.dump();
+}
+
 std::string ValidationSummaryJson(const ValidationRunResult& data,
                                   const std::string& run_json) {
   Json run = Json::parse(run_json, nullptr, /*allow_exceptions=*/false);
@@ -272,7 +292,7 @@ std::string ValidationSummaryJson(const ValidationRunResult& data,
   }
   json["closed_meshes"] = closed;
   Json methods;
-  for (const char* name : kSummaryMethods) {
+  for (const std::string& name : ValidationSummaryMethods()) {
     const MethodSummary s = SummarizeMethod(data.rows, name);
     if (s.rows == 0) {
       methods[name] = nullptr;

@@ -40,9 +40,12 @@ std::map<std::string, std::string> LoadValidationClasses(
 std::vector<ValidationMethod> ValidationRunMethods(
     const SingleObjectOptions& ours, int max_parts);
 
+/// The methods of summary.json and report.md, in the summary's order:
+/// ours, ours_decomposed, aabb, pca_box, min_obb, mvee, sphere, hull.
+const std::vector<std::string>& ValidationSummaryMethods();
+
 /// Sorts rows by mesh, then view number ("full" first), then method in the
-/// summary's order (ours, ours_decomposed, aabb, pca_box, min_obb, mvee,
-/// sphere, hull; others last). Stable.
+/// summary's order (ValidationSummaryMethods; others last). Stable.
 void SortValidationRows(std::vector<ValidationRow>* rows);
 
 /// A mesh left out of a run, and why.
@@ -75,6 +78,20 @@ ValidationRunResult ValidateMeshFiles(
     const ValidationOptions& options,
     const std::map<std::string, std::string>& classes, int jobs,
     const ValidationProgress& progress = {});
+
+/// The settings of a run that decide its rows, as a JSON object's text
+/// with these keys in this order: `meshes_dir` (made absolute and normal),
+/// `views`, `points`, `size` (m), `seed` (of `options`), `outliers`
+/// (ours.outliers.enabled), `max_volume_ratio`, `noise_margin` (m),
+/// `superquadric_factor` (of ours.envelope), `max_parts`, `mesh_vertices`
+/// (of `options`). summary.json's `run` begins with them (`dsavoid
+/// validate` and the Python `dsavoid.validate` add the shard, jobs and
+/// times), and shards merge only if they agree on every one. The values
+/// are taken as given (the callers check them).
+std::string ValidationRunSettingsJson(const std::string& meshes_dir,
+                                      const ValidationOptions& options,
+                                      const SingleObjectOptions& ours,
+                                      int max_parts);
 
 /// summary.json's text: `meshes`, `skipped` [{`file`, `reason`}],
 /// `closed_meshes`, `methods` {per method in the summary's order: null
