@@ -179,6 +179,50 @@ int KeepPointsOnFaces(const pcl::KdTreeFLANN<pcl::PointXYZ>& tree,
   return kept;
 }
 
+// The points of `points` whose mask entry is false (`count` of them).
+Eigen::Matrix3Xd KeptPoints(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
+                            const std::vector<bool>& mask, int count) {
+  Eigen::Matrix3Xd kept(3, count);
+  for (Eigen::Index i = 0, k = 0; i < points.cols(); ++i) {
+    if (!mask[static_cast<std::size_t>(i)]) kept.col(k++) = points.col(i);
+  }
+  return kept;
+}
+
+// Step 4 of the outlier rule (ObjectOutlierOptions): clears the mask of
+// every outlier outside `envelope` whose radial distance to it (along the
+// ray from the envelope's centre; at least the Euclidean distance) is at
+// most `near`, and updates the indices and count. Returns the points put back.
+int PutBackNearEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+                        const EnvelopeResult& envelope, double near,
+                        ObjectOutliers* outliers) {
+  if (!envelope.superquadric && !envelope.polytope) return 0;
+  const Shape& shape = envelope.shape();
+  std::vector<int> still;
+  int back = 0;
+  for (int i : outliers->indices) {
+    const Eigen::Vector3d x_E =
+        envelope.R_CE.transpose() * (points_C.col(i) - envelope.center_C);
+    const double norm = x_E.norm();
+    // Inside: costs nothing, but stays an outlier (it would still pull the
+    // envelope's fit).
+    bool close = false;
+    if (shape.Gamma(x_E) > 1.0 && norm > 0) {
+      const double surface = shape.SurfacePoint(x_E / norm).norm();
+      close = norm - surface <= near;
+    }
+    if (close) {
+      outliers->mask[static_cast<std::size_t>(i)] = false;
+      ++back;
+    } else {
+      still.push_back(i);
+    }
+  }
+  outliers->indices = std::move(still);
+  outliers->count = static_cast<int>(outliers->indices.size());
+  return back;
+}
+
 }  // namespace
 
 bool ObjectOutlierOptions::IsValid(std::string* why) const {
@@ -194,9 +238,6 @@ bool ObjectOutlierOptions::IsValid(std::string* why) const {
     out << "face_candidates must be in [1, 100], got " << face_candidates;
   } else if (face_support < 0 || face_support > face_candidates) {
     out << "face_support must be in [0, face_candidates], got " << face_support;
-  } else if (!(std::isfinite(face_radius_ratio) && face_radius_ratio >= 1)) {
-    out << "face_radius_ratio must be finite and >= 1, got "
-        << face_radius_ratio;
   } else if (!(std::isfinite(face_radius_ratio) && face_radius_ratio >= 1)) {
     out << "face_radius_ratio must be finite and >= 1, got "
         << face_radius_ratio;
@@ -335,6 +376,13 @@ bool SingleObjectOptions::IsValid(std::string* why) const {
     out << "outliers: " << inner;
   } else if (!envelope.IsValid(&inner)) {
     out << "envelope: " << inner;
+  } else if (!(std::isfinite(near_envelope_ratio) &&
+               near_envelope_ratio >= 0)) {
+    out << "near_envelope_ratio must be finite and >= 0, got "
+        << near_envelope_ratio;
+  } else if (near_envelope_rounds < 0 || near_envelope_rounds > 100) {
+    out << "near_envelope_rounds must be in [0, 100], got "
+        << near_envelope_rounds;
   } else {
     return true;
   }
@@ -366,12 +414,8 @@ SingleObjectResult FitSingleObject(
   result.outliers = FindObjectOutliers(points_C, options.outliers);
   result.timing.outliers_ms = result.outliers.time_ms;
   result.num_kept = result.num_points - result.outliers.count;
-  Eigen::Matrix3Xd kept(3, result.num_kept);
-  for (Eigen::Index i = 0, k = 0; i < points_C.cols(); ++i) {
-    if (!result.outliers.mask[static_cast<std::size_t>(i)]) {
-      kept.col(k++) = points_C.col(i);
-    }
-  }
+  Eigen::Matrix3Xd kept =
+      KeptPoints(points_C, result.outliers.mask, result.num_kept);
 
   const Timer view_timer;
   switch (options.view) {
@@ -390,9 +434,35 @@ SingleObjectResult FitSingleObject(
   }
   result.timing.view_ms = view_timer.ElapsedMs();
 
-  result.envelope =
-      FitEnvelope(kept, SingleObjectEnvelopeOptions(options, result.view.mode));
+  const EnvelopeOptions envelope_options =
+      SingleObjectEnvelopeOptions(options, result.view.mode);
+  result.envelope = FitEnvelope(kept, envelope_options);
   result.timing.fit_ms = result.envelope.time_ms;
+  // Step 4 of the outlier rule (single views): outliers within
+  // near_envelope_ratio x tau of the envelope are put back, and the
+  // envelope fitted again.
+  const double near = result.view.mode == ViewMode::kSingleView
+                          ? options.near_envelope_ratio *
+                                result.outliers.residual_threshold
+                          : 0.0;
+  for (int round = 0; round < options.near_envelope_rounds && near > 0 &&
+                      result.outliers.count > 0;
+       ++round) {
+    const int back = PutBackNearEnvelope(points_C, result.envelope, near,
+                                         &result.outliers);
+    if (back == 0) break;
+    result.outliers.kept_near_envelope += back;
+    result.num_kept = result.num_points - result.outliers.count;
+    kept = KeptPoints(points_C, result.outliers.mask, result.num_kept);
+    result.envelope = FitEnvelope(kept, envelope_options);
+    result.timing.fit_ms += result.envelope.time_ms;
+  }
+  if (result.outliers.kept_near_envelope > 0) {
+    result.outliers.rule += ", and not within " + Format(near) +
+                            " m of the envelope (" +
+                            std::to_string(result.outliers.kept_near_envelope) +
+                            " such points put back)";
+  }
   result.timing.total_ms = timer.ElapsedMs();
   return result;
 }

@@ -227,6 +227,79 @@ TEST(FitSingleObjectTest, TrueSingleViewIsStillCompleted) {
   }
 }
 
+// Step 4 of the outlier rule (issue 13, docs/reliability.md "The fit at
+// scale"): single views of pinched superquadrics (eps1 1.4-1.8, diamond
+// sections) with 20 % outliers, like the soak's clouds 3372 and 4011. The
+// robust superquadric does not follow the pinched rim, so rules 1-3 leave
+// out rim points, and some lie (just) outside the envelope of the rest;
+// putting back the outliers within tau of the envelope covers them.
+TEST(FitSingleObjectTest, SingleViewRimPointsNearTheEnvelopeArePutBack) {
+  std::mt19937 rng(1301);
+  int uncovered_without = 0, put_back = 0, removed = 0, injected = 0;
+  for (const double eps1 : {1.4, 1.6, 1.8}) {
+    for (const double eps2 : {1.5, 1.7}) {
+      for (int pose = 0; pose < 3; ++pose) {
+        const Superquadric truth(Eigen::Vector3d(0.05, 0.19, 0.13), eps1,
+                                 eps2);
+        const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
+        const Eigen::Vector3d center(0.1, -0.1, 1.0);
+        const Eigen::Matrix3Xd all =
+            Posed(truth, 1500, Sampling::kAreaUniform, R, center, &rng);
+        std::vector<Eigen::Index> visible;
+        Eigen::VectorXd g(3);
+        for (Eigen::Index i = 0; i < all.cols(); ++i) {
+          truth.GammaAndGradient(R.transpose() * (all.col(i) - center), g);
+          if ((R * g).dot(-all.col(i)) > 0) visible.push_back(i);
+        }
+        const auto n_in = static_cast<Eigen::Index>(visible.size());
+        const Eigen::Index n_out = n_in / 5;
+        Eigen::Matrix3Xd points(3, n_in + n_out);
+        for (Eigen::Index k = 0; k < n_in; ++k) {
+          points.col(k) = all.col(visible[static_cast<std::size_t>(k)]);
+        }
+        const Eigen::Vector3d lo = points.leftCols(n_in).rowwise().minCoeff();
+        const Eigen::Vector3d hi = points.leftCols(n_in).rowwise().maxCoeff();
+        std::uniform_real_distribution<double> u(-0.6, 0.6);
+        for (Eigen::Index i = n_in; i < n_in + n_out; ++i) {
+          for (int k = 0; k < 3; ++k) {
+            points(k, i) = 0.5 * (lo[k] + hi[k]) + (hi[k] - lo[k]) * u(rng);
+          }
+        }
+        const SingleObjectResult r = FitSingleObject(points);
+        ASSERT_EQ(r.view.mode, ViewMode::kSingleView) << r.view.reason;
+        EXPECT_EQ(Coverage(r.envelope, points.leftCols(n_in)), 1.0)
+            << eps1 << " " << eps2 << " " << pose << ": " << r.outliers.rule;
+        EXPECT_EQ(r.outliers.count,
+                  static_cast<int>(r.outliers.indices.size()));
+        EXPECT_EQ(r.num_kept + r.outliers.count, n_in + n_out);
+        for (int i : r.outliers.indices) {
+          EXPECT_TRUE(r.outliers.mask[static_cast<std::size_t>(i)]);
+          removed += i >= n_in;
+        }
+        if (r.outliers.kept_near_envelope > 0) {
+          EXPECT_THAT(r.outliers.rule,
+                      ::testing::HasSubstr("of the envelope"));
+        }
+        put_back += r.outliers.kept_near_envelope;
+        injected += static_cast<int>(n_out);
+        SingleObjectOptions without;
+        without.near_envelope_ratio = 0;
+        const SingleObjectResult w = FitSingleObject(points, without);
+        EXPECT_EQ(w.outliers.kept_near_envelope, 0);
+        if (Coverage(w.envelope, points.leftCols(n_in)) < 1.0) {
+          ++uncovered_without;
+        }
+      }
+    }
+  }
+  std::printf(
+      "[ single ] pinched single views: %d of 18 not covered without step "
+      "4; %d points put back; outliers left out %d of %d (%.0f %%)\n",
+      uncovered_without, put_back, removed, injected,
+      100.0 * removed / injected);
+  EXPECT_GT(uncovered_without, 0);  // the step is what covers them
+}
+
 TEST(FitSingleObjectTest, RejectsBadOptionsAndPoints) {
   const Eigen::Matrix3Xd points = Eigen::Matrix3Xd::Random(3, 100);
   EXPECT_THAT([&] { FitSingleObject(Eigen::Matrix3Xd(3, 0)); },
@@ -258,6 +331,16 @@ TEST(FitSingleObjectTest, RejectsBadOptionsAndPoints) {
   EXPECT_EQ(fails(o),
             "FitSingleObject: options: outliers: face_radius_ratio must be "
             "finite and >= 1, got 0.5");
+  o = {};
+  o.near_envelope_ratio = -1;
+  EXPECT_EQ(fails(o),
+            "FitSingleObject: options: near_envelope_ratio must be finite "
+            "and >= 0, got -1");
+  o = {};
+  o.near_envelope_rounds = 101;
+  EXPECT_EQ(fails(o),
+            "FitSingleObject: options: near_envelope_rounds must be in "
+            "[0, 100], got 101");
   o = {};
   o.outliers.min_group_points = 0;
   EXPECT_THAT(fails(o), ::testing::HasSubstr("min_group_points"));

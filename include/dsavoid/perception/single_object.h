@@ -102,6 +102,10 @@ struct ObjectOutliers {
   double link_radius = 0.0;         ///< e, point units (0 if not run).
   /// Off-surface isolated points kept by the face rule.
   int kept_on_faces = 0;
+  /// Outliers put back by FitSingleObject for lying within
+  /// near_envelope_ratio x tau of the envelope (step 4; 0 from
+  /// FindObjectOutliers).
+  int kept_near_envelope = 0;
   double time_ms = 0.0;
 };
 
@@ -136,6 +140,13 @@ struct SingleObjectOptions {
   /// bound (kRays, default: no symmetry assumed, measured in
   /// docs/validation.md) or the scene pipeline's mirror (kMirror).
   CompletionMode completion = CompletionMode::kRays;
+  /// Step 4 of the outlier rule (ObjectOutlierOptions): an outlier whose
+  /// radial distance outside the envelope is at most this multiple of tau
+  /// is put back and the envelope fitted again (finite, >= 0; 0 turns the
+  /// step off).
+  double near_envelope_ratio = 1.0;
+  /// Step 4: fit-and-put-back rounds at most (0..100; 0 turns it off).
+  int near_envelope_rounds = 3;
 
   /// True if usable; otherwise `why` (if non-null) says which field.
   bool IsValid(std::string* why) const;
