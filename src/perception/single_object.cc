@@ -441,15 +441,15 @@ SingleObjectResult FitSingleObject(
   // Step 4 of the outlier rule (single views): outliers within
   // near_envelope_ratio x tau of the envelope are put back, and the
   // envelope fitted again.
-  const double near = result.view.mode == ViewMode::kSingleView
-                          ? options.near_envelope_ratio *
-                                result.outliers.residual_threshold
-                          : 0.0;
+  const double near =
+      result.view.mode == ViewMode::kSingleView
+          ? options.near_envelope_ratio * result.outliers.residual_threshold
+          : 0.0;
   for (int round = 0; round < options.near_envelope_rounds && near > 0 &&
                       result.outliers.count > 0;
        ++round) {
-    const int back = PutBackNearEnvelope(points_C, result.envelope, near,
-                                         &result.outliers);
+    const int back =
+        PutBackNearEnvelope(points_C, result.envelope, near, &result.outliers);
     if (back == 0) break;
     result.outliers.kept_near_envelope += back;
     result.num_kept = result.num_points - result.outliers.count;

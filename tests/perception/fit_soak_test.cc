@@ -1,5 +1,6 @@
 #include "dsavoid/perception/fit_soak.h"
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -40,6 +41,22 @@ TEST(FitSoakTest, SliceKeepsTheFitProperties) {
   EXPECT_EQ(c.uncovered_polytope_clouds, 0) << Describe(c);
   EXPECT_EQ(c.uncovered_points, 0) << Describe(c);
   EXPECT_EQ(c.failure_count, 0) << Describe(c);
+}
+
+// Clouds of the 10,000-cloud run (seed 1, 1,500 points) whose object
+// points the outlier rule left out and the envelope did not contain, before
+// step 4 (outliers within tau of a single view's envelope put back):
+// partial views of sharp polytopes and pinched superquadrics
+// (docs/reliability.md). Clouds 6367 and 9962 (sharp polytopes, no
+// outliers) are still not covered: their points lie 1.2-2.3 tau outside.
+TEST(FitSoakTest, CloudsOnceUncoveredAreCovered) {
+  const FitSoakOptions options;  // seed 1, 1,500 points
+  for (const std::int64_t k :
+       {289, 802, 1756, 2856, 3372, 4011, 6799, 7852, 9081, 9460}) {
+    const FitSoakCounts c = RunFitSoakCloud(k, options);
+    EXPECT_EQ(c.uncovered_points, 0) << Describe(c);
+    EXPECT_EQ(c.failure_count, 0) << Describe(c);
+  }
 }
 
 TEST(FitSoakTest, ShardsAddUpToTheSingleRun) {

@@ -239,8 +239,7 @@ TEST(FitSingleObjectTest, SingleViewRimPointsNearTheEnvelopeArePutBack) {
   for (const double eps1 : {1.4, 1.6, 1.8}) {
     for (const double eps2 : {1.5, 1.7}) {
       for (int pose = 0; pose < 3; ++pose) {
-        const Superquadric truth(Eigen::Vector3d(0.05, 0.19, 0.13), eps1,
-                                 eps2);
+        const Superquadric truth(Eigen::Vector3d(0.05, 0.19, 0.13), eps1, eps2);
         const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
         const Eigen::Vector3d center(0.1, -0.1, 1.0);
         const Eigen::Matrix3Xd all =
@@ -277,8 +276,7 @@ TEST(FitSingleObjectTest, SingleViewRimPointsNearTheEnvelopeArePutBack) {
           removed += i >= n_in;
         }
         if (r.outliers.kept_near_envelope > 0) {
-          EXPECT_THAT(r.outliers.rule,
-                      ::testing::HasSubstr("of the envelope"));
+          EXPECT_THAT(r.outliers.rule, ::testing::HasSubstr("of the envelope"));
         }
         put_back += r.outliers.kept_near_envelope;
         injected += static_cast<int>(n_out);

@@ -46,6 +46,23 @@ namespace dsavoid {
 ///    left out and ended up outside the envelope.) The candidates reach
 ///    beyond e because a sharp corner has neighbours on one side only: its
 ///    nearest kept point can lie more than e away (docs/reliability.md).
+/// 4. Not near the envelope (FitSingleObject, single views only; options
+///    SingleObjectOptions::near_envelope_ratio and near_envelope_rounds):
+///    once the envelope of the kept points is fitted, an outlier *outside*
+///    it whose radial distance to it (along the ray from the envelope's
+///    centre; at least the Euclidean distance) is at most
+///    near_envelope_ratio x tau (default 1: tau itself) is put back, and the
+///    envelope is fitted again, for at most near_envelope_rounds rounds.
+///    The tolerance is rule 1's (keeping the point costs at most tau of
+///    envelope), but measured against the envelope, which follows the
+///    sharp corners, tiny facets and pinched rims that the robust
+///    superquadric does not. Outliers inside the envelope stay outliers
+///    (keeping them costs nothing, but they would pull the refit). Single
+///    views only: there the robust superquadric sees one side of the
+///    object, and all 12 of the fit soak's 10,000 clouds whose object
+///    points ended outside the envelope were single views; in full views
+///    the step would cost about 10 % of the removed outliers and no cloud
+///    needs it (docs/reliability.md).
 /// Uniform outliers are about (n_outliers / V)^(-1/3) apart in the volume
 /// V, much sparser than a sampled surface, so they form no group; an
 /// outlier within tau of the surface is kept (it costs at most tau of
@@ -94,9 +111,10 @@ struct ObjectOutliers {
   std::vector<int> indices;
   int count = 0;
   /// The rule with its numbers ("off the surface by more than 0.0041 m and
-  /// isolated (fewer than 10 in a group within 0.0087 m)"), or why nothing
-  /// was removed ("disabled", "too few points: 12 < 50", "robust fit
-  /// failed: ...").
+  /// isolated (fewer than 10 in a group within 0.0087 m) ..."; FitSingleObject
+  /// appends step 4's distance and count when it put points back), or why
+  /// nothing was removed ("disabled", "too few points: 12 < 50", "robust
+  /// fit failed: ...").
   std::string rule;
   double residual_threshold = 0.0;  ///< tau, point units (0 if not run).
   double link_radius = 0.0;         ///< e, point units (0 if not run).
@@ -182,7 +200,9 @@ struct SingleObjectResult {
 /// object: outliers left out (FindObjectOutliers, if enabled), the view
 /// mode decided on the kept points (DecideViewMode, unless forced), and
 /// FitEnvelope on the kept points, completed behind the visible side only
-/// for a single view. Every kept point has Gamma <= 1. Never prints.
+/// for a single view; for a single view, outliers within tau of the
+/// envelope put back and the envelope fitted again (step 4 of
+/// ObjectOutlierOptions). Every kept point has Gamma <= 1. Never prints.
 /// @throws std::invalid_argument on invalid options, no points or a point
 ///   that is not finite.
 SingleObjectResult FitSingleObject(
