@@ -31,6 +31,10 @@ TEST(FitSoakTest, SliceKeepsTheFitProperties) {
   EXPECT_GT(c.partial_views, 0);
   EXPECT_GT(c.with_outliers, 0);
   EXPECT_GT(c.outliers_removed, 0);
+  // Step 4 (outliers within tau of a single view's envelope put back) must
+  // not give away the removal: 2,247 of 3,231 (69.5 %) with it, 2,286
+  // (70.8 %) without (docs/reliability.md).
+  EXPECT_GE(c.outliers_removed, 0.65 * c.outliers_injected);
   EXPECT_EQ(c.exceptions, 0);
   EXPECT_EQ(c.non_finite, 0);
   EXPECT_EQ(c.no_envelope, 0);
