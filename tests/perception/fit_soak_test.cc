@@ -1,5 +1,6 @@
 #include "dsavoid/perception/fit_soak.h"
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -30,6 +31,10 @@ TEST(FitSoakTest, SliceKeepsTheFitProperties) {
   EXPECT_GT(c.partial_views, 0);
   EXPECT_GT(c.with_outliers, 0);
   EXPECT_GT(c.outliers_removed, 0);
+  // Step 4 (outliers within tau of a single view's envelope put back) must
+  // not give away the removal: 2,247 of 3,231 (69.5 %) with it, 2,286
+  // (70.8 %) without (docs/reliability.md).
+  EXPECT_GE(c.outliers_removed, 0.65 * c.outliers_injected);
   EXPECT_EQ(c.exceptions, 0);
   EXPECT_EQ(c.non_finite, 0);
   EXPECT_EQ(c.no_envelope, 0);
@@ -40,6 +45,22 @@ TEST(FitSoakTest, SliceKeepsTheFitProperties) {
   EXPECT_EQ(c.uncovered_polytope_clouds, 0) << Describe(c);
   EXPECT_EQ(c.uncovered_points, 0) << Describe(c);
   EXPECT_EQ(c.failure_count, 0) << Describe(c);
+}
+
+// Clouds of the 10,000-cloud run (seed 1, 1,500 points) whose object
+// points the outlier rule left out and the envelope did not contain, before
+// step 4 (outliers within tau of a single view's envelope put back):
+// partial views of sharp polytopes and pinched superquadrics
+// (docs/reliability.md). Clouds 6367 and 9962 (sharp polytopes, no
+// outliers) are still not covered: their points lie 1.2-2.3 tau outside.
+TEST(FitSoakTest, CloudsOnceUncoveredAreCovered) {
+  const FitSoakOptions options;  // seed 1, 1,500 points
+  for (const std::int64_t k :
+       {289, 802, 1756, 2856, 3372, 4011, 6799, 7852, 9081, 9460}) {
+    const FitSoakCounts c = RunFitSoakCloud(k, options);
+    EXPECT_EQ(c.uncovered_points, 0) << Describe(c);
+    EXPECT_EQ(c.failure_count, 0) << Describe(c);
+  }
 }
 
 TEST(FitSoakTest, ShardsAddUpToTheSingleRun) {
