@@ -14,8 +14,11 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -93,8 +96,12 @@ double Quantile(std::vector<double> v, double q) {
   return v[k];
 }
 
-// range(0): a source, or -1 for every source.
+// range(0): a source, or -1 for every source. range(1): 1 for the fit as
+// configured, 0 for the fit before 2026-12-24 (a residual block per point,
+// DENSE_QR: SuperquadricFitOptions::single_residual_block and
+// normal_equations false), on every source only.
 void BM_EnvelopePerObject(benchmark::State& state) {
+  const bool before = state.range(1) == 0;
   std::vector<const EnvelopeFitInput*> objects;
   const int which = static_cast<int>(state.range(0));
   for (int k = 0; k < 5; ++k) {
@@ -108,17 +115,25 @@ void BM_EnvelopePerObject(benchmark::State& state) {
     return;
   }
   std::vector<double> cpu_ms;
+  std::vector<double> volume_ratios;
   int superquadrics = 0;
   long points = 0;
   for (auto _ : state) {
     for (const EnvelopeFitInput* input : objects) {
       const double t0 = ThreadCpuMs();
-      const EnvelopeResult result =
-          FitEnvelope(input->points_C, input->options);
+      EnvelopeOptions options = input->options;
+      if (before) {
+        options.superquadric.single_residual_block = false;
+        options.superquadric.normal_equations = false;
+      }
+      const EnvelopeResult result = FitEnvelope(input->points_C, options);
       cpu_ms.push_back(ThreadCpuMs() - t0);
       benchmark::DoNotOptimize(result.volume);
       superquadrics += result.type == EnvelopeType::kSuperquadric;
       points += input->points_C.cols();
+      if (volume_ratios.size() < objects.size()) {
+        volume_ratios.push_back(result.volume_ratio);
+      }
     }
   }
   const double fits = static_cast<double>(cpu_ms.size());
@@ -128,10 +143,31 @@ void BM_EnvelopePerObject(benchmark::State& state) {
   state.counters["max_cpu_ms"] = *std::max_element(cpu_ms.begin(), cpu_ms.end());
   state.counters["superquadric_share"] = superquadrics / fits;
   state.counters["mean_points"] = points / fits;
-  state.SetLabel(which >= 0 ? kNames[which] : "all real clusters");
+  // Envelope volume / hull volume, mean and largest over the objects (the
+  // fit quality: deterministic, so one iteration's).
+  state.counters["mean_volume_ratio"] =
+      std::accumulate(volume_ratios.begin(), volume_ratios.end(), 0.0) /
+      static_cast<double>(volume_ratios.size());
+  state.counters["max_volume_ratio"] =
+      *std::max_element(volume_ratios.begin(), volume_ratios.end());
+  if (std::getenv("DSAVOID_BENCH_PRINT_RATIOS") != nullptr) {
+    for (size_t k = 0; k < volume_ratios.size(); ++k) {
+      std::fprintf(stderr, "%s object %zu volume_ratio %.9f\n",
+                   before ? "before" : "after", k, volume_ratios[k]);
+    }
+  }
+  std::string label = which >= 0 ? kNames[which] : "all real clusters";
+  if (before) label += ", fit before 2026-12-24";
+  state.SetLabel(label);
 }
 BENCHMARK(BM_EnvelopePerObject)
-    ->DenseRange(-1, 4)
+    ->Args({-1, 0})
+    ->Args({-1, 1})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({3, 1})
+    ->Args({4, 1})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -4,7 +4,10 @@
 // manifold it is optimised on.
 
 #include <cmath>
+#include <vector>
 
+#include <ceres/cost_function.h>
+#include <ceres/loss_function.h>
 #include <ceres/manifold.h>
 #include <ceres/sized_cost_function.h>
 
@@ -51,19 +54,26 @@ inline constexpr int kRotationSize = 9;     // R (column-major 3x3)
 // residual and Jacobian at the same parameters, which then reuse them (the
 // same values, bit for bit). Ceres evaluates one residual block at a time
 // and each block owns its functor, so the cache needs no lock.
-class SuperquadricRadialCost final
-    : public ceres::SizedCostFunction<1, kShapeBlockSize, kTranslationSize,
-                                      kRotationSize> {
+// The residual and Jacobian above for one point, without Ceres' cost
+// function interface: SuperquadricRadialCost is one residual block of it,
+// SuperquadricRadialCosts holds one per fit point in a single block.
+// Evaluate follows ceres::CostFunction::Evaluate for parameter blocks
+// (shape, t, R) and one residual; it fails (returns false) on invalid shape
+// parameters or a non-finite F.
+class SuperquadricRadialTerm {
  public:
-  explicit SuperquadricRadialCost(const Eigen::Vector3d& point)
+  explicit SuperquadricRadialTerm(const Eigen::Vector3d& point)
       : point_(point) {}
 
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
+  // kept: the caller knows that the last call was at the same parameters
+  // (skips the comparison).
+  bool Evaluate(double const* const* parameters, double* residual,
+                double** jacobians, bool kept = false) const;
 
- private:
   static constexpr int kNumParameters =
       kShapeBlockSize + kTranslationSize + kRotationSize;
+
+ private:
   // What Evaluate computes before the Jacobian, at `parameters`.
   struct Terms {
     enum Kind { kInvalid, kCentre, kNotFinite, kOk };
@@ -72,12 +82,66 @@ class SuperquadricRadialCost final
     Eigen::Vector3d v, q;  // p - t, R^T (p - t)
     double norm_q, log_u[3], tx, ty, sum_xy, log_sum, g, tz, f, log_f, phi;
   };
-  // Fills terms_ for `parameters` unless it holds them already.
-  void Update(double const* const* parameters) const;
+  // Fills terms_ for `parameters` unless it holds them already (or kept).
+  void Update(double const* const* parameters, bool kept) const;
 
   Eigen::Vector3d point_;
   mutable Terms terms_;
   mutable bool have_terms_ = false;
+};
+
+// One point's radial residual as a Ceres residual block (Ceres evaluates
+// one block at a time and each block owns its functor, so the kept terms
+// need no lock).
+class SuperquadricRadialCost final
+    : public ceres::SizedCostFunction<1, kShapeBlockSize, kTranslationSize,
+                                      kRotationSize> {
+ public:
+  explicit SuperquadricRadialCost(const Eigen::Vector3d& point)
+      : term_(point) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    return term_.Evaluate(parameters, residuals, jacobians);
+  }
+
+ private:
+  SuperquadricRadialTerm term_;
+};
+
+// The radial residuals of the first `num_points` columns of `points` under
+// the Cauchy loss rho(s) = b ln(1 + s / b), b = loss_scale^2, as ONE
+// residual block of num_points + 1 residuals (parameter blocks shape, t,
+// R). It gives Levenberg-Marquardt what one block per point with a
+// ceres::CauchyLoss gives: Ceres' loss correction for a loss with
+// rho'' <= 0 (all of Cauchy's) scales residual i and its Jacobian row by
+// sqrt(rho'(r_i^2)) (Triggs et al.), so residual i here is
+// sqrt(rho'(r_i^2)) r_i and row i the same multiple of the point's row.
+// The cost of that vector alone would be sum rho'(s_i) s_i / 2 instead of
+// sum rho(s_i) / 2, so the last residual is
+//   sqrt(sum rho(s_i) - sum rho'(s_i) s_i)     (>= 0: ln(1 + x) >= x/(1+x))
+// with a zero Jacobian row: the cost is sum rho(s_i) / 2 (to rounding), and
+// the gradient, the Gauss-Newton matrix and the model cost change are those
+// of the per-point blocks. What it saves is Ceres' per-block work (a
+// virtual call, a loss evaluation, the manifold products, validity checks)
+// for every point at every evaluation. Fails if any point's term fails.
+class SuperquadricRadialCosts final : public ceres::CostFunction {
+ public:
+  SuperquadricRadialCosts(const Eigen::Matrix3Xd& points, int num_points,
+                          double loss_scale);
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  static constexpr int kNumParameters = SuperquadricRadialTerm::kNumParameters;
+  std::vector<SuperquadricRadialTerm> terms_;
+  ceres::CauchyLoss loss_;
+  // Kept with the parameters of the last complete evaluation: rho(r_i^2)
+  // and sqrt(rho'(r_i^2)) of each point.
+  mutable std::vector<double> rho0_, scale_;
+  mutable double kept_parameters_[kNumParameters];
+  mutable bool have_kept_ = false;
 };
 
 // The size prior of the surface fit (SuperquadricFitOptions::size_weight):

@@ -46,7 +46,9 @@ double TimesLog(double t, double log_u) { return t > 0.0 ? t * log_u : 0.0; }
 
 }  // namespace
 
-void SuperquadricRadialCost::Update(double const* const* parameters) const {
+void SuperquadricRadialTerm::Update(double const* const* parameters,
+                                    bool kept) const {
+  if (kept && have_terms_) return;
   double key[kNumParameters];
   std::copy(parameters[0], parameters[0] + kShapeBlockSize, key);
   std::copy(parameters[1], parameters[1] + kTranslationSize,
@@ -100,10 +102,10 @@ void SuperquadricRadialCost::Update(double const* const* parameters) const {
   k.kind = Terms::kOk;
 }
 
-bool SuperquadricRadialCost::Evaluate(double const* const* parameters,
-                                      double* residuals,
-                                      double** jacobians) const {
-  Update(parameters);
+bool SuperquadricRadialTerm::Evaluate(double const* const* parameters,
+                                      double* residuals, double** jacobians,
+                                      bool kept) const {
+  Update(parameters, kept);
   const Terms& k = terms_;
   if (k.kind == Terms::kInvalid || k.kind == Terms::kNotFinite) return false;
   const double* shape = parameters[0];
@@ -191,6 +193,80 @@ bool SuperquadricRadialCost::Evaluate(double const* const* parameters,
       for (int j = 0; j < 3; ++j) jacobians[2][i * 3 + j] = d_q[i] * v[j];
     }
   }
+  return true;
+}
+
+SuperquadricRadialCosts::SuperquadricRadialCosts(const Eigen::Matrix3Xd& points,
+                                                 int num_points,
+                                                 double loss_scale)
+    : loss_(loss_scale) {
+  DSAVOID_THROW_UNLESS(num_points >= 1 && num_points <= points.cols(),
+                       num_points);
+  terms_.reserve(num_points);
+  for (int i = 0; i < num_points; ++i) terms_.emplace_back(points.col(i));
+  rho0_.resize(num_points);
+  scale_.resize(num_points);
+  set_num_residuals(num_points + 1);
+  mutable_parameter_block_sizes()->assign(
+      {kShapeBlockSize, kTranslationSize, kRotationSize});
+}
+
+bool SuperquadricRadialCosts::Evaluate(double const* const* parameters,
+                                       double* residuals,
+                                       double** jacobians) const {
+  constexpr int kSizes[3] = {kShapeBlockSize, kTranslationSize, kRotationSize};
+  const int n = static_cast<int>(terms_.size());
+  // Kept from the last complete evaluation at the same parameters (the
+  // residual at a candidate step, then residual and Jacobian there): every
+  // term's values and the loss of each point.
+  double key[kNumParameters];
+  for (int b = 0, at = 0; b < 3; at += kSizes[b], ++b) {
+    std::copy(parameters[b], parameters[b] + kSizes[b], key + at);
+  }
+  const bool kept =
+      have_kept_ && std::equal(key, key + kNumParameters, kept_parameters_);
+  have_kept_ = false;
+  double sum_rho = 0.0;
+  double sum_corrected = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double* row[3] = {nullptr, nullptr, nullptr};
+    if (jacobians != nullptr) {
+      for (int b = 0; b < 3; ++b) {
+        if (jacobians[b] != nullptr) row[b] = jacobians[b] + i * kSizes[b];
+      }
+    }
+    double r;
+    if (!terms_[i].Evaluate(parameters, &r,
+                            jacobians != nullptr ? row : nullptr, kept)) {
+      return false;
+    }
+    // Ceres' Corrector for rho'' <= 0: residual and row times sqrt(rho').
+    if (!kept) {
+      double rho[3];
+      loss_.Evaluate(r * r, rho);
+      rho0_[i] = rho[0];
+      scale_[i] = std::sqrt(rho[1]);
+    }
+    const double scale = scale_[i];
+    r *= scale;
+    residuals[i] = r;
+    sum_rho += rho0_[i];
+    sum_corrected += r * r;
+    for (int b = 0; b < 3; ++b) {
+      if (row[b] == nullptr) continue;
+      for (int k = 0; k < kSizes[b]; ++k) row[b][k] *= scale;
+    }
+  }
+  residuals[n] = std::sqrt(std::max(sum_rho - sum_corrected, 0.0));
+  if (jacobians != nullptr) {
+    for (int b = 0; b < 3; ++b) {
+      if (jacobians[b] == nullptr) continue;
+      std::fill(jacobians[b] + n * kSizes[b],
+                jacobians[b] + (n + 1) * kSizes[b], 0.0);
+    }
+  }
+  std::copy(key, key + kNumParameters, kept_parameters_);
+  have_kept_ = true;
   return true;
 }
 
@@ -359,10 +435,16 @@ void RunSolve(const Eigen::Matrix3Xd& points, int num_points,
   internal::RotationMatrixManifold rotation_manifold;
   internal::ShapeManifold shape_manifold(kMinAxis, options.max_axis_ratio,
                                          options.eps_min, options.eps_max);
-  for (int i = 0; i < num_points; ++i) {
-    problem.AddResidualBlock(
-        new internal::SuperquadricRadialCost(points.col(i)), &loss, solve.shape,
-        solve.t, solve.R);
+  if (options.single_residual_block) {
+    problem.AddResidualBlock(new internal::SuperquadricRadialCosts(
+                                 points, num_points, options.loss_scale),
+                             nullptr, solve.shape, solve.t, solve.R);
+  } else {
+    for (int i = 0; i < num_points; ++i) {
+      problem.AddResidualBlock(
+          new internal::SuperquadricRadialCost(points.col(i)), &loss,
+          solve.shape, solve.t, solve.R);
+    }
   }
   if (options.size_weight > 0) {
     problem.AddResidualBlock(
@@ -375,7 +457,9 @@ void RunSolve(const Eigen::Matrix3Xd& points, int num_points,
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.linear_solver_type = options.normal_equations
+                                         ? ceres::DENSE_NORMAL_CHOLESKY
+                                         : ceres::DENSE_QR;
   solver_options.max_num_iterations = max_iterations;
   solver_options.parameter_tolerance = options.parameter_tolerance;
   solver_options.function_tolerance = options.function_tolerance;

@@ -68,6 +68,20 @@ struct SuperquadricFitOptions {
   /// (the largest half extent of its oriented bounding box): residuals much
   /// larger than it count as outliers. > 0.
   double loss_scale = 0.02;
+  /// How the Cauchy-robust residuals reach Ceres: true, one residual block
+  /// of all fit points with the loss correction applied inside
+  /// (internal::SuperquadricRadialCosts: the same cost, gradient and
+  /// Gauss-Newton matrix to rounding, without Ceres' per-block work);
+  /// false, one block per point with a ceres::CauchyLoss (before
+  /// 2026-12-24). The two give the same iterates up to rounding, not bit
+  /// for bit.
+  bool single_residual_block = true;
+  /// The Levenberg-Marquardt step from the normal equations (Ceres'
+  /// DENSE_NORMAL_CHOLESKY: 11 unknowns, the damping keeps them positive
+  /// definite) instead of a QR factorisation of the Jacobian (DENSE_QR,
+  /// before 2026-12-24). Together with single_residual_block = false,
+  /// false gives the earlier fit bit for bit.
+  bool normal_equations = true;
   /// Weight w of the size prior (as in Solina and Bajcsy's fit, whose
   /// cost carries a factor sqrt(a1 a2 a3)): the cost gets the term
   /// (1/2) n w^2 (a1 a2 a3)^(2/3) (n fit points, axes in cluster sizes), so
