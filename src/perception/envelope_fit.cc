@@ -597,26 +597,59 @@ Eigen::Matrix3d MinimumBox(const Eigen::Matrix3Xd& vertices,
   for (Eigen::Index i = 0; i < sample.cols(); ++i) {
     sample.col(i) = vertices.col(i * stride);
   }
-  const auto volume = [&](const Eigen::Matrix3d& R) {
-    const Eigen::Matrix3Xd local = R.transpose() * sample;
-    return (local.rowwise().maxCoeff() - local.rowwise().minCoeff()).prod();
+  // The box volume of frame(n, angle) from the sample's coordinates in
+  // (u, w, n): its columns are cos u + sin w, cos w - sin u (n x u = w,
+  // n x w = -u) and n, so the extent along n is the same for every angle
+  // and the other two are linear in the projections (4 operations per point
+  // and angle instead of a 3 x 3 product).
+  Eigen::ArrayXd pu(sample.cols());
+  Eigen::ArrayXd pw(sample.cols());
+  const auto volume = [&](double extent_n, double angle) {
+    const double c = std::cos(angle);
+    const double s = std::sin(angle);
+    double x_lo = std::numeric_limits<double>::infinity();
+    double x_hi = -x_lo;
+    double y_lo = x_lo;
+    double y_hi = -x_lo;
+    for (Eigen::Index i = 0; i < pu.size(); ++i) {
+      const double x = c * pu[i] + s * pw[i];
+      const double y = c * pw[i] - s * pu[i];
+      x_lo = std::min(x_lo, x);
+      x_hi = std::max(x_hi, x);
+      y_lo = std::min(y_lo, y);
+      y_hi = std::max(y_hi, y);
+    }
+    return (x_hi - x_lo) * (y_hi - y_lo) * extent_n;
   };
   for (Eigen::Index j = 0; j < normals.cols(); ++j) {
     const Eigen::Vector3d n = normals.col(j);
+    const Eigen::Vector3d u = n.unitOrthogonal();
+    const Eigen::Vector3d w = n.cross(u);
+    double n_lo = std::numeric_limits<double>::infinity();
+    double n_hi = -n_lo;
+    for (Eigen::Index i = 0; i < sample.cols(); ++i) {
+      pu[i] = u.dot(sample.col(i));
+      pw[i] = w.dot(sample.col(i));
+      const double pn = n.dot(sample.col(i));
+      n_lo = std::min(n_lo, pn);
+      n_hi = std::max(n_hi, pn);
+    }
+    const double extent_n = n_hi - n_lo;
     double best_angle = 0.0;
     double best_here = std::numeric_limits<double>::infinity();
     for (int k = 0; k < 18; ++k) {
       const double angle = 0.5 * kPi * k / 18;
-      const double v = volume(frame(n, angle));
+      const double v = volume(extent_n, angle);
       if (v < best_here) {
         best_here = v;
         best_angle = angle;
       }
     }
     for (int k = -9; k <= 9; ++k) {
-      const Eigen::Matrix3d R = frame(n, best_angle + kPi / 360 * k);
-      const double v = volume(R);
+      const double angle = best_angle + kPi / 360 * k;
+      const double v = volume(extent_n, angle);
       if (v < best) {
+        const Eigen::Matrix3d R = frame(n, angle);
         best = v;
         best_R = R;
       }
