@@ -230,6 +230,77 @@ TEST(SuperquadricCostTest, KeptTermsGiveTheSameResidualAndJacobian) {
   expect_as_fresh(true);
 }
 
+// One block of all points gives Levenberg-Marquardt what one block per
+// point with a ceres::CauchyLoss gives: residual and Jacobian row of each
+// point times sqrt(rho'(r^2)) (Ceres' correction for rho'' <= 0), and a
+// last residual with a zero row that brings the cost to sum rho(r^2) / 2.
+TEST(SuperquadricCostTest, OneBlockMatchesPerPointBlocksWithCauchyLoss) {
+  constexpr int kPoints = 40;
+  constexpr double kLossScale = 0.05;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal(0.0, 0.6);
+  Eigen::Matrix3Xd points(3, kPoints + 3);  // the last 3 are not used
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    points.col(i) = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+  }
+  double shape[5] = {0.8, 1.3, 0.6, 0.4, 1.2};
+  double t[3] = {0.1, -0.2, 0.05};
+  double R[9];
+  Eigen::Map<Eigen::Matrix3d> R_map(R);
+  R_map = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
+              .toRotationMatrix();
+  const double* parameters[3] = {shape, t, R};
+  const internal::SuperquadricRadialCosts block(points, kPoints, kLossScale);
+  ASSERT_EQ(block.num_residuals(), kPoints + 1);
+  ASSERT_THAT(block.parameter_block_sizes(), ::testing::ElementsAre(5, 3, 9));
+  const ceres::CauchyLoss loss(kLossScale);
+  const auto expect_per_point = [&](bool valid) {
+    std::vector<double> r(kPoints + 1), r_only(kPoints + 1);
+    std::vector<double> j0(5 * (kPoints + 1)), j1(3 * (kPoints + 1)),
+        j2(9 * (kPoints + 1));
+    double* jacobians[3] = {j0.data(), j1.data(), j2.data()};
+    // The residuals alone first (a candidate step), then with the
+    // Jacobian at the same parameters (the kept terms).
+    EXPECT_EQ(block.Evaluate(parameters, r_only.data(), nullptr), valid);
+    EXPECT_EQ(block.Evaluate(parameters, r.data(), jacobians), valid);
+    if (!valid) return;
+    double cost = 0.0;
+    double sum_squares = 0.0;
+    for (int i = 0; i < kPoints; ++i) {
+      const internal::SuperquadricRadialCost one(points.col(i));
+      double ri = 0.0;
+      double ji[3][9] = {};
+      double* jacobians_i[3] = {ji[0], ji[1], ji[2]};
+      ASSERT_TRUE(one.Evaluate(parameters, &ri, jacobians_i));
+      double rho[3];
+      loss.Evaluate(ri * ri, rho);
+      const double scale = std::sqrt(rho[1]);
+      cost += 0.5 * rho[0];
+      EXPECT_EQ(r[i], scale * ri) << i;
+      EXPECT_EQ(r_only[i], r[i]) << i;
+      sum_squares += r[i] * r[i];
+      for (int k = 0; k < 5; ++k) EXPECT_EQ(j0[5 * i + k], scale * ji[0][k]);
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(j1[3 * i + k], scale * ji[1][k]);
+      for (int k = 0; k < 9; ++k) EXPECT_EQ(j2[9 * i + k], scale * ji[2][k]);
+    }
+    EXPECT_GE(r[kPoints], 0.0);
+    EXPECT_EQ(r_only[kPoints], r[kPoints]);
+    EXPECT_NEAR(0.5 * (sum_squares + r[kPoints] * r[kPoints]), cost,
+                1e-12 * cost);
+    for (int k = 0; k < 5; ++k) EXPECT_EQ(j0[5 * kPoints + k], 0.0);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(j1[3 * kPoints + k], 0.0);
+    for (int k = 0; k < 9; ++k) EXPECT_EQ(j2[9 * kPoints + k], 0.0);
+  };
+  expect_per_point(true);
+  shape[3] = 0.9;
+  t[2] = -0.1;
+  expect_per_point(true);
+  shape[0] = -1.0;  // every point's term fails: so does the block
+  expect_per_point(false);
+  shape[0] = 0.8;
+  expect_per_point(true);
+}
+
 TEST(ShapeManifoldTest, InvariantsHoldAndBoundsAreKept) {
   using namespace ceres;  // NOLINT(build/namespaces)
   std::mt19937 rng(105);
@@ -352,6 +423,41 @@ TEST(SuperquadricFitTest, RobustToNoiseAndTwentyPercentOutliers) {
       EXPECT_LT(a.volume_ratio, outliers > 0 ? 12.0 : 1.5) << nc.name;
       EXPECT_GE(a.volume_ratio, 0.99) << nc.name;
     }
+  }
+}
+
+// The fit with one residual block and the normal equations ends where the
+// earlier one (a block per point with the Cauchy loss, QR) ends, up to the
+// rounding that the different summation and factorisation leave: the same
+// problem, the same Levenberg-Marquardt steps in exact arithmetic.
+TEST(SuperquadricFitTest, OneBlockFitEndsWhereThePerPointFitEnds) {
+  std::mt19937 rng(113);
+  SuperquadricFitOptions before;
+  before.single_residual_block = false;
+  before.normal_equations = false;
+  for (const NoisyCase& nc : NoisyCases()) {
+    ClusterSpec spec;
+    spec.shape = nc.shape;
+    spec.noise_sigma = 0.001;
+    spec.outlier_fraction = 0.1;
+    const Eigen::Matrix3d R = testing::RandomRotation3(&rng);
+    const testing::Cluster cluster =
+        MakeCluster(spec, Eigen::Vector3d(0.1, 0.0, 0.9), R, &rng);
+    const SuperquadricFitResult now = FitSuperquadric(cluster.points_C);
+    const SuperquadricFitResult was =
+        FitSuperquadric(cluster.points_C, before);
+    ASSERT_TRUE(now.IsUsable()) << nc.name << ": " << now.message;
+    ASSERT_TRUE(was.IsUsable()) << nc.name << ": " << was.message;
+    const double size = was.surface->axes().maxCoeff();
+    EXPECT_NEAR(now.final_cost, was.final_cost, 1e-6 * was.final_cost)
+        << nc.name;
+    EXPECT_LT((now.surface->axes() - was.surface->axes()).norm(), 1e-4 * size)
+        << nc.name;
+    EXPECT_LT((now.center_C - was.center_C).norm(), 1e-4 * size) << nc.name;
+    EXPECT_NEAR(now.envelope->Volume(), was.envelope->Volume(),
+                1e-3 * was.envelope->Volume())
+        << nc.name;
+    EXPECT_EQ(now.coverage, 1.0) << nc.name;
   }
 }
 
