@@ -152,8 +152,13 @@ void BM_EnvelopePerObject(benchmark::State& state) {
       *std::max_element(volume_ratios.begin(), volume_ratios.end());
   if (std::getenv("DSAVOID_BENCH_PRINT_RATIOS") != nullptr) {
     for (size_t k = 0; k < volume_ratios.size(); ++k) {
-      std::fprintf(stderr, "%s object %zu volume_ratio %.9f\n",
-                   before ? "before" : "after", k, volume_ratios[k]);
+      double sum_ms = 0.0;
+      for (size_t i = k; i < cpu_ms.size(); i += objects.size()) {
+        sum_ms += cpu_ms[i];
+      }
+      std::fprintf(stderr, "%s object %zu volume_ratio %.9f cpu_ms %.2f\n",
+                   before ? "before" : "after", k, volume_ratios[k],
+                   sum_ms / static_cast<double>(cpu_ms.size() / objects.size()));
     }
   }
   std::string label = which >= 0 ? kNames[which] : "all real clusters";

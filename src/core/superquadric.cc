@@ -55,13 +55,19 @@ double Superquadric::RadialGauge(const Eigen::Vector3d& x_S) const {
   if (L == 0.0) return 0.0;
   const Eigen::Vector3d w = u / L;
   const double m = std::max(w[0], w[1]);
+  // pow(1, y) = 1 exactly: one of w[0] / m, w[1] / m and one of w is 1
+  // (a quotient of a number by itself), so those powers are not taken (the
+  // same value, bit for bit, at a fifth of the cost of the call).
+  const auto power = [](double x, double y) {
+    return x == 1.0 ? 1.0 : std::pow(x, y);
+  };
   double f = 0.0;
   if (m > 0.0) {
-    const double sum = std::pow(w[0] / m, r_) + std::pow(w[1] / m, r_);
-    f = std::pow(m * std::pow(sum, 1.0 / r_), q_);
+    const double sum = power(w[0] / m, r_) + power(w[1] / m, r_);
+    f = power(m * power(sum, 1.0 / r_), q_);
   }
-  if (w[2] > 0.0) f += std::pow(w[2], q_);
-  return L * std::pow(f, 1.0 / q_);
+  if (w[2] > 0.0) f += power(w[2], q_);
+  return L * power(f, 1.0 / q_);
 }
 
 Superquadric Superquadric::Scaled(double scale) const {

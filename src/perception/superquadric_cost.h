@@ -12,6 +12,7 @@
 #include <ceres/sized_cost_function.h>
 
 #include <Eigen/Core>
+#include <Eigen/Dense>
 
 namespace dsavoid {
 namespace internal {
@@ -84,6 +85,9 @@ class SuperquadricRadialTerm {
   };
   // Fills terms_ for `parameters` unless it holds them already (or kept).
   void Update(double const* const* parameters, bool kept) const;
+  // Fills the terms of all its points at once (vectorised logarithms and
+  // exponentials).
+  friend class SuperquadricRadialCosts;
 
   Eigen::Vector3d point_;
   mutable Terms terms_;
@@ -124,7 +128,9 @@ class SuperquadricRadialCost final
 // the gradient, the Gauss-Newton matrix and the model cost change are those
 // of the per-point blocks. What it saves is Ceres' per-block work (a
 // virtual call, a loss evaluation, the manifold products, validity checks)
-// for every point at every evaluation. Fails if any point's term fails.
+// for every point at every evaluation. The logarithms and exponentials of
+// all points are taken at once (Eigen's vectorised log and exp, within an
+// ulp or two of std::log and std::exp). Fails if any point's term fails.
 class SuperquadricRadialCosts final : public ceres::CostFunction {
  public:
   SuperquadricRadialCosts(const Eigen::Matrix3Xd& points, int num_points,
@@ -135,7 +141,13 @@ class SuperquadricRadialCosts final : public ceres::CostFunction {
 
  private:
   static constexpr int kNumParameters = SuperquadricRadialTerm::kNumParameters;
+  // Fills every term's kept values at `parameters`.
+  void UpdateAll(double const* const* parameters) const;
+
   std::vector<SuperquadricRadialTerm> terms_;
+  // Work arrays of UpdateAll, one entry per point.
+  mutable Eigen::ArrayXd u_[3], log_u_[3], t_[3], sum_, log_sum_, g_, f_,
+      log_f_, phi_, work_;
   ceres::CauchyLoss loss_;
   // Kept with the parameters of the last complete evaluation: rho(r_i^2)
   // and sqrt(rho'(r_i^2)) of each point.

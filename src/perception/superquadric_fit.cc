@@ -206,9 +206,84 @@ SuperquadricRadialCosts::SuperquadricRadialCosts(const Eigen::Matrix3Xd& points,
   for (int i = 0; i < num_points; ++i) terms_.emplace_back(points.col(i));
   rho0_.resize(num_points);
   scale_.resize(num_points);
+  for (Eigen::ArrayXd* a : {&u_[0], &u_[1], &u_[2], &log_u_[0], &log_u_[1],
+                            &log_u_[2], &t_[0], &t_[1], &t_[2], &sum_,
+                            &log_sum_, &g_, &f_, &log_f_, &phi_, &work_}) {
+    a->resize(num_points);
+  }
   set_num_residuals(num_points + 1);
   mutable_parameter_block_sizes()->assign(
       {kShapeBlockSize, kTranslationSize, kRotationSize});
+}
+
+void SuperquadricRadialCosts::UpdateAll(
+    double const* const* parameters) const {
+  using Term = SuperquadricRadialTerm;
+  const int n = static_cast<int>(terms_.size());
+  const double* shape = parameters[0];
+  const Eigen::Map<const Eigen::Vector3d> t(parameters[1]);
+  const Eigen::Map<const Eigen::Matrix3d> R(parameters[2]);
+  const double a[3] = {shape[0], shape[1], shape[2]};
+  const double e1 = shape[3];
+  const double e2 = shape[4];
+  const bool valid = a[0] > 0 && a[1] > 0 && a[2] > 0 && e1 > 0 && e2 > 0;
+  for (const Term& term : terms_) {
+    Term::Terms& k = term.terms_;
+    for (int b = 0, at = 0; b < 3; ++b) {
+      const int size = b == 0 ? kShapeBlockSize
+                              : (b == 1 ? kTranslationSize : kRotationSize);
+      std::copy(parameters[b], parameters[b] + size, k.parameters + at);
+      at += size;
+    }
+    term.have_terms_ = true;
+    k.kind = Term::Terms::kInvalid;
+  }
+  if (!valid) return;
+  for (int i = 0; i < n; ++i) {
+    Term::Terms& k = terms_[i].terms_;
+    k.v = terms_[i].point_ - t;
+    k.q = R.transpose() * k.v;
+    k.norm_q = k.q.norm();
+    for (int j = 0; j < 3; ++j) u_[j][i] = std::abs(k.q[j]) / a[j];
+  }
+  // What Term::Update computes point by point; each log and exp over all
+  // points first (vectorised), then the zeros where an argument vanishes.
+  const double p1 = 2.0 / e1;
+  const double p2 = 2.0 / e2;
+  for (int j = 0; j < 3; ++j) {
+    work_ = u_[j].log();
+    log_u_[j] = (u_[j] > 0.0).select(work_, 0.0);
+    work_ = ((j < 2 ? p2 : p1) * log_u_[j]).exp();
+    t_[j] = (u_[j] > 0.0).select(work_, 0.0);
+  }
+  sum_ = t_[0] + t_[1];
+  work_ = sum_.log();
+  log_sum_ = (sum_ > 0.0).select(work_, 0.0);
+  work_ = ((e2 / e1) * log_sum_).exp();
+  g_ = (sum_ > 0.0).select(work_, 0.0);
+  f_ = g_ + t_[2];
+  log_f_ = f_.log();
+  phi_ = (0.5 * e1 * log_f_).exp();
+  for (int i = 0; i < n; ++i) {
+    Term::Terms& k = terms_[i].terms_;
+    for (int j = 0; j < 3; ++j) k.log_u[j] = log_u_[j][i];
+    k.tx = t_[0][i];
+    k.ty = t_[1][i];
+    k.tz = t_[2][i];
+    k.sum_xy = sum_[i];
+    k.log_sum = log_sum_[i];
+    k.g = g_[i];
+    k.f = f_[i];
+    if (k.f == 0.0) {
+      k.kind = Term::Terms::kCentre;
+    } else if (!std::isfinite(k.f)) {
+      k.kind = Term::Terms::kNotFinite;
+    } else {
+      k.log_f = log_f_[i];
+      k.phi = phi_[i];
+      k.kind = Term::Terms::kOk;
+    }
+  }
 }
 
 bool SuperquadricRadialCosts::Evaluate(double const* const* parameters,
@@ -226,6 +301,7 @@ bool SuperquadricRadialCosts::Evaluate(double const* const* parameters,
   const bool kept =
       have_kept_ && std::equal(key, key + kNumParameters, kept_parameters_);
   have_kept_ = false;
+  if (!kept) UpdateAll(parameters);
   double sum_rho = 0.0;
   double sum_corrected = 0.0;
   for (int i = 0; i < n; ++i) {
@@ -237,7 +313,7 @@ bool SuperquadricRadialCosts::Evaluate(double const* const* parameters,
     }
     double r;
     if (!terms_[i].Evaluate(parameters, &r,
-                            jacobians != nullptr ? row : nullptr, kept)) {
+                            jacobians != nullptr ? row : nullptr, true)) {
       return false;
     }
     // Ceres' Corrector for rho'' <= 0: residual and row times sqrt(rho').

@@ -233,9 +233,11 @@ TEST(SuperquadricCostTest, KeptTermsGiveTheSameResidualAndJacobian) {
 // One block of all points gives Levenberg-Marquardt what one block per
 // point with a ceres::CauchyLoss gives: residual and Jacobian row of each
 // point times sqrt(rho'(r^2)) (Ceres' correction for rho'' <= 0), and a
-// last residual with a zero row that brings the cost to sum rho(r^2) / 2.
+// last residual with a zero row that brings the cost to sum rho(r^2) / 2;
+// to the rounding of the vectorised log and exp (kTol, relative).
 TEST(SuperquadricCostTest, OneBlockMatchesPerPointBlocksWithCauchyLoss) {
   constexpr int kPoints = 40;
+  constexpr double kTol = 1e-12;
   constexpr double kLossScale = 0.05;
   std::mt19937 rng(11);
   std::normal_distribution<double> normal(0.0, 0.6);
@@ -276,17 +278,25 @@ TEST(SuperquadricCostTest, OneBlockMatchesPerPointBlocksWithCauchyLoss) {
       loss.Evaluate(ri * ri, rho);
       const double scale = std::sqrt(rho[1]);
       cost += 0.5 * rho[0];
-      EXPECT_EQ(r[i], scale * ri) << i;
+      EXPECT_NEAR(r[i], scale * ri, kTol * (1.0 + std::abs(ri))) << i;
       EXPECT_EQ(r_only[i], r[i]) << i;
       sum_squares += r[i] * r[i];
-      for (int k = 0; k < 5; ++k) EXPECT_EQ(j0[5 * i + k], scale * ji[0][k]);
-      for (int k = 0; k < 3; ++k) EXPECT_EQ(j1[3 * i + k], scale * ji[1][k]);
-      for (int k = 0; k < 9; ++k) EXPECT_EQ(j2[9 * i + k], scale * ji[2][k]);
+      const auto expect_row = [&](const std::vector<double>& j, int size,
+                                  const double* one) {
+        for (int k = 0; k < size; ++k) {
+          EXPECT_NEAR(j[size * i + k], scale * one[k],
+                      kTol * (1.0 + std::abs(one[k])))
+              << i << " " << k;
+        }
+      };
+      expect_row(j0, 5, ji[0]);
+      expect_row(j1, 3, ji[1]);
+      expect_row(j2, 9, ji[2]);
     }
     EXPECT_GE(r[kPoints], 0.0);
     EXPECT_EQ(r_only[kPoints], r[kPoints]);
     EXPECT_NEAR(0.5 * (sum_squares + r[kPoints] * r[kPoints]), cost,
-                1e-12 * cost);
+                kTol * cost);
     for (int k = 0; k < 5; ++k) EXPECT_EQ(j0[5 * kPoints + k], 0.0);
     for (int k = 0; k < 3; ++k) EXPECT_EQ(j1[3 * kPoints + k], 0.0);
     for (int k = 0; k < 9; ++k) EXPECT_EQ(j2[9 * kPoints + k], 0.0);
