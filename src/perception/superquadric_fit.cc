@@ -41,6 +41,23 @@ Eigen::Vector3d Log(const Eigen::Matrix3d& R) {
   return aa.angle() * aa.axis();
 }
 
+// The parameter blocks (shape, t, R) of the radial cost, unpacked.
+struct RadialParameters {
+  explicit RadialParameters(double const* const* parameters)
+      : t(parameters[1]),
+        R(parameters[2]),
+        a{parameters[0][0], parameters[0][1], parameters[0][2]},
+        e1(parameters[0][3]),
+        e2(parameters[0][4]) {}
+  bool Valid() const {
+    return a[0] > 0 && a[1] > 0 && a[2] > 0 && e1 > 0 && e2 > 0;
+  }
+  Eigen::Map<const Eigen::Vector3d> t;
+  Eigen::Map<const Eigen::Matrix3d> R;
+  double a[3];
+  double e1, e2;
+};
+
 // x log x -> 0 as x -> 0: the products T ln u and G ln A vanish with T, G.
 double TimesLog(double t, double log_u) { return t > 0.0 ? t * log_u : 0.0; }
 
@@ -62,14 +79,14 @@ void SuperquadricRadialTerm::Update(double const* const* parameters,
   Terms& k = terms_;
   std::copy(key, key + kNumParameters, k.parameters);
   have_terms_ = true;
-  const double* shape = parameters[0];
-  const Eigen::Map<const Eigen::Vector3d> t(parameters[1]);
-  const Eigen::Map<const Eigen::Matrix3d> R(parameters[2]);
-  const double a[3] = {shape[0], shape[1], shape[2]};
-  const double e1 = shape[3];
-  const double e2 = shape[4];
+  const RadialParameters x(parameters);
+  const auto& t = x.t;
+  const auto& R = x.R;
+  const double* a = x.a;
+  const double e1 = x.e1;
+  const double e2 = x.e2;
   k.kind = Terms::kInvalid;
-  if (!(a[0] > 0 && a[1] > 0 && a[2] > 0 && e1 > 0 && e2 > 0)) return;
+  if (!x.Valid()) return;
 
   k.v = point_ - t;
   k.q = R.transpose() * k.v;
@@ -220,13 +237,7 @@ void SuperquadricRadialCosts::UpdateAll(
     double const* const* parameters) const {
   using Term = SuperquadricRadialTerm;
   const int n = static_cast<int>(terms_.size());
-  const double* shape = parameters[0];
-  const Eigen::Map<const Eigen::Vector3d> t(parameters[1]);
-  const Eigen::Map<const Eigen::Matrix3d> R(parameters[2]);
-  const double a[3] = {shape[0], shape[1], shape[2]};
-  const double e1 = shape[3];
-  const double e2 = shape[4];
-  const bool valid = a[0] > 0 && a[1] > 0 && a[2] > 0 && e1 > 0 && e2 > 0;
+  const RadialParameters x(parameters);
   for (const Term& term : terms_) {
     Term::Terms& k = term.terms_;
     for (int b = 0, at = 0; b < 3; ++b) {
@@ -238,18 +249,18 @@ void SuperquadricRadialCosts::UpdateAll(
     term.have_terms_ = true;
     k.kind = Term::Terms::kInvalid;
   }
-  if (!valid) return;
+  if (!x.Valid()) return;
   for (int i = 0; i < n; ++i) {
     Term::Terms& k = terms_[i].terms_;
-    k.v = terms_[i].point_ - t;
-    k.q = R.transpose() * k.v;
+    k.v = terms_[i].point_ - x.t;
+    k.q = x.R.transpose() * k.v;
     k.norm_q = k.q.norm();
-    for (int j = 0; j < 3; ++j) u_[j][i] = std::abs(k.q[j]) / a[j];
+    for (int j = 0; j < 3; ++j) u_[j][i] = std::abs(k.q[j]) / x.a[j];
   }
   // What Term::Update computes point by point; each log and exp over all
   // points first (vectorised), then the zeros where an argument vanishes.
-  const double p1 = 2.0 / e1;
-  const double p2 = 2.0 / e2;
+  const double p1 = 2.0 / x.e1;
+  const double p2 = 2.0 / x.e2;
   for (int j = 0; j < 3; ++j) {
     work_ = u_[j].log();
     log_u_[j] = (u_[j] > 0.0).select(work_, 0.0);
@@ -259,11 +270,11 @@ void SuperquadricRadialCosts::UpdateAll(
   sum_ = t_[0] + t_[1];
   work_ = sum_.log();
   log_sum_ = (sum_ > 0.0).select(work_, 0.0);
-  work_ = ((e2 / e1) * log_sum_).exp();
+  work_ = ((x.e2 / x.e1) * log_sum_).exp();
   g_ = (sum_ > 0.0).select(work_, 0.0);
   f_ = g_ + t_[2];
   log_f_ = f_.log();
-  phi_ = (0.5 * e1 * log_f_).exp();
+  phi_ = (0.5 * x.e1 * log_f_).exp();
   for (int i = 0; i < n; ++i) {
     Term::Terms& k = terms_[i].terms_;
     for (int j = 0; j < 3; ++j) k.log_u[j] = log_u_[j][i];

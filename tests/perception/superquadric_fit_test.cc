@@ -190,14 +190,25 @@ TEST(SuperquadricCostTest, ResidualIsTheRadialDistance) {
 // The terms kept from the last evaluation give exactly what a fresh
 // functor gives, at the same parameters and after they change (also to
 // invalid ones and back).
-TEST(SuperquadricCostTest, KeptTermsGiveTheSameResidualAndJacobian) {
+// Parameter blocks (shape, t, R) of the radial cost tests.
+struct CostParameters {
+  CostParameters() {
+    Eigen::Map<Eigen::Matrix3d> R_map(R);
+    R_map = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
+                .toRotationMatrix();
+  }
   double shape[5] = {0.8, 1.3, 0.6, 0.4, 1.2};
   double t[3] = {0.1, -0.2, 0.05};
   double R[9];
-  Eigen::Map<Eigen::Matrix3d> R_map(R);
-  R_map = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
-              .toRotationMatrix();
-  const double* parameters[3] = {shape, t, R};
+  const double* blocks[3] = {shape, t, R};
+};
+
+TEST(SuperquadricCostTest, KeptTermsGiveTheSameResidualAndJacobian) {
+  CostParameters p;
+  double* shape = p.shape;
+  double* t = p.t;
+  double* R = p.R;
+  const double* const* parameters = p.blocks;
   const Eigen::Vector3d point(0.9, 0.4, -0.3);
   const internal::SuperquadricRadialCost kept(point);
   const auto expect_as_fresh = [&](bool valid) {
@@ -245,13 +256,10 @@ TEST(SuperquadricCostTest, OneBlockMatchesPerPointBlocksWithCauchyLoss) {
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     points.col(i) = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
   }
-  double shape[5] = {0.8, 1.3, 0.6, 0.4, 1.2};
-  double t[3] = {0.1, -0.2, 0.05};
-  double R[9];
-  Eigen::Map<Eigen::Matrix3d> R_map(R);
-  R_map = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
-              .toRotationMatrix();
-  const double* parameters[3] = {shape, t, R};
+  CostParameters p;
+  double* shape = p.shape;
+  double* t = p.t;
+  const double* const* parameters = p.blocks;
   const internal::SuperquadricRadialCosts block(points, kPoints, kLossScale);
   ASSERT_EQ(block.num_residuals(), kPoints + 1);
   ASSERT_THAT(block.parameter_block_sizes(), ::testing::ElementsAre(5, 3, 9));
