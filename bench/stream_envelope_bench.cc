@@ -156,9 +156,10 @@ void BM_EnvelopePerObject(benchmark::State& state) {
       for (size_t i = k; i < cpu_ms.size(); i += objects.size()) {
         sum_ms += cpu_ms[i];
       }
-      std::fprintf(stderr, "%s object %zu volume_ratio %.9f cpu_ms %.2f\n",
-                   before ? "before" : "after", k, volume_ratios[k],
-                   sum_ms / static_cast<double>(cpu_ms.size() / objects.size()));
+      std::fprintf(
+          stderr, "%s object %zu volume_ratio %.9f cpu_ms %.2f\n",
+          before ? "before" : "after", k, volume_ratios[k],
+          sum_ms / static_cast<double>(cpu_ms.size() / objects.size()));
     }
   }
   std::string label = which >= 0 ? kNames[which] : "all real clusters";

@@ -223,9 +223,9 @@ SuperquadricRadialCosts::SuperquadricRadialCosts(const Eigen::Matrix3Xd& points,
   for (int i = 0; i < num_points; ++i) terms_.emplace_back(points.col(i));
   rho0_.resize(num_points);
   scale_.resize(num_points);
-  for (Eigen::ArrayXd* a : {&u_[0], &u_[1], &u_[2], &log_u_[0], &log_u_[1],
-                            &log_u_[2], &t_[0], &t_[1], &t_[2], &sum_,
-                            &log_sum_, &g_, &f_, &log_f_, &phi_, &work_}) {
+  for (Eigen::ArrayXd* a :
+       {&u_[0], &u_[1], &u_[2], &log_u_[0], &log_u_[1], &log_u_[2], &t_[0],
+        &t_[1], &t_[2], &sum_, &log_sum_, &g_, &f_, &log_f_, &phi_, &work_}) {
     a->resize(num_points);
   }
   set_num_residuals(num_points + 1);
@@ -233,8 +233,7 @@ SuperquadricRadialCosts::SuperquadricRadialCosts(const Eigen::Matrix3Xd& points,
       {kShapeBlockSize, kTranslationSize, kRotationSize});
 }
 
-void SuperquadricRadialCosts::UpdateAll(
-    double const* const* parameters) const {
+void SuperquadricRadialCosts::UpdateAll(double const* const* parameters) const {
   using Term = SuperquadricRadialTerm;
   const int n = static_cast<int>(terms_.size());
   const RadialParameters x(parameters);
@@ -544,9 +543,8 @@ void RunSolve(const Eigen::Matrix3Xd& points, int num_points,
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  solver_options.linear_solver_type = options.normal_equations
-                                         ? ceres::DENSE_NORMAL_CHOLESKY
-                                         : ceres::DENSE_QR;
+  solver_options.linear_solver_type =
+      options.normal_equations ? ceres::DENSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
   solver_options.max_num_iterations = max_iterations;
   solver_options.parameter_tolerance = options.parameter_tolerance;
   solver_options.function_tolerance = options.function_tolerance;

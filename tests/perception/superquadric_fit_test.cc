@@ -462,8 +462,7 @@ TEST(SuperquadricFitTest, OneBlockFitEndsWhereThePerPointFitEnds) {
     const testing::Cluster cluster =
         MakeCluster(spec, Eigen::Vector3d(0.1, 0.0, 0.9), R, &rng);
     const SuperquadricFitResult now = FitSuperquadric(cluster.points_C);
-    const SuperquadricFitResult was =
-        FitSuperquadric(cluster.points_C, before);
+    const SuperquadricFitResult was = FitSuperquadric(cluster.points_C, before);
     ASSERT_TRUE(now.IsUsable()) << nc.name << ": " << now.message;
     ASSERT_TRUE(was.IsUsable()) << nc.name << ": " << was.message;
     const double size = was.surface->axes().maxCoeff();
