@@ -41,12 +41,31 @@ Eigen::Vector3d Log(const Eigen::Matrix3d& R) {
   return aa.angle() * aa.axis();
 }
 
+// The parameter blocks (shape, t, R) of the radial cost, unpacked.
+struct RadialParameters {
+  explicit RadialParameters(double const* const* parameters)
+      : t(parameters[1]),
+        R(parameters[2]),
+        a{parameters[0][0], parameters[0][1], parameters[0][2]},
+        e1(parameters[0][3]),
+        e2(parameters[0][4]) {}
+  bool Valid() const {
+    return a[0] > 0 && a[1] > 0 && a[2] > 0 && e1 > 0 && e2 > 0;
+  }
+  Eigen::Map<const Eigen::Vector3d> t;
+  Eigen::Map<const Eigen::Matrix3d> R;
+  double a[3];
+  double e1, e2;
+};
+
 // x log x -> 0 as x -> 0: the products T ln u and G ln A vanish with T, G.
 double TimesLog(double t, double log_u) { return t > 0.0 ? t * log_u : 0.0; }
 
 }  // namespace
 
-void SuperquadricRadialCost::Update(double const* const* parameters) const {
+void SuperquadricRadialTerm::Update(double const* const* parameters,
+                                    bool kept) const {
+  if (kept && have_terms_) return;
   double key[kNumParameters];
   std::copy(parameters[0], parameters[0] + kShapeBlockSize, key);
   std::copy(parameters[1], parameters[1] + kTranslationSize,
@@ -60,14 +79,14 @@ void SuperquadricRadialCost::Update(double const* const* parameters) const {
   Terms& k = terms_;
   std::copy(key, key + kNumParameters, k.parameters);
   have_terms_ = true;
-  const double* shape = parameters[0];
-  const Eigen::Map<const Eigen::Vector3d> t(parameters[1]);
-  const Eigen::Map<const Eigen::Matrix3d> R(parameters[2]);
-  const double a[3] = {shape[0], shape[1], shape[2]};
-  const double e1 = shape[3];
-  const double e2 = shape[4];
+  const RadialParameters x(parameters);
+  const auto& t = x.t;
+  const auto& R = x.R;
+  const double* a = x.a;
+  const double e1 = x.e1;
+  const double e2 = x.e2;
   k.kind = Terms::kInvalid;
-  if (!(a[0] > 0 && a[1] > 0 && a[2] > 0 && e1 > 0 && e2 > 0)) return;
+  if (!x.Valid()) return;
 
   k.v = point_ - t;
   k.q = R.transpose() * k.v;
@@ -100,10 +119,10 @@ void SuperquadricRadialCost::Update(double const* const* parameters) const {
   k.kind = Terms::kOk;
 }
 
-bool SuperquadricRadialCost::Evaluate(double const* const* parameters,
-                                      double* residuals,
-                                      double** jacobians) const {
-  Update(parameters);
+bool SuperquadricRadialTerm::Evaluate(double const* const* parameters,
+                                      double* residuals, double** jacobians,
+                                      bool kept) const {
+  Update(parameters, kept);
   const Terms& k = terms_;
   if (k.kind == Terms::kInvalid || k.kind == Terms::kNotFinite) return false;
   const double* shape = parameters[0];
@@ -191,6 +210,149 @@ bool SuperquadricRadialCost::Evaluate(double const* const* parameters,
       for (int j = 0; j < 3; ++j) jacobians[2][i * 3 + j] = d_q[i] * v[j];
     }
   }
+  return true;
+}
+
+SuperquadricRadialCosts::SuperquadricRadialCosts(const Eigen::Matrix3Xd& points,
+                                                 int num_points,
+                                                 double loss_scale)
+    : loss_(loss_scale) {
+  DSAVOID_THROW_UNLESS(num_points >= 1 && num_points <= points.cols(),
+                       num_points);
+  terms_.reserve(num_points);
+  for (int i = 0; i < num_points; ++i) terms_.emplace_back(points.col(i));
+  rho0_.resize(num_points);
+  scale_.resize(num_points);
+  for (Eigen::ArrayXd* a :
+       {&u_[0], &u_[1], &u_[2], &log_u_[0], &log_u_[1], &log_u_[2], &t_[0],
+        &t_[1], &t_[2], &sum_, &log_sum_, &g_, &f_, &log_f_, &phi_, &work_}) {
+    a->resize(num_points);
+  }
+  set_num_residuals(num_points + 1);
+  mutable_parameter_block_sizes()->assign(
+      {kShapeBlockSize, kTranslationSize, kRotationSize});
+}
+
+void SuperquadricRadialCosts::UpdateAll(double const* const* parameters) const {
+  using Term = SuperquadricRadialTerm;
+  const int n = static_cast<int>(terms_.size());
+  const RadialParameters x(parameters);
+  for (const Term& term : terms_) {
+    Term::Terms& k = term.terms_;
+    for (int b = 0, at = 0; b < 3; ++b) {
+      const int size = b == 0 ? kShapeBlockSize
+                              : (b == 1 ? kTranslationSize : kRotationSize);
+      std::copy(parameters[b], parameters[b] + size, k.parameters + at);
+      at += size;
+    }
+    term.have_terms_ = true;
+    k.kind = Term::Terms::kInvalid;
+  }
+  if (!x.Valid()) return;
+  for (int i = 0; i < n; ++i) {
+    Term::Terms& k = terms_[i].terms_;
+    k.v = terms_[i].point_ - x.t;
+    k.q = x.R.transpose() * k.v;
+    k.norm_q = k.q.norm();
+    for (int j = 0; j < 3; ++j) u_[j][i] = std::abs(k.q[j]) / x.a[j];
+  }
+  // What Term::Update computes point by point; each log and exp over all
+  // points first (vectorised), then the zeros where an argument vanishes.
+  const double p1 = 2.0 / x.e1;
+  const double p2 = 2.0 / x.e2;
+  for (int j = 0; j < 3; ++j) {
+    work_ = u_[j].log();
+    log_u_[j] = (u_[j] > 0.0).select(work_, 0.0);
+    work_ = ((j < 2 ? p2 : p1) * log_u_[j]).exp();
+    t_[j] = (u_[j] > 0.0).select(work_, 0.0);
+  }
+  sum_ = t_[0] + t_[1];
+  work_ = sum_.log();
+  log_sum_ = (sum_ > 0.0).select(work_, 0.0);
+  work_ = ((x.e2 / x.e1) * log_sum_).exp();
+  g_ = (sum_ > 0.0).select(work_, 0.0);
+  f_ = g_ + t_[2];
+  log_f_ = f_.log();
+  phi_ = (0.5 * x.e1 * log_f_).exp();
+  for (int i = 0; i < n; ++i) {
+    Term::Terms& k = terms_[i].terms_;
+    for (int j = 0; j < 3; ++j) k.log_u[j] = log_u_[j][i];
+    k.tx = t_[0][i];
+    k.ty = t_[1][i];
+    k.tz = t_[2][i];
+    k.sum_xy = sum_[i];
+    k.log_sum = log_sum_[i];
+    k.g = g_[i];
+    k.f = f_[i];
+    if (k.f == 0.0) {
+      k.kind = Term::Terms::kCentre;
+    } else if (!std::isfinite(k.f)) {
+      k.kind = Term::Terms::kNotFinite;
+    } else {
+      k.log_f = log_f_[i];
+      k.phi = phi_[i];
+      k.kind = Term::Terms::kOk;
+    }
+  }
+}
+
+bool SuperquadricRadialCosts::Evaluate(double const* const* parameters,
+                                       double* residuals,
+                                       double** jacobians) const {
+  constexpr int kSizes[3] = {kShapeBlockSize, kTranslationSize, kRotationSize};
+  const int n = static_cast<int>(terms_.size());
+  // Kept from the last complete evaluation at the same parameters (the
+  // residual at a candidate step, then residual and Jacobian there): every
+  // term's values and the loss of each point.
+  double key[kNumParameters];
+  for (int b = 0, at = 0; b < 3; at += kSizes[b], ++b) {
+    std::copy(parameters[b], parameters[b] + kSizes[b], key + at);
+  }
+  const bool kept =
+      have_kept_ && std::equal(key, key + kNumParameters, kept_parameters_);
+  have_kept_ = false;
+  if (!kept) UpdateAll(parameters);
+  double sum_rho = 0.0;
+  double sum_corrected = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double* row[3] = {nullptr, nullptr, nullptr};
+    if (jacobians != nullptr) {
+      for (int b = 0; b < 3; ++b) {
+        if (jacobians[b] != nullptr) row[b] = jacobians[b] + i * kSizes[b];
+      }
+    }
+    double r;
+    if (!terms_[i].Evaluate(parameters, &r,
+                            jacobians != nullptr ? row : nullptr, true)) {
+      return false;
+    }
+    // Ceres' Corrector for rho'' <= 0: residual and row times sqrt(rho').
+    if (!kept) {
+      double rho[3];
+      loss_.Evaluate(r * r, rho);
+      rho0_[i] = rho[0];
+      scale_[i] = std::sqrt(rho[1]);
+    }
+    const double scale = scale_[i];
+    r *= scale;
+    residuals[i] = r;
+    sum_rho += rho0_[i];
+    sum_corrected += r * r;
+    for (int b = 0; b < 3; ++b) {
+      if (row[b] == nullptr) continue;
+      for (int k = 0; k < kSizes[b]; ++k) row[b][k] *= scale;
+    }
+  }
+  residuals[n] = std::sqrt(std::max(sum_rho - sum_corrected, 0.0));
+  if (jacobians != nullptr) {
+    for (int b = 0; b < 3; ++b) {
+      if (jacobians[b] == nullptr) continue;
+      std::fill(jacobians[b] + n * kSizes[b],
+                jacobians[b] + (n + 1) * kSizes[b], 0.0);
+    }
+  }
+  std::copy(key, key + kNumParameters, kept_parameters_);
+  have_kept_ = true;
   return true;
 }
 
@@ -359,10 +521,16 @@ void RunSolve(const Eigen::Matrix3Xd& points, int num_points,
   internal::RotationMatrixManifold rotation_manifold;
   internal::ShapeManifold shape_manifold(kMinAxis, options.max_axis_ratio,
                                          options.eps_min, options.eps_max);
-  for (int i = 0; i < num_points; ++i) {
-    problem.AddResidualBlock(
-        new internal::SuperquadricRadialCost(points.col(i)), &loss, solve.shape,
-        solve.t, solve.R);
+  if (options.single_residual_block) {
+    problem.AddResidualBlock(new internal::SuperquadricRadialCosts(
+                                 points, num_points, options.loss_scale),
+                             nullptr, solve.shape, solve.t, solve.R);
+  } else {
+    for (int i = 0; i < num_points; ++i) {
+      problem.AddResidualBlock(
+          new internal::SuperquadricRadialCost(points.col(i)), &loss,
+          solve.shape, solve.t, solve.R);
+    }
   }
   if (options.size_weight > 0) {
     problem.AddResidualBlock(
@@ -375,7 +543,8 @@ void RunSolve(const Eigen::Matrix3Xd& points, int num_points,
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.linear_solver_type =
+      options.normal_equations ? ceres::DENSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
   solver_options.max_num_iterations = max_iterations;
   solver_options.parameter_tolerance = options.parameter_tolerance;
   solver_options.function_tolerance = options.function_tolerance;
