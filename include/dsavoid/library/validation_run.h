@@ -26,10 +26,11 @@ std::vector<std::string> FindValidationMeshes(const std::string& dir,
                                               const std::string& source,
                                               const std::string& field);
 
-/// The class of each mesh (by file stem) from `path`: the benchmark's .cla
-/// (`PSB 1`, counts, per class `name parent count` and its model ids
-/// `m<id>`) or a CSV `model,class[,...]` with that header. An empty `path`
-/// reads `meshes_dir`/classes.csv if it exists, else gives no classes.
+/// The class of each mesh (by file stem) from `path` (ReadClassification,
+/// io/classification.h): the benchmark's .cla (`PSB 1`, counts, per class
+/// `name parent count` and its model ids `m<id>`) or a CSV
+/// `model,class[,...]` with that header. An empty `path` reads
+/// `meshes_dir`/classes.csv if it exists, else gives no classes.
 /// @throws InputError naming the file and line on a malformed file.
 std::map<std::string, std::string> LoadValidationClasses(
     const std::string& path, const std::string& meshes_dir);
