@@ -461,30 +461,6 @@ Eigen::Matrix3Xd Gather(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
 
 }  // namespace
 
-bool DecompositionOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (max_parts < 1 || max_parts > kMaxDecompositionParts) {
-    out << "max_parts must be in [1, " << kMaxDecompositionParts << "], got "
-        << max_parts;
-  } else if (!(std::isfinite(min_gain) && min_gain > 0 && min_gain < 1)) {
-    out << "min_gain must be in (0, 1), got " << min_gain;
-  } else if (!(std::isfinite(overlap_ratio) && overlap_ratio >= 0)) {
-    out << "overlap_ratio must be >= 0, got " << overlap_ratio;
-  } else if (min_part_points < 4) {
-    out << "min_part_points must be >= 4, got " << min_part_points;
-  } else if (positions < 1) {
-    out << "positions must be >= 1, got " << positions;
-  } else if (face_normals < 0) {
-    out << "face_normals must be >= 0, got " << face_normals;
-  } else if (max_search_points < 20) {
-    out << "max_search_points must be >= 20, got " << max_search_points;
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
-}
-
 const char* ToString(DecompositionStatus status) {
   return status == DecompositionStatus::kDecomposed ? "decomposed"
                                                     : "single_part";

@@ -141,20 +141,6 @@ bool CanonicalFaces(const Mesh& mesh, std::vector<Eigen::Vector3d>* vertices,
 
 }  // namespace
 
-bool ConvexHullOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!(std::isfinite(merge_angle_deg) && merge_angle_deg >= 0 &&
-        merge_angle_deg <= 30)) {
-    out << "merge_angle_deg must be in [0, 30], got " << merge_angle_deg;
-  } else if (max_planes != 0 && max_planes < 4) {
-    out << "max_planes must be 0 (no limit) or >= 4, got " << max_planes;
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
-}
-
 ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                              const ConvexHullOptions& options) {
   std::string why;

@@ -138,26 +138,6 @@ std::string Format(double value) {
 
 }  // namespace
 
-bool PartialViewOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!viewpoint_C.allFinite()) {
-    out << "viewpoint must be finite";
-  } else if (!(std::isfinite(min_depth_ratio) && min_depth_ratio >= 0)) {
-    out << "min_depth_ratio must be finite and >= 0, got " << min_depth_ratio;
-  } else if (!(std::isfinite(ray_depth_ratio) && ray_depth_ratio > 0)) {
-    out << "ray_depth_ratio must be finite and > 0, got " << ray_depth_ratio;
-  } else if (extend_to_support_plane &&
-             !(support_plane_C.allFinite() &&
-               std::abs(support_plane_C.head<3>().norm() - 1.0) < 1e-6)) {
-    out << "support_plane must be finite with a unit normal, got "
-        << support_plane_C.transpose();
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
-}
-
 const char* ToString(CompletionMode mode) {
   return mode == CompletionMode::kRays ? "rays" : "mirror";
 }
@@ -467,46 +447,6 @@ CompletedCloud CompletePartialView(
   }
   parts.cloud.points_C = WithVirtualPoints(points_C, parts.extra);
   return parts.cloud;
-}
-
-bool EnvelopeOptions::IsValid(std::string* why) const {
-  std::string inner;
-  std::ostringstream out;
-  if (!superquadric.IsValid(&inner)) {
-    out << "superquadric: " << inner;
-  } else if (!hull.IsValid(&inner)) {
-    out << "hull: " << inner;
-  } else if (!partial_view.IsValid(&inner)) {
-    out << "partial_view: " << inner;
-  } else if (!(std::isfinite(noise_margin) && noise_margin >= 0)) {
-    out << "noise_margin must be finite and >= 0, got " << noise_margin;
-  } else if (!(std::isfinite(max_volume_ratio) && max_volume_ratio > 1)) {
-    out << "max_volume_ratio must be finite and > 1, got " << max_volume_ratio;
-  } else if (!(std::isfinite(superquadric_factor) &&
-               superquadric_factor >= 1)) {
-    out << "superquadric_factor must be finite and >= 1, got "
-        << superquadric_factor;
-  } else if (!(flat_ratio >= 0 && flat_ratio < 1)) {
-    out << "flat_ratio must be in [0, 1), got " << flat_ratio;
-  } else if (!(collinear_ratio >= 0 && collinear_ratio < 1)) {
-    out << "collinear_ratio must be in [0, 1), got " << collinear_ratio;
-  } else if (!(std::isfinite(min_thickness) && min_thickness > 0)) {
-    out << "min_thickness must be finite and > 0, got " << min_thickness;
-  } else if (!(std::isfinite(partial_view_size_weight) &&
-               partial_view_size_weight >= 0)) {
-    out << "partial_view_size_weight must be finite and >= 0, got "
-        << partial_view_size_weight;
-  } else if (min_points < 1) {
-    out << "min_points must be >= 1, got " << min_points;
-  } else if (!(polytope_smoothing >= kMinPolytopeSmoothing &&
-               polytope_smoothing <= 1)) {
-    out << "polytope_smoothing must be in [" << kMinPolytopeSmoothing
-        << ", 1], got " << polytope_smoothing;
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
 }
 
 const char* ToString(EnvelopeType type) {

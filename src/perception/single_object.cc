@@ -225,37 +225,6 @@ int PutBackNearEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
 
 }  // namespace
 
-bool ObjectOutlierOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  std::string inner;
-  if (!(std::isfinite(residual_ratio) && residual_ratio > 0)) {
-    out << "residual_ratio must be finite and > 0, got " << residual_ratio;
-  } else if (!(std::isfinite(min_residual) && min_residual >= 0)) {
-    out << "min_residual must be finite and >= 0, got " << min_residual;
-  } else if (!(std::isfinite(link_ratio) && link_ratio > 0)) {
-    out << "link_ratio must be finite and > 0, got " << link_ratio;
-  } else if (face_candidates < 1 || face_candidates > 100) {
-    out << "face_candidates must be in [1, 100], got " << face_candidates;
-  } else if (face_support < 0 || face_support > face_candidates) {
-    out << "face_support must be in [0, face_candidates], got " << face_support;
-  } else if (!(std::isfinite(face_radius_ratio) && face_radius_ratio >= 1)) {
-    out << "face_radius_ratio must be finite and >= 1, got "
-        << face_radius_ratio;
-  } else if (min_neighbours < 1) {
-    out << "min_neighbours must be >= 1, got " << min_neighbours;
-  } else if (min_group_points < 1) {
-    out << "min_group_points must be >= 1, got " << min_group_points;
-  } else if (min_points < 1) {
-    out << "min_points must be >= 1, got " << min_points;
-  } else if (!fit.IsValid(&inner)) {
-    out << "fit: " << inner;
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
-}
-
 ObjectOutliers FindObjectOutliers(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     const ObjectOutlierOptions& options) {
@@ -363,31 +332,6 @@ ObjectOutliers FindObjectOutliers(
                 std::to_string(options.min_group_points) + " within " +
                 Format(radius) + " m), and on no face of its neighbours (" +
                 std::to_string(result.kept_on_faces) + " such points kept)");
-}
-
-bool SingleObjectOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  std::string inner;
-  if (!viewpoint_C.allFinite()) {
-    out << "viewpoint must be finite";
-  } else if (!view_mode.IsValid(&inner)) {
-    out << "view_mode: " << inner;
-  } else if (!outliers.IsValid(&inner)) {
-    out << "outliers: " << inner;
-  } else if (!envelope.IsValid(&inner)) {
-    out << "envelope: " << inner;
-  } else if (!(std::isfinite(near_envelope_ratio) &&
-               near_envelope_ratio >= 0)) {
-    out << "near_envelope_ratio must be finite and >= 0, got "
-        << near_envelope_ratio;
-  } else if (near_envelope_rounds < 0 || near_envelope_rounds > 100) {
-    out << "near_envelope_rounds must be in [0, 100], got "
-        << near_envelope_rounds;
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
 }
 
 EnvelopeOptions SingleObjectEnvelopeOptions(const SingleObjectOptions& options,

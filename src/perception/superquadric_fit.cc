@@ -600,42 +600,6 @@ PrincipalAxes ComputePrincipalAxes(
   return pa;
 }
 
-bool SuperquadricFitOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (max_iterations < 1) {
-    out << "max_iterations must be >= 1, got " << max_iterations;
-  } else if (!(function_tolerance > 0 && function_tolerance < 1)) {
-    out << "function_tolerance must be in (0, 1), got " << function_tolerance;
-  } else if (!(parameter_tolerance > 0 && parameter_tolerance < 1)) {
-    out << "parameter_tolerance must be in (0, 1), got " << parameter_tolerance;
-  } else if (max_fit_points < 20) {
-    out << "max_fit_points must be >= 20, got " << max_fit_points;
-  } else if (axis_probe_iterations < 0) {
-    out << "axis_probe_iterations must be >= 0, got " << axis_probe_iterations;
-  } else if (axis_probe_points < 20) {
-    out << "axis_probe_points must be >= 20, got " << axis_probe_points;
-  } else if (!(std::isfinite(loss_scale) && loss_scale > 0)) {
-    out << "loss_scale must be finite and > 0, got " << loss_scale;
-  } else if (!(eps_min >= kSuperquadricEpsMin &&
-               eps_max <= kSuperquadricEpsMax && eps_min < eps_max)) {
-    out << "eps_min, eps_max must satisfy " << kSuperquadricEpsMin
-        << " <= eps_min < eps_max <= " << kSuperquadricEpsMax << ", got "
-        << eps_min << ", " << eps_max;
-  } else if (!(std::isfinite(size_weight) && size_weight >= 0)) {
-    out << "size_weight must be finite and >= 0, got " << size_weight;
-  } else if (!(std::isfinite(max_axis_ratio) && max_axis_ratio > 1)) {
-    out << "max_axis_ratio must be finite and > 1, got " << max_axis_ratio;
-  } else if (!(std::isfinite(noise_margin) && noise_margin >= 0)) {
-    out << "noise_margin must be finite and >= 0, got " << noise_margin;
-  } else if (tighten_evaluations < 20) {
-    out << "tighten_evaluations must be >= 20, got " << tighten_evaluations;
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
-}
-
 const char* ToString(SuperquadricFitStatus status) {
   switch (status) {
     case SuperquadricFitStatus::kConverged:

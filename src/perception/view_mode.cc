@@ -38,23 +38,6 @@ const char* ToString(ViewMode mode) {
   return mode == ViewMode::kFullView ? "full_view" : "single_view";
 }
 
-bool ViewModeOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!(full_view_fraction > 0 && full_view_fraction < 1)) {
-    out << "full_view_fraction must be in (0, 1), got " << full_view_fraction;
-  } else if (!(std::isfinite(occlusion_margin_ratio) &&
-               occlusion_margin_ratio >= 0)) {
-    out << "occlusion_margin_ratio must be finite and >= 0, got "
-        << occlusion_margin_ratio;
-  } else if (points_per_cell < 1) {
-    out << "points_per_cell must be >= 1, got " << points_per_cell;
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
-}
-
 ViewDecision DecideViewMode(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                             const Eigen::Vector3d& viewpoint_C,
                             const ViewModeOptions& options) {
