@@ -16,7 +16,8 @@
 # Exit 2 on bad usage.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-targets=(pcd ply off obj scene stream library_entry field_csv field_npy)
+targets=(pcd ply off obj scene stream library_entry field_csv field_npy
+  classes perception_config)
 
 usage() {
   echo "usage: scripts/fuzz.sh TARGET|all SECONDS | list" >&2

@@ -144,6 +144,37 @@ def npy_seeds():
     return {"d3.npy": b"\x01" + data}
 
 
+def classes_seeds():
+    """classes.csv (first byte even) and the benchmark's .cla (odd), as the
+    validate tests write them, and the shared PSB classes.csv if present."""
+    seeds = {
+        "classes.csv": b"\x00model,class\nm1,Box\nm2,Can\nm3,Ball\n",
+        "extra_crlf.csv": b"\x00model,class,extra\r\nm1,Box,1\r\n\r\nm2,Can\r\n",
+        "test.cla": b"\x01PSB 1\n2 3\n\nmug 0 2\n4\n7\n\nlamp 0 1\n9\n",
+        "nested.cla": b"\x01PSB 1\n3 2\n\nfurniture 0 0\n\n"
+                      b"chair furniture 1\n12\n\ntable furniture 1\n345\n",
+    }
+    psb = os.path.join(os.path.dirname(ROOT), "shared", "data", "psb",
+                       "classes.csv")
+    if os.path.isfile(psb) and os.path.getsize(psb) <= 64 * 1024:
+        with open(psb, "rb") as f:
+            seeds["psb_classes.csv"] = b"\x00" + f.read()
+    return seeds
+
+
+def perception_config_seeds():
+    """The shipped perception config, the empty config and one that sets
+    the optional values (crop box, up direction) and decomposition."""
+    seeds = files("configs", "perception.yaml")
+    seeds["empty.yaml"] = b"{}\n"
+    seeds["set.yaml"] = (
+        b"version: 1\nfilter:\n  crop_box: {min: [-1, -1, 0], max: [1, 1, 2]}\n"
+        b"  voxel_size: 0\nplane:\n  up: [0, 0, 1]\n  objects: above\n"
+        b"fit:\n  decomposition: {max_parts: 4}\n"
+        b"  outliers: {enabled: true}\norganized: {enabled: false}\n")
+    return seeds
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: scripts/fuzz_corpus.py OUT")
@@ -158,6 +189,8 @@ def main():
         "stream": files("configs/streams", ".yaml"),
         "library_entry": library,
         "field_csv": csv_seeds(), "field_npy": npy_seeds(),
+        "classes": classes_seeds(),
+        "perception_config": perception_config_seeds(),
     }
     for target, seeds in targets.items():
         folder = os.path.join(out, target)

@@ -1,6 +1,6 @@
 # The fuzz build (scripts/fuzz.sh): clang with libFuzzer, ASan and UBSan,
-# the readers only (core, geometry, io, and the library entry reader: no PCL,
-# CGAL, OpenCV or Ceres). A project of its own, configured into build-fuzz/,
+# the readers only (core, geometry, io, the library entry reader and the
+# perception config with its option checks: no PCL, CGAL, OpenCV or Ceres). A project of its own, configured into build-fuzz/,
 # so the main build stays untouched.
 cmake_minimum_required(VERSION 3.16)
 project(dsavoid_fuzz CXX)
@@ -21,7 +21,9 @@ set(sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined
              -fno-omit-frame-pointer)
 file(GLOB sources ${root}/src/core/*.cc ${root}/src/geometry/*.cc
      ${root}/src/io/*.cc)
-list(APPEND sources ${root}/src/library/object_library.cc)
+list(APPEND sources ${root}/src/library/object_library.cc
+     ${root}/src/perception/perception_config.cc
+     ${root}/src/perception/perception_options.cc)
 add_library(dsavoid_fuzz_readers STATIC ${sources})
 target_include_directories(dsavoid_fuzz_readers PUBLIC ${root}/include
                            ${root}/src)
@@ -31,7 +33,7 @@ target_link_libraries(dsavoid_fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp
 target_compile_options(dsavoid_fuzz_readers PUBLIC -g -O1 ${sanitize}
                        -fsanitize=fuzzer-no-link)
 foreach(target pcd ply off obj scene stream library_entry
-        field_csv field_npy)
+        field_csv field_npy classes perception_config)
   add_executable(${target}_fuzz ${root}/tests/fuzz/fuzz_main.cc)
   target_compile_definitions(${target}_fuzz PRIVATE
                              DSAVOID_FUZZ_TARGET="${target}")

@@ -10,10 +10,9 @@
 // exception, a sanitizer report, a crash, a hang, running out of memory) is
 // a bug.
 //
-// Not a target: the perception config YAML (perception/perception_config.h),
-// whose validation calls into the PCL/Ceres/CGAL stage the fuzz build
-// leaves out; its bad-input cases are unit tests
-// (tests/perception/perception_config_test.cc).
+// The perception config target links perception_config.cc and the option
+// checks (src/perception/perception_options.cc) only: no PCL, CGAL or
+// Ceres.
 
 #include <cstddef>
 #include <cstdint>
@@ -21,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dsavoid/io/classification.h"
 #include "dsavoid/io/csv.h"
 #include "dsavoid/io/input_error.h"
 #include "dsavoid/io/mesh_reader.h"
@@ -30,15 +30,24 @@
 #include "dsavoid/io/scene.h"
 #include "dsavoid/io/stream_scene.h"
 #include "dsavoid/library/object_library.h"
+#include "dsavoid/perception/perception_config.h"
 
 namespace dsavoid {
 namespace fuzz {
 
 /// The names of the targets, in the order of scripts/fuzz.sh.
 inline const std::vector<std::string>& TargetNames() {
-  static const std::vector<std::string> names = {
-      "pcd",    "ply",           "off",       "obj",      "scene",
-      "stream", "library_entry", "field_csv", "field_npy"};
+  static const std::vector<std::string> names = {"pcd",
+                                                 "ply",
+                                                 "off",
+                                                 "obj",
+                                                 "scene",
+                                                 "stream",
+                                                 "library_entry",
+                                                 "field_csv",
+                                                 "field_npy",
+                                                 "classes",
+                                                 "perception_config"};
   return names;
 }
 
@@ -77,6 +86,14 @@ inline bool RunTarget(const std::string& name, std::string_view bytes) {
       if (bytes.empty()) return true;
       ParsePointsNpy(text.substr(1), source,
                      2 + static_cast<unsigned char>(bytes[0]) % 6);
+    } else if (name == "classes") {
+      // The first byte picks the format: odd .cla, even classes.csv.
+      if (bytes.empty()) return true;
+      ParseClassification(text.substr(1), source,
+                          (bytes[0] & 1) ? ClassificationFormat::kCla
+                                         : ClassificationFormat::kCsv);
+    } else if (name == "perception_config") {
+      ParsePerceptionConfig(text, source);
     } else {
       return false;
     }
