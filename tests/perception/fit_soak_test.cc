@@ -49,18 +49,23 @@ TEST(FitSoakTest, SliceKeepsTheFitProperties) {
 
 // Clouds of the 10,000-cloud run (seed 1, 1,500 points) whose object
 // points the outlier rule left out and the envelope did not contain, before
-// step 4 (outliers within tau of a single view's envelope put back):
+// step 4 (outliers within 3 tau of a single view's envelope put back):
 // partial views of sharp polytopes and pinched superquadrics
-// (docs/reliability.md). Clouds 6367 and 9962 (sharp polytopes, no
-// outliers) are still not covered: their points lie 1.2-2.3 tau outside.
+// (docs/reliability.md). 6367 and 9962 (sharp polytopes, no outliers)
+// needed 3 tau: their points on tiny facets lie 1.2-2.3 tau outside.
 TEST(FitSoakTest, CloudsOnceUncoveredAreCovered) {
   const FitSoakOptions options;  // seed 1, 1,500 points
-  for (const std::int64_t k :
-       {289, 802, 1756, 2856, 3372, 4011, 6799, 7852, 9081, 9460}) {
+  for (const std::int64_t k : {289, 802, 1756, 2856, 3372, 4011, 6367, 6799,
+                               7852, 9081, 9460, 9962}) {
     const FitSoakCounts c = RunFitSoakCloud(k, options);
     EXPECT_EQ(c.uncovered_points, 0) << Describe(c);
     EXPECT_EQ(c.failure_count, 0) << Describe(c);
   }
+  // Seed 2's cloud 141: a 9-plane polytope, no noise, no outliers.
+  FitSoakOptions seed2;
+  seed2.seed = 2;
+  const FitSoakCounts c = RunFitSoakCloud(141, seed2);
+  EXPECT_EQ(c.uncovered_points, 0) << Describe(c);
 }
 
 TEST(FitSoakTest, ShardsAddUpToTheSingleRun) {

@@ -51,10 +51,10 @@ namespace dsavoid {
 ///    once the envelope of the kept points is fitted, an outlier *outside*
 ///    it whose radial distance to it (along the ray from the envelope's
 ///    centre; at least the Euclidean distance) is at most
-///    near_envelope_ratio x tau (default 1: tau itself) is put back, and the
-///    envelope is fitted again, for at most near_envelope_rounds rounds.
-///    The tolerance is rule 1's (keeping the point costs at most tau of
-///    envelope), but measured against the envelope, which follows the
+///    near_envelope_ratio x tau (default 3) is put back, and the envelope
+///    is fitted again, for at most near_envelope_rounds rounds. The
+///    tolerance is rule 1's tau (keeping the point costs at most a few tau
+///    of envelope), but measured against the envelope, which follows the
 ///    sharp corners, tiny facets and pinched rims that the robust
 ///    superquadric does not. Outliers inside the envelope stay outliers
 ///    (keeping them costs nothing, but they would pull the refit). Single
@@ -62,7 +62,13 @@ namespace dsavoid {
 ///    object, and all 12 of the fit soak's 10,000 clouds whose object
 ///    points ended outside the envelope were single views; in full views
 ///    the step would cost about 10 % of the removed outliers and no cloud
-///    needs it (docs/reliability.md).
+///    needs it. 3 tau, not tau: with tau, 3 object points of the soak's
+///    10,000 clouds (sharp polytopes without noise or outliers, points on
+///    tiny facets 1.2-2.3 tau outside) stayed out; with 3 tau none, for
+///    65.1 % of the injected outliers removed instead of 71.3 %. An
+///    envelope is an obstacle: a point of the object left outside it is a
+///    collision the avoidance cannot see, a kept outlier only a larger
+///    detour (docs/reliability.md).
 /// Uniform outliers are about (n_outliers / V)^(-1/3) apart in the volume
 /// V, much sparser than a sampled surface, so they form no group; an
 /// outlier within tau of the surface is kept (it costs at most tau of
@@ -171,7 +177,7 @@ struct SingleObjectOptions {
   /// radial distance outside the envelope is at most this multiple of tau
   /// is put back and the envelope fitted again (finite, >= 0; 0 turns the
   /// step off).
-  double near_envelope_ratio = 1.0;
+  double near_envelope_ratio = 3.0;
   /// Step 4: fit-and-put-back rounds at most (0..100; 0 turns it off).
   int near_envelope_rounds = 3;
 
