@@ -60,6 +60,15 @@ if(DSAVOID_SANITIZE)
   # quick to compile, line numbers in every report.
   add_compile_options(${DSAVOID_SANITIZER_FLAGS} -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan (__SANITIZE_ADDRESS__) Eigen stops trusting glibc's malloc
+  # to be 16-byte aligned and switches to its own aligned_malloc/free,
+  # which keep the original pointer before the block. Debian's PCL is
+  # built without ASan and allocates with plain malloc, so a point cloud
+  # allocated inside libpcl_* and freed in our code read 8 bytes before the
+  # block (heap-buffer-overflow in handmade_aligned_free: the whole-suite
+  # sanitized run, CloudFilterTest.CropBoxIsInclusive). Keep PCL's choice:
+  # glibc on x86-64 aligns to 16, Eigen's default alignment here.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
