@@ -33,11 +33,13 @@ if [ "$sanitize_only" = 1 ]; then
     -DDSAVOID_SANITIZE=ON -DDSAVOID_BUILD_BENCH=OFF \
     -DDSAVOID_BUILD_PYTHON=OFF >/dev/null
   cmake --build "$build" -j"$(nproc)"
-  # Leaks, heap errors and undefined behaviour all fail the test.
+  # Leaks, heap errors and undefined behaviour all fail the test. ASan
+  # makes the slowest tests (the recognition accuracy over random poses)
+  # run past 900 s on a shared machine: 2700 s each.
   cd "$build"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --output-on-failure -j"$(nproc)" --timeout 900
+    ctest --output-on-failure -j"$(nproc)" --timeout 2700
   exit 0
 fi
 
