@@ -161,17 +161,21 @@ StepInfo<D> Simulator<D>::Step() {
 
   // Algorithm 1: end a running escape (line 7), or start one on a stall.
   const bool outside_layer = m.gamma_min > 1.0 + options_.escape.stall_gamma;
+  // Where an escape going on outside the layer stands on the obstacle it
+  // began at (below); evaluated once for the end test and the step.
+  BoundaryPoint<D> followed;
+  bool have_followed = false;
   if (escape_.active()) {
     const Vector n = UnitNormal(modulator_.obstacle(m.closest), x_);
     bool end = escape_.ShouldEnd(x_, n, xdot, f_.norm(), m.gamma_min);
     if (!end && outside_layer) {
-      // Going on outside the layer round the escape's obstacle (below):
-      // not where its tangent plane no longer holds e (e along its normal,
-      // past a corner sharper than one escape step).
-      Vector e(dimension_);
-      end = !TangentDirection<D>(
-          UnitNormal(modulator_.obstacle(escape_obstacle_), x_),
-          escape_.direction(), &e);
+      // Going on outside the layer round the escape's obstacle: not where
+      // its tangent plane no longer holds e (e along its normal, past a
+      // corner sharper than one escape step).
+      followed = BoundaryAt(modulator_.obstacle(escape_obstacle_), x_);
+      have_followed = true;
+      delta_ = escape_.direction();  // scratch for the tangent
+      end = !TangentDirection<D>(followed.n, escape_.direction(), &delta_);
     }
     if (end) {
       escape_.End();
@@ -190,9 +194,13 @@ StepInfo<D> Simulator<D>::Step() {
 
   if (escape_.active()) {
     info.escaping = true;
-    const Obstacle<D>& followed =
-        modulator_.obstacle(outside_layer ? escape_obstacle_ : m.closest);
-    const BoundaryPoint<D> b = BoundaryAt(followed, x_);
+    // Outside the layer: the obstacle the escape began at.
+    const BoundaryPoint<D> b =
+        have_followed
+            ? followed
+            : BoundaryAt(modulator_.obstacle(outside_layer ? escape_obstacle_
+                                                           : m.closest),
+                         x_);
     delta_ = dt * escape_.Velocity(b.n);
     if (outside_layer && std::isfinite(b.distance) && b.gamma > 1.0) {
       // Left the layer and going on (EscapeController::ShouldEnd): back
