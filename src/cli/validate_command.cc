@@ -53,7 +53,7 @@ struct ValidateFlags {
   std::string noise_margin;
   std::string superquadric_factor;
   int max_parts = 0;
-  bool mesh_vertices = false;
+  bool mesh_vertices = true;
   std::vector<std::string> merge;
 };
 
@@ -522,9 +522,10 @@ void RegisterValidateCommand(CLI::App& app) {
                   "up to N parts (0: off; 2-64)")
       ->check(CLI::Range(0, kMaxDecompositionParts))
       ->capture_default_str();
-  cmd->add_flag("--mesh-vertices", flags->mesh_vertices,
-                "Full views: every mesh vertex joins the samples (default: "
-                "the hull's vertices only)");
+  cmd->add_flag("--mesh-vertices,!--hull-vertices-only",
+                flags->mesh_vertices,
+                "Full views: every mesh vertex joins the samples (the "
+                "default), or only the vertices of the mesh's convex hull");
   cmd->add_option("--merge", flags->merge,
                   "Merge the outputs of shard folders into --out");
   cmd->callback([flags]() {

@@ -157,13 +157,13 @@ void RegisterValidate(py::module_& m) {
         py::arg("classes") = py::none(), py::arg("size") = 0.3,
         py::arg("seed") = 1, py::arg("outliers") = false,
         py::arg("max_volume_ratio") = py::none(),
-        py::arg("noise_margin") = py::none(), py::arg("mesh_vertices") = false,
+        py::arg("noise_margin") = py::none(), py::arg("mesh_vertices") = true,
         "`dsavoid validate` on the meshes (.off/.obj/.ply, any depth) of "
         "meshes_dir: views 'full' or N single views, `points` per cloud, "
         "`jobs` meshes at a time, `max_parts` >= 2 adds ours_decomposed, "
         "`classes` a model,class CSV or .cla (default meshes_dir/classes.csv "
         "if present), `mesh_vertices` adds every mesh vertex to a full "
-        "view's cloud (--mesh-vertices). Returns the summary.json dict "
+        "view's cloud (False: only its hull's, --hull-vertices-only). Returns the summary.json dict "
         "(meshes, skipped, "
         "closed_meshes, methods, files, run) plus 'rows': one dict per "
         "mesh x view x method (the results.csv columns). Releases the GIL.");

@@ -180,6 +180,43 @@ TEST(ValidateCommandTest, ShardsMergeToTheOneRunSummary) {
   }
 }
 
+// A full view's cloud holds every vertex of the mesh by default (the lamp's
+// corners that are not corners of its hull among them); with
+// --hull-vertices-only, the hull's only. The run says which.
+TEST(ValidateCommandTest, FullViewsTakeEveryMeshVertexByDefault) {
+  TempDir dir;
+  const Mesh lamp = LampMesh(LampSize{});
+  WriteText(dir.File("meshes/lamp.off"), Off(lamp));
+  RunResult r = RunDsavoid(dir, std::string("validate --meshes meshes --out "
+                                            "all --size 0") +
+                                    kFast);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunDsavoid(dir, std::string("validate --meshes meshes --out hull "
+                                  "--size 0 --hull-vertices-only") +
+                          kFast);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(ReadJson(dir.File("all/summary.json"))["run"]["mesh_vertices"],
+            true);
+  EXPECT_EQ(ReadJson(dir.File("hull/summary.json"))["run"]["mesh_vertices"],
+            false);
+  // The points column (the 5th) of the ours row.
+  const auto points = [&](const char* out) {
+    std::istringstream in(ReadAll(dir.File(std::string(out) + "/results.csv")));
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.find(",full,ours,") == std::string::npos) continue;
+      std::istringstream fields(line);
+      std::string field;
+      for (int i = 0; i < 5; ++i) std::getline(fields, field, ',');
+      return std::stol(field);
+    }
+    return -1L;
+  };
+  EXPECT_EQ(points("all"), 400 + static_cast<long>(lamp.vertices.cols()));
+  EXPECT_GT(points("hull"), 400);
+  EXPECT_LT(points("hull"), points("all"));
+}
+
 TEST(ValidateCommandTest, BadInputExitsWithTwoAndWritesNothing) {
   TempDir dir;
   MakeMeshes(dir);

@@ -119,7 +119,7 @@ TEST(ValidationRunSettingsJsonTest, EverySettingInOrderFromTheOptions) {
   options.points = 700;
   options.size = 0.25;
   options.seed = 42;
-  options.mesh_vertices = true;
+  options.mesh_vertices = false;
   SingleObjectOptions ours;
   ours.outliers.enabled = true;
   ours.envelope.max_volume_ratio = 1.5;
@@ -143,14 +143,14 @@ TEST(ValidationRunSettingsJsonTest, EverySettingInOrderFromTheOptions) {
   EXPECT_EQ(run["noise_margin"], 0.003);
   EXPECT_EQ(run["superquadric_factor"], 1.2);
   EXPECT_EQ(run["max_parts"], 4);
-  EXPECT_EQ(run["mesh_vertices"], true);
+  EXPECT_EQ(run["mesh_vertices"], false);
   // A relative folder is made absolute.
   const nlohmann::json relative =
       nlohmann::json::parse(ValidationRunSettingsJson("psb", {}, {}, 0));
   EXPECT_EQ(relative["meshes_dir"],
             (std::filesystem::current_path() / "psb").string());
   EXPECT_EQ(relative["views"], 0);
-  EXPECT_EQ(relative["mesh_vertices"], false);
+  EXPECT_EQ(relative["mesh_vertices"], true);
 }
 
 TEST(ValidateMeshFilesTest, MeasuresGoodMeshesSkipsBadOnesOnThreads) {

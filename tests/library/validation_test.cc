@@ -173,6 +173,7 @@ TEST(ValidationTest, MeshVerticesJoinTheFullViewCloud) {
   ValidationOptions options = SmallOptions();
   options.points = 1500;
   options.keep_geometry = true;
+  options.mesh_vertices = false;
   const MeshValidation hull = ValidateMesh(lamp, "lamp", methods, options);
   options.mesh_vertices = true;
   const MeshValidation all = ValidateMesh(lamp, "lamp", methods, options);

@@ -118,8 +118,8 @@ def test_validate_single_views_and_classes(meshes, tmp_path):
 
 
 def test_validate_mesh_vertices(meshes):
-    plain = dsavoid.validate(meshes, points=300)
-    result = dsavoid.validate(meshes, points=300, mesh_vertices=True)
+    plain = dsavoid.validate(meshes, points=300, mesh_vertices=False)
+    result = dsavoid.validate(meshes, points=300)
     assert plain["run"]["mesh_vertices"] is False
     assert result["run"]["mesh_vertices"] is True
     for r in result["rows"]:

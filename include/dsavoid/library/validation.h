@@ -103,19 +103,21 @@ struct ValidationOptions {
   /// 0: a full view; N >= 1: N single views from cameras at the Fibonacci
   /// directions of the unit sphere.
   int views = 0;
-  /// Full view: add the vertices of the mesh's convex hull to the samples
-  /// (the corners a scan all around would not miss; without them every
-  /// bounding volume of the samples misses the slivers of the mesh beyond
-  /// its extreme samples, and coverage falls short of 1 by about 1e-4).
+  /// Full view, when `mesh_vertices` is off: add the vertices of the mesh's
+  /// convex hull to the samples (without them every bounding volume of the
+  /// samples misses the slivers of the mesh beyond its extreme samples, and
+  /// coverage falls short of 1 by about 1e-4).
   bool hull_vertices = true;
   /// Full view: add every vertex of the mesh (used by a triangle) to the
-  /// samples instead, the hull's among them. The corners of a convex part
-  /// of the mesh that are not corners of its hull: a decomposition's part
-  /// hull through the samples alone cuts inside them, beyond the noise
-  /// margin (PSB, `--max-parts 8`: 23 of 20,000 check samples on 6 meshes,
-  /// 4-11 mm from the nearest sample; none with the vertices,
-  /// docs/validation.md). Off by default (the runs' tables).
-  bool mesh_vertices = false;
+  /// samples, the hull's among them: the mesh's corners, which a scan all
+  /// around would not miss. The corners of a convex part of the mesh that
+  /// are not corners of its hull matter to a decomposition: a part's hull
+  /// through the samples alone cuts inside them, beyond the noise margin
+  /// (PSB, `--max-parts 8`, hull vertices only: 23 of 20,000 check samples
+  /// on 6 meshes outside, 4-11 mm from the nearest sample; none with every
+  /// vertex, docs/validation.md). On by default; `--hull-vertices-only`
+  /// turns it off.
+  bool mesh_vertices = true;
   /// Separate surface samples of the coverage. >= 100.
   int coverage_samples = 20000;
   /// Bounding-box diagonal after scaling, metres; 0 keeps the file's units.
