@@ -522,8 +522,7 @@ void RegisterValidateCommand(CLI::App& app) {
                   "up to N parts (0: off; 2-64)")
       ->check(CLI::Range(0, kMaxDecompositionParts))
       ->capture_default_str();
-  cmd->add_flag("--mesh-vertices,!--hull-vertices-only",
-                flags->mesh_vertices,
+  cmd->add_flag("--mesh-vertices,!--hull-vertices-only", flags->mesh_vertices,
                 "Full views: every mesh vertex joins the samples (the "
                 "default), or only the vertices of the mesh's convex hull");
   cmd->add_option("--merge", flags->merge,

@@ -163,7 +163,8 @@ void RegisterValidate(py::module_& m) {
         "`jobs` meshes at a time, `max_parts` >= 2 adds ours_decomposed, "
         "`classes` a model,class CSV or .cla (default meshes_dir/classes.csv "
         "if present), `mesh_vertices` adds every mesh vertex to a full "
-        "view's cloud (False: only its hull's, --hull-vertices-only). Returns the summary.json dict "
+        "view's cloud (False: only its hull's, --hull-vertices-only). Returns "
+        "the summary.json dict "
         "(meshes, skipped, "
         "closed_meshes, methods, files, run) plus 'rows': one dict per "
         "mesh x view x method (the results.csv columns). Releases the GIL.");
