@@ -66,6 +66,8 @@ void EscapeController<D>::Reset() {
   no_escape_before_ = 0;
   repeated_ = 0;
   starts_[0] = starts_[1] = starts_[2] = -1;
+  obstacle_ = -1;
+  level_ = 1.0;
 }
 
 template <int D>
@@ -110,7 +112,8 @@ bool EscapeController<D>::InBox(const Vector& x) const {
 
 template <int D>
 void EscapeController<D>::Start(long step, const Vector& x, const Vector& n,
-                                const Vector& target, const Vector* center) {
+                                const Vector& target, const Vector* center,
+                                int obstacle, double level) {
   Vector e(x.size());
   bool found = has_direction_ && TangentDirection<D>(n, direction_, &e) &&
                e.dot(direction_) > 0.5;
@@ -140,6 +143,8 @@ void EscapeController<D>::Start(long step, const Vector& x, const Vector& n,
   hi_ = escapes_ == 0 ? x : Vector(hi_.cwiseMax(x));
   direction_ = e;
   start_ = x;
+  obstacle_ = obstacle;
+  level_ = level;
   has_direction_ = true;
   flipped_ = false;
   active_ = true;

@@ -172,7 +172,7 @@ StepInfo<D> Simulator<D>::Step() {
       // Going on outside the layer round the escape's obstacle: not where
       // its tangent plane no longer holds e (e along its normal, past a
       // corner sharper than one escape step).
-      followed = BoundaryAt(modulator_.obstacle(escape_obstacle_), x_);
+      followed = BoundaryAt(modulator_.obstacle(escape_.obstacle()), x_);
       have_followed = true;
       delta_ = escape_.direction();  // scratch for the tangent
       end = !TangentDirection<D>(followed.n, escape_.direction(), &delta_);
@@ -186,10 +186,8 @@ StepInfo<D> Simulator<D>::Step() {
       !escape_.Suspended(steps_) &&
       stall_.IsStall(x_, f_, m, dynamics_->target())) {
     escape_.Start(steps_, x_, UnitNormal(modulator_.obstacle(m.closest), x_),
-                  dynamics_->target());
+                  dynamics_->target(), nullptr, m.closest, m.gamma_min);
     info.escape_started = true;
-    escape_level_ = m.gamma_min;
-    escape_obstacle_ = m.closest;
   }
 
   if (escape_.active()) {
@@ -198,7 +196,7 @@ StepInfo<D> Simulator<D>::Step() {
     const BoundaryPoint<D> b =
         have_followed
             ? followed
-            : BoundaryAt(modulator_.obstacle(outside_layer ? escape_obstacle_
+            : BoundaryAt(modulator_.obstacle(outside_layer ? escape_.obstacle()
                                                            : m.closest),
                          x_);
     delta_ = dt * escape_.Velocity(b.n);
@@ -208,7 +206,7 @@ StepInfo<D> Simulator<D>::Step() {
       // step, so that it contours the obstacle instead of flying off along
       // the tangent of a rounded corner.
       const double to_level =
-          b.distance * (b.gamma - escape_level_) / (b.gamma - 1.0);
+          b.distance * (b.gamma - escape_.level()) / (b.gamma - 1.0);
       delta_ -= std::min(to_level, options_.escape.alpha * dt) * b.n;
     }
     info.velocity = delta_ / dt;

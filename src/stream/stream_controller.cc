@@ -90,7 +90,7 @@ int StreamController::escapes() const { return escape_->escapes(); }
 int StreamController::EscapeObstacle() const {
   const int n = world_->modulator().num_obstacles();
   for (int k = 0; k < n; ++k) {
-    if (world_->obstacle_id(k) == escape_id_) return k;
+    if (world_->obstacle_id(k) == escape_->obstacle()) return k;
   }
   return -1;
 }
@@ -185,8 +185,8 @@ const StreamControlStep& StreamController::Step() {
       const Obstacle<3>& closest = modulator.obstacle(m.closest);
       followed = BoundaryAt(closest, x_);
       const Vec<3> center = closest.center();
-      escape_->Start(steps_, x_, followed.n, target, &center);
-      escape_id_ = world_->obstacle_id(m.closest);
+      escape_->Start(steps_, x_, followed.n, target, &center,
+                     world_->obstacle_id(m.closest), followed.gamma);
       along = m.closest;
       s.escape_started = true;
     }

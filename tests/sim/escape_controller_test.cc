@@ -42,6 +42,26 @@ TEST(EscapeControllerTest, StartsTowardTheTargetAndEndsByLine7) {
   EXPECT_TRUE(escape.ShouldEnd(x, n, Vec<2>(0.5, 0.01), 1.0, 1.2));
 }
 
+// The escape keeps the obstacle it follows and the Gamma level it began at,
+// in the caller's numbering, until the next Start; Reset forgets them.
+TEST(EscapeControllerTest, KeepsTheFollowedObstacleAndItsLevel) {
+  EscapeController<2> escape(Options(), 2);
+  EXPECT_EQ(escape.obstacle(), -1);
+  EXPECT_EQ(escape.level(), 1.0);
+  const Vec<2> n(-1, 0);
+  escape.Start(10, Vec<2>(-1, 0), n, Vec<2>(3, 0.5), nullptr, 7, 1.004);
+  EXPECT_EQ(escape.obstacle(), 7);
+  EXPECT_EQ(escape.level(), 1.004);
+  escape.End();  // the last escape's, until the next start
+  EXPECT_EQ(escape.obstacle(), 7);
+  escape.Start(20, Vec<2>(-1, 0.2), n, Vec<2>(3, 0.5), nullptr, 2, 1.01);
+  EXPECT_EQ(escape.obstacle(), 2);
+  EXPECT_EQ(escape.level(), 1.01);
+  escape.Reset();
+  EXPECT_EQ(escape.obstacle(), -1);
+  EXPECT_EQ(escape.level(), 1.0);
+}
+
 // Round the rounded corner of a flat face: the escape flies off along the
 // face and leaves the boundary layer, while the flow still leads back along
 // the face into the basin the escape left. It goes on (ending there made

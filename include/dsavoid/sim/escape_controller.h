@@ -80,6 +80,12 @@ class EscapeController {
   int escapes() const { return escapes_; }
   /// The unit tangent e of the running (or last) escape.
   const Vector& direction() const { return direction_; }
+  /// The obstacle the running (or last) escape follows, as Start was given
+  /// it; -1 if none since Reset.
+  int obstacle() const { return obstacle_; }
+  /// Gamma of that obstacle where the running (or last) escape began; 1
+  /// if none since Reset.
+  double level() const { return level_; }
   /// No escape may start at control step `step` (after giving up).
   bool Suspended(long step) const { return step < no_escape_before_; }
 
@@ -141,9 +147,13 @@ class EscapeController {
   /// is along the normal, so for a linear DS the tangent part of (xi* - x)
   /// vanishes there and its direction is round-off; the closed loop's
   /// choice (stream/stream_controller.h). The simulator passes none (the
-  /// paper's figures).
+  /// paper's figures). `obstacle` names the obstacle the escape follows in
+  /// the caller's numbering (the simulator's index, the closed loop's track
+  /// id; >= 0, or -1 for none) and `level` is its Gamma at x: the level set
+  /// an escape going on outside the boundary layer keeps to (ShouldEnd).
   void Start(long step, const Vector& x, const Vector& n, const Vector& target,
-             const Vector* center = nullptr);
+             const Vector* center = nullptr, int obstacle = -1,
+             double level = 1.0);
   /// Ends the running escape.
   void End() { active_ = false; }
 
@@ -181,6 +191,8 @@ class EscapeController {
   long no_escape_before_ = 0;  // control step before which none starts
   Vector direction_;           // unit tangent e of the current/last escape
   Vector start_;               // the state where that escape began
+  int obstacle_ = -1;          // the obstacle it follows (caller's key)
+  double level_ = 1.0;         // that obstacle's Gamma at start_
   // The box spanned by every escape start of the run, and how many
   // escapes in a row began inside it (grown by alpha stall_window).
   Vector lo_, hi_;

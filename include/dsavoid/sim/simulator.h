@@ -252,8 +252,6 @@ class Simulator {
   long clips_ = 0;
   long substeps_ = 0;
   long last_unresolved_step_ = -1;  // steps_ of the last unresolved step
-  double escape_level_ = 1.0;  // Gamma_min where the running escape began
-  int escape_obstacle_ = 0;     // the closest obstacle there
 
   // Scratch, sized once.
   mutable Vector f_;

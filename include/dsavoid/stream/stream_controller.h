@@ -159,7 +159,8 @@ class StreamController {
   std::unique_ptr<EscapeController<3>> escape_;
   std::unique_ptr<BoundarySafeStep<3>> safe_;
   // The index, in the current set, of the obstacle the running escape
-  // follows (its track id escape_id_); -1 if it has gone.
+  // follows (its track id, EscapeController::obstacle()); -1 if it has
+  // gone.
   int EscapeObstacle() const;
   // The state is in the boundary layer of the closest envelope of m
   // (StreamControlOptions::boundary_layer).
@@ -167,7 +168,6 @@ class StreamController {
 
   long unguarded_steps_ = 0;
   long unreachable_steps_ = 0;
-  int escape_id_ = -1;
   bool target_inside_ = false;
   // The last step was escaping inside another envelope than the followed.
   bool inside_other_ = false;
