@@ -78,7 +78,8 @@ class SuperquadricRadialTerm {
   // What Evaluate computes before the Jacobian, at `parameters`.
   struct Terms {
     enum Kind { kInvalid, kCentre, kNotFinite, kOk };
-    double parameters[kNumParameters];
+    double parameters[kNumParameters];  // the key, if `keyed`
+    bool keyed = false;
     Kind kind = kInvalid;
     Eigen::Vector3d v, q;  // p - t, R^T (p - t)
     double norm_q, log_u[3], tx, ty, sum_xy, log_sum, g, tz, f, log_f, phi;
@@ -86,7 +87,8 @@ class SuperquadricRadialTerm {
   // Fills terms_ for `parameters` unless it holds them already (or kept).
   void Update(double const* const* parameters, bool kept) const;
   // Fills the terms of all its points at once (vectorised logarithms and
-  // exponentials).
+  // exponentials) and evaluates them with `kept`; it keeps the parameters
+  // once for all of them, so their terms carry no key (`keyed` false).
   friend class SuperquadricRadialCosts;
 
   Eigen::Vector3d point_;

@@ -72,12 +72,13 @@ void SuperquadricRadialTerm::Update(double const* const* parameters,
             key + kShapeBlockSize);
   std::copy(parameters[2], parameters[2] + kRotationSize,
             key + kShapeBlockSize + kTranslationSize);
-  if (have_terms_ &&
+  if (have_terms_ && terms_.keyed &&
       std::equal(key, key + kNumParameters, terms_.parameters)) {
     return;
   }
   Terms& k = terms_;
   std::copy(key, key + kNumParameters, k.parameters);
+  k.keyed = true;
   have_terms_ = true;
   const RadialParameters x(parameters);
   const auto& t = x.t;
@@ -237,16 +238,12 @@ void SuperquadricRadialCosts::UpdateAll(double const* const* parameters) const {
   using Term = SuperquadricRadialTerm;
   const int n = static_cast<int>(terms_.size());
   const RadialParameters x(parameters);
+  // The parameters are kept once, by Evaluate (kept_parameters_), not in
+  // every term.
   for (const Term& term : terms_) {
-    Term::Terms& k = term.terms_;
-    for (int b = 0, at = 0; b < 3; ++b) {
-      const int size = b == 0 ? kShapeBlockSize
-                              : (b == 1 ? kTranslationSize : kRotationSize);
-      std::copy(parameters[b], parameters[b] + size, k.parameters + at);
-      at += size;
-    }
+    term.terms_.keyed = false;
     term.have_terms_ = true;
-    k.kind = Term::Terms::kInvalid;
+    term.terms_.kind = Term::Terms::kInvalid;
   }
   if (!x.Valid()) return;
   for (int i = 0; i < n; ++i) {
