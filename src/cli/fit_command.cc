@@ -560,19 +560,12 @@ SingleRun RunSingle(const std::string& input, const PointCloud& cloud,
   object.view = fitted.view;
   object.outliers = fitted.outliers;
   if (config.fit.decomposition.max_parts > 1) {
-    // The envelope options FitSingleObject used for the kept points.
-    // A ray-completed view is completed whole, then decomposed as a full
-    // view (as validate's ours_decomposed).
-    EnvelopeOptions envelope =
-        SingleObjectEnvelopeOptions(single, fitted.view.mode);
-    Eigen::Matrix3Xd cloud = object.points_C;
-    if (envelope.partial_view.enabled &&
-        envelope.partial_view.mode == CompletionMode::kRays) {
-      cloud = CompletePartialView(cloud, envelope.partial_view).points_C;
-      envelope.partial_view.enabled = false;
-    }
-    object.decomposition =
-        FitDecomposedEnvelope(cloud, config.fit.decomposition, envelope);
+    // The envelope options FitSingleObject used for the kept points (a
+    // ray-completed view: its parts are completed to the whole view's back
+    // plane, FitDecomposedEnvelope).
+    object.decomposition = FitDecomposedEnvelope(
+        object.points_C, config.fit.decomposition,
+        SingleObjectEnvelopeOptions(single, fitted.view.mode));
     if (object.decomposition->decomposed) {
       for (const Obstacle<3>& part :
            DecomposedObstacles(*object.decomposition, "object0")) {

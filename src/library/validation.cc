@@ -349,17 +349,10 @@ ValidationMethod DecomposedValidationMethod(
             kept.col(k++) = points.col(i);
           }
         }
-        EnvelopeOptions envelope = SingleObjectEnvelopeOptions(o, r.view.mode);
-        // A ray-completed view is completed whole, then decomposed as a full
-        // view: per part, the depth bound would follow the part's width.
-        Eigen::Matrix3Xd cloud = kept;
-        if (envelope.partial_view.enabled &&
-            envelope.partial_view.mode == CompletionMode::kRays) {
-          cloud = CompletePartialView(kept, envelope.partial_view).points_C;
-          envelope.partial_view.enabled = false;
-        }
-        const DecomposedEnvelope d =
-            FitDecomposedEnvelope(cloud, decomposition, envelope);
+        // A ray-completed view: its parts are completed to the whole view's
+        // back plane (FitDecomposedEnvelope).
+        const DecomposedEnvelope d = FitDecomposedEnvelope(
+            kept, decomposition, SingleObjectEnvelopeOptions(o, r.view.mode));
         ValidationEnvelope out;
         out.parts = DecomposedObstacles(d, "ours");
         out.note = d.decomposed ? std::to_string(d.parts.size()) + " parts"

@@ -169,9 +169,20 @@ struct DecomposedEnvelope {
 };
 
 /// DecomposeCluster, then FitEnvelope on the whole cluster and on each
-/// part's points and cut points (with `envelope_options`; a partial view is
-/// completed per part, each part being closer to the convex, centrally
-/// symmetric object that completion assumes than the whole). Never prints.
+/// part's points and cut points (with `envelope_options`). A partial view
+/// completed by reflection (CompletionMode::kMirror) is completed per part,
+/// each part being closer to the convex, centrally symmetric object that
+/// completion assumes than the whole. A view completed along its viewing
+/// rays (kRays) is decomposed on its visible points, and each part's points
+/// and cut points are completed along their own rays to the back plane of
+/// the whole view (CompletePartialView of all the points): the object lies
+/// in the visible points' shadow up to that plane, and the parts' shadows
+/// meet at the cuts (a cut point lies on the segment between two visible
+/// neighbours, so its ray end lies on the segment between theirs: the
+/// central projection keeps segments). Decomposing the completed cloud
+/// instead would separate the visible points from their ray ends and leave
+/// the shadow between them to no part (PSB single views with up to 8
+/// parts: 17 of 213 covered >= 0.99, docs/validation.md). Never prints.
 /// @throws std::invalid_argument as DecomposeCluster and FitEnvelope.
 DecomposedEnvelope FitDecomposedEnvelope(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
