@@ -328,5 +328,79 @@ TEST(FitDecomposedEnvelopeTest, UnionCoversTheWholeSurfaceAcrossTheCuts) {
   EXPECT_GE(decomposed, 4);
 }
 
+// The points of `surface` that a camera at o sees: the open segment from
+// the point to o meets no box of `shape` inside (slab test, the box shrunk
+// by 1e-7 so that a point on a face is not inside its own box).
+Eigen::Matrix3Xd SeenFrom(const testing::BoxUnion& shape,
+                          const Eigen::Matrix3Xd& surface,
+                          const Eigen::Vector3d& o) {
+  std::vector<int> seen;
+  for (Eigen::Index i = 0; i < surface.cols(); ++i) {
+    const Eigen::Vector3d p = surface.col(i);
+    const Eigen::Vector3d d = o - p;
+    bool hidden = false;
+    for (const testing::Box& b : shape.boxes) {
+      double t0 = 1e-9, t1 = 1.0;
+      for (int k = 0; k < 3 && t0 < t1; ++k) {
+        const double lo = b.lo[k] + 1e-7, hi = b.hi[k] - 1e-7;
+        if (std::abs(d[k]) < 1e-15) {
+          if (p[k] <= lo || p[k] >= hi) t1 = t0;
+          continue;
+        }
+        double a = (lo - p[k]) / d[k], c = (hi - p[k]) / d[k];
+        if (a > c) std::swap(a, c);
+        t0 = std::max(t0, a);
+        t1 = std::min(t1, c);
+      }
+      hidden = hidden || t0 < t1;
+    }
+    if (!hidden) seen.push_back(static_cast<int>(i));
+  }
+  Eigen::Matrix3Xd out(3, static_cast<Eigen::Index>(seen.size()));
+  for (std::size_t k = 0; k < seen.size(); ++k) {
+    out.col(static_cast<Eigen::Index>(k)) = surface.col(seen[k]);
+  }
+  return out;
+}
+
+// A view completed along its rays: the object lies in the shadow of the
+// visible points up to the whole view's back plane, and every part keeps its
+// share of it. Decomposing the completed cloud as a full view left the
+// shadow between the visible points and their ray ends to no part; each
+// part completing itself put each part's back plane at its own depth.
+TEST(FitDecomposedEnvelopeTest, ARayCompletedViewKeepsTheWholeShadow) {
+  const testing::BoxUnion l = testing::LShape();
+  const Eigen::Vector3d o(0.9, 0.75, 0.7);
+  const Eigen::Matrix3Xd view =
+      SeenFrom(l, testing::SampleBoxUnion(l, 6000, 12), o);
+  ASSERT_GT(view.cols(), 1000);
+  EnvelopeOptions envelope;
+  envelope.partial_view.enabled = true;
+  envelope.partial_view.mode = CompletionMode::kRays;
+  envelope.partial_view.viewpoint_C = o;
+  const DecomposedEnvelope d = FitDecomposedEnvelope(view, Parts(4), envelope);
+  ASSERT_TRUE(d.decomposed) << d.reason;
+  EXPECT_EQ(d.coverage, 1.0);
+  const CompletedCloud whole = CompletePartialView(view, envelope.partial_view);
+  ASSERT_EQ(whole.mode, CompletionMode::kRays);
+  const Eigen::Index n = view.cols();
+  Eigen::Matrix3Xd shadow(3, 4 * n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (int k = 0; k < 4; ++k) {
+      const double t = 0.25 * (k + 1);
+      shadow.col(4 * i + k) =
+          view.col(i) + t * (whole.points_C.col(n + i) - view.col(i));
+    }
+  }
+  EXPECT_EQ(UnionCoverage({d.whole}, shadow), 1.0);
+  EXPECT_EQ(UnionCoverage(d.parts, shadow), 1.0) << d.parts.size() << " parts";
+  // And the object itself, its hidden side included, as the single
+  // envelope covers it.
+  const Eigen::Matrix3Xd object = testing::SampleBoxUnion(l, 20000, 112);
+  EXPECT_GE(UnionCoverage(d.parts, object),
+            UnionCoverage({d.whole}, object) - 0.002);
+  EXPECT_LT(d.union_volume, 0.9 * d.whole.volume);
+}
+
 }  // namespace
 }  // namespace dsavoid
