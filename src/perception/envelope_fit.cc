@@ -177,14 +177,19 @@ bool RayCompletion(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   if (!(z.minCoeff() > 0)) return false;
   double width = 0.0, length = 0.0;
   WidthsAcross(points_C.colwise() - centroid, v, &width, &length);
+  // The largest extent the view shows: across v, or along it (an object
+  // seen along its length shows more depth than width; the bound then
+  // scales with that depth instead of ending at the deepest visible point).
+  const double z_front = z.minCoeff();
+  const double extent = std::max(length, z.maxCoeff() - z_front);
   const double z_back =
-      std::max(z.minCoeff() + options.ray_depth_ratio * length, z.maxCoeff());
+      std::max(z_front + options.ray_depth_ratio * extent, z.maxCoeff());
   extra->reserve(2 * points_C.cols());
   for (Eigen::Index i = 0; i < points_C.cols(); ++i) {
     extra->push_back(o + rays.col(i) * (z_back / z[i]));
   }
   cloud->depth_direction_C = v;
-  cloud->center_C = o + v * (0.5 * (z.minCoeff() + z_back));
+  cloud->center_C = o + v * (0.5 * (z_front + z_back));
   cloud->mode = CompletionMode::kRays;
   return true;
 }

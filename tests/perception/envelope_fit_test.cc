@@ -423,6 +423,70 @@ TEST(CompletePartialViewTest, RaysAreClosedAtTheDepthBound) {
                   "ray_depth_ratio must be finite and > 0, got 0")));
 }
 
+TEST(CompletePartialViewTest, RaysScaleWithTheVisibleDepth) {
+  // A strip 0.04 wide on the floor y = -0.05, from z = 1 to 1.3, seen from
+  // the origin: it shows more depth (about 0.3) than width (about 0.04), so
+  // the back plane lies 1.2 x its visible depth behind its front, not at
+  // its deepest point.
+  std::mt19937 rng(323);
+  std::uniform_real_distribution<double> x(-0.02, 0.02), z(1.0, 1.3);
+  Eigen::Matrix3Xd strip(3, 400);
+  for (int i = 0; i < 400; ++i) {
+    strip.col(i) = Eigen::Vector3d(x(rng), -0.05, z(rng));
+  }
+  PartialViewOptions options;
+  options.enabled = true;
+  options.mode = CompletionMode::kRays;
+  const CompletedCloud cloud = CompletePartialView(strip, options);
+  ASSERT_EQ(cloud.mode, CompletionMode::kRays);
+  const Eigen::Vector3d v = cloud.depth_direction_C;
+  const Eigen::RowVectorXd depth = v.transpose() * strip;
+  const double z_front = depth.minCoeff();
+  const double visible_depth = depth.maxCoeff() - z_front;
+  ASSERT_GT(visible_depth, 0.25);
+  const double z_back = z_front + 1.2 * visible_depth;
+  for (int i = 0; i < 400; ++i) {
+    const Eigen::Vector3d twin = cloud.points_C.col(400 + i);
+    EXPECT_NEAR(twin.normalized().dot(strip.col(i).normalized()), 1.0, 1e-12);
+    EXPECT_NEAR(v.dot(twin), z_back, 1e-9);
+  }
+  // Behind the deepest visible point by 0.2 x the visible depth (the rule
+  // before put the plane at that point).
+  EXPECT_NEAR(z_back - depth.maxCoeff(), 0.2 * visible_depth, 1e-12);
+  // A ratio below 1 still reaches the deepest visible point.
+  options.ray_depth_ratio = 0.5;
+  const CompletedCloud shallow = CompletePartialView(strip, options);
+  EXPECT_NEAR(v.dot(Eigen::Vector3d(shallow.points_C.col(400))),
+              depth.maxCoeff(), 1e-9);
+}
+
+// An object seen along its length: a bar 0.04 x 0.04 x 0.3, its axis 20
+// degrees off the view. Its far corner on the hidden side lies 0.04 sin 20
+// = 1.4 cm behind the deepest visible point, and the completion reaches
+// it (with the back plane at the deepest visible point, the rule before,
+// the true coverage was 0.979).
+TEST(EnvelopeFitTest, RayCompletionContainsAnObjectSeenAlongItsLength) {
+  std::mt19937 rng(325);
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(20.0 * kPi / 180.0, Eigen::Vector3d::UnitX())
+          .toRotationMatrix();
+  const TrueShape bar = Box(0.02, 0.02, 0.15);
+  ClusterSpec spec;
+  spec.shape = bar;
+  spec.noise_sigma = 0.0005;
+  spec.partial = true;
+  spec.num_points = 1500;
+  const Eigen::Vector3d c(0.0, 0.0, 0.8);
+  const testing::Cluster cluster = MakeCluster(spec, c, tilt, &rng);
+  const Eigen::Matrix3Xd truth = TrueSurface(bar, c, tilt, &rng);
+  EnvelopeOptions options;
+  options.partial_view.enabled = true;
+  options.partial_view.mode = CompletionMode::kRays;
+  const EnvelopeResult r = FitEnvelope(cluster.points_C, options);
+  EXPECT_EQ(r.coverage, 1.0);
+  EXPECT_EQ(Coverage(r, truth), 1.0);
+}
+
 // The ray completion contains the whole object when it is at most 1.2
 // times its largest visible width deep: a cube seen across a corner (1.06
 // times), a cylinder and an ellipsoid in the same pose.

@@ -60,17 +60,24 @@ namespace dsavoid {
 /// assumption beyond a depth bound. Seen from o, every point of the object
 /// lies on a viewing ray through a visible point p, behind p (p is the
 /// first surface the ray meets). With the view axis v (the unit vector
-/// from o to the centroid), depths z = v . (x - o), z_front the smallest
-/// visible depth and L the largest width of the visible points across v
-/// (over 90 directions), every visible point p gets the virtual twin
+/// from o to the centroid), depths z = v . (x - o), z_front and z_max the
+/// smallest and largest visible depth, L the largest width of the visible
+/// points across v (over 90 directions) and E = max(L, z_max - z_front)
+/// the largest extent the view shows, every visible point p gets the
+/// virtual twin
 ///
-///   p' = o + (p - o) z_back / z(p),  z_back = max(z_front + ray_depth_ratio
-///   L, max visible z),
+///   p' = o + (p - o) z_back / z(p),
+///   z_back = max(z_front + ray_depth_ratio E, z_max),
 ///
 /// the point of its ray on the back plane z = z_back. The hull of the p and
 /// p' contains the segment [p, p'] of every ray, hence every object, convex
-/// or not, whatever its symmetry, that is at most ray_depth_ratio L deep
+/// or not, whatever its symmetry, that is at most ray_depth_ratio E deep
 /// along v (up to the gaps between neighbouring rays at the silhouette).
+/// E is L unless the view shows more depth than width (an object seen
+/// along its length): the visible depth is then a measured extent of the
+/// object like its widths, and the bound scales with it, so the back plane
+/// never ends at the deepest visible point (for ratio >= 1 it lies
+/// (ratio - 1) E or more behind it).
 /// Cost: the cone of the silhouette to the full bound (a sphere: 1.25
 /// times its volume at ratio 1). If a point is not in front of o
 /// (z <= 0), the cloud is completed by the mirror instead
@@ -86,10 +93,11 @@ const char* ToString(CompletionMode mode);
 struct PartialViewOptions {
   bool enabled = false;
   CompletionMode mode = CompletionMode::kMirror;
-  /// kRays: the object's depth along the view over the largest visible
-  /// width, at most (> 0). Measured on the validation meshes (PSB, 213
-  /// views): 0.90 of the views need <= 1.05, 0.95 <= 1.11, 0.99 <= 1.38
-  /// (docs/validation.md).
+  /// kRays: the object's depth along the view over the largest extent
+  /// the view shows (E above), at most (> 0). Measured on the rendered
+  /// validation views (PSB, 213 views): 0.90 of the views need <= 1.02,
+  /// 0.95 <= 1.04, 0.99 <= 1.12, one 1.35; YCB (30) <= 1.06
+  /// (docs/validation.md, "Single views").
   double ray_depth_ratio = 1.2;
   /// Sensor origin o in the frame of the points (the PCD VIEWPOINT).
   Eigen::Vector3d viewpoint_C = Eigen::Vector3d::Zero();
