@@ -460,6 +460,27 @@ TEST(CompletePartialViewTest, RaysScaleWithTheVisibleDepth) {
               depth.maxCoeff(), 1e-9);
 }
 
+// FitEnvelope with the ray completion on a single view of `shape` at (c,
+// R) seen from the origin (1500 points, noise 0.5 mm); returns the fit's
+// coverage of the whole true surface.
+double RayCompletedTrueCoverage(const TrueShape& shape,
+                                const Eigen::Vector3d& c,
+                                const Eigen::Matrix3d& R, std::mt19937* rng,
+                                EnvelopeResult* r) {
+  ClusterSpec spec;
+  spec.shape = shape;
+  spec.noise_sigma = 0.0005;
+  spec.partial = true;
+  spec.num_points = 1500;
+  const testing::Cluster cluster = MakeCluster(spec, c, R, rng);
+  const Eigen::Matrix3Xd truth = TrueSurface(shape, c, R, rng);
+  EnvelopeOptions options;
+  options.partial_view.enabled = true;
+  options.partial_view.mode = CompletionMode::kRays;
+  *r = FitEnvelope(cluster.points_C, options);
+  return Coverage(*r, truth);
+}
+
 // An object seen along its length: a bar 0.04 x 0.04 x 0.3, its axis 20
 // degrees off the view. Its far corner on the hidden side lies 0.04 sin 20
 // = 1.4 cm behind the deepest visible point, and the completion reaches
@@ -470,21 +491,11 @@ TEST(EnvelopeFitTest, RayCompletionContainsAnObjectSeenAlongItsLength) {
   const Eigen::Matrix3d tilt =
       Eigen::AngleAxisd(20.0 * kPi / 180.0, Eigen::Vector3d::UnitX())
           .toRotationMatrix();
-  const TrueShape bar = Box(0.02, 0.02, 0.15);
-  ClusterSpec spec;
-  spec.shape = bar;
-  spec.noise_sigma = 0.0005;
-  spec.partial = true;
-  spec.num_points = 1500;
-  const Eigen::Vector3d c(0.0, 0.0, 0.8);
-  const testing::Cluster cluster = MakeCluster(spec, c, tilt, &rng);
-  const Eigen::Matrix3Xd truth = TrueSurface(bar, c, tilt, &rng);
-  EnvelopeOptions options;
-  options.partial_view.enabled = true;
-  options.partial_view.mode = CompletionMode::kRays;
-  const EnvelopeResult r = FitEnvelope(cluster.points_C, options);
+  EnvelopeResult r;
+  const double true_coverage = RayCompletedTrueCoverage(
+      Box(0.02, 0.02, 0.15), Eigen::Vector3d(0.0, 0.0, 0.8), tilt, &rng, &r);
   EXPECT_EQ(r.coverage, 1.0);
-  EXPECT_EQ(Coverage(r, truth), 1.0);
+  EXPECT_EQ(true_coverage, 1.0);
 }
 
 // The ray completion contains the whole object when it is at most 1.2
@@ -498,20 +509,10 @@ TEST(EnvelopeFitTest, RayCompletionContainsTheWholeObject) {
           .toRotationMatrix();
   for (const TrueShape& shape : {Box(0.05, 0.05, 0.05), Cylinder(0.03, 0.08),
                                  Ellipsoid(0.05, 0.06, 0.07)}) {
-    ClusterSpec spec;
-    spec.shape = shape;
-    spec.noise_sigma = 0.0005;
-    spec.partial = true;
-    spec.num_points = 1500;
-    const Eigen::Vector3d c(0.05, -0.05, 0.8);
-    const testing::Cluster cluster = MakeCluster(spec, c, corner, &rng);
-    const Eigen::Matrix3Xd truth = TrueSurface(shape, c, corner, &rng);
-    EnvelopeOptions options;
-    options.partial_view.enabled = true;
-    options.partial_view.mode = CompletionMode::kRays;
-    const EnvelopeResult r = FitEnvelope(cluster.points_C, options);
+    EnvelopeResult r;
+    const double true_coverage = RayCompletedTrueCoverage(
+        shape, Eigen::Vector3d(0.05, -0.05, 0.8), corner, &rng, &r);
     EXPECT_EQ(r.coverage, 1.0);
-    const double true_coverage = Coverage(r, truth);
     std::printf("[ rays     ] %-9s %-12s true coverage %.4f vol/true %.2f\n",
                 shape.kind == TrueShape::kBox        ? "box"
                 : shape.kind == TrueShape::kCylinder ? "cylinder"
