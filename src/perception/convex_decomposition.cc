@@ -10,25 +10,18 @@
 #include <utility>
 #include <vector>
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Surface_mesh.h>
-#include <CGAL/convex_hull_3.h>
-
 #include <Eigen/Dense>
 
 #include "dsavoid/core/check.h"
 #include "dsavoid/core/finite_points.h"
 #include "dsavoid/core/timer.h"
 #include "dsavoid/perception/superquadric_fit.h"
+#include "perception/canonical_hull.h"
 #include "perception/halton.h"
 #include "perception/lexicographic_less.h"
 
 namespace dsavoid {
 namespace {
-
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
-using HullMesh = CGAL::Surface_mesh<Point>;
 
 // Hull faces whose normals are within this angle (either sign) count as
 // one candidate direction.
@@ -67,35 +60,32 @@ HullMeasure MeasureHull(const Eigen::Matrix3Xd& points,
   HullMeasure measure;
   if (directions != nullptr) directions->clear();
   if (indices.size() < 4) return measure;
-  const Eigen::Vector3d origin = points.col(indices[0]);
-  std::vector<Point> cgal_points;
-  cgal_points.reserve(indices.size());
+  // Relative to the smallest point (lexicographically): the same origin,
+  // hence the same rounding, in any order of the points.
+  Eigen::Vector3d origin = points.col(indices[0]);
   for (int i : indices) {
-    const Eigen::Vector3d p = points.col(i) - origin;
-    cgal_points.emplace_back(p.x(), p.y(), p.z());
+    const Eigen::Vector3d p = points.col(i);
+    if (LexicographicLess()(p, origin)) origin = p;
   }
-  HullMesh mesh;
-  CGAL::convex_hull_3(cgal_points.begin(), cgal_points.end(), mesh);
-  if (mesh.number_of_faces() < 4) return measure;
+  std::vector<Eigen::Vector3d> relative;
+  relative.reserve(indices.size());
+  for (int i : indices) relative.push_back(points.col(i) - origin);
+  // The canonical hull: CGAL's own triangles of a flat face (and their
+  // order) follow memory addresses, and so would the face normals and
+  // areas below, hence the split directions and the parts (PSB full views
+  // with every mesh vertex: 2 of 71 meshes decomposed differently from run
+  // to run; one of them with another malloc mmap threshold).
+  std::vector<Eigen::Vector3d> corners;
+  std::vector<Eigen::Vector3i> triangles;
+  if (!internal::CanonicalHull(relative, &corners, &triangles)) return measure;
   std::vector<std::pair<double, Eigen::Vector3d>> faces;
-  faces.reserve(mesh.number_of_faces());
-  // Summed in sorted order: CGAL's face order depends on memory addresses,
-  // and the sums would differ in the last digits from run to run.
+  faces.reserve(triangles.size());
+  // Summed in sorted order (the triangles are sorted by index, not area).
   std::vector<double> volumes, areas;
-  volumes.reserve(mesh.number_of_faces());
-  areas.reserve(mesh.number_of_faces());
-  for (const HullMesh::Face_index f : mesh.faces()) {
-    Eigen::Vector3d v[3];
-    int k = 0;
-    for (const HullMesh::Vertex_index vi :
-         CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
-      if (k < 3) {
-        const Point& p = mesh.point(vi);
-        v[k] = Eigen::Vector3d(p.x(), p.y(), p.z());
-      }
-      ++k;
-    }
-    if (k != 3) continue;  // convex_hull_3 triangulates; be safe
+  volumes.reserve(triangles.size());
+  areas.reserve(triangles.size());
+  for (const Eigen::Vector3i& t : triangles) {
+    const Eigen::Vector3d v[3] = {corners[t[0]], corners[t[1]], corners[t[2]]};
     const Eigen::Vector3d cross = (v[1] - v[0]).cross(v[2] - v[0]);
     volumes.push_back(v[0].dot(v[1].cross(v[2])) / 6.0);
     const double area = 0.5 * cross.norm();

@@ -17,6 +17,7 @@
 #include "dsavoid/core/constants.h"
 #include "dsavoid/core/finite_points.h"
 #include "dsavoid/geometry/disjoint_sets.h"
+#include "perception/canonical_hull.h"
 #include "perception/lexicographic_less.h"
 
 namespace dsavoid {
@@ -71,8 +72,7 @@ bool CanonicalFaces(const Mesh& mesh, std::vector<Eigen::Vector3d>* vertices,
   std::vector<std::vector<Mesh::Vertex_index>> polygons;
   for (Halfedge h : mesh.halfedges()) {
     const int g = group(h);
-    if (walked[static_cast<std::size_t>(g)] ||
-        group(mesh.opposite(h)) == g) {
+    if (walked[static_cast<std::size_t>(g)] || group(mesh.opposite(h)) == g) {
       continue;
     }
     walked[static_cast<std::size_t>(g)] = true;
@@ -141,6 +141,41 @@ bool CanonicalFaces(const Mesh& mesh, std::vector<Eigen::Vector3d>* vertices,
 
 }  // namespace
 
+namespace internal {
+
+bool CanonicalHull(const std::vector<Eigen::Vector3d>& points,
+                   std::vector<Eigen::Vector3d>* vertices,
+                   std::vector<Eigen::Vector3i>* triangles) {
+  vertices->clear();
+  triangles->clear();
+  std::vector<Point> cgal_points;
+  cgal_points.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) {
+    cgal_points.emplace_back(p.x(), p.y(), p.z());
+  }
+  Mesh mesh;
+  CGAL::convex_hull_3(cgal_points.begin(), cgal_points.end(), mesh);
+  if (mesh.number_of_faces() < 4) return false;
+  // CGAL's output depends on memory addresses (its quickhull keys the
+  // border of each visible region by vertex handles, pointers): the vertex
+  // order, and for coplanar input points (box faces, the back of a
+  // ray-completed view) which diagonals triangulate a flat face. The hull's
+  // faces as polygons are unique (exact predicates), so they are rebuilt:
+  // triangles joined across edges whose far vertices are coplanar form one
+  // face; its corners are the vertices of its boundary loop where the loop
+  // turns; the corners, sorted lexicographically, are the vertices; each
+  // face is fanned from its smallest corner (orientation kept); triangles
+  // sorted.
+  if (!CanonicalFaces(mesh, vertices, triangles)) {
+    vertices->clear();
+    triangles->clear();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace internal
+
 ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                              const ConvexHullOptions& options) {
   std::string why;
@@ -154,34 +189,15 @@ ConvexHull ComputeConvexHull(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
   }
   // Work relative to the first point for accuracy far from the origin.
   const Eigen::Vector3d origin = points_C.col(0);
-  std::vector<Point> points;
+  std::vector<Eigen::Vector3d> points;
   points.reserve(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = points_C.col(i) - origin;
-    points.emplace_back(p.x(), p.y(), p.z());
-  }
-  Mesh mesh;
-  CGAL::convex_hull_3(points.begin(), points.end(), mesh);
-  if (mesh.number_of_faces() < 4) {
-    return Degenerate("the points are collinear or coplanar");
-  }
-
-  // Vertices and triangles, in a canonical order. CGAL's output depends on
-  // memory addresses (its quickhull keys the border of each visible region
-  // by vertex handles, pointers): the vertex order, and for coplanar input
-  // points (box faces, the back of a ray-completed view) which diagonals
-  // triangulate a flat face. The hull's faces as polygons are unique
-  // (exact predicates), so they are rebuilt: triangles joined across edges
-  // whose far vertices are coplanar form one face; its corners are the
-  // vertices of its boundary loop where the loop turns; the corners,
-  // sorted lexicographically, are the vertices; each face is fanned from
-  // its smallest corner (orientation kept); triangles sorted.
+  for (Eigen::Index i = 0; i < n; ++i)
+    points.push_back(points_C.col(i) - origin);
   ConvexHull hull;
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> triangles;
-  if (!CanonicalFaces(mesh, &vertices, &triangles)) {
-    return Degenerate("the points are coplanar (CGAL's hull is not a closed "
-                      "triangle mesh)");
+  if (!internal::CanonicalHull(points, &vertices, &triangles)) {
+    return Degenerate("the points are collinear or coplanar");
   }
   const int nv = static_cast<int>(vertices.size());
   const int nt = static_cast<int>(triangles.size());

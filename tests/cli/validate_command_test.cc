@@ -276,6 +276,35 @@ TEST(ValidateCommandTest, ReadsBenchmarkClaFiles) {
 }
 
 // A few real benchmark meshes (skipped without the shared data).
+// The decomposition of a benchmark mesh does not follow memory addresses:
+// every allocation from mmap (glibc's MALLOC_MMAP_THRESHOLD_) puts CGAL's
+// hull at other addresses. m500 (a cup) decomposed into parts of another
+// volume that way (ratio 0.8417 against 0.8309) until the hull measures of
+// the decomposition used the canonical hull.
+TEST(ValidateCommandTest, DecompositionDoesNotFollowTheHeap) {
+  const fs::path psb = testing_data::SharedData("psb");
+  DSAVOID_REQUIRE_SHARED(psb / "m500.off");
+  DSAVOID_REQUIRE_SHARED(psb / "m1716.off");
+  TempDir dir;
+  fs::create_directories(dir.File("meshes"));
+  // m1716 (a door) first, as in the benchmark's order, on the same thread.
+  for (const char* name : {"m1716.off", "m500.off"}) {
+    fs::copy_file(psb / name, dir.File("meshes") + "/" + name);
+  }
+  const std::string args =
+      " validate --meshes meshes --max-parts 8 --jobs 1 --out ";
+  RunResult r = RunDsavoid(dir, args.substr(1) + "plain");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = testing::RunCommand(dir, "MALLOC_MMAP_THRESHOLD_=4096 '" +
+                                   testing::DsavoidBinary() + "'" + args +
+                                   "mmap");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string plain =
+      WithoutFitTimes(ReadAll(dir.File("plain/results.csv")));
+  EXPECT_THAT(plain, HasSubstr(",ours_decomposed,"));
+  EXPECT_EQ(WithoutFitTimes(ReadAll(dir.File("mmap/results.csv"))), plain);
+}
+
 TEST(ValidateCommandTest, BenchmarkMeshesAreCoveredInFullView) {
   const fs::path psb = testing_data::SharedData("psb");
   DSAVOID_REQUIRE_SHARED(psb / "m503.off");
