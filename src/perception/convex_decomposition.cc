@@ -490,6 +490,104 @@ Eigen::Matrix3Xd CompletedAlongRays(const Eigen::Matrix3Xd& points_C,
   return cloud;
 }
 
+// For a ray-completed view (see CompletedAlongRays) decomposed into
+// `parts` of `points_C` (3 x n, each point in one part): per part, the
+// points of other parts (ascending indices) its cloud also takes so that the
+// parts' shadows meet across the depth steps between them. Two visible
+// points p and q whose rays are neighbours (seen from o, the lateral offset
+// of q's ray at the nearer depth z_p, z_p |u_q - u_p| with u = (x - o) / z
+// the point on the plane at unit depth along v, is among the
+// kCrossNeighbours smallest of p's within kNeighbourReach h, or within h)
+// bound the wedge hull(p, p', q, q') of the whole view's shadow (p', q'
+// their ray ends). A cut point closes it when p and q are 3-D neighbours
+// (it lies on the segment pq, its ray end on p'q'); across a depth step
+// (|p - q| > kNeighbourReach h, q behind a silhouette edge of p's part) no
+// cut point is made and the wedge belonged to neither part. The deeper
+// point, q, then joins p's part: its hull holds p, p', q and q'. The part
+// grows by at most a neighbour spacing sideways, behind its own silhouette
+// edge (q lies in its shadow's depth range, z_p <= z_q <= z_back).
+std::vector<std::vector<int>> AcrossDepthSteps(
+    const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
+    const std::vector<std::vector<int>>& parts, const Eigen::Vector3d& o,
+    const Eigen::Vector3d& v, double h) {
+  std::vector<std::vector<int>> extra(parts.size());
+  const Eigen::Index n = points_C.cols();
+  if (!(h > 0) || n == 0) return extra;
+  std::vector<int> part_of(static_cast<std::size_t>(n), -1);
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    for (int i : parts[k]) part_of[static_cast<std::size_t>(i)] = int(k);
+  }
+  const Eigen::Vector3d e1 = v.unitOrthogonal();
+  const Eigen::Vector3d e2 = v.cross(e1);
+  Eigen::Matrix2Xd u(2, n);
+  Eigen::VectorXd z(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d ray = points_C.col(i) - o;
+    z[i] = v.dot(ray);
+    // > 0: the whole view was completed along its rays.
+    DSAVOID_THROW_UNLESS(z[i] > 0.0, "a visible point behind the viewpoint",
+                         z[i]);
+    u.col(i) = Eigen::Vector2d(e1.dot(ray), e2.dot(ray)) / z[i];
+  }
+  const double reach = kNeighbourReach * h;
+  // Cells of the unit-depth plane as wide as the reach at the front depth,
+  // the largest angle a neighbour can be at.
+  const double cell_size = reach / z.minCoeff();
+  const auto cell = [&](Eigen::Index i) -> Eigen::Vector2i {
+    return (u.col(i) / cell_size).array().floor().cast<int>();
+  };
+  const auto key = [](const Eigen::Vector2i& q) {
+    return (std::uint64_t(std::uint32_t(q.x())) << 32) |
+           std::uint64_t(std::uint32_t(q.y()));
+  };
+  std::unordered_map<std::uint64_t, std::vector<int>> cells;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    cells[key(cell(i))].push_back(static_cast<int>(i));
+  }
+  const double h2 = h * h, reach2 = reach * reach;
+  std::vector<std::pair<double, int>> near;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector2i q = cell(i);
+    near.clear();
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        const auto found = cells.find(key(q + Eigen::Vector2i(dx, dy)));
+        if (found == cells.end()) continue;
+        for (int j : found->second) {
+          if (j == i) continue;
+          const double depth = std::min(z[i], z[j]);
+          const double d2 = depth * depth * (u.col(j) - u.col(i)).squaredNorm();
+          if (d2 <= reach2) near.emplace_back(d2, j);
+        }
+      }
+    }
+    const std::size_t k =
+        std::min(near.size(), static_cast<std::size_t>(kCrossNeighbours));
+    // (offset, index) pairs: ties broken by index, deterministic.
+    std::nth_element(near.begin(),
+                     near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
+    for (std::size_t m = 0; m < near.size(); ++m) {
+      if (m >= k && near[m].first > h2) continue;
+      const int j = near[m].second;
+      const int a = part_of[static_cast<std::size_t>(i)];
+      const int b = part_of[static_cast<std::size_t>(j)];
+      if (a == b || a < 0 || b < 0) continue;
+      if ((points_C.col(j) - points_C.col(i)).squaredNorm() <= reach2) continue;
+      // The deeper point joins the nearer point's part (ties: j joins i's).
+      if (z[i] <= z[j]) {
+        extra[static_cast<std::size_t>(a)].push_back(j);
+      } else {
+        extra[static_cast<std::size_t>(b)].push_back(static_cast<int>(i));
+      }
+    }
+  }
+  for (std::vector<int>& e : extra) {
+    std::sort(e.begin(), e.end());
+    e.erase(std::unique(e.begin(), e.end()), e.end());
+  }
+  return extra;
+}
+
 }  // namespace
 
 const char* ToString(DecompositionStatus status) {
@@ -615,12 +713,21 @@ DecomposedEnvelope FitDecomposedEnvelope(
   result.decomposition = DecomposeCluster(points_C, options);
   result.whole = FitEnvelope(points_C, envelope_options);
   if (result.decomposition.status == DecompositionStatus::kDecomposed) {
+    // A ray-completed view: the points across the depth steps each part
+    // also takes (AcrossDepthSteps).
+    std::vector<std::vector<int>> steps(result.decomposition.parts.size());
+    if (along_rays) {
+      steps = AcrossDepthSteps(points_C, result.decomposition.parts,
+                               view.viewpoint_C, completed.depth_direction_C,
+                               result.decomposition.metrics.overlap);
+    }
     for (std::size_t k = 0; k < result.decomposition.parts.size(); ++k) {
       const Eigen::Matrix3Xd own =
           Gather(points_C, result.decomposition.parts[k]);
+      const Eigen::Matrix3Xd across = Gather(points_C, steps[k]);
       const Eigen::Matrix3Xd& cut = result.decomposition.cut_points[k];
-      Eigen::Matrix3Xd cloud(3, own.cols() + cut.cols());
-      cloud << own, cut;
+      Eigen::Matrix3Xd cloud(3, own.cols() + across.cols() + cut.cols());
+      cloud << own, across, cut;
       if (along_rays) cloud = CompletedAlongRays(cloud, completed, view);
       result.parts.push_back(FitEnvelope(cloud, part_options));
     }

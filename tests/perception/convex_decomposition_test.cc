@@ -402,5 +402,70 @@ TEST(FitDecomposedEnvelopeTest, ARayCompletedViewKeepsTheWholeShadow) {
   EXPECT_LT(d.union_volume, 0.9 * d.whole.volume);
 }
 
+// Across a depth step (the table's top seen from above and in front, its
+// far legs behind the top's edge), neighbouring rays of two parts meet
+// points that are not 3-D neighbours, so no cut point closes the wedge
+// hull(p, p', q, q') of the whole view's shadow between the rays (p', q'
+// their ends on the back plane): the union covered 0.969 of the wedges'
+// points (109 pairs). The deeper point now joins the front part.
+TEST(FitDecomposedEnvelopeTest,
+     ARayCompletedViewCoversTheShadowAcrossDepthSteps) {
+  const testing::BoxUnion table = testing::TableShape();
+  const Eigen::Vector3d o(0.3, -1.0, 1.0);
+  const Eigen::Matrix3Xd view =
+      SeenFrom(table, testing::SampleBoxUnion(table, 6000, 21), o);
+  ASSERT_GT(view.cols(), 1000);
+  EnvelopeOptions envelope;
+  envelope.partial_view.enabled = true;
+  envelope.partial_view.mode = CompletionMode::kRays;
+  envelope.partial_view.viewpoint_C = o;
+  const DecomposedEnvelope d = FitDecomposedEnvelope(view, Parts(4), envelope);
+  ASSERT_TRUE(d.decomposed) << d.reason;
+  EXPECT_EQ(d.coverage, 1.0);
+  const CompletedCloud whole = CompletePartialView(view, envelope.partial_view);
+  ASSERT_EQ(whole.mode, CompletionMode::kRays);
+  const Eigen::Index n = view.cols();
+  std::vector<int> part_of(static_cast<std::size_t>(n), -1);
+  for (std::size_t k = 0; k < d.decomposition.parts.size(); ++k) {
+    for (int i : d.decomposition.parts[k]) part_of[i] = static_cast<int>(k);
+  }
+  // Pairs of points of two parts whose rays pass within h of each other
+  // at the nearer point's depth, more than 4 h apart in 3-D.
+  const double h = d.decomposition.metrics.overlap;
+  const Eigen::Vector3d& v = whole.depth_direction_C;
+  std::vector<Eigen::Vector3d> wedges;
+  int pairs = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (part_of[i] == part_of[j]) continue;
+      const Eigen::Vector3d p = view.col(i), q = view.col(j);
+      const double z_p = v.dot(p - o), z_q = v.dot(q - o);
+      if (z_p > z_q || (p - q).norm() <= 4.0 * h) continue;
+      const Eigen::Vector3d q_at_p = o + (q - o) * (z_p / z_q);
+      if ((q_at_p - p).norm() > h) continue;
+      ++pairs;
+      const Eigen::Vector3d p_end = whole.points_C.col(n + i);
+      const Eigen::Vector3d q_end = whole.points_C.col(n + j);
+      for (double a : {0.25, 0.5, 0.75}) {
+        for (double b : {0.0, 0.5, 1.0}) {
+          wedges.push_back((1 - a) * (p + b * (p_end - p)) +
+                           a * (q + b * (q_end - q)));
+        }
+      }
+    }
+  }
+  ASSERT_GT(pairs, 50);
+  Eigen::Matrix3Xd wedge(3, static_cast<Eigen::Index>(wedges.size()));
+  for (std::size_t k = 0; k < wedges.size(); ++k) {
+    wedge.col(static_cast<Eigen::Index>(k)) = wedges[k];
+  }
+  EXPECT_EQ(UnionCoverage({d.whole}, wedge), 1.0);
+  EXPECT_EQ(UnionCoverage(d.parts, wedge), 1.0)
+      << pairs << " pairs, " << d.parts.size() << " parts";
+  // The parts grow only by the slivers: the union stays well below the
+  // single envelope.
+  EXPECT_LT(d.union_volume, 0.7 * d.whole.volume);
+}
+
 }  // namespace
 }  // namespace dsavoid
