@@ -496,16 +496,18 @@ Eigen::Matrix3Xd CompletedAlongRays(const Eigen::Matrix3Xd& points_C,
 // parts' shadows meet across the depth steps between them. Two visible
 // points p and q whose rays are neighbours (seen from o, the lateral offset
 // of q's ray at the nearer depth z_p, z_p |u_q - u_p| with u = (x - o) / z
-// the point on the plane at unit depth along v, is among the
-// kCrossNeighbours smallest of p's within kNeighbourReach h, or within h)
-// bound the wedge hull(p, p', q, q') of the whole view's shadow (p', q'
-// their ray ends). A cut point closes it when p and q are 3-D neighbours
-// (it lies on the segment pq, its ray end on p'q'); across a depth step
+// the point on the plane at unit depth along v, is at most h) bound the wedge
+// hull(p, p', q, q') of the whole view's shadow (p', q' their ray ends). A cut
+// point closes it when p and q are 3-D neighbours (it lies on the segment pq,
+// its ray end on p'q'); across a depth step
 // (|p - q| > kNeighbourReach h, q behind a silhouette edge of p's part) no
 // cut point is made and the wedge belonged to neither part. The deeper
 // point, q, then joins p's part: its hull holds p, p', q and q'. The part
-// grows by at most a neighbour spacing sideways, behind its own silhouette
-// edge (q lies in its shadow's depth range, z_p <= z_q <= z_back).
+// grows by at most h sideways, behind its own silhouette edge (q lies in
+// its shadow's depth range, z_p <= z_q <= z_back). Only rays within h: the
+// 3-D rule's reach (the kCrossNeighbours nearest within kNeighbourReach h)
+// widened the front parts by up to 4 h (PSB single views: up to 1.20 x a
+// part union's volume).
 std::vector<std::vector<int>> AcrossDepthSteps(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     const std::vector<std::vector<int>>& parts, const Eigen::Vector3d& o,
@@ -529,10 +531,9 @@ std::vector<std::vector<int>> AcrossDepthSteps(
                          z[i]);
     u.col(i) = Eigen::Vector2d(e1.dot(ray), e2.dot(ray)) / z[i];
   }
-  const double reach = kNeighbourReach * h;
-  // Cells of the unit-depth plane as wide as the reach at the front depth,
-  // the largest angle a neighbour can be at.
-  const double cell_size = reach / z.minCoeff();
+  // Cells of the unit-depth plane as wide as h at the front depth, the
+  // largest angle a neighbour's ray can be at.
+  const double cell_size = h / z.minCoeff();
   const auto cell = [&](Eigen::Index i) -> Eigen::Vector2i {
     return (u.col(i) / cell_size).array().floor().cast<int>();
   };
@@ -544,40 +545,25 @@ std::vector<std::vector<int>> AcrossDepthSteps(
   for (Eigen::Index i = 0; i < n; ++i) {
     cells[key(cell(i))].push_back(static_cast<int>(i));
   }
-  const double h2 = h * h, reach2 = reach * reach;
-  std::vector<std::pair<double, int>> near;
+  const double h2 = h * h;
+  const double reach = kNeighbourReach * h, reach2 = reach * reach;
   for (Eigen::Index i = 0; i < n; ++i) {
+    const int a = part_of[static_cast<std::size_t>(i)];
     const Eigen::Vector2i q = cell(i);
-    near.clear();
     for (int dx = -1; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
         const auto found = cells.find(key(q + Eigen::Vector2i(dx, dy)));
         if (found == cells.end()) continue;
         for (int j : found->second) {
-          if (j == i) continue;
-          const double depth = std::min(z[i], z[j]);
-          const double d2 = depth * depth * (u.col(j) - u.col(i)).squaredNorm();
-          if (d2 <= reach2) near.emplace_back(d2, j);
+          const int b = part_of[static_cast<std::size_t>(j)];
+          // Each pair once, from its nearer point (ties: the lower index).
+          if (b == a || z[j] < z[i] || (z[j] == z[i] && j < i)) continue;
+          if (z[i] * z[i] * (u.col(j) - u.col(i)).squaredNorm() > h2 ||
+              (points_C.col(j) - points_C.col(i)).squaredNorm() <= reach2) {
+            continue;
+          }
+          extra[static_cast<std::size_t>(a)].push_back(j);
         }
-      }
-    }
-    const std::size_t k =
-        std::min(near.size(), static_cast<std::size_t>(kCrossNeighbours));
-    // (offset, index) pairs: ties broken by index, deterministic.
-    std::nth_element(near.begin(),
-                     near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
-    for (std::size_t m = 0; m < near.size(); ++m) {
-      if (m >= k && near[m].first > h2) continue;
-      const int j = near[m].second;
-      const int a = part_of[static_cast<std::size_t>(i)];
-      const int b = part_of[static_cast<std::size_t>(j)];
-      if (a == b || a < 0 || b < 0) continue;
-      if ((points_C.col(j) - points_C.col(i)).squaredNorm() <= reach2) continue;
-      // The deeper point joins the nearer point's part (ties: j joins i's).
-      if (z[i] <= z[j]) {
-        extra[static_cast<std::size_t>(a)].push_back(j);
-      } else {
-        extra[static_cast<std::size_t>(b)].push_back(static_cast<int>(i));
       }
     }
   }

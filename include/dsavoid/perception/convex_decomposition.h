@@ -179,10 +179,16 @@ struct DecomposedEnvelope {
 /// in the visible points' shadow up to that plane, and the parts' shadows
 /// meet at the cuts (a cut point lies on the segment between two visible
 /// neighbours, so its ray end lies on the segment between theirs: the
-/// central projection keeps segments). Decomposing the completed cloud
-/// instead would separate the visible points from their ray ends and leave
-/// the shadow between them to no part (PSB single views with up to 8
-/// parts: 17 of 213 covered >= 0.99, docs/validation.md). Never prints.
+/// central projection keeps segments). Across a depth step (a part's
+/// silhouette edge in front of another part) neighbouring rays meet points
+/// that are not 3-D neighbours and get no cut point: the deeper point of
+/// each such pair (rays within the cut points' neighbour rule, measured
+/// sideways at the nearer point's depth) joins the nearer point's part, so
+/// the wedge of the whole view's shadow between the two rays lies in that
+/// part. Decomposing the completed cloud instead would separate the
+/// visible points from their ray ends and leave the shadow between them to
+/// no part (PSB single views with up to 8 parts: 17 of 213 covered >=
+/// 0.99, docs/validation.md). Never prints.
 /// @throws std::invalid_argument as DecomposeCluster and FitEnvelope.
 DecomposedEnvelope FitDecomposedEnvelope(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
