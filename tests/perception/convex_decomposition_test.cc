@@ -363,6 +363,33 @@ Eigen::Matrix3Xd SeenFrom(const testing::BoxUnion& shape,
   return out;
 }
 
+// A view of `shape` (n samples, `seed`) seen from o, fitted with up to 4
+// parts and completed along its rays, and the whole view's completion.
+struct RayCompletedFit {
+  Eigen::Matrix3Xd view;
+  DecomposedEnvelope d;
+  CompletedCloud whole;
+};
+RayCompletedFit FitSeenFrom(const testing::BoxUnion& shape, int n,
+                            std::uint64_t seed, const Eigen::Vector3d& o) {
+  RayCompletedFit fit;
+  fit.view = SeenFrom(shape, testing::SampleBoxUnion(shape, n, seed), o);
+  EnvelopeOptions envelope;
+  envelope.partial_view.enabled = true;
+  envelope.partial_view.mode = CompletionMode::kRays;
+  envelope.partial_view.viewpoint_C = o;
+  fit.d = FitDecomposedEnvelope(fit.view, Parts(4), envelope);
+  fit.whole = CompletePartialView(fit.view, envelope.partial_view);
+  return fit;
+}
+// The fit is decomposed, covers the view and was completed along its rays.
+void ExpectDecomposedAlongRays(const RayCompletedFit& fit) {
+  ASSERT_GT(fit.view.cols(), 1000);
+  ASSERT_TRUE(fit.d.decomposed) << fit.d.reason;
+  EXPECT_EQ(fit.d.coverage, 1.0);
+  ASSERT_EQ(fit.whole.mode, CompletionMode::kRays);
+}
+
 // A view completed along its rays: the object lies in the shadow of the
 // visible points up to the whole view's back plane, and every part keeps its
 // share of it. Decomposing the completed cloud as a full view left the
@@ -370,19 +397,11 @@ Eigen::Matrix3Xd SeenFrom(const testing::BoxUnion& shape,
 // part completing itself put each part's back plane at its own depth.
 TEST(FitDecomposedEnvelopeTest, ARayCompletedViewKeepsTheWholeShadow) {
   const testing::BoxUnion l = testing::LShape();
-  const Eigen::Vector3d o(0.9, 0.75, 0.7);
-  const Eigen::Matrix3Xd view =
-      SeenFrom(l, testing::SampleBoxUnion(l, 6000, 12), o);
-  ASSERT_GT(view.cols(), 1000);
-  EnvelopeOptions envelope;
-  envelope.partial_view.enabled = true;
-  envelope.partial_view.mode = CompletionMode::kRays;
-  envelope.partial_view.viewpoint_C = o;
-  const DecomposedEnvelope d = FitDecomposedEnvelope(view, Parts(4), envelope);
-  ASSERT_TRUE(d.decomposed) << d.reason;
-  EXPECT_EQ(d.coverage, 1.0);
-  const CompletedCloud whole = CompletePartialView(view, envelope.partial_view);
-  ASSERT_EQ(whole.mode, CompletionMode::kRays);
+  const RayCompletedFit fit = FitSeenFrom(l, 6000, 12, {0.9, 0.75, 0.7});
+  const Eigen::Matrix3Xd& view = fit.view;
+  const DecomposedEnvelope& d = fit.d;
+  const CompletedCloud& whole = fit.whole;
+  ASSERT_NO_FATAL_FAILURE(ExpectDecomposedAlongRays(fit));
   const Eigen::Index n = view.cols();
   Eigen::Matrix3Xd shadow(3, 4 * n);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -410,20 +429,12 @@ TEST(FitDecomposedEnvelopeTest, ARayCompletedViewKeepsTheWholeShadow) {
 // points (109 pairs). The deeper point now joins the front part.
 TEST(FitDecomposedEnvelopeTest,
      ARayCompletedViewCoversTheShadowAcrossDepthSteps) {
-  const testing::BoxUnion table = testing::TableShape();
   const Eigen::Vector3d o(0.3, -1.0, 1.0);
-  const Eigen::Matrix3Xd view =
-      SeenFrom(table, testing::SampleBoxUnion(table, 6000, 21), o);
-  ASSERT_GT(view.cols(), 1000);
-  EnvelopeOptions envelope;
-  envelope.partial_view.enabled = true;
-  envelope.partial_view.mode = CompletionMode::kRays;
-  envelope.partial_view.viewpoint_C = o;
-  const DecomposedEnvelope d = FitDecomposedEnvelope(view, Parts(4), envelope);
-  ASSERT_TRUE(d.decomposed) << d.reason;
-  EXPECT_EQ(d.coverage, 1.0);
-  const CompletedCloud whole = CompletePartialView(view, envelope.partial_view);
-  ASSERT_EQ(whole.mode, CompletionMode::kRays);
+  const RayCompletedFit fit = FitSeenFrom(testing::TableShape(), 6000, 21, o);
+  const Eigen::Matrix3Xd& view = fit.view;
+  const DecomposedEnvelope& d = fit.d;
+  const CompletedCloud& whole = fit.whole;
+  ASSERT_NO_FATAL_FAILURE(ExpectDecomposedAlongRays(fit));
   const Eigen::Index n = view.cols();
   std::vector<int> part_of(static_cast<std::size_t>(n), -1);
   for (std::size_t k = 0; k < d.decomposition.parts.size(); ++k) {
