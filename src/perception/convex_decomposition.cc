@@ -506,8 +506,9 @@ Eigen::Matrix3Xd CompletedAlongRays(const Eigen::Matrix3Xd& points_C,
 // grows by at most h sideways, behind its own silhouette edge (q lies in
 // its shadow's depth range, z_p <= z_q <= z_back). Only rays within h: the
 // 3-D rule's reach (the kCrossNeighbours nearest within kNeighbourReach h)
-// widened the front parts by up to 4 h (PSB single views: up to 1.20 x a
-// part union's volume).
+// widened the front parts by up to 4 h for the same coverage (PSB single
+// views with up to 8 parts: mean union 7.085 x the mesh hull, 7.069 with
+// rays within h, 7.028 without either; docs/validation.md).
 std::vector<std::vector<int>> AcrossDepthSteps(
     const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
     const std::vector<std::vector<int>>& parts, const Eigen::Vector3d& o,

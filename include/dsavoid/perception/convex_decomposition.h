@@ -182,8 +182,9 @@ struct DecomposedEnvelope {
 /// central projection keeps segments). Across a depth step (a part's
 /// silhouette edge in front of another part) neighbouring rays meet points
 /// that are not 3-D neighbours and get no cut point: the deeper point of
-/// each such pair (rays within the cut points' neighbour rule, measured
-/// sideways at the nearer point's depth) joins the nearer point's part, so
+/// each such pair (rays within h of each other, measured sideways at the
+/// nearer point's depth; h the cut points' radius) joins the nearer
+/// point's part, so
 /// the wedge of the whole view's shadow between the two rays lies in that
 /// part. Decomposing the completed cloud instead would separate the
 /// visible points from their ray ends and leave the shadow between them to
