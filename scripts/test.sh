@@ -35,11 +35,12 @@ if [ "$sanitize_only" = 1 ]; then
   cmake --build "$build" -j"$(nproc)"
   # Leaks, heap errors and undefined behaviour all fail the test. ASan
   # makes the slowest tests (the recognition accuracy over random poses)
-  # run past 900 s on a shared machine: 2700 s each.
+  # run past 900 s on a shared machine (2668 s at nice 19 beside other
+  # work, 2026-12-24): 5400 s each.
   cd "$build"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --output-on-failure -j"$(nproc)" --timeout 2700
+    ctest --output-on-failure -j"$(nproc)" --timeout 5400
   exit 0
 fi
 
