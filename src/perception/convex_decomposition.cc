@@ -449,48 +449,7 @@ Eigen::Matrix3Xd Gather(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
   return out;
 }
 
-// `points_C` (3 x m) and, for each point p, its end on the back plane of
-// the ray-completed view `whole` (CompletionMode::kRays): o + (p - o) z_back
-// / z(p), with z the depth along the view axis v from the viewpoint o; then,
-// with a support plane, each of those above it dropped onto it (as
-// CompletePartialView does for the whole view).
-Eigen::Matrix3Xd CompletedAlongRays(const Eigen::Matrix3Xd& points_C,
-                                    const CompletedCloud& whole,
-                                    const PartialViewOptions& options) {
-  const Eigen::Vector3d& o = options.viewpoint_C;
-  const Eigen::Vector3d& v = whole.depth_direction_C;
-  const Eigen::Index visible = whole.points_C.cols() - whole.num_virtual;
-  // The whole view's first virtual point is its first point's ray end.
-  const double z_back = v.dot(whole.points_C.col(visible) - o);
-  const Eigen::Index m = points_C.cols();
-  std::vector<Eigen::Vector3d> out;
-  out.reserve(static_cast<std::size_t>(4 * m));
-  for (Eigen::Index i = 0; i < m; ++i) out.emplace_back(points_C.col(i));
-  for (Eigen::Index i = 0; i < m; ++i) {
-    const Eigen::Vector3d ray = points_C.col(i) - o;
-    // > 0: a part's points are visible points, in front of o, and its cut
-    // points lie between two of them.
-    const double z = v.dot(ray);
-    DSAVOID_THROW_UNLESS(z > 0.0, "a part's point behind the viewpoint", z);
-    out.push_back(o + ray * (z_back / z));
-  }
-  if (options.extend_to_support_plane) {
-    const Eigen::Vector3d normal = options.support_plane_C.head<3>();
-    const double offset = options.support_plane_C[3];
-    const std::size_t own = out.size();
-    for (std::size_t i = 0; i < own; ++i) {
-      const double height = normal.dot(out[i]) + offset;
-      if (height > 0) out.push_back(out[i] - height * normal);
-    }
-  }
-  Eigen::Matrix3Xd cloud(3, static_cast<Eigen::Index>(out.size()));
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    cloud.col(static_cast<Eigen::Index>(i)) = out[i];
-  }
-  return cloud;
-}
-
-// For a ray-completed view (see CompletedAlongRays) decomposed into
+// For a ray-completed view (see FitDecomposedEnvelope) decomposed into
 // `parts` of `points_C` (3 x n, each point in one part): per part, the
 // points of other parts (ascending indices) its cloud also takes so that the
 // parts' shadows meet across the depth steps between them. Two visible
@@ -692,11 +651,13 @@ DecomposedEnvelope FitDecomposedEnvelope(
   if (view.enabled && view.mode == CompletionMode::kRays) {
     completed = CompletePartialView(points_C, view);
   }
-  const bool along_rays = view.enabled &&
-                          completed.mode == CompletionMode::kRays &&
-                          completed.num_virtual > 0;
+  const bool along_rays =
+      view.enabled && completed.mode == CompletionMode::kRays;
   EnvelopeOptions part_options = envelope_options;
-  if (along_rays) part_options.partial_view.enabled = false;
+  if (along_rays) {
+    part_options.partial_view.back_depth = completed.back_depth;
+    part_options.partial_view.back_axis_C = completed.depth_direction_C;
+  }
   result.decomposition = DecomposeCluster(points_C, options);
   result.whole = FitEnvelope(points_C, envelope_options);
   if (result.decomposition.status == DecompositionStatus::kDecomposed) {
@@ -715,7 +676,6 @@ DecomposedEnvelope FitDecomposedEnvelope(
       const Eigen::Matrix3Xd& cut = result.decomposition.cut_points[k];
       Eigen::Matrix3Xd cloud(3, own.cols() + across.cols() + cut.cols());
       cloud << own, across, cut;
-      if (along_rays) cloud = CompletedAlongRays(cloud, completed, view);
       result.parts.push_back(FitEnvelope(cloud, part_options));
     }
     result.union_volume = UnionVolume(result.parts);

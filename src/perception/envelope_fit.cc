@@ -171,24 +171,32 @@ bool RayCompletion(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
                    std::vector<Eigen::Vector3d>* extra, CompletedCloud* cloud) {
   const Eigen::Vector3d& o = options.viewpoint_C;
   const Eigen::Vector3d centroid = points_C.rowwise().mean();
-  const Eigen::Vector3d v = (centroid - o).normalized();
+  const bool given = options.back_depth > 0;
+  const Eigen::Vector3d v = given
+                                ? options.back_axis_C
+                                : Eigen::Vector3d((centroid - o).normalized());
   const Eigen::Matrix3Xd rays = points_C.colwise() - o;
   const Eigen::RowVectorXd z = v.transpose() * rays;
   if (!(z.minCoeff() > 0)) return false;
-  double width = 0.0, length = 0.0;
-  WidthsAcross(points_C.colwise() - centroid, v, &width, &length);
-  // The largest extent the view shows: across v, or along it (an object
-  // seen along its length shows more depth than width; the bound then
-  // scales with that depth instead of ending at the deepest visible point).
   const double z_front = z.minCoeff();
-  const double extent = std::max(length, z.maxCoeff() - z_front);
-  const double z_back =
-      std::max(z_front + options.ray_depth_ratio * extent, z.maxCoeff());
+  double z_back = options.back_depth;
+  if (!given) {
+    double width = 0.0, length = 0.0;
+    WidthsAcross(points_C.colwise() - centroid, v, &width, &length);
+    // The largest extent the view shows: across v, or along it (an object
+    // seen along its length shows more depth than width; the bound then
+    // scales with that depth instead of ending at the deepest visible
+    // point).
+    const double extent = std::max(length, z.maxCoeff() - z_front);
+    z_back = z_front + options.ray_depth_ratio * extent;
+  }
+  z_back = std::max(z_back, z.maxCoeff());
   extra->reserve(2 * points_C.cols());
   for (Eigen::Index i = 0; i < points_C.cols(); ++i) {
     extra->push_back(o + rays.col(i) * (z_back / z[i]));
   }
   cloud->depth_direction_C = v;
+  cloud->back_depth = z_back;
   cloud->center_C = o + v * (0.5 * (z_front + z_back));
   cloud->mode = CompletionMode::kRays;
   return true;
@@ -612,8 +620,7 @@ Eigen::Matrix3d MinimumBox(const Eigen::Matrix3Xd& vertices,
 // leaves a point outside) as the result's shape, with its coverage of
 // `cloud` and its quasi-Monte-Carlo volume. result->hull must be ok.
 void SetPolytopeEnvelope(const Eigen::Matrix3Xd& cloud,
-                         const EnvelopeOptions& options,
-                         EnvelopeResult* out) {
+                         const EnvelopeOptions& options, EnvelopeResult* out) {
   EnvelopeResult& result = *out;
   const int n = static_cast<int>(cloud.cols());
   result.hull_volume = result.hull.volume;
@@ -833,10 +840,10 @@ EnvelopeResult FitEnvelope(const Eigen::Ref<const Eigen::Matrix3Xd>& points_C,
           result.time_ms = timer.ElapsedMs();
           return result;
         }
-        result.fallback_reason =
-            "larger than the polytope: volume ratio " + Format(ratio) +
-            " > " + Format(options.superquadric_factor) + " x " +
-            Format(result.volume_ratio);
+        result.fallback_reason = "larger than the polytope: volume ratio " +
+                                 Format(ratio) + " > " +
+                                 Format(options.superquadric_factor) + " x " +
+                                 Format(result.volume_ratio);
         result.time_ms = timer.ElapsedMs();
         return result;
       }

@@ -78,6 +78,13 @@ bool PartialViewOptions::IsValid(std::string* why) const {
     out << "min_depth_ratio must be finite and >= 0, got " << min_depth_ratio;
   } else if (!(std::isfinite(ray_depth_ratio) && ray_depth_ratio > 0)) {
     out << "ray_depth_ratio must be finite and > 0, got " << ray_depth_ratio;
+  } else if (!(std::isfinite(back_depth) && back_depth >= 0)) {
+    out << "back_depth must be finite and >= 0, got " << back_depth;
+  } else if (back_depth > 0 && !(back_axis_C.allFinite() &&
+                                 std::abs(back_axis_C.norm() - 1.0) < 1e-6)) {
+    out << "back_axis must be finite and of unit length with a back_depth, "
+           "got "
+        << back_axis_C.transpose();
   } else if (extend_to_support_plane &&
              !(support_plane_C.allFinite() &&
                std::abs(support_plane_C.head<3>().norm() - 1.0) < 1e-6)) {

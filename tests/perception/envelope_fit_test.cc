@@ -419,8 +419,8 @@ TEST(CompletePartialViewTest, RaysAreClosedAtTheDepthBound) {
   EXPECT_STREQ(ToString(CompletionMode::kMirror), "mirror");
   options.ray_depth_ratio = 0.0;
   EXPECT_THAT([&] { CompletePartialView(face, options); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr(
-                  "ray_depth_ratio must be finite and > 0, got 0")));
+              ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("ray_depth_ratio must be finite and > 0, got 0")));
 }
 
 TEST(CompletePartialViewTest, RaysScaleWithTheVisibleDepth) {
@@ -458,6 +458,37 @@ TEST(CompletePartialViewTest, RaysScaleWithTheVisibleDepth) {
   const CompletedCloud shallow = CompletePartialView(strip, options);
   EXPECT_NEAR(v.dot(Eigen::Vector3d(shallow.points_C.col(400))),
               depth.maxCoeff(), 1e-9);
+  EXPECT_NEAR(cloud.back_depth, z_back, 1e-12);
+}
+
+// A given back plane (FitDecomposedEnvelope's parts of a ray-completed
+// view): the twins lie on it along the given axis, whatever the points
+// would measure, and never in front of the deepest point.
+TEST(CompletePartialViewTest, RaysToAGivenBackPlane) {
+  std::mt19937 rng(324);
+  std::uniform_real_distribution<double> x(-0.02, 0.02), z(1.0, 1.3);
+  Eigen::Matrix3Xd strip(3, 200);
+  for (int i = 0; i < 200; ++i) {
+    strip.col(i) = Eigen::Vector3d(x(rng), -0.05, z(rng));
+  }
+  PartialViewOptions options;
+  options.enabled = true;
+  options.mode = CompletionMode::kRays;
+  options.back_axis_C = Eigen::Vector3d(0, 0, 1);
+  options.back_depth = 2.0;
+  const CompletedCloud cloud = CompletePartialView(strip, options);
+  ASSERT_EQ(cloud.mode, CompletionMode::kRays);
+  EXPECT_EQ(cloud.depth_direction_C, options.back_axis_C);
+  EXPECT_EQ(cloud.back_depth, 2.0);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d twin = cloud.points_C.col(200 + i);
+    EXPECT_NEAR(twin.normalized().dot(strip.col(i).normalized()), 1.0, 1e-12);
+    EXPECT_NEAR(twin.z(), 2.0, 1e-12);
+  }
+  options.back_depth = 1.1;  // in front of the deepest point (1.3)
+  const CompletedCloud deepest = CompletePartialView(strip, options);
+  EXPECT_NEAR(deepest.back_depth, strip.row(2).maxCoeff(), 1e-12);
+  EXPECT_NEAR(deepest.points_C(2, 200), strip.row(2).maxCoeff(), 1e-12);
 }
 
 // FitEnvelope with the ray completion on a single view of `shape` at (c,
@@ -517,8 +548,7 @@ TEST(EnvelopeFitTest, RayCompletionContainsTheWholeObject) {
                 shape.kind == TrueShape::kBox        ? "box"
                 : shape.kind == TrueShape::kCylinder ? "cylinder"
                                                      : "ellipsoid",
-                ToString(r.type), true_coverage,
-                r.volume / shape.Volume());
+                ToString(r.type), true_coverage, r.volume / shape.Volume());
     EXPECT_GE(true_coverage, 0.999);
     // The cost: the silhouette's cone to 1.2 x its largest width (measured
     // 2.4-4.7 x the true volume).
@@ -552,8 +582,8 @@ TEST(EnvelopeFitTest, SuperquadricOnlyWithinTheFactorOfThePolytope) {
       b = 1 - b;
     }
     const int face = i % 4;
-    const Eigen::Vector3d p0 = face == 3 ? Eigen::Vector3d(corners.col(0))
-                                         : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d p0 =
+        face == 3 ? Eigen::Vector3d(corners.col(0)) : Eigen::Vector3d::Zero();
     const Eigen::Vector3d p1 = corners.col((face + 1) % 3);
     const Eigen::Vector3d p2 = corners.col((face + 2) % 3);
     tetra.points_C.col(i) =

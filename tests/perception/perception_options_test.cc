@@ -52,6 +52,15 @@ TEST(PerceptionOptionsTest, LeafStructsNameTheirFirstBadField) {
   partial = PartialViewOptions{};
   partial.ray_depth_ratio = 0;
   EXPECT_EQ(Why(partial), "ray_depth_ratio must be finite and > 0, got 0");
+  partial = PartialViewOptions{};
+  partial.back_depth = -1;
+  EXPECT_EQ(Why(partial), "back_depth must be finite and >= 0, got -1");
+  partial.back_depth = 2;  // without a unit axis
+  EXPECT_EQ(Why(partial),
+            "back_axis must be finite and of unit length with a back_depth, "
+            "got 0 0 0");
+  partial.back_axis_C = Eigen::Vector3d(0, 0, 1);
+  EXPECT_EQ(Why(partial), "(valid)");
   DecompositionOptions decomposition;
   decomposition.max_parts = 0;
   EXPECT_EQ(Why(decomposition), "max_parts must be in [1, 64], got 0");

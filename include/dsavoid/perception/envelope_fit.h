@@ -99,6 +99,15 @@ struct PartialViewOptions {
   /// 0.95 <= 1.04, 0.99 <= 1.12, one 1.35; YCB (30) <= 1.06
   /// (docs/validation.md, "Single views").
   double ray_depth_ratio = 1.2;
+  /// kRays: the back plane given instead of measured from the points, as
+  /// its depth z_back (> 0) along the unit view axis `back_axis_C` from the
+  /// viewpoint (the plane v . (x - o) = z_back); the virtual twins lie on
+  /// it, or on the plane through the deepest point if that is deeper. 0:
+  /// measured (above). FitDecomposedEnvelope sets it for the parts of a
+  /// ray-completed view, so that every part is completed to the whole
+  /// view's back plane (CompletedCloud::back_depth).
+  double back_depth = 0.0;
+  Eigen::Vector3d back_axis_C = Eigen::Vector3d::Zero();
   /// Sensor origin o in the frame of the points (the PCD VIEWPOINT).
   Eigen::Vector3d viewpoint_C = Eigen::Vector3d::Zero();
   /// Minimum depth over smaller visible width (assumption 2), >= 0.
@@ -122,6 +131,9 @@ struct CompletedCloud {
   Eigen::Vector3d center_C = Eigen::Vector3d::Zero();
   /// The depth direction d (kRays: the view axis v; zero when disabled).
   Eigen::Vector3d depth_direction_C = Eigen::Vector3d::Zero();
+  /// kRays: the back plane's depth z_back along v from the viewpoint (zero
+  /// otherwise).
+  double back_depth = 0.0;
   /// The completion used (kRays falls back to kMirror, see CompletionMode).
   CompletionMode mode = CompletionMode::kMirror;
 };
