@@ -1,8 +1,9 @@
 #pragma once
 // A uniform grid of cubic cells over a point set (private to the perception
 // stage): the exact neighbour searches of the statistical outlier removal
-// (outlier_removal.cc) and of recognition (recognition.cc). A point set
-// spans at most 2^21 cells per axis.
+// (outlier_removal.cc), of recognition (recognition.cc) and of the rays
+// across depth steps of a decomposed view (convex_decomposition.cc, on the
+// unit-depth plane). A point set spans at most 2^21 cells per axis.
 
 #include <algorithm>
 #include <cstdint>

@@ -17,6 +17,7 @@
 #include "dsavoid/core/timer.h"
 #include "dsavoid/perception/superquadric_fit.h"
 #include "perception/canonical_hull.h"
+#include "perception/cell_grid.h"
 #include "perception/halton.h"
 #include "perception/lexicographic_less.h"
 
@@ -492,38 +493,31 @@ std::vector<std::vector<int>> AcrossDepthSteps(
     u.col(i) = Eigen::Vector2d(e1.dot(ray), e2.dot(ray)) / z[i];
   }
   // Cells of the unit-depth plane as wide as h at the front depth, the
-  // largest angle a neighbour's ray can be at.
-  const double cell_size = h / z.minCoeff();
-  const auto cell = [&](Eigen::Index i) -> Eigen::Vector2i {
-    return (u.col(i) / cell_size).array().floor().cast<int>();
-  };
-  const auto key = [](const Eigen::Vector2i& q) {
-    return (std::uint64_t(std::uint32_t(q.x())) << 32) |
-           std::uint64_t(std::uint32_t(q.y()));
-  };
-  std::unordered_map<std::uint64_t, std::vector<int>> cells;
+  // largest angle a neighbour's ray can be at (the plane's points as the
+  // grid's points with a third coordinate 0).
+  std::vector<Eigen::Vector3f> plane(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
-    cells[key(cell(i))].push_back(static_cast<int>(i));
+    plane[static_cast<std::size_t>(i)] =
+        Eigen::Vector3f(float(u(0, i)), float(u(1, i)), 0.0f);
   }
+  const internal::CellGrid grid(plane, h / z.minCoeff());
   const double h2 = h * h;
   const double reach = kNeighbourReach * h, reach2 = reach * reach;
   for (Eigen::Index i = 0; i < n; ++i) {
     const int a = part_of[static_cast<std::size_t>(i)];
-    const Eigen::Vector2i q = cell(i);
+    const Eigen::Vector3i q = grid.Cell(plane[static_cast<std::size_t>(i)]);
     for (int dx = -1; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
-        const auto found = cells.find(key(q + Eigen::Vector2i(dx, dy)));
-        if (found == cells.end()) continue;
-        for (int j : found->second) {
+        grid.ForEachIn(q + Eigen::Vector3i(dx, dy, 0), [&](int j) {
           const int b = part_of[static_cast<std::size_t>(j)];
           // Each pair once, from its nearer point (ties: the lower index).
-          if (b == a || z[j] < z[i] || (z[j] == z[i] && j < i)) continue;
+          if (b == a || z[j] < z[i] || (z[j] == z[i] && j < i)) return;
           if (z[i] * z[i] * (u.col(j) - u.col(i)).squaredNorm() > h2 ||
               (points_C.col(j) - points_C.col(i)).squaredNorm() <= reach2) {
-            continue;
+            return;
           }
           extra[static_cast<std::size_t>(a)].push_back(j);
-        }
+        });
       }
     }
   }
