@@ -411,15 +411,11 @@ MeshValidation ValidateMesh(const Mesh& input, const std::string& name,
         SampleMeshSurface(mesh, options.points, options.seed ^ kCloudStream)
             .points;
     // The mesh's vertices (all, or its hull's) after the samples.
-    const Eigen::Matrix3Xd* corners =
-        options.mesh_vertices
-            ? &used
-            : (options.hull_vertices ? &mesh_hull.vertices_C : nullptr);
-    if (corners != nullptr) {
-      const Eigen::Index n = full.points.cols();
-      full.points.conservativeResize(3, n + corners->cols());
-      full.points.rightCols(corners->cols()) = *corners;
-    }
+    const Eigen::Matrix3Xd& corners =
+        options.mesh_vertices ? used : mesh_hull.vertices_C;
+    const Eigen::Index n = full.points.cols();
+    full.points.conservativeResize(3, n + corners.cols());
+    full.points.rightCols(corners.cols()) = corners;
     clouds.push_back(std::move(full));
   } else {
     CameraIntrinsics intrinsics;

@@ -7,8 +7,8 @@
 /// A mesh is first centred on its bounding box and, if `size` > 0, scaled
 /// so that the box's diagonal is `size` (benchmark meshes have arbitrary
 /// units; the envelope fit's noise margin is in metres). Then:
-/// - the cloud: P points drawn area-uniformly on the mesh and the vertices
-///   of its convex hull (full view; `hull_vertices`), or
+/// - the cloud: P points drawn area-uniformly on the mesh and its vertices
+///   (full view; every vertex, or the hull's, `mesh_vertices`), or
 ///   for each of N single views, the depth image the mesh gives a camera on
 ///   a sphere around it (sensor/depth_renderer.h, exact depth), as a cloud
 ///   in the mesh frame with the camera as viewpoint, thinned at random to at
@@ -103,14 +103,12 @@ struct ValidationOptions {
   /// 0: a full view; N >= 1: N single views from cameras at the Fibonacci
   /// directions of the unit sphere.
   int views = 0;
-  /// Full view, when `mesh_vertices` is off: add the vertices of the mesh's
-  /// convex hull to the samples (without them every bounding volume of the
-  /// samples misses the slivers of the mesh beyond its extreme samples, and
-  /// coverage falls short of 1 by about 1e-4).
-  bool hull_vertices = true;
   /// Full view: add every vertex of the mesh (used by a triangle) to the
   /// samples, the hull's among them: the mesh's corners, which a scan all
-  /// around would not miss. The corners of a convex part of the mesh that
+  /// around would not miss. Off: the vertices of the mesh's convex hull
+  /// only (without those, every bounding volume of the samples misses the
+  /// slivers of the mesh beyond its extreme samples, and coverage falls
+  /// short of 1 by about 1e-4). The corners of a convex part of the mesh that
   /// are not corners of its hull matter to a decomposition: a part's hull
   /// through the samples alone cuts inside them, beyond the noise margin
   /// (PSB, `--max-parts 8`, hull vertices only: 23 of 20,000 check samples
