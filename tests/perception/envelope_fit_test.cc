@@ -1,6 +1,7 @@
 #include "dsavoid/perception/envelope_fit.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <random>
@@ -423,20 +424,32 @@ TEST(CompletePartialViewTest, RaysAreClosedAtTheDepthBound) {
                   HasSubstr("ray_depth_ratio must be finite and > 0, got 0")));
 }
 
-TEST(CompletePartialViewTest, RaysScaleWithTheVisibleDepth) {
-  // A strip 0.04 wide on the floor y = -0.05, from z = 1 to 1.3, seen from
-  // the origin: it shows more depth (about 0.3) than width (about 0.04), so
-  // the back plane lies 1.2 x its visible depth behind its front, not at
-  // its deepest point.
-  std::mt19937 rng(323);
+// n points of a strip 0.04 wide on the floor y = -0.05, from z = 1 to 1.3
+// (seen from the origin it shows more depth than width), and ray-completion
+// options.
+Eigen::Matrix3Xd FloorStrip(int n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> x(-0.02, 0.02), z(1.0, 1.3);
-  Eigen::Matrix3Xd strip(3, 400);
-  for (int i = 0; i < 400; ++i) {
+  Eigen::Matrix3Xd strip(3, n);
+  for (int i = 0; i < n; ++i) {
     strip.col(i) = Eigen::Vector3d(x(rng), -0.05, z(rng));
   }
+  return strip;
+}
+
+PartialViewOptions RayOptions() {
   PartialViewOptions options;
   options.enabled = true;
   options.mode = CompletionMode::kRays;
+  return options;
+}
+
+TEST(CompletePartialViewTest, RaysScaleWithTheVisibleDepth) {
+  // The strip shows more depth (about 0.3) than width (about 0.04), so the
+  // back plane lies 1.2 x its visible depth behind its front, not at its
+  // deepest point.
+  const Eigen::Matrix3Xd strip = FloorStrip(400, 323);
+  PartialViewOptions options = RayOptions();
   const CompletedCloud cloud = CompletePartialView(strip, options);
   ASSERT_EQ(cloud.mode, CompletionMode::kRays);
   const Eigen::Vector3d v = cloud.depth_direction_C;
@@ -465,15 +478,8 @@ TEST(CompletePartialViewTest, RaysScaleWithTheVisibleDepth) {
 // view): the twins lie on it along the given axis, whatever the points
 // would measure, and never in front of the deepest point.
 TEST(CompletePartialViewTest, RaysToAGivenBackPlane) {
-  std::mt19937 rng(324);
-  std::uniform_real_distribution<double> x(-0.02, 0.02), z(1.0, 1.3);
-  Eigen::Matrix3Xd strip(3, 200);
-  for (int i = 0; i < 200; ++i) {
-    strip.col(i) = Eigen::Vector3d(x(rng), -0.05, z(rng));
-  }
-  PartialViewOptions options;
-  options.enabled = true;
-  options.mode = CompletionMode::kRays;
+  const Eigen::Matrix3Xd strip = FloorStrip(200, 324);
+  PartialViewOptions options = RayOptions();
   options.back_axis_C = Eigen::Vector3d(0, 0, 1);
   options.back_depth = 2.0;
   const CompletedCloud cloud = CompletePartialView(strip, options);
